@@ -1,0 +1,86 @@
+cmake_minimum_required(VERSION 3.18)
+project(polycube_shape_space VERSION 0.1.0 LANGUAGES CXX)
+
+# Build: native library, Python module (for the Python that runs Blender), CLI, tests, benchmarks.
+# -DPOLYCUBE_PYTHON=/path/to/venv/bin/python picks the interpreter; the module is refused for any
+# other Python major.minor than POLYCUBE_PYTHON_VERSION (the bpy wheel's Python).
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(POLYCUBE_BUILD_PYTHON "Build the pybind11 module" ON)
+option(POLYCUBE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(POLYCUBE_BUILD_BENCH "Build the Google Benchmark suite" ON)
+set(POLYCUBE_PYTHON_VERSION "3.11" CACHE STRING "Python major.minor the module must be built for (bpy's)")
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+find_package(TBB REQUIRED)
+
+# SuiteSparseQR (rank-revealing sparse QR) and ALGLIB (QP) ship no CMake config on Debian 12.
+find_path(SUITESPARSE_INCLUDE_DIR SuiteSparseQR.hpp PATH_SUFFIXES suitesparse REQUIRED)
+find_library(SPQR_LIBRARY spqr REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+find_path(ALGLIB_INCLUDE_DIR optimization.h PATH_SUFFIXES libalglib REQUIRED)
+find_library(ALGLIB_LIBRARY alglib REQUIRED)
+
+file(GLOB POLYCUBE_SOURCES CONFIGURE_DEPENDS native/src/*.cpp native/src/detail/*.cpp
+     native/src/proposal/*.cpp)
+add_library(polycube_core STATIC ${POLYCUBE_SOURCES})
+target_include_directories(polycube_core
+  PUBLIC native/include
+  PRIVATE native/src ${SUITESPARSE_INCLUDE_DIR} ${ALGLIB_INCLUDE_DIR})
+target_link_libraries(polycube_core
+  PUBLIC Eigen3::Eigen Threads::Threads TBB::tbb
+  PRIVATE ${SPQR_LIBRARY} ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ${ALGLIB_LIBRARY})
+target_compile_options(polycube_core PRIVATE -Wall -Wextra)
+
+add_executable(polycube native/cli/main.cpp)
+target_link_libraries(polycube PRIVATE polycube_core)
+
+if(POLYCUBE_BUILD_PYTHON)
+  if(POLYCUBE_PYTHON)
+    set(Python_EXECUTABLE "${POLYCUBE_PYTHON}")
+  endif()
+  find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
+  if(NOT "${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}" VERSION_EQUAL POLYCUBE_PYTHON_VERSION)
+    message(FATAL_ERROR "The Python module must be built for Python ${POLYCUBE_PYTHON_VERSION} "
+      "(the Python of the bpy module / Blender), but ${Python_EXECUTABLE} is "
+      "${Python_VERSION}. Pass -DPOLYCUBE_PYTHON=<venv>/bin/python.")
+  endif()
+  execute_process(COMMAND "${Python_EXECUTABLE}" -m pybind11 --cmakedir
+    OUTPUT_VARIABLE pybind11_DIR OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _pb_rc)
+  if(NOT _pb_rc EQUAL 0)
+    unset(pybind11_DIR)
+  endif()
+  find_package(pybind11 CONFIG REQUIRED)
+  file(GLOB POLYCUBE_BINDINGS CONFIGURE_DEPENDS native/python/*.cpp)
+  pybind11_add_module(polycube_py MODULE ${POLYCUBE_BINDINGS})
+  set_target_properties(polycube_py PROPERTIES OUTPUT_NAME polycube
+    LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/python")
+  target_link_libraries(polycube_py PRIVATE polycube_core)
+endif()
+
+if(POLYCUBE_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  file(GLOB POLYCUBE_TESTS CONFIGURE_DEPENDS tests/native/*_test.cpp)
+  add_executable(polycube_tests ${POLYCUBE_TESTS})
+  target_include_directories(polycube_tests PRIVATE tests/native native/src)
+  target_link_libraries(polycube_tests PRIVATE polycube_core GTest::gtest_main)
+  include(GoogleTest)
+  gtest_discover_tests(polycube_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+if(POLYCUBE_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB POLYCUBE_BENCH CONFIGURE_DEPENDS bench/*_bench.cpp)
+  if(POLYCUBE_BENCH)
+    add_executable(polycube_bench ${POLYCUBE_BENCH})
+    target_link_libraries(polycube_bench PRIVATE polycube_core benchmark::benchmark_main)
+  endif()
+endif()

@@ -1,0 +1,83 @@
+// Embedding: the optimal non-degenerate polycube in the shape space (paper Sec. 5). Per axis a
+// small QP in patch offsets whose constraints are all difference constraints
+// offset[i] - offset[j] >= c; a global similarity fit makes it independent of the mesh's pose.
+#pragma once
+
+#include "polycube/shape_space.h"
+
+#include <Eigen/Geometry>
+#include <optional>
+
+namespace polycube {
+
+// world = scale * rotation * local + translation. Local axes are the polycube's axes.
+struct Frame {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  double scale = 1.0;
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+
+  RowMatrixX3d to_local(const RowMatrixX3d& world) const;  // #V by 3 -> #V by 3
+  RowMatrixX3d to_world(const RowMatrixX3d& local) const;
+};
+
+// offset[i] - offset[j] >= lower, for two patches i, j of the same normal axis.
+struct Difference {
+  int i = -1, j = -1;
+  double lower = 0.0;
+};
+
+// Prescribed signed arc length in local units (Sec. 5.1): L = k*l for a scale k of the current
+// length l, or L = -l for a flip. The caller turns "x k" / "flip" into the absolute target.
+struct ArcLength {
+  int arc = -1;
+  double length = 0.0;
+};
+
+struct EmbeddingOptions {
+  enum class Energy {
+    PatchPlanes,    // default: area-weighted least-squares plane of each patch's triangles
+    NodePositions,  // the paper's Eq. 12: node positions to their mesh vertices
+  };
+  Energy energy = Energy::PatchPlanes;
+  double min_length = 0.01;      // epsilon: smallest |L| and face separation, local units
+                                 // (local = world / bbox diagonal, so 1% of the diagonal)
+  bool fit_rotation = true;      // false: the polycube axes are the mesh's axes
+  bool try_permutations = true;  // choose among the six colour permutations
+  int max_rounds = 16;           // separation re-solves before giving up
+  std::vector<ArcLength> lengths;        // prescribed lengths / flips, always honoured
+  std::vector<Difference> separations;   // user's "keep apart", always honoured
+  // "Make valid": fit to these #P offsets (local units) instead of the mesh, same constraints.
+  std::optional<Eigen::VectorXd> target_offsets;
+  // Fixed frame (e.g. from an earlier solve, so sliders and constraints keep their meaning).
+  std::optional<Frame> frame;
+  std::optional<std::array<int, 3>> permutation;
+};
+
+struct Embedding {
+  std::array<int, 3> permutation{0, 1, 2};  // applied to the input coloring
+  Coloring coloring;                         // the permuted coloring actually used
+  ShapeSpace space;                          // built from `coloring`
+  Frame frame;
+  Eigen::VectorXd offsets;  // #P optimal offsets, local units
+  Eigen::VectorXd targets;  // #P unconstrained per-patch fits (what the energy pulls toward)
+  Eigen::VectorXd weights;  // #P energy weights
+  double energy = 0.0;      // sum_p weights_p (offsets_p - targets_p)^2, local units
+  std::vector<Difference> separations_added;  // by the degeneracy loop
+  int rounds = 0;                              // QP solves done
+};
+
+struct EmbeddingResult {
+  Embedding embedding;
+  Report report;  // InfeasibleConstraints / SelfIntersection / ZeroLengthArc when it fails
+};
+
+// graph, coloring from the earlier stages; V #V by 3, F #F by 3 the mesh in world units.
+EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const RowMatrixX3d& V,
+                      const RowMatrixX3i& F, const EmbeddingOptions& options = {});
+
+// Least-squares similarity aligning the patches' mean normals to their axes (alternating signs
+// and orthogonal Procrustes), plus the mesh centroid and bbox diagonal as translation and scale.
+Frame fit_frame(const LayoutGraph& graph, const Coloring& coloring, const RowMatrixX3d& V,
+                const RowMatrixX3i& F);
+
+}  // namespace polycube

@@ -1,0 +1,79 @@
+// LayoutGraph: nodes, arcs and patches of a polycube graph drawn as seams on a closed
+// triangle mesh (paper Sec. 3.1, Def. 3.1), with validation of mesh and graph.
+#pragma once
+
+#include "polycube/types.h"
+
+#include <array>
+#include <vector>
+
+namespace polycube {
+
+// A closed chain of arcs bounding a patch, oriented so that the patch lies on its left when
+// seen from outside (the side the triangles' counter-clockwise winding faces).
+struct Loop {
+  std::vector<int> arcs;  // arc ids in traversal order
+  std::vector<int> dirs;  // +1: arc traversed from its node u to v, -1: from v to u
+  std::vector<int> nodes; // nodes[i] is the node where arcs[i] starts (in traversal direction)
+};
+
+// A seam chain between two nodes.
+struct Arc {
+  int u = -1, v = -1;        // node ids at the ends
+  std::vector<int> vertices; // mesh vertex chain from node u's vertex to node v's vertex
+  int left = -1;             // patch whose loop traverses the arc u -> v
+  int right = -1;            // patch whose loop traverses it v -> u
+};
+
+struct Patch {
+  std::vector<int> faces;  // triangle ids of F
+  std::vector<Loop> loops; // loops[0] is the outer loop; the others are inner loops (holes)
+  int valence() const;     // number of corner nodes over all loops
+};
+
+struct LayoutGraph {
+  std::vector<int> nodes;      // #N mesh vertex id of each node
+  std::vector<Arc> arcs;       // #A
+  std::vector<Patch> patches;  // #P
+  Eigen::VectorXi face_patch;  // #F patch id of each triangle
+  // Around node n, counter-clockwise seen from outside: node_arcs[n][i] leaves n, and
+  // node_patches[n][i] is the patch between node_arcs[n][i] and node_arcs[n][(i+1)%3].
+  std::vector<std::array<int, 3>> node_arcs;
+  std::vector<std::array<int, 3>> node_patches;
+  int genus = 0;
+  int inner_loops = 0;  // k: loops beyond the first, summed over patches
+
+  int num_nodes() const { return int(nodes.size()); }
+  int num_arcs() const { return int(arcs.size()); }
+  int num_patches() const { return int(patches.size()); }
+  // Eq. 9: |A| = 3|P| - 3k - 6 + 6g.
+  bool euler_check() const;
+};
+
+struct LayoutGraphOptions {
+  int max_errors = 50;              // cap of the error list (the rest is counted)
+  double degenerate_area = 1e-14;   // triangle area below this * bbox diagonal^2 is degenerate
+};
+
+struct LayoutGraphResult {
+  LayoutGraph graph;  // meaningful only when report.ok()
+  Report report;
+};
+
+// V  #V by 3 vertex positions
+// F  #F by 3 triangle vertex ids, consistently oriented (outward or inward)
+// S  #S by 2 seam edges as vertex pairs (either order, duplicates ignored)
+// Validates the mesh (closed, manifold, oriented, one component, finite, no degenerate
+// triangles) and the graph (Def. 3.1 and the conditions of issue 2), reporting every problem.
+LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& F,
+                                     const RowMatrixX2i& S,
+                                     const LayoutGraphOptions& options = {});
+
+// Area-weighted mean unit normal of each patch's triangles, #P by 3 (mesh frame).
+RowMatrixX3d patch_mean_normals(const LayoutGraph& graph, const RowMatrixX3d& V,
+                                const RowMatrixX3i& F);
+
+// Per-triangle area vector (unnormalized normal * 2), #F by 3. Counter-clockwise = outward.
+RowMatrixX3d triangle_area_vectors(const RowMatrixX3d& V, const RowMatrixX3i& F);
+
+}  // namespace polycube

@@ -1,0 +1,27 @@
+// Wavefront OBJ with seams: `v`, `f` (polygons fan-triangulated on read) and `l` elements.
+#pragma once
+
+#include "polycube/types.h"
+
+#include <string>
+
+namespace polycube {
+
+struct ObjMesh {
+  RowMatrixX3d V;       // #V by 3
+  RowMatrixX3i F;       // #F by 3
+  RowMatrixX2i lines;   // #L by 2 vertex pairs from `l` elements (polylines split)
+};
+
+// Throws std::runtime_error with the file name and line on unreadable input.
+ObjMesh read_obj(const std::string& path);
+// Seams from a text file: one 0-based "i j" vertex pair per line; '#' starts a comment.
+RowMatrixX2i read_edge_pairs(const std::string& path);
+
+// polygons: lists of vertex ids (any size >= 3); lines: #L by 2. Full double precision.
+void write_obj(const std::string& path, const RowMatrixX3d& V,
+               const std::vector<std::vector<int>>& polygons, const RowMatrixX2i& lines);
+void write_obj(const std::string& path, const RowMatrixX3d& V, const RowMatrixX3i& F,
+               const RowMatrixX2i& lines);
+
+}  // namespace polycube

@@ -1,0 +1,70 @@
+// Plain array types and the structured error report shared by every stage.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace polycube {
+
+using RowMatrixX3d = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+using RowMatrixX3i = Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>;
+using RowMatrixX2i = Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>;
+
+// Machine-readable codes. The string form (error_code_name) is what Python, the CLI JSON
+// and Blender see; keep names stable.
+enum class ErrorCode {
+  EmptyMesh,             // no vertices or no triangles
+  IndexOutOfRange,       // a triangle or seam refers to a vertex that does not exist
+  NonFiniteCoordinate,   // NaN or inf in V
+  DegenerateTriangle,    // zero area, or a repeated vertex
+  OpenMesh,              // boundary edges
+  NonManifoldEdge,       // an edge in three or more triangles
+  NonManifoldVertex,     // a vertex whose triangles form several fans
+  InconsistentOrientation,  // two triangles traverse a shared edge the same way
+  MultipleComponents,    // more than one connected component
+  SeamNotMeshEdge,       // a seam pair that is no edge of the mesh
+  BadSeamValence,        // a seam vertex with 1 or >= 4 seam edges
+  SeamLoopWithoutNode,   // a closed seam chain with no node on it
+  SelfLoopArc,           // an arc from a node back to itself
+  SameSideArc,           // an arc with one patch on both sides
+  OddPatchValence,       // a patch loop with an odd number of corner nodes (Def. 3.1)
+  TooFewPatches,         // fewer than 4 patches
+  PatchWithHandle,       // a patch that is not a disk with holes
+  ColoringConflict,      // no axis labeling exists (Alg. 1 fails)
+  ForcedZeroArc,         // an arc whose two end nodes share their patch of the arc's axis
+  InfeasibleConstraints, // sign / length / separation constraints contradict each other
+  ZeroLengthArc,         // embedding has an arc of (near) zero length
+  SelfIntersection,      // two non-adjacent faces touch or cross
+  InvalidArgument,       // a malformed option (unknown arc, wrong array length, ...)
+};
+
+const char* error_code_name(ErrorCode code);
+
+// One problem, with the offending elements. Edges are mesh vertex pairs (not indices into an
+// edge list), faces are triangle indices of the input F. Graph-level problems also name
+// patches and arcs and, for Blender's "Select", the mesh elements they cover.
+struct Error {
+  ErrorCode code;
+  std::string message;  // one line a person understands
+  std::vector<int> vertices;
+  std::vector<std::pair<int, int>> edges;
+  std::vector<int> faces;
+  std::vector<int> patches;
+  std::vector<int> arcs;
+};
+
+// All problems found, capped: the first `max_errors` are kept, `omitted` counts the rest.
+struct Report {
+  std::vector<Error> errors;
+  int omitted = 0;
+  int max_errors = 50;
+
+  bool ok() const { return errors.empty() && omitted == 0; }
+  void add(Error e);
+  void merge(const Report& other);
+};
+
+}  // namespace polycube
