@@ -1,0 +1,117 @@
+// polycube graph|solve MESH.obj [--seams EDGES.txt] [-o OUT] [--json STATS.json]
+// Exit 0 on success, 2 on invalid input (errors in the JSON and on stderr), 1 on I/O failure.
+#include "polycube/obj_io.h"
+#include "polycube/solve.h"
+
+#include "polycube/stats.h"
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+
+using namespace polycube;
+
+namespace {
+
+const char* kUsage =
+    "usage: polycube graph|solve MESH.obj [--seams EDGES.txt] [-o OUT.obj] [--json STATS.json]\n"
+    "  graph  validate the seam graph and print its counts\n"
+    "  solve  also fit the optimal polycube; -o writes it (input frame, arcs as 'l')\n"
+    "  seams come from the OBJ's 'l' elements or from EDGES.txt (0-based 'i j' per line)\n"
+    "  solve options: --energy planes|nodes  --min-length EPS (fraction of the diagonal)\n";
+
+struct Args {
+  std::string command, mesh, seams, out, json;
+  SolveOptions options;
+};
+
+bool parse(int argc, char** argv, Args& a) {
+  if (argc < 3) return false;
+  a.command = argv[1];
+  a.mesh = argv[2];
+  for (int i = 3; i < argc; ++i) {
+    const std::string k = argv[i];
+    if (i + 1 >= argc) return false;
+    const std::string v = argv[++i];
+    if (k == "--seams") a.seams = v;
+    else if (k == "-o") a.out = v;
+    else if (k == "--json") a.json = v;
+    else if (k == "--min-length") a.options.embedding.min_length = std::stod(v);
+    else if (k == "--energy" && (v == "planes" || v == "nodes"))
+      a.options.embedding.energy = v == "nodes" ? EmbeddingOptions::Energy::NodePositions
+                                                : EmbeddingOptions::Energy::PatchPlanes;
+    else return false;
+  }
+  return a.command == "graph" || a.command == "solve";
+}
+
+// Polygons of the polycube in the mesh's frame, arcs as `l` elements.
+void write_polycube(const std::string& path, const Solution& s) {
+  std::vector<std::vector<int>> polys;
+  for (const PolycubeFace& f : s.polycube.faces) polys.insert(polys.end(), f.polygons.begin(), f.polygons.end());
+  RowMatrixX2i lines(s.graph.num_arcs(), 2);
+  for (int a = 0; a < s.graph.num_arcs(); ++a) lines.row(a) << s.graph.arcs[a].u, s.graph.arcs[a].v;
+  write_obj(path, s.embedding.frame.to_world(s.polycube.nodes), polys, lines);
+}
+
+int finish(const Args& a, Json j, const Report& report, double total_ms) {
+  j["errors"] = errors_json(report);
+  j["errors_omitted"] = report.omitted;
+  j["time_ms"]["total"] = total_ms;
+  for (const Error& e : report.errors) std::cerr << "error [" << error_code_name(e.code) << "] " << e.message << "\n";
+  if (report.omitted) std::cerr << "... and " << report.omitted << " more\n";
+  if (!a.json.empty()) {
+    std::ofstream(a.json) << j.dump(2) << "\n";
+  } else if (report.ok()) {
+    std::cout << j.dump(2) << "\n";
+  }
+  return report.ok() ? 0 : 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  try {
+    if (!parse(argc, argv, a)) return std::cerr << kUsage, 2;
+  } catch (const std::exception&) {
+    return std::cerr << kUsage, 2;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
+  ObjMesh mesh;
+  try {
+    mesh = read_obj(a.mesh);
+    if (!a.seams.empty()) mesh.lines = read_edge_pairs(a.seams);
+  } catch (const std::exception& ex) {
+    std::cerr << "polycube: " << ex.what() << "\n";
+    return 1;
+  }
+  if (a.command == "graph") {
+    LayoutGraphResult r = build_layout_graph(mesh.V, mesh.F, mesh.lines, a.options.graph);
+    Json j = graph_stats(r.graph);
+    if (r.report.ok()) {
+      ColoringResult c = color_arcs(r.graph, mesh.V, mesh.F);
+      r.report.merge(c.report);
+      if (c.report.ok()) {
+        ShapeSpaceResult sp = build_shape_space(r.graph, c.coloring);
+        r.report.merge(sp.report);
+        j["dimension"] = sp.space.dimension();
+      }
+    }
+    return finish(a, j, r.report, elapsed());
+  }
+  const Solution s = solve(mesh.V, mesh.F, mesh.lines, a.options);
+  Json j = solution_stats(s);
+  Report report = s.report;
+  if (s.ok() && !s.validity.valid) report.merge(s.validity.report);
+  if (s.ok() && !a.out.empty()) {
+    try {
+      write_polycube(a.out, s);
+    } catch (const std::exception& ex) {
+      std::cerr << "polycube: " << ex.what() << "\n";
+      return 1;
+    }
+  }
+  return finish(a, j, report, elapsed());
+}

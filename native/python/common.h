@@ -1,0 +1,33 @@
+// Glue shared by the bind_*.cpp files: numpy conversion with shape checks, errors as dicts.
+#pragma once
+
+#include "polycube/types.h"
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+namespace polycube::python {
+
+namespace py = pybind11;
+
+// Copies an (n, cols) numpy array after checking its shape; ValueError names the argument.
+template <class Matrix>
+Matrix to_matrix(const py::handle& obj, const char* name) {
+  using Scalar = typename Matrix::Scalar;
+  constexpr int cols = Matrix::ColsAtCompileTime;
+  auto arr = py::array_t<Scalar, py::array::c_style | py::array::forcecast>::ensure(obj);
+  if (!arr) throw py::value_error(std::string(name) + " must be a numeric array");
+  if (!(arr.ndim() == 2 && arr.shape(1) == cols) && !(arr.ndim() == 1 && arr.shape(0) == 0))
+    throw py::value_error(std::string(name) + " must have shape (n, " + std::to_string(cols) + ")");
+  const Eigen::Index rows = arr.ndim() == 2 ? arr.shape(0) : 0;
+  return Eigen::Map<const Matrix>(arr.data(), rows, cols);
+}
+
+py::dict error_dict(const Error& e);
+py::list error_list(const Report& r);
+// Raises polycube.PolycubeError for the first error, carrying all of them.
+[[noreturn]] void raise(const Report& r);
+
+}  // namespace polycube::python

@@ -1,0 +1,60 @@
+// polycube: numpy in, numpy out. One bind_<stage>() per area; geometry lives in the core.
+#include "common.h"
+
+namespace polycube::python {
+
+void bind_layout_graph(py::module_& m);
+void bind_solve(py::module_& m);
+
+namespace {
+// Leaked on purpose: a static py::object would be destroyed after the interpreter.
+py::object* error_type = nullptr;
+}
+
+py::dict error_dict(const Error& e) {
+  py::dict d;
+  d["code"] = error_code_name(e.code);
+  d["message"] = e.message;
+  d["vertices"] = e.vertices;
+  d["edges"] = e.edges;
+  d["faces"] = e.faces;
+  d["patches"] = e.patches;
+  d["arcs"] = e.arcs;
+  return d;
+}
+
+py::list error_list(const Report& r) {
+  py::list out;
+  for (const Error& e : r.errors) out.append(error_dict(e));
+  return out;
+}
+
+void raise(const Report& r) {
+  const Error& first = r.errors.front();
+  py::object exc = (*error_type)(first.message);
+  exc.attr("code") = error_code_name(first.code);
+  exc.attr("message") = first.message;
+  exc.attr("errors") = error_list(r);
+  exc.attr("omitted") = r.omitted;
+  PyErr_SetObject(error_type->ptr(), exc.ptr());
+  throw py::error_already_set();
+}
+
+}  // namespace polycube::python
+
+void bind_random_polycube(pybind11::module_& m);
+
+PYBIND11_MODULE(polycube, m) {
+  using namespace polycube::python;
+  m.doc() = "Polycube Shape Space: layout graph, coloring, shape space, embedding";
+  m.attr("__version__") = "0.1.0";
+  error_type = new py::object(py::reinterpret_steal<py::object>(
+      PyErr_NewExceptionWithDoc("polycube.PolycubeError",
+                                "Invalid input or infeasible constraints. Attributes: code, "
+                                "message, errors (list of dicts), omitted.",
+                                PyExc_ValueError, nullptr)));
+  m.attr("PolycubeError") = *error_type;
+  bind_layout_graph(m);
+  bind_solve(m);
+  bind_random_polycube(m);
+}

@@ -1,0 +1,528 @@
+#include "polycube/layout_graph.h"
+
+#include "detail/mesh_topology.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace polycube {
+
+using detail::MeshTopology;
+
+namespace {
+
+std::uint64_t edge_key(int a, int b) {
+  if (a > b) std::swap(a, b);
+  return (std::uint64_t(std::uint32_t(a)) << 32) | std::uint32_t(b);
+}
+
+template <class... Args>
+std::string cat(const Args&... args) {
+  std::ostringstream s;
+  (s << ... << args);
+  return s.str();
+}
+
+// Indices listed in a message are capped so the line stays readable.
+std::string list_ids(const std::vector<int>& ids, size_t cap = 8) {
+  std::ostringstream s;
+  for (size_t i = 0; i < ids.size() && i < cap; ++i) s << (i ? ", " : "") << ids[i];
+  if (ids.size() > cap) s << ", ... (" << ids.size() << " in all)";
+  return s.str();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Mesh checks
+// ---------------------------------------------------------------------------------------------
+
+// Structural checks that must pass before topology can be built at all.
+bool check_arrays(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX2i& S,
+                  Report& report) {
+  if (V.rows() == 0 || F.rows() == 0) {
+    report.add({ErrorCode::EmptyMesh,
+                cat("the mesh is empty (", V.rows(), " vertices, ", F.rows(), " triangles)"),
+                {}, {}, {}, {}, {}});
+    return false;
+  }
+  const int nv = int(V.rows());
+  std::vector<int> bad_faces;
+  for (int f = 0; f < F.rows(); ++f)
+    for (int i = 0; i < 3; ++i)
+      if (F(f, i) < 0 || F(f, i) >= nv) { bad_faces.push_back(f); break; }
+  if (!bad_faces.empty())
+    report.add({ErrorCode::IndexOutOfRange,
+                cat(bad_faces.size(), " triangle(s) use a vertex index outside 0..", nv - 1,
+                    ": triangles ", list_ids(bad_faces)),
+                {}, {}, bad_faces, {}, {}});
+  std::vector<std::pair<int, int>> bad_seams;
+  for (int s = 0; s < S.rows(); ++s)
+    if (S(s, 0) < 0 || S(s, 0) >= nv || S(s, 1) < 0 || S(s, 1) >= nv)
+      bad_seams.emplace_back(S(s, 0), S(s, 1));
+  if (!bad_seams.empty())
+    report.add({ErrorCode::IndexOutOfRange,
+                cat(bad_seams.size(), " seam edge(s) use a vertex index outside 0..", nv - 1),
+                {}, bad_seams, {}, {}, {}});
+  std::vector<int> bad_vertices;
+  for (int v = 0; v < nv; ++v)
+    if (!V.row(v).allFinite()) bad_vertices.push_back(v);
+  if (!bad_vertices.empty())
+    report.add({ErrorCode::NonFiniteCoordinate,
+                cat(bad_vertices.size(), " vertex(es) have NaN or infinite coordinates: ",
+                    list_ids(bad_vertices)),
+                bad_vertices, {}, {}, {}, {}});
+  return report.ok();
+}
+
+void check_degenerate(const RowMatrixX3d& V, const RowMatrixX3i& F, double rel_area,
+                      Report& report) {
+  const double diag = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  const double min_area2 = 2.0 * rel_area * diag * diag;
+  const RowMatrixX3d A = triangle_area_vectors(V, F);
+  std::vector<int> faces;
+  for (int f = 0; f < F.rows(); ++f) {
+    const bool repeated = F(f, 0) == F(f, 1) || F(f, 1) == F(f, 2) || F(f, 0) == F(f, 2);
+    if (repeated || A.row(f).norm() <= min_area2) faces.push_back(f);
+  }
+  if (!faces.empty())
+    report.add({ErrorCode::DegenerateTriangle,
+                cat(faces.size(), " triangle(s) have zero area: ", list_ids(faces)), {}, {},
+                faces, {}, {}});
+}
+
+// Boundary, non-manifold and inconsistently oriented edges, one error per kind.
+void check_edges(const MeshTopology& t, Report& report) {
+  std::vector<std::pair<int, int>> open, nonmanifold, flipped;
+  std::vector<int> open_f, nonmanifold_f, flipped_f;
+  for (int h = 0; h < int(t.twin.size()); ++h) {
+    const int a = t.from(h), b = t.to(h);
+    if (a > b && t.count(b, a) > 0) continue;  // report each undirected edge once, from a < b
+    const int ab = t.count(a, b), ba = t.count(b, a);
+    if (ab + ba == 1) {
+      open.emplace_back(a, b), open_f.push_back(MeshTopology::face(h));
+    } else if (ab + ba > 2) {
+      if (t.find(a, b) == h) nonmanifold.emplace_back(a, b), nonmanifold_f.push_back(h / 3);
+    } else if (ab == 2) {
+      if (t.find(a, b) == h) flipped.emplace_back(a, b), flipped_f.push_back(h / 3);
+    }
+  }
+  if (!open.empty())
+    report.add({ErrorCode::OpenMesh,
+                cat("the mesh is not closed: ", open.size(),
+                    " boundary edge(s); fill the holes first"),
+                {}, open, open_f, {}, {}});
+  if (!nonmanifold.empty())
+    report.add({ErrorCode::NonManifoldEdge,
+                cat(nonmanifold.size(), " edge(s) are shared by three or more triangles"), {},
+                nonmanifold, nonmanifold_f, {}, {}});
+  if (!flipped.empty())
+    report.add({ErrorCode::InconsistentOrientation,
+                cat(flipped.size(),
+                    " edge(s) join triangles of opposite orientation; recalculate normals"),
+                {}, flipped, flipped_f, {}, {}});
+}
+
+// A vertex whose triangles form more than one fan (two cones touching at a point).
+void check_vertex_fans(const MeshTopology& t, Report& report) {
+  std::vector<int> bad;
+  for (int v = 0; v < t.num_vertices; ++v) {
+    const int deg = t.out_start[v + 1] - t.out_start[v];
+    if (deg == 0) continue;
+    int h = t.out_he[t.out_start[v]], steps = 0;
+    do {
+      h = t.rotate_ccw(h);
+      ++steps;
+    } while (h >= 0 && h != t.out_he[t.out_start[v]] && steps <= deg);
+    if (h >= 0 && steps != deg) bad.push_back(v);
+  }
+  if (!bad.empty())
+    report.add({ErrorCode::NonManifoldVertex,
+                cat(bad.size(), " vertex(es) are non-manifold (their triangles form several "
+                                "fans): ", list_ids(bad)),
+                bad, {}, {}, {}, {}});
+}
+
+// Connected components of faces across shared edges; labels #F.
+std::vector<int> face_components(const MeshTopology& t, int nf, int& count,
+                                 const std::unordered_set<std::uint64_t>* cut = nullptr) {
+  std::vector<int> label(nf, -1), stack;
+  count = 0;
+  for (int f0 = 0; f0 < nf; ++f0) {
+    if (label[f0] >= 0) continue;
+    label[f0] = count;
+    stack.assign(1, f0);
+    while (!stack.empty()) {
+      const int f = stack.back();
+      stack.pop_back();
+      for (int i = 0; i < 3; ++i) {
+        const int h = 3 * f + i, g = t.twin[h];
+        if (g < 0 || label[g / 3] >= 0) continue;
+        if (cut && cut->count(edge_key(t.from(h), t.to(h)))) continue;
+        label[g / 3] = count;
+        stack.push_back(g / 3);
+      }
+    }
+    ++count;
+  }
+  return label;
+}
+
+void check_components(const MeshTopology& t, int nf, Report& report) {
+  int count = 0;
+  const std::vector<int> label = face_components(t, nf, count);
+  if (count <= 1) return;
+  std::vector<int> size(count, 0);
+  for (int l : label) ++size[l];
+  const int largest = int(std::max_element(size.begin(), size.end()) - size.begin());
+  std::vector<int> faces;
+  for (int f = 0; f < nf; ++f)
+    if (label[f] != largest) faces.push_back(f);
+  report.add({ErrorCode::MultipleComponents,
+              cat("the mesh has ", count, " separate parts; keep one closed surface (",
+                  faces.size(), " triangles are outside the largest part)"),
+              {}, {}, faces, {}, {}});
+}
+
+double signed_volume(const RowMatrixX3d& V, const RowMatrixX3i& F) {
+  double vol = 0;
+  for (int f = 0; f < F.rows(); ++f)
+    vol += V.row(F(f, 0)).dot(V.row(F(f, 1)).cross(V.row(F(f, 2))));
+  return vol / 6.0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Graph construction
+// ---------------------------------------------------------------------------------------------
+
+struct Seams {
+  std::unordered_set<std::uint64_t> keys;
+  std::vector<std::vector<int>> adj;  // #V seam neighbours
+};
+
+Seams collect_seams(const MeshTopology& t, const RowMatrixX2i& S, Report& report) {
+  Seams seams;
+  seams.adj.resize(t.num_vertices);
+  std::vector<std::pair<int, int>> missing;
+  for (int s = 0; s < S.rows(); ++s) {
+    const int a = S(s, 0), b = S(s, 1);
+    if (a == b || (t.find(a, b) < 0 && t.find(b, a) < 0)) {
+      missing.emplace_back(a, b);
+      continue;
+    }
+    if (!seams.keys.insert(edge_key(a, b)).second) continue;
+    seams.adj[a].push_back(b);
+    seams.adj[b].push_back(a);
+  }
+  if (!missing.empty())
+    report.add({ErrorCode::SeamNotMeshEdge,
+                cat(missing.size(), " seam pair(s) are not edges of the mesh"), {}, missing,
+                {}, {}, {}});
+  return seams;
+}
+
+void check_seam_valence(const Seams& seams, Report& report) {
+  std::vector<int> ends, crossings;
+  for (int v = 0; v < int(seams.adj.size()); ++v) {
+    const size_t d = seams.adj[v].size();
+    if (d == 1) ends.push_back(v);
+    if (d >= 4) crossings.push_back(v);
+  }
+  if (!ends.empty())
+    report.add({ErrorCode::BadSeamValence,
+                cat(ends.size(), " seam(s) end in the middle of the surface at vertex(es) ",
+                    list_ids(ends), "; every seam must run from node to node"),
+                ends, {}, {}, {}, {}});
+  if (!crossings.empty())
+    report.add({ErrorCode::BadSeamValence,
+                cat(crossings.size(), " vertex(es) have 4 or more seam edges (",
+                    list_ids(crossings), "); a node needs exactly 3"),
+                crossings, {}, {}, {}, {}});
+}
+
+// Outgoing seam half-edges around vertex v, counter-clockwise from outside.
+std::vector<int> seam_halfedges_ccw(const MeshTopology& t, const Seams& seams, int v) {
+  std::vector<int> out;
+  const int h0 = t.out_he[t.out_start[v]];
+  int h = h0;
+  do {
+    if (seams.keys.count(edge_key(v, t.to(h)))) out.push_back(h);
+    h = t.rotate_ccw(h);
+  } while (h != h0);
+  return out;
+}
+
+// Walk the seam chain starting with the step v0 -> v1 until it reaches a node (valence 3).
+std::vector<int> walk_chain(const Seams& seams, int v0, int v1) {
+  std::vector<int> chain = {v0, v1};
+  while (seams.adj[chain.back()].size() == 2 && chain.back() != v0) {
+    const auto& n = seams.adj[chain.back()];
+    chain.push_back(n[0] == chain[chain.size() - 2] ? n[1] : n[0]);
+  }
+  return chain;
+}
+
+// Arcs between nodes, in node order and counter-clockwise order at each node; seam loops
+// with no node are reported.
+void trace_arcs(const MeshTopology& t, const Seams& seams, LayoutGraph& g,
+                const std::vector<int>& node_of, Report& report) {
+  std::unordered_set<std::uint64_t> used;
+  g.node_arcs.assign(g.nodes.size(), {-1, -1, -1});
+  std::vector<int> self_loops;
+  for (int n = 0; n < g.num_nodes(); ++n) {
+    const std::vector<int> hs = seam_halfedges_ccw(t, seams, g.nodes[n]);
+    for (int i = 0; i < 3; ++i) {
+      const int a = t.from(hs[i]), b = t.to(hs[i]);
+      if (used.count(edge_key(a, b))) continue;
+      Arc arc;
+      arc.vertices = walk_chain(seams, a, b);
+      for (size_t k = 0; k + 1 < arc.vertices.size(); ++k)
+        used.insert(edge_key(arc.vertices[k], arc.vertices[k + 1]));
+      arc.u = n;
+      arc.v = node_of[arc.vertices.back()];
+      if (arc.v == n) self_loops.push_back(int(g.arcs.size()));
+      g.arcs.push_back(std::move(arc));
+    }
+  }
+  // Fill node_arcs in counter-clockwise order: match each outgoing seam half-edge to its arc.
+  std::unordered_map<std::uint64_t, int> first_edge_arc;
+  for (int a = 0; a < g.num_arcs(); ++a) {
+    const auto& vs = g.arcs[a].vertices;
+    first_edge_arc[edge_key(vs[0], vs[1])] = a;
+    first_edge_arc[edge_key(vs[vs.size() - 1], vs[vs.size() - 2])] = a;
+  }
+  for (int n = 0; n < g.num_nodes(); ++n) {
+    const std::vector<int> hs = seam_halfedges_ccw(t, seams, g.nodes[n]);
+    for (int i = 0; i < 3; ++i) g.node_arcs[n][i] = first_edge_arc.at(edge_key(t.from(hs[i]), t.to(hs[i])));
+  }
+  for (int a : self_loops) {
+    const Arc& arc = g.arcs[a];
+    std::vector<std::pair<int, int>> edges;
+    for (size_t k = 0; k + 1 < arc.vertices.size(); ++k)
+      edges.emplace_back(arc.vertices[k], arc.vertices[k + 1]);
+    report.add({ErrorCode::SelfLoopArc,
+                cat("the seam arc starting at vertex ", arc.vertices[0],
+                    " returns to the same node; split it with another node"),
+                {arc.vertices[0]}, edges, {}, {}, {a}});
+  }
+  // Seam edges never reached from a node form closed loops without nodes.
+  std::vector<char> seen(t.num_vertices, 0);
+  for (int v = 0; v < t.num_vertices; ++v) {
+    if (seams.adj[v].size() != 2 || seen[v]) continue;
+    if (used.count(edge_key(v, seams.adj[v][0]))) continue;
+    std::vector<int> chain = walk_chain(seams, v, seams.adj[v][0]);
+    if (chain.back() != v) continue;  // reaches a bad-valence vertex; reported already
+    std::vector<std::pair<int, int>> edges;
+    for (size_t k = 0; k + 1 < chain.size(); ++k) {
+      seen[chain[k]] = 1;
+      used.insert(edge_key(chain[k], chain[k + 1]));
+      edges.emplace_back(chain[k], chain[k + 1]);
+    }
+    chain.pop_back();
+    report.add({ErrorCode::SeamLoopWithoutNode,
+                cat("a closed seam loop through vertex ", v, " (", chain.size(),
+                    " vertices) has no node; a loop needs nodes where other arcs meet it"),
+                chain, edges, {}, {}, {}});
+  }
+}
+
+// Left and right patches of each arc, loops per patch, node_patches.
+void build_loops(const MeshTopology& t, LayoutGraph& g) {
+  for (Arc& arc : g.arcs) {
+    const int h = t.find(arc.vertices[0], arc.vertices[1]);
+    arc.left = g.face_patch[h / 3];
+    arc.right = g.face_patch[t.twin[h] / 3];
+  }
+  g.node_patches.assign(g.nodes.size(), {-1, -1, -1});
+  for (int n = 0; n < g.num_nodes(); ++n)
+    for (int i = 0; i < 3; ++i) {
+      const Arc& arc = g.arcs[g.node_arcs[n][i]];
+      // The face counter-clockwise after the outgoing seam half-edge lies left of it.
+      g.node_patches[n][i] = arc.u == n && arc.v != n ? arc.left : arc.right;
+    }
+  // Arc sides (arc, dir) with the patch on the left, chained node to node.
+  std::vector<std::array<char, 2>> used(g.arcs.size(), {0, 0});
+  for (int a0 = 0; a0 < g.num_arcs(); ++a0)
+    for (int d0 : {+1, -1}) {
+      if (used[a0][d0 < 0]) continue;
+      Loop loop;
+      int a = a0, d = d0;
+      while (!used[a][d < 0]) {
+        used[a][d < 0] = 1;
+        const Arc& arc = g.arcs[a];
+        loop.arcs.push_back(a);
+        loop.dirs.push_back(d);
+        loop.nodes.push_back(d > 0 ? arc.u : arc.v);
+        const int n = d > 0 ? arc.v : arc.u;
+        const auto& na = g.node_arcs[n];
+        const int j = int(std::find(na.begin(), na.end(), a) - na.begin());
+        a = na[(j + 2) % 3];
+        d = g.arcs[a].u == n ? +1 : -1;
+      }
+      const int p = d0 > 0 ? g.arcs[a0].left : g.arcs[a0].right;
+      g.patches[p].loops.push_back(std::move(loop));
+    }
+}
+
+// Loop area vector from the mesh chain, to pick the outer loop (largest area along the
+// patch's mean normal). Inner loops keep arc order for determinism.
+void order_loops(const RowMatrixX3d& V, const RowMatrixX3d& normals, LayoutGraph& g) {
+  for (int p = 0; p < g.num_patches(); ++p) {
+    auto& loops = g.patches[p].loops;
+    if (loops.size() < 2) continue;
+    std::vector<double> area(loops.size(), 0.0);
+    for (size_t l = 0; l < loops.size(); ++l) {
+      Eigen::Vector3d A = Eigen::Vector3d::Zero();
+      for (size_t i = 0; i < loops[l].arcs.size(); ++i) {
+        const auto& vs = g.arcs[loops[l].arcs[i]].vertices;
+        for (size_t k = 0; k + 1 < vs.size(); ++k) {
+          const size_t a = loops[l].dirs[i] > 0 ? k : vs.size() - 1 - k;
+          const size_t b = loops[l].dirs[i] > 0 ? k + 1 : vs.size() - 2 - k;
+          A += V.row(vs[a]).cross(V.row(vs[b])).transpose();
+        }
+      }
+      area[l] = A.dot(normals.row(p));
+    }
+    const size_t outer = std::max_element(area.begin(), area.end()) - area.begin();
+    std::rotate(loops.begin(), loops.begin() + outer, loops.begin() + outer + 1);
+  }
+}
+
+// Euler characteristic per patch from faces, boundary half-edges and interior vertices:
+// a disk with b holes has chi = 2 - b; less means a handle.
+void check_patch_topology(const MeshTopology& t, const Seams& seams, const LayoutGraph& g,
+                          Report& report) {
+  const int np = g.num_patches();
+  std::vector<long> faces(np, 0), boundary(np, 0), interior(np, 0);
+  for (int f = 0; f < int(g.face_patch.size()); ++f) {
+    const int p = g.face_patch[f];
+    ++faces[p];
+    for (int i = 0; i < 3; ++i)
+      if (seams.keys.count(edge_key(t.from(3 * f + i), t.to(3 * f + i)))) ++boundary[p];
+  }
+  for (int v = 0; v < t.num_vertices; ++v)
+    if (seams.adj[v].empty() && t.out_start[v + 1] > t.out_start[v])
+      ++interior[g.face_patch[t.out_he[t.out_start[v]] / 3]];
+  for (int p = 0; p < np; ++p) {
+    const long chi = interior[p] + boundary[p] - (3 * faces[p] + boundary[p]) / 2 + faces[p];
+    const long b = long(g.patches[p].loops.size());
+    if (chi < 2 - b) {
+      const long handles = (2 - b - chi) / 2;
+      report.add({ErrorCode::PatchWithHandle,
+                  cat("patch ", p, " has ", handles, " handle(s): a face of a polycube must be "
+                      "a disk, possibly with holes; add arcs that cut around the handle"),
+                  {}, {}, g.patches[p].faces, {p}, {}});
+    }
+  }
+}
+
+void check_graph(const LayoutGraph& g, Report& report) {
+  for (int a = 0; a < g.num_arcs(); ++a) {
+    const Arc& arc = g.arcs[a];
+    if (arc.left != arc.right || arc.u == arc.v) continue;
+    std::vector<std::pair<int, int>> edges;
+    for (size_t k = 0; k + 1 < arc.vertices.size(); ++k)
+      edges.emplace_back(arc.vertices[k], arc.vertices[k + 1]);
+    report.add({ErrorCode::SameSideArc,
+                cat("the arc from vertex ", arc.vertices.front(), " to vertex ",
+                    arc.vertices.back(), " has patch ", arc.left,
+                    " on both sides; it must separate two different faces"),
+                {arc.vertices.front(), arc.vertices.back()}, edges, {}, {arc.left}, {a}});
+  }
+  for (int p = 0; p < g.num_patches(); ++p)
+    for (const Loop& loop : g.patches[p].loops) {
+      if (loop.nodes.size() % 2 == 0) continue;
+      std::vector<int> verts;
+      for (int n : loop.nodes) verts.push_back(g.nodes[n]);
+      report.add({ErrorCode::OddPatchValence,
+                  cat("patch ", p, " has a boundary loop with ", loop.nodes.size(),
+                      " corners; every loop needs an even number (Def. 3.1)"),
+                  verts, {}, g.patches[p].faces, {p}, loop.arcs});
+    }
+  if (g.num_patches() < 4)
+    report.add({ErrorCode::TooFewPatches,
+                cat("the seams cut the surface into ", g.num_patches(),
+                    " patch(es); a polycube needs at least 4"),
+                {}, {}, {}, {}, {}});
+}
+
+}  // namespace
+
+int Patch::valence() const {
+  int n = 0;
+  for (const Loop& l : loops) n += int(l.nodes.size());
+  return n;
+}
+
+bool LayoutGraph::euler_check() const {
+  return num_arcs() == 3 * num_patches() - 3 * inner_loops - 6 + 6 * genus;
+}
+
+RowMatrixX3d triangle_area_vectors(const RowMatrixX3d& V, const RowMatrixX3i& F) {
+  RowMatrixX3d A(F.rows(), 3);
+  for (int f = 0; f < F.rows(); ++f)
+    A.row(f) = (V.row(F(f, 1)) - V.row(F(f, 0))).cross(V.row(F(f, 2)) - V.row(F(f, 0)));
+  return A;
+}
+
+RowMatrixX3d patch_mean_normals(const LayoutGraph& graph, const RowMatrixX3d& V,
+                                const RowMatrixX3i& F) {
+  RowMatrixX3d N = RowMatrixX3d::Zero(graph.num_patches(), 3);
+  const RowMatrixX3d A = triangle_area_vectors(V, F);
+  for (int f = 0; f < F.rows(); ++f) N.row(graph.face_patch[f]) += A.row(f);
+  for (int p = 0; p < N.rows(); ++p)
+    if (N.row(p).norm() > 0) N.row(p).normalize();
+  return N;
+}
+
+LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& F,
+                                     const RowMatrixX2i& S, const LayoutGraphOptions& options) {
+  LayoutGraphResult result;
+  Report& report = result.report;
+  report.max_errors = options.max_errors;
+  if (!check_arrays(V, F, S, report)) return result;
+
+  const MeshTopology t = detail::build_topology(F, int(V.rows()));
+  check_degenerate(V, F, options.degenerate_area, report);
+  check_edges(t, report);
+  if (!report.ok()) return result;  // fans and components need a closed oriented manifold
+  check_vertex_fans(t, report);
+  check_components(t, int(F.rows()), report);
+  if (!report.ok()) return result;
+  if (signed_volume(V, F) < 0)
+    report.add({ErrorCode::InconsistentOrientation,
+                "the triangles face inward; recalculate normals to point outside", {}, {}, {},
+                {}, {}});
+
+  const Seams seams = collect_seams(t, S, report);
+  check_seam_valence(seams, report);
+  LayoutGraph& g = result.graph;
+  std::vector<int> node_of(V.rows(), -1);
+  for (int v = 0; v < V.rows(); ++v)
+    if (seams.adj[v].size() == 3) node_of[v] = int(g.nodes.size()), g.nodes.push_back(v);
+  if (!report.ok()) return result;  // chains need valences 2 and 3 only
+
+  int num_patches = 0;
+  const std::vector<int> label = face_components(t, int(F.rows()), num_patches, &seams.keys);
+  g.face_patch = Eigen::Map<const Eigen::VectorXi>(label.data(), Eigen::Index(label.size()));
+  g.patches.resize(num_patches);
+  for (int f = 0; f < F.rows(); ++f) g.patches[label[f]].faces.push_back(f);
+
+  trace_arcs(t, seams, g, node_of, report);
+  if (!report.ok()) return result;
+  build_loops(t, g);
+  order_loops(V, patch_mean_normals(g, V, F), g);
+  for (const Patch& p : g.patches) g.inner_loops += int(p.loops.size()) - 1;
+  const long chi = long(V.rows()) - long(F.rows()) * 3 / 2 + long(F.rows());
+  g.genus = int((2 - chi) / 2);
+
+  check_graph(g, report);
+  check_patch_topology(t, seams, g, report);
+  return result;
+}
+
+}  // namespace polycube

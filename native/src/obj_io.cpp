@@ -1,0 +1,109 @@
+#include "polycube/obj_io.h"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace polycube {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& path, long line, const std::string& what) {
+  throw std::runtime_error(path + ":" + std::to_string(line) + ": " + what);
+}
+
+// OBJ indices are 1-based, negative ones count back from the last vertex; "v/vt/vn" allowed.
+int parse_index(const std::string& token, long num_vertices) {
+  const long i = std::stol(token.substr(0, token.find('/')));
+  return int(i < 0 ? num_vertices + i : i - 1);
+}
+
+template <class Rows>
+auto to_matrix(const std::vector<Rows>& rows) {
+  using Scalar = typename Rows::value_type;
+  constexpr int Cols = int(std::tuple_size<Rows>::value);
+  Eigen::Matrix<Scalar, Eigen::Dynamic, Cols, Eigen::RowMajor> M(rows.size(), Cols);
+  for (size_t r = 0; r < rows.size(); ++r)
+    for (int c = 0; c < Cols; ++c) M(r, c) = rows[r][c];
+  return M;
+}
+
+}  // namespace
+
+ObjMesh read_obj(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::vector<std::array<double, 3>> verts;
+  std::vector<std::array<int, 3>> tris;
+  std::vector<std::array<int, 2>> lines;
+  std::string text, tag;
+  for (long ln = 1; std::getline(in, text); ++ln) {
+    std::istringstream s(text);
+    if (!(s >> tag) || tag[0] == '#') continue;
+    try {
+      if (tag == "v") {
+        std::array<double, 3> p;
+        if (!(s >> p[0] >> p[1] >> p[2])) fail(path, ln, "a vertex needs three coordinates");
+        verts.push_back(p);
+      } else if (tag == "f" || tag == "l") {
+        std::vector<int> ids;
+        for (std::string tok; s >> tok;) ids.push_back(parse_index(tok, long(verts.size())));
+        if (tag == "f") {
+          if (ids.size() < 3) fail(path, ln, "a face needs at least three vertices");
+          for (size_t k = 1; k + 1 < ids.size(); ++k) tris.push_back({ids[0], ids[k], ids[k + 1]});
+        } else {
+          if (ids.size() < 2) fail(path, ln, "a line needs at least two vertices");
+          for (size_t k = 0; k + 1 < ids.size(); ++k) lines.push_back({ids[k], ids[k + 1]});
+        }
+      }
+    } catch (const std::invalid_argument&) {
+      fail(path, ln, "cannot parse '" + text + "'");
+    } catch (const std::out_of_range&) {
+      fail(path, ln, "number out of range in '" + text + "'");
+    }
+  }
+  return {to_matrix(verts), to_matrix(tris), to_matrix(lines)};
+}
+
+RowMatrixX2i read_edge_pairs(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::vector<std::array<int, 2>> pairs;
+  std::string text;
+  for (long ln = 1; std::getline(in, text); ++ln) {
+    text = text.substr(0, text.find('#'));
+    std::istringstream s(text);
+    std::array<int, 2> e;
+    if (!(s >> e[0])) continue;
+    std::string rest;
+    if (!(s >> e[1]) || (s >> rest)) fail(path, ln, "expected two vertex indices 'i j'");
+    pairs.push_back(e);
+  }
+  return to_matrix(pairs);
+}
+
+void write_obj(const std::string& path, const RowMatrixX3d& V,
+               const std::vector<std::vector<int>>& polygons, const RowMatrixX2i& lines) {
+  std::FILE* out = std::fopen(path.c_str(), "w");
+  if (!out) throw std::runtime_error(path + ": cannot write");
+  for (int v = 0; v < V.rows(); ++v)
+    std::fprintf(out, "v %.17g %.17g %.17g\n", V(v, 0), V(v, 1), V(v, 2));
+  for (const auto& poly : polygons) {
+    std::fputc('f', out);
+    for (int v : poly) std::fprintf(out, " %d", v + 1);
+    std::fputc('\n', out);
+  }
+  for (int l = 0; l < lines.rows(); ++l)
+    std::fprintf(out, "l %d %d\n", lines(l, 0) + 1, lines(l, 1) + 1);
+  if (std::fclose(out) != 0) throw std::runtime_error(path + ": write failed");
+}
+
+void write_obj(const std::string& path, const RowMatrixX3d& V, const RowMatrixX3i& F,
+               const RowMatrixX2i& lines) {
+  std::vector<std::vector<int>> polys(F.rows());
+  for (int f = 0; f < F.rows(); ++f) polys[f] = {F(f, 0), F(f, 1), F(f, 2)};
+  write_obj(path, V, polys, lines);
+}
+
+}  // namespace polycube

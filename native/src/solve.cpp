@@ -1,0 +1,63 @@
+#include "polycube/solve.h"
+
+#include <chrono>
+
+namespace polycube {
+
+namespace {
+
+class StageTimer {
+ public:
+  explicit StageTimer(std::map<std::string, double>& out) : out_(out) {}
+  void lap(const std::string& stage) {
+    const auto now = std::chrono::steady_clock::now();
+    out_[stage] = std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+  }
+
+ private:
+  std::map<std::string, double>& out_;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+// Degeneracy left after the separation rounds is reported through `validity`, not as a
+// failure: sliders and "Make valid" start from such results.
+bool is_fatal(const Report& report) {
+  for (const Error& e : report.errors)
+    if (e.code != ErrorCode::SelfIntersection && e.code != ErrorCode::ZeroLengthArc) return true;
+  return false;
+}
+
+}  // namespace
+
+Solution solve(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX2i& S,
+               const SolveOptions& options) {
+  Solution sol;
+  StageTimer timer(sol.time_ms);
+  LayoutGraphResult graph = build_layout_graph(V, F, S, options.graph);
+  timer.lap("layout_graph");
+  sol.graph = std::move(graph.graph);
+  if (!graph.report.ok()) return sol.report = graph.report, sol;
+
+  ColoringResult coloring = color_arcs(sol.graph, V, F, options.coloring);
+  timer.lap("coloring");
+  if (!coloring.report.ok()) return sol.report = coloring.report, sol;
+
+  ShapeSpaceResult space = build_shape_space(sol.graph, coloring.coloring);
+  timer.lap("shape_space");
+  if (!space.report.ok()) return sol.report = space.report, sol;
+
+  EmbeddingResult emb = embed(sol.graph, coloring.coloring, V, F, options.embedding);
+  timer.lap("embedding");
+  sol.embedding = std::move(emb.embedding);
+  if (is_fatal(emb.report)) return sol.report = emb.report, sol;
+
+  sol.polycube = build_polycube(sol.graph, sol.embedding.space, sol.embedding.offsets);
+  timer.lap("polycube");
+  sol.validity = check_validity(sol.graph, sol.embedding.space, sol.embedding.offsets,
+                                {options.embedding.min_length});
+  timer.lap("validity");
+  return sol;
+}
+
+}  // namespace polycube
