@@ -1,0 +1,823 @@
+# Operators under bpy.ops.polycube.*: thin wrappers that read the mesh (mesh_io), call the
+# native core, store results on Object.polycube and write the polycube object back.
+#
+# Every operator works from Object and Edit Mode, reports with self.report, returns
+# {'CANCELLED'} on failure and is one undo step. Helpers take the objects they work on as
+# arguments; nothing here reads the global bpy.context.
+
+import hashlib
+import json
+import time
+
+import bpy
+import numpy as np
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
+from mathutils import Matrix
+
+from . import mesh_io, native
+
+AXIS_NAMES = "XYZ"
+AXIS_COLORS = ((0.80, 0.14, 0.12, 1.0), (0.18, 0.62, 0.20, 1.0), (0.15, 0.32, 0.85, 1.0))
+INVALID_COLOR = (1.0, 0.80, 0.05, 1.0)
+INVALID_MATERIAL = 3
+
+# Solutions of the core, keyed by the solve key stored on the source (not saved in the .blend;
+# rebuilt by re-solving with the stored inputs when first needed).
+_CACHE = {}
+_CACHE_SIZE = 16
+_suspend_updates = 0
+
+
+# ---------------------------------------------------------------------------------------------
+# Source / polycube object resolution and checks
+
+def source_of(obj):
+    """The mesh a polycube object came from, or the object itself."""
+    if obj is not None and obj.type == 'MESH':
+        src = obj.polycube.source_object
+        if src is not None and src.type == 'MESH':
+            return src
+    return obj
+
+
+def object_problem(obj):
+    """A message when `obj` cannot be used as a source mesh, else None."""
+    if obj is None:
+        return "No active object: select a mesh object with a seam graph"
+    if obj.type != 'MESH':
+        return "'%s' is a %s object, not a mesh: select a mesh object" % (
+            obj.name, obj.type.lower().replace("_", " "))
+    return None
+
+
+def native_problem():
+    if native.module() is None and native.load() is None:
+        return native.error() or "native module 'polycube' is not loaded"
+    return None
+
+
+def read_source_checked(obj):
+    """(data, warnings, error). Syncs Edit Mode, refuses empty meshes, warns on modifiers."""
+    warnings = []
+    data = mesh_io.read_source(obj)
+    if len(data["V"]) == 0 or len(data["F"]) == 0:
+        return None, warnings, "Mesh '%s' is empty: it has no vertices or faces" % obj.name
+    if len(obj.modifiers):
+        warnings.append("'%s' has %d modifier(s): using the base mesh, modifiers are ignored"
+                        % (obj.name, len(obj.modifiers)))
+    return data, warnings, None
+
+
+def _error_elements(err, data):
+    """Map an error dict of the core onto Blender element indices of the source mesh."""
+    verts = sorted(set(int(v) for v in err.get("vertices", ()) if 0 <= int(v) < len(data["V"])))
+    pairs = np.asarray(list(err.get("edges", ())), dtype=np.int64).reshape(-1, 2)
+    eids = mesh_io.edge_ids_of_pairs(data["edges"], pairs)
+    edges = sorted(set(int(e) for e in eids if e >= 0))
+    tris = np.asarray(list(err.get("faces", ())), dtype=np.int64)
+    tris = tris[(tris >= 0) & (tris < len(data["tri_polygon"]))]
+    faces = sorted(set(int(f) for f in data["tri_polygon"][tris]))
+    return {"vertices": verts, "edges": edges, "faces": faces,
+            "patches": [int(p) for p in err.get("patches", ())],
+            "arcs": [int(a) for a in err.get("arcs", ())]}
+
+
+def store_problems(settings, errors, omitted, data):
+    settings.problems.clear()
+    for err in errors:
+        item = settings.problems.add()
+        item.code = str(err.get("code", ""))
+        item.message = str(err.get("message", ""))
+        item.elements = json.dumps(_error_elements(err, data) if data is not None else {})
+    settings.problems_omitted = int(omitted)
+    settings.active_problem = 0
+
+
+def store_stats(settings, info):
+    for key in ("nodes", "arcs", "patches", "genus", "inner_loops", "dimension"):
+        setattr(settings, key, int(info.get(key, 0) if isinstance(info, dict)
+                                   else getattr(info, key)))
+
+
+def load_state(settings):
+    if not settings.state_json:
+        return None
+    try:
+        return json.loads(settings.state_json)
+    except ValueError:
+        return None
+
+
+def _solve_key(state):
+    inputs = {k: state[k] for k in sorted(state) if k != "offsets"}
+    return hashlib.sha1(json.dumps(inputs, sort_keys=True).encode()).hexdigest()
+
+
+def _solve(data, state, target_offsets=None, refit=False):
+    """Call polycube.solve with the inputs in `state` (frame/permutation fixed unless refit)."""
+    pc = native.module()
+    kwargs = dict(energy=state["energy"], min_length=state["min_length"],
+                  lengths=[(int(a), float(l)) for a, l in state["lengths"]],
+                  separations=[(int(i), int(j), float(lo)) for i, j, lo in state["separations"]])
+    if not refit and state.get("frame"):
+        fr = state["frame"]
+        kwargs.update(frame={"rotation": np.asarray(fr["rotation"], dtype=np.float64),
+                             "scale": float(fr["scale"]),
+                             "translation": np.asarray(fr["translation"], dtype=np.float64)},
+                      permutation=[int(p) for p in state["permutation"]],
+                      fit_rotation=False, try_permutations=False)
+    if target_offsets is not None:
+        kwargs["target_offsets"] = np.asarray(target_offsets, dtype=np.float64)
+    return pc.solve(data["V"], data["F"], data["seams"], **kwargs)
+
+
+def _entry_of(solution):
+    polygon_patch = np.asarray(solution.polygon_patch, dtype=np.int64)
+    patch_axis = np.asarray(solution.patch_axis, dtype=np.int64)
+    return {"solution": solution, "polygon_patch": polygon_patch,
+            "polygon_axis": patch_axis[polygon_patch] if len(polygon_patch) else polygon_patch,
+            "patch_axis": patch_axis, "dimension": int(solution.dimension)}
+
+
+def _cache_put(key, entry):
+    _CACHE.pop(key, None)
+    _CACHE[key] = entry
+    while len(_CACHE) > _CACHE_SIZE:
+        _CACHE.pop(next(iter(_CACHE)))
+
+
+def get_solution(src):
+    """(entry, message): the Solution of the last Generate of `src`, rebuilt by re-solving with
+    the stored frame, permutation and constraints when it is not in memory (after reopening
+    the file or undo)."""
+    settings = src.polycube
+    state = load_state(settings)
+    if state is None:
+        return None, "No polycube yet: click Generate Polycube"
+    key = _solve_key(state)
+    entry = _CACHE.get(key)
+    if entry is not None:
+        return entry, ""
+    problem = native_problem()
+    if problem:
+        return None, problem
+    data = mesh_io.read_source(src)
+    if len(data["V"]) == 0:
+        return None, "Mesh '%s' is empty: click Generate Polycube" % src.name
+    if mesh_io.fingerprint(data) != state["fingerprint"]:
+        return None, ("Mesh '%s' changed since the last Generate: click Generate Polycube"
+                      % src.name)
+    pc = native.module()
+    try:
+        sol = _solve(data, state, target_offsets=state.get("target_offsets"))
+    except (pc.PolycubeError, ValueError) as exc:
+        return None, "Could not rebuild the polycube: %s" % _message_of(exc)
+    entry = _entry_of(sol)
+    stored = np.asarray(state.get("offsets", []), dtype=np.float64)
+    offsets = np.asarray(sol.offsets, dtype=np.float64)
+    entry["rebuild_deviation"] = (float(np.abs(stored - offsets).max())
+                                  if stored.shape == offsets.shape and len(stored) else 0.0)
+    _cache_put(key, entry)
+    return entry, ""
+
+
+def _message_of(exc):
+    return getattr(exc, "message", None) or str(exc)
+
+
+def coefficient_values(settings):
+    c = np.zeros(len(settings.coefficients), dtype=np.float64)
+    if len(c):
+        settings.coefficients.foreach_get("value", c)
+    return c
+
+
+# ---------------------------------------------------------------------------------------------
+# The polycube object
+
+def _material(name, color, use_attribute):
+    mat = bpy.data.materials.get(name)
+    if mat is None:
+        mat = bpy.data.materials.new(name)
+        mat.diffuse_color = color
+        mat.use_nodes = True
+        nt = mat.node_tree
+        bsdf = next((n for n in nt.nodes if n.type == 'BSDF_PRINCIPLED'), None)
+        if bsdf is not None:
+            bsdf.inputs["Base Color"].default_value = color
+            bsdf.inputs["Roughness"].default_value = 0.6
+            if use_attribute:
+                attr = nt.nodes.new("ShaderNodeAttribute")
+                attr.attribute_type = 'GEOMETRY'
+                attr.attribute_name = "axis_color"
+                attr.location = (bsdf.location.x - 250, bsdf.location.y)
+                nt.links.new(attr.outputs["Color"], bsdf.inputs["Base Color"])
+    return mat
+
+
+def _polycube_materials():
+    mats = [_material("Polycube %s" % AXIS_NAMES[i], AXIS_COLORS[i], True) for i in range(3)]
+    mats.append(_material("Polycube invalid", INVALID_COLOR, False))
+    return mats
+
+
+def polycube_matrix(src, frame):
+    R = Matrix([list(map(float, row)) for row in frame["rotation"]]).to_4x4()
+    T = Matrix.Translation([float(x) for x in frame["translation"]])
+    S = Matrix.Scale(float(frame["scale"]), 4)
+    return src.matrix_world @ T @ R @ S
+
+
+def write_polycube_object(src, entry, frame):
+    """Create or update `<source>_polycube` from the solution (topology and positions)."""
+    sol = entry["solution"]
+    settings = src.polycube
+    obj = settings.polycube_object
+    if obj is None or obj.type != 'MESH':
+        name = "%s_polycube" % src.name
+        obj = bpy.data.objects.get(name)
+        if obj is None or obj.type != 'MESH':
+            obj = bpy.data.objects.new(name, bpy.data.meshes.new(name))
+    mesh = obj.data
+    mesh_io.build_polygon_mesh(mesh, sol.node_positions, list(sol.polygons))
+    arc_of_edge = np.full(len(mesh.edges), -1, dtype=np.int32)
+    arc_nodes = np.asarray(sol.arc_nodes, dtype=np.int64).reshape(-1, 2)
+    ids = mesh_io.edge_ids_of_pairs(mesh_io.edge_pairs(mesh), arc_nodes)
+    hit = ids >= 0
+    arc_of_edge[ids[hit]] = np.flatnonzero(hit)
+    mesh_io.set_int_attribute(mesh, "arc", 'EDGE', arc_of_edge)
+    mesh_io.set_int_attribute(mesh, "patch", 'FACE', entry["polygon_patch"])
+    mesh_io.set_int_attribute(mesh, "node_vertex", 'POINT', np.asarray(sol.node_vertices))
+    colors = np.asarray(AXIS_COLORS, dtype=np.float32)[entry["polygon_axis"]]
+    mesh_io.set_face_color_attribute(mesh, "axis_color", colors)
+    if len(mesh.materials) != 4:
+        mesh.materials.clear()
+        for m in _polycube_materials():
+            mesh.materials.append(m)
+    mesh_io.set_material_indices(mesh, entry["polygon_axis"])
+    for coll in src.users_collection:
+        if obj.name not in coll.objects:
+            coll.objects.link(obj)
+    obj.matrix_world = polycube_matrix(src, frame)
+    obj.polycube.source_object = src
+    settings.polycube_object = obj
+    return obj
+
+
+def apply_coefficients(src):
+    """Move the polycube object to the current slider values (evaluate + foreach_set, no
+    re-solve) and update the validity flags and the colours of offending faces."""
+    settings = src.polycube
+    obj = settings.polycube_object
+    if obj is None or obj.type != 'MESH':
+        settings.slider_message = "No polycube object: click Generate Polycube"
+        return False
+    entry, msg = get_solution(src)
+    if entry is None:
+        settings.slider_message = msg
+        return False
+    sol = entry["solution"]
+    c = coefficient_values(settings)
+    if len(c) != entry["dimension"]:
+        settings.slider_message = "Sliders do not match the polycube: click Generate Polycube"
+        return False
+    if obj.mode == 'EDIT':
+        settings.slider_message = "Leave Edit Mode of '%s' to see the sliders" % obj.name
+        return False
+    mesh = obj.data
+    positions = sol.evaluate(c)
+    if len(mesh.vertices) != len(positions) or len(mesh.polygons) != len(entry["polygon_axis"]):
+        settings.slider_message = ("'%s' was edited: click Generate Polycube to rebuild it"
+                                   % obj.name)
+        return False
+    mesh_io.set_positions(mesh, positions)
+    report = sol.check(c)
+    ok = bool(report["valid"])
+    bad = set(int(p) for p in report.get("bad_faces", ()))
+    for i, j in report.get("touching_faces", ()):
+        bad.update((int(i), int(j)))
+    for err in report.get("errors", ()):
+        bad.update(int(p) for p in err.get("patches", ()))
+    mat = entry["polygon_axis"].copy()
+    if bad:
+        mat[np.isin(entry["polygon_patch"], np.fromiter(bad, dtype=np.int64))] = INVALID_MATERIAL
+    mesh_io.set_material_indices(mesh, mat)
+    settings.slider_valid = ok
+    settings.valid = ok
+    if ok:
+        settings.slider_message = ""
+    else:
+        parts = []
+        if len(report.get("zero_arcs", ())):
+            parts.append("%d zero-length arc(s)" % len(report["zero_arcs"]))
+        if len(report.get("touching_faces", ())):
+            parts.append("%d touching face pair(s)" % len(report["touching_faces"]))
+        if len(report.get("bad_faces", ())):
+            parts.append("%d crossing face(s)" % len(report["bad_faces"]))
+        settings.slider_message = ("Outside the valid region: %s. Click Make Valid"
+                                   % (", ".join(parts) or "invalid polycube"))
+    return True
+
+
+def on_coefficient_changed(src):
+    """Update callback of a slider (src is the coefficient's owner object)."""
+    if _suspend_updates or src is None:
+        return
+    apply_coefficients(src)
+
+
+def reset_coefficients(settings):
+    global _suspend_updates
+    _suspend_updates += 1
+    try:
+        for item in settings.coefficients:
+            item.value = 0.0
+    finally:
+        _suspend_updates -= 1
+
+
+def _store_solution(src, entry, state, data):
+    """Results, sliders and rebuild state of a fresh solution on src.polycube."""
+    global _suspend_updates
+    sol = entry["solution"]
+    settings = src.polycube
+    state["offsets"] = [float(x) for x in np.asarray(sol.offsets)]
+    state["frame"] = {"rotation": np.asarray(sol.rotation, dtype=float).tolist(),
+                      "scale": float(sol.scale),
+                      "translation": np.asarray(sol.translation, dtype=float).tolist()}
+    state["permutation"] = [int(p) for p in np.asarray(sol.permutation)]
+    state["fingerprint"] = mesh_io.fingerprint(data)
+    settings.state_json = json.dumps(state)
+    settings.fingerprint = state["fingerprint"]
+    _cache_put(_solve_key(state), entry)
+    store_stats(settings, sol)
+    settings.energy = float(sol.energy)
+    settings.valid = bool(sol.valid)
+    settings.graph_ok = True
+    settings.validated = True
+    settings.problems.clear()
+    settings.problems_omitted = 0
+    free = np.asarray(sol.free_patches, dtype=np.int64)
+    _suspend_updates += 1
+    try:
+        settings.coefficients.clear()
+        for p in free:
+            item = settings.coefficients.add()
+            item.patch = int(p)
+            item.axis = int(entry["patch_axis"][p])
+            item.value = 0.0
+    finally:
+        _suspend_updates -= 1
+    settings.active_coefficient = 0
+    write_polycube_object(src, entry, state["frame"])
+    apply_coefficients(src)
+
+
+# ---------------------------------------------------------------------------------------------
+# Operators
+
+class _PolycubeOperator:
+    bl_options = {'REGISTER', 'UNDO'}
+
+    def fail(self, message, settings=None):
+        if settings is not None:
+            settings.status = message
+        self.report({'ERROR'}, message)
+        return {'CANCELLED'}
+
+    def source(self, context):
+        """(source object, error message)."""
+        obj = source_of(context.active_object)
+        return obj, object_problem(obj)
+
+
+class POLYCUBE_OT_mark_graph(_PolycubeOperator, bpy.types.Operator):
+    """Mark the selected edges as graph edges (seams)"""
+    bl_idname = "polycube.mark_graph"
+    bl_label = "Mark as Graph Edges"
+
+    def execute(self, context):
+        obj, problem = self.source(context)
+        if problem:
+            return self.fail(problem)
+        ids = mesh_io.selected_edge_ids(obj)
+        if len(ids) == 0:
+            return self.fail("No edges selected: select the graph edges in Edit Mode",
+                             obj.polycube)
+        mesh_io.set_seams(obj, ids, True)
+        obj.polycube.status = "Marked %d edge(s) as graph edges" % len(ids)
+        self.report({'INFO'}, obj.polycube.status)
+        return {'FINISHED'}
+
+
+class POLYCUBE_OT_clear_graph(_PolycubeOperator, bpy.types.Operator):
+    """Clear all graph edges (seams) of the mesh"""
+    bl_idname = "polycube.clear_graph"
+    bl_label = "Clear Graph"
+
+    def execute(self, context):
+        obj, problem = self.source(context)
+        if problem:
+            return self.fail(problem)
+        mesh_io.set_seams(obj, None, False)
+        settings = obj.polycube
+        settings.validated = False
+        settings.graph_ok = False
+        settings.problems.clear()
+        settings.status = "Graph cleared"
+        self.report({'INFO'}, settings.status)
+        return {'FINISHED'}
+
+
+class POLYCUBE_OT_validate(_PolycubeOperator, bpy.types.Operator):
+    """Check the seam graph: counts of nodes, arcs, patches, genus, inner loops and the
+    dimension of the shape space, or every problem found"""
+    bl_idname = "polycube.validate"
+    bl_label = "Validate"
+
+    def execute(self, context):
+        obj, problem = self.source(context)
+        if problem:
+            return self.fail(problem)
+        settings = obj.polycube
+        problem = native_problem()
+        if problem:
+            return self.fail(problem, settings)
+        data, warnings, problem = read_source_checked(obj)
+        if problem:
+            return self.fail(problem, settings)
+        for w in warnings:
+            self.report({'WARNING'}, w)
+        if len(data["seams"]) == 0:
+            settings.validated, settings.graph_ok = True, False
+            store_problems(settings, [], 0, data)
+            return self.fail("No graph edges: mark the layout graph as seams first", settings)
+        pc = native.module()
+        try:
+            res = pc.validate(data["V"], data["F"], data["seams"])
+        except ValueError as exc:
+            return self.fail("Cannot validate: %s" % exc, settings)
+        settings.validated = True
+        settings.graph_ok = bool(res["ok"])
+        store_problems(settings, res.get("errors", []), res.get("omitted", 0), data)
+        notes = list(warnings)
+        state = load_state(settings)
+        if state is not None and state.get("fingerprint") != mesh_io.fingerprint(data):
+            notes.append("mesh changed since the last Generate: Generate again")
+            self.report({'WARNING'}, "Mesh '%s' changed since the last Generate" % obj.name)
+        if not res["ok"]:
+            n = len(settings.problems) + settings.problems_omitted
+            return self.fail("Invalid graph: %d problem(s), first: %s" % (
+                n, settings.problems[0].message if len(settings.problems) else "?"), settings)
+        store_stats(settings, res)
+        settings.status = ("Valid graph: %d nodes, %d arcs, %d patches, genus %d, %d inner "
+                           "loops, dimension %d" % (settings.nodes, settings.arcs,
+                                                    settings.patches, settings.genus,
+                                                    settings.inner_loops, settings.dimension))
+        if notes:
+            settings.status += " (" + "; ".join(notes) + ")"
+        self.report({'INFO'}, settings.status)
+        return {'FINISHED'}
+
+
+class POLYCUBE_OT_select_problem(_PolycubeOperator, bpy.types.Operator):
+    """Select the vertices, edges and faces of this problem in Edit Mode"""
+    bl_idname = "polycube.select_problem"
+    bl_label = "Select"
+
+    index: IntProperty(name="Problem", default=0)
+
+    def execute(self, context):
+        obj, problem = self.source(context)
+        if problem:
+            return self.fail(problem)
+        settings = obj.polycube
+        if not 0 <= self.index < len(settings.problems):
+            return self.fail("No problem #%d: validate again" % self.index, settings)
+        try:
+            el = json.loads(settings.problems[self.index].elements)
+        except ValueError:
+            el = {}
+        mesh = obj.data
+        verts = [v for v in el.get("vertices", ()) if v < len(mesh.vertices)]
+        edges = [e for e in el.get("edges", ()) if e < len(mesh.edges)]
+        faces = [f for f in el.get("faces", ()) if f < len(mesh.polygons)]
+        if not (verts or edges or faces):
+            return self.fail("This problem names no mesh elements", settings)
+        # Edges and faces bring their vertices (and faces their edges) so that the selection
+        # is consistent in every select mode.
+        ev = mesh_io.edge_pairs(mesh)
+        vset = set(verts)
+        eset = set(edges)
+        if edges:
+            vset.update(ev[edges].ravel().tolist())
+        if faces:
+            for f in faces:
+                poly = mesh.polygons[f]
+                vset.update(poly.vertices)
+                eset.update(mesh.loops[li].edge_index
+                            for li in range(poly.loop_start, poly.loop_start + poly.loop_total))
+        if context.view_layer.objects.active is not obj:
+            context.view_layer.objects.active = obj
+        if obj.mode != 'EDIT':
+            bpy.ops.object.mode_set(mode='EDIT')
+        context.tool_settings.mesh_select_mode = (not (edges or faces), bool(edges) and not faces,
+                                                  bool(faces))
+        mesh_io.set_selection(obj, sorted(vset), sorted(eset), faces)
+        settings.active_problem = self.index
+        msg = "Selected %d vertices, %d edges, %d faces of: %s" % (
+            len(vset), len(eset), len(faces), settings.problems[self.index].code)
+        self.report({'INFO'}, msg)
+        return {'FINISHED'}
+
+
+def _constraint_inputs(settings):
+    lengths, separations = [], []
+    for c in settings.constraints:
+        if c.kind in {'LENGTH', 'FLIP'}:
+            lengths.append([int(c.arc), float(c.length)])
+        else:
+            separations.append([int(c.patch_a), int(c.patch_b), float(c.lower)])
+    return lengths, separations
+
+
+class POLYCUBE_OT_generate(_PolycubeOperator, bpy.types.Operator):
+    """Solve for the polycube of the seam graph and create or update <source>_polycube"""
+    bl_idname = "polycube.generate"
+    bl_label = "Generate Polycube"
+
+    refit: BoolProperty(name="Refit", description="Fit rotation and axis permutation again "
+                        "instead of keeping the frame of the last Generate", default=False)
+
+    def execute(self, context):
+        obj, problem = self.source(context)
+        if problem:
+            return self.fail(problem)
+        settings = obj.polycube
+        problem = native_problem()
+        if problem:
+            return self.fail(problem, settings)
+        data, warnings, problem = read_source_checked(obj)
+        if problem:
+            return self.fail(problem, settings)
+        if len(data["seams"]) == 0:
+            return self.fail("No graph edges: mark the layout graph as seams first", settings)
+        pcobj = settings.polycube_object
+        if pcobj is not None and pcobj.mode == 'EDIT':
+            return self.fail("Leave Edit Mode of '%s' before generating" % pcobj.name,
+                             settings)
+        notes = list(warnings)
+        old = load_state(settings)
+        fp = mesh_io.fingerprint(data)
+        refit = self.refit or old is None
+        if old is not None and old.get("fingerprint") != fp:
+            refit = True
+            notes.append("mesh changed since the last Generate: refitted")
+            if len(settings.constraints):
+                notes.append("%d constraint(s) cleared" % len(settings.constraints))
+                settings.constraints.clear()
+        lengths, separations = _constraint_inputs(settings)
+        state = {"energy": settings.energy_kind, "min_length": float(settings.min_length),
+                 "lengths": lengths, "separations": separations, "target_offsets": None,
+                 "frame": None if refit else old.get("frame"),
+                 "permutation": None if refit else old.get("permutation")}
+        pc = native.module()
+        t0 = time.perf_counter()
+        try:
+            sol = _solve(data, state, refit=refit)
+        except pc.PolycubeError as exc:
+            store_problems(settings, list(getattr(exc, "errors", [])),
+                           getattr(exc, "omitted", 0), data)
+            settings.graph_ok = exc.code not in ("InfeasibleConstraints", "InvalidArgument")
+            return self.fail("Cannot generate: %s [%s]" % (_message_of(exc), exc.code),
+                             settings)
+        except ValueError as exc:
+            return self.fail("Cannot generate: %s" % exc, settings)
+        ms = (time.perf_counter() - t0) * 1e3
+        entry = _entry_of(sol)
+        _store_solution(obj, entry, state, data)
+        settings.status = ("Polycube '%s': %d nodes, %d arcs, %d patches, dimension %d, "
+                           "energy %.4g, %s (%.0f ms)" % (
+                               settings.polycube_object.name, settings.nodes, settings.arcs,
+                               settings.patches, settings.dimension, settings.energy,
+                               "valid" if sol.valid else "NOT valid", ms))
+        if notes:
+            settings.status += " (" + "; ".join(notes) + ")"
+        for n in notes:
+            self.report({'WARNING'}, n)
+        self.report({'INFO'} if sol.valid else {'WARNING'}, settings.status)
+        return {'FINISHED'}
+
+
+class POLYCUBE_OT_reset_sliders(_PolycubeOperator, bpy.types.Operator):
+    """Set every slider to 0: the optimal fit"""
+    bl_idname = "polycube.reset_sliders"
+    bl_label = "Reset"
+
+    def execute(self, context):
+        obj, problem = self.source(context)
+        if problem:
+            return self.fail(problem)
+        settings = obj.polycube
+        reset_coefficients(settings)
+        if not apply_coefficients(obj):
+            return self.fail(settings.slider_message, settings)
+        settings.status = "Sliders reset to the optimal fit"
+        self.report({'INFO'}, settings.status)
+        return {'FINISHED'}
+
+
+class POLYCUBE_OT_make_valid(_PolycubeOperator, bpy.types.Operator):
+    """Re-solve with the current offsets as targets (same frame and permutation) and reset
+    the sliders to the new solution"""
+    bl_idname = "polycube.make_valid"
+    bl_label = "Make Valid"
+
+    def execute(self, context):
+        obj, problem = self.source(context)
+        if problem:
+            return self.fail(problem)
+        settings = obj.polycube
+        entry, msg = get_solution(obj)
+        if entry is None:
+            return self.fail(msg, settings)
+        data, warnings, problem = read_source_checked(obj)
+        if problem:
+            return self.fail(problem, settings)
+        state = load_state(settings)
+        targets = np.asarray(entry["solution"].offsets_for(coefficient_values(settings)),
+                             dtype=np.float64)
+        pc = native.module()
+        try:
+            sol = _solve(data, state, target_offsets=targets)
+        except pc.PolycubeError as exc:
+            return self.fail("Cannot make valid: %s [%s]" % (_message_of(exc), exc.code),
+                             settings)
+        state["target_offsets"] = [float(x) for x in targets]
+        _store_solution(obj, _entry_of(sol), state, data)
+        settings.status = ("Re-solved from the slider shape: %s" %
+                           ("valid" if sol.valid else "still NOT valid"))
+        self.report({'INFO'} if sol.valid else {'WARNING'}, settings.status)
+        return {'FINISHED'}
+
+
+def _polycube_and_entry(op, context):
+    """(source, polycube object, entry) for the constraint operators, or a failure set."""
+    obj, problem = op.source(context)
+    if problem:
+        return None, None, None, op.fail(problem)
+    settings = obj.polycube
+    pcobj = settings.polycube_object
+    if pcobj is None:
+        return None, None, None, op.fail("No polycube object: click Generate Polycube",
+                                         settings)
+    entry, msg = get_solution(obj)
+    if entry is None:
+        return None, None, None, op.fail(msg, settings)
+    return obj, pcobj, entry, None
+
+
+def _selected_arcs(pcobj):
+    eids = mesh_io.selected_edge_ids(pcobj)
+    arcs = mesh_io.read_int_attribute(pcobj.data, "arc", len(pcobj.data.edges))
+    if arcs is None:
+        return []
+    return sorted(set(int(a) for a in arcs[eids] if a >= 0))
+
+
+def _set_length(settings, arc, kind, factor, length):
+    for i in reversed(range(len(settings.constraints))):
+        c = settings.constraints[i]
+        if c.kind in {'LENGTH', 'FLIP'} and c.arc == arc:
+            settings.constraints.remove(i)
+    c = settings.constraints.add()
+    c.kind, c.arc, c.factor, c.length = kind, arc, factor, length
+
+
+class POLYCUBE_OT_constraint_length(_PolycubeOperator, bpy.types.Operator):
+    """Prescribe the length of the selected polycube edges: k times their current length,
+    or flip their direction (Generate applies it)"""
+    bl_idname = "polycube.constraint_length"
+    bl_label = "Edge Length"
+
+    mode: EnumProperty(name="Mode", items=[("SCALE", "Scale", "k times the current length"),
+                                          ("FLIP", "Flip", "Reverse the direction")],
+                       default="SCALE")
+    factor: FloatProperty(name="k", description="Length factor", default=2.0, min=1e-3,
+                          soft_max=10.0)
+
+    def execute(self, context):
+        obj, pcobj, entry, failed = _polycube_and_entry(self, context)
+        if failed:
+            return failed
+        settings = obj.polycube
+        arcs = _selected_arcs(pcobj)
+        if not arcs:
+            return self.fail("Select an edge of '%s' that is an arc (chords splitting faces "
+                             "with holes are not arcs)" % pcobj.name, settings)
+        current = np.asarray(entry["solution"].arc_lengths_for(coefficient_values(settings)))
+        for a in arcs:
+            if self.mode == 'SCALE':
+                _set_length(settings, a, 'LENGTH', self.factor, self.factor * float(current[a]))
+            else:
+                _set_length(settings, a, 'FLIP', -1.0, -float(current[a]))
+        settings.status = "%s constraint on arc(s) %s: click Generate Polycube to apply" % (
+            "Length x%g" % self.factor if self.mode == 'SCALE' else "Flip",
+            ", ".join(map(str, arcs)))
+        self.report({'INFO'}, settings.status)
+        return {'FINISHED'}
+
+
+class POLYCUBE_OT_keep_apart(_PolycubeOperator, bpy.types.Operator):
+    """Keep the two selected parallel faces of the polycube on their current sides"""
+    bl_idname = "polycube.keep_apart"
+    bl_label = "Keep Apart"
+
+    def execute(self, context):
+        obj, pcobj, entry, failed = _polycube_and_entry(self, context)
+        if failed:
+            return failed
+        settings = obj.polycube
+        fids = mesh_io.selected_face_ids(pcobj)
+        patch = mesh_io.read_int_attribute(pcobj.data, "patch", len(pcobj.data.polygons))
+        patches = sorted(set(int(p) for p in patch[fids])) if patch is not None else []
+        if len(patches) != 2:
+            return self.fail("Select faces of exactly two patches of '%s' (got %d)" % (
+                pcobj.name, len(patches)), settings)
+        i, j = patches
+        axis = entry["patch_axis"]
+        if axis[i] != axis[j]:
+            return self.fail("Patches %d and %d are not parallel (%s vs %s)" % (
+                i, j, AXIS_NAMES[axis[i]], AXIS_NAMES[axis[j]]), settings)
+        off = np.asarray(entry["solution"].offsets_for(coefficient_values(settings)))
+        if off[i] < off[j]:
+            i, j = j, i
+        for k in reversed(range(len(settings.constraints))):
+            c = settings.constraints[k]
+            if c.kind == 'SEPARATION' and {c.patch_a, c.patch_b} == {i, j}:
+                settings.constraints.remove(k)
+        c = settings.constraints.add()
+        c.kind, c.patch_a, c.patch_b, c.lower = 'SEPARATION', i, j, settings.min_length
+        settings.status = ("Keep apart: patch %d stays at least %g above patch %d along %s: "
+                           "click Generate Polycube to apply" % (i, c.lower, j,
+                                                                  AXIS_NAMES[axis[i]]))
+        self.report({'INFO'}, settings.status)
+        return {'FINISHED'}
+
+
+class POLYCUBE_OT_constraint_clear(_PolycubeOperator, bpy.types.Operator):
+    """Remove constraints: of the selected polycube edges, one by index, or all"""
+    bl_idname = "polycube.constraint_clear"
+    bl_label = "Clear Constraints"
+
+    index: IntProperty(name="Index", description="Constraint to remove (-1: those of the "
+                       "selected edges, -2: all)", default=-1)
+
+    def execute(self, context):
+        obj, problem = self.source(context)
+        if problem:
+            return self.fail(problem)
+        settings = obj.polycube
+        cons = settings.constraints
+        if self.index == -2:
+            n = len(cons)
+            cons.clear()
+        elif self.index >= 0:
+            if self.index >= len(cons):
+                return self.fail("No constraint #%d" % self.index, settings)
+            cons.remove(self.index)
+            n = 1
+        else:
+            pcobj = settings.polycube_object
+            if pcobj is None:
+                return self.fail("No polycube object: click Generate Polycube", settings)
+            arcs = set(_selected_arcs(pcobj))
+            if not arcs:
+                return self.fail("Select edges of '%s' whose constraints to clear"
+                                 % pcobj.name, settings)
+            n = 0
+            for k in reversed(range(len(cons))):
+                if cons[k].kind in {'LENGTH', 'FLIP'} and cons[k].arc in arcs:
+                    cons.remove(k)
+                    n += 1
+        settings.active_constraint = min(settings.active_constraint, max(len(cons) - 1, 0))
+        settings.status = "Removed %d constraint(s): click Generate Polycube to apply" % n
+        self.report({'INFO'}, settings.status)
+        return {'FINISHED'}
+
+
+_classes = (POLYCUBE_OT_mark_graph, POLYCUBE_OT_clear_graph, POLYCUBE_OT_validate,
+            POLYCUBE_OT_select_problem, POLYCUBE_OT_generate, POLYCUBE_OT_reset_sliders,
+            POLYCUBE_OT_make_valid, POLYCUBE_OT_constraint_length, POLYCUBE_OT_keep_apart,
+            POLYCUBE_OT_constraint_clear)
+
+
+def register():
+    for c in _classes:
+        bpy.utils.register_class(c)
+
+
+def unregister():
+    for c in reversed(_classes):
+        bpy.utils.unregister_class(c)
+    _CACHE.clear()

@@ -1,0 +1,207 @@
+# The "Polycube" tab of the 3D View sidebar. Panels only draw stored properties.
+
+import bpy
+
+from . import native
+
+AXIS_NAMES = "XYZ"
+
+
+def _source(context):
+    obj = context.active_object
+    if obj is not None and obj.type == 'MESH' and obj.polycube.source_object is not None:
+        return obj.polycube.source_object
+    return obj
+
+
+class POLYCUBE_UL_problems(bpy.types.UIList):
+    def draw_item(self, context, layout, data, item, icon, active_data, active_prop, index):
+        row = layout.row(align=True)
+        row.label(text="%s: %s" % (item.code, item.message), icon='ERROR')
+        row.operator("polycube.select_problem", text="Select",
+                     icon='RESTRICT_SELECT_OFF').index = index
+
+
+class POLYCUBE_UL_coefficients(bpy.types.UIList):
+    def draw_item(self, context, layout, data, item, icon, active_data, active_prop, index):
+        axis = AXIS_NAMES[item.axis] if 0 <= item.axis < 3 else "?"
+        layout.prop(item, "value", text="e%d: patch %d (%s)" % (index, item.patch, axis),
+                    slider=True)
+
+
+class POLYCUBE_UL_constraints(bpy.types.UIList):
+    def draw_item(self, context, layout, data, item, icon, active_data, active_prop, index):
+        row = layout.row(align=True)
+        if item.kind == 'LENGTH':
+            text = "Arc %d: length x%g = %.4g" % (item.arc, item.factor, item.length)
+        elif item.kind == 'FLIP':
+            text = "Arc %d: flipped, length %.4g" % (item.arc, item.length)
+        else:
+            text = "Patch %d above patch %d by >= %g" % (item.patch_a, item.patch_b, item.lower)
+        row.label(text=text)
+        row.operator("polycube.constraint_clear", text="", icon='X').index = index
+
+
+class _PolycubePanel:
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Polycube"
+
+
+class POLYCUBE_PT_main(_PolycubePanel, bpy.types.Panel):
+    bl_idname = "POLYCUBE_PT_main"
+    bl_label = "Polycube Shape Space"
+
+    def draw(self, context):
+        layout = self.layout
+        if native.module() is None:
+            box = layout.box()
+            box.alert = True
+            box.label(text="Solver unavailable", icon='ERROR')
+            for line in (native.error() or "unknown reason").split(": ", 1):
+                box.label(text=line)
+        obj = _source(context)
+        if obj is None:
+            layout.label(text="No active object: select a mesh", icon='INFO')
+            return
+        if obj.type != 'MESH':
+            layout.label(text="'%s' is not a mesh" % obj.name, icon='INFO')
+            return
+        s = obj.polycube
+        layout.label(text=obj.name, icon='MESH_DATA')
+        if len(obj.modifiers):
+            layout.label(text="Modifiers are ignored (base mesh)", icon='MODIFIER')
+        if s.status:
+            layout.label(text=s.status)
+
+
+class POLYCUBE_PT_graph(_PolycubePanel, bpy.types.Panel):
+    bl_idname = "POLYCUBE_PT_graph"
+    bl_parent_id = "POLYCUBE_PT_main"
+    bl_label = "Layout Graph"
+
+    @classmethod
+    def poll(cls, context):
+        obj = _source(context)
+        return obj is not None and obj.type == 'MESH'
+
+    def draw(self, context):
+        layout = self.layout
+        obj = _source(context)
+        s = obj.polycube
+        row = layout.row(align=True)
+        if context.mode == 'EDIT_MESH':
+            row.operator("polycube.mark_graph", icon='EDGESEL')
+        row.operator("polycube.clear_graph", icon='X')
+        layout.operator("polycube.validate", icon='CHECKMARK')
+        if not s.validated:
+            layout.label(text="Not validated yet")
+            return
+        if s.graph_ok:
+            col = layout.column(align=True)
+            col.label(text="Nodes %d   Arcs %d   Patches %d" % (s.nodes, s.arcs, s.patches))
+            col.label(text="Genus %d   Inner loops %d" % (s.genus, s.inner_loops))
+            col.label(text="Shape space dimension %d" % s.dimension)
+        if len(s.problems):
+            box = layout.box()
+            box.alert = True
+            n = len(s.problems) + s.problems_omitted
+            box.label(text="%d problem(s)" % n, icon='ERROR')
+            box.template_list("POLYCUBE_UL_problems", "", s, "problems", s, "active_problem",
+                              rows=min(max(len(s.problems), 2), 8))
+            if s.problems_omitted:
+                box.label(text="... and %d more" % s.problems_omitted)
+
+
+class POLYCUBE_PT_generate(_PolycubePanel, bpy.types.Panel):
+    bl_idname = "POLYCUBE_PT_generate"
+    bl_parent_id = "POLYCUBE_PT_main"
+    bl_label = "Polycube"
+
+    @classmethod
+    def poll(cls, context):
+        obj = _source(context)
+        return obj is not None and obj.type == 'MESH'
+
+    def draw(self, context):
+        layout = self.layout
+        s = _source(context).polycube
+        row = layout.row(align=True)
+        row.prop(s, "energy_kind", text="")
+        row.prop(s, "min_length")
+        layout.operator("polycube.generate", icon='MESH_CUBE')
+        if s.polycube_object is not None:
+            col = layout.column(align=True)
+            col.prop(s, "polycube_object", text="Object")
+            col.label(text="Energy %.5g   %s" % (s.energy, "valid" if s.valid else "NOT valid"),
+                      icon='CHECKMARK' if s.valid else 'ERROR')
+
+
+class POLYCUBE_PT_shape_space(_PolycubePanel, bpy.types.Panel):
+    bl_idname = "POLYCUBE_PT_shape_space"
+    bl_parent_id = "POLYCUBE_PT_main"
+    bl_label = "Shape Space"
+
+    @classmethod
+    def poll(cls, context):
+        obj = _source(context)
+        return obj is not None and obj.type == 'MESH' and len(obj.polycube.coefficients) > 0
+
+    def draw(self, context):
+        layout = self.layout
+        s = _source(context).polycube
+        layout.label(text="%d basis vectors (0 = optimal fit)" % len(s.coefficients))
+        layout.template_list("POLYCUBE_UL_coefficients", "", s, "coefficients", s,
+                             "active_coefficient", rows=6)
+        row = layout.row(align=True)
+        row.operator("polycube.reset_sliders", icon='LOOP_BACK')
+        sub = row.row(align=True)
+        sub.enabled = not s.slider_valid
+        sub.operator("polycube.make_valid", icon='CHECKMARK')
+        if s.slider_message:
+            box = layout.box()
+            box.alert = not s.slider_valid
+            box.label(text=s.slider_message, icon='ERROR' if not s.slider_valid else 'INFO')
+
+
+class POLYCUBE_PT_constraints(_PolycubePanel, bpy.types.Panel):
+    bl_idname = "POLYCUBE_PT_constraints"
+    bl_parent_id = "POLYCUBE_PT_main"
+    bl_label = "Constraints"
+
+    @classmethod
+    def poll(cls, context):
+        obj = _source(context)
+        return (obj is not None and obj.type == 'MESH'
+                and obj.polycube.polycube_object is not None)
+
+    def draw(self, context):
+        layout = self.layout
+        s = _source(context).polycube
+        layout.label(text="Select edges / faces of the polycube object:")
+        row = layout.row(align=True)
+        op = row.operator("polycube.constraint_length", text="Scale Length")
+        op.mode = 'SCALE'
+        op = row.operator("polycube.constraint_length", text="Flip")
+        op.mode = 'FLIP'
+        row.operator("polycube.constraint_clear", text="Clear").index = -1
+        layout.operator("polycube.keep_apart", icon='ARROW_LEFTRIGHT')
+        if len(s.constraints):
+            layout.template_list("POLYCUBE_UL_constraints", "", s, "constraints", s,
+                                 "active_constraint", rows=3)
+            layout.operator("polycube.constraint_clear", text="Clear All").index = -2
+
+
+_classes = (POLYCUBE_UL_problems, POLYCUBE_UL_coefficients, POLYCUBE_UL_constraints,
+            POLYCUBE_PT_main, POLYCUBE_PT_graph, POLYCUBE_PT_generate, POLYCUBE_PT_shape_space,
+            POLYCUBE_PT_constraints)
+
+
+def register():
+    for c in _classes:
+        bpy.utils.register_class(c)
+
+
+def unregister():
+    for c in reversed(_classes):
+        bpy.utils.unregister_class(c)

@@ -1,0 +1,117 @@
+# Settings and results stored on Object.polycube (saved in the .blend).
+#
+# The Solution of the core is not stored: `state_json` keeps what is needed to rebuild it
+# deterministically (frame, permutation, target offsets, the optimal offsets for a check).
+
+import bpy
+from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
+                       IntProperty, PointerProperty, StringProperty)
+
+
+def _coefficient_changed(self, context):
+    # self.id_data is the source object owning this coefficient; no global context is read.
+    from . import operators
+    operators.on_coefficient_changed(self.id_data)
+
+
+class PolycubeCoefficient(bpy.types.PropertyGroup):
+    value: FloatProperty(
+        name="Value", description="Coefficient of this basis vector (0 = optimal fit); moves "
+        "the patch along its normal axis, in units of the bounding-box diagonal",
+        default=0.0, soft_min=-0.5, soft_max=0.5, step=0.1, precision=4,
+        update=_coefficient_changed)
+    patch: IntProperty(name="Patch", description="Patch this basis vector moves", default=-1)
+    axis: IntProperty(name="Axis", description="Normal axis of the patch (0 X, 1 Y, 2 Z)",
+                      default=0)
+
+
+CONSTRAINT_KINDS = [
+    ("LENGTH", "Length", "Prescribed signed arc length (k times its length when added)"),
+    ("FLIP", "Flip", "Arc direction reversed (negated signed length)"),
+    ("SEPARATION", "Keep apart", "Two parallel patches stay on their current sides"),
+]
+
+
+class PolycubeConstraint(bpy.types.PropertyGroup):
+    kind: EnumProperty(name="Kind", items=CONSTRAINT_KINDS, default="LENGTH")
+    arc: IntProperty(name="Arc", default=-1)
+    factor: FloatProperty(name="Factor", default=1.0)
+    length: FloatProperty(name="Length", description="Target signed length (local units)",
+                          default=0.0, precision=5)
+    patch_a: IntProperty(name="Patch A", default=-1)
+    patch_b: IntProperty(name="Patch B", default=-1)
+    lower: FloatProperty(name="Lower", description="offset(A) - offset(B) >= lower",
+                         default=0.01, precision=5)
+
+
+class PolycubeProblem(bpy.types.PropertyGroup):
+    code: StringProperty(name="Code")
+    message: StringProperty(name="Message")
+    # JSON lists of Blender element indices of the source mesh (vertices, edges, polygons).
+    elements: StringProperty(name="Elements", default="{}")
+
+
+ENERGIES = [
+    ("planes", "Planes", "Fit each patch's plane to its triangles"),
+    ("nodes", "Nodes", "Fit the polycube's corners to the node vertices"),
+]
+
+
+class PolycubeSettings(bpy.types.PropertyGroup):
+    # Graph statistics (from Validate or Generate).
+    nodes: IntProperty(name="Nodes", default=0)
+    arcs: IntProperty(name="Arcs", default=0)
+    patches: IntProperty(name="Patches", default=0)
+    genus: IntProperty(name="Genus", default=0)
+    inner_loops: IntProperty(name="Inner loops", default=0)
+    dimension: IntProperty(name="Dimension", description="Dimension of the shape space",
+                           default=0)
+    energy: FloatProperty(name="Energy", default=0.0)
+    valid: BoolProperty(name="Valid", description="The current polycube is valid", default=False)
+
+    validated: BoolProperty(name="Validated", default=False)
+    graph_ok: BoolProperty(name="Graph OK", default=False)
+    status: StringProperty(name="Status", description="Last message of an operator")
+    problems: CollectionProperty(type=PolycubeProblem)
+    problems_omitted: IntProperty(default=0)
+    active_problem: IntProperty(default=0)
+
+    # Options of Generate.
+    energy_kind: EnumProperty(name="Energy", items=ENERGIES, default="planes")
+    min_length: FloatProperty(name="Min length", description="Minimum arc length (local units,"
+                              " fraction of the bounding-box diagonal)", default=0.01,
+                              min=1e-6, soft_max=0.2, precision=4)
+
+    # Results.
+    polycube_object: PointerProperty(name="Polycube", type=bpy.types.Object)
+    source_object: PointerProperty(name="Source", type=bpy.types.Object,
+                                   description="Set on a polycube object: the mesh it came from")
+    mesh_object: PointerProperty(name="Polycube mesh", type=bpy.types.Object)
+    quad_object: PointerProperty(name="Quad mesh", type=bpy.types.Object)
+    coefficients: CollectionProperty(type=PolycubeCoefficient)
+    active_coefficient: IntProperty(default=0)
+    constraints: CollectionProperty(type=PolycubeConstraint)
+    active_constraint: IntProperty(default=0)
+
+    # Live slider state.
+    slider_valid: BoolProperty(name="Sliders valid", default=True)
+    slider_message: StringProperty(name="Slider message")
+
+    # Rebuild data (JSON, doubles kept exactly) and the mesh fingerprint at the last Generate.
+    state_json: StringProperty(name="State", default="")
+    fingerprint: StringProperty(name="Fingerprint", default="")
+
+
+_classes = (PolycubeCoefficient, PolycubeConstraint, PolycubeProblem, PolycubeSettings)
+
+
+def register():
+    for c in _classes:
+        bpy.utils.register_class(c)
+    bpy.types.Object.polycube = PointerProperty(type=PolycubeSettings)
+
+
+def unregister():
+    del bpy.types.Object.polycube
+    for c in reversed(_classes):
+        bpy.utils.unregister_class(c)
