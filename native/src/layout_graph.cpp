@@ -331,12 +331,16 @@ void trace_arcs(const MeshTopology& t, const Seams& seams, LayoutGraph& g,
 }
 
 // Left and right patches of each arc, loops per patch, node_patches.
-void build_loops(const MeshTopology& t, LayoutGraph& g) {
+void assign_arc_sides(const MeshTopology& t, LayoutGraph& g) {
   for (Arc& arc : g.arcs) {
     const int h = t.find(arc.vertices[0], arc.vertices[1]);
     arc.left = g.face_patch[h / 3];
     arc.right = g.face_patch[t.twin[h] / 3];
   }
+}
+
+// Needs arc sides, no self-loops and no same-side arcs.
+void build_loops(LayoutGraph& g) {
   g.node_patches.assign(g.nodes.size(), {-1, -1, -1});
   for (int n = 0; n < g.num_nodes(); ++n)
     for (int i = 0; i < 3; ++i) {
@@ -420,10 +424,10 @@ void check_patch_topology(const MeshTopology& t, const Seams& seams, const Layou
   }
 }
 
-void check_graph(const LayoutGraph& g, Report& report) {
+void check_arc_sides(const LayoutGraph& g, Report& report) {
   for (int a = 0; a < g.num_arcs(); ++a) {
     const Arc& arc = g.arcs[a];
-    if (arc.left != arc.right || arc.u == arc.v) continue;
+    if (arc.left != arc.right) continue;
     std::vector<std::pair<int, int>> edges;
     for (size_t k = 0; k + 1 < arc.vertices.size(); ++k)
       edges.emplace_back(arc.vertices[k], arc.vertices[k + 1]);
@@ -433,6 +437,9 @@ void check_graph(const LayoutGraph& g, Report& report) {
                     " on both sides; it must separate two different faces"),
                 {arc.vertices.front(), arc.vertices.back()}, edges, {}, {arc.left}, {a}});
   }
+}
+
+void check_graph(const LayoutGraph& g, Report& report) {
   for (int p = 0; p < g.num_patches(); ++p)
     for (const Loop& loop : g.patches[p].loops) {
       if (loop.nodes.size() % 2 == 0) continue;
@@ -513,8 +520,10 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
   for (int f = 0; f < F.rows(); ++f) g.patches[label[f]].faces.push_back(f);
 
   trace_arcs(t, seams, g, node_of, report);
+  assign_arc_sides(t, g);
+  check_arc_sides(g, report);
   if (!report.ok()) return result;
-  build_loops(t, g);
+  build_loops(g);
   order_loops(V, patch_mean_normals(g, V, F), g);
   for (const Patch& p : g.patches) g.inner_loops += int(p.loops.size()) - 1;
   const long chi = long(V.rows()) - long(F.rows()) * 3 / 2 + long(F.rows());
