@@ -1,0 +1,85 @@
+#!/usr/bin/env python3
+"""Headless benchmark of the add-on's live slider update (evaluate + check + foreach_set,
+no re-solve) on PillarGrid polycubes, up to ~1,000 patches. Target: < 16 ms per update.
+
+    .venv/bin/python bench/blender_slider_bench.py [--pillars 4 8 14] [--json out.json]
+"""
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--pillars", type=int, nargs="+", default=[4, 8, 14])
+    ap.add_argument("--updates", type=int, default=50)
+    ap.add_argument("--json", default="")
+    ap.add_argument("--build-dir", default=os.environ.get(
+        "POLYCUBE_BUILD_DIR", os.path.join(ROOT, "build", "python")))
+    args = ap.parse_args()
+    d = tempfile.mkdtemp(prefix="polycube_bench_")
+    os.symlink(os.path.join(ROOT, "addon"), os.path.join(d, "polycube_shape_space"))
+    sys.path[:0] = [d, args.build_dir]
+    import bpy
+    import addon_utils
+    import numpy as np
+    import polycube
+    rows = []
+    for p in args.pillars:
+        bpy.ops.wm.read_homefile(use_empty=True)
+        addon_utils.enable("polycube_shape_space", default_set=True, handle_error=None)
+        import polycube_shape_space.operators as ops
+        r = polycube.random_polycube(seed=1, pillars=p, target_triangles=max(4000, 60 * p * p))
+        me = bpy.data.meshes.new("grid")
+        me.from_pydata(r["V"].tolist(), [], r["F"].tolist())
+        me.update()
+        e = np.empty(len(me.edges) * 2, dtype=np.int64)
+        me.edges.foreach_get("vertices", e)
+        e = e.reshape(-1, 2)
+        key = np.minimum(e[:, 0], e[:, 1]) * len(me.vertices) + np.maximum(e[:, 0], e[:, 1])
+        s = np.asarray(r["seams"], dtype=np.int64)
+        skey = np.minimum(s[:, 0], s[:, 1]) * len(me.vertices) + np.maximum(s[:, 0], s[:, 1])
+        me.edges.foreach_set("use_seam", np.isin(key, skey))
+        obj = bpy.data.objects.new("grid", me)
+        bpy.context.scene.collection.objects.link(obj)
+        bpy.context.view_layer.objects.active = obj
+        t = time.perf_counter()
+        assert bpy.ops.polycube.generate() == {'FINISHED'}
+        gen_ms = (time.perf_counter() - t) * 1e3
+        st = obj.polycube
+        times = []
+        for k in range(args.updates):
+            t = time.perf_counter()
+            st.coefficients[k % len(st.coefficients)].value = 0.0005 * ((k % 7) - 3)
+            times.append((time.perf_counter() - t) * 1e3)
+        # The parts: core evaluate + check alone.
+        sol = ops.get_solution(obj)[0]["solution"]
+        c = np.zeros(st.dimension)
+        t = time.perf_counter()
+        for _ in range(args.updates):
+            sol.evaluate(c)
+            sol.check(c)
+        core_ms = (time.perf_counter() - t) * 1e3 / args.updates
+        row = {"pillars": p, "patches": st.patches, "nodes": st.nodes,
+               "triangles": len(r["F"]), "generate_ms": round(gen_ms, 1),
+               "update_ms_median": round(float(np.median(times)), 3),
+               "update_ms_max": round(float(np.max(times)), 3),
+               "core_evaluate_check_ms": round(core_ms, 3)}
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(rows, f, indent=2)
+    worst = max(r["update_ms_median"] for r in rows)
+    print("slider update median (largest grid): %.2f ms (target < 16 ms)" % worst)
+    return 0 if worst < 16 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
