@@ -103,6 +103,7 @@ void bind_solve(py::module_& m) {
       .def_property_readonly("translation", [](const S& s) { return s.embedding.frame.translation; })
       .def_property_readonly("permutation", [](const S& s) { return s.embedding.permutation; })
       .def_property_readonly("node_positions", [](const S& s) { return s.polycube.nodes; })
+      .def_property_readonly("node_patch", [](const S& s) { return s.embedding.space.node_patch; })
       .def_property_readonly("node_vertices", [](const S& s) { return to_vector(s.graph.nodes); })
       .def_property_readonly("offsets", [](const S& s) { return s.embedding.offsets; })
       .def_property_readonly("targets", [](const S& s) { return s.embedding.targets; })

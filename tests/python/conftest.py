@@ -1,0 +1,42 @@
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+BUILD = Path(os.environ.get("POLYCUBE_BUILD_DIR", ROOT / "build"))
+sys.path.insert(0, str(BUILD / "python"))
+
+import polycube  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def cli():
+    exe = BUILD / "polycube"
+    assert exe.exists(), f"build the CLI first: {exe}"
+    return str(exe)
+
+
+def generated(seed=1, genus=0, deform=True, **kw):
+    """A random polycube from the shared generator, deformed or exact."""
+    opts = dict(seed=seed, genus=genus, boxes=2, target_triangles=3000)
+    if deform:
+        opts.update(smooth=0.3, bend=0.3, noise=0.1)
+    opts.update(kw)
+    return polycube.random_polycube(**opts)
+
+
+def diagonal(V):
+    return float(np.linalg.norm(V.max(axis=0) - V.min(axis=0)))
+
+
+def write_obj(path, V, F, seams):
+    with open(path, "w") as f:
+        for v in V:
+            f.write("v %.17g %.17g %.17g\n" % tuple(v))
+        for t in F:
+            f.write("f %d %d %d\n" % tuple(t + 1))
+        for s in seams:
+            f.write("l %d %d\n" % tuple(s + 1))
