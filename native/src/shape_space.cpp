@@ -54,7 +54,8 @@ Error forced_zero_arc(const LayoutGraph& graph, int a, int axis, int patch) {
   msg << "arc " << a << " (axis " << names[axis] << ") starts and ends on patch " << patch
       << ", so its length is always 0";
   Error e{ErrorCode::ForcedZeroArc, msg.str(), graph.arcs[a].vertices, {}, {}, {patch}, {a}};
-  for (size_t i = 1; i < e.vertices.size(); ++i) e.edges.emplace_back(e.vertices[i - 1], e.vertices[i]);
+  for (size_t i = 1; i < e.vertices.size(); ++i)
+    e.edges.emplace_back(e.vertices[i - 1], e.vertices[i]);
   return e;
 }
 
@@ -173,7 +174,6 @@ WSystem build_w_system(const LayoutGraph& graph, const Coloring& coloring,
   WSystem w;
   w.W.resize(row, g.num_arcs());
   w.W.setFromTriplets(t.begin(), t.end());
-  w.W.prune(0.0);  // a chain through an arc both ways leaves an explicit zero
   w.offsets_to_lengths = lengths_from_offsets(g, space.num_patches());
   w.num_arcs = g.num_arcs();
   w.num_nodes = g.num_nodes();
@@ -188,7 +188,13 @@ WSystem build_w_system(const LayoutGraph& graph, const Coloring& coloring,
 
 int sparse_rank(const Eigen::SparseMatrix<double>& A) {
   if (A.rows() == 0 || A.cols() == 0) return 0;
-  Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long> a = A;
+  // rank(A) = rank(A^T); SPQR is much faster on the tall orientation (15x on the W of 10,000
+  // patches), whose fronts stay small.
+  Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long> a;
+  if (A.rows() >= A.cols())
+    a = A;
+  else
+    a = A.transpose();
   a.makeCompressed();
   cholmod_common cc;
   cholmod_l_start(&cc);

@@ -19,15 +19,15 @@ namespace {
 // a rope, b_h and the other rope cut p along one straight c2 line from a1 to a2. The n holes
 // cut p into n + 1 disks F_0 .. F_n, F_f lying between hole f-1 and hole f.
 //
-// A virtual node keeps the two coordinates its rope does not change: q_h has p's offset (c3),
-// a1's c2 coordinate and v1's c1 coordinate, so it cannot slide along a1. That is why Alg. 2
-// adds no degree of freedom and needs no extra pinning equation: a rope of axis c2 makes the
-// inner loop's c3 coordinate that of the outer loop (one offset per patch) and ties q_h's c1
-// to v1's, exactly the freedom the virtual arcs take away from the split pieces of a1.
+// No pinning equation is needed. The paper's ropes "freely move along the boundary"; a virtual
+// node free to slide along a1 would add one degree of freedom per hole. But a rope has axis c2,
+// so it changes only c2: q_h keeps v1's c1 coordinate and p's offset (c3), and takes a1's c2.
+// Every node of G' is thus placed by the offsets, W's kernel is exactly the exact 1-forms, and
+// nullity(W) = |P| - 3 (tested on every test graph, holes and genus 1..3 included).
 // ---------------------------------------------------------------------------------------------
 
 struct HoleCut {
-  int b_pos = -1;          // position of the hole's c2 arc in its loop
+  int b_pos = -1;                       // position of the hole's c2 arc in its loop
   int top = -1, bottom = -1;            // virtual nodes q_h, r_h
   int rope_top = -1, rope_bottom = -1;  // arcs v1 -> q_h, v2 -> r_h
 };
@@ -48,13 +48,9 @@ struct ArcSplits {
 };
 
 // node_patch is sized for all virtual nodes up front; `next` is the first unused row.
-int add_node(SplitGraph& g, int& next, int patch_c1, int patch_c2, int patch_c3, int c1, int c2,
-             int c3) {
-  const int n = next++;
-  g.node_patch(n, c1) = patch_c1;
-  g.node_patch(n, c2) = patch_c2;
-  g.node_patch(n, c3) = patch_c3;
-  return n;
+int add_node(SplitGraph& g, int& next, const Eigen::RowVector3i& patches) {
+  g.node_patch.row(next) = patches;
+  return next++;
 }
 
 int add_arc(SplitGraph& g, int u, int v, int axis) {
@@ -80,6 +76,14 @@ PatchCut cut_patch(const LayoutGraph& graph, const Coloring& col, int p, SplitGr
   cut.pos2 = 2;  // loops alternate axes, so the arc two steps on is c1 too
   const int a1 = outer.arcs[cut.pos1], a2 = outer.arcs[cut.pos2];
   POLYCUBE_SS_REQUIRE(col.arc_axis[a2] == c1, "outer loop does not alternate its axes");
+  // The end of a c2 rope from hole node v on outer arc a: v's c1, a's c2, p's c3.
+  auto on_rope = [&](int v, int a) {
+    Eigen::RowVector3i patches;
+    patches[c1] = g.node_patch(v, c1);
+    patches[c2] = g.node_patch(graph.arcs[a].u, c2);
+    patches[c3] = p;
+    return patches;
+  };
   std::vector<int> bottoms;
   for (size_t h = 1; h < patch.loops.size(); ++h) {
     const Loop& hole = patch.loops[h];
@@ -89,9 +93,8 @@ PatchCut cut_patch(const LayoutGraph& graph, const Coloring& col, int p, SplitGr
     POLYCUBE_SS_REQUIRE(hc.b_pos >= 0, "inner loop without an arc of its patch's second axis");
     const int v1 = hole.nodes[hc.b_pos];
     const int v2 = hole.nodes[(hc.b_pos + 1) % hole.nodes.size()];
-    const int q_c2 = g.node_patch(graph.arcs[a1].u, c2), r_c2 = g.node_patch(graph.arcs[a2].u, c2);
-    hc.top = add_node(g, next_node, g.node_patch(v1, c1), q_c2, p, c1, c2, c3);
-    hc.bottom = add_node(g, next_node, g.node_patch(v2, c1), r_c2, p, c1, c2, c3);
+    hc.top = add_node(g, next_node, on_rope(v1, a1));
+    hc.bottom = add_node(g, next_node, on_rope(v2, a2));
     hc.rope_top = add_arc(g, v1, hc.top, c2);
     hc.rope_bottom = add_arc(g, v2, hc.bottom, c2);
     splits.side[a1][side_of(outer, cut.pos1)].push_back(hc.top);
@@ -289,7 +292,8 @@ SplitGraph split_inner_loops(const LayoutGraph& graph, const Coloring& coloring,
   splits.pieces.resize(graph.num_arcs());
   std::vector<PatchCut> cuts;
   for (int p = 0; p < graph.num_patches(); ++p)
-    if (graph.patches[p].loops.size() > 1) cuts.push_back(cut_patch(graph, coloring, p, g, next_node, splits));
+    if (graph.patches[p].loops.size() > 1)
+      cuts.push_back(cut_patch(graph, coloring, p, g, next_node, splits));
   split_arcs(graph, g, splits);
   size_t next_cut = 0;
   for (int p = 0; p < graph.num_patches(); ++p) {
