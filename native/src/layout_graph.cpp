@@ -100,6 +100,7 @@ void check_edges(const MeshTopology& t, Report& report) {
   std::vector<std::pair<int, int>> open, nonmanifold, flipped;
   std::vector<int> open_f, nonmanifold_f, flipped_f;
   for (int h = 0; h < int(t.twin.size()); ++h) {
+    if (t.twin[h] >= 0) continue;  // a manifold, consistently oriented edge
     const int a = t.from(h), b = t.to(h);
     if (a > b && t.count(b, a) > 0) continue;  // report each undirected edge once, from a < b
     const int ab = t.count(a, b), ba = t.count(b, a);
@@ -147,9 +148,9 @@ void check_vertex_fans(const MeshTopology& t, Report& report) {
                 bad, {}, {}, {}, {}});
 }
 
-// Connected components of faces across shared edges; labels #F.
+// Connected components of faces across shared edges, not crossing half-edges marked in `cut`.
 std::vector<int> face_components(const MeshTopology& t, int nf, int& count,
-                                 const std::unordered_set<std::uint64_t>* cut = nullptr) {
+                                 const std::vector<char>* cut = nullptr) {
   std::vector<int> label(nf, -1), stack;
   count = 0;
   for (int f0 = 0; f0 < nf; ++f0) {
@@ -162,7 +163,7 @@ std::vector<int> face_components(const MeshTopology& t, int nf, int& count,
       for (int i = 0; i < 3; ++i) {
         const int h = 3 * f + i, g = t.twin[h];
         if (g < 0 || label[g / 3] >= 0) continue;
-        if (cut && cut->count(edge_key(t.from(h), t.to(h)))) continue;
+        if (cut && (*cut)[h]) continue;
         label[g / 3] = count;
         stack.push_back(g / 3);
       }
@@ -202,11 +203,13 @@ double signed_volume(const RowMatrixX3d& V, const RowMatrixX3i& F) {
 struct Seams {
   std::unordered_set<std::uint64_t> keys;
   std::vector<std::vector<int>> adj;  // #V seam neighbours
+  std::vector<char> on_seam;          // #3F: half-edge lies on a seam
 };
 
 Seams collect_seams(const MeshTopology& t, const RowMatrixX2i& S, Report& report) {
   Seams seams;
   seams.adj.resize(t.num_vertices);
+  seams.on_seam.assign(t.twin.size(), 0);
   std::vector<std::pair<int, int>> missing;
   for (int s = 0; s < S.rows(); ++s) {
     const int a = S(s, 0), b = S(s, 1);
@@ -215,6 +218,8 @@ Seams collect_seams(const MeshTopology& t, const RowMatrixX2i& S, Report& report
       continue;
     }
     if (!seams.keys.insert(edge_key(a, b)).second) continue;
+    for (int h : {t.find(a, b), t.find(b, a)})
+      if (h >= 0) seams.on_seam[h] = 1;
     seams.adj[a].push_back(b);
     seams.adj[b].push_back(a);
   }
@@ -250,7 +255,7 @@ std::vector<int> seam_halfedges_ccw(const MeshTopology& t, const Seams& seams, i
   const int h0 = t.out_he[t.out_start[v]];
   int h = h0;
   do {
-    if (seams.keys.count(edge_key(v, t.to(h)))) out.push_back(h);
+    if (seams.on_seam[h]) out.push_back(h);
     h = t.rotate_ccw(h);
   } while (h != h0);
   return out;
@@ -406,7 +411,7 @@ void check_patch_topology(const MeshTopology& t, const Seams& seams, const Layou
     const int p = g.face_patch[f];
     ++faces[p];
     for (int i = 0; i < 3; ++i)
-      if (seams.keys.count(edge_key(t.from(3 * f + i), t.to(3 * f + i)))) ++boundary[p];
+      if (seams.on_seam[3 * f + i]) ++boundary[p];
   }
   for (int v = 0; v < t.num_vertices; ++v)
     if (seams.adj[v].empty() && t.out_start[v + 1] > t.out_start[v])
@@ -514,7 +519,7 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
   if (!report.ok()) return result;  // chains need valences 2 and 3 only
 
   int num_patches = 0;
-  const std::vector<int> label = face_components(t, int(F.rows()), num_patches, &seams.keys);
+  const std::vector<int> label = face_components(t, int(F.rows()), num_patches, &seams.on_seam);
   g.face_patch = Eigen::Map<const Eigen::VectorXi>(label.data(), Eigen::Index(label.size()));
   g.patches.resize(num_patches);
   for (int f = 0; f < F.rows(); ++f) g.patches[label[f]].faces.push_back(f);
