@@ -28,8 +28,13 @@ MeshTopology build_topology(const RowMatrixX3i& F, int num_vertices) {
   // A twin exists only for a manifold, consistently oriented edge: one a->b and one b->a.
   t.twin.assign(nh, -1);
   for (int h = 0; h < nh; ++h) {
+    if (t.twin[h] >= 0) continue;  // set from its partner
     const int a = t.from(h), b = t.to(h);
-    if (t.count(a, b) == 1 && t.count(b, a) == 1) t.twin[h] = t.find(b, a);
+    if (t.count(b, a) == 1 && t.count(a, b) == 1) {
+      const int g = t.find(b, a);
+      t.twin[h] = g;
+      t.twin[g] = h;
+    }
   }
   return t;
 }
