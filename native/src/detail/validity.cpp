@@ -1,0 +1,282 @@
+#include "detail/validity.h"
+
+#include "detail/box_sweep.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace polycube::detail {
+
+namespace {
+
+using Box2 = Eigen::AlignedBox2d;
+using Box3 = Eigen::AlignedBox3d;
+using Interval = std::pair<double, double>;  // closed
+
+Box2 segment_box(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return Box2(a.cwiseMin(b), a.cwiseMax(b));
+}
+
+std::vector<Interval> merge_closed(std::vector<Interval> intervals) {
+  std::sort(intervals.begin(), intervals.end());
+  std::vector<Interval> merged;
+  for (const Interval& i : intervals) {
+    if (!merged.empty() && i.first <= merged.back().second)
+      merged.back().second = std::max(merged.back().second, i.second);
+    else
+      merged.push_back(i);
+  }
+  return merged;
+}
+
+std::vector<Interval> pairs_of(std::vector<double> crossings) {
+  std::sort(crossings.begin(), crossings.end());
+  std::vector<Interval> intervals;
+  for (size_t k = 0; k + 1 < crossings.size(); k += 2)
+    intervals.emplace_back(crossings[k], crossings[k + 1]);
+  return intervals;
+}
+
+// The closed face cut by the line {x_b = w0} in its plane, as intervals along the line. The
+// open sections just above and just below the line (half-open crossing rules) have the closed
+// section as the union of their closures, so lines through vertices and along edges need no
+// special case.
+std::vector<Interval> section(const FaceGeometry& f, int b, double w0) {
+  const int wi = b == f.u ? 0 : 1, li = 1 - wi;
+  std::vector<double> above, below;
+  for (const Ring& ring : f.rings)
+    for (size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
+      const double lo = std::min(ring[i][wi], ring[j][wi]);
+      const double hi = std::max(ring[i][wi], ring[j][wi]);
+      if (lo <= w0 && w0 < hi) above.push_back(ring[i][li]);
+      if (lo < w0 && w0 <= hi) below.push_back(ring[i][li]);
+    }
+  std::vector<Interval> all = pairs_of(std::move(above));
+  for (const Interval& i : pairs_of(std::move(below))) all.push_back(i);
+  return merge_closed(std::move(all));
+}
+
+std::vector<Interval> intersect(const std::vector<Interval>& a, const std::vector<Interval>& b) {
+  std::vector<Interval> out;
+  for (size_t i = 0, j = 0; i < a.size() && j < b.size();) {
+    const double lo = std::max(a[i].first, b[j].first);
+    const double hi = std::min(a[i].second, b[j].second);
+    if (lo <= hi) out.emplace_back(lo, hi);
+    (a[i].second < b[j].second) ? ++i : ++j;
+  }
+  return out;
+}
+
+bool covered(const Interval& x, const std::vector<Interval>& by) {
+  for (const Interval& c : by)
+    if (c.first <= x.first && x.second <= c.second) return true;
+  return false;
+}
+
+// Perpendicular faces meet only on the line where their planes cross; compare their sections
+// there. The arcs they share lie on that line and are allowed.
+bool perpendicular_touch(const LayoutGraph& graph, const RowMatrixX3d& nodes,
+                         const FaceGeometry& p, const FaceGeometry& q, double op, double oq) {
+  const int line = 3 - p.axis - q.axis;
+  const std::vector<Interval> both =
+      intersect(section(p, q.axis, oq), section(q, p.axis, op));
+  if (both.empty()) return false;
+  std::vector<Interval> shared;
+  for (const auto& loop : p.arcs)
+    for (int a : loop) {
+      const Arc& arc = graph.arcs[a];
+      if (arc.left != q.patch && arc.right != q.patch) continue;
+      const double x0 = nodes(arc.u, line), x1 = nodes(arc.v, line);
+      shared.emplace_back(std::min(x0, x1), std::max(x0, x1));
+    }
+  shared = merge_closed(std::move(shared));
+  for (const Interval& x : both)
+    if (!covered(x, shared)) return true;
+  return false;
+}
+
+// Even-odd over all loops of the face; boundary points count as inside.
+bool inside_face(const FaceGeometry& f, const Eigen::Vector2d& x) {
+  bool inside = false;
+  for (const Ring& ring : f.rings)
+    if (inside_or_on(ring, x)) inside = !inside;
+  return inside;
+}
+
+// Coplanar faces touch iff an edge of one meets an edge of the other or one lies in the other.
+bool parallel_touch(const FaceGeometry& p, const FaceGeometry& q) {
+  std::vector<Box2> boxes;
+  std::vector<char> of_q;
+  for (const FaceGeometry* f : {&p, &q})
+    for (const Ring& ring : f->rings)
+      for (size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
+        boxes.push_back(segment_box(ring[j], ring[i]));
+        of_q.push_back(f == &q);
+      }
+  // Axis-parallel segments intersect exactly when their boxes do.
+  for (const auto& [i, j] : overlapping_pairs<2>(boxes))
+    if (of_q[i] != of_q[j]) return true;
+  return inside_face(p, q.rings[0][0]) || inside_face(q, p.rings[0][0]);
+}
+
+// Arcs of one face that meet anywhere but at their common node.
+std::vector<ArcContact> arc_contacts(const FaceGeometry& f) {
+  std::vector<Box2> boxes;
+  std::vector<std::pair<int, int>> where;  // (loop, index)
+  for (size_t k = 0; k < f.rings.size(); ++k)
+    for (size_t i = 0; i < f.rings[k].size(); ++i) {
+      const size_t j = (i + 1) % f.rings[k].size();
+      boxes.push_back(segment_box(f.rings[k][i], f.rings[k][j]));
+      where.emplace_back(int(k), int(i));
+    }
+  std::vector<ArcContact> contacts;
+  for (const auto& [s, t] : overlapping_pairs<2>(boxes)) {
+    const auto [ks, is] = where[s];
+    const auto [kt, it] = where[t];
+    const int n = int(f.rings[ks].size());
+    if (ks == kt && ((is + 1) % n == it || (it + 1) % n == is)) continue;  // consecutive
+    contacts.push_back({f.patch, f.arcs[ks][is], f.arcs[kt][it]});
+  }
+  return contacts;
+}
+
+// With no arcs meeting, the loops are disjoint simple curves: valid iff the holes run against
+// the outer loop, lie inside it and not inside each other.
+bool loops_nest(const FaceGeometry& f) {
+  if (f.areas[0] == 0.0) return false;
+  std::vector<Eigen::AlignedBox2d> boxes;
+  for (size_t k = 1; k < f.rings.size(); ++k) {
+    if (f.areas[k] * f.areas[0] >= 0.0) return false;
+    if (!inside_or_on(f.rings[0], f.rings[k][0])) return false;
+    Box2 box(f.rings[k][0]);
+    for (const auto& x : f.rings[k]) box.extend(x);
+    boxes.push_back(box);
+  }
+  for (const auto& [i, j] : overlapping_pairs<2>(boxes))
+    if (inside_or_on(f.rings[i + 1], f.rings[j + 1][0]) ||
+        inside_or_on(f.rings[j + 1], f.rings[i + 1][0]))
+      return false;
+  return true;
+}
+
+Box3 face_box(const RowMatrixX3d& nodes, const FaceGeometry& f) {
+  Box3 box;
+  for (const auto& loop : f.loops)
+    for (int n : loop) box.extend(nodes.row(n).transpose());
+  return box;
+}
+
+std::vector<int> mesh_faces(const LayoutGraph& graph, std::initializer_list<int> patches) {
+  std::vector<int> faces;
+  for (int p : patches)
+    faces.insert(faces.end(), graph.patches[p].faces.begin(), graph.patches[p].faces.end());
+  return faces;
+}
+
+void report_zero_arc(const LayoutGraph& graph, int a, double length, double min_length,
+                     Report& report) {
+  const Arc& arc = graph.arcs[a];
+  std::ostringstream msg;
+  msg << "arc " << a << " has length " << length << ", below the minimum " << min_length;
+  Error e{ErrorCode::ZeroLengthArc, msg.str(), {}, {}, {}, {arc.left, arc.right}, {a}};
+  for (size_t i = 0; i + 1 < arc.vertices.size(); ++i)
+    e.edges.emplace_back(arc.vertices[i], arc.vertices[i + 1]);
+  report.add(std::move(e));
+}
+
+}  // namespace
+
+FaceGeometry face_geometry(const LayoutGraph& graph, const ShapeSpace& space,
+                           const RowMatrixX3d& nodes, int patch) {
+  FaceGeometry f;
+  f.patch = patch;
+  f.axis = space.patch_axis[patch];
+  f.u = (f.axis + 1) % 3;
+  f.v = (f.axis + 2) % 3;
+  const std::vector<Loop>& loops = graph.patches[patch].loops;
+  std::vector<double> areas;
+  std::vector<Ring> rings;
+  for (const Loop& loop : loops) {
+    Ring ring;
+    for (int n : loop.nodes) ring.emplace_back(nodes(n, f.u), nodes(n, f.v));
+    areas.push_back(signed_area(ring));
+    rings.push_back(std::move(ring));
+  }
+  // The graph's loops[0] is the mesh's guess; the embedding decides which loop is outer.
+  const int outer = int(std::max_element(areas.begin(), areas.end(),
+                                         [](double a, double b) {
+                                           return std::abs(a) < std::abs(b);
+                                         }) -
+                        areas.begin());
+  f.loop_order.push_back(outer);
+  for (int k = 0; k < int(loops.size()); ++k)
+    if (k != outer) f.loop_order.push_back(k);
+  for (int k : f.loop_order) {
+    f.loops.push_back(loops[k].nodes);
+    f.arcs.push_back(loops[k].arcs);
+    f.rings.push_back(rings[k]);
+    f.areas.push_back(areas[k]);
+  }
+  f.sign = f.areas[0] >= 0.0 ? 1 : -1;
+  return f;
+}
+
+ValidityDetail check_validity_detail(const LayoutGraph& graph, const ShapeSpace& space,
+                                     const Eigen::VectorXd& offsets,
+                                     const ValidityOptions& options) {
+  ValidityDetail out;
+  Validity& v = out.validity;
+  const RowMatrixX3d nodes = space.evaluate_offsets(offsets);
+  const Eigen::VectorXd lengths = space.arc_lengths(graph, offsets);
+  for (int a = 0; a < graph.num_arcs(); ++a)
+    if (std::abs(lengths[a]) < options.min_length) {
+      v.zero_arcs.push_back(a);
+      report_zero_arc(graph, a, lengths[a], options.min_length, v.report);
+    }
+
+  std::vector<FaceGeometry> faces;
+  for (int p = 0; p < graph.num_patches(); ++p) {
+    faces.push_back(face_geometry(graph, space, nodes, p));
+    const std::vector<ArcContact> contacts = arc_contacts(faces.back());
+    if (contacts.empty() && loops_nest(faces.back())) continue;
+    v.bad_faces.push_back(p);
+    std::ostringstream msg;
+    msg << "face of patch " << p
+        << (contacts.empty() ? ": a hole lies outside its outer loop or inside another hole"
+                             : ": two of its arcs cross or touch");
+    Error e{ErrorCode::SelfIntersection, msg.str(), {}, {}, mesh_faces(graph, {p}), {p}, {}};
+    for (const ArcContact& c : contacts) {
+      e.arcs.push_back(c.a);
+      e.arcs.push_back(c.b);
+    }
+    v.report.add(std::move(e));
+    out.arc_contacts.insert(out.arc_contacts.end(), contacts.begin(), contacts.end());
+  }
+
+  // Broad phase on face boxes grown by half the separation, so near-coplanar faces pair up.
+  std::vector<Box3> boxes;
+  for (const FaceGeometry& f : faces) {
+    Box3 box = face_box(nodes, f);
+    box.min().array() -= 0.5 * options.min_length;
+    box.max().array() += 0.5 * options.min_length;
+    boxes.push_back(box);
+  }
+  for (const auto& [p, q] : overlapping_pairs<3>(boxes)) {
+    const FaceGeometry &fp = faces[p], &fq = faces[q];
+    const bool touch =
+        fp.axis == fq.axis
+            ? std::abs(offsets[p] - offsets[q]) < options.min_length && parallel_touch(fp, fq)
+            : perpendicular_touch(graph, nodes, fp, fq, offsets[p], offsets[q]);
+    if (!touch) continue;
+    v.touching_faces.emplace_back(p, q);
+    std::ostringstream msg;
+    msg << "faces of patches " << p << " and " << q << " touch or cross";
+    v.report.add({ErrorCode::SelfIntersection, msg.str(), {}, {}, mesh_faces(graph, {p, q}),
+                  {p, q}, {}});
+  }
+  v.valid = v.zero_arcs.empty() && v.bad_faces.empty() && v.touching_faces.empty();
+  return out;
+}
+
+}  // namespace polycube::detail

@@ -1,0 +1,479 @@
+#include "polycube/embedding.h"
+
+#include "detail/difference_qp.h"
+#include "detail/validity.h"
+#include "polycube/polycube.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <tuple>
+
+namespace polycube {
+
+using detail::DifferenceRow;
+
+// ============================================================================================
+// Frame
+// ============================================================================================
+
+RowMatrixX3d Frame::to_local(const RowMatrixX3d& world) const {
+  // local = R^T (world - t) / s, on row vectors.
+  return ((world.rowwise() - translation.transpose()) * rotation) / scale;
+}
+
+RowMatrixX3d Frame::to_world(const RowMatrixX3d& local) const {
+  return ((local * rotation.transpose()) * scale).rowwise() + translation.transpose();
+}
+
+namespace {
+
+Eigen::VectorXd triangle_areas(const RowMatrixX3d& V, const RowMatrixX3i& F) {
+  return 0.5 * triangle_area_vectors(V, F).rowwise().norm();
+}
+
+Eigen::VectorXd patch_areas(const LayoutGraph& graph, const Eigen::VectorXd& triangle_area) {
+  Eigen::VectorXd area = Eigen::VectorXd::Zero(graph.num_patches());
+  for (int f = 0; f < int(triangle_area.size()); ++f) area[graph.face_patch[f]] += triangle_area[f];
+  return area;
+}
+
+// Translation = area-weighted centroid, scale = bbox diagonal in the rotated frame (so both
+// follow the mesh when it moves).
+Frame similarity(const RowMatrixX3d& V, const RowMatrixX3i& F, const Eigen::Matrix3d& R) {
+  const Eigen::VectorXd area = triangle_areas(V, F);
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int f = 0; f < F.rows(); ++f)
+    c += area[f] * (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
+  Frame frame;
+  frame.rotation = R;
+  frame.translation = c / area.sum();
+  const RowMatrixX3d rotated = (V.rowwise() - frame.translation.transpose()) * R;
+  frame.scale = (rotated.colwise().maxCoeff() - rotated.colwise().minCoeff()).norm();
+  return frame;
+}
+
+// Signs s_p and Procrustes alternately maximise sum_p A_p s_p n_p . (R e_axis(p)).
+Eigen::Matrix3d fit_rotation(const RowMatrixX3d& normals, const Eigen::VectorXd& area,
+                             const std::vector<int>& patch_axis) {
+  const int P = int(patch_axis.size());
+  Eigen::Matrix3d D;  // columns: initial axis directions
+  for (int a = 0; a < 3; ++a) {
+    Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+    for (int p = 0; p < P; ++p)
+      if (patch_axis[p] == a) S += area[p] * normals.row(p).transpose() * normals.row(p);
+    D.col(a) = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(S).eigenvectors().col(2);
+  }
+  // Eigenvector signs are arbitrary; a right-handed start makes every start converge to the
+  // same R up to a half turn about an axis, which the canonical signs below remove.
+  if (D.determinant() < 0) D.col(2) = -D.col(2);
+  std::vector<int> sign(P, 0);
+  Eigen::Matrix3d R = D;
+  for (int iteration = 0; iteration < 100; ++iteration) {
+    bool changed = false;
+    for (int p = 0; p < P; ++p) {
+      const int s = normals.row(p).dot(R.col(patch_axis[p])) < 0 ? -1 : 1;
+      changed |= s != sign[p];
+      sign[p] = s;
+    }
+    if (!changed) break;
+    Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+    for (int p = 0; p < P; ++p)
+      M.col(patch_axis[p]) += area[p] * sign[p] * normals.row(p).transpose();
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
+    fix(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
+    R = svd.matrixU() * fix * svd.matrixV().transpose();
+  }
+  // Canonical signs from the graph, not the pose: the first patch of axes 0 and 1 faces +e_a
+  // (a half turn about the remaining axis keeps det = +1).
+  for (int a = 0; a < 2; ++a) {
+    const auto first = std::find(patch_axis.begin(), patch_axis.end(), a);
+    if (first == patch_axis.end()) continue;
+    if (normals.row(first - patch_axis.begin()).dot(R.col(a)) < 0) {
+      R.col(a) = -R.col(a);
+      R.col(2) = -R.col(2);
+    }
+  }
+  return R;
+}
+
+// ============================================================================================
+// Targets and constraints
+// ============================================================================================
+
+struct Problem {
+  Eigen::VectorXd targets, weights;         // #P
+  std::array<std::vector<int>, 3> patches;  // per axis, patch ids
+  std::vector<int> slot;                    // #P index within its axis
+  std::array<std::vector<DifferenceRow>, 3> rows;  // per axis, in slots; tag = arc or -1
+};
+
+void fit_targets(const LayoutGraph& graph, const ShapeSpace& space, const RowMatrixX3d& local,
+                 const RowMatrixX3i& F, EmbeddingOptions::Energy energy, Problem& pb) {
+  const int P = graph.num_patches();
+  pb.targets = Eigen::VectorXd::Zero(P);
+  pb.weights = Eigen::VectorXd::Zero(P);
+  if (energy == EmbeddingOptions::Energy::PatchPlanes) {
+    // The least-squares plane of fixed normal passes through the area-weighted centroid.
+    const Eigen::VectorXd area = triangle_areas(local, F);
+    for (int f = 0; f < F.rows(); ++f) {
+      const int p = graph.face_patch[f], a = space.patch_axis[p];
+      pb.targets[p] += area[f] * (local(F(f, 0), a) + local(F(f, 1), a) + local(F(f, 2), a)) / 3;
+      pb.weights[p] += area[f];
+    }
+  } else {
+    for (int p = 0; p < P; ++p)
+      for (const Loop& loop : graph.patches[p].loops)
+        for (int n : loop.nodes) {
+          pb.targets[p] += local(graph.nodes[n], space.patch_axis[p]);
+          pb.weights[p] += 1.0;
+        }
+  }
+  pb.targets = pb.targets.cwiseQuotient(pb.weights);
+}
+
+void add_row(Problem& pb, const ShapeSpace& space, int i, int j, double lower, bool equal,
+             int tag) {
+  pb.rows[space.patch_axis[i]].push_back({pb.slot[i], pb.slot[j], lower, equal, tag});
+}
+
+// Each arc keeps the sign it has on the mesh, at least min_length long, unless prescribed.
+void arc_rows(const LayoutGraph& graph, const ShapeSpace& space, const RowMatrixX3d& local,
+              const EmbeddingOptions& options, Problem& pb) {
+  std::vector<char> prescribed(graph.num_arcs(), 0);
+  for (const ArcLength& l : options.lengths) prescribed[l.arc] = 1;
+  for (int a = 0; a < graph.num_arcs(); ++a) {
+    const Arc& arc = graph.arcs[a];
+    const int axis = space.arc_axis[a];
+    const int pu = space.node_patch(arc.u, axis), pv = space.node_patch(arc.v, axis);
+    if (prescribed[a]) continue;
+    const double mesh = local(graph.nodes[arc.v], axis) - local(graph.nodes[arc.u], axis);
+    if (mesh >= 0) add_row(pb, space, pv, pu, options.min_length, false, a);
+    else add_row(pb, space, pu, pv, options.min_length, false, a);
+  }
+  for (const ArcLength& l : options.lengths) {
+    const Arc& arc = graph.arcs[l.arc];
+    const int axis = space.arc_axis[l.arc];
+    add_row(pb, space, space.node_patch(arc.v, axis), space.node_patch(arc.u, axis), l.length,
+            true, l.arc);
+  }
+  for (const Difference& d : options.separations)
+    add_row(pb, space, d.i, d.j, d.lower, false, -1);
+}
+
+Problem make_problem(const LayoutGraph& graph, const ShapeSpace& space, const RowMatrixX3d& local,
+                     const RowMatrixX3i& F, const EmbeddingOptions& options) {
+  Problem pb;
+  pb.slot.resize(graph.num_patches());
+  for (int p = 0; p < graph.num_patches(); ++p) {
+    auto& list = pb.patches[space.patch_axis[p]];
+    pb.slot[p] = int(list.size());
+    list.push_back(p);
+  }
+  fit_targets(graph, space, local, F, options.energy, pb);
+  if (options.target_offsets) pb.targets = *options.target_offsets;
+  arc_rows(graph, space, local, options, pb);
+  return pb;
+}
+
+detail::DifferenceQP axis_qp(const Problem& pb, int axis) {
+  detail::DifferenceQP qp;
+  const auto& ps = pb.patches[axis];
+  qp.targets.resize(ps.size());
+  qp.weights.resize(ps.size());
+  for (size_t k = 0; k < ps.size(); ++k) {
+    qp.targets[k] = pb.targets[ps[k]];
+    qp.weights[k] = pb.weights[ps[k]];
+  }
+  qp.rows = pb.rows[axis];
+  return qp;
+}
+
+Error infeasible(const Problem& pb, int axis, const std::vector<int>& cycle) {
+  Error e{ErrorCode::InfeasibleConstraints, {}, {}, {}, {}, {}, {}};
+  std::set<int> patches, arcs;
+  for (int r : cycle) {
+    const DifferenceRow& row = pb.rows[axis][r];
+    patches.insert(pb.patches[axis][row.i]);
+    patches.insert(pb.patches[axis][row.j]);
+    if (row.tag >= 0) arcs.insert(row.tag);
+  }
+  e.patches.assign(patches.begin(), patches.end());
+  e.arcs.assign(arcs.begin(), arcs.end());
+  std::ostringstream msg;
+  msg << "sign, length and separation constraints along axis " << "xyz"[axis]
+      << " contradict each other around a cycle of " << cycle.size() << " constraints";
+  e.message = msg.str();
+  return e;
+}
+
+// ============================================================================================
+// Degeneracy repair (Sec. 5.2): keep the side the mesh suggests
+// ============================================================================================
+
+using Candidate = std::vector<Difference>;
+
+// Every patch of `above` at least eps beyond every patch of `below`.
+Candidate beyond(const std::vector<int>& below, const std::vector<int>& above, double eps) {
+  Candidate c;
+  for (int b : below)
+    for (int a : above)
+      if (a != b) c.push_back({a, b, eps});
+  return c;
+}
+
+std::vector<int> corner_patches(const LayoutGraph& graph, const ShapeSpace& space, int face,
+                                int axis, int except) {
+  std::set<int> out;
+  for (const Loop& loop : graph.patches[face].loops)
+    for (int n : loop.nodes) out.insert(space.node_patch(n, axis));
+  out.erase(except);
+  return {out.begin(), out.end()};
+}
+
+// Penetrating perpendicular faces: one of them entirely on one side of the other's plane.
+std::vector<Candidate> perpendicular_fixes(const LayoutGraph& graph, const ShapeSpace& space,
+                                           int p, int q, double eps) {
+  std::vector<Candidate> out;
+  for (auto [f, g] : {std::pair{p, q}, std::pair{q, p}}) {
+    const std::vector<int> others = corner_patches(graph, space, g, space.patch_axis[f], f);
+    if (others.empty()) continue;
+    out.push_back(beyond({f}, others, eps));
+    out.push_back(beyond(others, {f}, eps));
+  }
+  return out;
+}
+
+// Two arcs of one face that meet: move one past the other's ends, or apart if collinear.
+std::vector<Candidate> arc_fixes(const LayoutGraph& graph, const ShapeSpace& space,
+                                 const detail::ArcContact& c, double eps) {
+  const Arc &a = graph.arcs[c.a], &b = graph.arcs[c.b];
+  const int xa = space.arc_axis[c.a], xb = space.arc_axis[c.b];
+  auto ends = [&](const Arc& arc, int axis) {
+    return std::vector<int>{space.node_patch(arc.u, axis), space.node_patch(arc.v, axis)};
+  };
+  auto at = [&](const Arc& arc, int axis) { return space.node_patch(arc.u, axis); };
+  std::vector<Candidate> out;
+  if (xa != xb) {
+    out.push_back(beyond(ends(a, xa), {at(b, xa)}, eps));
+    out.push_back(beyond({at(b, xa)}, ends(a, xa), eps));
+    out.push_back(beyond(ends(b, xb), {at(a, xb)}, eps));
+    out.push_back(beyond({at(a, xb)}, ends(b, xb), eps));
+  } else {
+    const int across = 3 - xa - space.patch_axis[c.patch];
+    if (at(a, across) != at(b, across)) {
+      out.push_back(beyond({at(a, across)}, {at(b, across)}, eps));
+      out.push_back(beyond({at(b, across)}, {at(a, across)}, eps));
+    }
+    out.push_back(beyond(ends(a, xa), ends(b, xa), eps));
+    out.push_back(beyond(ends(b, xa), ends(a, xa), eps));
+  }
+  return out;
+}
+
+double violation(const Candidate& c, const Eigen::VectorXd& targets) {
+  double v = 0.0;
+  for (const Difference& d : c) v += std::max(0.0, d.lower - (targets[d.i] - targets[d.j]));
+  return v;
+}
+
+// Adds the candidate the mesh violates least among those keeping the constraints feasible.
+// Returns the rows added (empty if every candidate was already present or infeasible).
+Candidate choose_fix(std::vector<Candidate> candidates, const ShapeSpace& space, Problem& pb,
+                     std::set<std::tuple<int, int>>& used) {
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [&](const Candidate& x, const Candidate& y) {
+                     return violation(x, pb.targets) < violation(y, pb.targets);
+                   });
+  for (const Candidate& c : candidates) {
+    Candidate fresh;
+    for (const Difference& d : c)
+      if (!used.count({d.i, d.j})) fresh.push_back(d);
+    if (fresh.empty()) continue;
+    const int axis = space.patch_axis[fresh[0].i];
+    const size_t before = pb.rows[axis].size();
+    for (const Difference& d : fresh) add_row(pb, space, d.i, d.j, d.lower, false, -1);
+    if (!detail::positive_cycle(int(pb.patches[axis].size()), pb.rows[axis]).empty()) {
+      pb.rows[axis].resize(before);
+      continue;
+    }
+    for (const Difference& d : fresh) used.insert({d.i, d.j});
+    return fresh;
+  }
+  return {};
+}
+
+// ============================================================================================
+// One colour permutation and frame
+// ============================================================================================
+
+struct Setup {
+  std::array<int, 3> permutation{0, 1, 2};
+  Coloring coloring;
+  ShapeSpace space;
+  Frame frame;
+};
+
+EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const RowMatrixX3d& V,
+                            const RowMatrixX3i& F, const EmbeddingOptions& options) {
+  EmbeddingResult result;
+  Embedding& em = result.embedding;
+  em.permutation = setup.permutation;
+  em.coloring = setup.coloring;
+  em.space = setup.space;
+  em.frame = setup.frame;
+  const ShapeSpace& space = em.space;
+  const RowMatrixX3d local = em.frame.to_local(V);
+  Problem pb = make_problem(graph, space, local, F, options);
+  em.targets = pb.targets;
+  em.weights = pb.weights;
+  em.offsets = pb.targets;
+  std::set<std::tuple<int, int>> used;  // repair rows added so far, in patch ids
+
+  ValidityOptions vo;
+  vo.min_length = options.min_length;
+  detail::ValidityDetail check;
+  for (em.rounds = 1;; ++em.rounds) {
+    for (int axis = 0; axis < 3; ++axis) {
+      const detail::DifferenceQP qp = axis_qp(pb, axis);
+      const std::vector<int> cycle = detail::positive_cycle(int(qp.targets.size()), qp.rows);
+      if (!cycle.empty()) {
+        result.report.add(infeasible(pb, axis, cycle));
+        return result;
+      }
+      const Eigen::VectorXd x = detail::solve_difference_qp(qp).x;
+      for (size_t k = 0; k < pb.patches[axis].size(); ++k) em.offsets[pb.patches[axis][k]] = x[k];
+    }
+    check = detail::check_validity_detail(graph, space, em.offsets, vo);
+    if (check.validity.valid || em.rounds >= options.max_rounds) break;
+    bool added = false;
+    auto take = [&](const std::vector<Candidate>& candidates) {
+      for (const Difference& d : choose_fix(candidates, space, pb, used)) {
+        em.separations_added.push_back(d);
+        added = true;
+      }
+    };
+    for (const auto& [p, q] : check.validity.touching_faces) {
+      if (space.patch_axis[p] == space.patch_axis[q]) {
+        // Coplanar: the order of their mesh planes.
+        const bool p_up = pb.targets[p] >= pb.targets[q];
+        take({beyond({p_up ? q : p}, {p_up ? p : q}, options.min_length)});
+      } else {
+        take(perpendicular_fixes(graph, space, p, q, options.min_length));
+      }
+    }
+    for (const detail::ArcContact& c : check.arc_contacts)
+      take(arc_fixes(graph, space, c, options.min_length));
+    if (!added) break;
+  }
+  em.energy = (em.offsets - em.targets).cwiseAbs2().dot(em.weights);
+  if (!check.validity.valid) result.report.merge(check.validity.report);
+  return result;
+}
+
+std::optional<Error> invalid_options(const LayoutGraph& graph, const Coloring& coloring,
+                                     const EmbeddingOptions& o) {
+  auto bad = [](const std::string& what) {
+    return Error{ErrorCode::InvalidArgument, what, {}, {}, {}, {}, {}};
+  };
+  if (!(o.min_length > 0)) return bad("min_length must be positive");
+  for (const ArcLength& l : o.lengths)
+    if (l.arc < 0 || l.arc >= graph.num_arcs() || !std::isfinite(l.length))
+      return bad("prescribed length names no arc or is not finite: arc " + std::to_string(l.arc));
+  for (const Difference& d : o.separations)
+    if (d.i < 0 || d.j < 0 || d.i >= graph.num_patches() || d.j >= graph.num_patches() ||
+        coloring.patch_axis[d.i] != coloring.patch_axis[d.j] || !std::isfinite(d.lower))
+      return bad("separation needs two patches of one axis: " + std::to_string(d.i) + ", " +
+                 std::to_string(d.j));
+  if (o.target_offsets && o.target_offsets->size() != graph.num_patches())
+    return bad("target_offsets needs one value per patch");
+  if (o.permutation) {
+    std::array<int, 3> sorted = *o.permutation;
+    std::sort(sorted.begin(), sorted.end());
+    if (sorted != std::array<int, 3>{0, 1, 2}) return bad("permutation is not one of {0,1,2}");
+  }
+  return std::nullopt;
+}
+
+// Among the colour permutations and the half turns about the axes (both leave the energy
+// unchanged once the frame is refitted), the frame closest to the mesh's own axes.
+void closest_to_identity(std::vector<Setup>& setups) {
+  static const std::array<Eigen::Vector3d, 4> flips = {
+      Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(1, -1, -1), Eigen::Vector3d(-1, 1, -1),
+      Eigen::Vector3d(-1, -1, 1)};
+  double best = -1e300;
+  Setup chosen;
+  for (const Setup& s : setups)
+    for (const Eigen::Vector3d& f : flips) {
+      const Eigen::Matrix3d R = s.frame.rotation * f.asDiagonal();
+      if (R.trace() > best + 1e-12) {
+        best = R.trace();
+        chosen = s;
+        chosen.frame.rotation = R;
+      }
+    }
+  setups = {chosen};
+}
+
+}  // namespace
+
+Frame fit_frame(const LayoutGraph& graph, const Coloring& coloring, const RowMatrixX3d& V,
+                const RowMatrixX3i& F) {
+  const Eigen::VectorXd area = patch_areas(graph, triangle_areas(V, F));
+  const Eigen::Matrix3d R =
+      fit_rotation(patch_mean_normals(graph, V, F), area, coloring.patch_axis);
+  return similarity(V, F, R);
+}
+
+EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const RowMatrixX3d& V,
+                      const RowMatrixX3i& F, const EmbeddingOptions& options) {
+  if (auto error = invalid_options(graph, coloring, options)) {
+    EmbeddingResult result;
+    result.report.add(*error);
+    return result;
+  }
+  std::vector<std::array<int, 3>> perms;
+  if (options.permutation) perms = {*options.permutation};
+  else if (options.try_permutations) perms.assign(axis_permutations().begin(), axis_permutations().end());
+  else perms = {{0, 1, 2}};
+
+  const bool fitted = options.fit_rotation && !options.frame;
+  std::vector<Setup> setups;
+  for (const auto& perm : perms) {
+    Setup s;
+    s.permutation = perm;
+    s.coloring = permute(coloring, perm);
+    ShapeSpaceResult ss = build_shape_space(graph, s.coloring);
+    if (!ss.report.ok()) {
+      EmbeddingResult result;
+      result.report = ss.report;
+      return result;
+    }
+    s.space = std::move(ss.space);
+    s.frame = options.frame         ? *options.frame
+              : options.fit_rotation ? fit_frame(graph, s.coloring, V, F)
+                                     : similarity(V, F, Eigen::Matrix3d::Identity());
+    setups.push_back(std::move(s));
+  }
+  if (fitted && perms.size() > 1) closest_to_identity(setups);
+
+  // Otherwise the paper's rule: the permutation of least energy.
+  EmbeddingResult best;
+  bool have = false;
+  for (const Setup& s : setups) {
+    EmbeddingResult r = solve_setup(graph, s, V, F, options);
+    const bool better = !have || (r.report.ok() && !best.report.ok()) ||
+                        (r.report.ok() == best.report.ok() &&
+                         r.embedding.energy < best.embedding.energy);
+    if (better) best = std::move(r);
+    have = true;
+  }
+  return best;
+}
+
+}  // namespace polycube

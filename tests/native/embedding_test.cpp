@@ -1,0 +1,369 @@
+// Embedding: the per-axis difference-constraint QP on hand-made problems, then the whole stage
+// on seeded random polycubes: exact reproduction under random poses, validity under
+// deformation, pose invariance, prescribed lengths and flips, infeasibility, the degeneracy
+// loop and option validation.
+#include "polycube/embedding.h"
+
+#include "detail/difference_qp.h"
+#include "fixtures.h"
+#include "polycube/polycube.h"
+#include "polycube/solve.h"
+
+#include <gtest/gtest.h>
+
+#include <numeric>
+#include <random>
+
+namespace polycube {
+namespace {
+
+using detail::DifferenceQP;
+using detail::DifferenceRow;
+using testing::has_code;
+
+// ---------------------------------------------------------------------------------------------
+// The QP on hand-made problems
+// ---------------------------------------------------------------------------------------------
+
+DifferenceQP qp(std::vector<double> t, std::vector<double> w, std::vector<DifferenceRow> rows) {
+  DifferenceQP q;
+  q.targets = Eigen::Map<Eigen::VectorXd>(t.data(), Eigen::Index(t.size()));
+  q.weights = Eigen::Map<Eigen::VectorXd>(w.data(), Eigen::Index(w.size()));
+  q.rows = std::move(rows);
+  return q;
+}
+
+TEST(EmbeddingQP, FeasibleTargetsAreReturnedExactly) {
+  const DifferenceQP q = qp({0.1, 0.7, 0.3}, {1, 2, 3}, {{1, 0, 0.5}, {1, 2, 0.1}});
+  const auto s = detail::solve_difference_qp(q);
+  EXPECT_TRUE(s.unconstrained);
+  EXPECT_EQ(s.x, q.targets);
+}
+
+TEST(EmbeddingQP, ActiveChainIsAWeightedMean) {
+  // x1 - x0 >= 1 and x2 - x1 >= 1 with targets 0, 0.5, 1: all three move together.
+  const DifferenceQP q = qp({0, 0.5, 1}, {1, 2, 3}, {{1, 0, 1.0}, {2, 1, 1.0}});
+  const auto s = detail::solve_difference_qp(q);
+  EXPECT_TRUE(s.polished);
+  const double m = (1 * 0 + 2 * (0.5 - 1) + 3 * (1 - 2)) / 6.0;
+  EXPECT_NEAR(s.x[0], m, 1e-14);
+  EXPECT_NEAR(s.x[1], m + 1, 1e-14);
+  EXPECT_NEAR(s.x[2], m + 2, 1e-14);
+}
+
+TEST(EmbeddingQP, EqualitiesAndInactiveRows) {
+  // x0 - x1 == 0.25 is forced, x2 - x0 >= -5 stays slack.
+  const DifferenceQP q = qp({0, 0, 3}, {1, 1, 1}, {{0, 1, 0.25, true}, {2, 0, -5}});
+  const auto s = detail::solve_difference_qp(q);
+  EXPECT_TRUE(s.polished);
+  EXPECT_NEAR(s.x[0], 0.125, 1e-14);
+  EXPECT_NEAR(s.x[1], -0.125, 1e-14);
+  EXPECT_NEAR(s.x[2], 3.0, 1e-14);
+}
+
+// Random problems: polished optimum is feasible to round-off, no worse than any feasible
+// perturbation, and satisfies KKT (checked by comparing against small feasible moves).
+TEST(EmbeddingQP, RandomProblemsArePolishedToOptimality) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> U(0, 1);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = 30;
+    std::vector<double> t(n), w(n);
+    for (int k = 0; k < n; ++k) t[k] = U(rng), w[k] = 0.1 + U(rng);
+    // A random order with gaps: x[pi(k+1)] - x[pi(k)] >= 0.02 and a few longer jumps.
+    std::vector<int> pi(n);
+    std::iota(pi.begin(), pi.end(), 0);
+    std::shuffle(pi.begin(), pi.end(), rng);
+    std::vector<DifferenceRow> rows;
+    for (int k = 0; k + 1 < n; ++k) rows.push_back({pi[k + 1], pi[k], 0.02});
+    for (int k = 0; k < 10; ++k) {
+      const int a = int(U(rng) * (n - 3));
+      rows.push_back({pi[a + 3], pi[a], 0.1});
+    }
+    const DifferenceQP q = qp(t, w, rows);
+    ASSERT_TRUE(detail::positive_cycle(n, q.rows).empty());
+    const auto s = detail::solve_difference_qp(q);
+    EXPECT_TRUE(s.polished);
+    EXPECT_LE(detail::max_violation(q.rows, s.x), 1e-12);
+    auto energy = [&](const Eigen::VectorXd& x) {
+      return (x - q.targets).cwiseAbs2().dot(q.weights);
+    };
+    // Moving along the feasible direction "shift everything" cannot help at an optimum.
+    for (double d : {-1e-6, 1e-6})
+      EXPECT_GE(energy(s.x.array() + d), energy(s.x) - 1e-15);
+  }
+}
+
+TEST(EmbeddingQP, PositiveCycleIsFound) {
+  // x1 >= x0 + 1, x2 >= x1 + 1, x0 >= x2 - 1.5: 0.5 around the cycle.
+  const std::vector<DifferenceRow> rows = {{1, 0, 1.0}, {2, 1, 1.0}, {0, 2, -1.5}, {2, 0, -9}};
+  std::vector<int> cycle = detail::positive_cycle(3, rows);
+  std::sort(cycle.begin(), cycle.end());
+  EXPECT_EQ(cycle, (std::vector<int>{0, 1, 2}));
+}
+
+TEST(EmbeddingQP, EqualityChainsAreNotCycles) {
+  std::vector<DifferenceRow> rows;
+  const int n = 50;
+  for (int k = 0; k + 1 < n; ++k) rows.push_back({k + 1, k, 0.1 * (k % 7) + 0.013, true});
+  double sum = 0;
+  for (const auto& r : rows) sum += r.lower;
+  rows.push_back({n - 1, 0, sum, true});  // consistent, up to round-off
+  EXPECT_TRUE(detail::positive_cycle(n, rows).empty());
+  rows.back().lower = sum + 1e-6;
+  EXPECT_FALSE(detail::positive_cycle(n, rows).empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// The stage on random polycubes
+// ---------------------------------------------------------------------------------------------
+
+RandomPolycubeOptions polycube_options(std::uint64_t seed, int genus) {
+  RandomPolycubeOptions o;
+  o.seed = seed;
+  o.genus = genus;
+  o.target_triangles = 2500;
+  return o;
+}
+
+struct Staged {
+  LayoutGraph graph;
+  Coloring coloring;
+};
+
+Staged stage(const RandomPolycube& r) {
+  LayoutGraphResult g = build_layout_graph(r.V, r.F, r.seams);
+  EXPECT_TRUE(g.report.ok());
+  ColoringResult c = color_arcs(g.graph, r.V, r.F);
+  EXPECT_TRUE(c.report.ok());
+  return {std::move(g.graph), std::move(c.coloring)};
+}
+
+double diagonal(const RowMatrixX3d& V) {
+  return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+}
+
+// Max distance of frame.to_world(node) from the generator's corner at the node's vertex.
+double corner_error(const RandomPolycube& r, const LayoutGraph& graph, const Embedding& em) {
+  const RowMatrixX3d world = em.frame.to_world(em.space.evaluate_offsets(em.offsets));
+  double worst = 0;
+  int matched = 0;
+  for (int n = 0; n < graph.num_nodes(); ++n)
+    for (size_t k = 0; k < r.corner_vertices.size(); ++k)
+      if (r.corner_vertices[k] == graph.nodes[n]) {
+        worst = std::max(worst, (world.row(n) - r.corners.row(k)).norm());
+        ++matched;
+      }
+  EXPECT_EQ(matched, graph.num_nodes());
+  return worst;
+}
+
+TEST(EmbeddingExact, PosedPolycubesAreReproduced) {
+  for (int genus = 0; genus <= 3; ++genus)
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      SCOPED_TRACE(::testing::Message() << "genus " << genus << " seed " << seed);
+      const RandomPolycube r = random_polycube(polycube_options(seed, genus));
+      const Staged s = stage(r);
+      for (auto energy : {EmbeddingOptions::Energy::PatchPlanes,
+                          EmbeddingOptions::Energy::NodePositions}) {
+        EmbeddingOptions o;
+        o.energy = energy;
+        const EmbeddingResult e = embed(s.graph, s.coloring, r.V, r.F, o);
+        ASSERT_TRUE(e.report.ok()) << e.report.errors[0].message;
+        EXPECT_LT(corner_error(r, s.graph, e.embedding), 1e-9 * diagonal(r.V));
+        EXPECT_LT(e.embedding.energy, 1e-20);
+        EXPECT_EQ(e.embedding.rounds, 1);
+        EXPECT_TRUE(check_validity(s.graph, e.embedding.space, e.embedding.offsets).valid);
+      }
+    }
+}
+
+TEST(EmbeddingExact, FrameFollowsWorldAxesWithoutPose) {
+  RandomPolycubeOptions o = polycube_options(5, 1);
+  o.random_pose = false;
+  const RandomPolycube r = random_polycube(o);
+  const Staged s = stage(r);
+  const EmbeddingResult e = embed(s.graph, s.coloring, r.V, r.F);
+  ASSERT_TRUE(e.report.ok());
+  EXPECT_LT((e.embedding.frame.rotation - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+}
+
+TEST(EmbeddingDeformed, ResultsAreValid) {
+  for (int genus = 0; genus <= 3; ++genus)
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      SCOPED_TRACE(::testing::Message() << "genus " << genus << " seed " << seed);
+      RandomPolycubeOptions o = polycube_options(seed, genus);
+      o.smooth = 0.5;
+      o.bend = 0.3;
+      o.noise = 0.2;
+      const RandomPolycube r = random_polycube(o);
+      const Staged s = stage(r);
+      const EmbeddingResult e = embed(s.graph, s.coloring, r.V, r.F);
+      ASSERT_TRUE(e.report.ok()) << e.report.errors[0].message;
+      const Validity v = check_validity(s.graph, e.embedding.space, e.embedding.offsets);
+      EXPECT_TRUE(v.valid);
+      EXPECT_TRUE(v.zero_arcs.empty());
+      EXPECT_TRUE(v.touching_faces.empty());
+    }
+}
+
+TEST(EmbeddingFrame, RotatingTheMeshGivesTheSamePolycube) {
+  std::mt19937_64 rng(11);
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    RandomPolycubeOptions o = polycube_options(seed, int(seed) % 3);
+    o.smooth = 0.4;
+    o.noise = 0.2;
+    const RandomPolycube r = random_polycube(o);
+    const Staged s = stage(r);
+    const Eigen::Matrix3d Q =
+        Eigen::Quaterniond(Eigen::Vector4d::NullaryExpr([&](Eigen::Index) {
+                             return std::normal_distribution<double>()(rng);
+                           }).normalized())
+            .toRotationMatrix();
+    const RowMatrixX3d V2 = r.V * Q.transpose();
+    for (bool permutations : {false, true}) {
+      EmbeddingOptions opt;
+      opt.try_permutations = permutations;
+      const Embedding a = embed(s.graph, s.coloring, r.V, r.F, opt).embedding;
+      const Embedding b = embed(s.graph, s.coloring, V2, r.F, opt).embedding;
+      const RowMatrixX3d na = a.space.evaluate_offsets(a.offsets);
+      const RowMatrixX3d nb = b.space.evaluate_offsets(b.offsets);
+      if (!permutations) EXPECT_LT((na - nb).cwiseAbs().maxCoeff(), 1e-9);
+      // In world space the result turns with the mesh, permutation choice or not.
+      const RowMatrixX3d wa = a.frame.to_world(na) * Q.transpose();
+      EXPECT_LT((wa - b.frame.to_world(nb)).cwiseAbs().maxCoeff(), 1e-9 * diagonal(r.V));
+      EXPECT_NEAR(a.energy, b.energy, 1e-12);
+    }
+  }
+}
+
+TEST(EmbeddingLengths, PrescribedLengthsAndFlipsAreMetExactly) {
+  RandomPolycubeOptions o = polycube_options(2, 0);
+  o.smooth = 0.3;
+  const RandomPolycube r = random_polycube(o);
+  const Staged s = stage(r);
+  const Embedding first = embed(s.graph, s.coloring, r.V, r.F).embedding;
+  const Eigen::VectorXd L = first.space.arc_lengths(s.graph, first.offsets);
+  EmbeddingOptions opt;
+  opt.frame = first.frame;
+  opt.permutation = first.permutation;
+  const int a = 0, b = s.graph.num_arcs() / 2;
+  opt.lengths = {{a, 1.5 * L[a]}, {b, 0.5 * L[b]}};
+  const EmbeddingResult e = embed(s.graph, s.coloring, r.V, r.F, opt);
+  ASSERT_TRUE(e.report.ok()) << e.report.errors[0].message;
+  const Eigen::VectorXd L2 = e.embedding.space.arc_lengths(s.graph, e.embedding.offsets);
+  EXPECT_NEAR(L2[a], 1.5 * L[a], 1e-12);
+  EXPECT_NEAR(L2[b], 0.5 * L[b], 1e-12);
+
+  // A flip (L = -l) is feasible where no other arc ties the same two patches; the first such
+  // flip that embeds validly must come out exact.
+  bool flipped = false;
+  for (int c = 0; c < s.graph.num_arcs() && !flipped; ++c) {
+    EmbeddingOptions flip = opt;
+    flip.lengths = {{c, -L[c]}};
+    const EmbeddingResult f = embed(s.graph, s.coloring, r.V, r.F, flip);
+    if (!f.report.ok()) continue;
+    flipped = true;
+    EXPECT_NEAR(f.embedding.space.arc_lengths(s.graph, f.embedding.offsets)[c], -L[c], 1e-12);
+  }
+  EXPECT_TRUE(flipped);
+}
+
+TEST(EmbeddingLengths, ContradictoryLengthsAreInfeasible) {
+  const RandomPolycube box = testing::box();
+  const Staged s = stage(box);
+  // Two parallel arcs between the same two patches cannot have different lengths.
+  int a = -1, b = -1;
+  const ShapeSpace space = build_shape_space(s.graph, s.coloring).space;
+  for (int i = 0; i < s.graph.num_arcs() && b < 0; ++i)
+    for (int j = i + 1; j < s.graph.num_arcs() && b < 0; ++j) {
+      const int x = space.arc_axis[i];
+      if (space.arc_axis[j] != x) continue;
+      const Arc &ai = s.graph.arcs[i], &aj = s.graph.arcs[j];
+      if (space.node_patch(ai.u, x) == space.node_patch(aj.u, x) &&
+          space.node_patch(ai.v, x) == space.node_patch(aj.v, x))
+        a = i, b = j;
+    }
+  ASSERT_GE(b, 0);
+  EmbeddingOptions opt;
+  opt.lengths = {{a, 0.3}, {b, 0.4}};
+  const EmbeddingResult e = embed(s.graph, s.coloring, box.V, box.F, opt);
+  const Error* err = testing::find_code(e.report, ErrorCode::InfeasibleConstraints);
+  ASSERT_NE(err, nullptr);
+  EXPECT_NE(std::find(err->arcs.begin(), err->arcs.end(), a), err->arcs.end());
+  EXPECT_NE(std::find(err->arcs.begin(), err->arcs.end(), b), err->arcs.end());
+  EXPECT_EQ(err->patches.size(), 2u);
+}
+
+TEST(EmbeddingOptions, MalformedOptionsAreRejected) {
+  const RandomPolycube box = testing::box();
+  const Staged s = stage(box);
+  std::vector<EmbeddingOptions> bad(5);
+  bad[0].min_length = 0;
+  bad[1].lengths = {{s.graph.num_arcs(), 1.0}};
+  int other = 1;  // a patch of another axis than patch 0
+  while (s.coloring.patch_axis[other] == s.coloring.patch_axis[0]) ++other;
+  bad[2].separations = {{0, other, 0.1}};
+  bad[3].target_offsets = Eigen::VectorXd::Zero(3);
+  bad[4].permutation = std::array<int, 3>{0, 0, 1};
+  for (const EmbeddingOptions& o : bad)
+    EXPECT_TRUE(has_code(embed(s.graph, s.coloring, box.V, box.F, o).report,
+                         ErrorCode::InvalidArgument));
+}
+
+// The degeneracy loop: targets that put two facing pillar sides closer than min_length.
+TEST(EmbeddingDegeneracy, TouchingFacesAreSeparatedOnTheMeshSide) {
+  RandomPolycubeOptions o;
+  o.seed = 4;
+  o.pillars = 2;
+  o.random_pose = false;
+  o.target_triangles = 3000;
+  const RandomPolycube r = random_polycube(o);
+  const Staged s = stage(r);
+  const Embedding exact = embed(s.graph, s.coloring, r.V, r.F).embedding;
+  const ShapeSpace& space = exact.space;
+  const double eps = EmbeddingOptions().min_length;
+  const Eigen::VectorXd L0 = space.arc_lengths(s.graph, exact.offsets);
+  // Parallel faces with q beyond p: q's target 0.3 eps beyond p's, everything else exact.
+  bool found = false;
+  for (int p = 0; p < space.num_patches() && !found; ++p)
+    for (int q = 0; q < space.num_patches() && !found; ++q) {
+      if (p == q || space.patch_axis[p] != space.patch_axis[q]) continue;
+      if (exact.offsets[q] <= exact.offsets[p]) continue;
+      Eigen::VectorXd t = exact.offsets;
+      t[q] = t[p] + 0.3 * eps;
+      // Every arc keeps its sign and length, so only the separation can be violated.
+      const Eigen::VectorXd L = space.arc_lengths(s.graph, t);
+      if (((L.array() * L0.array().sign()) < eps).any()) continue;
+      const Validity v = check_validity(s.graph, space, t);
+      if (!v.zero_arcs.empty() || !v.bad_faces.empty() || v.touching_faces.size() != 1) continue;
+      if (v.touching_faces[0] != std::make_pair(std::min(p, q), std::max(p, q))) continue;
+      found = true;
+      EmbeddingOptions opt;
+      opt.target_offsets = t;
+      opt.frame = exact.frame;
+      opt.permutation = exact.permutation;
+      const EmbeddingResult e = embed(s.graph, s.coloring, r.V, r.F, opt);
+      ASSERT_TRUE(e.report.ok()) << e.report.errors[0].message;
+      EXPECT_GE(e.embedding.rounds, 2);
+      ASSERT_FALSE(e.embedding.separations_added.empty());
+      EXPECT_TRUE(check_validity(s.graph, space, e.embedding.offsets).valid);
+      // The mesh side is kept: q stays beyond p by at least min_length.
+      EXPECT_GE(e.embedding.offsets[q] - e.embedding.offsets[p], eps - 1e-12);
+    }
+  EXPECT_TRUE(found);
+}
+
+TEST(EmbeddingSolve, PipelineOnHoledFaces) {
+  RandomPolycubeOptions o = polycube_options(9, 2);
+  o.face_with_hole = true;
+  o.noise = 0.2;
+  const RandomPolycube r = random_polycube(o);
+  const Solution sol = solve(r.V, r.F, r.seams);
+  ASSERT_TRUE(sol.ok()) << sol.report.errors[0].message;
+  EXPECT_TRUE(sol.validity.valid);
+  EXPECT_EQ(int(sol.polycube.faces.size()), sol.graph.num_patches());
+}
+
+}  // namespace
+}  // namespace polycube
