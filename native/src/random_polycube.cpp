@@ -58,24 +58,34 @@ struct Mesh {
   std::vector<int> normal;  // per triangle: 2 * axis + (outward normal positive)
 };
 
-// n + 1 samples of [a, b], n = round((b - a) / h) >= 1, with both ends exact.
-std::vector<double> subdivide(double a, double b, double h) {
-  const int n = std::max(1, static_cast<int>(std::lround((b - a) / h)));
+// Phase of the k-th interval: golden-ratio steps spread the phases of equal intervals, so
+// that their sample counts grow at different spacings and the triangle count follows the
+// spacing in small steps rather than jumps.
+double phase(int k) {
+  const double x = 0.5 + 0.6180339887498949 * k;
+  return x - std::floor(x);
+}
+
+// n + 1 samples of [a, b], n = floor((b - a) / h + phase) >= 1, with both ends exact.
+std::vector<double> subdivide(double a, double b, double h, double phase) {
+  const int n = std::max(1, static_cast<int>(std::floor((b - a) / h + phase)));
   std::vector<double> s(n + 1);
   for (int i = 0; i < n; ++i) s[i] = a + (b - a) * i / n;
   s[n] = b;
   return s;
 }
 
-// Samples of an axis broken at `coarse`; at[i] is the sample index of coarse[i].
+// Samples of an axis broken at `coarse`; at[i] is the sample index of coarse[i]. Interval i
+// is subdivided with phase(first_interval + i).
 struct AxisSamples {
   std::vector<double> values;
   std::vector<int> at;
 
-  AxisSamples(const std::vector<double>& coarse, double h) {
+  AxisSamples(const std::vector<double>& coarse, double h, int first_interval) {
     for (std::size_t i = 0; i + 1 < coarse.size(); ++i) {
       at.push_back(static_cast<int>(values.size()));
-      std::vector<double> s = subdivide(coarse[i], coarse[i + 1], h);
+      std::vector<double> s =
+          subdivide(coarse[i], coarse[i + 1], h, phase(first_interval + static_cast<int>(i)));
       values.insert(values.end(), s.begin(), s.end() - 1);
     }
     at.push_back(static_cast<int>(values.size()));
@@ -141,10 +151,27 @@ Mesh triangulate(const std::vector<Rect>& rects) {
   return mesh;
 }
 
-double area(const std::vector<Rect>& rects) {
-  double a = 0.0;
-  for (const Rect& r : rects) a += (r.u.back() - r.u.front()) * (r.v.back() - r.v.front());
-  return a;
+double triangle_count(const std::vector<Rect>& rects) {
+  double count = 0.0;
+  for (const Rect& r : rects) count += 2.0 * (r.u.size() - 1) * (r.v.size() - 1);
+  return count;
+}
+
+// Sample spacing whose triangle count is closest to the target. The count falls in steps as
+// the spacing grows, so bisect (in log scale) between spacings above and below the target.
+template <class RectsAt>
+double choose_spacing(const RectsAt& rects_at, int target) {
+  double area = 0.0;
+  for (const Rect& r : rects_at(kInf))
+    area += (r.u.back() - r.u.front()) * (r.v.back() - r.v.front());
+  const double square = std::sqrt(2.0 * area / target);  // square cells covering the area
+  double fine = square / 8, coarse = square * 8;
+  for (int it = 0; it < 40; ++it) {
+    const double mid = std::sqrt(fine * coarse);
+    (triangle_count(rects_at(mid)) > target ? fine : coarse) = mid;
+  }
+  const double error_fine = std::abs(triangle_count(rects_at(fine)) - target);
+  return error_fine < std::abs(triangle_count(rects_at(coarse)) - target) ? fine : coarse;
 }
 
 // ---- Topology of a polycube mesh: validation and truth ------------------------------------
@@ -293,7 +320,8 @@ Topology analyze(const Mesh& m) {
   for (int f = 0; f < static_cast<int>(m.F.size()); ++f)
     if (components.find(f) != components.find(0)) return fail("several components");
 
-  const long long chi = static_cast<long long>(m.V.size()) - 3 * m.F.size() / 2 + m.F.size();
+  const long long faces = static_cast<long long>(m.F.size());
+  const long long chi = static_cast<long long>(m.V.size()) - 3 * faces / 2 + faces;
   t.genus = static_cast<int>((2 - chi) / 2);
 
   std::vector<int> degree(m.V.size(), 0);
@@ -319,17 +347,23 @@ Topology analyze(const Mesh& m) {
   return t;
 }
 
-double bbox_diagonal(const std::vector<Point>& V) {
+struct Bounds {
   Point lo{kInf, kInf, kInf}, hi{-kInf, -kInf, -kInf};
-  for (const Point& p : V) {
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], p[k]);
-      hi[k] = std::max(hi[k], p[k]);
+
+  explicit Bounds(const std::vector<Point>& V) {
+    for (const Point& p : V) {
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::min(lo[k], p[k]);
+        hi[k] = std::max(hi[k], p[k]);
+      }
     }
   }
-  return std::sqrt(std::pow(hi[0] - lo[0], 2) + std::pow(hi[1] - lo[1], 2) +
-                   std::pow(hi[2] - lo[2], 2));
-}
+  double extent(int k) const { return hi[k] - lo[k]; }
+  double center(int k) const { return 0.5 * (lo[k] + hi[k]); }
+  double diagonal() const {
+    return std::sqrt(extent(0) * extent(0) + extent(1) * extent(1) + extent(2) * extent(2));
+  }
+};
 
 // ---- Random layout: boxes on a base block with tunnels ------------------------------------
 // Integer coordinates: every polycube edge is at least one unit long, and exact arithmetic
@@ -424,9 +458,9 @@ std::vector<Rect> box_rects(const BoxLayout& layout, double h) {
     std::sort(c.begin(), c.end());
     c.erase(std::unique(c.begin(), c.end()), c.end());
   }
-  const std::array<AxisSamples, 3> samples{AxisSamples(coarse[0], h),
-                                           AxisSamples(coarse[1], h),
-                                           AxisSamples(coarse[2], h)};
+  const std::array<AxisSamples, 3> samples{AxisSamples(coarse[0], h, 0),
+                                           AxisSamples(coarse[1], h, 100),
+                                           AxisSamples(coarse[2], h, 200)};
   auto solid = [&](std::array<int, 3> cell) {
     Point center;
     for (int k = 0; k < 3; ++k) {
@@ -483,9 +517,9 @@ PillarLayout sample_pillar_layout(Rng& rng, int n) {
 }
 
 std::vector<Rect> pillar_rects(const PillarLayout& layout, double h) {
-  const AxisSamples x(layout.xs, h), y(layout.ys, h);
+  const AxisSamples x(layout.xs, h, 0), y(layout.ys, h, 1000);
   const int m = 2 * layout.n + 1;  // intervals per axis
-  const std::vector<double> plate_z = subdivide(0.0, layout.plate, h);
+  const std::vector<double> plate_z = subdivide(0.0, layout.plate, h, 0.5);
   std::vector<Rect> rects = {
       {2, false, 0.0, x.all(), y.all()},
       {0, false, x.coarse(0), y.all(), plate_z},
@@ -502,8 +536,9 @@ std::vector<Rect> pillar_rects(const PillarLayout& layout, double h) {
   for (int pi = 0; pi < layout.n; ++pi) {
     for (int pj = 0; pj < layout.n; ++pj) {
       const int i = 2 * pi + 1, j = 2 * pj + 1;
+      const int k = pi * layout.n + pj;
       const std::vector<double> z =
-          subdivide(layout.plate, layout.plate + layout.heights[pi * layout.n + pj], h);
+          subdivide(layout.plate, layout.plate + layout.heights[k], h, phase(2000 + k));
       const std::vector<double> xi = x.slice(i, i + 1), yj = y.slice(j, j + 1);
       rects.push_back({0, false, x.coarse(i), yj, z});
       rects.push_back({0, true, x.coarse(i + 1), yj, z});
@@ -527,6 +562,20 @@ std::vector<std::array<int, 2>> edges(const Mesh& m) {
   return e;
 }
 
+// Shortest edge at each vertex.
+std::vector<double> shortest_edges(const std::vector<Point>& V,
+                                   const std::vector<std::array<int, 2>>& E) {
+  std::vector<double> shortest(V.size(), kInf);
+  for (const auto& e : E) {
+    double len2 = 0.0;
+    for (int k = 0; k < 3; ++k) len2 += std::pow(V[e[0]][k] - V[e[1]][k], 2);
+    for (int v : e) shortest[v] = std::min(shortest[v], std::sqrt(len2));
+  }
+  return shortest;
+}
+
+// Umbrella smoothing; each step moves a vertex at most a quarter of its shortest edge, so
+// the slivers of a coarse mesh do not fold.
 void smooth(std::vector<Point>& V, const std::vector<std::array<int, 2>>& E, double strength) {
   std::vector<Point> sum(V.size());
   std::vector<int> count(V.size());
@@ -541,8 +590,13 @@ void smooth(std::vector<Point>& V, const std::vector<std::array<int, 2>>& E, dou
       ++count[e[0]];
       ++count[e[1]];
     }
-    for (std::size_t v = 0; v < V.size(); ++v)
-      for (int k = 0; k < 3; ++k) V[v][k] += strength * (sum[v][k] / count[v] - V[v][k]);
+    const std::vector<double> shortest = shortest_edges(V, E);
+    for (std::size_t v = 0; v < V.size(); ++v) {
+      Eigen::Vector3d step;
+      for (int k = 0; k < 3; ++k) step[k] = strength * (sum[v][k] / count[v] - V[v][k]);
+      if (step.norm() > 0.25 * shortest[v]) step *= 0.25 * shortest[v] / step.norm();
+      for (int k = 0; k < 3; ++k) V[v][k] += step[k];
+    }
   }
 }
 
@@ -550,27 +604,21 @@ void smooth(std::vector<Point>& V, const std::vector<std::array<int, 2>>& E, dou
 // linearly along the box's longest extent, `angle` over the whole extent. Along the longest
 // extent the Jacobian determinant stays >= 1 - angle / 2, so nothing folds for angle < 2.
 void bend(std::vector<Point>& V, double angle, Rng& rng) {
-  Point lo{kInf, kInf, kInf}, hi{-kInf, -kInf, -kInf};
-  for (const Point& p : V) {
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], p[k]);
-      hi[k] = std::max(hi[k], p[k]);
-    }
-  }
+  const Bounds box(V);
   int along = 0;
   for (int k = 1; k < 3; ++k)
-    if (hi[k] - lo[k] > hi[along] - lo[along]) along = k;
+    if (box.extent(k) > box.extent(along)) along = k;
   const int about = (along + uniform_int(rng, 1, 2)) % 3, third = 3 - along - about;
   for (Point& p : V) {
-    const double t = angle * ((p[along] - lo[along]) / (hi[along] - lo[along]) - 0.5);
-    const double ca = p[along] - 0.5 * (lo[along] + hi[along]);
-    const double ct = p[third] - 0.5 * (lo[third] + hi[third]);
-    p[along] = 0.5 * (lo[along] + hi[along]) + std::cos(t) * ca - std::sin(t) * ct;
-    p[third] = 0.5 * (lo[third] + hi[third]) + std::sin(t) * ca + std::cos(t) * ct;
+    const double t = angle * ((p[along] - box.lo[along]) / box.extent(along) - 0.5);
+    const double a = p[along] - box.center(along), b = p[third] - box.center(third);
+    p[along] = box.center(along) + std::cos(t) * a - std::sin(t) * b;
+    p[third] = box.center(third) + std::sin(t) * a + std::cos(t) * b;
   }
 }
 
-// Moves each vertex along its area-weighted normal by up to amplitude * mean edge length.
+// Moves each vertex along its area-weighted normal by up to amplitude * mean edge length,
+// but at most a quarter of its shortest edge, so slivers of a coarse mesh do not fold.
 void add_noise(std::vector<Point>& V, const Mesh& m, const std::vector<std::array<int, 2>>& E,
                double amplitude, Rng& rng) {
   double mean = 0.0;
@@ -579,6 +627,7 @@ void add_noise(std::vector<Point>& V, const Mesh& m, const std::vector<std::arra
     for (int k = 0; k < 3; ++k) len2 += std::pow(V[e[0]][k] - V[e[1]][k], 2);
     mean += std::sqrt(len2) / E.size();
   }
+  const std::vector<double> shortest = shortest_edges(V, E);
   std::vector<Eigen::Vector3d> normal(V.size(), Eigen::Vector3d::Zero());
   for (const Triangle& t : m.F) {
     const Eigen::Vector3d a(V[t[0]].data()), b(V[t[1]].data()), c(V[t[2]].data());
@@ -586,7 +635,8 @@ void add_noise(std::vector<Point>& V, const Mesh& m, const std::vector<std::arra
     for (int v : t) normal[v] += n;
   }
   for (std::size_t v = 0; v < V.size(); ++v) {
-    const Eigen::Vector3d d = normal[v].normalized() * (amplitude * mean * uniform(rng, -1, 1));
+    const double reach = std::min(amplitude * mean, 0.25 * shortest[v]);
+    const Eigen::Vector3d d = normal[v].normalized() * (reach * uniform(rng, -1, 1));
     for (int k = 0; k < 3; ++k) V[v][k] += d[k];
   }
 }
@@ -620,6 +670,14 @@ RowMatrixX3d apply_pose(const std::vector<Point>& V, const Pose& pose) {
   return out;
 }
 
+// Centres the bounding box at the origin and scales it to a unit diagonal.
+void normalize(std::vector<Point>& V) {
+  const Bounds box(V);
+  const double diagonal = box.diagonal();
+  for (Point& p : V)
+    for (int k = 0; k < 3; ++k) p[k] = (p[k] - box.center(k)) / diagonal;
+}
+
 // ---- Public entry -------------------------------------------------------------------------
 
 void validate(const RandomPolycubeOptions& o) {
@@ -644,55 +702,29 @@ BoxLayout sample_valid_box_layout(Rng& rng, const RandomPolycubeOptions& o) {
     const Mesh coarse = triangulate(box_rects(layout, kInf));
     const Topology t = analyze(coarse);
     if (t.failure.empty() && t.genus == o.genus && (!o.face_with_hole || t.inner_loops > 0) &&
-        t.min_arc_length >= kMinArcFraction * bbox_diagonal(coarse.V))
+        t.min_arc_length >= kMinArcFraction * Bounds(coarse.V).diagonal())
       return layout;
   }
   throw std::runtime_error("random_polycube: no valid layout found");
 }
 
-}  // namespace
-
-RandomPolycube random_polycube(const RandomPolycubeOptions& o) {
-  validate(o);
-  // Separate streams, so that the pose does not depend on the deformation options.
-  Rng layout_rng(o.seed), deform_rng(o.seed ^ 0x5DEECE66Dull), pose_rng(o.seed ^ 0xB5297A4Dull);
-
+// The exact polycube surface of the options' layout at the requested resolution.
+Mesh exact_surface(const RandomPolycubeOptions& o, Rng& rng) {
   std::vector<Rect> rects;
   if (o.pillars > 0) {
-    const PillarLayout layout = sample_pillar_layout(layout_rng, o.pillars);
-    const double h = std::sqrt(2.0 * area(pillar_rects(layout, kInf)) / o.target_triangles);
-    rects = pillar_rects(layout, h);
+    const PillarLayout layout = sample_pillar_layout(rng, o.pillars);
+    auto rects_at = [&layout](double h) { return pillar_rects(layout, h); };
+    rects = rects_at(choose_spacing(rects_at, o.target_triangles));
   } else {
-    const BoxLayout layout = sample_valid_box_layout(layout_rng, o);
-    const double h = std::sqrt(2.0 * area(box_rects(layout, kInf)) / o.target_triangles);
-    rects = box_rects(layout, h);
+    const BoxLayout layout = sample_valid_box_layout(rng, o);
+    auto rects_at = [&layout](double h) { return box_rects(layout, h); };
+    rects = rects_at(choose_spacing(rects_at, o.target_triangles));
   }
-  Mesh mesh = triangulate(rects);
-  const Topology t = analyze(mesh);
-  if (!t.failure.empty())
-    throw std::logic_error(std::string(__FILE__) + ":" + std::to_string(__LINE__) +
-                           ": generated polycube is invalid: " + t.failure);
+  return triangulate(rects);
+}
 
-  // Centre the bounding box at the origin with unit diagonal.
-  const double diagonal = bbox_diagonal(mesh.V);
-  Point lo{kInf, kInf, kInf}, hi{-kInf, -kInf, -kInf};
-  for (const Point& p : mesh.V) {
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], p[k]);
-      hi[k] = std::max(hi[k], p[k]);
-    }
-  }
-  for (Point& p : mesh.V)
-    for (int k = 0; k < 3; ++k) p[k] = (p[k] - 0.5 * (lo[k] + hi[k])) / diagonal;
-  std::vector<Point> corners;
-  for (int v : t.corner_vertices) corners.push_back(mesh.V[v]);
-
-  const std::vector<std::array<int, 2>> E = edges(mesh);
-  if (o.smooth > 0.0) smooth(mesh.V, E, o.smooth);
-  if (o.bend != 0.0) bend(mesh.V, o.bend, deform_rng);
-  if (o.noise > 0.0) add_noise(mesh.V, mesh, E, o.noise, deform_rng);
-  const Pose pose = o.random_pose ? sample_pose(pose_rng) : Pose{};
-
+RandomPolycube assemble(const Mesh& mesh, const std::vector<Point>& corners, const Topology& t,
+                        const Pose& pose) {
   RandomPolycube out;
   out.V = apply_pose(mesh.V, pose);
   out.corners = apply_pose(corners, pose);
@@ -714,6 +746,30 @@ RandomPolycube random_polycube(const RandomPolycubeOptions& o) {
   out.scale = pose.scale;
   out.translation = pose.translation;
   return out;
+}
+
+}  // namespace
+
+RandomPolycube random_polycube(const RandomPolycubeOptions& o) {
+  validate(o);
+  // Separate streams, so that the layout and pose do not depend on the deformation options.
+  Rng layout_rng(o.seed), deform_rng(o.seed ^ 0x5DEECE66Dull), pose_rng(o.seed ^ 0xB5297A4Dull);
+
+  Mesh mesh = exact_surface(o, layout_rng);
+  const Topology t = analyze(mesh);
+  if (!t.failure.empty())
+    throw std::logic_error(std::string(__FILE__) + ":" + std::to_string(__LINE__) +
+                           ": generated polycube is invalid: " + t.failure);
+  normalize(mesh.V);
+  std::vector<Point> corners;
+  for (int v : t.corner_vertices) corners.push_back(mesh.V[v]);
+
+  const std::vector<std::array<int, 2>> E = edges(mesh);
+  if (o.smooth > 0.0) smooth(mesh.V, E, o.smooth);
+  if (o.bend != 0.0) bend(mesh.V, o.bend, deform_rng);
+  if (o.noise > 0.0) add_noise(mesh.V, mesh, E, o.noise, deform_rng);
+  const Pose pose = o.random_pose ? sample_pose(pose_rng) : Pose{};
+  return assemble(mesh, corners, t, pose);
 }
 
 }  // namespace polycube

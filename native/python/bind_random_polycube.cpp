@@ -1,0 +1,73 @@
+// pybind11 glue for the seeded random-polycube generator (the shared test fixture).
+#include "polycube/random_polycube.h"
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstdint>
+
+namespace py = pybind11;
+
+namespace {
+
+py::dict to_dict(const polycube::RandomPolycube& p) {
+  py::dict d;
+  d["V"] = p.V;
+  d["F"] = p.F;
+  d["seams"] = p.seams;
+  d["corners"] = p.corners;
+  d["corner_vertices"] =
+      py::array_t<std::int32_t>(static_cast<py::ssize_t>(p.corner_vertices.size()),
+                                p.corner_vertices.data());
+  d["nodes"] = p.nodes;
+  d["arcs"] = p.arcs;
+  d["patches"] = p.patches;
+  d["genus"] = p.genus;
+  d["inner_loops"] = p.inner_loops;
+  d["rotation"] = p.rotation;
+  d["scale"] = p.scale;
+  d["translation"] = p.translation;
+  return d;
+}
+
+}  // namespace
+
+void bind_random_polycube(py::module_& m) {
+  m.def(
+      "random_polycube",
+      [](std::uint64_t seed, int genus, int boxes, bool face_with_hole, int pillars,
+         int target_triangles, double smooth, double bend, double noise, bool random_pose) {
+        polycube::RandomPolycubeOptions o;
+        o.seed = seed;
+        o.genus = genus;
+        o.boxes = boxes;
+        o.face_with_hole = face_with_hole;
+        o.pillars = pillars;
+        o.target_triangles = target_triangles;
+        o.smooth = smooth;
+        o.bend = bend;
+        o.noise = noise;
+        o.random_pose = random_pose;
+        polycube::RandomPolycube p;
+        {
+          py::gil_scoped_release release;
+          p = polycube::random_polycube(o);  // invalid options: std::invalid_argument
+        }
+        return to_dict(p);
+      },
+      py::arg("seed") = 1, py::arg("genus") = 0, py::arg("boxes") = 3,
+      py::arg("face_with_hole") = true, py::arg("pillars") = 0,
+      py::arg("target_triangles") = 4000, py::arg("smooth") = 0.0, py::arg("bend") = 0.0,
+      py::arg("noise") = 0.0, py::arg("random_pose") = true,
+      R"doc(Seeded random polycube with known truth (the shared test fixture).
+
+Returns a dict: V (#V x 3 float64, deformed and posed), F (#F x 3 int32, counter-clockwise
+seen from outside), seams (#S x 2 int32, every mesh edge on a polycube edge), corners
+(#N x 3 float64, posed but not deformed), corner_vertices (#N int32), the truth nodes, arcs,
+patches, genus, inner_loops, and the pose rotation (3 x 3), scale, translation (3,) with
+world = scale * rotation @ p + translation. pillars > 0 gives a plate with pillars x pillars
+pillars (6 + 5 * pillars**2 patches) and ignores genus and boxes. Raises ValueError for
+options out of range; the same options always give bit-identical output.)doc");
+}
