@@ -148,6 +148,18 @@ def set_material_indices(mesh, indices):
     mesh.update()
 
 
+def _select_exactly(bm, vsel, esel, fsel):
+    # Deselecting an edge or face also deselects its vertices: clear everything first, then
+    # select vertices, edges, faces (in that order).
+    for seq in (bm.faces, bm.edges, bm.verts):
+        for elem in seq:
+            elem.select = False
+    for seq, flags in ((bm.verts, vsel), (bm.edges, esel), (bm.faces, fsel)):
+        seq.ensure_lookup_table()
+        for i in np.flatnonzero(flags).tolist():
+            seq[i].select = True
+
+
 def set_selection(obj, vertices=(), edges=(), faces=()):
     """Select exactly these elements (Blender indices), deselect the rest. Works in Object and
     Edit Mode (through bmesh in Edit Mode)."""
@@ -160,14 +172,16 @@ def set_selection(obj, vertices=(), edges=(), faces=()):
     fsel[np.asarray(faces, dtype=np.int64)] = True
     if obj.mode == 'EDIT':
         bm = bmesh.from_edit_mesh(mesh)
-        for seq, flags in ((bm.verts, vsel), (bm.edges, esel), (bm.faces, fsel)):
-            for elem, s in zip(seq, flags.tolist()):
-                elem.select = s
+        _select_exactly(bm, vsel, esel, fsel)
         bmesh.update_edit_mesh(mesh, loop_triangles=False, destructive=False)
     else:
-        mesh.vertices.foreach_set("select", vsel)
-        mesh.edges.foreach_set("select", esel)
-        mesh.polygons.foreach_set("select", fsel)
+        # Writing MeshEdge.select (or the .select_edge attribute) crashes bpy 5.0.1 as a
+        # module; a bmesh round trip keeps element order and attributes.
+        bm = bmesh.new()
+        bm.from_mesh(mesh)
+        _select_exactly(bm, vsel, esel, fsel)
+        bm.to_mesh(mesh)
+        bm.free()
         mesh.update()
 
 

@@ -45,8 +45,8 @@ def object_problem(obj):
     if obj is None:
         return "No active object: select a mesh object with a seam graph"
     if obj.type != 'MESH':
-        return "'%s' is a %s object, not a mesh: select a mesh object" % (
-            obj.name, obj.type.lower().replace("_", " "))
+        return "'%s' is not a mesh (it is of type %s): select a mesh object" % (
+            obj.name, obj.type)
     return None
 
 
@@ -131,12 +131,13 @@ def _solve(data, state, target_offsets=None, refit=False):
     return pc.solve(data["V"], data["F"], data["seams"], **kwargs)
 
 
-def _entry_of(solution):
+def _entry_of(solution, min_length):
     polygon_patch = np.asarray(solution.polygon_patch, dtype=np.int64)
     patch_axis = np.asarray(solution.patch_axis, dtype=np.int64)
     return {"solution": solution, "polygon_patch": polygon_patch,
             "polygon_axis": patch_axis[polygon_patch] if len(polygon_patch) else polygon_patch,
-            "patch_axis": patch_axis, "dimension": int(solution.dimension)}
+            "patch_axis": patch_axis, "dimension": int(solution.dimension),
+            "min_length": float(min_length)}
 
 
 def _cache_put(key, entry):
@@ -172,7 +173,7 @@ def get_solution(src):
         sol = _solve(data, state, target_offsets=state.get("target_offsets"))
     except (pc.PolycubeError, ValueError) as exc:
         return None, "Could not rebuild the polycube: %s" % _message_of(exc)
-    entry = _entry_of(sol)
+    entry = _entry_of(sol, state["min_length"])
     stored = np.asarray(state.get("offsets", []), dtype=np.float64)
     offsets = np.asarray(sol.offsets, dtype=np.float64)
     entry["rebuild_deviation"] = (float(np.abs(stored - offsets).max())
@@ -291,7 +292,7 @@ def apply_coefficients(src):
                                    % obj.name)
         return False
     mesh_io.set_positions(mesh, positions)
-    report = sol.check(c)
+    report = sol.check(c, min_length=entry["min_length"])
     ok = bool(report["valid"])
     bad = set(int(p) for p in report.get("bad_faces", ()))
     for i, j in report.get("touching_faces", ()):
@@ -564,8 +565,20 @@ class POLYCUBE_OT_generate(_PolycubeOperator, bpy.types.Operator):
             return self.fail("No graph edges: mark the layout graph as seams first", settings)
         pcobj = settings.polycube_object
         if pcobj is not None and pcobj.mode == 'EDIT':
-            return self.fail("Leave Edit Mode of '%s' before generating" % pcobj.name,
-                             settings)
+            if context.view_layer.objects.active is not pcobj:
+                return self.fail("Leave Edit Mode of '%s' before generating" % pcobj.name,
+                                 settings)
+            # The user selected edges / faces of the polycube for constraints: rebuild it in
+            # Object Mode and come back.
+            bpy.ops.object.mode_set(mode='OBJECT')
+            try:
+                return self._generate(obj, data, warnings)
+            finally:
+                bpy.ops.object.mode_set(mode='EDIT')
+        return self._generate(obj, data, warnings)
+
+    def _generate(self, obj, data, warnings):
+        settings = obj.polycube
         notes = list(warnings)
         old = load_state(settings)
         fp = mesh_io.fingerprint(data)
@@ -594,7 +607,7 @@ class POLYCUBE_OT_generate(_PolycubeOperator, bpy.types.Operator):
         except ValueError as exc:
             return self.fail("Cannot generate: %s" % exc, settings)
         ms = (time.perf_counter() - t0) * 1e3
-        entry = _entry_of(sol)
+        entry = _entry_of(sol, state["min_length"])
         _store_solution(obj, entry, state, data)
         settings.status = ("Polycube '%s': %d nodes, %d arcs, %d patches, dimension %d, "
                            "energy %.4g, %s (%.0f ms)" % (
@@ -654,7 +667,7 @@ class POLYCUBE_OT_make_valid(_PolycubeOperator, bpy.types.Operator):
             return self.fail("Cannot make valid: %s [%s]" % (_message_of(exc), exc.code),
                              settings)
         state["target_offsets"] = [float(x) for x in targets]
-        _store_solution(obj, _entry_of(sol), state, data)
+        _store_solution(obj, _entry_of(sol, state["min_length"]), state, data)
         settings.status = ("Re-solved from the slider shape: %s" %
                            ("valid" if sol.valid else "still NOT valid"))
         self.report({'INFO'} if sol.valid else {'WARNING'}, settings.status)

@@ -81,7 +81,27 @@ def set_coefficient(src, i, value):
     src.polycube.coefficients[i].value = value
 
 
-def select_only(coll, ids):
-    s = np.zeros(len(coll), dtype=bool)
-    s[list(ids)] = True
-    coll.foreach_set("select", s)
+def select_only(obj, edges=(), faces=()):
+    """Select exactly these edges / faces of obj (Object Mode). Writing MeshEdge.select
+    crashes bpy 5.0.1 as a module, so go through bmesh like the add-on does."""
+    import bmesh
+    bm = bmesh.new()
+    bm.from_mesh(obj.data)
+    edges, faces = set(int(e) for e in edges), set(int(f) for f in faces)
+    bm.edges.ensure_lookup_table()
+    bm.faces.ensure_lookup_table()
+    verts = {v.index for e in edges for v in bm.edges[e].verts}
+    verts |= {v.index for f in faces for v in bm.faces[f].verts}
+    # Assigning select=False to an edge or face also deselects its vertices: clear first.
+    for seq in (bm.faces, bm.edges, bm.verts):
+        for x in seq:
+            x.select = False
+    bm.verts.ensure_lookup_table()
+    for v in verts:
+        bm.verts[v].select = True
+    for e in edges:
+        bm.edges[e].select = True
+    for f in faces:
+        bm.faces[f].select = True
+    bm.to_mesh(obj.data)
+    bm.free()

@@ -18,7 +18,7 @@ def generated(fresh, pc):
 
 def select_arc(obj, arc):
     ids = np.flatnonzero(int_attribute(obj.data, "arc") == arc)
-    select_only(obj.data.edges, ids)
+    select_only(obj, edges=ids)
     bpy.context.view_layer.objects.active = obj
 
 
@@ -65,13 +65,13 @@ def test_flip_direction(generated):
     if res == {'FINISHED'}:
         assert abs(addon_solution(src).arc_lengths[arc] + L0[arc]) < 1e-5
     else:   # a flip may contradict the other constraints: a clear message, no crash
-        assert "Cannot generate" in msg and "Infeasible" in msg
+        assert "Cannot generate" in msg and "infeasible" in msg.lower()
     assert len(s.constraints) == 1
 
 
 def test_constraint_needs_an_arc_selected(generated):
     src, obj = generated
-    select_only(obj.data.edges, [])
+    select_only(obj)
     bpy.context.view_layer.objects.active = obj
     res, msg = run(bpy.ops.polycube.constraint_length, mode='SCALE', factor=2.0)
     assert res == {'CANCELLED'} and "Select an edge" in msg
@@ -87,7 +87,7 @@ def test_keep_apart(generated):
     # Two parallel patches: the X patches with the lowest and highest offsets.
     xs = np.flatnonzero(axis == 0)
     lo, hi = int(xs[np.argmin(off[xs])]), int(xs[np.argmax(off[xs])])
-    select_only(obj.data.polygons, np.flatnonzero((patch == lo) | (patch == hi)))
+    select_only(obj, faces=np.flatnonzero((patch == lo) | (patch == hi)))
     bpy.context.view_layer.objects.active = obj
     res, msg = run(bpy.ops.polycube.keep_apart)
     assert res == {'FINISHED'}, msg
@@ -106,11 +106,11 @@ def test_keep_apart_refuses_non_parallel(generated):
     axis = np.asarray(sol.patch_axis)
     a, b = int(np.flatnonzero(axis == 0)[0]), int(np.flatnonzero(axis == 1)[0])
     patch = int_attribute(obj.data, "patch")
-    select_only(obj.data.polygons, np.flatnonzero((patch == a) | (patch == b)))
+    select_only(obj, faces=np.flatnonzero((patch == a) | (patch == b)))
     bpy.context.view_layer.objects.active = obj
     res, msg = run(bpy.ops.polycube.keep_apart)
     assert res == {'CANCELLED'} and "not parallel" in msg
-    select_only(obj.data.polygons, np.flatnonzero(patch == a))
+    select_only(obj, faces=np.flatnonzero(patch == a))
     res, msg = run(bpy.ops.polycube.keep_apart)
     assert res == {'CANCELLED'} and "exactly two" in msg
 

@@ -23,12 +23,13 @@ def test_save_reopen_and_move_slider(fresh, pc, tmp_path, drop_cache):
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
     obj = src.polycube.polycube_object
     arcs = int_attribute(obj.data, "arc")
-    select_only(obj.data.edges, np.flatnonzero(arcs == 3))
+    select_only(obj, edges=np.flatnonzero(arcs == 3))
     bpy.context.view_layer.objects.active = obj
     assert run(bpy.ops.polycube.constraint_length, mode='SCALE', factor=1.5)[0] == {'FINISHED'}
     src.polycube.coefficients[1].value = 0.015
     P_before = positions(obj).copy()
     offsets_before = np.asarray(addon_solution(src).offsets).copy()
+    name = src.name
     path = str(tmp_path / "scene.blend")
     bpy.ops.wm.save_as_mainfile(filepath=path)
     bpy.ops.wm.read_homefile(use_empty=True)
@@ -37,7 +38,7 @@ def test_save_reopen_and_move_slider(fresh, pc, tmp_path, drop_cache):
         _cache().clear()
     bpy.ops.wm.open_mainfile(filepath=path)
     enable_addon()
-    src = bpy.data.objects[src.name]
+    src = bpy.data.objects[name]
     obj = src.polycube.polycube_object
     s = src.polycube
     assert obj is not None and obj.polycube.source_object == src

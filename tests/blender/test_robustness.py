@@ -105,8 +105,11 @@ def test_polycube_object_in_edit_mode(fresh, pc):
     bpy.ops.object.mode_set(mode='EDIT')
     src.polycube.coefficients[0].value = 0.01
     assert "Edit Mode" in src.polycube.slider_message
+    # Generate from the polycube object in Edit Mode (after picking constraint edges) works
+    # and returns to Edit Mode.
     res, msg = run(bpy.ops.polycube.generate)
-    assert res == {'CANCELLED'} and "Edit Mode" in msg
+    assert res == {'FINISHED'}, msg
+    assert obj.mode == 'EDIT' and src.polycube.polycube_object == obj
     bpy.ops.object.mode_set(mode='OBJECT')
 
 

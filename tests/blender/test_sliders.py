@@ -98,6 +98,7 @@ def test_zero_arc_flags_invalid_and_make_valid(generated):
     assert res == {'FINISHED'}, msg
     assert s.slider_valid and s.valid
     assert all(c.value == 0.0 for c in s.coefficients)
+    mi = np.empty(len(obj.data.polygons), dtype=np.int32)
     obj.data.polygons.foreach_get("material_index", mi)
     assert (mi < 3).all()
     new = addon_solution(src)

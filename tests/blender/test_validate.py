@@ -1,6 +1,8 @@
 # Marking the graph and Validate: statistics of valid graphs, every kind of invalid graph with
 # its error code, and "Select" selecting the offending elements in Edit Mode.
 
+import json
+
 import bpy
 import numpy as np
 import pytest
@@ -78,8 +80,10 @@ def test_seam_vertex_of_valence_four(fresh, pc):
     me.edges[extra].use_seam = True
     res, msg = run(bpy.ops.polycube.validate)
     assert res == {'CANCELLED'} and "Invalid graph" in msg
-    assert "BadSeamValence" in codes(obj)
-    verts, edges, faces = selection_after(obj, problem_index(obj, "BadSeamValence"))
+    assert "bad_seam_valence" in codes(obj)
+    k = next(i for i, p in enumerate(obj.polycube.problems)
+             if p.code == "bad_seam_valence" and node in json.loads(p.elements)["vertices"])
+    verts, edges, faces = selection_after(obj, k)
     assert node in verts
 
 
@@ -95,14 +99,14 @@ def test_seam_vertex_of_valence_one(fresh, pc):
     e.use_seam = False
     res, msg = run(bpy.ops.polycube.validate)
     assert res == {'CANCELLED'}
-    assert "BadSeamValence" in codes(obj)
+    assert "bad_seam_valence" in codes(obj)
     named = set()
     for p in obj.polycube.problems:
-        if p.code == "BadSeamValence":
+        if p.code == "bad_seam_valence":
             import json
             named.update(json.loads(p.elements)["vertices"])
     assert ends <= named
-    verts, _, _ = selection_after(obj, problem_index(obj, "BadSeamValence"))
+    verts, _, _ = selection_after(obj, problem_index(obj, "bad_seam_valence"))
     assert verts & ends
 
 
@@ -113,8 +117,8 @@ def test_odd_patch_valence(fresh, pc):
     obj = mesh_object("tet", V, F, [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)])
     res, msg = run(bpy.ops.polycube.validate)
     assert res == {'CANCELLED'}
-    assert "OddPatchValence" in codes(obj)
-    _, _, faces = selection_after(obj, problem_index(obj, "OddPatchValence"))
+    assert "odd_patch_valence" in codes(obj)
+    _, _, faces = selection_after(obj, problem_index(obj, "odd_patch_valence"))
     assert faces
 
 
@@ -124,15 +128,15 @@ def test_too_few_patches(fresh, pc):
     obj = cube(seams=paths)
     res, msg = run(bpy.ops.polycube.validate)
     assert res == {'CANCELLED'}
-    assert "TooFewPatches" in codes(obj)
+    assert "too_few_patches" in codes(obj)
 
 
 def test_open_mesh(fresh, pc):
     obj = cube(faces=CUBE_Q[:-1])
     res, msg = run(bpy.ops.polycube.validate)
     assert res == {'CANCELLED'}
-    assert "OpenMesh" in codes(obj)
-    _, edges, _ = selection_after(obj, problem_index(obj, "OpenMesh"))
+    assert "open_mesh" in codes(obj)
+    _, edges, _ = selection_after(obj, problem_index(obj, "open_mesh"))
     boundary = {edge_index(obj.data)[k] for k in [(1, 5), (5, 7), (3, 7), (1, 3)]}
     assert boundary <= edges
 
@@ -166,6 +170,7 @@ def test_mark_and_clear_graph_in_edit_mode(fresh, pc):
 
 def test_mark_graph_without_selection(fresh, pc):
     obj = cube(seams=[])
-    obj.data.edges.foreach_set("select", np.zeros(len(obj.data.edges), dtype=bool))
+    from helpers import select_only
+    select_only(obj)
     res, msg = run(bpy.ops.polycube.mark_graph)
     assert res == {'CANCELLED'} and "No edges selected" in msg
