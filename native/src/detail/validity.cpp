@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 namespace polycube::detail {
@@ -38,24 +39,70 @@ std::vector<Interval> pairs_of(std::vector<double> crossings) {
   return intervals;
 }
 
+// The edges of a face that run along in-plane axis `wi` (constant other coordinate), bucketed
+// by their extent in wi so that a section of a face with many holes touches few of them.
+struct EdgeBins {
+  struct Edge {
+    double lo, hi, at;  // extent along wi, coordinate along the other axis
+  };
+  double start = 0.0, width = 1.0;
+  std::vector<std::vector<Edge>> bins;
+
+  EdgeBins(const FaceGeometry& f, int wi) {
+    std::vector<Edge> edges;
+    for (const Ring& ring : f.rings)
+      for (size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
+        const double lo = std::min(ring[i][wi], ring[j][wi]);
+        const double hi = std::max(ring[i][wi], ring[j][wi]);
+        if (lo < hi) edges.push_back({lo, hi, ring[i][1 - wi]});
+      }
+    bins.resize(std::max<size_t>(1, edges.size()));
+    if (edges.empty()) return;
+    double end = edges[0].hi;
+    start = edges[0].lo;
+    for (const Edge& e : edges) start = std::min(start, e.lo), end = std::max(end, e.hi);
+    width = std::max((end - start) / double(bins.size()), 1e-300);
+    for (const Edge& e : edges)
+      for (size_t b = bin(e.lo); b <= bin(e.hi); ++b) bins[b].push_back(e);
+  }
+  size_t bin(double w) const {
+    const double k = std::floor((w - start) / width);
+    return size_t(std::clamp(k, 0.0, double(bins.size() - 1)));
+  }
+};
+
 // The closed face cut by the line {x_b = w0} in its plane, as intervals along the line. The
 // open sections just above and just below the line (half-open crossing rules) have the closed
 // section as the union of their closures, so lines through vertices and along edges need no
 // special case.
-std::vector<Interval> section(const FaceGeometry& f, int b, double w0) {
-  const int wi = b == f.u ? 0 : 1, li = 1 - wi;
+std::vector<Interval> section(const EdgeBins& edges, double w0) {
   std::vector<double> above, below;
-  for (const Ring& ring : f.rings)
-    for (size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
-      const double lo = std::min(ring[i][wi], ring[j][wi]);
-      const double hi = std::max(ring[i][wi], ring[j][wi]);
-      if (lo <= w0 && w0 < hi) above.push_back(ring[i][li]);
-      if (lo < w0 && w0 <= hi) below.push_back(ring[i][li]);
-    }
+  for (const EdgeBins::Edge& e : edges.bins[edges.bin(w0)]) {
+    if (e.lo <= w0 && w0 < e.hi) above.push_back(e.at);
+    if (e.lo < w0 && w0 <= e.hi) below.push_back(e.at);
+  }
   std::vector<Interval> all = pairs_of(std::move(above));
   for (const Interval& i : pairs_of(std::move(below))) all.push_back(i);
   return merge_closed(std::move(all));
 }
+
+// Per face and in-plane axis, built on first use.
+class SectionIndex {
+ public:
+  explicit SectionIndex(const std::vector<FaceGeometry>& faces)
+      : faces_(faces), bins_(faces.size()) {}
+  // Section of face p by the plane x_b = w0.
+  std::vector<Interval> operator()(int p, int b, double w0) {
+    const int wi = b == faces_[p].u ? 0 : 1;
+    auto& slot = bins_[p][wi];
+    if (!slot) slot = std::make_unique<EdgeBins>(faces_[p], wi);
+    return section(*slot, w0);
+  }
+
+ private:
+  const std::vector<FaceGeometry>& faces_;
+  std::vector<std::array<std::unique_ptr<EdgeBins>, 2>> bins_;
+};
 
 std::vector<Interval> intersect(const std::vector<Interval>& a, const std::vector<Interval>& b) {
   std::vector<Interval> out;
@@ -77,16 +124,26 @@ bool covered(const Interval& x, const std::vector<Interval>& by) {
 // Perpendicular faces meet only on the line where their planes cross; compare their sections
 // there. The arcs they share lie on that line and are allowed.
 bool perpendicular_touch(const LayoutGraph& graph, const RowMatrixX3d& nodes,
-                         const FaceGeometry& p, const FaceGeometry& q, double op, double oq) {
+                         const FaceGeometry& p, const FaceGeometry& q, double op, double oq,
+                         SectionIndex& sections) {
   const int line = 3 - p.axis - q.axis;
   const std::vector<Interval> both =
-      intersect(section(p, q.axis, oq), section(q, p.axis, op));
+      intersect(sections(p.patch, q.axis, oq), sections(q.patch, p.axis, op));
   if (both.empty()) return false;
+  // Shared arcs are on both faces: scan the one with fewer (a plate with many holes is big).
+  auto arc_count = [](const FaceGeometry& f) {
+    size_t n = 0;
+    for (const auto& loop : f.arcs) n += loop.size();
+    return n;
+  };
+  const bool p_smaller = arc_count(p) <= arc_count(q);
+  const FaceGeometry& scan = p_smaller ? p : q;
+  const int other = p_smaller ? q.patch : p.patch;
   std::vector<Interval> shared;
-  for (const auto& loop : p.arcs)
+  for (const auto& loop : scan.arcs)
     for (int a : loop) {
       const Arc& arc = graph.arcs[a];
-      if (arc.left != q.patch && arc.right != q.patch) continue;
+      if (arc.left != other && arc.right != other) continue;
       const double x0 = nodes(arc.u, line), x1 = nodes(arc.v, line);
       shared.emplace_back(std::min(x0, x1), std::max(x0, x1));
     }
@@ -262,12 +319,13 @@ ValidityDetail check_validity_detail(const LayoutGraph& graph, const ShapeSpace&
     box.max().array() += 0.5 * options.min_length;
     boxes.push_back(box);
   }
+  SectionIndex sections(faces);
   for (const auto& [p, q] : overlapping_pairs<3>(boxes)) {
     const FaceGeometry &fp = faces[p], &fq = faces[q];
     const bool touch =
         fp.axis == fq.axis
             ? std::abs(offsets[p] - offsets[q]) < options.min_length && parallel_touch(fp, fq)
-            : perpendicular_touch(graph, nodes, fp, fq, offsets[p], offsets[q]);
+            : perpendicular_touch(graph, nodes, fp, fq, offsets[p], offsets[q], sections);
     if (!touch) continue;
     v.touching_faces.emplace_back(p, q);
     std::ostringstream msg;

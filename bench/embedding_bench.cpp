@@ -1,0 +1,104 @@
+// Embedding and validity timings on pillar grids of about 10, 100, 1,000 and 10,000 patches.
+//   EmbeddingQP      embed() with perturbed target offsets, so that many sign constraints are
+//                    active and the three QPs go through the sparse IPM and the exact polish
+//                    (one round: targets, constraints, 3 QPs, one validity check)
+//   EmbeddingFit     embed() of the undeformed mesh with the default options (frame fit over six
+//                    permutations, plane targets, unconstrained fast path, validity check)
+//   CheckValidity    check_validity() of a valid embedding
+#include "polycube/embedding.h"
+#include "polycube/polycube.h"
+#include "polycube/random_polycube.h"
+
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+#include <random>
+
+namespace polycube {
+namespace {
+
+// The 45 x 45 grid has arcs far below 1% of the diagonal; a user would lower the minimum.
+constexpr double kMinLength = 1e-4;
+
+struct Case {
+  RandomPolycube mesh;
+  LayoutGraph graph;
+  Coloring coloring;
+  Embedding exact;
+  Eigen::VectorXd perturbed;  // exact offsets + noise of half the shortest arc
+};
+
+// pillars -> patches: 5 per pillar plus the plate's 6.
+const Case& pillar_grid(int pillars) {
+  static std::map<int, std::unique_ptr<Case>> cache;
+  auto& slot = cache[pillars];
+  if (slot) return *slot;
+  slot = std::make_unique<Case>();
+  Case& c = *slot;
+  RandomPolycubeOptions o;
+  o.seed = 1;
+  o.pillars = pillars;
+  o.target_triangles = 2000 + 60 * pillars * pillars;
+  c.mesh = random_polycube(o);
+  c.graph = build_layout_graph(c.mesh.V, c.mesh.F, c.mesh.seams).graph;
+  c.coloring = color_arcs(c.graph, c.mesh.V, c.mesh.F).coloring;
+  EmbeddingOptions eo;
+  eo.min_length = kMinLength;
+  c.exact = embed(c.graph, c.coloring, c.mesh.V, c.mesh.F, eo).embedding;
+  const double shortest = c.exact.space.arc_lengths(c.graph, c.exact.offsets).cwiseAbs().minCoeff();
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.5 * shortest);
+  c.perturbed = c.exact.offsets;
+  for (Eigen::Index p = 0; p < c.perturbed.size(); ++p) c.perturbed[p] += noise(rng);
+  return c;
+}
+
+void counters(benchmark::State& state, const Case& c) {
+  state.counters["patches"] = c.graph.num_patches();
+  state.counters["arcs"] = c.graph.num_arcs();
+}
+
+void BM_EmbeddingQP(benchmark::State& state) {
+  const Case& c = pillar_grid(int(state.range(0)));
+  EmbeddingOptions o;
+  o.min_length = kMinLength;
+  o.target_offsets = c.perturbed;
+  o.frame = c.exact.frame;
+  o.permutation = c.exact.permutation;
+  o.max_rounds = 1;
+  for (auto _ : state) {
+    EmbeddingResult r = embed(c.graph, c.coloring, c.mesh.V, c.mesh.F, o);
+    benchmark::DoNotOptimize(r.embedding.offsets.data());
+  }
+  counters(state, c);
+}
+
+void BM_EmbeddingFit(benchmark::State& state) {
+  const Case& c = pillar_grid(int(state.range(0)));
+  EmbeddingOptions o;
+  o.min_length = kMinLength;
+  for (auto _ : state) {
+    EmbeddingResult r = embed(c.graph, c.coloring, c.mesh.V, c.mesh.F, o);
+    benchmark::DoNotOptimize(r.embedding.offsets.data());
+  }
+  counters(state, c);
+  state.counters["triangles"] = double(c.mesh.F.rows());
+}
+
+void BM_CheckValidity(benchmark::State& state) {
+  const Case& c = pillar_grid(int(state.range(0)));
+  for (auto _ : state) {
+    Validity v = check_validity(c.graph, c.exact.space, c.exact.offsets, {kMinLength});
+    benchmark::DoNotOptimize(v.valid);
+  }
+  counters(state, c);
+}
+
+// 1, 4, 14, 45 pillars: 11, 86, 986, 10131 patches.
+BENCHMARK(BM_EmbeddingQP)->Arg(1)->Arg(4)->Arg(14)->Arg(45)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EmbeddingFit)->Arg(1)->Arg(4)->Arg(14)->Arg(45)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CheckValidity)->Arg(1)->Arg(4)->Arg(14)->Arg(45)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace polycube
