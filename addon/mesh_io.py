@@ -116,6 +116,11 @@ def build_polygon_mesh(mesh, positions, polygons):
     mesh.polygons.foreach_set("loop_start", starts)
     mesh.update(calc_edges=True)
     mesh.validate(clean_customdata=False)
+    # Polycube faces are planar: flat shading (sharp_face on every face).
+    sharp = np.ones(len(sizes), dtype=bool)
+    attr = mesh.attributes.get("sharp_face") or mesh.attributes.new("sharp_face", 'BOOLEAN',
+                                                                    'FACE')
+    attr.data.foreach_set("value", sharp)
 
 
 def set_positions(mesh, positions):

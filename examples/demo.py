@@ -173,7 +173,7 @@ def main():
     scene = bpy.context.scene
     face_patch = np.asarray(sol.face_patch)
     axis_of_tri = np.asarray(sol.patch_axis)[face_patch]
-    pale = [(0.95, 0.55, 0.52, 1), (0.58, 0.86, 0.58, 1), (0.56, 0.66, 0.95, 1)]
+    pale = [(1.0, 0.66, 0.62, 1), (0.70, 0.95, 0.66, 1), (0.66, 0.78, 1.0, 1)]
     display = src.copy()
     display.data = src.data.copy()
     display.name = "example_patches"
@@ -183,20 +183,21 @@ def main():
     display.data.polygons.foreach_set("material_index", axis_of_tri.astype(np.int32))
     display.data.update()
     src.hide_render = True
-    seams = seam_curves(bpy, np, src, radius=0.0025 * diag)
+    seams = seam_curves(bpy, np, src, radius=0.0035 * diag)
     seams.data.materials.append(material(bpy, "seams", (0.04, 0.04, 0.05, 1)))
 
-    # Side by side: the polycube shifted along world X by the mesh's width.
+    # Side by side: the polycube shifted to the right of the mesh as the camera sees it.
+    view = Vector((0.55, -1.0, 0.65)).normalized()
+    right = (-view).cross(Vector((0, 0, 1))).normalized()
     bpy.context.view_layer.update()
     corners = [src.matrix_world @ Vector(c) for c in src.bound_box]
-    width = max(c.x for c in corners) - min(c.x for c in corners)
-    pcobj.matrix_world = Matrix.Translation((1.25 * width, 0, 0)) @ pcobj.matrix_world
+    width = max(c.dot(right) for c in corners) - min(c.dot(right) for c in corners)
+    pcobj.matrix_world = Matrix.Translation(right * 1.2 * width) @ pcobj.matrix_world
     bpy.context.view_layer.update()
     pts = corners + [pcobj.matrix_world @ Vector(c) for c in pcobj.bound_box]
     lo = Vector([min(p[i] for p in pts) for i in range(3)])
     hi = Vector([max(p[i] for p in pts) for i in range(3)])
     center = (lo + hi) / 2
-    view = Vector((0.35, -1.0, 0.55)).normalized()
     cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
     scene.collection.objects.link(cam)
     scene.camera = cam
@@ -220,6 +221,7 @@ def main():
     scene.render.engine = 'BLENDER_WORKBENCH'
     shading = scene.display.shading
     shading.light = 'STUDIO'
+    shading.studio_light = os.environ.get('DEMO_STUDIO_LIGHT', 'outdoor.sl')
     shading.color_type = 'MATERIAL'
     shading.show_cavity = True
     shading.cavity_type = 'WORLD'
