@@ -201,7 +201,8 @@ def _material(name, color, use_attribute):
     if mat is None:
         mat = bpy.data.materials.new(name)
         mat.diffuse_color = color
-        mat.use_nodes = True
+        if mat.node_tree is None:   # Blender < 5 creates materials without nodes
+            mat.use_nodes = True
         nt = mat.node_tree
         bsdf = next((n for n in nt.nodes if n.type == 'BSDF_PRINCIPLED'), None)
         if bsdf is not None:

@@ -1,0 +1,103 @@
+# Panels only draw: run their draw() against a recording layout (no window in background
+# mode) and check every property, operator and list they reference exists.
+
+import bpy
+import pytest
+
+from helpers import from_generator, run
+
+
+class _OpProps:
+    def __init__(self, idname):
+        cat, name = idname.split(".")
+        self._rna = getattr(getattr(bpy.ops, cat), name).get_rna_type()
+
+    def __setattr__(self, key, value):
+        if key != "_rna":
+            assert key in self._rna.properties, key
+        object.__setattr__(self, key, value)
+
+
+class Layout:
+    """Records what a panel draws; checks references."""
+
+    def __init__(self, log):
+        self.log = log
+        self.alert = False
+        self.enabled = True
+
+    def _sub(self, *a, **k):
+        return Layout(self.log)
+
+    row = column = box = split = _sub
+
+    def label(self, text="", icon='NONE', **k):
+        self.log.append(("label", text))
+
+    def prop(self, data, prop, **k):
+        assert prop in data.bl_rna.properties, prop
+        self.log.append(("prop", prop))
+
+    def operator(self, idname, **k):
+        self.log.append(("operator", idname))
+        return _OpProps(idname)
+
+    def template_list(self, listtype, list_id, data, prop, active_data, active_prop, **k):
+        assert hasattr(bpy.types, listtype), listtype
+        assert prop in data.bl_rna.properties and active_prop in active_data.bl_rna.properties
+        self.log.append(("list", prop))
+        ul = getattr(bpy.types, listtype)
+        for i, item in enumerate(getattr(data, prop)):
+            ul.draw_item(None, bpy.context, Layout(self.log), data, item, 0, active_data,
+                         active_prop, i)
+
+
+def draw_all(context):
+    import polycube_shape_space.panels as panels
+    log = []
+    for cls in panels._classes:
+        if not issubclass(cls, bpy.types.Panel):
+            continue
+        if hasattr(cls, "poll") and not cls.poll(context):
+            continue
+        fake = type("P", (), {"layout": Layout(log)})()
+        cls.draw(fake, context)
+    return log
+
+
+def test_draw_without_object(fresh):
+    log = draw_all(bpy.context)
+    assert any("No active object" in t for k, t in log if k == "label")
+
+
+def test_draw_states(fresh, pc):
+    src, truth = from_generator(pc, genus=1, seed=91, target_triangles=2000)
+    log = draw_all(bpy.context)
+    assert ("operator", "polycube.validate") in log
+    me = src.data
+    k = next(e.index for e in me.edges if e.use_seam)
+    me.edges[k].use_seam = False
+    run(bpy.ops.polycube.validate)
+    log = draw_all(bpy.context)
+    assert ("list", "problems") in log
+    assert ("operator", "polycube.select_problem") in log
+    me.edges[k].use_seam = True
+    assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
+    log = draw_all(bpy.context)
+    assert ("list", "coefficients") in log
+    assert sum(1 for k, t in log if k == "prop" and t == "value") == src.polycube.dimension
+    assert ("operator", "polycube.keep_apart") in log
+    # From the polycube object the panel shows its source.
+    bpy.context.view_layer.objects.active = src.polycube.polycube_object
+    assert ("list", "coefficients") in draw_all(bpy.context)
+    src.polycube.coefficients[0].value = 0.5
+    log = draw_all(bpy.context)
+    assert ("operator", "polycube.make_valid") in log
+
+
+def test_draw_when_native_missing(fresh, monkeypatch):
+    import polycube_shape_space.native as native
+    monkeypatch.setattr(native, "_module", None)
+    monkeypatch.setattr(native, "_error", "native module 'polycube' could not be loaded: x")
+    log = draw_all(bpy.context)
+    assert ("label", "Solver unavailable") in log
