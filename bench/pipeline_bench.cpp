@@ -27,9 +27,12 @@ const RandomPolycube& mesh(int triangles, int patches) {
 
 void BM_Solve(benchmark::State& state) {
   const RandomPolycube& m = mesh(int(state.range(0)), int(state.range(1)));
+  // A 45 x 45 pillar grid has arcs of about 1% of the diagonal: allow 0.1%.
+  SolveOptions options;
+  options.embedding.min_length = 1e-3;
   std::map<std::string, double> total;
   for (auto _ : state) {
-    const Solution s = solve(m.V, m.F, m.seams);
+    const Solution s = solve(m.V, m.F, m.seams, options);
     if (!s.ok() || !s.validity.valid) throw std::runtime_error("bench mesh did not solve");
     for (const auto& [stage, ms] : s.time_ms) total[stage] += ms;
   }

@@ -31,10 +31,12 @@ def test_validate_lists_errors_with_codes_and_elements():
 
 def test_validate_bad_seam_valence():
     r = generated(seed=3, deform=False)
-    seams = r["seams"][1:]  # a gap in one arc leaves two seam ends
+    seams = r["seams"][1:]  # a gap in one arc leaves seam ends
+    degree = np.bincount(seams.ravel(), minlength=len(r["V"]))
     v = polycube.validate(r["V"], r["F"], seams)
     errs = [e for e in v["errors"] if e["code"] == "bad_seam_valence"]
-    assert errs and sorted(errs[0]["vertices"]) == sorted(r["seams"][0].tolist())
+    assert errs and sorted(errs[0]["vertices"]) == np.flatnonzero(degree == 1).tolist()
+    assert set(errs[0]["vertices"]) <= set(r["seams"][0].tolist())
 
 
 def test_wrong_shapes_raise_value_error():
