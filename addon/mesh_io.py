@@ -73,11 +73,21 @@ def edge_ids_of_pairs(edges, pairs):
     return np.where(skeys[pos] == q, order[pos], -1)
 
 
-def read_int_attribute(mesh, name, size):
+def read_int_attribute(obj, name, domain):
+    """Integer attribute of obj's mesh on 'POINT' / 'EDGE' / 'FACE', None if missing. In Edit
+    Mode attributes live in the edit-mesh, so they are read through bmesh."""
+    if obj.mode == 'EDIT':
+        bm = bmesh.from_edit_mesh(obj.data)
+        seq = {'POINT': bm.verts, 'EDGE': bm.edges, 'FACE': bm.faces}[domain]
+        layer = seq.layers.int.get(name)
+        if layer is None:
+            return None
+        return np.fromiter((x[layer] for x in seq), dtype=np.int32, count=len(seq))
+    mesh = obj.data
     attr = mesh.attributes.get(name)
-    if attr is None:
+    if attr is None or attr.domain != domain:
         return None
-    out = np.empty(size, dtype=np.int32)
+    out = np.empty(len(attr.data), dtype=np.int32)
     attr.data.foreach_get("value", out)
     return out
 

@@ -8,6 +8,7 @@
 import hashlib
 import json
 import time
+import traceback
 
 import bpy
 import numpy as np
@@ -325,7 +326,11 @@ def on_coefficient_changed(src):
     """Update callback of a slider (src is the coefficient's owner object)."""
     if _suspend_updates or src is None:
         return
-    apply_coefficients(src)
+    try:
+        apply_coefficients(src)
+    except Exception as exc:  # noqa: BLE001  (an update callback must never raise)
+        traceback.print_exc()
+        src.polycube.slider_message = "Internal error: %s: %s" % (type(exc).__name__, exc)
 
 
 def reset_coefficients(settings):
@@ -381,6 +386,16 @@ def _store_solution(src, entry, state, data):
 class _PolycubeOperator:
     bl_options = {'REGISTER', 'UNDO'}
 
+    def execute(self, context):
+        # Expected failures are reported by run(); anything else is a bug, but it must not
+        # surface as a traceback in the user's face.
+        try:
+            return self.run(context)
+        except Exception as exc:  # noqa: BLE001
+            traceback.print_exc()
+            return self.fail("Internal error in %s: %s: %s (details in the console)" % (
+                self.bl_idname, type(exc).__name__, exc))
+
     def fail(self, message, settings=None):
         if settings is not None:
             settings.status = message
@@ -398,7 +413,7 @@ class POLYCUBE_OT_mark_graph(_PolycubeOperator, bpy.types.Operator):
     bl_idname = "polycube.mark_graph"
     bl_label = "Mark as Graph Edges"
 
-    def execute(self, context):
+    def run(self, context):
         obj, problem = self.source(context)
         if problem:
             return self.fail(problem)
@@ -417,7 +432,7 @@ class POLYCUBE_OT_clear_graph(_PolycubeOperator, bpy.types.Operator):
     bl_idname = "polycube.clear_graph"
     bl_label = "Clear Graph"
 
-    def execute(self, context):
+    def run(self, context):
         obj, problem = self.source(context)
         if problem:
             return self.fail(problem)
@@ -437,7 +452,7 @@ class POLYCUBE_OT_validate(_PolycubeOperator, bpy.types.Operator):
     bl_idname = "polycube.validate"
     bl_label = "Validate"
 
-    def execute(self, context):
+    def run(self, context):
         obj, problem = self.source(context)
         if problem:
             return self.fail(problem)
@@ -489,7 +504,7 @@ class POLYCUBE_OT_select_problem(_PolycubeOperator, bpy.types.Operator):
 
     index: IntProperty(name="Problem", default=0)
 
-    def execute(self, context):
+    def run(self, context):
         obj, problem = self.source(context)
         if problem:
             return self.fail(problem)
@@ -551,7 +566,7 @@ class POLYCUBE_OT_generate(_PolycubeOperator, bpy.types.Operator):
     refit: BoolProperty(name="Refit", description="Fit rotation and axis permutation again "
                         "instead of keeping the frame of the last Generate", default=False)
 
-    def execute(self, context):
+    def run(self, context):
         obj, problem = self.source(context)
         if problem:
             return self.fail(problem)
@@ -628,7 +643,7 @@ class POLYCUBE_OT_reset_sliders(_PolycubeOperator, bpy.types.Operator):
     bl_idname = "polycube.reset_sliders"
     bl_label = "Reset"
 
-    def execute(self, context):
+    def run(self, context):
         obj, problem = self.source(context)
         if problem:
             return self.fail(problem)
@@ -647,7 +662,7 @@ class POLYCUBE_OT_make_valid(_PolycubeOperator, bpy.types.Operator):
     bl_idname = "polycube.make_valid"
     bl_label = "Make Valid"
 
-    def execute(self, context):
+    def run(self, context):
         obj, problem = self.source(context)
         if problem:
             return self.fail(problem)
@@ -693,8 +708,8 @@ def _polycube_and_entry(op, context):
 
 def _selected_arcs(pcobj):
     eids = mesh_io.selected_edge_ids(pcobj)
-    arcs = mesh_io.read_int_attribute(pcobj.data, "arc", len(pcobj.data.edges))
-    if arcs is None:
+    arcs = mesh_io.read_int_attribute(pcobj, "arc", 'EDGE')
+    if arcs is None or len(arcs) != len(pcobj.data.edges):
         return []
     return sorted(set(int(a) for a in arcs[eids] if a >= 0))
 
@@ -720,7 +735,7 @@ class POLYCUBE_OT_constraint_length(_PolycubeOperator, bpy.types.Operator):
     factor: FloatProperty(name="k", description="Length factor", default=2.0, min=1e-3,
                           soft_max=10.0)
 
-    def execute(self, context):
+    def run(self, context):
         obj, pcobj, entry, failed = _polycube_and_entry(self, context)
         if failed:
             return failed
@@ -747,14 +762,15 @@ class POLYCUBE_OT_keep_apart(_PolycubeOperator, bpy.types.Operator):
     bl_idname = "polycube.keep_apart"
     bl_label = "Keep Apart"
 
-    def execute(self, context):
+    def run(self, context):
         obj, pcobj, entry, failed = _polycube_and_entry(self, context)
         if failed:
             return failed
         settings = obj.polycube
         fids = mesh_io.selected_face_ids(pcobj)
-        patch = mesh_io.read_int_attribute(pcobj.data, "patch", len(pcobj.data.polygons))
-        patches = sorted(set(int(p) for p in patch[fids])) if patch is not None else []
+        patch = mesh_io.read_int_attribute(pcobj, "patch", 'FACE')
+        ok = patch is not None and len(patch) == len(pcobj.data.polygons)
+        patches = sorted(set(int(p) for p in patch[fids])) if ok else []
         if len(patches) != 2:
             return self.fail("Select faces of exactly two patches of '%s' (got %d)" % (
                 pcobj.name, len(patches)), settings)
@@ -787,7 +803,7 @@ class POLYCUBE_OT_constraint_clear(_PolycubeOperator, bpy.types.Operator):
     index: IntProperty(name="Index", description="Constraint to remove (-1: those of the "
                        "selected edges, -2: all)", default=-1)
 
-    def execute(self, context):
+    def run(self, context):
         obj, problem = self.source(context)
         if problem:
             return self.fail(problem)

@@ -126,3 +126,32 @@ def test_clear_all_and_by_index(generated):
     assert [c.arc for c in s.constraints] == [0, 2]
     assert run(bpy.ops.polycube.constraint_clear, index=-2)[0] == {'FINISHED'}
     assert len(s.constraints) == 0
+
+
+def test_constraints_from_edit_mode_of_the_polycube(generated):
+    import bmesh
+    src, obj = generated
+    sol = addon_solution(src)
+    L0 = np.asarray(sol.arc_lengths).copy()
+    arc = int(np.argmax(np.abs(L0)))
+    bpy.context.view_layer.objects.active = obj
+    arcs = int_attribute(obj.data, "arc")
+    bpy.ops.object.mode_set(mode='EDIT')
+    bm = bmesh.from_edit_mesh(obj.data)
+    bm.edges.ensure_lookup_table()
+    for f in bm.faces:
+        f.select = False
+    for e in bm.edges:
+        e.select = False
+    for v in bm.verts:
+        v.select = False
+    bm.edges[int(np.flatnonzero(arcs == arc)[0])].select = True
+    bmesh.update_edit_mesh(obj.data)
+    res, msg = run(bpy.ops.polycube.constraint_length, mode='SCALE', factor=0.75)
+    assert res == {'FINISHED'}, msg
+    assert src.polycube.constraints[0].arc == arc
+    res, msg = run(bpy.ops.polycube.generate)
+    assert res == {'FINISHED'}, msg
+    assert obj.mode == 'EDIT'
+    bpy.ops.object.mode_set(mode='OBJECT')
+    assert abs(addon_solution(src).arc_lengths[arc] - 0.75 * L0[arc]) < 1e-5

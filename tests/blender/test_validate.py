@@ -174,3 +174,15 @@ def test_mark_graph_without_selection(fresh, pc):
     select_only(obj)
     res, msg = run(bpy.ops.polycube.mark_graph)
     assert res == {'CANCELLED'} and "No edges selected" in msg
+
+
+def test_quad_faces_map_back_to_polygons(fresh, pc):
+    # Problems name triangles of the loop triangulation; Select shows the quads they lie in.
+    paths = [(0, 4), (4, 6), (6, 7), (0, 2), (2, 3), (3, 7), (0, 1), (1, 5), (5, 7)]
+    obj = cube(seams=paths)
+    run(bpy.ops.polycube.validate)
+    el = json.loads(obj.polycube.problems[problem_index(obj, "too_few_patches")].elements)
+    assert all(0 <= f < 6 for f in el["faces"])
+    if el["faces"]:
+        _, _, faces = selection_after(obj, problem_index(obj, "too_few_patches"))
+        assert faces == set(el["faces"])
