@@ -10,8 +10,9 @@ _error = ""
 
 def _candidate_dirs():
     env = os.environ.get("POLYCUBE_BUILD_DIR")
-    if env:
+    if env:   # the dir holding polycube*.so, or the CMake build dir (module in python/)
         yield env
+        yield os.path.join(env, "python")
     here = os.path.dirname(os.path.realpath(__file__))
     # Development checkout: <repo>/addon -> <repo>/build/python
     yield os.path.join(os.path.dirname(here), "build", "python")

@@ -23,6 +23,8 @@ def main():
     ap.add_argument("--build-dir", default=os.environ.get(
         "POLYCUBE_BUILD_DIR", os.path.join(ROOT, "build", "python")))
     args = ap.parse_args()
+    if os.path.isdir(os.path.join(args.build_dir, "python")):   # the CMake build dir
+        args.build_dir = os.path.join(args.build_dir, "python")
     d = tempfile.mkdtemp(prefix="polycube_bench_")
     os.symlink(os.path.join(ROOT, "addon"), os.path.join(d, "polycube_shape_space"))
     sys.path[:0] = [d, args.build_dir]

@@ -20,6 +20,8 @@ def main():
     ap.add_argument("--out", default=os.path.join(HERE, "example.obj"))
     ap.add_argument("--seed", type=int, default=7)
     args = ap.parse_args()
+    if os.path.isdir(os.path.join(args.build_dir, "python")):   # the CMake build dir
+        args.build_dir = os.path.join(args.build_dir, "python")
     sys.path.insert(0, args.build_dir)
     import polycube
     r = polycube.random_polycube(seed=args.seed, genus=1, boxes=2, face_with_hole=True,

@@ -9,6 +9,8 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BUILD_DIR = os.environ.get("POLYCUBE_BUILD_DIR", os.path.join(ROOT, "build", "python"))
+if os.path.isdir(os.path.join(BUILD_DIR, "python")):   # given the CMake build dir itself
+    BUILD_DIR = os.path.join(BUILD_DIR, "python")
 
 _addon_parent = tempfile.mkdtemp(prefix="polycube_addon_")
 os.symlink(os.path.join(ROOT, "addon"), os.path.join(_addon_parent, "polycube_shape_space"))
