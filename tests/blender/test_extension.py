@@ -92,3 +92,31 @@ def test_packaged_addon_loads_module_from_wheel(built, tmp_path):
     res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          env=env, timeout=120, cwd=str(tmp_path))
     assert "WHEEL-OK" in res.stdout, res.stdout + res.stderr
+
+
+def test_blender_installs_the_extension_zip(built, tmp_path):
+    # Blender's own extension installer: unpacks the zip, installs the wheel, enables it.
+    with open(os.path.join(ROOT, "addon", "blender_manifest.toml"), "rb") as f:
+        version = tomllib.load(f)["version"]
+    zpath = built / ("polycube_shape_space-%s.zip" % version)
+    script = textwrap.dedent("""
+        import sys
+        import bpy
+        r = bpy.ops.extensions.package_install_files(filepath=%r, repo="user_default",
+                                                     enable_on_install=True)
+        assert r == {'FINISHED'}, r
+        m = sys.modules["bl_ext.user_default.polycube_shape_space"]
+        assert m.native.module() is not None, m.native.error()
+        assert "site-packages" in m.native.module().__file__, m.native.module().__file__
+        bpy.ops.mesh.primitive_cube_add()
+        bpy.context.object.data.edges.foreach_set("use_seam", [True] * 12)
+        assert bpy.ops.polycube.validate() == {'FINISHED'}
+        assert bpy.context.object.polycube.patches == 6
+        assert bpy.ops.polycube.generate() == {'FINISHED'}
+        print("INSTALL-OK")
+    """ % str(zpath))
+    env = dict(os.environ, BLENDER_USER_RESOURCES=str(tmp_path / "user"),
+               HOME=str(tmp_path / "home"), POLYCUBE_BUILD_DIR=str(tmp_path / "none"))
+    res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         env=env, timeout=180, cwd=str(tmp_path))
+    assert "INSTALL-OK" in res.stdout, res.stdout + res.stderr
