@@ -183,6 +183,7 @@ def main():
     for i in range(3):
         display.data.materials.append(material(bpy, "patch %s" % "XYZ"[i], pale[i]))
     display.data.polygons.foreach_set("material_index", axis_of_tri.astype(np.int32))
+    display.data.shade_smooth()
     display.data.update()
     src.hide_render = True
     seams = seam_curves(bpy, np, src, radius=0.0035 * diag)
