@@ -4,6 +4,8 @@
 // rejects non-manifold or degenerate layouts.
 #include "polycube/random_polycube.h"
 
+#include "detail/require.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -757,9 +759,7 @@ RandomPolycube random_polycube(const RandomPolycubeOptions& o) {
 
   Mesh mesh = exact_surface(o, layout_rng);
   const Topology t = analyze(mesh);
-  if (!t.failure.empty())
-    throw std::logic_error(std::string(__FILE__) + ":" + std::to_string(__LINE__) +
-                           ": generated polycube is invalid: " + t.failure);
+  POLYCUBE_REQUIRE(t.failure.empty(), "generated polycube is invalid: " + t.failure);
   normalize(mesh.V);
   std::vector<Point> corners;
   for (int v : t.corner_vertices) corners.push_back(mesh.V[v]);

@@ -26,7 +26,7 @@ RowMatrixX3i patches_by_axis(const LayoutGraph& graph, const Coloring& coloring)
       node_patch(n, a) = p;
       mask |= 1 << a;
     }
-    POLYCUBE_SS_REQUIRE(mask == 7, "node " + std::to_string(n) +
+    POLYCUBE_REQUIRE(mask == 7, "node " + std::to_string(n) +
                                        " does not meet one patch of each normal axis");
   }
   return node_patch;
@@ -45,7 +45,7 @@ void choose_basis(ShapeSpace& s) {
     s.patch_basis[p] = int(s.free_patches.size());
     s.free_patches.push_back(p);
   }
-  for (int g : s.gauge) POLYCUBE_SS_REQUIRE(g >= 0, "an axis has no patch");
+  for (int g : s.gauge) POLYCUBE_REQUIRE(g >= 0, "an axis has no patch");
 }
 
 Error forced_zero_arc(const LayoutGraph& graph, int a, int axis, int patch) {
@@ -60,7 +60,7 @@ Error forced_zero_arc(const LayoutGraph& graph, int a, int axis, int patch) {
 }
 
 void require_size(Eigen::Index got, Eigen::Index want, const char* what) {
-  POLYCUBE_SS_REQUIRE(got == want, std::string(what) + " has length " + std::to_string(got) +
+  POLYCUBE_REQUIRE(got == want, std::string(what) + " has length " + std::to_string(got) +
                                        ", expected " + std::to_string(want));
 }
 
@@ -143,7 +143,7 @@ Eigen::VectorXd ShapeSpace::arc_lengths(const LayoutGraph& graph,
 }
 
 ShapeSpaceResult build_shape_space(const LayoutGraph& graph, const Coloring& coloring) {
-  POLYCUBE_SS_REQUIRE(int(coloring.arc_axis.size()) == graph.num_arcs() &&
+  POLYCUBE_REQUIRE(int(coloring.arc_axis.size()) == graph.num_arcs() &&
                           int(coloring.patch_axis.size()) == graph.num_patches(),
                       "coloring does not match the graph");
   ShapeSpaceResult result;
@@ -220,7 +220,7 @@ int sparse_rank(const Eigen::SparseMatrix<double>& A) {
   if (E) cholmod_l_free(size_t(a.cols()), sizeof(SuiteSparse_long), E, &cc);
   const int status = cc.status;
   cholmod_l_finish(&cc);
-  POLYCUBE_SS_REQUIRE(status >= CHOLMOD_OK && rank >= 0, "SuiteSparseQR failed");
+  POLYCUBE_REQUIRE(status >= CHOLMOD_OK && rank >= 0, "SuiteSparseQR failed");
   return int(rank);
 }
 

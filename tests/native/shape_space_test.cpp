@@ -406,12 +406,12 @@ TEST(ShapeSpace, ReportsForcedZeroArc) {
 TEST(ShapeSpace, RejectsWrongSizes) {
   const HandGraph h = hand_cube();
   const ShapeSpace s = build_shape_space(h.graph, h.coloring).space;
-  EXPECT_THROW(s.evaluate_offsets(Eigen::VectorXd::Zero(5)), std::invalid_argument);
+  EXPECT_THROW(s.evaluate_offsets(Eigen::VectorXd::Zero(5)), std::logic_error);
   EXPECT_THROW(s.evaluate(Eigen::VectorXd::Zero(6), Eigen::VectorXd::Zero(4)),
-               std::invalid_argument);
+               std::logic_error);
   Coloring bad = h.coloring;
   bad.patch_axis[0] = bad.patch_axis[1] = (bad.patch_axis[1] + 1) % 3;
-  EXPECT_THROW(build_shape_space(h.graph, bad), std::invalid_argument);
+  EXPECT_THROW(build_shape_space(h.graph, bad), std::logic_error);
 }
 
 // Rank of products of random sparse factors of known inner dimension.

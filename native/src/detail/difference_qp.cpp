@@ -1,4 +1,5 @@
 #include "detail/difference_qp.h"
+#include "detail/require.h"
 
 #include <optimization.h>
 
@@ -49,9 +50,7 @@ std::vector<Edge> constraint_edges(const std::vector<DifferenceRow>& rows) {
 std::vector<int> cycle_rows(int v, const std::vector<int>& pred_edge, const std::vector<Edge>& edges) {
   const int n = int(pred_edge.size());
   for (int step = 0; step < n; ++step) {  // n steps back: surely on the cycle
-    if (pred_edge[v] < 0)
-      throw std::logic_error(std::string(__FILE__) + ":" + std::to_string(__LINE__) +
-                             ": Bellman-Ford chain without a cycle");
+    POLYCUBE_REQUIRE(pred_edge[v] >= 0, "Bellman-Ford chain without a cycle");
     v = edges[pred_edge[v]].from;
   }
   std::vector<int> rows;
@@ -188,17 +187,14 @@ std::pair<Eigen::VectorXd, Eigen::VectorXd> interior_point(const DifferenceQP& q
     alglib::real_1d_array x;
     alglib::minqpreport report;
     alglib::minqpresults(state, x, report);
-    if (report.terminationtype <= 0)
-      throw std::runtime_error(std::string(__FILE__) + ":" + std::to_string(__LINE__) +
-                               ": ALGLIB minqp failed, termination type " +
-                               std::to_string(report.terminationtype));
+    POLYCUBE_REQUIRE(report.terminationtype > 0, "ALGLIB minqp failed, termination type " +
+                                                     std::to_string(report.terminationtype));
     Eigen::VectorXd result(n), lambda(m);
     for (int k = 0; k < n; ++k) result[k] = x[k];
     for (int k = 0; k < m; ++k) lambda[k] = report.laglc[k];
     return {result, lambda};
   } catch (const alglib::ap_error& e) {
-    throw std::runtime_error(std::string(__FILE__) + ":" + std::to_string(__LINE__) +
-                             ": ALGLIB: " + e.msg);
+    POLYCUBE_FAIL("ALGLIB: " + e.msg);
   }
 }
 

@@ -66,7 +66,7 @@ PatchCut cut_patch(const LayoutGraph& graph, const Coloring& col, int p, SplitGr
                    int& next_node, ArcSplits& splits) {
   const Patch& patch = graph.patches[p];
   const Loop& outer = patch.loops[0];
-  POLYCUBE_SS_REQUIRE(outer.arcs.size() >= 4, "outer loop of a patch with holes has < 4 arcs");
+  POLYCUBE_REQUIRE(outer.arcs.size() >= 4, "outer loop of a patch with holes has < 4 arcs");
   const int c3 = col.patch_axis[p];
   const int c1 = col.arc_axis[outer.arcs[0]];
   const int c2 = 3 - c1 - c3;
@@ -75,7 +75,7 @@ PatchCut cut_patch(const LayoutGraph& graph, const Coloring& col, int p, SplitGr
   cut.pos1 = 0;
   cut.pos2 = 2;  // loops alternate axes, so the arc two steps on is c1 too
   const int a1 = outer.arcs[cut.pos1], a2 = outer.arcs[cut.pos2];
-  POLYCUBE_SS_REQUIRE(col.arc_axis[a2] == c1, "outer loop does not alternate its axes");
+  POLYCUBE_REQUIRE(col.arc_axis[a2] == c1, "outer loop does not alternate its axes");
   // The end of a c2 rope from hole node v on outer arc a: v's c1, a's c2, p's c3.
   auto on_rope = [&](int v, int a) {
     Eigen::RowVector3i patches;
@@ -90,7 +90,7 @@ PatchCut cut_patch(const LayoutGraph& graph, const Coloring& col, int p, SplitGr
     HoleCut hc;
     for (size_t i = 0; i < hole.arcs.size() && hc.b_pos < 0; ++i)
       if (col.arc_axis[hole.arcs[i]] == c2) hc.b_pos = int(i);
-    POLYCUBE_SS_REQUIRE(hc.b_pos >= 0, "inner loop without an arc of its patch's second axis");
+    POLYCUBE_REQUIRE(hc.b_pos >= 0, "inner loop without an arc of its patch's second axis");
     const int v1 = hole.nodes[hc.b_pos];
     const int v2 = hole.nodes[(hc.b_pos + 1) % hole.nodes.size()];
     hc.top = add_node(g, next_node, on_rope(v1, a1));
@@ -215,7 +215,7 @@ NodeTree bfs_tree(const SplitGraph& g) {
       queue.push(m);
     }
   }
-  for (int d : t.depth) POLYCUBE_SS_REQUIRE(d >= 0, "the graph G' is not connected");
+  for (int d : t.depth) POLYCUBE_REQUIRE(d >= 0, "the graph G' is not connected");
   return t;
 }
 
@@ -236,7 +236,7 @@ std::vector<int> leftover_arcs(const SplitGraph& g, const NodeTree& tree) {
   std::vector<int> leftover;
   for (int a = 0; a < g.num_arcs(); ++a) {
     if (in_tree[a]) continue;
-    POLYCUBE_SS_REQUIRE(left[a] >= 0 && right[a] >= 0, "an arc of G' without two sides");
+    POLYCUBE_REQUIRE(left[a] >= 0 && right[a] >= 0, "an arc of G' without two sides");
     const int x = find_root(dual, left[a]), y = find_root(dual, right[a]);
     if (x != y)
       dual[x] = y;

@@ -4,18 +4,11 @@
 
 #include "polycube/coloring.h"
 
+#include "detail/require.h"
+
 #include <array>
-#include <stdexcept>
 #include <string>
 #include <vector>
-
-// Broken invariants of the inputs (a previous stage's contract) throw with file and line.
-#define POLYCUBE_SS_REQUIRE(cond, what)                                                   \
-  do {                                                                                    \
-    if (!(cond))                                                                          \
-      throw std::invalid_argument(std::string(__FILE__) + ":" + std::to_string(__LINE__) + \
-                                  ": " + (what));                                         \
-  } while (0)
 
 namespace polycube::detail {
 
