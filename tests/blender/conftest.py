@@ -47,8 +47,9 @@ def pytest_report_header(config):
 
 @pytest.fixture
 def pc():
-    """The native module (the tests need the real solver; no mock)."""
-    return pytest.importorskip("polycube")
+    """The native module: the tests need the real solver, so a missing build is a failure."""
+    import polycube
+    return polycube
 
 
 @pytest.fixture

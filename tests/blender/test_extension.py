@@ -18,8 +18,7 @@ from conftest import BUILD_DIR, ROOT
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
     import glob
-    if not glob.glob(os.path.join(BUILD_DIR, "polycube*.so")):
-        pytest.skip("native module not built in %s" % BUILD_DIR)
+    assert glob.glob(os.path.join(BUILD_DIR, "polycube*.so")), "native module not built in " + BUILD_DIR
     out = tmp_path_factory.mktemp("dist")
     res = subprocess.run([sys.executable, os.path.join(ROOT, "addon", "build_extension.py"),
                           "--build-dir", os.path.dirname(BUILD_DIR), "--out", str(out)],
