@@ -108,6 +108,7 @@ Eigen::Matrix3d fit_rotation(const RowMatrixX3d& normals, const Eigen::VectorXd&
 
 struct Problem {
   Eigen::VectorXd targets, weights;         // #P
+  double residual = 0;                      // energy of the best planes: E = residual + sum w (o-t)^2
   std::array<std::vector<int>, 3> patches;  // per axis, patch ids
   std::vector<int> slot;                    // #P index within its axis
   std::array<std::vector<DifferenceRow>, 3> rows;  // per axis, in slots; tag = arc or -1
@@ -118,23 +119,28 @@ void fit_targets(const LayoutGraph& graph, const ShapeSpace& space, const RowMat
   const int P = graph.num_patches();
   pb.targets = Eigen::VectorXd::Zero(P);
   pb.weights = Eigen::VectorXd::Zero(P);
-  if (energy == EmbeddingOptions::Energy::PatchPlanes) {
-    // The least-squares plane of fixed normal passes through the area-weighted centroid.
-    const Eigen::VectorXd area = triangle_areas(local, F);
-    for (int f = 0; f < F.rows(); ++f) {
-      const int p = graph.face_patch[f], a = space.patch_axis[p];
-      pb.targets[p] += area[f] * (local(F(f, 0), a) + local(F(f, 1), a) + local(F(f, 2), a)) / 3;
-      pb.weights[p] += area[f];
+  // Each patch's samples (coordinate along its normal axis, weight); the least-squares plane
+  // of fixed normal passes through their weighted mean, and what it leaves is the residual.
+  auto each_sample = [&](auto&& visit) {
+    if (energy == EmbeddingOptions::Energy::PatchPlanes) {
+      const Eigen::VectorXd area = triangle_areas(local, F);
+      for (int f = 0; f < F.rows(); ++f) {
+        const int p = graph.face_patch[f], a = space.patch_axis[p];
+        visit(p, (local(F(f, 0), a) + local(F(f, 1), a) + local(F(f, 2), a)) / 3, area[f]);
+      }
+    } else {
+      for (int p = 0; p < P; ++p)
+        for (const Loop& loop : graph.patches[p].loops)
+          for (int n : loop.nodes) visit(p, local(graph.nodes[n], space.patch_axis[p]), 1.0);
     }
-  } else {
-    for (int p = 0; p < P; ++p)
-      for (const Loop& loop : graph.patches[p].loops)
-        for (int n : loop.nodes) {
-          pb.targets[p] += local(graph.nodes[n], space.patch_axis[p]);
-          pb.weights[p] += 1.0;
-        }
-  }
+  };
+  each_sample([&](int p, double x, double w) {
+    pb.targets[p] += w * x;
+    pb.weights[p] += w;
+  });
   pb.targets = pb.targets.cwiseQuotient(pb.weights);
+  pb.residual = 0;
+  each_sample([&](int p, double x, double w) { pb.residual += w * (x - pb.targets[p]) * (x - pb.targets[p]); });
 }
 
 void add_row(Problem& pb, const ShapeSpace& space, int i, int j, double lower, bool equal,
@@ -176,7 +182,7 @@ Problem make_problem(const LayoutGraph& graph, const ShapeSpace& space, const Ro
     list.push_back(p);
   }
   fit_targets(graph, space, local, F, options.energy, pb);
-  if (options.target_offsets) pb.targets = *options.target_offsets;
+  if (options.target_offsets) pb.targets = *options.target_offsets, pb.residual = 0;
   arc_rows(graph, space, local, options, pb);
   return pb;
 }
@@ -371,7 +377,7 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
       take(arc_fixes(graph, space, c, options.min_length));
     if (!added) break;
   }
-  em.energy = (em.offsets - em.targets).cwiseAbs2().dot(em.weights);
+  em.energy = pb.residual + (em.offsets - em.targets).cwiseAbs2().dot(em.weights);
   if (!check.validity.valid) result.report.merge(check.validity.report);
   return result;
 }

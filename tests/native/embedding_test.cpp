@@ -178,6 +178,30 @@ TEST(EmbeddingExact, PosedPolycubesAreReproduced) {
     }
 }
 
+// The energy is the area-weighted squared distance of the triangles to their planes, recomputed
+// here from the mesh and the offsets alone.
+TEST(EmbeddingEnergy, IsTheDistanceOfTheTrianglesToTheirPlanes) {
+  RandomPolycubeOptions o = polycube_options(6, 1);
+  o.smooth = 0.3;
+  o.noise = 0.1;
+  const RandomPolycube r = random_polycube(o);
+  const Staged s = stage(r);
+  const EmbeddingResult e = embed(s.graph, s.coloring, r.V, r.F);
+  ASSERT_TRUE(e.report.ok());
+  const Embedding& em = e.embedding;
+  const RowMatrixX3d local = em.frame.to_local(r.V);
+  double expected = 0;
+  for (int f = 0; f < r.F.rows(); ++f) {
+    const int p = s.graph.face_patch[f], a = em.coloring.patch_axis[p];
+    const Eigen::Vector3d A = (local.row(r.F(f, 1)) - local.row(r.F(f, 0)))
+                                  .cross(local.row(r.F(f, 2)) - local.row(r.F(f, 0)));
+    const double c = (local(r.F(f, 0), a) + local(r.F(f, 1), a) + local(r.F(f, 2), a)) / 3;
+    expected += 0.5 * A.norm() * (c - em.offsets[p]) * (c - em.offsets[p]);
+  }
+  EXPECT_GT(expected, 0);
+  EXPECT_NEAR(em.energy, expected, 1e-9 * expected);
+}
+
 TEST(EmbeddingExact, FrameFollowsWorldAxesWithoutPose) {
   RandomPolycubeOptions o = polycube_options(5, 1);
   o.random_pose = false;

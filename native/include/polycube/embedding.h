@@ -61,7 +61,11 @@ struct Embedding {
   Eigen::VectorXd offsets;  // #P optimal offsets, local units
   Eigen::VectorXd targets;  // #P unconstrained per-patch fits (what the energy pulls toward)
   Eigen::VectorXd weights;  // #P energy weights
-  double energy = 0.0;      // sum_p weights_p (offsets_p - targets_p)^2, local units
+  // The fitting energy in local units: area-weighted squared distances of the triangles
+  // (centroids) to their polycube planes, or for NodePositions the squared node distances along
+  // the normal axes. It equals the best planes' own residual + sum_p w_p (o_p - t_p)^2; with
+  // target_offsets only the second term.
+  double energy = 0.0;
   std::vector<Difference> separations_added;  // by the degeneracy loop
   int rounds = 0;                              // QP solves done
 };
