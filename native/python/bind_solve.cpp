@@ -118,6 +118,11 @@ void bind_solve(py::module_& m) {
         for (int a = 0; a < s.graph.num_arcs(); ++a) out.row(a) << s.graph.arcs[a].u, s.graph.arcs[a].v;
         return out;
       })
+      .def_property_readonly("arc_patches", [](const S& s) {
+        RowMatrixX2i out(s.graph.num_arcs(), 2);
+        for (int a = 0; a < s.graph.num_arcs(); ++a) out.row(a) << s.graph.arcs[a].left, s.graph.arcs[a].right;
+        return out;
+      })
       .def_property_readonly("arc_axis", [](const S& s) { return to_vector(s.embedding.coloring.arc_axis); })
       .def_property_readonly("arc_lengths", [](const S& s) { return s.polycube.arc_lengths; })
       .def_property_readonly("arc_vertices", [](const S& s) {
