@@ -1,0 +1,304 @@
+#include "polycube/parameterization.h"
+
+#include "detail/face_polygons.h"
+#include "detail/split_chords.h"
+#include "detail/untangle.h"
+#include "detail/uv_pack.h"
+
+#include <Eigen/Dense>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <sstream>
+
+namespace polycube {
+
+namespace {
+
+using detail::RowMatrixX2d;
+
+// ============================================================================================
+// A face's 2D frame: in-plane coordinates seen from outside, so that the triangles and the
+// face's outer loop run counter-clockwise.
+// ============================================================================================
+
+struct FaceFrame {
+  int axis = 0, u = 1, v = 2;  // mirrored faces (sign < 0) swap u and v
+  double offset = 0;
+
+  FaceFrame(const PolycubeFace& f, const RowMatrixX3d& nodes) : axis(f.axis) {
+    u = (axis + 1) % 3, v = (axis + 2) % 3;
+    if (f.sign < 0) std::swap(u, v);
+    offset = nodes(f.loops[0][0], axis);
+  }
+  Eigen::Vector2d project(const Eigen::RowVector3d& p) const { return {p[u], p[v]}; }
+  Eigen::RowVector3d lift(const Eigen::Vector2d& q) const {
+    Eigen::RowVector3d p;
+    p[axis] = offset, p[u] = q.x(), p[v] = q.y();
+    return p;
+  }
+};
+
+double face_area(const PolycubeFace& f, const FaceFrame& frame, const RowMatrixX3d& nodes) {
+  double area = 0;
+  for (const auto& loop : f.loops) {
+    detail::Ring ring;
+    for (int n : loop) ring.push_back(frame.project(nodes.row(n)));
+    area += detail::signed_area(ring);
+  }
+  return area;
+}
+
+double triangle_area_2d(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+  const Eigen::Vector2d e = b - a, g = c - a;
+  return 0.5 * (e.x() * g.y() - e.y() * g.x());
+}
+
+// ============================================================================================
+// Boundary: nodes on the corners, arc vertices on the edges by arc-length ratio.
+// ============================================================================================
+
+void place_boundary(const Solution& s, const RowMatrixX3d& V, RowMatrixX3d& out,
+                    std::vector<char>& on_seam) {
+  for (const Arc& arc : s.graph.arcs) {
+    const std::vector<int>& c = arc.vertices;
+    std::vector<double> along(c.size(), 0.0);
+    for (size_t i = 1; i < c.size(); ++i) along[i] = along[i - 1] + (V.row(c[i]) - V.row(c[i - 1])).norm();
+    const Eigen::RowVector3d a = s.polycube.nodes.row(arc.u), b = s.polycube.nodes.row(arc.v);
+    for (size_t i = 0; i < c.size(); ++i) {
+      out.row(c[i]) = a + (along[i] / along.back()) * (b - a);
+      on_seam[c[i]] = 1;
+    }
+  }
+  // Exactly the corner, not a rounded end of an arc.
+  for (int n = 0; n < s.graph.num_nodes(); ++n) out.row(s.graph.nodes[n]) = s.polycube.nodes.row(n);
+}
+
+// ============================================================================================
+// One patch: Tutte map with all loops fixed, untangled when it folds.
+// ============================================================================================
+
+struct PatchOutcome {
+  int initial_folds = 0;
+  int folds = 0;
+  bool untangled = false;
+};
+
+PatchOutcome map_patch(const detail::SplitMesh& mesh, const std::vector<int>& faces,
+                       const std::vector<char>& on_seam, const FaceFrame& frame, double area,
+                       const ParameterizationOptions& options, RowMatrixX3d& out) {
+  std::vector<int> verts;
+  verts.reserve(3 * faces.size());
+  for (int f : faces)
+    for (int i = 0; i < 3; ++i) verts.push_back(mesh.F(f, i));
+  std::sort(verts.begin(), verts.end());
+  verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+  auto local = [&](int g) { return int(std::lower_bound(verts.begin(), verts.end(), g) - verts.begin()); };
+
+  const int n = int(verts.size());
+  RowMatrixX3i F(faces.size(), 3);
+  for (size_t k = 0; k < faces.size(); ++k)
+    for (int i = 0; i < 3; ++i) F(k, i) = local(mesh.F(faces[k], i));
+  RowMatrixX3d P(n, 3);
+  RowMatrixX2d X = RowMatrixX2d::Zero(n, 2);
+  std::vector<char> fixed(n);
+  for (int i = 0; i < n; ++i) {
+    P.row(i) = mesh.V.row(verts[i]);
+    fixed[i] = on_seam[verts[i]];
+    if (fixed[i]) X.row(i) = frame.project(out.row(verts[i])).transpose();
+  }
+
+  detail::tutte_map(F, P, fixed, options, X);
+  const double min_area = options.degenerate_area * area;
+  PatchOutcome r;
+  r.initial_folds = int(detail::folded_triangles(F, X, min_area).size());
+  r.folds = r.initial_folds;
+  if (r.initial_folds > 0) {
+    double mesh_area = 0;
+    for (int f = 0; f < F.rows(); ++f)
+      mesh_area += 0.5 * (P.row(F(f, 1)) - P.row(F(f, 0))).cross(P.row(F(f, 2)) - P.row(F(f, 0))).norm();
+    const detail::ReferenceTriangles ref = detail::reference_triangles(F, P, area / mesh_area);
+    r.folds = detail::untangle(F, ref, fixed, min_area, options.untangle, X);
+    r.untangled = true;
+  }
+  for (int i = 0; i < n; ++i)
+    if (!fixed[i]) out.row(verts[i]) = frame.lift(X.row(i).transpose());
+  return r;
+}
+
+// ============================================================================================
+// Figures: folds in the output, distortion against the input.
+// ============================================================================================
+
+void count_folds(const std::vector<FaceFrame>& frames, const std::vector<double>& areas,
+                 double degenerate_area, Parameterization& p) {
+  p.inverted = p.degenerate = 0;
+  for (int f = 0; f < p.F.rows(); ++f) {
+    const FaceFrame& fr = frames[p.face_patch[f]];
+    const double a = triangle_area_2d(fr.project(p.V.row(p.F(f, 0))), fr.project(p.V.row(p.F(f, 1))),
+                                      fr.project(p.V.row(p.F(f, 2))));
+    const double eps = degenerate_area * areas[p.face_patch[f]];
+    p.degenerate += std::abs(a) <= eps;
+    p.inverted += a < -eps;
+  }
+}
+
+// Singular values of the map from triangle (a, b, c) to (A, B, C), both in 3D.
+Eigen::Vector2d singular_values(const Eigen::Matrix<double, 3, 3>& from, const Eigen::Matrix<double, 3, 3>& to) {
+  auto flat = [](const Eigen::Matrix<double, 3, 3>& t) {  // columns: the two edges laid flat
+    const Eigen::Vector3d e1 = t.col(1) - t.col(0), e2 = t.col(2) - t.col(0);
+    const double l = e1.norm();
+    Eigen::Matrix2d M;
+    M << l, e1.dot(e2) / l, 0, e1.cross(e2).norm() / l;
+    return M;
+  };
+  const Eigen::Matrix2d J = flat(to) * flat(from).inverse();
+  return Eigen::JacobiSVD<Eigen::Matrix2d>(J).singularValues();
+}
+
+void distortion(const RowMatrixX3d& mesh, Parameterization& p) {
+  const RowMatrixX3d a_mesh = triangle_area_vectors(mesh, p.F), a_cube = triangle_area_vectors(p.V, p.F);
+  const double total_mesh = a_mesh.rowwise().norm().sum(), total_cube = a_cube.rowwise().norm().sum();
+  const double scale = std::sqrt(total_mesh / total_cube);
+  double d_sum = 0, r_sum = 0;
+  p.dirichlet_max = p.area_ratio_max = 0;
+  for (int f = 0; f < p.F.rows(); ++f) {
+    Eigen::Matrix3d from, to;
+    for (int i = 0; i < 3; ++i) from.col(i) = mesh.row(p.F(f, i)).transpose(), to.col(i) = scale * p.V.row(p.F(f, i)).transpose();
+    const Eigen::Vector2d s = singular_values(from, to);
+    const double det = s[0] * s[1];
+    const double dirichlet = det > 0 ? s.squaredNorm() * (1 + 1 / (det * det)) : std::numeric_limits<double>::infinity();
+    const double ratio = det > 0 ? std::max(det, 1 / det) : std::numeric_limits<double>::infinity();
+    const double w = a_mesh.row(f).norm();
+    d_sum += w * dirichlet, r_sum += w * ratio;
+    p.dirichlet_max = std::max(p.dirichlet_max, dirichlet);
+    p.area_ratio_max = std::max(p.area_ratio_max, ratio);
+  }
+  p.dirichlet_mean = d_sum / total_mesh;
+  p.area_ratio_mean = r_sum / total_mesh;
+}
+
+// ============================================================================================
+// UVs: each face's in-plane coordinates, one scale, islands shelf-packed.
+// ============================================================================================
+
+void make_uvs(const std::vector<FaceFrame>& frames, double margin, Parameterization& p) {
+  const int np = int(frames.size());
+  std::vector<Eigen::Vector2d> lo(np, Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()));
+  std::vector<Eigen::Vector2d> hi(np, -lo[0]);
+  for (int f = 0; f < p.F.rows(); ++f)
+    for (int i = 0; i < 3; ++i) {
+      const int q = p.face_patch[f];
+      const Eigen::Vector2d x = frames[q].project(p.V.row(p.F(f, i)));
+      lo[q] = lo[q].cwiseMin(x), hi[q] = hi[q].cwiseMax(x);
+    }
+  std::vector<Eigen::Vector2d> sizes(np);
+  for (int q = 0; q < np; ++q) sizes[q] = hi[q] - lo[q];
+  const detail::Packing pack = detail::pack_rectangles(sizes, margin);
+  p.uv.resize(3 * p.F.rows(), 2);
+  for (int f = 0; f < p.F.rows(); ++f)
+    for (int i = 0; i < 3; ++i) {
+      const int q = p.face_patch[f];
+      Eigen::Vector2d x = frames[q].project(p.V.row(p.F(f, i))) - lo[q];
+      if (pack.turned[q]) x = Eigen::Vector2d(sizes[q].y() - x.y(), x.x());  // +90 degrees
+      p.uv.row(3 * f + i) = (pack.origin[q] + pack.scale * x).transpose();
+    }
+}
+
+Report check_input(const Solution& s, const RowMatrixX3d& V, const RowMatrixX3i& F) {
+  Report r;
+  if (!s.ok()) return s.report;
+  if (!s.validity.valid) return s.validity.report;
+  if (s.graph.face_patch.size() != F.rows() || V.rows() <= *std::max_element(s.graph.nodes.begin(), s.graph.nodes.end()))
+    r.add({ErrorCode::InvalidArgument, "V and F are not the mesh of this solution", {}, {}, {}, {}, {}});
+  return r;
+}
+
+class Clock {
+ public:
+  explicit Clock(std::map<std::string, double>& out) : out_(out) {}
+  void lap(const std::string& step) {
+    const auto now = std::chrono::steady_clock::now();
+    out_[step] = std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+  }
+
+ private:
+  std::map<std::string, double>& out_;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+}  // namespace
+
+ParameterizationResult parameterize(const Solution& solution, const RowMatrixX3d& V,
+                                    const RowMatrixX3i& F, const ParameterizationOptions& options) {
+  ParameterizationResult result;
+  result.report = check_input(solution, V, F);
+  if (!result.report.ok()) return result;
+  Clock clock(result.time_ms);
+  const LayoutGraph& graph = solution.graph;
+  const Polycube& pc = solution.polycube;
+  Parameterization& p = result.param;
+
+  RowMatrixX3d boundary = RowMatrixX3d::Zero(V.rows(), 3);
+  std::vector<char> on_seam(V.rows(), 0);
+  place_boundary(solution, V, boundary, on_seam);
+  clock.lap("boundary");
+
+  detail::SplitMesh mesh = detail::split_chords(V, F, graph.face_patch, on_seam);
+  on_seam.resize(mesh.V.rows(), 0);
+  p.split_vertices = int(mesh.V.rows() - V.rows());
+  p.V = RowMatrixX3d::Zero(mesh.V.rows(), 3);
+  p.V.topRows(V.rows()) = boundary;
+  clock.lap("split");
+
+  const int np = graph.num_patches();
+  std::vector<FaceFrame> frames;
+  std::vector<double> areas;
+  for (int q = 0; q < np; ++q) {
+    frames.emplace_back(pc.faces[q], pc.nodes);
+    areas.push_back(face_area(pc.faces[q], frames.back(), pc.nodes));
+  }
+  std::vector<std::vector<int>> faces(np);
+  for (int f = 0; f < mesh.F.rows(); ++f) faces[mesh.face_patch[f]].push_back(f);
+  // Largest first, so the big patches do not start last.
+  std::vector<int> order(np);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return faces[a].size() > faces[b].size(); });
+  std::vector<PatchOutcome> outcome(np);
+  tbb::parallel_for(0, np, [&](int k) {
+    const int q = order[k];
+    outcome[q] = map_patch(mesh, faces[q], on_seam, frames[q], areas[q], options, p.V);
+  });
+  clock.lap("patches");
+
+  p.F = std::move(mesh.F);
+  p.face_patch = std::move(mesh.face_patch);
+  p.parent_face = std::move(mesh.parent_face);
+  p.V_mesh = std::move(mesh.V);
+  p.initial_folds.resize(np);
+  for (int q = 0; q < np; ++q) {
+    p.initial_folds[q] = outcome[q].initial_folds;
+    p.untangled_patches += outcome[q].untangled;
+    if (outcome[q].folds == 0) continue;
+    std::ostringstream msg;
+    msg << "patch " << q << ": " << outcome[q].folds << " triangle(s) stay folded on its face";
+    Error e{ErrorCode::SelfIntersection, msg.str(), {}, {}, {}, {q}, {}};
+    for (int f : faces[q]) e.faces.push_back(p.parent_face[f]);
+    std::sort(e.faces.begin(), e.faces.end());
+    e.faces.erase(std::unique(e.faces.begin(), e.faces.end()), e.faces.end());
+    result.report.add(std::move(e));
+  }
+  make_uvs(frames, options.uv.margin, p);
+  clock.lap("uv");
+  count_folds(frames, areas, options.degenerate_area, p);
+  distortion(p.V_mesh, p);
+  clock.lap("quality");
+  return result;
+}
+
+}  // namespace polycube
