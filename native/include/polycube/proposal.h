@@ -1,0 +1,73 @@
+// Proposal: an automatic layout graph for a closed mesh (the paper's future work), as seams the
+// LayoutGraph stage accepts. Orientation search, graph-cut labeling of triangles with +-X/Y/Z
+// (Gregson et al. 2011, PolyCut), local topology repair until the charts form a valid polycube
+// graph, and straightened chart boundaries.
+#pragma once
+
+#include "polycube/types.h"
+
+#include <map>
+#include <optional>
+#include <string>
+
+namespace polycube {
+
+struct ProposalOptions {
+  // 0..1: more detail means a weaker smoothness term and a smaller minimum chart, hence more
+  // (and smaller) charts. 0.5 suits CAD-like and organic models alike.
+  double detail = 0.5;
+
+  // Rotation R (aligned = R * mesh) in which the mesh is labeled. Unset: the rotation that
+  // makes the area-weighted normals most axis-aligned (maximum of sum a_f |n_f|_4^4).
+  std::optional<Eigen::Matrix3d> rotation;
+
+  // #L by 2 vertex pairs that must be chart boundaries of the result (seams the user marked).
+  RowMatrixX2i locked_seams;
+
+  struct Labeling {
+    double sigma = 0.2;          // width of the normal-deviation data term (Gregson 2011)
+    double smoothness = 1.0;     // scale of the boundary-length term (times detail's factor)
+    double crease_width = 0.25;  // boundaries across creases cost exp(-(1 - n_f.n_g) / width)
+    int max_cycles = 3;          // alpha-expansion cycles over the six labels
+  } labeling;
+
+  struct Repair {
+    int max_rounds = 200;        // rounds of local relabeling before giving up
+    // Charts below this fraction of the total area are merged into a neighbour; the value
+    // used is min_chart_area * 4 * (1 - detail)^2 (so 1x at detail 0.5, 0 at detail 1).
+    double min_chart_area = 2.5e-4;
+  } repair;
+
+  struct Arcs {
+    bool straighten = true;  // replace each arc by the shortest edge path in a corridor
+    int corridor_rings = 3;  // corridor: faces within this many vertex rings of the arc
+  } arcs;
+};
+
+struct Proposal {
+  RowMatrixX2i seams;          // #S by 2 vertex pairs, the chart boundaries (includes locked)
+  Eigen::VectorXi labels;      // #F in 0..5: 2 * axis + (1 if the normal points to -axis)
+  Eigen::VectorXi face_chart;  // #F chart id (connected faces of one label)
+  int charts = 0;              // number of charts (patches of the layout graph)
+  int corners = 0;             // number of nodes
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // the R used: aligned = R * mesh
+  std::map<std::string, int> repairs;      // how often each repair rule fired
+  std::map<std::string, double> time_ms;   // per step: orientation, labeling, repair, arcs
+  bool valid = false;  // seams pass build_layout_graph, color_arcs and build_shape_space
+  Report report;       // the validator's errors when !valid (or bad input)
+};
+
+// V  #V by 3 vertex positions
+// F  #F by 3 triangle vertex ids of a closed, oriented, manifold mesh
+// Never throws on bad input: a mesh the layout graph stage rejects comes back with its errors.
+Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
+                        const ProposalOptions& options = {});
+
+// 2 * axis + (sign < 0): the label whose direction is the unit vector sign * e_axis.
+inline Eigen::Vector3d label_direction(int label) {
+  Eigen::Vector3d d = Eigen::Vector3d::Zero();
+  d[label / 2] = label % 2 ? -1.0 : 1.0;
+  return d;
+}
+
+}  // namespace polycube

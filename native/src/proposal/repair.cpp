@@ -1,0 +1,460 @@
+// Topology repair of a labeling, one local relabeling per problem and the whole labeling
+// re-validated after every round, until the charts form a valid polycube graph:
+//   small_chart        a chart below the minimum area joins its best neighbour
+//   opposite_charts    two charts of one axis touch: a band of a third axis goes between them
+//   corner_split       four or more boundary edges at a vertex: one wedge of its fan joins a
+//                      neighbouring wedge, leaving corners of three charts
+//   handle_cut         a chart with a handle: a strip across the handle gets another label
+//   corner_free_loop   a boundary loop without corners: the smaller chart joins the other
+//   degenerate_arc     an arc whose ends share their third chart (a loop of two corners), a
+//                      self-loop arc or a coloring conflict: the smallest chart involved merges
+#include "proposal/proposal_internal.h"
+
+#include "polycube/coloring.h"
+#include "polycube/shape_space.h"
+
+#include <algorithm>
+#include <limits>
+#include <numeric>
+#include <set>
+
+namespace polycube::proposal {
+
+namespace {
+
+// A relabeling that leaves charts of one axis touching costs this much per neighbour, in the
+// units of the data term (whose total is at most 1).
+constexpr double kConflictCost = 1.0;
+constexpr int kHandleCutTries = 24;
+constexpr int kLoopBandRings = 3;  // width of the band that puts corners on a loop
+
+using Labels = std::vector<int>;
+
+struct Repairer {
+  const Context& ctx;
+  Labels& labels;
+  const RepairParams& params;
+  RepairResult& result;
+  Charts charts;
+
+  void fire(const char* rule) { ++result.fired[rule]; }
+
+  // Charts across an edge from `faces` (other than the faces' own chart).
+  std::set<int> neighbour_charts(const std::vector<int>& faces, int own) const {
+    std::set<int> out;
+    for (int f : faces)
+      for (int h = 3 * f; h < 3 * f + 3; ++h) {
+        const int c = charts.face_chart[ctx.topo.twin[h] / 3];
+        if (c != own && separates(ctx, labels, h)) out.insert(c);
+      }
+    return out;
+  }
+
+  // Data cost of giving `faces` label l, plus a penalty per neighbouring chart of l's axis.
+  double relabel_cost(const std::vector<int>& faces, const std::set<int>& nbrs, int l) const {
+    double cost = data_cost(ctx, faces, l);
+    for (int c : nbrs)
+      if (charts.label[c] / 2 == l / 2 && charts.label[c] != l) cost += kConflictCost;
+    return cost;
+  }
+
+  int best_label(const std::vector<int>& faces, const std::set<int>& nbrs,
+                 const std::vector<int>& candidates) const {
+    int best = -1;
+    double best_cost = std::numeric_limits<double>::infinity();
+    for (int l : candidates) {
+      const double c = relabel_cost(faces, nbrs, l);
+      if (c < best_cost) best_cost = c, best = l;
+    }
+    return best;
+  }
+
+  void relabel(const std::vector<int>& faces, int l) {
+    for (int f : faces) labels[f] = l;
+  }
+
+  // The chart takes the label of one of its neighbours (so it merges with it). With
+  // `allow_conflict` false, a chart whose every merge would make charts of one axis touch (a
+  // band between opposite charts) stays. Returns whether it changed.
+  bool merge_chart(int c, bool allow_conflict = true) {
+    const std::set<int> nbrs = neighbour_charts(charts.faces[c], c);
+    std::vector<int> candidates;
+    for (int n : nbrs)
+      if (charts.label[n] != charts.label[c]) candidates.push_back(charts.label[n]);
+    if (candidates.empty()) return false;
+    const int l = best_label(charts.faces[c], nbrs, candidates);
+    if (!allow_conflict && relabel_cost(charts.faces[c], nbrs, l) >= kConflictCost) return false;
+    relabel(charts.faces[c], l);
+    return true;
+  }
+
+  // ---- small_chart ---------------------------------------------------------------------------
+
+  bool fix_small_charts() {
+    std::vector<int> order;
+    for (int c = 0; c < charts.count(); ++c)
+      if (charts.area[c] < params.min_chart_area) order.push_back(c);
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return charts.area[a] < charts.area[b]; });
+    std::vector<char> touched(charts.count(), 0);
+    bool changed = false;
+    for (int c : order) {
+      const std::set<int> nbrs = neighbour_charts(charts.faces[c], c);
+      if (touched[c] || std::any_of(nbrs.begin(), nbrs.end(), [&](int n) { return touched[n]; }))
+        continue;
+      if (!merge_chart(c, false)) continue;
+      touched[c] = 1;
+      for (int n : nbrs) touched[n] = 1;
+      fire("small_chart");
+      changed = true;
+    }
+    return changed;
+  }
+
+  // ---- opposite_charts -----------------------------------------------------------------------
+
+  bool fix_opposite_charts() {
+    std::set<std::pair<int, int>> pairs;
+    for (int h = 0; h < 3 * ctx.num_faces(); ++h) {
+      const int a = charts.face_chart[h / 3], b = charts.face_chart[ctx.topo.twin[h] / 3];
+      if (a < b && charts.label[a] / 2 == charts.label[b] / 2) pairs.emplace(a, b);
+    }
+    std::vector<char> touched(charts.count(), 0);
+    bool changed = false;
+    for (auto [a, b] : pairs) {
+      if (touched[a] || touched[b]) continue;
+      const int small = charts.area[a] <= charts.area[b] ? a : b, other = a + b - small;
+      // A band of the smaller chart along the shared boundary, one vertex ring wide, so that
+      // the two charts do not even share a vertex afterwards.
+      std::vector<char> on_boundary(ctx.topo.num_vertices, 0);
+      for (int f : charts.faces[small])
+        for (int h = 3 * f; h < 3 * f + 3; ++h)
+          if (charts.face_chart[ctx.topo.twin[h] / 3] == other)
+            on_boundary[ctx.topo.from(h)] = on_boundary[ctx.topo.to(h)] = 1;
+      std::vector<int> band;
+      for (int f : charts.faces[small])
+        if (on_boundary[(*ctx.F)(f, 0)] || on_boundary[(*ctx.F)(f, 1)] || on_boundary[(*ctx.F)(f, 2)])
+          band.push_back(f);
+      std::vector<int> candidates;
+      for (int l = 0; l < 6; ++l)
+        if (l / 2 != charts.label[small] / 2) candidates.push_back(l);
+      // A band over half the chart is the chart: relabel it whole.
+      if (2 * band.size() >= charts.faces[small].size()) band = charts.faces[small];
+      const std::set<int> nbrs = neighbour_charts(band, small);
+      relabel(band, best_label(band, nbrs, candidates));
+      touched[a] = touched[b] = 1;
+      fire("opposite_charts");
+      changed = true;
+    }
+    return changed;
+  }
+
+  // ---- corner_split --------------------------------------------------------------------------
+
+  // Problems near the faces: excess boundary valence at their vertices and touching charts of
+  // one axis across their edges.
+  int local_problems(const std::vector<int>& faces) const {
+    std::set<int> verts;
+    int p = 0;
+    for (int f : faces)
+      for (int i = 0; i < 3; ++i) {
+        verts.insert((*ctx.F)(f, i));
+        const int h = 3 * f + i, g = ctx.topo.twin[h] / 3;
+        p += labels[f] != labels[g] && labels[f] / 2 == labels[g] / 2;
+      }
+    for (int v : verts) p += std::max(0, boundary_valence(ctx, labels, v) - 3);
+    return p;
+  }
+
+  // Wedges of the fan at v: maximal runs of faces not separated from each other.
+  std::vector<std::vector<int>> wedges(int v) const {
+    std::vector<int> hs;  // outgoing half-edges of v, counter-clockwise
+    const int h0 = ctx.topo.out_he[ctx.topo.out_start[v]];
+    for (int h = h0;;) {
+      hs.push_back(h);
+      h = ctx.topo.rotate_ccw(h);
+      if (h == h0) break;
+    }
+    // Start right after a boundary edge so that no wedge wraps around the list's end.
+    const int k = int(hs.size());
+    int start = 0;
+    while (start < k && !separates(ctx, labels, hs[start])) ++start;
+    std::vector<std::vector<int>> out;
+    for (int i = 0; i < k; ++i) {
+      const int h = hs[(start + i) % k];
+      if (i == 0 || separates(ctx, labels, h)) out.emplace_back();
+      out.back().push_back(h / 3);
+    }
+    return out;
+  }
+
+  // Tries every wedge with every other label of the fan; keeps the relabeling that leaves the
+  // fewest local problems (then the lowest data cost).
+  void split_corner(int v) {
+    const std::vector<std::vector<int>> ws = wedges(v);
+    std::set<int> fan_labels;
+    for (const auto& w : ws) fan_labels.insert(labels[w[0]]);
+    std::vector<int> best_faces;
+    int best_label = -1, best_problems = std::numeric_limits<int>::max();
+    double best_cost = 0;
+    for (const auto& w : ws) {
+      const int own = labels[w[0]];
+      std::vector<int> area_faces = w;  // evaluate problems on the wedge and its edge neighbours
+      for (int f : w)
+        for (int h = 3 * f; h < 3 * f + 3; ++h) area_faces.push_back(ctx.topo.twin[h] / 3);
+      for (int l : fan_labels) {
+        if (l == own) continue;
+        relabel(w, l);
+        const int problems = local_problems(area_faces);
+        const double cost = data_cost(ctx, w, l) - data_cost(ctx, w, own);
+        relabel(w, own);
+        if (problems < best_problems || (problems == best_problems && cost < best_cost))
+          best_problems = problems, best_cost = cost, best_faces = w, best_label = l;
+      }
+    }
+    if (best_label >= 0) relabel(best_faces, best_label);
+  }
+
+  bool fix_corners() {
+    bool changed = false;
+    for (int v = 0; v < ctx.topo.num_vertices; ++v) {
+      if (boundary_valence(ctx, labels, v) < 4) continue;
+      split_corner(v);
+      fire("corner_split");
+      changed = true;
+    }
+    return changed;
+  }
+
+  // ---- handle_cut ----------------------------------------------------------------------------
+
+  // Tree-cotree on the chart: a breadth-first tree of its faces from one boundary face, and a
+  // spanning forest of the remaining interior edges with all boundary vertices as one vertex.
+  // An edge left over by both closes a dual loop through the seed that is not contractible; the
+  // first such strip whose removal leaves the chart connected crosses a handle.
+  bool cut_handle(int c) {
+    const std::vector<int>& faces = charts.faces[c];
+    const int nf = ctx.num_faces(), nv = ctx.topo.num_vertices;
+    std::vector<int> parent(nf, -1), queue;
+    std::vector<char> reached(nf, 0), boundary_vertex(nv, 0);
+    for (int f : faces)
+      for (int h = 3 * f; h < 3 * f + 3; ++h)
+        if (separates(ctx, labels, h)) {
+          boundary_vertex[ctx.topo.from(h)] = boundary_vertex[ctx.topo.to(h)] = 1;
+          if (queue.empty()) queue.push_back(f), reached[f] = 1;
+        }
+    for (size_t i = 0; i < queue.size(); ++i)
+      for (int h = 3 * queue[i]; h < 3 * queue[i] + 3; ++h) {
+        const int g = ctx.topo.twin[h] / 3;
+        if (separates(ctx, labels, h) || reached[g]) continue;
+        reached[g] = 1, parent[g] = queue[i];
+        queue.push_back(g);
+      }
+    std::vector<int> root(nv);
+    std::iota(root.begin(), root.end(), 0);
+    auto find = [&](int v) {
+      while (root[v] != v) v = root[v] = root[root[v]];
+      return boundary_vertex[v] ? -1 : v;  // all boundary vertices are one
+    };
+    std::vector<int> candidates;
+    for (int l = 0; l < 6; ++l)
+      if (l / 2 != charts.label[c] / 2) candidates.push_back(l);
+    int tries = 0;
+    for (int f : faces)
+      for (int h = 3 * f; h < 3 * f + 3; ++h) {
+        const int g = ctx.topo.twin[h] / 3;
+        if (f > g || separates(ctx, labels, h) || parent[g] == f || parent[f] == g) continue;
+        const int a = find(ctx.topo.from(h)), b = find(ctx.topo.to(h));
+        if (a != b) {
+          if (a < 0) boundary_vertex[b] = 1;  // joined to the boundary
+          else if (b < 0) boundary_vertex[a] = 1;
+          else root[a] = b;
+          continue;
+        }
+        if (++tries > kHandleCutTries) return false;
+        std::vector<int> strip;
+        for (int s : {f, g})
+          for (int x = s; x >= 0; x = parent[x]) strip.push_back(x);
+        std::sort(strip.begin(), strip.end());
+        strip.erase(std::unique(strip.begin(), strip.end()), strip.end());
+        if (!absorb_pockets(c, strip)) continue;
+        relabel(strip, best_label(strip, neighbour_charts(strip, c), candidates));
+        return true;
+      }
+    return false;
+  }
+
+  // Removes `strip` from chart c. The rest must stay connected up to pockets no larger than
+  // the strip (faces a zig-zag strip encloses); those join the strip. False if it separates.
+  bool absorb_pockets(int c, std::vector<int>& strip) const {
+    std::vector<int> comp(ctx.num_faces(), -2);
+    for (int f : charts.faces[c]) comp[f] = -1;
+    for (int f : strip) comp[f] = -2;
+    std::vector<std::vector<int>> comps;
+    for (int f0 : charts.faces[c]) {
+      if (comp[f0] != -1) continue;
+      comps.emplace_back(1, f0);
+      std::vector<int>& cf = comps.back();
+      comp[f0] = int(comps.size()) - 1;
+      for (size_t i = 0; i < cf.size(); ++i)
+        for (int h = 3 * cf[i]; h < 3 * cf[i] + 3; ++h) {
+          const int g = ctx.topo.twin[h] / 3;
+          if (comp[g] != -1 || separates(ctx, labels, h)) continue;
+          comp[g] = comp[f0];
+          cf.push_back(g);
+        }
+    }
+    if (comps.empty()) return false;
+    std::sort(comps.begin(), comps.end(), [](const auto& x, const auto& y) { return x.size() > y.size(); });
+    size_t pockets = 0;
+    for (size_t i = 1; i < comps.size(); ++i) pockets += comps[i].size();
+    if (pockets > strip.size()) return false;
+    for (size_t i = 1; i < comps.size(); ++i) strip.insert(strip.end(), comps[i].begin(), comps[i].end());
+    return true;
+  }
+
+  // ---- corner_free_loop ----------------------------------------------------------------------
+
+  // An island joins the chart around it if that makes no charts of one axis touch. Otherwise
+  // one of the two charts wraps around (a tube labeled with one side): the faces of a band along
+  // the loop take their best label among the chart's own and the two axes that neither chart
+  // has, on the side where that gains most, which puts corners on the loop.
+  bool split_corner_free_loop(const Error& e, int a, int b) {
+    const int small = charts.area[a] <= charts.area[b] ? a : b;
+    if (merge_chart(small, false)) return true;
+    std::vector<char> near(ctx.topo.num_vertices, 0);
+    for (const auto& [x, y] : e.edges) near[x] = near[y] = 1;
+    for (int ring = 1; ring < kLoopBandRings; ++ring) {
+      std::vector<char> grown = near;
+      for (int c : {a, b})
+        for (int f : charts.faces[c])
+          if (near[(*ctx.F)(f, 0)] || near[(*ctx.F)(f, 1)] || near[(*ctx.F)(f, 2)])
+            for (int k = 0; k < 3; ++k) grown[(*ctx.F)(f, k)] = 1;
+      near.swap(grown);
+    }
+    double best_gain = 0;
+    std::vector<std::pair<int, int>> best_moves;
+    for (int c : {a, b}) {
+      const int other = a + b - c;
+      double gain = 0;
+      std::vector<std::pair<int, int>> moves;
+      for (int f : charts.faces[c]) {
+        if (!near[(*ctx.F)(f, 0)] && !near[(*ctx.F)(f, 1)] && !near[(*ctx.F)(f, 2)]) continue;
+        int best = charts.label[c];
+        for (int l = 0; l < 6; ++l)
+          if (l / 2 != charts.label[c] / 2 && l / 2 != charts.label[other] / 2 &&
+              ctx.data(f, l) < ctx.data(f, best))
+            best = l;
+        if (best == charts.label[c]) continue;
+        gain += ctx.data(f, charts.label[c]) - ctx.data(f, best);
+        moves.emplace_back(f, best);
+      }
+      if (gain > best_gain) best_gain = gain, best_moves = moves;
+    }
+    if (best_moves.empty()) return merge_chart(small);
+    for (auto [f, l] : best_moves) labels[f] = l;
+    return true;
+  }
+
+  // ---- from the validator's errors -----------------------------------------------------------
+
+  int chart_of_patch(const LayoutGraph& g, int p) const {
+    return charts.face_chart[g.patches[p].faces.front()];
+  }
+
+  // Charts named by an error: its patches, both sides of its arcs and of its first edge.
+  std::vector<int> charts_of(const Error& e, const LayoutGraph& g) const {
+    std::set<int> out;
+    for (int p : e.patches)
+      if (p >= 0 && p < g.num_patches()) out.insert(chart_of_patch(g, p));
+    for (int a : e.arcs)
+      if (a >= 0 && a < g.num_arcs() && g.arcs[a].left >= 0)
+        out.insert({chart_of_patch(g, g.arcs[a].left), chart_of_patch(g, g.arcs[a].right)});
+    if (!e.edges.empty()) {
+      const int h = ctx.topo.find(e.edges[0].first, e.edges[0].second);
+      if (h >= 0)
+        out.insert({charts.face_chart[h / 3], charts.face_chart[ctx.topo.twin[h] / 3]});
+    }
+    return {out.begin(), out.end()};
+  }
+
+  int smallest(const std::vector<int>& cs) const {
+    return *std::min_element(cs.begin(), cs.end(),
+                             [&](int a, int b) { return charts.area[a] < charts.area[b]; });
+  }
+
+  // Returns false when no error can be repaired by relabeling (bad mesh, too few charts).
+  bool fix_from_report(const Report& report, const LayoutGraph& g) {
+    std::vector<char> touched(charts.count(), 0);
+    bool changed = false;
+    for (const Error& e : report.errors) {
+      const std::vector<int> cs = charts_of(e, g);
+      if (cs.empty() || std::any_of(cs.begin(), cs.end(), [&](int c) { return touched[c]; }))
+        continue;
+      bool done = false;
+      switch (e.code) {
+        case ErrorCode::PatchWithHandle:
+          done = cut_handle(cs[0]);
+          if (done) fire("handle_cut");
+          break;
+        case ErrorCode::SeamLoopWithoutNode:
+          done = cs.size() == 2 && split_corner_free_loop(e, cs[0], cs[1]);
+          if (done) fire("corner_free_loop");
+          break;
+        case ErrorCode::ForcedZeroArc:
+        case ErrorCode::SelfLoopArc:
+        case ErrorCode::ColoringConflict:
+        case ErrorCode::OddPatchValence:
+          merge_chart(smallest(cs)), done = true;
+          fire("degenerate_arc");
+          break;
+        default:
+          break;
+      }
+      if (!done) continue;
+      for (int c : cs) touched[c] = 1;
+      changed = true;
+    }
+    return changed;
+  }
+
+  void run() {
+    for (int round = 0; round < params.max_rounds; ++round) {
+      charts = find_charts(ctx, labels);
+      if (fix_small_charts() || fix_opposite_charts() || fix_corners()) continue;
+      LayoutGraph g;
+      result.report = validate_seams(ctx, chart_seams(ctx, labels), params.graph, &g);
+      if (result.report.ok()) {
+        result.valid = true;
+        return;
+      }
+      if (!fix_from_report(result.report, g)) return;
+    }
+    charts = find_charts(ctx, labels);
+    result.report = validate_seams(ctx, chart_seams(ctx, labels), params.graph);
+    result.valid = result.report.ok();
+  }
+};
+
+}  // namespace
+
+Report validate_seams(const Context& ctx, const RowMatrixX2i& seams,
+                      const LayoutGraphOptions& options, LayoutGraph* graph) {
+  LayoutGraphResult r = build_layout_graph(*ctx.V, *ctx.F, seams, options);
+  if (r.report.ok()) {
+    const ColoringResult c = color_arcs(r.graph, *ctx.V, *ctx.F);
+    r.report.merge(c.report);
+    if (c.report.ok()) r.report.merge(build_shape_space(r.graph, c.coloring).report);
+  }
+  if (graph) *graph = std::move(r.graph);
+  return r.report;
+}
+
+RepairResult repair_labels(const Context& ctx, std::vector<int>& labels,
+                           const RepairParams& params) {
+  RepairResult result;
+  Repairer{ctx, labels, params, result, {}}.run();
+  return result;
+}
+
+}  // namespace polycube::proposal

@@ -1,0 +1,420 @@
+// Proposal: recovery of the generator's graph, orientation, locked seams, detail, one test mesh
+// per repair rule, and the real closed meshes of Debian's libcgal-demo (table on stdout).
+#include "fixtures.h"
+
+#include "polycube/proposal.h"
+#include "polycube/solve.h"
+#include "proposal/proposal_internal.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <set>
+#include <sstream>
+
+namespace polycube {
+namespace {
+
+using EdgeSet = std::set<std::pair<int, int>>;
+
+EdgeSet edge_set(const RowMatrixX2i& S) {
+  EdgeSet out;
+  for (int s = 0; s < S.rows(); ++s)
+    out.emplace(std::min(S(s, 0), S(s, 1)), std::max(S(s, 0), S(s, 1)));
+  return out;
+}
+
+RandomPolycube generated(std::uint64_t seed, bool deform) {
+  RandomPolycubeOptions o;
+  o.seed = seed;
+  o.genus = int(seed % 4);
+  if (deform) o.smooth = 0.3, o.bend = 0.3, o.noise = 0.1;
+  return random_polycube(o);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Generator truth
+// ---------------------------------------------------------------------------------------------
+
+TEST(Proposal, RecoversExactPolycubes) {
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const RandomPolycube r = generated(seed, false);
+    const Proposal p = propose_layout(r.V, r.F);
+    ASSERT_TRUE(p.valid) << "seed " << seed;
+    EXPECT_EQ(p.charts, r.patches) << "seed " << seed;
+    EXPECT_EQ(p.corners, r.nodes) << "seed " << seed;
+    EXPECT_EQ(edge_set(p.seams), edge_set(r.seams)) << "seed " << seed;
+  }
+}
+
+TEST(Proposal, RecoversMildlyDeformedPolycubes) {
+  int same = 0;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const RandomPolycube r = generated(seed, true);
+    const Proposal p = propose_layout(r.V, r.F);
+    ASSERT_TRUE(p.valid) << "seed " << seed;
+    EXPECT_EQ(p.charts, r.patches) << "seed " << seed;
+    EXPECT_EQ(p.corners, r.nodes) << "seed " << seed;
+    const EdgeSet got = edge_set(p.seams), truth = edge_set(r.seams);
+    same += got == truth;
+    size_t common = 0;
+    for (const auto& e : got) common += truth.count(e);
+    EXPECT_GE(double(common), 0.95 * double(truth.size())) << "seed " << seed;
+  }
+  EXPECT_GE(same, 6);  // a rounded crease may put a few seam edges one triangle off
+}
+
+TEST(Proposal, PipelineSolvesTheProposal) {
+  for (std::uint64_t seed : {1, 2, 5}) {
+    const RandomPolycube r = generated(seed, true);
+    const Proposal p = propose_layout(r.V, r.F);
+    ASSERT_TRUE(p.valid);
+    const Solution s = solve(r.V, r.F, p.seams);
+    ASSERT_TRUE(s.ok()) << "seed " << seed;
+    EXPECT_TRUE(s.validity.valid) << "seed " << seed;
+    EXPECT_EQ(s.graph.num_patches(), r.patches);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Orientation, options, input errors
+// ---------------------------------------------------------------------------------------------
+
+// In the proposal's frame the generator's polycube is axis-aligned: R * pose rotation is a
+// signed permutation.
+TEST(Proposal, FindsTheAxisAlignedOrientation) {
+  for (std::uint64_t seed : {3, 4, 9}) {
+    const RandomPolycube r = generated(seed, false);
+    const Proposal p = propose_layout(r.V, r.F);
+    const Eigen::Matrix3d M = p.rotation * r.rotation;
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(M.row(i).cwiseAbs().maxCoeff(), 1.0, 1e-6);
+    EXPECT_NEAR((p.rotation * p.rotation.transpose() - Eigen::Matrix3d::Identity()).norm(), 0, 1e-9);
+  }
+}
+
+TEST(Proposal, UsesTheGivenRotation) {
+  const RandomPolycube r = testing::box(2000);
+  ProposalOptions o;
+  o.rotation = Eigen::Matrix3d::Identity();
+  const Proposal p = propose_layout(r.V, r.F, o);
+  EXPECT_TRUE(p.rotation.isIdentity());
+  EXPECT_TRUE(p.valid);
+  EXPECT_EQ(p.charts, 6);
+  EXPECT_EQ(p.corners, 8);
+  // Labels follow the frame: on the unposed box every triangle's label is its normal.
+  const RowMatrixX3d A = triangle_area_vectors(r.V, r.F);
+  for (int f = 0; f < r.F.rows(); ++f)
+    ASSERT_GT(A.row(f).normalized().dot(label_direction(p.labels[f]).transpose()), 0.99);
+}
+
+TEST(Proposal, KeepsLockedSeams) {
+  const RandomPolycube r = generated(6, true);
+  ProposalOptions o;
+  o.locked_seams = r.seams.topRows(r.seams.rows() / 2);
+  const Proposal p = propose_layout(r.V, r.F, o);
+  ASSERT_TRUE(p.valid);
+  const EdgeSet got = edge_set(p.seams);
+  for (const auto& e : edge_set(o.locked_seams)) ASSERT_TRUE(got.count(e));
+}
+
+// More detail never gives fewer charts (a rounded, noisy shape where the term matters).
+TEST(Proposal, DetailControlsChartCount) {
+  RandomPolycubeOptions ro;
+  ro.seed = 11, ro.boxes = 4, ro.smooth = 1.0, ro.noise = 0.3;
+  const RandomPolycube r = random_polycube(ro);
+  std::vector<int> charts;
+  for (double detail : {0.0, 0.5, 1.0}) {
+    ProposalOptions o;
+    o.detail = detail;
+    const Proposal p = propose_layout(r.V, r.F, o);
+    EXPECT_TRUE(p.valid) << "detail " << detail;
+    charts.push_back(p.charts);
+  }
+  EXPECT_LE(charts[0], charts[1]);
+  EXPECT_LE(charts[1], charts[2]);
+  EXPECT_LT(charts[0], charts[2]);
+}
+
+TEST(Proposal, BadMeshComesBackAsErrors) {
+  RandomPolycube r = testing::box(500);
+  r.F.conservativeResize(r.F.rows() - 1, 3);
+  const Proposal p = propose_layout(r.V, r.F);
+  EXPECT_FALSE(p.valid);
+  EXPECT_TRUE(testing::has_code(p.report, ErrorCode::OpenMesh));
+  EXPECT_EQ(p.seams.rows(), 0);
+}
+
+// Arcs follow straight edge paths: on the exact polycube every arc of the proposal is the
+// shortest edge path between its nodes within its two patches (no staircase).
+TEST(Proposal, ArcsAreShortestEdgePaths) {
+  RandomPolycubeOptions ro;
+  ro.seed = 5, ro.noise = 0.2;  // zig-zag invites: noise on every face
+  const RandomPolycube r = random_polycube(ro);
+  const Proposal p = propose_layout(r.V, r.F);
+  ASSERT_TRUE(p.valid);
+  const LayoutGraphResult g = build_layout_graph(r.V, r.F, p.seams);
+  ASSERT_TRUE(g.report.ok());
+  for (const Arc& arc : g.graph.arcs) {
+    double len = 0, chord = (r.V.row(arc.vertices.back()) - r.V.row(arc.vertices.front())).norm();
+    for (size_t k = 0; k + 1 < arc.vertices.size(); ++k)
+      len += (r.V.row(arc.vertices[k + 1]) - r.V.row(arc.vertices[k])).norm();
+    EXPECT_LT(len, 1.05 * chord) << "arc from " << arc.vertices.front();
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// One test mesh per repair rule: the exact labeling of a polycube, broken locally
+// ---------------------------------------------------------------------------------------------
+
+struct Broken {
+  RandomPolycube mesh;
+  proposal::Context ctx;
+  std::vector<int> labels;
+  std::vector<int> truth;
+};
+
+// The unposed polycube and its exact labeling (argmin of the data term).
+std::unique_ptr<Broken> labeled(RandomPolycube mesh) {
+  auto b = std::make_unique<Broken>();
+  b->mesh = std::move(mesh);
+  b->ctx = proposal::make_context(b->mesh.V, b->mesh.F, Eigen::Matrix3d::Identity(),
+                                  RowMatrixX2i(0, 2), 0.2);
+  b->labels.resize(b->mesh.F.rows());
+  for (int f = 0; f < b->mesh.F.rows(); ++f) b->ctx.data.row(f).minCoeff(&b->labels[f]);
+  b->truth = b->labels;
+  return b;
+}
+
+RandomPolycube unposed(std::uint64_t seed, int genus) {
+  RandomPolycubeOptions o;
+  o.seed = seed, o.genus = genus, o.random_pose = false;
+  return random_polycube(o);
+}
+
+// Faces within `rings` vertex rings of vertex v.
+std::vector<int> disk(const proposal::Context& ctx, int v, int rings) {
+  std::set<int> verts = {v}, faces;
+  for (int r = 0; r < rings; ++r) {
+    std::set<int> next = verts;
+    for (int f = 0; f < ctx.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k)
+        if (verts.count((*ctx.F)(f, k))) {
+          faces.insert(f);
+          for (int j = 0; j < 3; ++j) next.insert((*ctx.F)(f, j));
+        }
+    verts.swap(next);
+  }
+  return {faces.begin(), faces.end()};
+}
+
+// A vertex of the +Z face (label 4) far from its boundary.
+int deep_vertex(const Broken& b, int label) {
+  testing::Mesh m = testing::from(b.mesh);
+  const auto deg = testing::seam_degree(m);
+  const auto nb = testing::vertex_neighbours(m);
+  for (int v = 0; v < m.V.rows(); ++v) {
+    const std::vector<int> around = disk(b.ctx, v, 4);
+    if (std::all_of(around.begin(), around.end(), [&](int f) { return b.labels[f] == label; }))
+      return v;
+  }
+  return -1;
+}
+
+proposal::RepairResult repair(Broken& b, double min_area = 0.0) {
+  proposal::RepairParams p;
+  p.min_chart_area = min_area;
+  return proposal::repair_labels(b.ctx, b.labels, p);
+}
+
+TEST(ProposalRepair, SmallChartJoinsItsNeighbour) {
+  auto b = labeled(testing::box(3000));
+  const int v = deep_vertex(*b, 4);
+  ASSERT_GE(v, 0);
+  for (int f : disk(b->ctx, v, 1)) b->labels[f] = 0;  // a speck of +X on the +Z face
+  const auto r = repair(*b, 1e-3);
+  EXPECT_GT(r.fired.count("small_chart"), 0u);
+  EXPECT_TRUE(r.valid);
+  EXPECT_EQ(b->labels, b->truth);
+}
+
+TEST(ProposalRepair, CornerFreeLoopIslandJoins) {
+  auto b = labeled(testing::box(3000));
+  const int v = deep_vertex(*b, 4);
+  for (int f : disk(b->ctx, v, 2)) b->labels[f] = 0;  // an island with a corner-free boundary
+  const auto r = repair(*b);
+  EXPECT_GT(r.fired.count("corner_free_loop"), 0u);
+  EXPECT_TRUE(r.valid);
+  EXPECT_EQ(b->labels, b->truth);
+}
+
+TEST(ProposalRepair, OppositeChartsGetABand) {
+  auto b = labeled(testing::box(3000));
+  const int v = deep_vertex(*b, 4);
+  const std::vector<int> inner = disk(b->ctx, v, 1);
+  for (int f : disk(b->ctx, v, 3)) b->labels[f] = 0;  // +X ring ...
+  for (int f : inner) b->labels[f] = 1;               // ... around a -X speck
+  const auto r = repair(*b);
+  EXPECT_GT(r.fired.count("opposite_charts"), 0u);
+  EXPECT_TRUE(r.valid);
+}
+
+TEST(ProposalRepair, FourChartCornerIsSplit) {
+  auto b = labeled(testing::box(3000));
+  const int v = deep_vertex(*b, 4);
+  // Quadrants around v alternate +X / +Y: four charts meet at v.
+  const Eigen::RowVector3d c = b->mesh.V.row(v);
+  for (int f : disk(b->ctx, v, 3)) {
+    const Eigen::RowVector3d m = (b->mesh.V.row(b->mesh.F(f, 0)) + b->mesh.V.row(b->mesh.F(f, 1)) +
+                                  b->mesh.V.row(b->mesh.F(f, 2))) / 3.0 - c;
+    b->labels[f] = (m.x() > 0) == (m.y() > 0) ? 0 : 2;
+  }
+  ASSERT_GE(proposal::boundary_valence(b->ctx, b->labels, v), 4);
+  const auto r = repair(*b);
+  EXPECT_GT(r.fired.count("corner_split"), 0u);
+  EXPECT_TRUE(r.valid);
+}
+
+TEST(ProposalRepair, TwoCornerChartMerges) {
+  auto b = labeled(testing::box(3000));
+  // A half-disk of +Y on the crease between two faces: its loop has two corners.
+  int v = -1;
+  for (int u = 0; u < b->mesh.V.rows() && v < 0; ++u) {
+    const std::vector<int> around = disk(b->ctx, u, 3);
+    std::set<int> ls;
+    for (int f : around) ls.insert(b->labels[f]);
+    if (ls.size() == 2 && !ls.count(2) && !ls.count(3)) v = u;
+  }
+  ASSERT_GE(v, 0);
+  for (int f : disk(b->ctx, v, 2)) b->labels[f] = 2;
+  const auto r = repair(*b);
+  EXPECT_GT(r.fired.count("degenerate_arc"), 0u);
+  EXPECT_TRUE(r.valid);
+  EXPECT_EQ(b->labels, b->truth);
+}
+
+TEST(ProposalRepair, HandleIsCut) {
+  // Genus 1, tunnel along axis a: the faces of axis a together with one tunnel wall's label l
+  // (which also labels an outer side) form one chart that runs through the tunnel and back
+  // around the outside.
+  auto b = labeled(unposed(2, 1));
+  bool has_handle = false;
+  for (int a = 0; a < 3 && !has_handle; ++a)
+    for (int l = 0; l < 6 && !has_handle; ++l) {
+      if (l / 2 == a) continue;
+      b->labels = b->truth;
+      for (int& x : b->labels)
+        if (x / 2 == a || x == l) x = 2 * a;
+      const LayoutGraphResult g =
+          build_layout_graph(b->mesh.V, b->mesh.F, proposal::chart_seams(b->ctx, b->labels));
+      has_handle = testing::has_code(g.report, ErrorCode::PatchWithHandle);
+    }
+  ASSERT_TRUE(has_handle);
+  const auto r = repair(*b);
+  EXPECT_GT(r.fired.count("handle_cut"), 0u);
+  EXPECT_TRUE(r.valid);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Real meshes nobody here made: Debian's libcgal-demo
+// ---------------------------------------------------------------------------------------------
+
+std::string cgal_archive() {
+  for (const char* p : {"/usr/share/doc/libcgal-demo/data.tar.gz",
+                        "/usr/share/doc/libcgal-dev/data.tar.gz",
+                        "/usr/share/doc/libcgal-demo/examples/data.tar.gz"})
+    if (std::filesystem::exists(p)) return p;
+  return "";
+}
+
+// Extracts data/meshes/<name>.off into a cache directory once; empty path if unavailable.
+std::string cgal_mesh(const std::string& name) {
+  const std::string archive = cgal_archive();
+  if (archive.empty()) return "";
+  const char* env = std::getenv("POLYCUBE_CACHE_DIR");
+  const std::filesystem::path dir =
+      std::filesystem::path(env ? env : std::filesystem::temp_directory_path().string()) /
+      "polycube_cgal";
+  const std::filesystem::path file = dir / "data" / "meshes" / (name + ".off");
+  if (!std::filesystem::exists(file)) {
+    std::filesystem::create_directories(dir);
+    const std::string cmd = "tar xzf '" + archive + "' -C '" + dir.string() +
+                            "' 'data/meshes/" + name + ".off' 2>/dev/null";
+    if (std::system(cmd.c_str()) != 0) return "";
+  }
+  return file.string();
+}
+
+// OFF with polygons fanned into triangles; comments and blank lines skipped.
+bool read_off(const std::string& path, RowMatrixX3d& V, RowMatrixX3i& F) {
+  std::ifstream in(path);
+  std::stringstream all;
+  for (std::string line; std::getline(in, line);) all << line.substr(0, line.find('#')) << ' ';
+  std::string head;
+  int nv = 0, nf = 0, ne = 0;
+  if (!(all >> head >> nv >> nf >> ne) || head != "OFF") return false;
+  V.resize(nv, 3);
+  for (int i = 0; i < nv; ++i) all >> V(i, 0) >> V(i, 1) >> V(i, 2);
+  std::vector<std::array<int, 3>> tris;
+  for (int i = 0; i < nf; ++i) {
+    int k = 0;
+    all >> k;
+    std::vector<int> p(k);
+    for (int& x : p) all >> x;
+    for (int j = 1; j + 1 < k; ++j) tris.push_back({p[0], p[j], p[j + 1]});
+  }
+  F.resize(Eigen::Index(tris.size()), 3);
+  for (size_t i = 0; i < tris.size(); ++i) F.row(Eigen::Index(i)) << tris[i][0], tris[i][1], tris[i][2];
+  return bool(all);
+}
+
+// Closed manifold models of genus 0..9, 600 to 90K triangles.
+const char* const kCgalMeshes[] = {
+    "fandisk", "eight",       "knot1", "couplingdown", "handle",   "rotor",  "spool",
+    "pinion",  "cow",         "homer", "bunny00",      "triceratops", "elephant", "femur",
+    "anchor_dense", "elk", "rotor_small", "bull", "camel", "man"};
+
+TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
+  if (cgal_archive().empty()) GTEST_SKIP() << "libcgal-demo is not installed";
+  int tried = 0, valid = 0, solved = 0;
+  std::printf("%-14s %7s %5s %6s %7s %9s %6s %s\n", "mesh", "tris", "genus", "charts", "corners",
+              "time_ms", "valid", "solve");
+  for (const char* name : kCgalMeshes) {
+    RowMatrixX3d V;
+    RowMatrixX3i F;
+    const std::string path = cgal_mesh(name);
+    if (path.empty() || !read_off(path, V, F)) continue;
+    const LayoutGraphResult mesh_check = build_layout_graph(V, F, RowMatrixX2i(0, 2));
+    if (!mesh_check.report.ok() && !testing::has_code(mesh_check.report, ErrorCode::TooFewPatches) &&
+        !testing::has_code(mesh_check.report, ErrorCode::PatchWithHandle))
+      continue;  // not a closed manifold: not part of the set
+    ++tried;
+    const auto t0 = std::chrono::steady_clock::now();
+    const Proposal p = propose_layout(V, F);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    valid += p.valid;
+    std::string solve_state = "-";
+    if (p.valid) {
+      const Solution s = solve(V, F, p.seams);
+      solve_state = !s.ok() ? std::string("fails: ") + error_code_name(s.report.errors[0].code)
+                            : s.validity.valid ? "valid polycube" : "polycube with defects";
+      solved += s.ok() && s.validity.valid;
+    } else {
+      solve_state = std::string("proposal: ") + error_code_name(p.report.errors[0].code);
+    }
+    std::printf("%-14s %7ld %5d %6d %7d %9.0f %6s %s\n", name, long(F.rows()),
+                mesh_check.graph.genus, p.charts, p.corners, ms, p.valid ? "yes" : "no",
+                solve_state.c_str());
+    EXPECT_LT(ms, 10000.0 * std::max(1.0, F.rows() / 100000.0)) << name;
+  }
+  std::printf("valid proposals %d / %d, valid polycubes %d / %d\n", valid, tried, solved, tried);
+  ASSERT_GE(tried, 10);
+  EXPECT_GE(valid, 0.9 * tried);
+}
+
+}  // namespace
+}  // namespace polycube
