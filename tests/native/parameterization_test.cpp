@@ -188,7 +188,7 @@ TEST(ParameterizationUvPack, RectanglesFitApartAtOneScale) {
 }
 
 TEST(ParameterizationRandom, BijectiveOnGenus0To3WithHolesAndDeformations) {
-  int holed = 0, non_convex = 0, untangled = 0;
+  int holed = 0, non_convex = 0;
   for (int genus = 0; genus <= 3; ++genus)
     for (std::uint64_t seed = 1; seed <= 3; ++seed)
       for (bool deformed : {false, true}) {
@@ -204,16 +204,18 @@ TEST(ParameterizationRandom, BijectiveOnGenus0To3WithHolesAndDeformations) {
           holed += patch.loops.size() > 1;
           non_convex += patch.loops.size() == 1 && patch.loops[0].arcs.size() > 4;
         }
-        const Parameterization p = expect_valid_map(m);
-        untangled += p.untangled_patches;
-        EXPECT_GT(p.dirichlet_mean, 4.0 - 1e-9);
-        EXPECT_LE(p.dirichlet_mean, p.dirichlet_max);
-        EXPECT_GE(p.area_ratio_mean, 1.0 - 1e-12);
+        for (auto w : {ParameterizationOptions::Weights::Cotangent, ParameterizationOptions::Weights::Uniform}) {
+          ParameterizationOptions po;
+          po.weights = w;
+          const Parameterization p = expect_valid_map(m, po);
+          EXPECT_GT(p.dirichlet_mean, 4.0 - 1e-9);
+          EXPECT_LE(p.dirichlet_mean, p.dirichlet_max);
+          EXPECT_GE(p.area_ratio_mean, 1.0 - 1e-12);
+        }
       }
   // The sweep does reach the cases Tutte alone cannot handle.
   EXPECT_GT(holed, 0);
   EXPECT_GT(non_convex, 0);
-  std::cout << "untangled " << untangled << "\n";
 }
 
 // An L-shaped face (one loop, 6 corners) whose notch is pushed far deeper on the polycube than
@@ -258,6 +260,47 @@ TEST(ParameterizationTutte, FoldsOnANonConvexFaceAreRemoved) {
     }
   }
   EXPECT_EQ(shown, 1);
+}
+
+// Offsets moved at random (kept valid): the polycube no longer looks like the mesh, holes sit
+// elsewhere on their faces, and the initial maps fold, on faces with and without holes.
+TEST(ParameterizationUntangle, PolycubesUnlikeTheirMesh) {
+  int holed_folds = 0, plain_folds = 0;
+  for (int genus = 0; genus <= 3; ++genus)
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      RandomPolycubeOptions o;
+      o.seed = seed;
+      o.genus = genus;
+      o.target_triangles = 3000;
+      o.smooth = 0.3;
+      const Mesh m = testing::from(random_polycube(o));
+      Solution s = solved(m);
+      const Eigen::VectorXd base = s.embedding.offsets;
+      const double extent = (s.polycube.nodes.colwise().maxCoeff() - s.polycube.nodes.colwise().minCoeff()).maxCoeff();
+      std::srand(unsigned(seed + 10 * genus));
+      bool valid = false;
+      for (int attempt = 0; attempt < 200 && !valid; ++attempt) {
+        const double amplitude = 0.3 * extent * (1.0 - attempt / 200.0);
+        s.embedding.offsets = base + amplitude * Eigen::VectorXd::Random(base.size());
+        s.validity = check_validity(s.graph, s.embedding.space, s.embedding.offsets);
+        valid = s.validity.valid;
+      }
+      ASSERT_TRUE(valid);
+      s.polycube = build_polycube(s.graph, s.embedding.space, s.embedding.offsets);
+      SCOPED_TRACE(::testing::Message() << "genus " << genus << " seed " << seed);
+      for (auto w : {ParameterizationOptions::Weights::Cotangent, ParameterizationOptions::Weights::Uniform}) {
+        ParameterizationOptions po;
+        po.weights = w;
+        const ParameterizationResult r = parameterize(s, m.V, m.F, po);
+        ASSERT_TRUE(r.report.ok()) << r.report.errors[0].message;
+        expect_bijective(s, m, r.param);
+        expect_uv_islands(s, r.param);
+        for (int q = 0; q < s.graph.num_patches(); ++q)
+          (s.graph.patches[q].loops.size() > 1 ? holed_folds : plain_folds) += r.param.initial_folds[q] > 0;
+      }
+    }
+  EXPECT_GT(holed_folds, 0);
+  EXPECT_GT(plain_folds, 0);
 }
 
 TEST(ParameterizationAdversarial, LongThinTriangles) {

@@ -1,0 +1,61 @@
+// Parameterization (item 6: the polycube mesh) on PillarGrid meshes of 100K and 1M triangles
+// with about 10, 100 and 1,000 patches; the solve runs once outside the timing. Targets on two
+// cores: 100K triangles under 2 s, 1M under 20 s.
+#include "polycube/parameterization.h"
+#include "polycube/random_polycube.h"
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <map>
+#include <stdexcept>
+
+namespace polycube {
+namespace {
+
+struct Case {
+  RandomPolycube mesh;
+  Solution solution;
+};
+
+const Case& solved(int triangles, int patches) {
+  static std::map<std::pair<int, int>, Case> cache;
+  const auto key = std::make_pair(triangles, patches);
+  auto it = cache.find(key);
+  if (it != cache.end()) return it->second;
+  RandomPolycubeOptions o;
+  o.pillars = std::max(1, int(std::lround(std::sqrt((patches - 6) / 5.0))));
+  o.target_triangles = triangles;
+  o.smooth = 0.3;
+  Case& c = cache[key];
+  c.mesh = random_polycube(o);
+  c.solution = solve(c.mesh.V, c.mesh.F, c.mesh.seams);
+  if (!c.solution.ok() || !c.solution.validity.valid) throw std::runtime_error("bench mesh did not solve");
+  return c;
+}
+
+void BM_Parameterize(benchmark::State& state) {
+  const Case& c = solved(int(state.range(0)), int(state.range(1)));
+  std::map<std::string, double> total;
+  ParameterizationResult r;
+  for (auto _ : state) {
+    r = parameterize(c.solution, c.mesh.V, c.mesh.F);
+    if (!r.report.ok() || r.param.inverted || r.param.degenerate) throw std::runtime_error("bench map folds");
+    for (const auto& [step, ms] : r.time_ms) total[step] += ms;
+  }
+  for (const auto& [step, ms] : total) state.counters[step + "_ms"] = ms / double(state.iterations());
+  state.counters["triangles"] = double(c.mesh.F.rows());
+  state.counters["patches"] = c.mesh.patches;
+  state.counters["split"] = r.param.split_vertices;
+  state.counters["untangled"] = r.param.untangled_patches;
+  state.counters["dirichlet"] = r.param.dirichlet_mean;
+}
+
+BENCHMARK(BM_Parameterize)
+    ->ArgsProduct({{100'000, 1'000'000}, {10, 100, 1'000}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2)
+    ->UseRealTime();
+
+}  // namespace
+}  // namespace polycube
