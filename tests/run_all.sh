@@ -11,11 +11,12 @@ status=0
 echo "== C++ (GoogleTest)"
 ctest --test-dir build --output-on-failure -j "$(nproc 2>/dev/null || echo 2)" || status=1
 
-echo "== Python module, CLI and headless Blender (pytest)"
+# Two pytest processes: each suite has its own conftest (and the Blender one owns bpy).
+# pytest exits 5 when it collected nothing: any non-zero exit is a failure here.
 export POLYCUBE_BUILD_DIR="$root/build"
-.venv/bin/python -m pytest -q tests/python tests/blender
-rc=$?
-# pytest exits 5 when it collected nothing: that is a failure here.
-[ "$rc" -eq 0 ] || status=1
+echo "== Python module and CLI (pytest)"
+.venv/bin/python -m pytest -q tests/python || status=1
+echo "== Add-on in headless Blender (pytest, bpy module)"
+.venv/bin/python -m pytest -q tests/blender || status=1
 
 exit "$status"
