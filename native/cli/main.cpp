@@ -1,6 +1,8 @@
-// polycube graph|solve MESH.obj [--seams EDGES.txt] [-o OUT] [--json STATS.json]
+// polycube propose|graph|solve|param MESH.obj [--seams EDGES.txt] [-o OUT] [--json STATS.json]
 // Exit 0 on success, 2 on invalid input (errors in the JSON and on stderr), 1 on I/O failure.
 #include "polycube/obj_io.h"
+#include "polycube/proposal.h"
+#include "polycube/parameterization.h"
 #include "polycube/solve.h"
 
 #include "polycube/stats.h"
@@ -14,15 +16,22 @@ using namespace polycube;
 namespace {
 
 const char* kUsage =
-    "usage: polycube graph|solve MESH.obj [--seams EDGES.txt] [-o OUT.obj] [--json STATS.json]\n"
+    "usage: polycube graph|solve|param MESH.obj [--seams EDGES.txt] [-o OUT.obj] [--json STATS.json]\n"
     "  graph  validate the seam graph and print its counts\n"
     "  solve  also fit the optimal polycube; -o writes it (input frame, arcs as 'l')\n"
+    "  param  also map the mesh bijectively onto it; -o writes the polycube mesh (input frame,\n"
+    "         input vertices first, split midpoints appended), the JSON its quality figures\n"
+    "  propose  propose seams (automatic layout); -o writes the mesh with them as 'l' elements;\n"
+    "           seams already in the input are kept (locked)\n"
     "  seams come from the OBJ's 'l' elements or from EDGES.txt (0-based 'i j' per line)\n"
+    "  --propose (any command): propose seams first when the mesh has none; --detail 0..1\n"
     "  solve options: --energy planes|nodes  --min-length EPS (fraction of the diagonal)\n";
 
 struct Args {
   std::string command, mesh, seams, out, json;
   SolveOptions options;
+  bool propose = false;
+  ProposalOptions proposal;
 };
 
 bool parse(int argc, char** argv, Args& a) {
@@ -31,18 +40,23 @@ bool parse(int argc, char** argv, Args& a) {
   a.mesh = argv[2];
   for (int i = 3; i < argc; ++i) {
     const std::string k = argv[i];
+    if (k == "--propose") {
+      a.propose = true;
+      continue;
+    }
     if (i + 1 >= argc) return false;
     const std::string v = argv[++i];
     if (k == "--seams") a.seams = v;
     else if (k == "-o") a.out = v;
     else if (k == "--json") a.json = v;
+    else if (k == "--detail") a.proposal.detail = std::stod(v);
     else if (k == "--min-length") a.options.embedding.min_length = std::stod(v);
     else if (k == "--energy" && (v == "planes" || v == "nodes"))
       a.options.embedding.energy = v == "nodes" ? EmbeddingOptions::Energy::NodePositions
                                                 : EmbeddingOptions::Energy::PatchPlanes;
     else return false;
   }
-  return a.command == "graph" || a.command == "solve";
+  return a.command == "propose" || a.command == "graph" || a.command == "solve" || a.command == "param";
 }
 
 // Polygons of the polycube in the mesh's frame, arcs as `l` elements.
@@ -52,6 +66,18 @@ void write_polycube(const std::string& path, const Solution& s) {
   RowMatrixX2i lines(s.graph.num_arcs(), 2);
   for (int a = 0; a < s.graph.num_arcs(); ++a) lines.row(a) << s.graph.arcs[a].u, s.graph.arcs[a].v;
   write_obj(path, s.embedding.frame.to_world(s.polycube.nodes), polys, lines);
+}
+
+// Quality figures of the polycube mesh and the time of each step.
+Json param_stats(const ParameterizationResult& r) {
+  const Parameterization& p = r.param;
+  Json j = {{"vertices", p.V.rows()}, {"triangles", p.F.rows()}, {"split_vertices", p.split_vertices},
+            {"inverted", p.inverted}, {"degenerate", p.degenerate},
+            {"initial_folds", p.initial_folds.sum()}, {"untangled_patches", p.untangled_patches},
+            {"dirichlet_mean", p.dirichlet_mean}, {"dirichlet_max", p.dirichlet_max},
+            {"area_ratio_mean", p.area_ratio_mean}, {"area_ratio_max", p.area_ratio_max}};
+  for (const auto& [step, ms] : r.time_ms) j["time_ms"][step] = ms;
+  return j;
 }
 
 int finish(const Args& a, Json j, const Report& report, double total_ms) {
@@ -87,6 +113,26 @@ int main(int argc, char** argv) {
     std::cerr << "polycube: " << ex.what() << "\n";
     return 1;
   }
+  if (a.command == "propose" || (a.propose && mesh.lines.rows() == 0)) {
+    a.proposal.locked_seams = mesh.lines;
+    const Proposal p = propose_layout(mesh.V, mesh.F, a.proposal);
+    if (a.command == "propose") {
+      Json j = {{"charts", p.charts}, {"corners", p.corners}, {"seams", p.seams.rows()},
+                {"valid", p.valid}, {"repairs", p.repairs}};
+      for (const auto& [step, ms] : p.time_ms) j["time_ms"][step] = ms;
+      if (p.valid && !a.out.empty()) {
+        try {
+          write_obj(a.out, mesh.V, mesh.F, p.seams);
+        } catch (const std::exception& ex) {
+          std::cerr << "polycube: " << ex.what() << "\n";
+          return 1;
+        }
+      }
+      return finish(a, j, p.report, elapsed());
+    }
+    if (!p.valid) return finish(a, Json::object(), p.report, elapsed());
+    mesh.lines = p.seams;
+  }
   if (a.command == "graph") {
     LayoutGraphResult r = build_layout_graph(mesh.V, mesh.F, mesh.lines, a.options.graph);
     Json j = graph_stats(r.graph);
@@ -105,6 +151,20 @@ int main(int argc, char** argv) {
   Json j = solution_stats(s);
   Report report = s.report;
   if (s.ok() && !s.validity.valid) report.merge(s.validity.report);
+  if (a.command == "param" && report.ok()) {
+    const ParameterizationResult r = parameterize(s, mesh.V, mesh.F);
+    j["parameterization"] = param_stats(r);
+    report.merge(r.report);
+    if (r.report.ok() && !a.out.empty()) {
+      try {
+        write_obj(a.out, s.embedding.frame.to_world(r.param.V), r.param.F, RowMatrixX2i());
+      } catch (const std::exception& ex) {
+        std::cerr << "polycube: " << ex.what() << "\n";
+        return 1;
+      }
+    }
+    return finish(a, j, report, elapsed());
+  }
   if (s.ok() && !a.out.empty()) {
     try {
       write_polycube(a.out, s);

@@ -5,6 +5,8 @@ namespace polycube::python {
 
 void bind_layout_graph(py::module_& m);
 void bind_solve(py::module_& m);
+void bind_proposal(py::module_& m);
+void bind_parameterization(py::module_& m);
 
 namespace {
 // Leaked on purpose: a static py::object would be destroyed after the interpreter.
@@ -56,5 +58,7 @@ PYBIND11_MODULE(polycube, m) {
   m.attr("PolycubeError") = *error_type;
   bind_layout_graph(m);
   bind_solve(m);
+  bind_proposal(m);
+  bind_parameterization(m);
   bind_random_polycube(m);
 }

@@ -213,7 +213,9 @@ Report check_input(const Solution& s, const RowMatrixX3d& V, const RowMatrixX3i&
   Report r;
   if (!s.ok()) return s.report;
   if (!s.validity.valid) return s.validity.report;
-  if (s.graph.face_patch.size() != F.rows() || V.rows() <= *std::max_element(s.graph.nodes.begin(), s.graph.nodes.end()))
+  const bool sizes = s.graph.face_patch.size() == F.rows() &&
+                     V.rows() > *std::max_element(s.graph.nodes.begin(), s.graph.nodes.end());
+  if (!sizes || F.size() == 0 || F.minCoeff() < 0 || F.maxCoeff() >= V.rows())
     r.add({ErrorCode::InvalidArgument, "V and F are not the mesh of this solution", {}, {}, {}, {}, {}});
   return r;
 }
