@@ -27,16 +27,20 @@ find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
 find_path(ALGLIB_INCLUDE_DIR optimization.h PATH_SUFFIXES libalglib REQUIRED)
 find_library(ALGLIB_LIBRARY alglib REQUIRED)
+# OpenSubdiv's CMake config on Debian 12 names static libraries the package does not ship.
+find_path(OPENSUBDIV_INCLUDE_DIR opensubdiv/far/topologyRefiner.h REQUIRED)
+find_library(OSDCPU_LIBRARY osdCPU REQUIRED)
 
 file(GLOB POLYCUBE_SOURCES CONFIGURE_DEPENDS native/src/*.cpp native/src/detail/*.cpp
      native/src/proposal/*.cpp)
 add_library(polycube_core STATIC ${POLYCUBE_SOURCES})
 target_include_directories(polycube_core
   PUBLIC native/include
-  PRIVATE native/src ${SUITESPARSE_INCLUDE_DIR} ${ALGLIB_INCLUDE_DIR})
+  PRIVATE native/src ${SUITESPARSE_INCLUDE_DIR} ${ALGLIB_INCLUDE_DIR} ${OPENSUBDIV_INCLUDE_DIR})
 target_link_libraries(polycube_core
   PUBLIC Eigen3::Eigen Threads::Threads TBB::tbb
   PRIVATE ${SPQR_LIBRARY} ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ${ALGLIB_LIBRARY})
+target_link_libraries(polycube_core PRIVATE ${OSDCPU_LIBRARY})
 target_compile_options(polycube_core PRIVATE -Wall -Wextra)
 
 add_executable(polycube native/cli/main.cpp)

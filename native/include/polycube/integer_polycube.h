@@ -1,0 +1,44 @@
+// IntegerPolycube: the polycube on a grid of cell size h, the domain of the quad layout (paper
+// Sec. 6.2). Offsets are scaled by 1/h and made integers that satisfy, exactly, the same
+// difference constraints the embedding used: every arc keeps its sign and at least one cell,
+// prescribed lengths rounded to whole cells, separations (the user's and the degeneracy loop's).
+#pragma once
+
+#include "polycube/solve.h"
+
+namespace polycube {
+
+struct IntegerPolycubeOptions {
+  double size = 0.05;  // h, cell size in local units (local = world / bbox diagonal)
+  int cells = 0;       // > 0: choose h so that the surface has about this many unit cells
+  int max_rounds = 8;  // validity repairs (order-keeping constraints added) before giving up
+};
+
+struct IntegerPolycube {
+  double size = 0;             // h: local units per cell
+  Eigen::VectorXi offsets;     // #P integer offsets; local offset = size * offsets
+  Eigen::VectorXd fractional;  // #P the solution's offsets / size (what the rounding started from)
+  RowMatrixX3i nodes;          // #N by 3 integer corner positions
+  Eigen::VectorXi arc_cells;   // #A signed arc lengths in cells, |.| >= 1
+  Polycube polycube;           // build_polycube at size * offsets, local frame
+  Validity validity;           // check_validity at size * offsets (min_length size / 2)
+  long long cells = 0;         // unit cells on the surface, the coarse quad count
+  int moved = 0;               // patches the repair moved off round(fractional)
+  int rounds = 0;              // constraint solves done
+};
+
+struct IntegerPolycubeResult {
+  IntegerPolycube cube;
+  // InfeasibleConstraints (patches, arcs of a positive cycle) when the rounded constraints
+  // contradict each other; SelfIntersection / ZeroLengthArc when no valid grid polycube was
+  // found; InvalidArgument for a bad size or an unsolved solution.
+  Report report;
+};
+
+// solution     a successful, valid solve()
+// constraints  the EmbeddingOptions given to solve() (its lengths and separations)
+IntegerPolycubeResult integer_polycube(const Solution& solution,
+                                       const EmbeddingOptions& constraints = {},
+                                       const IntegerPolycubeOptions& options = {});
+
+}  // namespace polycube

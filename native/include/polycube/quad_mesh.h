@@ -1,0 +1,94 @@
+// Quad meshing from the polycube (paper Sec. 6.2): the unit cells of the integer polycube's
+// faces form a conforming coarse quad layout, OpenSubdiv refines it uniformly, and every
+// refined vertex is pulled back onto the input through the polycube mesh by barycentric
+// coordinates. Irregular vertices sit exactly at the polycube's corners.
+#pragma once
+
+#include "polycube/integer_polycube.h"
+#include "polycube/parameterization.h"
+
+#include <map>
+#include <string>
+
+namespace polycube {
+
+using RowMatrixX4i = Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor>;
+
+// A quad mesh on the polycube (local frame) before the pull-back.
+struct QuadLayout {
+  RowMatrixX3d V;              // #V by 3 positions on the integer polycube, local units
+  RowMatrixX4i Q;              // #Q by 4, counter-clockwise seen from outside
+  Eigen::VectorXi face_patch;  // #Q polycube face (patch) of each quad
+  Eigen::VectorXi node_vertex; // #N vertex at each polycube corner
+};
+
+// The unit cells of every face (holes left out), sharing the grid points on the polycube's
+// edges: watertight, all quads. V is cube.size times the integer grid points.
+QuadLayout quad_layout(const IntegerPolycube& cube);
+
+struct RefineOptions {
+  enum class Scheme {
+    Bilinear,     // default: points stay on their faces
+    CatmullClark  // polycube edges as infinitely sharp creases, points projected onto the faces
+  };
+  Scheme scheme = Scheme::Bilinear;
+  int level = 1;  // uniform levels: 4^level quads per cell
+};
+
+// OpenSubdiv Far: TopologyRefiner from the quads, uniform refinement, PrimvarRefiner for the
+// positions and the face patches.
+QuadLayout refine_layout(const QuadLayout& coarse, const IntegerPolycube& cube,
+                         const RefineOptions& options = {});
+
+// Carries each vertex of `layout` (on the polycube of `param`, same frame) to the input mesh:
+// located in the triangles of its face by a BVH, interpolated on V_mesh. #V by 3, world units.
+RowMatrixX3d pull_back(const QuadLayout& layout, const Parameterization& param);
+
+struct QuadQuality {
+  int faces = 0, vertices = 0;
+  int irregular = 0;  // vertices of valence != 4 (valence: distinct edge neighbours)
+  // Verdict's quad scaled Jacobian: per corner the normalized cross product of its two edges
+  // dotted with the quad's unit centre normal, minimum over the corners; min and mean over quads.
+  double min_scaled_jacobian = 0, mean_scaled_jacobian = 0;
+  // Two-sided Hausdorff distance between the quads (split into triangles) and the reference,
+  // sampled at vertices, edge midpoints and face centres, relative to the reference's bbox
+  // diagonal.
+  double hausdorff = 0;
+  int euler = 0;  // V - E + F
+};
+
+// V #V by 3, Q #Q by 4 any quad mesh; V_ref #R by 3, F_ref #T by 3 the surface it approximates.
+QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d& V_ref,
+                         const RowMatrixX3i& F_ref);
+
+struct QuadMeshOptions {
+  IntegerPolycubeOptions grid;    // cell size h, or a cell count (see quad_mesh's faces)
+  int faces = 0;                  // > 0: target quad count after refinement (overrides grid)
+  RefineOptions refine;
+  ParameterizationOptions param;  // of the polycube mesh on the integer polycube
+};
+
+struct QuadMesh {
+  RowMatrixX3d V;               // #V by 3 on the input mesh, world units
+  RowMatrixX4i Q;               // #Q by 4, counter-clockwise seen from outside
+  Eigen::VectorXi face_patch;   // #Q
+  Eigen::VectorXi node_vertex;  // #N vertex at each polycube corner
+  RowMatrixX3d V_polycube;      // #V by 3 the same vertices on the integer polycube, local frame
+  int coarse_faces = 0;         // quads before refinement (= cube.cells)
+};
+
+struct QuadMeshResult {
+  IntegerPolycube cube;
+  QuadMesh mesh;
+  QuadQuality quality;
+  Report report;  // the integer polycube's or the parameterization's errors
+  std::map<std::string, double> time_ms;  // integer, param, layout, refine, pull_back, quality
+};
+
+// The whole Sec. 6.2 pipeline after solve(): integer polycube, polycube mesh on it (the mesh
+// parameterized again, onto the integer polycube), layout, refinement, pull-back, quality.
+// solution  a successful, valid solve() of V, F;  constraints  the EmbeddingOptions given to it
+QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const RowMatrixX3i& F,
+                         const EmbeddingOptions& constraints = {}, const QuadMeshOptions& options = {});
+
+}  // namespace polycube

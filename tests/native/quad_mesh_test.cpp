@@ -1,0 +1,200 @@
+// Quad meshing: on random deformed polycubes of genus 0..3 with holes, both schemes and several
+// levels, the output is a closed, consistently oriented all-quad mesh of Euler characteristic
+// 2 - 2g, on the input surface, without inverted quads, with 4^L quads per cell, and irregular
+// exactly at the polycube's corners (valence 3 at +pi/2, 5 at -pi/2). The quality figures are
+// checked on meshes whose answers are known.
+#include "polycube/quad_mesh.h"
+
+#include "detail/triangle_bvh.h"
+#include "fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+
+namespace polycube {
+namespace {
+
+using testing::has_code;
+
+RandomPolycube deformed(std::uint64_t seed, int genus) {
+  RandomPolycubeOptions o;
+  o.seed = seed;
+  o.genus = genus;
+  o.target_triangles = 3000;
+  o.smooth = 0.4;
+  o.bend = 0.3;
+  o.noise = 0.1;
+  return random_polycube(o);
+}
+
+double diagonal(const RowMatrixX3d& V) { return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm(); }
+
+std::vector<int> valences(const RowMatrixX4i& Q, int n) {
+  std::map<std::pair<int, int>, int> edges;
+  for (int q = 0; q < Q.rows(); ++q)
+    for (int k = 0; k < 4; ++k) ++edges[std::minmax(Q(q, k), Q(q, (k + 1) % 4))];
+  std::vector<int> valence(n, 0);
+  for (const auto& [e, count] : edges) ++valence[e.first], ++valence[e.second];
+  return valence;
+}
+
+// Closed and oriented: every directed edge once, its reverse once (so every edge in two quads).
+void expect_closed_oriented(const RowMatrixX4i& Q) {
+  std::map<std::pair<int, int>, int> directed;
+  for (int q = 0; q < Q.rows(); ++q)
+    for (int k = 0; k < 4; ++k) ++directed[{Q(q, k), Q(q, (k + 1) % 4)}];
+  int bad = 0;
+  for (const auto& [e, count] : directed) bad += count != 1 || directed.count({e.second, e.first}) != 1;
+  EXPECT_EQ(bad, 0);
+}
+
+// In the polycube domain each quad lies in its face's plane and faces outward.
+void expect_on_faces(const QuadMeshResult& r) {
+  const QuadMesh& m = r.mesh;
+  int off = 0, wrong = 0;
+  for (int q = 0; q < m.Q.rows(); ++q) {
+    const PolycubeFace& f = r.cube.polycube.faces[m.face_patch[q]];
+    const double plane = r.cube.size * r.cube.offsets[f.patch];
+    Eigen::Vector3d area = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 4; ++k) {
+      off += std::abs(m.V_polycube(m.Q(q, k), f.axis) - plane) > 1e-12;
+      area += m.V_polycube.row(m.Q(q, k)).transpose().cross(m.V_polycube.row(m.Q(q, (k + 1) % 4)).transpose());
+    }
+    wrong += !(area[f.axis] * f.sign > 0);
+  }
+  EXPECT_EQ(off, 0);
+  EXPECT_EQ(wrong, 0);
+}
+
+void expect_quad_mesh(const RandomPolycube& in, const Solution& s, const QuadMeshResult& r, int level) {
+  ASSERT_TRUE(r.report.ok()) << r.report.errors[0].message;
+  const QuadMesh& m = r.mesh;
+  EXPECT_EQ(m.coarse_faces, r.cube.cells);
+  EXPECT_EQ(m.Q.rows(), (1LL << (2 * level)) * m.coarse_faces);
+  EXPECT_GE(m.Q.minCoeff(), 0);
+  EXPECT_LT(m.Q.maxCoeff(), m.V.rows());
+  expect_closed_oriented(m.Q);
+  EXPECT_EQ(r.quality.euler, 2 - 2 * s.graph.genus);
+  expect_on_faces(r);
+
+  // On the input surface.
+  const detail::TriangleBvh bvh(in.V, in.F);
+  double worst = 0;
+  for (int v = 0; v < m.V.rows(); ++v) worst = std::max(worst, bvh.closest(m.V.row(v).transpose()).squared_distance);
+  EXPECT_LT(std::sqrt(worst), 1e-6 * diagonal(in.V));
+  EXPECT_GT(r.quality.min_scaled_jacobian, 0);
+  EXPECT_LT(r.quality.hausdorff, 0.05);
+
+  // Irregular exactly at the corners.
+  const std::vector<int> valence = valences(m.Q, int(m.V.rows()));
+  std::vector<char> corner(m.V.rows(), 0);
+  for (int n = 0; n < s.graph.num_nodes(); ++n) {
+    corner[m.node_vertex[n]] = 1;
+    EXPECT_EQ(valence[m.node_vertex[n]], r.cube.polycube.curvature[n] > 0 ? 3 : 5) << "node " << n;
+    EXPECT_LT((m.V.row(m.node_vertex[n]) - in.V.row(s.graph.nodes[n])).norm(), 1e-9 * diagonal(in.V));
+  }
+  int irregular_elsewhere = 0;
+  for (int v = 0; v < m.V.rows(); ++v) irregular_elsewhere += !corner[v] && valence[v] != 4;
+  EXPECT_EQ(irregular_elsewhere, 0);
+  EXPECT_EQ(r.quality.irregular, s.graph.num_nodes());
+}
+
+TEST(QuadMesh, RandomPolycubesBilinear) {
+  for (int genus = 0; genus <= 3; ++genus)
+    for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+      SCOPED_TRACE(::testing::Message() << "genus " << genus << " seed " << seed);
+      const RandomPolycube in = deformed(seed * 5 + genus, genus);
+      const Solution s = solve(in.V, in.F, in.seams);
+      ASSERT_TRUE(s.ok() && s.validity.valid);
+      QuadMeshOptions o;
+      o.grid.size = 0.03;
+      o.refine.level = 1;
+      expect_quad_mesh(in, s, quad_mesh(s, in.V, in.F, {}, o), 1);
+    }
+}
+
+TEST(QuadMesh, CatmullClarkAndLevels) {
+  const RandomPolycube in = deformed(3, 1);
+  const Solution s = solve(in.V, in.F, in.seams);
+  ASSERT_TRUE(s.ok());
+  for (auto scheme : {RefineOptions::Scheme::Bilinear, RefineOptions::Scheme::CatmullClark})
+    for (int level : {0, 2}) {
+      SCOPED_TRACE(::testing::Message() << "catmark " << (scheme == RefineOptions::Scheme::CatmullClark)
+                                        << " level " << level);
+      QuadMeshOptions o;
+      o.grid.size = 0.05;
+      o.refine.scheme = scheme;
+      o.refine.level = level;
+      expect_quad_mesh(in, s, quad_mesh(s, in.V, in.F, {}, o), level);
+    }
+}
+
+TEST(QuadMesh, FaceCountTarget) {
+  const RandomPolycube in = deformed(4, 2);
+  const Solution s = solve(in.V, in.F, in.seams);
+  ASSERT_TRUE(s.ok());
+  QuadMeshOptions o;
+  o.faces = 8000;
+  o.refine.level = 2;
+  const QuadMeshResult r = quad_mesh(s, in.V, in.F, {}, o);
+  expect_quad_mesh(in, s, r, 2);
+  EXPECT_NEAR(r.mesh.Q.rows() / 8000.0, 1.0, 0.1);
+}
+
+TEST(QuadLayout, BoxCellsAreItsArea) {
+  // An unposed, undeformed box: a x b x c cells give 2(ab + bc + ca) quads, 8 valence-3 corners.
+  const RandomPolycube in = testing::box(1500);
+  const Solution s = solve(in.V, in.F, in.seams);
+  ASSERT_TRUE(s.ok());
+  IntegerPolycubeOptions o;
+  o.size = 0.04;
+  const IntegerPolycube cube = integer_polycube(s, {}, o).cube;
+  const QuadLayout layout = quad_layout(cube);
+  const Eigen::Vector3i extent = cube.nodes.colwise().maxCoeff() - cube.nodes.colwise().minCoeff();
+  const int a = extent.x(), b = extent.y(), c = extent.z();
+  EXPECT_EQ(layout.Q.rows(), 2 * (a * b + b * c + c * a));
+  EXPECT_EQ(layout.V.rows(), 2 * (a * b + b * c + c * a) + 2);
+  expect_closed_oriented(layout.Q);
+  const std::vector<int> valence = valences(layout.Q, int(layout.V.rows()));
+  for (int n = 0; n < layout.node_vertex.size(); ++n) EXPECT_EQ(valence[layout.node_vertex[n]], 3);
+}
+
+TEST(QuadQuality, KnownAnswers) {
+  // The unit cube as 6 quads, against itself and against a copy with one corner pushed in.
+  RowMatrixX3d V(8, 3);
+  for (int i = 0; i < 8; ++i) V.row(i) << (i & 1), (i >> 1) & 1, (i >> 2) & 1;
+  RowMatrixX4i Q(6, 4);
+  Q << 0, 2, 3, 1, 4, 5, 7, 6, 0, 1, 5, 4, 2, 6, 7, 3, 0, 4, 6, 2, 1, 3, 7, 5;
+  RowMatrixX3i T(12, 3);
+  for (int q = 0; q < 6; ++q) T.row(2 * q) << Q(q, 0), Q(q, 1), Q(q, 2), T.row(2 * q + 1) << Q(q, 0), Q(q, 2), Q(q, 3);
+  const QuadQuality same = quad_quality(V, Q, V, T);
+  EXPECT_EQ(same.faces, 6);
+  EXPECT_EQ(same.irregular, 8);
+  EXPECT_EQ(same.euler, 2);
+  EXPECT_DOUBLE_EQ(same.min_scaled_jacobian, 1);
+  EXPECT_DOUBLE_EQ(same.mean_scaled_jacobian, 1);
+  EXPECT_NEAR(same.hausdorff, 0, 1e-15);
+
+  RowMatrixX3d moved = V;
+  moved.row(7) << 0.5, 0.5, 0.5;  // the corner at (1,1,1) to the centre
+  const QuadQuality bent = quad_quality(moved, Q, V, T);
+  EXPECT_LT(bent.min_scaled_jacobian, 1);
+  // At least the moved corner's depth 0.5, at most its distance sqrt(0.75) from where it was.
+  EXPECT_GE(bent.hausdorff, 0.5 / std::sqrt(3.0) - 1e-12);
+  EXPECT_LE(bent.hausdorff, std::sqrt(0.75) / std::sqrt(3.0) + 1e-12);
+}
+
+TEST(QuadMesh, BadOptionsAndInvalidSolutionsAreReported) {
+  const RandomPolycube in = deformed(6, 0);
+  const Solution s = solve(in.V, in.F, in.seams);
+  QuadMeshOptions o;
+  o.refine.level = 9;
+  EXPECT_TRUE(has_code(quad_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
+  o.refine.level = 1;
+  o.grid.size = -1;
+  EXPECT_TRUE(has_code(quad_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
+}
+
+}  // namespace
+}  // namespace polycube
