@@ -53,11 +53,6 @@ double face_area(const PolycubeFace& f, const FaceFrame& frame, const RowMatrixX
   return area;
 }
 
-double triangle_area_2d(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-  const Eigen::Vector2d e = b - a, g = c - a;
-  return 0.5 * (e.x() * g.y() - e.y() * g.x());
-}
-
 // ============================================================================================
 // Boundary: nodes on the corners, arc vertices on the edges by arc-length ratio.
 // ============================================================================================
@@ -118,9 +113,7 @@ PatchOutcome map_patch(const detail::SplitMesh& mesh, const std::vector<int>& fa
   r.initial_folds = int(detail::folded_triangles(F, X, min_area).size());
   r.folds = r.initial_folds;
   if (r.initial_folds > 0) {
-    double mesh_area = 0;
-    for (int f = 0; f < F.rows(); ++f)
-      mesh_area += 0.5 * (P.row(F(f, 1)) - P.row(F(f, 0))).cross(P.row(F(f, 2)) - P.row(F(f, 0))).norm();
+    const double mesh_area = 0.5 * triangle_area_vectors(P, F).rowwise().norm().sum();
     const detail::ReferenceTriangles ref = detail::reference_triangles(F, P, area / mesh_area);
     r.folds = detail::untangle(F, ref, fixed, min_area, options.untangle, X);
     r.untangled = true;
@@ -139,40 +132,37 @@ void count_folds(const std::vector<FaceFrame>& frames, const std::vector<double>
   p.inverted = p.degenerate = 0;
   for (int f = 0; f < p.F.rows(); ++f) {
     const FaceFrame& fr = frames[p.face_patch[f]];
-    const double a = triangle_area_2d(fr.project(p.V.row(p.F(f, 0))), fr.project(p.V.row(p.F(f, 1))),
-                                      fr.project(p.V.row(p.F(f, 2))));
+    auto corner = [&](int i) { return fr.project(p.V.row(p.F(f, i))); };
+    const double a = detail::triangle_area_2d(corner(0), corner(1), corner(2));
     const double eps = degenerate_area * areas[p.face_patch[f]];
     p.degenerate += std::abs(a) <= eps;
     p.inverted += a < -eps;
   }
 }
 
-// Singular values of the map from triangle (a, b, c) to (A, B, C), both in 3D.
-Eigen::Vector2d singular_values(const Eigen::Matrix<double, 3, 3>& from, const Eigen::Matrix<double, 3, 3>& to) {
-  auto flat = [](const Eigen::Matrix<double, 3, 3>& t) {  // columns: the two edges laid flat
-    const Eigen::Vector3d e1 = t.col(1) - t.col(0), e2 = t.col(2) - t.col(0);
-    const double l = e1.norm();
-    Eigen::Matrix2d M;
-    M << l, e1.dot(e2) / l, 0, e1.cross(e2).norm() / l;
-    return M;
+// Singular values of the linear map from triangle f of `from` onto triangle f of `to`. Shapes
+// are unsigned: folds are counted by count_folds, not here.
+Eigen::Vector2d singular_values(const RowMatrixX3d& from, const RowMatrixX3d& to,
+                                const Eigen::Vector3i& t) {
+  auto flat = [&](const RowMatrixX3d& P) {
+    return detail::laid_flat((P.row(t[1]) - P.row(t[0])).transpose(), (P.row(t[2]) - P.row(t[0])).transpose());
   };
-  const Eigen::Matrix2d J = flat(to) * flat(from).inverse();
-  return Eigen::JacobiSVD<Eigen::Matrix2d>(J).singularValues();
+  return Eigen::JacobiSVD<Eigen::Matrix2d>(flat(to) * flat(from).inverse()).singularValues();
 }
 
 void distortion(const RowMatrixX3d& mesh, Parameterization& p) {
-  const RowMatrixX3d a_mesh = triangle_area_vectors(mesh, p.F), a_cube = triangle_area_vectors(p.V, p.F);
-  const double total_mesh = a_mesh.rowwise().norm().sum(), total_cube = a_cube.rowwise().norm().sum();
-  const double scale = std::sqrt(total_mesh / total_cube);
+  const RowMatrixX3d a_mesh = triangle_area_vectors(mesh, p.F);
+  const double total_mesh = a_mesh.rowwise().norm().sum();
+  const double total_cube = triangle_area_vectors(p.V, p.F).rowwise().norm().sum();
+  const RowMatrixX3d scaled = std::sqrt(total_mesh / total_cube) * p.V;
+  const double inf = std::numeric_limits<double>::infinity();
   double d_sum = 0, r_sum = 0;
   p.dirichlet_max = p.area_ratio_max = 0;
   for (int f = 0; f < p.F.rows(); ++f) {
-    Eigen::Matrix3d from, to;
-    for (int i = 0; i < 3; ++i) from.col(i) = mesh.row(p.F(f, i)).transpose(), to.col(i) = scale * p.V.row(p.F(f, i)).transpose();
-    const Eigen::Vector2d s = singular_values(from, to);
+    const Eigen::Vector2d s = singular_values(mesh, scaled, p.F.row(f));
     const double det = s[0] * s[1];
-    const double dirichlet = det > 0 ? s.squaredNorm() * (1 + 1 / (det * det)) : std::numeric_limits<double>::infinity();
-    const double ratio = det > 0 ? std::max(det, 1 / det) : std::numeric_limits<double>::infinity();
+    const double dirichlet = det > 0 ? s.squaredNorm() * (1 + 1 / (det * det)) : inf;
+    const double ratio = det > 0 ? std::max(det, 1 / det) : inf;
     const double w = a_mesh.row(f).norm();
     d_sum += w * dirichlet, r_sum += w * ratio;
     p.dirichlet_max = std::max(p.dirichlet_max, dirichlet);

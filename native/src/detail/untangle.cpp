@@ -11,11 +11,6 @@ namespace polycube::detail {
 
 namespace {
 
-double signed_area(const RowMatrixX2d& X, const Eigen::Vector3i& t) {
-  const Eigen::Vector2d a = X.row(t[1]) - X.row(t[0]), b = X.row(t[2]) - X.row(t[0]);
-  return 0.5 * (a.x() * b.y() - a.y() * b.x());
-}
-
 // The regularized positive part of D: > 0 everywhere, -> max(D, 0) as eps -> 0. The two forms
 // are equal; each avoids cancellation on its side.
 double chi(double eps, double D) {
@@ -141,13 +136,10 @@ bool untangle_region(const RowMatrixX3i& F, const ReferenceTriangles& ref, const
   const double first_step = 0.1 * std::sqrt(area / double(region.tris.size()));
 
   auto folded = [&] {
-    for (int t : region.tris) {
-      const Eigen::Vector3i tri = F.row(t);
-      Eigen::Vector2d p[3];
-      for (int i = 0; i < 3; ++i) p[i] = energy.position(x, tri[i]);
-      const Eigen::Vector2d a = p[1] - p[0], b = p[2] - p[0];
-      if (0.5 * (a.x() * b.y() - a.y() * b.x()) <= min_area) return true;
-    }
+    for (int t : region.tris)
+      if (triangle_area_2d(energy.position(x, F(t, 0)), energy.position(x, F(t, 1)),
+                      energy.position(x, F(t, 2))) <= min_area)
+        return true;
     return false;
   };
 
@@ -202,6 +194,13 @@ Region grow_region(const RowMatrixX3i& F, const std::vector<std::vector<int>>& v
 
 }  // namespace
 
+Eigen::Matrix2d laid_flat(const Eigen::Vector3d& e1, const Eigen::Vector3d& e2) {
+  const double l = e1.norm();
+  Eigen::Matrix2d M;
+  M << l, e1.dot(e2) / l, 0, e1.cross(e2).norm() / l;
+  return M;
+}
+
 ReferenceTriangles reference_triangles(const RowMatrixX3i& F, const RowMatrixX3d& P,
                                        double area_scale) {
   ReferenceTriangles ref;
@@ -211,10 +210,7 @@ ReferenceTriangles reference_triangles(const RowMatrixX3i& F, const RowMatrixX3d
   for (int t = 0; t < F.rows(); ++t) {
     const Eigen::Vector3d e1 = s * (P.row(F(t, 1)) - P.row(F(t, 0))).transpose();
     const Eigen::Vector3d e2 = s * (P.row(F(t, 2)) - P.row(F(t, 0))).transpose();
-    // Laid flat with e1 along x: the columns of M are the two edge vectors in 2D.
-    const double l1 = e1.norm();
-    Eigen::Matrix2d M;
-    M << l1, e1.dot(e2) / l1, 0, e1.cross(e2).norm() / l1;
+    const Eigen::Matrix2d M = laid_flat(e1, e2);
     const Eigen::Matrix2d Mi = M.inverse();  // rows: gradients of hat functions 1 and 2
     ref.grad.row(t) << -Mi.row(0) - Mi.row(1), Mi.row(0), Mi.row(1);
     ref.area[t] = 0.5 * M.determinant();
@@ -222,10 +218,16 @@ ReferenceTriangles reference_triangles(const RowMatrixX3i& F, const RowMatrixX3d
   return ref;
 }
 
+double triangle_area_2d(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1,
+                        const Eigen::Vector2d& p2) {
+  const Eigen::Vector2d a = p1 - p0, b = p2 - p0;
+  return 0.5 * (a.x() * b.y() - a.y() * b.x());
+}
+
 std::vector<int> folded_triangles(const RowMatrixX3i& F, const RowMatrixX2d& X, double min_area) {
   std::vector<int> out;
   for (int t = 0; t < F.rows(); ++t)
-    if (signed_area(X, F.row(t)) <= min_area) out.push_back(t);
+    if (triangle_area_2d(X.row(F(t, 0)), X.row(F(t, 1)), X.row(F(t, 2))) <= min_area) out.push_back(t);
   return out;
 }
 

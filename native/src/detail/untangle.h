@@ -10,6 +10,9 @@
 
 namespace polycube::detail {
 
+// A triangle's edge vectors e1, e2 laid flat with e1 along +x: the columns of the result.
+Eigen::Matrix2d laid_flat(const Eigen::Vector3d& e1, const Eigen::Vector3d& e2);
+
 // Per triangle the gradients of its three hat functions on the input triangle laid flat,
 // (g0x, g0y, g1x, g1y, g2x, g2y), and its area; J = sum_i X_i g_i^T.
 struct ReferenceTriangles {
@@ -21,6 +24,10 @@ struct ReferenceTriangles {
 // area_scale (the face's area over the patch's, making det J = 1 the ideal).
 ReferenceTriangles reference_triangles(const RowMatrixX3i& F, const RowMatrixX3d& P,
                                        double area_scale);
+
+// Signed area, positive for counter-clockwise p0, p1, p2.
+double triangle_area_2d(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1,
+                        const Eigen::Vector2d& p2);
 
 // Triangles whose signed area in X (#n by 2) is at most min_area.
 std::vector<int> folded_triangles(const RowMatrixX3i& F, const RowMatrixX2d& X, double min_area);
