@@ -127,9 +127,9 @@ Report check_coloring(const LayoutGraph& g, const Coloring& c) {
 ColoringResult color_arcs(const LayoutGraph& g, const RowMatrixX3d& V, const RowMatrixX3i& F,
                           const ColoringOptions& options) {
   ColoringResult result;
-  const RowMatrixX3d normals = patch_mean_normals(g, V, F);
-  Eigen::VectorXd areas = Eigen::VectorXd::Zero(g.num_patches());
   const RowMatrixX3d A = triangle_area_vectors(V, F);
+  const RowMatrixX3d normals = patch_mean_normals(g, A);
+  Eigen::VectorXd areas = Eigen::VectorXd::Zero(g.num_patches());
   for (int f = 0; f < F.rows(); ++f) areas[g.face_patch[f]] += 0.5 * A.row(f).norm();
 
   // Free choices are decided by the normals; on a conflict the latest unflipped choice is

@@ -42,17 +42,30 @@ Eigen::VectorXd patch_areas(const LayoutGraph& graph, const Eigen::VectorXd& tri
   return area;
 }
 
+// What the frame needs from the mesh, from one pass over its triangles.
+struct MeshSummary {
+  RowMatrixX3d normals;      // #P area-weighted mean unit normals
+  Eigen::VectorXd area;      // #P patch areas
+  Eigen::Vector3d centroid;  // area-weighted
+};
+
+MeshSummary summarize(const LayoutGraph& graph, const RowMatrixX3d& V, const RowMatrixX3i& F) {
+  const RowMatrixX3d A = triangle_area_vectors(V, F);
+  const Eigen::VectorXd area = 0.5 * A.rowwise().norm();
+  MeshSummary m{patch_mean_normals(graph, A), patch_areas(graph, area), Eigen::Vector3d::Zero()};
+  for (int f = 0; f < F.rows(); ++f)
+    m.centroid += area[f] * (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
+  m.centroid /= area.sum();
+  return m;
+}
+
 // Translation = area-weighted centroid, scale = bbox diagonal in the rotated frame (so both
 // follow the mesh when it moves).
-Frame similarity(const RowMatrixX3d& V, const RowMatrixX3i& F, const Eigen::Matrix3d& R) {
-  const Eigen::VectorXd area = triangle_areas(V, F);
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (int f = 0; f < F.rows(); ++f)
-    c += area[f] * (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
+Frame similarity(const RowMatrixX3d& V, const Eigen::Vector3d& centroid, const Eigen::Matrix3d& R) {
   Frame frame;
   frame.rotation = R;
-  frame.translation = c / area.sum();
-  const RowMatrixX3d rotated = (V.rowwise() - frame.translation.transpose()) * R;
+  frame.translation = centroid;
+  const RowMatrixX3d rotated = (V.rowwise() - centroid.transpose()) * R;
   frame.scale = (rotated.colwise().maxCoeff() - rotated.colwise().minCoeff()).norm();
   return frame;
 }
@@ -430,10 +443,8 @@ void closest_to_identity(std::vector<Setup>& setups) {
 
 Frame fit_frame(const LayoutGraph& graph, const Coloring& coloring, const RowMatrixX3d& V,
                 const RowMatrixX3i& F) {
-  const Eigen::VectorXd area = patch_areas(graph, triangle_areas(V, F));
-  const Eigen::Matrix3d R =
-      fit_rotation(patch_mean_normals(graph, V, F), area, coloring.patch_axis);
-  return similarity(V, F, R);
+  const MeshSummary m = summarize(graph, V, F);
+  return similarity(V, m.centroid, fit_rotation(m.normals, m.area, coloring.patch_axis));
 }
 
 EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const RowMatrixX3d& V,
@@ -449,6 +460,7 @@ EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const 
   else perms = {{0, 1, 2}};
 
   const bool fitted = options.fit_rotation && !options.frame;
+  const MeshSummary mesh = summarize(graph, V, F);
   std::vector<Setup> setups;
   for (const auto& perm : perms) {
     Setup s;
@@ -461,12 +473,17 @@ EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const 
       return result;
     }
     s.space = std::move(ss.space);
-    s.frame = options.frame         ? *options.frame
-              : options.fit_rotation ? fit_frame(graph, s.coloring, V, F)
-                                     : similarity(V, F, Eigen::Matrix3d::Identity());
+    if (options.frame) s.frame = *options.frame;
+    else if (fitted) s.frame.rotation = fit_rotation(mesh.normals, mesh.area, s.coloring.patch_axis);
     setups.push_back(std::move(s));
   }
   if (fitted && perms.size() > 1) closest_to_identity(setups);
+  // Scale and translation after the choice: one pass over V per distinct rotation.
+  if (!options.frame)
+    for (size_t k = 0; k < setups.size(); ++k)
+      setups[k].frame = k > 0 && setups[k].frame.rotation == setups[k - 1].frame.rotation
+                            ? setups[k - 1].frame
+                            : similarity(V, mesh.centroid, setups[k].frame.rotation);
 
   // Otherwise the paper's rule: the permutation of least energy.
   EmbeddingResult best;

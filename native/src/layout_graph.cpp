@@ -481,14 +481,17 @@ RowMatrixX3d triangle_area_vectors(const RowMatrixX3d& V, const RowMatrixX3i& F)
   return A;
 }
 
-RowMatrixX3d patch_mean_normals(const LayoutGraph& graph, const RowMatrixX3d& V,
-                                const RowMatrixX3i& F) {
+RowMatrixX3d patch_mean_normals(const LayoutGraph& graph, const RowMatrixX3d& area_vectors) {
   RowMatrixX3d N = RowMatrixX3d::Zero(graph.num_patches(), 3);
-  const RowMatrixX3d A = triangle_area_vectors(V, F);
-  for (int f = 0; f < F.rows(); ++f) N.row(graph.face_patch[f]) += A.row(f);
+  for (int f = 0; f < area_vectors.rows(); ++f) N.row(graph.face_patch[f]) += area_vectors.row(f);
   for (int p = 0; p < N.rows(); ++p)
     if (N.row(p).norm() > 0) N.row(p).normalize();
   return N;
+}
+
+RowMatrixX3d patch_mean_normals(const LayoutGraph& graph, const RowMatrixX3d& V,
+                                const RowMatrixX3i& F) {
+  return patch_mean_normals(graph, triangle_area_vectors(V, F));
 }
 
 LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& F,

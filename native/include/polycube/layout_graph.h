@@ -72,6 +72,8 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
 // Area-weighted mean unit normal of each patch's triangles, #P by 3 (mesh frame).
 RowMatrixX3d patch_mean_normals(const LayoutGraph& graph, const RowMatrixX3d& V,
                                 const RowMatrixX3i& F);
+// The same from triangle_area_vectors(V, F) (#F by 3) when the caller has them already.
+RowMatrixX3d patch_mean_normals(const LayoutGraph& graph, const RowMatrixX3d& area_vectors);
 
 // Per-triangle area vector (unnormalized normal * 2), #F by 3. Counter-clockwise = outward.
 RowMatrixX3d triangle_area_vectors(const RowMatrixX3d& V, const RowMatrixX3i& F);
