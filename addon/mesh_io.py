@@ -25,7 +25,8 @@ def edge_pairs(mesh):
 
 def read_source(obj):
     """V #V by 3 float64, F #T by 3 int32 (loop triangles), tri_polygon #T polygon of each
-    triangle, seams #S by 2 int32 vertex pairs, edges #E by 2, seam_edges #S edge ids."""
+    triangle, tri_loops #T by 3 loop of each corner, seams #S by 2 int32 vertex pairs, edges
+    #E by 2, seam_edges #S edge ids."""
     sync_from_edit_mode(obj)
     mesh = obj.data
     n = len(mesh.vertices)
@@ -37,6 +38,8 @@ def read_source(obj):
     mesh.loop_triangles.foreach_get("vertices", F)
     tri_polygon = np.empty(t, dtype=np.int32)
     mesh.loop_triangles.foreach_get("polygon_index", tri_polygon)
+    tri_loops = np.empty(t * 3, dtype=np.int32)
+    mesh.loop_triangles.foreach_get("loops", tri_loops)
     edges = edge_pairs(mesh)
     seam = np.zeros(len(mesh.edges), dtype=bool)
     mesh.edges.foreach_get("use_seam", seam)
@@ -44,6 +47,7 @@ def read_source(obj):
     seams = edges[seam_edges].astype(np.int32).reshape(-1, 2)
     return {
         "V": V.reshape(-1, 3), "F": F.reshape(-1, 3), "tri_polygon": tri_polygon,
+        "tri_loops": tri_loops.reshape(-1, 3),
         "edges": edges, "seams": np.ascontiguousarray(seams), "seam_edges": seam_edges,
         "num_polygons": len(mesh.polygons),
     }
@@ -98,6 +102,42 @@ def selected(collection):
     return np.flatnonzero(sel)
 
 
+def read_polygons(mesh):
+    """(loop_vertices #L int32, sizes #P int32): the polygons of `mesh` as flat loop arrays."""
+    loops = np.empty(len(mesh.loops), dtype=np.int32)
+    mesh.loops.foreach_get("vertex_index", loops)
+    sizes = np.empty(len(mesh.polygons), dtype=np.int32)
+    mesh.polygons.foreach_get("loop_total", sizes)
+    return loops, sizes
+
+
+def read_seam_flags(mesh):
+    seam = np.zeros(len(mesh.edges), dtype=bool)
+    mesh.edges.foreach_get("use_seam", seam)
+    return seam
+
+
+def read_shape_key(obj, name):
+    """#V by 3 positions of shape key `name` of obj's mesh, None if it has no such key."""
+    keys = obj.data.shape_keys
+    block = keys.key_blocks.get(name) if keys is not None else None
+    if block is None:
+        return None
+    co = np.empty(len(block.data) * 3, dtype=np.float64)
+    block.data.foreach_get("co", co)
+    return co.reshape(-1, 3)
+
+
+def read_uv_map(mesh, name):
+    """#L by 2 per-loop coordinates of UV map `name`, None if missing."""
+    layer = mesh.uv_layers.get(name)
+    if layer is None:
+        return None
+    uv = np.empty(len(mesh.loops) * 2, dtype=np.float64)
+    layer.data.foreach_get("uv", uv)
+    return uv.reshape(-1, 2)
+
+
 def read_positions(mesh):
     co = np.empty(len(mesh.vertices) * 3, dtype=np.float64)
     mesh.vertices.foreach_get("co", co)
@@ -107,14 +147,22 @@ def read_positions(mesh):
 # ---------------------------------------------------------------------------------------------
 # Writing
 
-def build_polygon_mesh(mesh, positions, polygons):
+def build_polygon_mesh(mesh, positions, polygons, flat=True):
     """Replace the geometry of `mesh` by vertices `positions` (#N by 3) and the polygons
     (list of vertex id arrays). Edges are derived from the polygons."""
-    mesh.clear_geometry()
-    positions = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
     sizes = np.array([len(p) for p in polygons], dtype=np.int32)
     loops = (np.concatenate([np.asarray(p, dtype=np.int32) for p in polygons])
              if len(polygons) else np.zeros(0, dtype=np.int32))
+    build_loop_mesh(mesh, positions, loops, sizes, flat)
+
+
+def build_loop_mesh(mesh, positions, loops, sizes, flat=True):
+    """Replace the geometry of `mesh` by vertices `positions` (#N by 3) and polygons given as
+    flat loop vertex ids `loops` (#L) with `sizes` (#P, summing to #L). Loop order is kept."""
+    mesh.clear_geometry()
+    positions = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
+    loops = np.asarray(loops, dtype=np.int32).ravel()
+    sizes = np.asarray(sizes, dtype=np.int32).ravel()
     starts = np.zeros(len(sizes), dtype=np.int32)
     if len(sizes):
         starts[1:] = np.cumsum(sizes)[:-1]
@@ -126,6 +174,8 @@ def build_polygon_mesh(mesh, positions, polygons):
     mesh.polygons.foreach_set("loop_start", starts)
     mesh.update(calc_edges=True)
     mesh.validate(clean_customdata=False)
+    if not flat:
+        return
     # Polycube faces are planar: flat shading (sharp_face on every face).
     sharp = np.ones(len(sizes), dtype=bool)
     attr = mesh.attributes.get("sharp_face") or mesh.attributes.new("sharp_face", 'BOOLEAN',
@@ -135,6 +185,38 @@ def build_polygon_mesh(mesh, positions, polygons):
 
 def set_positions(mesh, positions):
     mesh.vertices.foreach_set("co", np.asarray(positions, dtype=np.float32).ravel())
+    mesh.update()
+
+
+def set_shape_keys(obj, basis, keys):
+    """Replace the shape keys of obj's mesh: "Basis" at `basis` (#V by 3, also the mesh's own
+    positions) and one relative key per (name, positions, value) in `keys`."""
+    mesh = obj.data
+    if mesh.shape_keys is not None:
+        obj.shape_key_clear()
+    co = np.asarray(basis, dtype=np.float32).ravel()
+    mesh.vertices.foreach_set("co", co)
+    block = obj.shape_key_add(name="Basis", from_mix=False)
+    block.data.foreach_set("co", co)
+    for name, positions, value in keys:
+        block = obj.shape_key_add(name=name, from_mix=False)
+        block.data.foreach_set("co", np.asarray(positions, dtype=np.float32).ravel())
+        block.slider_min, block.slider_max = 0.0, 1.0
+        block.value = value
+    mesh.update()
+
+
+def set_uv_map(mesh, name, uv):
+    """Create or overwrite UV map `name` with per-loop coordinates `uv` (#L by 2); it becomes
+    the active one."""
+    layer = mesh.uv_layers.get(name) or mesh.uv_layers.new(name=name)
+    layer.data.foreach_set("uv", np.asarray(uv, dtype=np.float32).ravel())
+    mesh.uv_layers.active = layer
+    return layer
+
+
+def set_seam_flags(mesh, flags):
+    mesh.edges.foreach_set("use_seam", np.asarray(flags, dtype=bool))
     mesh.update()
 
 

@@ -326,6 +326,8 @@ def on_coefficient_changed(src):
     """Update callback of a slider (src is the coefficient's owner object)."""
     if _suspend_updates or src is None:
         return
+    if src.polycube.mesh_object is not None:
+        src.polycube.mesh_stale = True
     try:
         apply_coefficients(src)
     except Exception as exc:  # noqa: BLE001  (an update callback must never raise)
@@ -376,6 +378,8 @@ def _store_solution(src, entry, state, data):
     finally:
         _suspend_updates -= 1
     settings.active_coefficient = 0
+    if settings.mesh_object is not None:
+        settings.mesh_stale = True
     write_polycube_object(src, entry, state["frame"])
     apply_coefficients(src)
 
@@ -465,36 +469,44 @@ class POLYCUBE_OT_validate(_PolycubeOperator, bpy.types.Operator):
             return self.fail(problem, settings)
         for w in warnings:
             self.report({'WARNING'}, w)
-        if len(data["seams"]) == 0:
-            settings.validated, settings.graph_ok = True, False
-            store_problems(settings, [], 0, data)
-            return self.fail("No graph edges: mark the layout graph as seams first", settings)
-        pc = native.module()
-        try:
-            res = pc.validate(data["V"], data["F"], data["seams"])
-        except ValueError as exc:
-            return self.fail("Cannot validate: %s" % exc, settings)
-        settings.validated = True
-        settings.graph_ok = bool(res["ok"])
-        store_problems(settings, res.get("errors", []), res.get("omitted", 0), data)
-        notes = list(warnings)
-        state = load_state(settings)
-        if state is not None and state.get("fingerprint") != mesh_io.fingerprint(data):
-            notes.append("mesh changed since the last Generate: Generate again")
-            self.report({'WARNING'}, "Mesh '%s' changed since the last Generate" % obj.name)
-        if not res["ok"]:
-            n = len(settings.problems) + settings.problems_omitted
-            return self.fail("Invalid graph: %d problem(s), first: %s" % (
-                n, settings.problems[0].message if len(settings.problems) else "?"), settings)
-        store_stats(settings, res)
-        settings.status = ("Valid graph: %d nodes, %d arcs, %d patches, genus %d, %d inner "
-                           "loops, dimension %d" % (settings.nodes, settings.arcs,
-                                                    settings.patches, settings.genus,
-                                                    settings.inner_loops, settings.dimension))
-        if notes:
-            settings.status += " (" + "; ".join(notes) + ")"
-        self.report({'INFO'}, settings.status)
-        return {'FINISHED'}
+        return validate_source(self, obj, data, warnings)
+
+
+def validate_source(op, obj, data, warnings, prefix=""):
+    """Validate the seams in `data` (read from obj) for operator `op`: statistics or problems
+    on obj.polycube, the status line starting with `prefix`."""
+    settings = obj.polycube
+    if len(data["seams"]) == 0:
+        settings.validated, settings.graph_ok = True, False
+        store_problems(settings, [], 0, data)
+        return op.fail(prefix + "No graph edges: mark the layout graph as seams first",
+                       settings)
+    pc = native.module()
+    try:
+        res = pc.validate(data["V"], data["F"], data["seams"])
+    except ValueError as exc:
+        return op.fail(prefix + "Cannot validate: %s" % exc, settings)
+    settings.validated = True
+    settings.graph_ok = bool(res["ok"])
+    store_problems(settings, res.get("errors", []), res.get("omitted", 0), data)
+    notes = list(warnings)
+    state = load_state(settings)
+    if state is not None and state.get("fingerprint") != mesh_io.fingerprint(data):
+        notes.append("mesh changed since the last Generate: Generate again")
+        op.report({'WARNING'}, "Mesh '%s' changed since the last Generate" % obj.name)
+    if not res["ok"]:
+        n = len(settings.problems) + settings.problems_omitted
+        return op.fail(prefix + "Invalid graph: %d problem(s), first: %s" % (
+            n, settings.problems[0].message if len(settings.problems) else "?"), settings)
+    store_stats(settings, res)
+    settings.status = prefix + (
+        "Valid graph: %d nodes, %d arcs, %d patches, genus %d, %d inner loops, dimension %d"
+        % (settings.nodes, settings.arcs, settings.patches, settings.genus,
+           settings.inner_loops, settings.dimension))
+    if notes:
+        settings.status += " (" + "; ".join(notes) + ")"
+    op.report({'INFO'}, settings.status)
+    return {'FINISHED'}
 
 
 class POLYCUBE_OT_select_problem(_PolycubeOperator, bpy.types.Operator):
@@ -836,10 +848,255 @@ class POLYCUBE_OT_constraint_clear(_PolycubeOperator, bpy.types.Operator):
         return {'FINISHED'}
 
 
+# ---------------------------------------------------------------------------------------------
+# The polycube mesh (Parameterize)
+
+def _field(result, name, default=None):
+    """A field of a core result, whether it comes back as an object or a dict."""
+    if isinstance(result, dict):
+        return result.get(name, default)
+    return getattr(result, name, default)
+
+
+def _frame_arrays(state):
+    fr = state["frame"]
+    return (np.asarray(fr["rotation"], dtype=np.float64), float(fr["scale"]),
+            np.asarray(fr["translation"], dtype=np.float64))
+
+
+def write_polycube_mesh(src, pcobj, param, data, frame, patch_axis):
+    """Create or replace `<source>_polycube_mesh` from a Parameterization: the source's polygons
+    (or the split triangles), Basis = the source shape in the polycube's local frame, shape key
+    "Polycube" = the map, UV map "Polycube", patch attribute and axis materials."""
+    settings = src.polycube
+    V = np.asarray(_field(param, "V"), dtype=np.float64).reshape(-1, 3)
+    Fp = np.asarray(_field(param, "F"), dtype=np.int64).reshape(-1, 3)
+    V_mesh = np.asarray(_field(param, "V_mesh"), dtype=np.float64).reshape(-1, 3)
+    uv = np.asarray(_field(param, "uv"), dtype=np.float64).reshape(-1, 2)
+    face_patch = np.asarray(_field(param, "face_patch"), dtype=np.int64).ravel()
+    R, scale, t = _frame_arrays({"frame": frame})
+    basis = ((V_mesh - t) @ R) / scale     # inverse of x -> t + R (scale x)
+    src_mesh = src.data
+    same_topology = (len(V) == len(data["V"]) and Fp.shape == data["F"].shape
+                     and np.array_equal(Fp, data["F"]))
+    name = "%s_polycube_mesh" % src.name
+    obj = settings.mesh_object
+    if obj is None or obj.type != 'MESH':
+        obj = bpy.data.objects.get(name)
+        if obj is not None and obj.type != 'MESH':
+            obj = None
+    mesh = bpy.data.meshes.new(name)
+    if same_topology:
+        loops, sizes = mesh_io.read_polygons(src_mesh)
+        mesh_io.build_loop_mesh(mesh, basis, loops, sizes, flat=False)
+        loop_uv = np.zeros((len(loops), 2), dtype=np.float64)
+        loop_uv[data["tri_loops"].ravel()] = uv
+        polygon_patch = np.zeros(len(sizes), dtype=np.int64)
+        polygon_patch[data["tri_polygon"]] = face_patch
+        if len(mesh.edges) == len(src_mesh.edges):
+            mesh_io.set_seam_flags(mesh, mesh_io.read_seam_flags(src_mesh))
+    else:
+        mesh_io.build_loop_mesh(mesh, basis, Fp.ravel(), np.full(len(Fp), 3), flat=False)
+        loop_uv = uv
+        polygon_patch = face_patch
+        # Graph edges stay seams (a split only halves edges inside a patch).
+        ids = mesh_io.edge_ids_of_pairs(mesh_io.edge_pairs(mesh), data["seams"])
+        flags = np.zeros(len(mesh.edges), dtype=bool)
+        flags[ids[ids >= 0]] = True
+        mesh_io.set_seam_flags(mesh, flags)
+    mesh_io.set_uv_map(mesh, "Polycube", loop_uv)
+    mesh_io.set_int_attribute(mesh, "patch", 'FACE', polygon_patch)
+    axis = (np.asarray(patch_axis, dtype=np.int64)[polygon_patch] if len(polygon_patch)
+            else polygon_patch)
+    mesh_io.set_face_color_attribute(mesh, "axis_color",
+                                     np.asarray(AXIS_COLORS, dtype=np.float32)[axis])
+    for m in _polycube_materials():
+        mesh.materials.append(m)
+    mesh_io.set_material_indices(mesh, axis)
+    old = None
+    if obj is None:
+        obj = bpy.data.objects.new(name, mesh)
+    else:
+        old = obj.data
+        if old.shape_keys is not None:
+            obj.shape_key_clear()
+        obj.data = mesh
+    if old is not None and old.users == 0:
+        bpy.data.meshes.remove(old)
+    value = 1.0
+    mesh_io.set_shape_keys(obj, basis, [("Polycube", V, value)])
+    for coll in src.users_collection:
+        if obj.name not in coll.objects:
+            coll.objects.link(obj)
+    obj.matrix_world = pcobj.matrix_world.copy()
+    obj.polycube.source_object = src
+    settings.mesh_object = obj
+    return obj
+
+
+def store_quality(settings, param):
+    settings.mesh_inverted = int(_field(param, "inverted", 0))
+    settings.mesh_degenerate = int(_field(param, "degenerate", 0))
+    settings.mesh_split_vertices = int(_field(param, "split_vertices", 0))
+    for key in ("dirichlet_mean", "dirichlet_max", "area_ratio_mean", "area_ratio_max"):
+        setattr(settings, "mesh_" + key, float(_field(param, key, 0.0)))
+
+
+def _parameterize(pc, sol, data, coefficients):
+    """(dict, errors): Solution.parameterize at the slider values; errors as a list of dicts
+    (empty on success)."""
+    c = np.asarray(coefficients, dtype=np.float64)
+    try:
+        res = sol.parameterize(data["V"], data["F"],
+                               coefficients=c if len(c) and np.any(c) else None)
+    except pc.PolycubeError as exc:
+        return None, list(getattr(exc, "errors", [])) or [
+            {"code": getattr(exc, "code", "Error"), "message": _message_of(exc)}]
+    return res, []
+
+
+class POLYCUBE_OT_parameterize(_PolycubeOperator, bpy.types.Operator):
+    """Map the mesh bijectively onto its polycube: create or update <source>_polycube_mesh
+    with a shape key "Polycube" (0 = source shape, 1 = on the polycube) and a UV map"""
+    bl_idname = "polycube.parameterize"
+    bl_label = "Parameterize"
+
+    def run(self, context):
+        obj, problem = self.source(context)
+        if problem:
+            return self.fail(problem)
+        settings = obj.polycube
+        problem = native_problem()
+        if problem:
+            return self.fail(problem, settings)
+        pcobj = settings.polycube_object
+        if pcobj is None or pcobj.type != 'MESH' or load_state(settings) is None:
+            return self.fail("No polycube yet: click Generate Polycube first", settings)
+        mobj = settings.mesh_object
+        if mobj is not None and mobj.mode == 'EDIT':
+            return self.fail("Leave Edit Mode of '%s' before parameterizing" % mobj.name,
+                             settings)
+        data, warnings, problem = read_source_checked(obj)
+        if problem:
+            return self.fail(problem, settings)
+        state = load_state(settings)
+        if mesh_io.fingerprint(data) != state.get("fingerprint"):
+            return self.fail("Mesh '%s' changed since the last Generate: click Generate "
+                             "Polycube first" % obj.name, settings)
+        entry, msg = get_solution(obj)
+        if entry is None:
+            return self.fail(msg, settings)
+        if not settings.slider_valid:
+            return self.fail("Cannot parameterize: the polycube is not valid (the sliders "
+                             "left the valid region). Click Make Valid or Reset first",
+                             settings)
+        pc = native.module()
+        notes = list(warnings)
+        t0 = time.perf_counter()
+        param, errors = _parameterize(pc, entry["solution"], data, coefficient_values(settings))
+        ms = (time.perf_counter() - t0) * 1e3
+        if errors or param is None:
+            store_problems(settings, errors, 0, data)
+            first = errors[0] if errors else {}
+            return self.fail("Cannot parameterize: %s [%s]" % (
+                first.get("message", "no result"), first.get("code", "?")), settings)
+        inverted = int(_field(param, "inverted", 0))
+        degenerate = int(_field(param, "degenerate", 0))
+        if inverted or degenerate:
+            store_quality(settings, param)
+            return self.fail("Parameterization is not bijective: %d inverted and %d degenerate "
+                             "triangle(s)" % (inverted, degenerate), settings)
+        mobj = write_polycube_mesh(obj, pcobj, param, data, load_state(settings)["frame"],
+                                   entry["patch_axis"])
+        store_quality(settings, param)
+        settings.mesh_stale = False
+        settings.problems.clear()
+        settings.status = (
+            "Polycube mesh '%s': %d vertices (%d split), %d inverted, %d degenerate, "
+            "Dirichlet %.3g mean / %.3g max, area ratio %.3g mean / %.3g max (%.0f ms)" % (
+                mobj.name, len(mobj.data.vertices), settings.mesh_split_vertices,
+                settings.mesh_inverted, settings.mesh_degenerate, settings.mesh_dirichlet_mean,
+                settings.mesh_dirichlet_max, settings.mesh_area_ratio_mean,
+                settings.mesh_area_ratio_max, ms))
+        if notes:
+            settings.status += " (" + "; ".join(notes) + ")"
+        for n in notes:
+            self.report({'WARNING'}, n)
+        self.report({'INFO'}, settings.status)
+        return {'FINISHED'}
+
+
+# ---------------------------------------------------------------------------------------------
+# Automatic layout graph (Propose Seams)
+
+class POLYCUBE_OT_propose_seams(_PolycubeOperator, bpy.types.Operator):
+    """Propose a layout graph automatically and mark it as seams, then validate it. Seams
+    already marked are kept and built around unless "Replace existing seams" is on"""
+    bl_idname = "polycube.propose_seams"
+    bl_label = "Propose Seams"
+
+    def run(self, context):
+        obj, problem = self.source(context)
+        if problem:
+            return self.fail(problem)
+        settings = obj.polycube
+        problem = native_problem()
+        if problem:
+            return self.fail(problem, settings)
+        data, warnings, problem = read_source_checked(obj)
+        if problem:
+            return self.fail(problem, settings)
+        for w in warnings:
+            self.report({'WARNING'}, w)
+        replace = bool(settings.proposal_replace)
+        existing = data["seams"]
+        locked = None if replace or len(existing) == 0 else existing
+        pc = native.module()
+        t0 = time.perf_counter()
+        try:
+            res = pc.propose(data["V"], data["F"], locked_seams=locked,
+                             detail=float(settings.proposal_detail))
+        except (pc.PolycubeError, ValueError) as exc:
+            store_problems(settings, list(getattr(exc, "errors", [])),
+                           getattr(exc, "omitted", 0), data)
+            return self.fail("Cannot propose seams: %s" % _message_of(exc), settings)
+        ms = (time.perf_counter() - t0) * 1e3
+        if not bool(_field(res, "valid", False)):
+            errors = list(_field(res, "errors", None) or [])
+            store_problems(settings, errors, 0, data)
+            settings.validated, settings.graph_ok = True, False
+            return self.fail("No valid layout graph found%s; seams left unchanged" % (
+                ": " + str(errors[0].get("message", "")) if errors else ""), settings)
+        pairs = np.asarray(_field(res, "seams"), dtype=np.int64).reshape(-1, 2)
+        ids = mesh_io.edge_ids_of_pairs(data["edges"], pairs)
+        if (ids < 0).any():
+            return self.fail(
+                "%d proposed graph edge(s) are diagonals of polygons: triangulate '%s' "
+                "(Face > Triangulate Faces) and propose again; seams left unchanged"
+                % (int((ids < 0).sum()), obj.name), settings)
+        kept = len(existing) if locked is not None else 0
+        if replace:
+            mesh_io.set_seams(obj, None, False)
+        before = set(int(e) for e in data["seam_edges"]) if not replace else set()
+        mesh_io.set_seams(obj, ids, True)
+        added = len(set(int(e) for e in ids) - before)
+        prefix = ("Proposed %d graph edge(s) (%s), %d charts, %d corners, detail %.2f "
+                  "(%.0f ms). " % (
+                      len(ids), ("%d kept, %d added" % (kept, added)) if locked is not None
+                      else ("replacing %d" % len(existing)) if len(existing) else "new",
+                      int(_field(res, "charts", 0)), int(_field(res, "corners", 0)),
+                      settings.proposal_detail, ms))
+        data, warnings, problem = read_source_checked(obj)
+        if problem:
+            return self.fail(problem, settings)
+        return validate_source(self, obj, data, warnings, prefix=prefix)
+
+
 _classes = (POLYCUBE_OT_mark_graph, POLYCUBE_OT_clear_graph, POLYCUBE_OT_validate,
             POLYCUBE_OT_select_problem, POLYCUBE_OT_generate, POLYCUBE_OT_reset_sliders,
             POLYCUBE_OT_make_valid, POLYCUBE_OT_constraint_length, POLYCUBE_OT_keep_apart,
-            POLYCUBE_OT_constraint_clear)
+            POLYCUBE_OT_constraint_clear, POLYCUBE_OT_parameterize,
+            POLYCUBE_OT_propose_seams)
 
 
 def register():

@@ -93,6 +93,11 @@ class POLYCUBE_PT_graph(_PolycubePanel, bpy.types.Panel):
         if context.mode == 'EDIT_MESH':
             row.operator("polycube.mark_graph", icon='EDGESEL')
         row.operator("polycube.clear_graph", icon='X')
+        box = layout.box()
+        row = box.row(align=True)
+        row.prop(s, "proposal_detail", slider=True)
+        row.operator("polycube.propose_seams", icon='AUTO')
+        box.prop(s, "proposal_replace")
         layout.operator("polycube.validate", icon='CHECKMARK')
         if not s.validated:
             layout.label(text="Not validated yet")
@@ -192,9 +197,47 @@ class POLYCUBE_PT_constraints(_PolycubePanel, bpy.types.Panel):
             layout.operator("polycube.constraint_clear", text="Clear All").index = -2
 
 
+class POLYCUBE_PT_mesh(_PolycubePanel, bpy.types.Panel):
+    bl_idname = "POLYCUBE_PT_mesh"
+    bl_parent_id = "POLYCUBE_PT_main"
+    bl_label = "Polycube Mesh"
+
+    @classmethod
+    def poll(cls, context):
+        obj = _source(context)
+        return (obj is not None and obj.type == 'MESH'
+                and obj.polycube.polycube_object is not None)
+
+    def draw(self, context):
+        layout = self.layout
+        s = _source(context).polycube
+        layout.operator("polycube.parameterize", icon='UV')
+        m = s.mesh_object
+        if m is None or m.type != 'MESH':
+            return
+        col = layout.column(align=True)
+        col.prop(s, "mesh_object", text="Object")
+        keys = m.data.shape_keys
+        key = keys.key_blocks.get("Polycube") if keys is not None else None
+        if key is not None:
+            col.prop(key, "value", text="Source ↔ Polycube", slider=True)
+        if s.mesh_stale:
+            layout.label(text="The polycube changed: Parameterize again", icon='INFO')
+        ok = s.mesh_inverted == 0 and s.mesh_degenerate == 0
+        col = layout.column(align=True)
+        col.label(text="Inverted %d   Degenerate %d" % (s.mesh_inverted, s.mesh_degenerate),
+                  icon='CHECKMARK' if ok else 'ERROR')
+        if s.mesh_split_vertices:
+            col.label(text="%d split vertices (triangulated copy)" % s.mesh_split_vertices)
+        col.label(text="Dirichlet %.3f mean, %.3f max" % (s.mesh_dirichlet_mean,
+                                                          s.mesh_dirichlet_max))
+        col.label(text="Area ratio %.3f mean, %.3f max" % (s.mesh_area_ratio_mean,
+                                                           s.mesh_area_ratio_max))
+
+
 _classes = (POLYCUBE_UL_problems, POLYCUBE_UL_coefficients, POLYCUBE_UL_constraints,
             POLYCUBE_PT_main, POLYCUBE_PT_graph, POLYCUBE_PT_generate, POLYCUBE_PT_shape_space,
-            POLYCUBE_PT_constraints)
+            POLYCUBE_PT_constraints, POLYCUBE_PT_mesh)
 
 
 def register():

@@ -93,6 +93,32 @@ class PolycubeSettings(bpy.types.PropertyGroup):
     constraints: CollectionProperty(type=PolycubeConstraint)
     active_constraint: IntProperty(default=0)
 
+    # Polycube mesh (Parameterize): quality of the last map; both counts must be 0.
+    mesh_inverted: IntProperty(name="Inverted", description="Triangles of the polycube mesh "
+                               "flipped on their face (0 for a bijective map)", default=0)
+    mesh_degenerate: IntProperty(name="Degenerate", description="Triangles of (almost) zero "
+                                 "area on their face (0 for a bijective map)", default=0)
+    mesh_split_vertices: IntProperty(name="Split vertices", description="Vertices added by "
+                                     "splitting chords (then the copy is triangulated)",
+                                     default=0)
+    mesh_dirichlet_mean: FloatProperty(name="Dirichlet mean", description="Area-weighted "
+                                       "mean symmetric Dirichlet energy (4 = isometric)",
+                                       default=0.0)
+    mesh_dirichlet_max: FloatProperty(name="Dirichlet max", default=0.0)
+    mesh_area_ratio_mean: FloatProperty(name="Area ratio mean", description="Area-weighted "
+                                        "mean of max(a'/a, a/a') (1 = area kept)", default=0.0)
+    mesh_area_ratio_max: FloatProperty(name="Area ratio max", default=0.0)
+    mesh_stale: BoolProperty(name="Polycube mesh out of date", description="The polycube "
+                             "changed since the last Parameterize", default=False)
+
+    # Options of Propose Seams.
+    proposal_detail: FloatProperty(name="Detail", description="More detail: more, smaller "
+                                   "charts (0.5 suits CAD-like and organic models)",
+                                   default=0.5, min=0.0, max=1.0, precision=2)
+    proposal_replace: BoolProperty(name="Replace existing seams", description="Discard the "
+                                   "seams already marked; off: they are kept and the proposal "
+                                   "builds around them", default=False)
+
     # Live slider state.
     slider_valid: BoolProperty(name="Sliders valid", default=True)
     slider_message: StringProperty(name="Slider message")

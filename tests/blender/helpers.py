@@ -105,3 +105,92 @@ def select_only(obj, edges=(), faces=()):
         bm.faces[f].select = True
     bm.to_mesh(obj.data)
     bm.free()
+
+
+def evaluated_positions(obj, depsgraph=None):
+    """Vertex positions of obj after shape keys and modifiers (local coordinates)."""
+    bpy.context.view_layer.update()
+    dg = depsgraph or bpy.context.evaluated_depsgraph_get()
+    ev = obj.evaluated_get(dg)
+    me = ev.to_mesh()
+    try:
+        return positions_of_mesh(me)
+    finally:
+        ev.to_mesh_clear()
+
+
+def positions_of_mesh(me):
+    co = np.empty(len(me.vertices) * 3)
+    me.vertices.foreach_get("co", co)
+    return co.reshape(-1, 3)
+
+
+def loop_triangles(me):
+    """(#T by 3 vertex ids, #T by 3 loop ids, #T polygon ids) of the mesh's triangulation."""
+    me.calc_loop_triangles()
+    t = len(me.loop_triangles)
+    v = np.empty(t * 3, dtype=np.int64)
+    me.loop_triangles.foreach_get("vertices", v)
+    lo = np.empty(t * 3, dtype=np.int64)
+    me.loop_triangles.foreach_get("loops", lo)
+    p = np.empty(t, dtype=np.int64)
+    me.loop_triangles.foreach_get("polygon_index", p)
+    return v.reshape(-1, 3), lo.reshape(-1, 3), p
+
+
+def uv_map(me, name):
+    uv = np.empty(len(me.loops) * 2)
+    me.uv_layers[name].data.foreach_get("uv", uv)
+    return uv.reshape(-1, 2)
+
+
+def quad_cube(name="quads", n=4, size=2.0):
+    """A closed cube of n x n quads per side, seams on its 12 edges. Every quad is split by
+    Blender along its 0-2 diagonal; the loops of the corner cells start so that this diagonal
+    runs from the corner inward (no chord: the copy keeps the quads)."""
+    index = {}
+    verts = []
+
+    def vid(p):
+        if p not in index:
+            index[p] = len(verts)
+            verts.append(tuple(size * (c / n - 0.5) for c in p))
+        return index[p]
+
+    faces = []
+    # (origin, du, dv) per side with du x dv pointing outward.
+    sides = []
+    for axis in range(3):
+        u, v = (axis + 1) % 3, (axis + 2) % 3
+        for high in (0, 1):
+            o = [0, 0, 0]
+            o[axis] = n * high
+            du, dv = [0, 0, 0], [0, 0, 0]
+            du[u], dv[v] = 1, 1
+            if not high:
+                du, dv = dv, du
+            sides.append((o, du, dv))
+    for o, du, dv in sides:
+        def pt(i, j):
+            return vid(tuple(o[k] + i * du[k] + j * dv[k] for k in range(3)))
+        for i in range(n):
+            for j in range(n):
+                q = [pt(i, j), pt(i + 1, j), pt(i + 1, j + 1), pt(i, j + 1)]
+                if (i, j) in ((n - 1, 0), (0, n - 1)):
+                    q = q[1:] + q[:1]
+                faces.append(q)
+    me = bpy.data.meshes.new(name)
+    me.from_pydata(verts, [], faces)
+    me.update()
+    obj = bpy.data.objects.new(name, me)
+    bpy.context.scene.collection.objects.link(obj)
+    bpy.context.view_layer.objects.active = obj
+    obj.select_set(True)
+    P = np.asarray(verts)
+    e = np.empty(len(me.edges) * 2, dtype=np.int64)
+    me.edges.foreach_get("vertices", e)
+    e = e.reshape(-1, 2)
+    on_border = (np.abs(np.abs(P) - size / 2) < 1e-9).sum(axis=1) >= 2
+    me.edges.foreach_set("use_seam", on_border[e[:, 0]] & on_border[e[:, 1]])
+    me.update()
+    return obj

@@ -95,6 +95,28 @@ def test_draw_states(fresh, pc):
     assert ("operator", "polycube.make_valid") in log
 
 
+def test_draw_proposal_and_polycube_mesh(fresh, pc):
+    src, truth = from_generator(pc, genus=0, seed=92, target_triangles=1500)
+    log = draw_all(bpy.context)
+    assert ("operator", "polycube.propose_seams") in log
+    assert ("prop", "proposal_detail") in log and ("prop", "proposal_replace") in log
+    assert ("operator", "polycube.parameterize") not in log    # no polycube yet
+    assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
+    log = draw_all(bpy.context)
+    assert ("operator", "polycube.parameterize") in log
+    assert ("prop", "mesh_object") not in log
+    assert run(bpy.ops.polycube.parameterize)[0] == {'FINISHED'}
+    for active in (src, src.polycube.mesh_object):
+        bpy.context.view_layer.objects.active = active
+        log = draw_all(bpy.context)
+        assert ("prop", "mesh_object") in log and ("prop", "value") in log
+        assert ("label", "Inverted 0   Degenerate 0") in log
+    bpy.context.view_layer.objects.active = src
+    src.polycube.coefficients[0].value = 0.001
+    log = draw_all(bpy.context)
+    assert any("Parameterize again" in t for k, t in log if k == "label")
+
+
 def test_draw_when_native_missing(fresh, monkeypatch):
     import polycube_shape_space.native as native
     monkeypatch.setattr(native, "_module", None)

@@ -13,7 +13,8 @@ from conftest import BUILD_DIR, ROOT
 from helpers import from_generator, mesh_object, positions, run
 
 OPERATORS = ["validate", "generate", "mark_graph", "clear_graph", "reset_sliders",
-             "make_valid", "keep_apart", "constraint_length", "constraint_clear"]
+             "make_valid", "keep_apart", "constraint_length", "constraint_clear",
+             "parameterize", "propose_seams"]
 
 
 @pytest.mark.parametrize("name", OPERATORS)
@@ -32,7 +33,7 @@ def test_wrong_object_type(fresh, name):
     assert res == {'CANCELLED'} and "not a mesh" in msg
 
 
-@pytest.mark.parametrize("name", ["validate", "generate"])
+@pytest.mark.parametrize("name", ["validate", "generate", "propose_seams"])
 def test_empty_mesh(fresh, pc, name):
     mesh_object("empty", np.zeros((0, 3)), np.zeros((0, 3), dtype=int))
     res, msg = run(getattr(bpy.ops.polycube, name))
@@ -40,7 +41,7 @@ def test_empty_mesh(fresh, pc, name):
 
 
 @pytest.mark.parametrize("name", ["reset_sliders", "make_valid", "keep_apart",
-                                  "constraint_length"])
+                                  "constraint_length", "parameterize"])
 def test_shape_space_operators_before_generate(fresh, pc, name):
     from_generator(pc, genus=0, seed=1, target_triangles=1500)
     res, msg = run(getattr(bpy.ops.polycube, name))
@@ -124,6 +125,7 @@ def test_panel_draws_without_crash(fresh, pc):
             assert cls.poll(bpy.context) in (True, False)
     assert panels.POLYCUBE_PT_shape_space.poll(bpy.context)
     assert panels.POLYCUBE_PT_constraints.poll(bpy.context)
+    assert panels.POLYCUBE_PT_mesh.poll(bpy.context)
 
 
 def test_native_module_missing_registers_and_says_why(tmp_path):
