@@ -215,8 +215,18 @@ def set_uv_map(mesh, name, uv):
     return layer
 
 
-def set_seam_flags(mesh, flags):
-    mesh.edges.foreach_set("use_seam", np.asarray(flags, dtype=bool))
+def set_seam_flags(mesh, flags, sharp=False):
+    """use_seam of every edge; with `sharp` the same edges are also marked sharp."""
+    flags = np.asarray(flags, dtype=bool)
+    mesh.edges.foreach_set("use_seam", flags)
+    if sharp:
+        attr = mesh.attributes.get("sharp_edge")
+        if attr is not None and (attr.domain != 'EDGE' or attr.data_type != 'BOOLEAN'):
+            mesh.attributes.remove(attr)
+            attr = None
+        if attr is None:
+            attr = mesh.attributes.new("sharp_edge", 'BOOLEAN', 'EDGE')
+        attr.data.foreach_set("value", flags)
     mesh.update()
 
 

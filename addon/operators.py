@@ -858,8 +858,7 @@ def _field(result, name, default=None):
     return getattr(result, name, default)
 
 
-def _frame_arrays(state):
-    fr = state["frame"]
+def _frame_arrays(fr):
     return (np.asarray(fr["rotation"], dtype=np.float64), float(fr["scale"]),
             np.asarray(fr["translation"], dtype=np.float64))
 
@@ -874,9 +873,8 @@ def write_polycube_mesh(src, pcobj, param, data, frame, patch_axis):
     V_mesh = np.asarray(_field(param, "V_mesh"), dtype=np.float64).reshape(-1, 3)
     uv = np.asarray(_field(param, "uv"), dtype=np.float64).reshape(-1, 2)
     face_patch = np.asarray(_field(param, "face_patch"), dtype=np.int64).ravel()
-    R, scale, t = _frame_arrays({"frame": frame})
+    R, scale, t = _frame_arrays(frame)
     basis = ((V_mesh - t) @ R) / scale     # inverse of x -> t + R (scale x)
-    src_mesh = src.data
     same_topology = (len(V) == len(data["V"]) and Fp.shape == data["F"].shape
                      and np.array_equal(Fp, data["F"]))
     name = "%s_polycube_mesh" % src.name
@@ -887,23 +885,22 @@ def write_polycube_mesh(src, pcobj, param, data, frame, patch_axis):
             obj = None
     mesh = bpy.data.meshes.new(name)
     if same_topology:
-        loops, sizes = mesh_io.read_polygons(src_mesh)
+        loops, sizes = mesh_io.read_polygons(src.data)
         mesh_io.build_loop_mesh(mesh, basis, loops, sizes, flat=False)
         loop_uv = np.zeros((len(loops), 2), dtype=np.float64)
         loop_uv[data["tri_loops"].ravel()] = uv
         polygon_patch = np.zeros(len(sizes), dtype=np.int64)
         polygon_patch[data["tri_polygon"]] = face_patch
-        if len(mesh.edges) == len(src_mesh.edges):
-            mesh_io.set_seam_flags(mesh, mesh_io.read_seam_flags(src_mesh))
     else:
         mesh_io.build_loop_mesh(mesh, basis, Fp.ravel(), np.full(len(Fp), 3), flat=False)
         loop_uv = uv
         polygon_patch = face_patch
-        # Graph edges stay seams (a split only halves edges inside a patch).
-        ids = mesh_io.edge_ids_of_pairs(mesh_io.edge_pairs(mesh), data["seams"])
-        flags = np.zeros(len(mesh.edges), dtype=bool)
-        flags[ids[ids >= 0]] = True
-        mesh_io.set_seam_flags(mesh, flags)
+    # Graph edges stay seams, and sharp: they are the polycube's edges (a split only halves
+    # edges inside a patch).
+    ids = mesh_io.edge_ids_of_pairs(mesh_io.edge_pairs(mesh), data["seams"])
+    flags = np.zeros(len(mesh.edges), dtype=bool)
+    flags[ids[ids >= 0]] = True
+    mesh_io.set_seam_flags(mesh, flags, sharp=True)
     mesh_io.set_uv_map(mesh, "Polycube", loop_uv)
     mesh_io.set_int_attribute(mesh, "patch", 'FACE', polygon_patch)
     axis = (np.asarray(patch_axis, dtype=np.int64)[polygon_patch] if len(polygon_patch)
@@ -923,8 +920,8 @@ def write_polycube_mesh(src, pcobj, param, data, frame, patch_axis):
         obj.data = mesh
     if old is not None and old.users == 0:
         bpy.data.meshes.remove(old)
-    value = 1.0
-    mesh_io.set_shape_keys(obj, basis, [("Polycube", V, value)])
+    # Shown on the polycube; the key's value morphs back to the source shape.
+    mesh_io.set_shape_keys(obj, basis, [("Polycube", V, 1.0)])
     for coll in src.users_collection:
         if obj.name not in coll.objects:
             coll.objects.link(obj)

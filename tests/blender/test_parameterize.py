@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import enable_addon
-from helpers import (evaluated_positions, from_generator, int_attribute, loop_triangles,
+from helpers import (edge_index, evaluated_positions, from_generator, int_attribute, loop_triangles,
                      positions, quad_cube, run, uv_map, world_positions)
 from test_generate import addon_solution, diag
 
@@ -155,10 +155,18 @@ def test_quad_mesh_keeps_its_polygons(fresh, pc):
     sizes = np.empty(len(mobj.data.polygons), dtype=np.int64)
     mobj.data.polygons.foreach_get("loop_total", sizes)
     assert (sizes == 4).all()
-    # Graph edges stay seams on the copy (UV island borders).
-    seam = np.zeros(len(mobj.data.edges), dtype=bool)
-    mobj.data.edges.foreach_get("use_seam", seam)
-    assert seam.sum() == 12 * 4
+    # Graph edges stay seams on the copy (UV island borders), and sharp (polycube edges).
+    def seam_pairs(me, attr=None):
+        flags = np.zeros(len(me.edges), dtype=bool)
+        if attr is None:
+            me.edges.foreach_get("use_seam", flags)
+        else:
+            me.attributes[attr].data.foreach_get("value", flags)
+        index = edge_index(me)
+        return {k for k, i in index.items() if flags[i]}
+    assert len(seam_pairs(src.data)) == 12 * 4
+    assert seam_pairs(mobj.data) == seam_pairs(src.data)
+    assert seam_pairs(mobj.data, "sharp_edge") == seam_pairs(src.data)
     check_on_polycube(src, mobj, at_value(mobj, 1.0))
     check_uv(mobj)
 
