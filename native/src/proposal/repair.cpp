@@ -230,26 +230,24 @@ struct Repairer {
 
   // Tree-cotree on the chart: a breadth-first tree of its faces from one boundary face, and a
   // spanning forest of the remaining interior edges with all boundary vertices as one vertex.
-  // An edge left over by both closes a dual loop through the seed that is not contractible; the
-  // first such strip whose removal leaves the chart connected crosses a handle.
+  // An edge left over by both closes a dual loop that is not contractible. The strip cut is the
+  // edge's two faces joined to the nearest boundary (so both sides of the strip reach the
+  // boundary and get corners); the first strip whose removal leaves the chart connected crosses
+  // a handle.
   bool cut_handle(int c) {
     const std::vector<int>& faces = charts.faces[c];
-    const int nf = ctx.num_faces(), nv = ctx.topo.num_vertices;
-    std::vector<int> parent(nf, -1), queue;
-    std::vector<char> reached(nf, 0), boundary_vertex(nv, 0);
+    const int nv = ctx.topo.num_vertices;
+    std::vector<int> boundary_faces;
+    std::vector<char> boundary_vertex(nv, 0);
     for (int f : faces)
       for (int h = 3 * f; h < 3 * f + 3; ++h)
         if (separates(ctx, labels, h)) {
           boundary_vertex[ctx.topo.from(h)] = boundary_vertex[ctx.topo.to(h)] = 1;
-          if (queue.empty()) queue.push_back(f), reached[f] = 1;
+          if (boundary_faces.empty() || boundary_faces.back() != f) boundary_faces.push_back(f);
         }
-    for (size_t i = 0; i < queue.size(); ++i)
-      for (int h = 3 * queue[i]; h < 3 * queue[i] + 3; ++h) {
-        const int g = ctx.topo.twin[h] / 3;
-        if (separates(ctx, labels, h) || reached[g]) continue;
-        reached[g] = 1, parent[g] = queue[i];
-        queue.push_back(g);
-      }
+    if (boundary_faces.empty()) return false;
+    const std::vector<int> parent = face_tree(c, {boundary_faces[0]});
+    const std::vector<int> nearest = face_tree(c, boundary_faces);
     std::vector<int> root(nv);
     std::iota(root.begin(), root.end(), 0);
     auto find = [&](int v) {
@@ -274,7 +272,7 @@ struct Repairer {
         if (++tries > kHandleCutTries) return false;
         std::vector<int> strip;
         for (int s : {f, g})
-          for (int x = s; x >= 0; x = parent[x]) strip.push_back(x);
+          for (int x = s; x >= 0; x = nearest[x]) strip.push_back(x);
         std::sort(strip.begin(), strip.end());
         strip.erase(std::unique(strip.begin(), strip.end()), strip.end());
         if (!absorb_pockets(c, strip)) continue;
@@ -282,6 +280,21 @@ struct Repairer {
         return true;
       }
     return false;
+  }
+
+  // Parent of each face of chart c in a breadth-first forest from `seeds` (-1 at seeds).
+  std::vector<int> face_tree(int c, const std::vector<int>& seeds) const {
+    std::vector<int> parent(ctx.num_faces(), -1), queue = seeds;
+    std::vector<char> reached(ctx.num_faces(), 0);
+    for (int f : seeds) reached[f] = 1;
+    for (size_t i = 0; i < queue.size(); ++i)
+      for (int h = 3 * queue[i]; h < 3 * queue[i] + 3; ++h) {
+        const int g = ctx.topo.twin[h] / 3;
+        if (separates(ctx, labels, h) || reached[g] || charts.face_chart[g] != c) continue;
+        reached[g] = 1, parent[g] = queue[i];
+        queue.push_back(g);
+      }
+    return parent;
   }
 
   // Removes `strip` from chart c. The rest must stay connected up to pockets no larger than

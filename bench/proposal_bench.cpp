@@ -1,0 +1,41 @@
+// Layout proposal per step (orientation, labeling, repair, arcs) on deformed random polycubes
+// of 10K and 100K triangles. Target: 100K triangles under 10 s in all.
+#include "polycube/proposal.h"
+#include "polycube/random_polycube.h"
+
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <stdexcept>
+
+namespace polycube {
+namespace {
+
+const RandomPolycube& mesh(int triangles) {
+  static std::map<int, RandomPolycube> cache;
+  auto it = cache.find(triangles);
+  if (it != cache.end()) return it->second;
+  RandomPolycubeOptions o;
+  o.seed = 3, o.genus = 1, o.boxes = 4, o.target_triangles = triangles;
+  o.smooth = 0.3, o.bend = 0.3, o.noise = 0.1;
+  return cache[triangles] = random_polycube(o);
+}
+
+void BM_Propose(benchmark::State& state) {
+  const RandomPolycube& m = mesh(int(state.range(0)));
+  std::map<std::string, double> total;
+  for (auto _ : state) {
+    const Proposal p = propose_layout(m.V, m.F);
+    if (!p.valid) throw std::runtime_error("bench mesh gave no valid proposal");
+    for (const auto& [step, ms] : p.time_ms) total[step] += ms;
+    state.counters["charts"] = p.charts;
+  }
+  for (const auto& [step, ms] : total)
+    state.counters[step + "_ms"] = ms / double(state.iterations());
+  state.counters["triangles"] = double(m.F.rows());
+}
+
+BENCHMARK(BM_Propose)->Arg(10'000)->Arg(100'000)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+}  // namespace
+}  // namespace polycube

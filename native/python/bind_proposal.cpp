@@ -1,0 +1,58 @@
+#include "common.h"
+
+#include "polycube/proposal.h"
+
+namespace polycube::python {
+
+namespace {
+
+py::dict propose(const py::object& V, const py::object& F, const py::object& locked_seams,
+                 double detail, const py::object& rotation, bool straighten_arcs,
+                 int max_rounds) {
+  const auto v = to_matrix<RowMatrixX3d>(V, "V");
+  const auto f = to_matrix<RowMatrixX3i>(F, "F");
+  ProposalOptions o;
+  if (!locked_seams.is_none()) o.locked_seams = to_matrix<RowMatrixX2i>(locked_seams, "locked_seams");
+  if (!(detail >= 0.0 && detail <= 1.0)) throw py::value_error("detail must be in [0, 1]");
+  if (max_rounds < 0) throw py::value_error("max_rounds must be >= 0");
+  if (!rotation.is_none()) {
+    const auto R = to_matrix<RowMatrixX3d>(rotation, "rotation");
+    if (R.rows() != 3) throw py::value_error("rotation must have shape (3, 3)");
+    o.rotation = Eigen::Matrix3d(R);
+  }
+  o.arcs.straighten = straighten_arcs;
+  o.repair.max_rounds = max_rounds;
+  Proposal p;
+  {
+    py::gil_scoped_release release;
+    p = propose_layout(v, f, o);
+  }
+  py::dict d;
+  d["seams"] = py::array_t<int>(py::cast(p.seams));
+  d["labels"] = py::cast(p.labels);
+  d["face_chart"] = py::cast(p.face_chart);
+  d["charts"] = p.charts;
+  d["corners"] = p.corners;
+  d["rotation"] = py::cast(Eigen::Matrix3d(p.rotation));
+  d["repairs"] = p.repairs;
+  d["time_ms"] = p.time_ms;
+  d["valid"] = p.valid;
+  d["errors"] = error_list(p.report);
+  return d;
+}
+
+}  // namespace
+
+void bind_proposal(py::module_& m) {
+  m.def("propose", &propose, py::arg("V"), py::arg("F"), py::arg("locked_seams") = py::none(),
+        py::arg("detail") = 0.5, py::arg("rotation") = py::none(),
+        py::arg("straighten_arcs") = true, py::arg("max_rounds") = 200,
+        "Propose a polycube layout graph for a closed mesh. V (n, 3) float, F (m, 3) int, "
+        "locked_seams (k, 2) vertex pairs that must stay seams, detail 0..1 (more charts), "
+        "rotation (3, 3) to label in (default: the most axis-aligned one). Returns {seams (s, 2) "
+        "int32, labels (m,) in 0..5 = 2*axis + (normal along -axis), face_chart (m,), charts, "
+        "corners, rotation (3, 3), repairs, time_ms, valid, errors}; never raises for bad "
+        "geometry (errors lists it).");
+}
+
+}  // namespace polycube::python

@@ -1,0 +1,93 @@
+"""polycube.propose and `polycube propose` / `--propose`: the generator's graph is recovered,
+locked seams stay, bad input is reported, and the CLI writes the seams as `l` elements."""
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+import polycube
+from conftest import generated, write_obj
+
+
+def edge_set(S):
+    return {(min(a, b), max(a, b)) for a, b in np.asarray(S).tolist()}
+
+
+def run(cli, *args):
+    return subprocess.run([cli, *map(str, args)], capture_output=True, text=True, timeout=300)
+
+
+@pytest.mark.parametrize("seed,genus", [(1, 0), (2, 1), (3, 2)])
+def test_recovers_generator_graph(seed, genus):
+    r = generated(seed=seed, genus=genus, deform=False)
+    p = polycube.propose(r["V"], r["F"])
+    assert p["valid"], p["errors"]
+    assert p["charts"] == r["patches"] and p["corners"] == r["nodes"]
+    assert edge_set(p["seams"]) == edge_set(r["seams"])
+
+
+def test_result_shapes_and_types():
+    r = generated(seed=4, genus=1)
+    p = polycube.propose(r["V"], r["F"], detail=0.5)
+    nf = len(r["F"])
+    assert p["seams"].dtype == np.int32 and p["seams"].ndim == 2 and p["seams"].shape[1] == 2
+    assert p["labels"].shape == (nf,) and set(np.unique(p["labels"])) <= set(range(6))
+    assert p["face_chart"].shape == (nf,) and p["face_chart"].max() + 1 == p["charts"]
+    R = np.asarray(p["rotation"])
+    assert R.shape == (3, 3) and np.allclose(R @ R.T, np.eye(3))
+    assert {"orientation", "labeling", "repair", "arcs"} <= set(p["time_ms"])
+    assert p["errors"] == [] and p["valid"]
+    v = polycube.validate(r["V"], r["F"], p["seams"])
+    assert v["ok"] and v["patches"] == p["charts"]
+
+
+def test_locked_seams_are_kept():
+    r = generated(seed=6, genus=0)
+    locked = r["seams"][: len(r["seams"]) // 2]
+    p = polycube.propose(r["V"], r["F"], locked_seams=locked)
+    assert p["valid"]
+    assert edge_set(locked) <= edge_set(p["seams"])
+
+
+def test_given_rotation_is_used():
+    r = generated(seed=7, genus=0, deform=False, random_pose=False)
+    p = polycube.propose(r["V"], r["F"], rotation=np.eye(3))
+    assert np.allclose(p["rotation"], np.eye(3)) and p["valid"]
+
+
+def test_bad_input():
+    r = generated(seed=8, genus=0)
+    with pytest.raises(ValueError):
+        polycube.propose(r["V"], r["F"], detail=2.0)
+    with pytest.raises(ValueError):
+        polycube.propose(r["V"][:, :2], r["F"])
+    p = polycube.propose(r["V"], r["F"][:-1])  # open mesh: reported, not raised
+    assert not p["valid"] and p["errors"][0]["code"] == "open_mesh"
+
+
+def test_cli_propose_writes_seams(cli, tmp_path):
+    r = generated(seed=9, genus=1)
+    write_obj(tmp_path / "m.obj", r["V"], r["F"], np.zeros((0, 2), int))
+    p = run(cli, "propose", tmp_path / "m.obj", "-o", tmp_path / "seams.obj",
+            "--json", tmp_path / "p.json")
+    assert p.returncode == 0, p.stderr
+    j = json.load(open(tmp_path / "p.json"))
+    assert j["valid"] and j["charts"] == r["patches"] and j["corners"] == r["nodes"]
+    lines = [l.split()[1:] for l in open(tmp_path / "seams.obj") if l.startswith("l ")]
+    assert len(lines) == j["seams"]
+    g = run(cli, "graph", tmp_path / "seams.obj", "--json", tmp_path / "g.json")
+    assert g.returncode == 0, g.stderr
+    assert json.load(open(tmp_path / "g.json"))["patches"] == r["patches"]
+
+
+def test_cli_propose_flag_runs_first_without_seams(cli, tmp_path):
+    r = generated(seed=10, genus=0)
+    write_obj(tmp_path / "m.obj", r["V"], r["F"], np.zeros((0, 2), int))
+    p = run(cli, "solve", tmp_path / "m.obj", "--propose", "--json", tmp_path / "s.json")
+    assert p.returncode == 0, p.stderr
+    j = json.load(open(tmp_path / "s.json"))
+    assert j["patches"] == r["patches"] and j["valid"]
+    # Without --propose the seamless mesh is rejected as before.
+    q = run(cli, "graph", tmp_path / "m.obj")
+    assert q.returncode == 2
