@@ -1,8 +1,9 @@
-// polycube propose|graph|solve|param MESH.obj [--seams EDGES.txt] [-o OUT] [--json STATS.json]
+// polycube propose|graph|solve|param|quads MESH.obj [--seams EDGES.txt] [-o OUT] [--json STATS.json]
 // Exit 0 on success, 2 on invalid input (errors in the JSON and on stderr), 1 on I/O failure.
 #include "polycube/obj_io.h"
 #include "polycube/proposal.h"
 #include "polycube/parameterization.h"
+#include "polycube/quad_mesh.h"
 #include "polycube/solve.h"
 
 #include "polycube/stats.h"
@@ -16,11 +17,14 @@ using namespace polycube;
 namespace {
 
 const char* kUsage =
-    "usage: polycube graph|solve|param MESH.obj [--seams EDGES.txt] [-o OUT.obj] [--json STATS.json]\n"
+    "usage: polycube graph|solve|param|quads MESH.obj [--seams EDGES.txt] [-o OUT.obj] [--json STATS.json]\n"
     "  graph  validate the seam graph and print its counts\n"
     "  solve  also fit the optimal polycube; -o writes it (input frame, arcs as 'l')\n"
     "  param  also map the mesh bijectively onto it; -o writes the polycube mesh (input frame,\n"
     "         input vertices first, split midpoints appended), the JSON its quality figures\n"
+    "  quads  quad mesh through the integer polycube (OpenSubdiv); -o writes the quads (input\n"
+    "         frame), the JSON its figures; --size H (cell, fraction of the diagonal) or --faces N,\n"
+    "         --level L (default 1), --scheme bilinear|catmark\n"
     "  propose  propose seams (automatic layout); -o writes the mesh with them as 'l' elements;\n"
     "           seams already in the input are kept (locked)\n"
     "  seams come from the OBJ's 'l' elements or from EDGES.txt (0-based 'i j' per line)\n"
@@ -32,6 +36,7 @@ struct Args {
   SolveOptions options;
   bool propose = false;
   ProposalOptions proposal;
+  QuadMeshOptions quads;
 };
 
 bool parse(int argc, char** argv, Args& a) {
@@ -50,13 +55,19 @@ bool parse(int argc, char** argv, Args& a) {
     else if (k == "-o") a.out = v;
     else if (k == "--json") a.json = v;
     else if (k == "--detail") a.proposal.detail = std::stod(v);
+    else if (k == "--size") a.quads.grid.size = std::stod(v);
+    else if (k == "--faces") a.quads.faces = std::stoi(v);
+    else if (k == "--level") a.quads.refine.level = std::stoi(v);
+    else if (k == "--scheme" && (v == "bilinear" || v == "catmark"))
+      a.quads.refine.scheme = v == "catmark" ? RefineOptions::Scheme::CatmullClark : RefineOptions::Scheme::Bilinear;
     else if (k == "--min-length") a.options.embedding.min_length = std::stod(v);
     else if (k == "--energy" && (v == "planes" || v == "nodes"))
       a.options.embedding.energy = v == "nodes" ? EmbeddingOptions::Energy::NodePositions
                                                 : EmbeddingOptions::Energy::PatchPlanes;
     else return false;
   }
-  return a.command == "propose" || a.command == "graph" || a.command == "solve" || a.command == "param";
+  return a.command == "propose" || a.command == "graph" || a.command == "solve" || a.command == "param" ||
+         a.command == "quads";
 }
 
 // Polygons of the polycube in the mesh's frame, arcs as `l` elements.
@@ -76,6 +87,17 @@ Json param_stats(const ParameterizationResult& r) {
             {"initial_folds", p.initial_folds.sum()}, {"untangled_patches", p.untangled_patches},
             {"dirichlet_mean", p.dirichlet_mean}, {"dirichlet_max", p.dirichlet_max},
             {"area_ratio_mean", p.area_ratio_mean}, {"area_ratio_max", p.area_ratio_max}};
+  for (const auto& [step, ms] : r.time_ms) j["time_ms"][step] = ms;
+  return j;
+}
+
+// Figures of the quad mesh and its integer polycube, and the time of each step.
+Json quad_stats(const QuadMeshResult& r) {
+  const QuadQuality& q = r.quality;
+  Json j = {{"faces", q.faces}, {"vertices", q.vertices}, {"coarse_faces", r.mesh.coarse_faces},
+            {"irregular", q.irregular}, {"corners", r.cube.nodes.rows()},
+            {"min_scaled_jacobian", q.min_scaled_jacobian}, {"mean_scaled_jacobian", q.mean_scaled_jacobian},
+            {"hausdorff", q.hausdorff}, {"euler", q.euler}, {"size", r.cube.size}, {"moved", r.cube.moved}};
   for (const auto& [step, ms] : r.time_ms) j["time_ms"][step] = ms;
   return j;
 }
@@ -158,6 +180,22 @@ int main(int argc, char** argv) {
     if (r.report.ok() && !a.out.empty()) {
       try {
         write_obj(a.out, s.embedding.frame.to_world(r.param.V), r.param.F, RowMatrixX2i());
+      } catch (const std::exception& ex) {
+        std::cerr << "polycube: " << ex.what() << "\n";
+        return 1;
+      }
+    }
+    return finish(a, j, report, elapsed());
+  }
+  if (a.command == "quads" && report.ok()) {
+    const QuadMeshResult r = quad_mesh(s, mesh.V, mesh.F, a.options.embedding, a.quads);
+    j["quads"] = quad_stats(r);
+    report.merge(r.report);
+    if (r.report.ok() && !a.out.empty()) {
+      std::vector<std::vector<int>> quads(r.mesh.Q.rows());
+      for (int q = 0; q < r.mesh.Q.rows(); ++q) quads[q] = {r.mesh.Q(q, 0), r.mesh.Q(q, 1), r.mesh.Q(q, 2), r.mesh.Q(q, 3)};
+      try {
+        write_obj(a.out, r.mesh.V, quads, RowMatrixX2i());
       } catch (const std::exception& ex) {
         std::cerr << "polycube: " << ex.what() << "\n";
         return 1;

@@ -1,0 +1,134 @@
+// quad_mesh(): solve, integer polycube, polycube mesh, OpenSubdiv quads, pull-back, figures;
+// quad_quality(): the same figures for any quad mesh (QuadriFlow's, for the comparison).
+#include "common.h"
+
+#include "polycube/quad_mesh.h"
+
+#include <chrono>
+
+namespace polycube::python {
+
+namespace {
+
+py::dict quality_dict(const QuadQuality& q) {
+  py::dict d;
+  d["faces"] = q.faces;
+  d["vertices"] = q.vertices;
+  d["irregular"] = q.irregular;
+  d["min_scaled_jacobian"] = q.min_scaled_jacobian;
+  d["mean_scaled_jacobian"] = q.mean_scaled_jacobian;
+  d["hausdorff"] = q.hausdorff;
+  d["euler"] = q.euler;
+  return d;
+}
+
+// The constraints the integer polycube has to keep; solve() reads the same keywords.
+EmbeddingOptions constraints(const py::kwargs& kw) {
+  EmbeddingOptions o;
+  if (kw.contains("lengths"))
+    for (const auto& t : kw["lengths"].cast<std::vector<std::pair<int, double>>>()) o.lengths.push_back({t.first, t.second});
+  if (kw.contains("separations"))
+    for (const auto& t : kw["separations"].cast<std::vector<std::tuple<int, int, double>>>())
+      o.separations.push_back({std::get<0>(t), std::get<1>(t), std::get<2>(t)});
+  return o;
+}
+
+QuadMeshOptions options(const py::object& size, const py::object& faces, int level, const std::string& scheme) {
+  if (!size.is_none() && !faces.is_none()) throw py::value_error("give size or faces, not both");
+  QuadMeshOptions o;
+  if (!size.is_none()) {
+    o.grid.size = size.cast<double>();
+    if (!(o.grid.size > 0)) throw py::value_error("size must be positive");
+  }
+  if (!faces.is_none()) {
+    o.faces = faces.cast<int>();
+    if (o.faces <= 0) throw py::value_error("faces must be positive");
+  }
+  if (level < 0 || level > 8) throw py::value_error("level must be in 0..8");
+  o.refine.level = level;
+  if (scheme != "bilinear" && scheme != "catmark") throw py::value_error("scheme must be 'bilinear' or 'catmark'");
+  o.refine.scheme = scheme == "catmark" ? RefineOptions::Scheme::CatmullClark : RefineOptions::Scheme::Bilinear;
+  return o;
+}
+
+py::dict quad_mesh_py(py::module_ m, const py::object& V, const py::object& F, const py::object& seams,
+                      const py::object& size, const py::object& faces, int level, const std::string& scheme,
+                      const py::kwargs& kw) {
+  const QuadMeshOptions o = options(size, faces, level, scheme);
+  const auto v = to_matrix<RowMatrixX3d>(V, "V");
+  const auto f = to_matrix<RowMatrixX3i>(F, "F");
+  const auto start = std::chrono::steady_clock::now();
+  // solve() parses and checks the embedding keywords and raises on a bad graph.
+  const auto solution = m.attr("solve")(V, F, seams, **kw).cast<std::shared_ptr<Solution>>();
+  const double solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  if (!solution->validity.valid) raise(solution->validity.report);
+  QuadMeshResult r;
+  {
+    py::gil_scoped_release release;
+    r = quad_mesh(*solution, v, f, constraints(kw), o);
+  }
+  if (!r.report.ok()) raise(r.report);
+  py::dict d = quality_dict(r.quality);
+  d["V"] = r.mesh.V;
+  d["Q"] = r.mesh.Q;
+  d["face_patch"] = r.mesh.face_patch;
+  d["node_vertex"] = r.mesh.node_vertex;
+  d["V_polycube"] = r.mesh.V_polycube;
+  d["coarse_faces"] = r.mesh.coarse_faces;
+  d["corners"] = solution->graph.num_nodes();
+  d["size"] = r.cube.size;
+  d["offsets"] = r.cube.offsets;
+  d["arc_cells"] = r.cube.arc_cells;
+  d["moved"] = r.cube.moved;
+  d["solution"] = solution;
+  py::dict time;
+  time["solve"] = solve_ms;
+  double total = solve_ms;
+  for (const auto& [step, ms] : r.time_ms) time[py::str(step)] = ms, total += ms;
+  time["total"] = total;
+  d["time_ms"] = time;
+  return d;
+}
+
+py::dict quad_quality_py(const py::object& V, const py::object& Q, const py::object& V_ref,
+                         const py::object& F_ref) {
+  const auto v = to_matrix<RowMatrixX3d>(V, "V");
+  const auto q = to_matrix<RowMatrixX4i>(Q, "Q");
+  const auto vr = to_matrix<RowMatrixX3d>(V_ref, "V_ref");
+  const auto fr = to_matrix<RowMatrixX3i>(F_ref, "F_ref");
+  if (q.size() && (q.minCoeff() < 0 || q.maxCoeff() >= v.rows())) throw py::value_error("Q refers to missing vertices");
+  if (fr.size() && (fr.minCoeff() < 0 || fr.maxCoeff() >= vr.rows()))
+    throw py::value_error("F_ref refers to missing vertices");
+  if (!fr.rows()) throw py::value_error("F_ref must not be empty");
+  QuadQuality out;
+  {
+    py::gil_scoped_release release;
+    out = quad_quality(v, q, vr, fr);
+  }
+  return quality_dict(out);
+}
+
+}  // namespace
+
+void bind_quad_mesh(py::module_& m) {
+  m.def(
+      "quad_mesh",
+      [m](const py::object& V, const py::object& F, const py::object& seams, const py::object& size,
+          const py::object& faces, int level, const std::string& scheme, const py::kwargs& kw) {
+        return quad_mesh_py(m, V, F, seams, size, faces, level, scheme, kw);
+      },
+      py::arg("V"), py::arg("F"), py::arg("seams"), py::kw_only(), py::arg("size") = py::none(),
+      py::arg("faces") = py::none(), py::arg("level") = 1, py::arg("scheme") = "bilinear",
+      "Quad mesh of (V (n,3), F (m,3)) with seams (k,2) through its polycube (paper Sec. 6.2).\n"
+      "size: cell size of the integer polycube in units of the bbox diagonal (default 0.05), or\n"
+      "faces: target quad count after refinement; level: uniform OpenSubdiv levels (4^level quads\n"
+      "per cell); scheme: 'bilinear' or 'catmark'; other keywords go to solve(). Returns a dict:\n"
+      "V (p,3), Q (q,4), face_patch (q,), node_vertex, V_polycube, the quad_quality figures,\n"
+      "coarse_faces, corners, size, time_ms (per stage and total).");
+  m.def("quad_quality", &quad_quality_py, py::arg("V"), py::arg("Q"), py::arg("V_ref"), py::arg("F_ref"),
+        "Figures of any quad mesh V (p,3), Q (q,4) against the surface V_ref (n,3), F_ref (m,3): faces,\n"
+        "vertices, irregular (valence != 4), min/mean scaled Jacobian (Verdict), hausdorff (two-sided,\n"
+        "sampled, relative to V_ref's bbox diagonal), euler.");
+}
+
+}  // namespace polycube::python

@@ -1,0 +1,94 @@
+"""quad_mesh / quad_quality from Python and `polycube quads` on the command line."""
+import json
+import subprocess
+from collections import Counter
+
+import numpy as np
+import pytest
+
+import polycube
+from conftest import diagonal, generated, write_obj
+
+
+def edge_counts(Q):
+    return Counter(tuple(sorted((int(q[k]), int(q[(k + 1) % 4])))) for q in Q for k in range(4))
+
+
+def valences(Q, n):
+    v = np.zeros(n, int)
+    for a, b in edge_counts(Q):
+        v[a] += 1
+        v[b] += 1
+    return v
+
+
+@pytest.mark.parametrize("genus", [0, 1, 2, 3])
+def test_quad_mesh_is_closed_quads_on_the_surface(genus):
+    r = generated(seed=40 + genus, genus=genus)
+    q = polycube.quad_mesh(r["V"], r["F"], r["seams"], size=0.04, level=1)
+    V, Q = q["V"], q["Q"]
+    assert Q.shape[1] == 4 and len(Q) == 4 * q["coarse_faces"] == q["faces"]
+    counts = edge_counts(Q)
+    assert set(counts.values()) == {2}
+    assert len(V) - len(counts) + len(Q) == 2 - 2 * genus == q["euler"]
+    assert q["min_scaled_jacobian"] > 0
+    assert q["hausdorff"] < 0.02
+    # Irregular exactly at the corners: valence 3 or 5 there, 4 everywhere else.
+    val = valences(Q, len(V))
+    corner = np.zeros(len(V), bool)
+    corner[q["node_vertex"]] = True
+    assert q["irregular"] == q["corners"] == r["nodes"]
+    assert set(val[corner]) <= {3, 5} and set(val[~corner]) == {4}
+    # The corners are the seam graph's nodes on the input.
+    sol = q["solution"]
+    assert np.allclose(V[q["node_vertex"]], r["V"][sol.node_vertices], atol=1e-9 * diagonal(r["V"]))
+    assert set(q["time_ms"]) >= {"solve", "integer", "param", "layout", "refine", "pull_back", "total"}
+
+
+def test_face_target_levels_and_catmark():
+    r = generated(seed=45, genus=1)
+    for level, scheme in [(0, "bilinear"), (2, "catmark")]:
+        q = polycube.quad_mesh(r["V"], r["F"], r["seams"], faces=6000, level=level, scheme=scheme)
+        assert len(q["Q"]) == 4 ** level * q["coarse_faces"]
+        assert abs(len(q["Q"]) / 6000 - 1) < 0.15
+        assert q["min_scaled_jacobian"] > 0 and q["irregular"] == r["nodes"]
+
+
+def test_quad_quality_of_any_quad_mesh():
+    V = np.array([[i & 1, (i >> 1) & 1, (i >> 2) & 1] for i in range(8)], float)
+    Q = np.array([[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]])
+    T = np.vstack([Q[:, [0, 1, 2]], Q[:, [0, 2, 3]]])
+    d = polycube.quad_quality(V, Q, V, T)
+    assert d["faces"] == 6 and d["irregular"] == 8 and d["euler"] == 2
+    assert d["min_scaled_jacobian"] == pytest.approx(1) and d["hausdorff"] == pytest.approx(0, abs=1e-15)
+    with pytest.raises(ValueError):
+        polycube.quad_quality(V, Q + 8, V, T)
+
+
+def test_bad_arguments_raise():
+    r = generated(seed=46)
+    with pytest.raises(ValueError):
+        polycube.quad_mesh(r["V"], r["F"], r["seams"], size=0.05, faces=100)
+    with pytest.raises(ValueError):
+        polycube.quad_mesh(r["V"], r["F"], r["seams"], level=9)
+    with pytest.raises(ValueError):
+        polycube.quad_mesh(r["V"], r["F"], r["seams"], scheme="loop")
+    with pytest.raises(TypeError):
+        polycube.quad_mesh(r["V"], r["F"], r["seams"], no_such_option=1)
+    with pytest.raises(polycube.PolycubeError) as e:
+        polycube.quad_mesh(r["V"], r["F"][1:], r["seams"])
+    assert e.value.code == "open_mesh"
+
+
+def test_cli_quads(cli, tmp_path):
+    r = generated(seed=47, genus=1)
+    write_obj(tmp_path / "m.obj", r["V"], r["F"], r["seams"])
+    p = subprocess.run([cli, "quads", str(tmp_path / "m.obj"), "--faces", "3000", "--level", "1",
+                        "--scheme", "catmark", "-o", str(tmp_path / "q.obj"), "--json", str(tmp_path / "q.json")],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    j = json.load(open(tmp_path / "q.json"))["quads"]
+    faces = [l for l in open(tmp_path / "q.obj") if l.startswith("f ")]
+    assert len(faces) == j["faces"] and all(len(f.split()) == 5 for f in faces)
+    assert j["irregular"] == j["corners"] == r["nodes"] and j["euler"] == 0
+    assert j["min_scaled_jacobian"] > 0
