@@ -1,0 +1,74 @@
+#!/usr/bin/env python3
+"""Headless benchmark of Parameterize in the add-on: the core call against the whole operator
+(reading the mesh, building the copy, shape keys, UV map) on random polycubes.
+
+    .venv/bin/python bench/blender_param_bench.py [--triangles 10000 100000] [--json out.json]
+"""
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--triangles", type=int, nargs="+", default=[10000, 100000])
+    ap.add_argument("--genus", type=int, default=1)
+    ap.add_argument("--json", default="")
+    ap.add_argument("--build-dir", default=os.environ.get(
+        "POLYCUBE_BUILD_DIR", os.path.join(ROOT, "build", "python")))
+    args = ap.parse_args()
+    if os.path.isdir(os.path.join(args.build_dir, "python")):   # the CMake build dir
+        args.build_dir = os.path.join(args.build_dir, "python")
+    d = tempfile.mkdtemp(prefix="polycube_bench_")
+    os.symlink(os.path.join(ROOT, "addon"), os.path.join(d, "polycube_shape_space"))
+    sys.path[:0] = [d, args.build_dir]
+    import bpy
+    import addon_utils
+    import numpy as np
+    import polycube
+    rows = []
+    for t in args.triangles:
+        bpy.ops.wm.read_homefile(use_empty=True)
+        addon_utils.enable("polycube_shape_space", default_set=True, handle_error=None)
+        import polycube_shape_space.operators as ops
+        from polycube_shape_space import mesh_io
+        r = polycube.random_polycube(seed=1, genus=args.genus, target_triangles=t, smooth=0.3)
+        me = bpy.data.meshes.new("shape")
+        me.from_pydata(r["V"].tolist(), [], r["F"].tolist())
+        me.update()
+        obj = bpy.data.objects.new("shape", me)
+        bpy.context.scene.collection.objects.link(obj)
+        bpy.context.view_layer.objects.active = obj
+        ids = mesh_io.edge_ids_of_pairs(mesh_io.edge_pairs(me), r["seams"])
+        mesh_io.set_seams(obj, ids, True)
+        assert bpy.ops.polycube.generate() == {'FINISHED'}
+        t0 = time.perf_counter()
+        assert bpy.ops.polycube.parameterize() == {'FINISHED'}
+        op_ms = (time.perf_counter() - t0) * 1e3
+        data = mesh_io.read_source(obj)
+        sol = ops.get_solution(obj)[0]["solution"]
+        t0 = time.perf_counter()
+        res = sol.parameterize(data["V"], data["F"])
+        core_ms = (time.perf_counter() - t0) * 1e3
+        s = obj.polycube
+        row = {"triangles": len(r["F"]), "patches": s.patches,
+               "split_vertices": s.mesh_split_vertices, "operator_ms": round(op_ms, 1),
+               "core_ms": round(core_ms, 1), "addon_ms": round(op_ms - core_ms, 1),
+               "dirichlet_mean": round(s.mesh_dirichlet_mean, 4),
+               "inverted": s.mesh_inverted, "degenerate": s.mesh_degenerate}
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(rows, f, indent=2)
+    return 0 if all(r["inverted"] == 0 and r["degenerate"] == 0 for r in rows) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,145 @@
+# Propose Seams: an automatic layout graph marked as seams and validated; seams the user marked
+# are kept (locked) unless "Replace existing seams" is on; failures leave the seams alone.
+
+import bpy
+import numpy as np
+import pytest
+
+from helpers import edge_index, from_generator, mesh_object, run
+
+
+def seam_flags(obj):
+    if obj.mode == 'EDIT':
+        obj.update_from_editmode()
+    s = np.zeros(len(obj.data.edges), dtype=bool)
+    obj.data.edges.foreach_get("use_seam", s)
+    return s
+
+
+def clear_seams(obj):
+    obj.data.edges.foreach_set("use_seam", np.zeros(len(obj.data.edges), dtype=bool))
+    obj.data.update()
+
+
+def check_graph(s, genus):
+    assert s.validated and s.graph_ok and len(s.problems) == 0
+    assert s.patches >= 6 and s.nodes >= 8 and s.arcs >= 12
+    assert s.genus == genus
+    assert s.nodes - s.arcs + s.patches - s.inner_loops == 2 - 2 * genus
+    assert s.dimension == s.patches - 3
+
+
+@pytest.mark.parametrize("genus", [0, 1, 2])
+def test_propose_on_bare_mesh_then_generate(fresh, pc, genus):
+    src, truth = from_generator(pc, genus=genus, seed=61 + genus, target_triangles=3000)
+    clear_seams(src)
+    res, msg = run(bpy.ops.polycube.propose_seams)
+    assert res == {'FINISHED'}, msg
+    s = src.polycube
+    check_graph(s, truth["genus"])
+    assert seam_flags(src).sum() > 0
+    assert "Proposed" in s.status and "Valid graph" in s.status
+    # The proposal is a usable graph: Generate and Parameterize run on it.
+    res, msg = run(bpy.ops.polycube.generate)
+    assert res == {'FINISHED'}, msg
+    assert s.valid
+    res, msg = run(bpy.ops.polycube.parameterize)
+    assert res == {'FINISHED'}, msg
+    assert (s.mesh_inverted, s.mesh_degenerate) == (0, 0)
+
+
+def test_marks_exactly_the_core_proposal(fresh, pc):
+    src, truth = from_generator(pc, genus=1, seed=65, target_triangles=2500, smooth=0.3,
+                                noise=0.05)
+    clear_seams(src)
+    src.polycube.proposal_detail = 0.7
+    res, msg = run(bpy.ops.polycube.propose_seams)
+    assert res == {'FINISHED'}, msg
+    assert "detail 0.70" in src.polycube.status
+    V = np.asarray(truth["V"])
+    p = pc.propose(V, np.asarray(truth["F"]), detail=0.7)
+    idx = edge_index(src.data)
+    expected = {idx[(int(min(a, b)), int(max(a, b)))] for a, b in np.asarray(p["seams"])}
+    assert set(np.flatnonzero(seam_flags(src)).tolist()) == expected
+
+
+@pytest.mark.parametrize("genus", [0, 1])
+def test_existing_seams_are_kept_when_not_replacing(fresh, pc, genus):
+    src, truth = from_generator(pc, genus=genus, seed=66 + genus, target_triangles=2500)
+    before = seam_flags(src).copy()
+    assert before.sum() > 0 and not src.polycube.proposal_replace
+    res, msg = run(bpy.ops.polycube.propose_seams)
+    assert res == {'FINISHED'}, msg
+    after = seam_flags(src)
+    assert after[before].all()              # every marked seam stays
+    assert "kept" in src.polycube.status
+    check_graph(src.polycube, truth["genus"])
+
+
+def test_partial_seams_are_kept(fresh, pc):
+    # The user marked one closed chain: the boundary loop around one patch of the truth.
+    src, truth = from_generator(pc, genus=0, seed=68, target_triangles=2500)
+    assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
+    import polycube_shape_space.operators as ops
+    sol = ops.get_solution(src)[0]["solution"]
+    patches = np.asarray(sol.arc_patches)
+    p = int(np.bincount(patches.ravel()).argmin())         # a patch with few arcs
+    chain = [np.asarray(vs) for a, vs in enumerate(sol.arc_vertices) if p in patches[a]]
+    pairs = np.concatenate([np.stack([c[:-1], c[1:]], axis=1) for c in chain])
+    idx = edge_index(src.data)
+    keep = np.zeros(len(src.data.edges), dtype=bool)
+    keep[[idx[(int(min(a, b)), int(max(a, b)))] for a, b in pairs]] = True
+    src.data.edges.foreach_set("use_seam", keep)
+    src.data.update()
+    res, msg = run(bpy.ops.polycube.propose_seams)
+    assert res == {'FINISHED'}, msg
+    assert seam_flags(src)[keep].all()
+    check_graph(src.polycube, 0)
+
+
+def test_replace_existing_seams(fresh, pc):
+    src, truth = from_generator(pc, genus=0, seed=69, target_triangles=2500)
+    # A stray seam far from any sensible chart boundary would be kept without Replace.
+    flags = np.zeros(len(src.data.edges), dtype=bool)
+    flags[:40] = True
+    src.data.edges.foreach_set("use_seam", flags)
+    src.data.update()
+    src.polycube.proposal_replace = True
+    res, msg = run(bpy.ops.polycube.propose_seams)
+    assert res == {'FINISHED'}, msg
+    p = pc.propose(np.asarray(truth["V"]), np.asarray(truth["F"]),
+                   detail=src.polycube.proposal_detail)
+    idx = edge_index(src.data)
+    expected = {idx[(int(min(a, b)), int(max(a, b)))] for a, b in np.asarray(p["seams"])}
+    assert set(np.flatnonzero(seam_flags(src)).tolist()) == expected
+    assert "replacing" in src.polycube.status
+    check_graph(src.polycube, 0)
+
+
+def test_edit_mode(fresh, pc):
+    src, truth = from_generator(pc, genus=0, seed=70, target_triangles=2000)
+    clear_seams(src)
+    bpy.ops.object.mode_set(mode='EDIT')
+    res, msg = run(bpy.ops.polycube.propose_seams)
+    assert res == {'FINISHED'}, msg
+    assert src.mode == 'EDIT'
+    assert seam_flags(src).sum() > 0
+    check_graph(src.polycube, 0)
+    bpy.ops.object.mode_set(mode='OBJECT')
+    assert seam_flags(src).sum() > 0
+
+
+def test_open_mesh_is_refused_and_seams_stay(fresh, pc):
+    r = pc.random_polycube(genus=0, seed=71, target_triangles=2000)
+    src = mesh_object("open", r["V"], np.asarray(r["F"])[1:], r["seams"])
+    before = seam_flags(src).copy()
+    res, msg = run(bpy.ops.polycube.propose_seams)
+    assert res == {'CANCELLED'}, msg
+    assert "seams left unchanged" in msg or "Cannot propose" in msg
+    assert np.array_equal(seam_flags(src), before)
+    assert len(src.polycube.problems) > 0
+
+
+def test_operator_is_one_undo_step(fresh):
+    import polycube_shape_space.operators as ops
+    assert {'REGISTER', 'UNDO'} <= set(ops.POLYCUBE_OT_propose_seams.bl_options)
