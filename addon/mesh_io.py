@@ -111,33 +111,6 @@ def read_polygons(mesh):
     return loops, sizes
 
 
-def read_seam_flags(mesh):
-    seam = np.zeros(len(mesh.edges), dtype=bool)
-    mesh.edges.foreach_get("use_seam", seam)
-    return seam
-
-
-def read_shape_key(obj, name):
-    """#V by 3 positions of shape key `name` of obj's mesh, None if it has no such key."""
-    keys = obj.data.shape_keys
-    block = keys.key_blocks.get(name) if keys is not None else None
-    if block is None:
-        return None
-    co = np.empty(len(block.data) * 3, dtype=np.float64)
-    block.data.foreach_get("co", co)
-    return co.reshape(-1, 3)
-
-
-def read_uv_map(mesh, name):
-    """#L by 2 per-loop coordinates of UV map `name`, None if missing."""
-    layer = mesh.uv_layers.get(name)
-    if layer is None:
-        return None
-    uv = np.empty(len(mesh.loops) * 2, dtype=np.float64)
-    layer.data.foreach_get("uv", uv)
-    return uv.reshape(-1, 2)
-
-
 def read_positions(mesh):
     co = np.empty(len(mesh.vertices) * 3, dtype=np.float64)
     mesh.vertices.foreach_get("co", co)

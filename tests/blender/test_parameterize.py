@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from conftest import enable_addon
-from helpers import (edge_index, evaluated_positions, from_generator, int_attribute, loop_triangles,
-                     positions, quad_cube, run, uv_map, world_positions)
+from helpers import (edge_index, evaluated_positions, from_generator, int_attribute,
+                     loop_triangles, positions, quad_cube, run, uv_map, world_positions)
 from test_generate import addon_solution, diag
 
 
