@@ -366,7 +366,7 @@ TEST(ProposalCgal, DetailControlsChartCount) {
   RowMatrixX3d V;
   RowMatrixX3i F;
   const std::string path = cgal_mesh("cow");
-  if (path.empty() || !read_off(path, V, F)) GTEST_SKIP() << "libcgal-demo is not installed";
+  ASSERT_TRUE(!path.empty() && read_off(path, V, F)) << "libcgal-demo is not installed (.ci/setup installs it)";
   std::vector<int> charts;
   for (double detail : {0.0, 0.5, 0.9}) {
     ProposalOptions o;
