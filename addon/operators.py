@@ -629,7 +629,7 @@ class POLYCUBE_OT_generate(_PolycubeOperator, bpy.types.Operator):
         except pc.PolycubeError as exc:
             store_problems(settings, list(getattr(exc, "errors", [])),
                            getattr(exc, "omitted", 0), data)
-            settings.graph_ok = exc.code not in ("InfeasibleConstraints", "InvalidArgument")
+            settings.graph_ok = exc.code in ("infeasible_constraints", "invalid_argument")
             return self.fail("Cannot generate: %s [%s]" % (_message_of(exc), exc.code),
                              settings)
         except ValueError as exc:

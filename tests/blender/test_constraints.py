@@ -66,6 +66,7 @@ def test_flip_direction(generated):
         assert abs(addon_solution(src).arc_lengths[arc] + L0[arc]) < 1e-5
     else:   # a flip may contradict the other constraints: a clear message, no crash
         assert "Cannot generate" in msg and "infeasible" in msg.lower()
+        assert s.graph_ok  # the graph itself is still fine: only the constraints conflict
     assert len(s.constraints) == 1
 
 
@@ -155,3 +156,19 @@ def test_constraints_from_edit_mode_of_the_polycube(generated):
     assert obj.mode == 'EDIT'
     bpy.ops.object.mode_set(mode='OBJECT')
     assert abs(addon_solution(src).arc_lengths[arc] - 0.75 * L0[arc]) < 1e-5
+
+
+def test_flip_on_a_box_is_infeasible_and_keeps_the_graph(fresh, pc):
+    # On a box every face is a rectangle: its two parallel arcs have equal and opposite
+    # lengths, so flipping one contradicts the sign its partner keeps from the mesh.
+    src, _ = from_generator(pc, seed=3, boxes=0, face_with_hole=False, target_triangles=1500)
+    assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
+    obj = src.polycube.polycube_object
+    select_arc(obj, 0)
+    assert run(bpy.ops.polycube.constraint_length, mode='FLIP')[0] == {'FINISHED'}
+    bpy.context.view_layer.objects.active = src
+    res, msg = run(bpy.ops.polycube.generate)
+    assert res == {'CANCELLED'}
+    assert "infeasible_constraints" in msg
+    assert src.polycube.graph_ok
+    assert src.polycube.polycube_object == obj  # the last good polycube stays
