@@ -2,6 +2,7 @@
 // per repair rule, and the real closed meshes of Debian's libcgal-demo (table on stdout).
 #include "fixtures.h"
 
+#include "polycube/parameterization.h"
 #include "polycube/proposal.h"
 #include "polycube/solve.h"
 #include "proposal/proposal_internal.h"
@@ -14,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -378,11 +380,37 @@ TEST(ProposalCgal, DetailControlsChartCount) {
   EXPECT_LT(charts[0], charts[2]);
 }
 
+// One row of the table: the proposal, and on a valid one the pipeline after it.
+struct CgalRow {
+  Proposal proposal;
+  double ms = 0;
+  std::string state = "-";   // what solve() gave
+  bool polycube = false;     // solve() gave a valid polycube
+  std::optional<Parameterization> param;  // of that polycube
+};
+
+CgalRow run_pipeline(const RowMatrixX3d& V, const RowMatrixX3i& F) {
+  CgalRow row;
+  const auto t0 = std::chrono::steady_clock::now();
+  row.proposal = propose_layout(V, F);
+  row.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (!row.proposal.valid) {
+    row.state = std::string("proposal: ") + error_code_name(row.proposal.report.errors[0].code);
+    return row;
+  }
+  const Solution s = solve(V, F, row.proposal.seams);
+  row.polycube = s.ok() && s.validity.valid;
+  row.state = !s.ok() ? std::string("fails: ") + error_code_name(s.report.errors[0].code)
+              : row.polycube ? "valid polycube" : "polycube with defects";
+  if (row.polycube) row.param = parameterize(s, V, F).param;
+  return row;
+}
+
 TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
   ASSERT_FALSE(cgal_archive().empty()) << "libcgal-demo is not installed (.ci/setup installs it)";
   int tried = 0, valid = 0, solved = 0;
-  std::printf("%-14s %7s %5s %6s %7s %9s %6s %s\n", "mesh", "tris", "genus", "charts", "corners",
-              "time_ms", "valid", "solve");
+  std::printf("%-14s %7s %5s %6s %7s %7s %5s %-22s %9s %10s %8s\n", "mesh", "tris", "genus",
+              "charts", "corners", "ms", "valid", "solve", "dirichlet", "area_ratio", "inverted");
   for (const char* name : kCgalMeshes) {
     RowMatrixX3d V;
     RowMatrixX3i F;
@@ -393,27 +421,20 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
         !testing::has_code(mesh_check.report, ErrorCode::PatchWithHandle))
       continue;  // not a closed manifold: not part of the set
     ++tried;
-    const auto t0 = std::chrono::steady_clock::now();
-    const Proposal p = propose_layout(V, F);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    valid += p.valid;
-    std::string solve_state = "-";
-    if (p.valid) {
-      const Solution s = solve(V, F, p.seams);
-      solve_state = !s.ok() ? std::string("fails: ") + error_code_name(s.report.errors[0].code)
-                            : s.validity.valid ? "valid polycube" : "polycube with defects";
-      solved += s.ok() && s.validity.valid;
-    } else {
-      solve_state = std::string("proposal: ") + error_code_name(p.report.errors[0].code);
-    }
-    std::printf("%-14s %7ld %5d %6d %7d %9.0f %6s %s\n", name, long(F.rows()),
-                mesh_check.graph.genus, p.charts, p.corners, ms, p.valid ? "yes" : "no",
-                solve_state.c_str());
+    const CgalRow row = run_pipeline(V, F);
+    valid += row.proposal.valid;
+    solved += row.polycube;
+    std::printf("%-14s %7ld %5d %6d %7d %7.0f %5s %-22s", name, long(F.rows()),
+                mesh_check.graph.genus, row.proposal.charts, row.proposal.corners, row.ms,
+                row.proposal.valid ? "yes" : "no", row.state.c_str());
+    if (row.param)
+      std::printf(" %9.2f %10.2f %8d", row.param->dirichlet_mean, row.param->area_ratio_mean,
+                  row.param->inverted);
+    std::printf("\n");
+    if (row.param) EXPECT_EQ(row.param->inverted, 0) << name;
   }
   std::printf("valid proposals %d / %d, valid polycubes %d / %d\n", valid, tried, solved, tried);
   ASSERT_GE(tried, 10);
-  // Issue 6 asks for a valid proposal on 90 % of the set; the proposal reaches 17 of 20 now
-  // (and 8 valid polycubes). These floors guard what it does; the issue stays open until 90 %.
   EXPECT_GE(valid, 0.85 * tried);
   EXPECT_GE(solved, 8);
 }
