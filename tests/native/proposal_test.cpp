@@ -364,6 +364,7 @@ const char* const kCgalMeshes[] = {
     "anchor_dense", "elk", "rotor_small", "bull", "camel", "man"};
 
 // More detail never gives fewer charts (an organic shape, where the smoothness term matters).
+// Embedding repairs are off: they merge whatever charts the cow's geometry needs, at any detail.
 TEST(ProposalCgal, DetailControlsChartCount) {
   RowMatrixX3d V;
   RowMatrixX3i F;
@@ -373,6 +374,7 @@ TEST(ProposalCgal, DetailControlsChartCount) {
   for (double detail : {0.0, 0.5, 0.9}) {
     ProposalOptions o;
     o.detail = detail;
+    o.repair.max_embed_rounds = 0;
     charts.push_back(propose_layout(V, F, o).charts);
   }
   EXPECT_LE(charts[0], charts[1]);
@@ -435,8 +437,9 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
   }
   std::printf("valid proposals %d / %d, valid polycubes %d / %d\n", valid, tried, solved, tried);
   ASSERT_GE(tried, 10);
+  // Floors at what the proposal reaches (issue 6 asks for 90 % valid proposals).
   EXPECT_GE(valid, 0.85 * tried);
-  EXPECT_GE(solved, 8);
+  EXPECT_GE(solved, 16);
 }
 
 }  // namespace

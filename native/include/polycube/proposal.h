@@ -36,6 +36,10 @@ struct ProposalOptions {
     // Charts below this fraction of the total area are merged into a neighbour; the value
     // used is min_chart_area * 4 * (1 - detail)^2 (so 1x at detail 0.5, 0 at detail 1).
     double min_chart_area = 2.5e-4;
+    // Once the layout is valid, solve() checks that it embeds as a valid polycube; on
+    // infeasible sign constraints or defects the smallest chart involved merges and the
+    // topology is repaired again, at most this many times. 0: layout validity only.
+    int max_embed_rounds = 40;
   } repair;
 
   struct Arcs {
@@ -55,6 +59,8 @@ struct Proposal {
   std::map<std::string, double> time_ms;   // per step: orientation, labeling, repair, arcs
   bool valid = false;  // seams pass build_layout_graph, color_arcs and build_shape_space
   Report report;       // the validator's errors when !valid (or bad input)
+  bool embeds = false;      // valid, and solve() on the seams gives a valid polycube
+  Report embedding_report;  // solve()'s errors or defects when valid but !embeds
 };
 
 // V  #V by 3 vertex positions

@@ -38,8 +38,10 @@ Report check_mesh(const RowMatrixX3d& V, const RowMatrixX3i& F) {
   return out;
 }
 
-// Straightened arcs are kept only if the layout stays valid with the same counts.
-void straighten(const Context& ctx, const ProposalOptions& options, std::vector<int>& labels) {
+// Straightened arcs are kept only if the layout stays valid with the same counts, and still
+// embeds if it did.
+void straighten(const Context& ctx, const ProposalOptions& options, bool embeds,
+                std::vector<int>& labels) {
   LayoutGraph before;
   if (!proposal::validate_seams(ctx, proposal::chart_seams(ctx, labels), {}, &before).ok()) return;
   std::vector<int> trial = labels;
@@ -48,6 +50,7 @@ void straighten(const Context& ctx, const ProposalOptions& options, std::vector<
   if (!proposal::validate_seams(ctx, proposal::chart_seams(ctx, trial), {}, &after).ok()) return;
   if (after.num_nodes() != before.num_nodes() || after.num_patches() != before.num_patches())
     return;
+  if (embeds && !proposal::embedding_problems(ctx, trial).ok()) return;
   labels.swap(trial);
 }
 
@@ -78,16 +81,20 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
   proposal::RepairParams rp;
   rp.max_rounds = options.repair.max_rounds;
   rp.min_chart_area = options.repair.min_chart_area * 4.0 * (1.0 - detail) * (1.0 - detail);
+  rp.max_embed_rounds = options.repair.max_embed_rounds;
   const proposal::RepairResult repaired = proposal::repair_labels(ctx, labels, rp);
   out.repairs = repaired.fired;
+  out.embeds = repaired.embeds;
+  out.embedding_report = repaired.embedding_report;
   timer.lap("repair");
 
-  if (repaired.valid && options.arcs.straighten) straighten(ctx, options, labels);
+  if (repaired.valid && options.arcs.straighten) straighten(ctx, options, out.embeds, labels);
   timer.lap("arcs");
 
   out.seams = proposal::chart_seams(ctx, labels);
   out.report = proposal::validate_seams(ctx, out.seams, {});
   out.valid = out.report.ok();
+  out.embeds = out.embeds && out.valid;
   const proposal::Charts charts = proposal::find_charts(ctx, labels);
   out.labels = Eigen::Map<const Eigen::VectorXi>(labels.data(), Eigen::Index(labels.size()));
   out.face_chart = Eigen::Map<const Eigen::VectorXi>(charts.face_chart.data(),

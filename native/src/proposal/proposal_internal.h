@@ -72,16 +72,24 @@ double data_cost(const Context& ctx, const std::vector<int>& faces, int l);
 struct RepairParams {
   int max_rounds = 200;
   double min_chart_area = 2.5e-4;  // fraction of the total area
+  int max_embed_rounds = 0;        // repairs of embedding problems; 0: topology only
   LayoutGraphOptions graph;
 };
 struct RepairResult {
   bool valid = false;
-  Report report;  // the validator's last errors
+  bool embeds = false;      // solve() gives a valid polycube (checked when max_embed_rounds > 0)
+  Report report;            // the validator's last errors
+  Report embedding_report;  // embedding_problems() of the result when valid but !embeds
   std::map<std::string, int> fired;  // rule name -> count
 };
 // Validator of a proposal: layout graph, coloring and shape space on the chart seams.
 Report validate_seams(const Context& ctx, const RowMatrixX2i& seams,
                       const LayoutGraphOptions& options, LayoutGraph* graph = nullptr);
+// What solve() on the chart seams of a valid layout reports against its polycube: infeasible
+// sign constraints, or the defects the separation rounds left (empty: a valid polycube).
+// `graph` receives solve()'s layout graph, whose patch ids the errors use.
+Report embedding_problems(const Context& ctx, const std::vector<int>& labels,
+                          LayoutGraph* graph = nullptr);
 // Local relabelings until the charts form a valid polycube graph (or max_rounds).
 RepairResult repair_labels(const Context& ctx, std::vector<int>& labels,
                            const RepairParams& params);

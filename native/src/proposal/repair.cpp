@@ -8,10 +8,16 @@
 //   corner_free_loop   a boundary loop without corners: the smaller chart joins the other
 //   degenerate_arc     an arc whose ends share their third chart (a loop of two corners), a
 //                      self-loop arc or a coloring conflict: the smallest chart involved merges
+// Once the layout is valid (with RepairParams::max_embed_rounds > 0), solve() checks that it
+// embeds; the smallest chart named by its errors merges and the topology is repaired again:
+//   infeasible_signs   the arcs' sign constraints contradict around a cycle
+//   polycube_defect    faces touch or cross, or an arc has zero length, after separation
+// Charts holding a handle cut never merge, so later rules cannot close the handle again.
 #include "proposal/proposal_internal.h"
 
 #include "polycube/coloring.h"
 #include "polycube/shape_space.h"
+#include "polycube/solve.h"
 
 #include <algorithm>
 #include <limits>
@@ -36,6 +42,15 @@ struct Repairer {
   const RepairParams& params;
   RepairResult& result;
   Charts charts;
+  std::vector<char> cut_face;       // #F: on a handle cut strip
+  std::vector<char> chart_has_cut;  // #C
+
+  void find_charts_now() {
+    charts = find_charts(ctx, labels);
+    chart_has_cut.assign(charts.count(), 0);
+    for (int f = 0; f < ctx.num_faces(); ++f)
+      if (cut_face[f]) chart_has_cut[charts.face_chart[f]] = 1;
+  }
 
   void fire(const char* rule) { ++result.fired[rule]; }
 
@@ -77,6 +92,7 @@ struct Repairer {
   // `allow_conflict` false, a chart whose every merge would make charts of one axis touch (a
   // band between opposite charts) stays. Returns whether it changed.
   bool merge_chart(int c, bool allow_conflict = true) {
+    if (chart_has_cut[c]) return false;
     const std::set<int> nbrs = neighbour_charts(charts.faces[c], c);
     std::vector<int> candidates;
     for (int n : nbrs)
@@ -277,6 +293,7 @@ struct Repairer {
         strip.erase(std::unique(strip.begin(), strip.end()), strip.end());
         if (!absorb_pockets(c, strip)) continue;
         relabel(strip, best_label(strip, neighbour_charts(strip, c), candidates));
+        for (int x : strip) cut_face[x] = 1;
         return true;
       }
     return false;
@@ -391,9 +408,11 @@ struct Repairer {
     return {out.begin(), out.end()};
   }
 
+  // The smallest chart that may merge (one holding no handle cut), or the smallest of all.
   int smallest(const std::vector<int>& cs) const {
-    return *std::min_element(cs.begin(), cs.end(),
-                             [&](int a, int b) { return charts.area[a] < charts.area[b]; });
+    return *std::min_element(cs.begin(), cs.end(), [&](int a, int b) {
+      return std::pair(chart_has_cut[a], charts.area[a]) < std::pair(chart_has_cut[b], charts.area[b]);
+    });
   }
 
   // Returns false when no error can be repaired by relabeling (bad mesh, too few charts).
@@ -431,19 +450,70 @@ struct Repairer {
     return changed;
   }
 
+  // ---- embedding ----------------------------------------------------------------------------
+
+  // Faces of other charts (none holding a handle cut) sharing a vertex with chart c take its
+  // label: its arcs get longer. Returns whether any face changed.
+  bool grow_chart(int c) {
+    std::vector<char> rim(ctx.topo.num_vertices, 0);
+    for (int f : charts.faces[c])
+      for (int k = 0; k < 3; ++k) rim[(*ctx.F)(f, k)] = 1;
+    std::vector<int> grown;
+    for (int f = 0; f < ctx.num_faces(); ++f) {
+      const int d = charts.face_chart[f];
+      if (d != c && !chart_has_cut[d] &&
+          (rim[(*ctx.F)(f, 0)] || rim[(*ctx.F)(f, 1)] || rim[(*ctx.F)(f, 2)]))
+        grown.push_back(f);
+    }
+    relabel(grown, charts.label[c]);
+    return !grown.empty();
+  }
+
+  // One fix per round, on the smallest chart the errors name (fixes of several errors at once
+  // would take away more charts than needed): a chart that can merge without making charts of
+  // one axis touch merges; otherwise (a thin band between opposite charts, whose merge the band
+  // rule would undo) the smallest grows by a ring.
+  bool fix_embedding(const Report& report, const LayoutGraph& g) {
+    std::set<int> named;
+    for (const Error& e : report.errors)
+      for (int c : charts_of(e, g)) named.insert(c);
+    std::vector<int> cs(named.begin(), named.end());
+    if (cs.empty()) return false;
+    std::sort(cs.begin(), cs.end(), [&](int a, int b) { return charts.area[a] < charts.area[b]; });
+    const bool merged = std::any_of(cs.begin(), cs.end(), [&](int c) { return merge_chart(c, false); });
+    if (!merged && !grow_chart(cs[0])) return false;
+    fire(report.errors[0].code == ErrorCode::InfeasibleConstraints ? "infeasible_signs"
+                                                                   : "polycube_defect");
+    return true;
+  }
+
+  // Topology rounds until the layout is valid; then, while embedding rounds are left, an
+  // embedding check whose problems restart the topology rounds. Ends on the last valid layout.
   void run() {
+    Labels last_valid;
+    int embed_rounds = 0;
     for (int round = 0; round < params.max_rounds; ++round) {
-      charts = find_charts(ctx, labels);
+      find_charts_now();
       if (fix_small_charts() || fix_opposite_charts() || fix_corners()) continue;
       LayoutGraph g;
       result.report = validate_seams(ctx, chart_seams(ctx, labels), params.graph, &g);
-      if (result.report.ok()) {
-        result.valid = true;
-        return;
+      if (!result.report.ok()) {
+        if (!fix_from_report(result.report, g)) break;
+        continue;
       }
-      if (!fix_from_report(result.report, g)) return;
+      last_valid = labels;
+      if (params.max_embed_rounds == 0) break;
+      result.embedding_report = embedding_problems(ctx, labels, &g);
+      result.embeds = result.embedding_report.ok();
+      if (result.embeds || ++embed_rounds > params.max_embed_rounds) break;
+      if (!fix_embedding(result.embedding_report, g)) break;
     }
-    charts = find_charts(ctx, labels);
+    if (!last_valid.empty()) {
+      labels.swap(last_valid);
+      result.valid = true;
+      result.report = {};
+      return;
+    }
     result.report = validate_seams(ctx, chart_seams(ctx, labels), params.graph);
     result.valid = result.report.ok();
   }
@@ -463,10 +533,18 @@ Report validate_seams(const Context& ctx, const RowMatrixX2i& seams,
   return r.report;
 }
 
+Report embedding_problems(const Context& ctx, const std::vector<int>& labels,
+                          LayoutGraph* graph) {
+  Solution s = solve(*ctx.V, *ctx.F, chart_seams(ctx, labels));
+  Report out = s.ok() ? s.validity.report : s.report;
+  if (graph) *graph = std::move(s.graph);
+  return out;
+}
+
 RepairResult repair_labels(const Context& ctx, std::vector<int>& labels,
                            const RepairParams& params) {
   RepairResult result;
-  Repairer{ctx, labels, params, result, {}}.run();
+  Repairer{ctx, labels, params, result, {}, std::vector<char>(labels.size(), 0), {}}.run();
   return result;
 }
 
