@@ -300,8 +300,9 @@ TEST(ProposalRepair, HandleIsCut) {
   ASSERT_TRUE(has_handle);
   const auto r = repair(*b);
   EXPECT_GT(r.fired.count("handle_cut"), 0u);
-  // Known limitation: on this synthetic labeling (a third of the surface in one chart) the cut
-  // and the merges that follow can cycle until max_rounds; real meshes are in ProposalCgal.
+  // Known limitation: the repair does not end valid here. Both ends of the one-face strip land
+  // on the same chart, whose normal is the strip's long axis, so the strip's long arcs are
+  // forced to zero length and their merges cycle with new cuts until max_rounds.
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -437,8 +438,8 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
   }
   std::printf("valid proposals %d / %d, valid polycubes %d / %d\n", valid, tried, solved, tried);
   ASSERT_GE(tried, 10);
-  // Floors at what the proposal reaches (issue 6 asks for 90 % valid proposals).
-  EXPECT_GE(valid, 0.85 * tried);
+  // Floors at what the proposal reaches (issue 6: 90 % valid proposals).
+  EXPECT_GE(valid, 0.9 * tried);
   EXPECT_GE(solved, 16);
 }
 

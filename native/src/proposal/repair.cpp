@@ -12,7 +12,8 @@
 // embeds; the smallest chart named by its errors merges and the topology is repaired again:
 //   infeasible_signs   the arcs' sign constraints contradict around a cycle
 //   polycube_defect    faces touch or cross, or an arc has zero length, after separation
-// Charts holding a handle cut never merge, so later rules cannot close the handle again.
+// Faces of a handle cut strip are never merged away nor taken by corner_split, so later rules
+// cannot close the handle again.
 #include "proposal/proposal_internal.h"
 
 #include "polycube/coloring.h"
@@ -205,7 +206,7 @@ struct Repairer {
   }
 
   // Tries every wedge with every other label of the fan; keeps the relabeling that leaves the
-  // fewest local problems (then the lowest data cost).
+  // fewest local problems (then the lowest data cost). Wedges on a handle cut stay.
   void split_corner(int v) {
     const std::vector<std::vector<int>> ws = wedges(v);
     std::set<int> fan_labels;
@@ -214,6 +215,7 @@ struct Repairer {
     int best_label = -1, best_problems = std::numeric_limits<int>::max();
     double best_cost = 0;
     for (const auto& w : ws) {
+      if (std::any_of(w.begin(), w.end(), [&](int f) { return cut_face[f]; })) continue;
       const int own = labels[w[0]];
       std::vector<int> area_faces = w;  // evaluate problems on the wedge and its edge neighbours
       for (int f : w)
