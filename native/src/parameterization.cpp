@@ -1,6 +1,7 @@
 #include "polycube/parameterization.h"
 
 #include "detail/face_polygons.h"
+#include "detail/stage_timer.h"
 #include "detail/split_chords.h"
 #include "detail/untangle.h"
 #include "detail/uv_pack.h"
@@ -9,7 +10,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -210,20 +210,6 @@ Report check_input(const Solution& s, const RowMatrixX3d& V, const RowMatrixX3i&
   return r;
 }
 
-class Clock {
- public:
-  explicit Clock(std::map<std::string, double>& out) : out_(out) {}
-  void lap(const std::string& step) {
-    const auto now = std::chrono::steady_clock::now();
-    out_[step] = std::chrono::duration<double, std::milli>(now - last_).count();
-    last_ = now;
-  }
-
- private:
-  std::map<std::string, double>& out_;
-  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
-};
-
 }  // namespace
 
 ParameterizationResult parameterize(const Solution& solution, const RowMatrixX3d& V,
@@ -231,7 +217,7 @@ ParameterizationResult parameterize(const Solution& solution, const RowMatrixX3d
   ParameterizationResult result;
   result.report = check_input(solution, V, F);
   if (!result.report.ok()) return result;
-  Clock clock(result.time_ms);
+  detail::StageTimer timer(result.time_ms);
   const LayoutGraph& graph = solution.graph;
   const Polycube& pc = solution.polycube;
   Parameterization& p = result.param;
@@ -239,14 +225,14 @@ ParameterizationResult parameterize(const Solution& solution, const RowMatrixX3d
   RowMatrixX3d boundary = RowMatrixX3d::Zero(V.rows(), 3);
   std::vector<char> on_seam(V.rows(), 0);
   place_boundary(solution, V, boundary, on_seam);
-  clock.lap("boundary");
+  timer.lap("boundary");
 
   detail::SplitMesh mesh = detail::split_chords(V, F, graph.face_patch, on_seam);
   on_seam.resize(mesh.V.rows(), 0);
   p.split_vertices = int(mesh.V.rows() - V.rows());
   p.V = RowMatrixX3d::Zero(mesh.V.rows(), 3);
   p.V.topRows(V.rows()) = boundary;
-  clock.lap("split");
+  timer.lap("split");
 
   const int np = graph.num_patches();
   std::vector<FaceFrame> frames;
@@ -266,7 +252,7 @@ ParameterizationResult parameterize(const Solution& solution, const RowMatrixX3d
     const int q = order[k];
     outcome[q] = map_patch(mesh, faces[q], on_seam, frames[q], areas[q], options, p.V);
   });
-  clock.lap("patches");
+  timer.lap("patches");
 
   p.F = std::move(mesh.F);
   p.face_patch = std::move(mesh.face_patch);
@@ -286,10 +272,10 @@ ParameterizationResult parameterize(const Solution& solution, const RowMatrixX3d
     result.report.add(std::move(e));
   }
   make_uvs(frames, options.uv.margin, p);
-  clock.lap("uv");
+  timer.lap("uv");
   count_folds(frames, areas, options.degenerate_area, p);
   distortion(p.V_mesh, p);
-  clock.lap("quality");
+  timer.lap("quality");
   return result;
 }
 

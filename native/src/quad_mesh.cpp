@@ -1,6 +1,7 @@
 #include "polycube/quad_mesh.h"
 
 #include "detail/require.h"
+#include "detail/stage_timer.h"
 #include "detail/triangle_bvh.h"
 
 #include <opensubdiv/far/primvarRefiner.h>
@@ -8,7 +9,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <memory>
 #include <unordered_map>
@@ -207,6 +207,17 @@ QuadLayout refine_layout(const QuadLayout& coarse, const IntegerPolycube& cube, 
 // Pull-back
 // ============================================================================================
 
+// Factored out of quad_mesh() for hex_mesh(), which needs the same polycube mesh.
+ParameterizationResult parameterize_on_grid(const Solution& solution, const IntegerPolycube& cube,
+                                            const RowMatrixX3d& V, const RowMatrixX3i& F,
+                                            const ParameterizationOptions& options) {
+  Solution on_grid = solution;
+  on_grid.embedding.offsets = cube.size * cube.offsets.cast<double>();
+  on_grid.polycube = cube.polycube;
+  on_grid.validity = cube.validity;
+  return parameterize(on_grid, V, F, options);
+}
+
 RowMatrixX3d pull_back(const QuadLayout& layout, const Parameterization& param) {
   const int np = param.face_patch.size() ? param.face_patch.maxCoeff() + 1 : 0;
   std::vector<std::vector<int>> triangles(np);
@@ -324,12 +335,7 @@ QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const Row
 QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const RowMatrixX3i& F,
                          const EmbeddingOptions& constraints, const QuadMeshOptions& options) {
   QuadMeshResult result;
-  auto last = std::chrono::steady_clock::now();
-  auto lap = [&](const char* step) {
-    const auto now = std::chrono::steady_clock::now();
-    result.time_ms[step] = std::chrono::duration<double, std::milli>(now - last).count();
-    last = now;
-  };
+  detail::StageTimer timer(result.time_ms);
   if (options.refine.level < 0 || options.refine.level > 8 || options.faces < 0) {
     result.report.add({ErrorCode::InvalidArgument, "level must be in 0..8 and faces >= 0", {}, {}, {}, {}, {}});
     return result;
@@ -340,25 +346,20 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
   IntegerPolycubeResult integer = integer_polycube(solution, constraints, grid);
   result.cube = std::move(integer.cube);
   result.report = std::move(integer.report);
-  lap("integer");
+  timer.lap("integer");
   if (!result.report.ok()) return result;
 
-  // The polycube mesh on the integer polycube, so that the cells' corners are points of it.
-  Solution on_grid = solution;
-  on_grid.embedding.offsets = result.cube.size * result.cube.offsets.cast<double>();
-  on_grid.polycube = result.cube.polycube;
-  on_grid.validity = result.cube.validity;
-  ParameterizationResult param = parameterize(on_grid, V, F, options.param);
-  lap("param");
+  ParameterizationResult param = parameterize_on_grid(solution, result.cube, V, F, options.param);
+  timer.lap("param");
   if (!param.report.ok()) {
     result.report = std::move(param.report);
     return result;
   }
 
   const QuadLayout coarse = quad_layout(result.cube);
-  lap("layout");
+  timer.lap("layout");
   const QuadLayout fine = refine_layout(coarse, result.cube, options.refine);
-  lap("refine");
+  timer.lap("refine");
   QuadMesh& mesh = result.mesh;
   mesh.V = pull_back(fine, param.param);
   mesh.Q = fine.Q;
@@ -366,9 +367,9 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
   mesh.node_vertex = fine.node_vertex;
   mesh.V_polycube = fine.V;
   mesh.coarse_faces = int(coarse.Q.rows());
-  lap("pull_back");
+  timer.lap("pull_back");
   result.quality = quad_quality(mesh.V, mesh.Q, V, F);
-  lap("quality");
+  timer.lap("quality");
   return result;
 }
 

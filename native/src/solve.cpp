@@ -1,24 +1,10 @@
 #include "polycube/solve.h"
 
-#include <chrono>
+#include "detail/stage_timer.h"
 
 namespace polycube {
 
 namespace {
-
-class StageTimer {
- public:
-  explicit StageTimer(std::map<std::string, double>& out) : out_(out) {}
-  void lap(const std::string& stage) {
-    const auto now = std::chrono::steady_clock::now();
-    out_[stage] = std::chrono::duration<double, std::milli>(now - last_).count();
-    last_ = now;
-  }
-
- private:
-  std::map<std::string, double>& out_;
-  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
-};
 
 // Degeneracy left after the separation rounds is reported through `validity`, not as a
 // failure: sliders and "Make valid" start from such results.
@@ -33,7 +19,7 @@ bool is_fatal(const Report& report) {
 Solution solve(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX2i& S,
                const SolveOptions& options) {
   Solution sol;
-  StageTimer timer(sol.time_ms);
+  detail::StageTimer timer(sol.time_ms);
   LayoutGraphResult graph = build_layout_graph(V, F, S, options.graph);
   timer.lap("layout_graph");
   sol.graph = std::move(graph.graph);
