@@ -205,6 +205,24 @@ TEST(PolycubeValidity, CollapsedBoxHasZeroArcs) {
   EXPECT_FALSE(err->edges.empty());
 }
 
+// An arc at exactly the minimum length (as the QP leaves active constraints), up to round-off,
+// is valid; one a hair shorter than the tolerance is not.
+TEST(PolycubeValidity, ArcAtTheMinimumLengthIsValid) {
+  const RandomPolycube box = testing::box();
+  const LayoutGraph g = build_layout_graph(box.V, box.F, box.seams).graph;
+  const Embedding em = embed(g, color_arcs(g, box.V, box.F).coloring, box.V, box.F).embedding;
+  Eigen::VectorXd o = em.offsets;
+  int p = 0, q = 1;
+  while (em.space.patch_axis[q] != em.space.patch_axis[p]) ++q;
+  const double eps = 0.01;
+  o[q] = o[p] + eps * (1 - 1e-13) * (o[q] > o[p] ? 1 : -1);
+  EXPECT_TRUE(check_validity(g, em.space, o, {eps}).valid);
+  o[q] = o[p] + eps * (1 - 1e-6) * (o[q] > o[p] ? 1 : -1);
+  const Validity v = check_validity(g, em.space, o, {eps});
+  EXPECT_FALSE(v.valid);
+  EXPECT_EQ(v.zero_arcs.size(), 4u);
+}
+
 TEST(PolycubeValidity, PillarThroughTheBottomPenetrates) {
   const Plate pl = plate();
   const ShapeSpace& s = pl.e.embedding.space;

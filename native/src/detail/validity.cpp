@@ -286,8 +286,11 @@ ValidityDetail check_validity_detail(const LayoutGraph& graph, const ShapeSpace&
   Validity& v = out.validity;
   const RowMatrixX3d nodes = space.evaluate_offsets(offsets);
   const Eigen::VectorXd lengths = space.arc_lengths(graph, offsets);
+  // The embedding puts active constraints exactly at min_length; round-off must not make
+  // them count as too short (nor coplanar faces at that distance as touching).
+  const double too_short = options.min_length * (1 - 1e-9);
   for (int a = 0; a < graph.num_arcs(); ++a)
-    if (std::abs(lengths[a]) < options.min_length) {
+    if (std::abs(lengths[a]) < too_short) {
       v.zero_arcs.push_back(a);
       report_zero_arc(graph, a, lengths[a], options.min_length, v.report);
     }
@@ -324,7 +327,7 @@ ValidityDetail check_validity_detail(const LayoutGraph& graph, const ShapeSpace&
     const FaceGeometry &fp = faces[p], &fq = faces[q];
     const bool touch =
         fp.axis == fq.axis
-            ? std::abs(offsets[p] - offsets[q]) < options.min_length && parallel_touch(fp, fq)
+            ? std::abs(offsets[p] - offsets[q]) < too_short && parallel_touch(fp, fq)
             : perpendicular_touch(graph, nodes, fp, fq, offsets[p], offsets[q], sections);
     if (!touch) continue;
     v.touching_faces.emplace_back(p, q);
