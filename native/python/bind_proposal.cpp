@@ -38,6 +38,8 @@ py::dict propose(const py::object& V, const py::object& F, const py::object& loc
   d["time_ms"] = p.time_ms;
   d["valid"] = p.valid;
   d["errors"] = error_list(p.report);
+  d["embeds"] = p.embeds;
+  d["embedding_errors"] = error_list(p.embedding_report);
   return d;
 }
 

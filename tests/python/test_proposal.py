@@ -40,6 +40,8 @@ def test_result_shapes_and_types():
     assert p["errors"] == [] and p["valid"]
     v = polycube.validate(r["V"], r["F"], p["seams"])
     assert v["ok"] and v["patches"] == p["charts"]
+    assert p["embeds"] and p["embedding_errors"] == []
+    assert polycube.solve(r["V"], r["F"], p["seams"]).valid
 
 
 def test_locked_seams_are_kept():
