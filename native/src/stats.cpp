@@ -32,9 +32,17 @@ Json solution_stats(const Solution& s) {
   j["permutation"] = e.permutation;
   j["separations_added"] = int(e.separations_added.size());
   j["qp_rounds"] = e.rounds;
-  int curvature = 0;
-  for (int c : s.polycube.curvature) curvature += c;
+  // Sec. 3.2: corner curvatures of +-pi/2 sum to 2 pi (2 - 2g) and agree with the ones the
+  // graph determines.
+  int curvature = 0, mismatched = 0;
+  for (size_t n = 0; n < s.polycube.curvature.size(); ++n) {
+    curvature += s.polycube.curvature[n];
+    const int fixed = s.polycube.predetermined[n];
+    mismatched += fixed != 0 && fixed != s.polycube.curvature[n];
+  }
   j["curvature_sum_half_pi"] = curvature;
+  j["gauss_bonnet"] = curvature == 4 * (2 - 2 * s.graph.genus);
+  j["predetermined_curvature_mismatches"] = mismatched;
   j["zero_arcs"] = s.validity.zero_arcs;
   j["touching_faces"] = s.validity.touching_faces;
   return j;

@@ -48,6 +48,8 @@ def test_solve_writes_polycube_in_mesh_frame(cli, tmp_path):
                 "valid", "rotation", "scale", "translation", "errors", "time_ms"):
         assert key in j
     assert j["valid"]
+    assert j["gauss_bonnet"] and j["curvature_sum_half_pi"] == 4 * (2 - 2 * r["genus"])
+    assert j["predetermined_curvature_mismatches"] == 0
     V, polys, lines = read_obj(tmp_path / "cube.obj")
     assert len(V) == r["nodes"] and len(lines) == r["arcs"]
     R, s, t = np.array(j["rotation"]), j["scale"], np.array(j["translation"])
