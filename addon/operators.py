@@ -21,6 +21,8 @@ AXIS_NAMES = "XYZ"
 AXIS_COLORS = ((0.80, 0.14, 0.12, 1.0), (0.18, 0.62, 0.20, 1.0), (0.15, 0.32, 0.85, 1.0))
 INVALID_COLOR = (1.0, 0.80, 0.05, 1.0)
 INVALID_MATERIAL = 3
+NO_GRAPH = "No graph edges: mark the layout graph as seams first"
+MAX_QUADS = 2_000_000   # Quad Mesh refuses sizes that would make more
 
 # Solutions of the core, keyed by the solve key stored on the source (not saved in the .blend;
 # rebuilt by re-solving with the stored inputs when first needed).
@@ -114,9 +116,9 @@ def _solve_key(state):
     return hashlib.sha1(json.dumps(inputs, sort_keys=True).encode()).hexdigest()
 
 
-def _solve(data, state, target_offsets=None, refit=False):
-    """Call polycube.solve with the inputs in `state` (frame/permutation fixed unless refit)."""
-    pc = native.module()
+def _solve_kwargs(state, target_offsets=None, refit=False):
+    """Keywords of polycube.solve (and of the meshers, which solve first) for the inputs in
+    `state`: energy, constraints, and the frame / permutation fixed unless refit."""
     kwargs = dict(energy=state["energy"], min_length=state["min_length"],
                   lengths=[(int(a), float(l)) for a, l in state["lengths"]],
                   separations=[(int(i), int(j), float(lo)) for i, j, lo in state["separations"]])
@@ -129,7 +131,13 @@ def _solve(data, state, target_offsets=None, refit=False):
                       fit_rotation=False, try_permutations=False)
     if target_offsets is not None:
         kwargs["target_offsets"] = np.asarray(target_offsets, dtype=np.float64)
-    return pc.solve(data["V"], data["F"], data["seams"], **kwargs)
+    return kwargs
+
+
+def _solve(data, state, target_offsets=None, refit=False):
+    """Call polycube.solve with the inputs in `state` (frame/permutation fixed unless refit)."""
+    return native.module().solve(data["V"], data["F"], data["seams"],
+                                 **_solve_kwargs(state, target_offsets, refit))
 
 
 def _entry_of(solution, min_length):
@@ -322,12 +330,19 @@ def apply_coefficients(src):
     return True
 
 
+def mark_outputs_stale(settings):
+    """The polycube changed: the meshes made from it are out of date."""
+    if settings.mesh_object is not None:
+        settings.mesh_stale = True
+    if settings.quad_object is not None:
+        settings.quad_stale = True
+
+
 def on_coefficient_changed(src):
     """Update callback of a slider (src is the coefficient's owner object)."""
     if _suspend_updates or src is None:
         return
-    if src.polycube.mesh_object is not None:
-        src.polycube.mesh_stale = True
+    mark_outputs_stale(src.polycube)
     try:
         apply_coefficients(src)
     except Exception as exc:  # noqa: BLE001  (an update callback must never raise)
@@ -378,8 +393,7 @@ def _store_solution(src, entry, state, data):
     finally:
         _suspend_updates -= 1
     settings.active_coefficient = 0
-    if settings.mesh_object is not None:
-        settings.mesh_stale = True
+    mark_outputs_stale(settings)
     write_polycube_object(src, entry, state["frame"])
     apply_coefficients(src)
 
@@ -410,6 +424,21 @@ class _PolycubeOperator:
         """(source object, error message)."""
         obj = source_of(context.active_object)
         return obj, object_problem(obj)
+
+    def source_data(self, context):
+        """(source, data, warnings, failed): the prologue of the operators that read the
+        source mesh: resolve the source, check the native module, read the mesh (Edit Mode
+        synced). `failed` is None, or the {'CANCELLED'} set after reporting why."""
+        obj, problem = self.source(context)
+        if problem:
+            return obj, None, [], self.fail(problem)
+        problem = native_problem()
+        if problem:
+            return obj, None, [], self.fail(problem, obj.polycube)
+        data, warnings, problem = read_source_checked(obj)
+        if problem:
+            return obj, None, warnings, self.fail(problem, obj.polycube)
+        return obj, data, warnings, None
 
 
 class POLYCUBE_OT_mark_graph(_PolycubeOperator, bpy.types.Operator):
@@ -457,16 +486,9 @@ class POLYCUBE_OT_validate(_PolycubeOperator, bpy.types.Operator):
     bl_label = "Validate"
 
     def run(self, context):
-        obj, problem = self.source(context)
-        if problem:
-            return self.fail(problem)
-        settings = obj.polycube
-        problem = native_problem()
-        if problem:
-            return self.fail(problem, settings)
-        data, warnings, problem = read_source_checked(obj)
-        if problem:
-            return self.fail(problem, settings)
+        obj, data, warnings, failed = self.source_data(context)
+        if failed:
+            return failed
         for w in warnings:
             self.report({'WARNING'}, w)
         return validate_source(self, obj, data, warnings)
@@ -479,8 +501,7 @@ def validate_source(op, obj, data, warnings, prefix=""):
     if len(data["seams"]) == 0:
         settings.validated, settings.graph_ok = True, False
         store_problems(settings, [], 0, data)
-        return op.fail(prefix + "No graph edges: mark the layout graph as seams first",
-                       settings)
+        return op.fail(prefix + NO_GRAPH, settings)
     pc = native.module()
     try:
         res = pc.validate(data["V"], data["F"], data["seams"])
@@ -579,18 +600,12 @@ class POLYCUBE_OT_generate(_PolycubeOperator, bpy.types.Operator):
                         "instead of keeping the frame of the last Generate", default=False)
 
     def run(self, context):
-        obj, problem = self.source(context)
-        if problem:
-            return self.fail(problem)
+        obj, data, warnings, failed = self.source_data(context)
+        if failed:
+            return failed
         settings = obj.polycube
-        problem = native_problem()
-        if problem:
-            return self.fail(problem, settings)
-        data, warnings, problem = read_source_checked(obj)
-        if problem:
-            return self.fail(problem, settings)
         if len(data["seams"]) == 0:
-            return self.fail("No graph edges: mark the layout graph as seams first", settings)
+            return self.fail(NO_GRAPH, settings)
         pcobj = settings.polycube_object
         if pcobj is not None and pcobj.mode == 'EDIT':
             if context.view_layer.objects.active is not pcobj:
@@ -959,13 +974,10 @@ class POLYCUBE_OT_parameterize(_PolycubeOperator, bpy.types.Operator):
     bl_label = "Parameterize"
 
     def run(self, context):
-        obj, problem = self.source(context)
-        if problem:
-            return self.fail(problem)
+        obj, data, warnings, failed = self.source_data(context)
+        if failed:
+            return failed
         settings = obj.polycube
-        problem = native_problem()
-        if problem:
-            return self.fail(problem, settings)
         pcobj = settings.polycube_object
         if pcobj is None or pcobj.type != 'MESH' or load_state(settings) is None:
             return self.fail("No polycube yet: click Generate Polycube first", settings)
@@ -973,9 +985,6 @@ class POLYCUBE_OT_parameterize(_PolycubeOperator, bpy.types.Operator):
         if mobj is not None and mobj.mode == 'EDIT':
             return self.fail("Leave Edit Mode of '%s' before parameterizing" % mobj.name,
                              settings)
-        data, warnings, problem = read_source_checked(obj)
-        if problem:
-            return self.fail(problem, settings)
         state = load_state(settings)
         if mesh_io.fingerprint(data) != state.get("fingerprint"):
             return self.fail("Mesh '%s' changed since the last Generate: click Generate "
@@ -1024,6 +1033,234 @@ class POLYCUBE_OT_parameterize(_PolycubeOperator, bpy.types.Operator):
 
 
 # ---------------------------------------------------------------------------------------------
+# Meshes from the polycube (Quad Mesh)
+
+# Codes of the core that are not about the graph itself (the graph may be fine).
+_NON_GRAPH_CODES = {"infeasible_constraints", "zero_length_arc", "self_intersection",
+                    "invalid_argument"}
+
+
+def mesher_inputs(src, data):
+    """(solve keywords, message): the inputs Generate used, so that the meshers see the polycube
+    the user sees: frame, permutation and energy of the last Generate, and its offsets at the
+    slider values as targets. Without a Generate, the panel's settings (fitted afresh).
+    Keywords are None when the stored polycube cannot be used (message says why).
+
+    The constraints reach the meshers through those targets (the constrained solution's
+    offsets, which the target fit reproduces), not as `lengths` / `separations` keywords:
+    quad_mesh's binding reads those keywords with the GIL released and crashes."""
+    settings = src.polycube
+    state = load_state(settings)
+    if state is None:
+        if len(settings.constraints):
+            return None, ("%d constraint(s) not applied yet: click Generate Polycube first"
+                          % len(settings.constraints))
+        state = {"energy": settings.energy_kind, "min_length": float(settings.min_length),
+                 "lengths": [], "separations": []}
+        return _mesher_kwargs(state, None, refit=True), ""
+    if mesh_io.fingerprint(data) != state.get("fingerprint"):
+        return None, ("Mesh '%s' changed since the last Generate: click Generate Polycube "
+                      "first" % src.name)
+    if not settings.slider_valid:
+        return None, ("The polycube is not valid (the sliders left the valid region): click "
+                      "Make Valid or Reset first")
+    targets = state.get("target_offsets")
+    c = coefficient_values(settings)
+    if (len(c) and np.any(c)) or state["lengths"] or state["separations"]:
+        entry, msg = get_solution(src)
+        if entry is None:
+            return None, msg
+        targets = np.asarray(entry["solution"].offsets_for(c), dtype=np.float64)
+    return _mesher_kwargs(state, targets), ""
+
+
+def _mesher_kwargs(state, targets, refit=False):
+    kwargs = _solve_kwargs(state, target_offsets=targets, refit=refit)
+    if targets is not None:   # the targets carry the constraints (see mesher_inputs)
+        kwargs.pop("lengths")
+        kwargs.pop("separations")
+    for key in ("lengths", "separations"):
+        if not kwargs.get(key, True):
+            kwargs.pop(key)
+    return kwargs
+
+
+def mesher_failure(op, src, exc, data, what):
+    """Report a PolycubeError / ValueError of a mesher: problems stored on the source (graph
+    errors also mark the graph invalid, for the Layout Graph panel)."""
+    settings = src.polycube
+    code = getattr(exc, "code", "")
+    errors = list(getattr(exc, "errors", []))
+    if not code:   # ValueError: a bad option, checked before the core runs
+        return op.fail("Cannot build the %s: %s" % (what, exc), settings)
+    store_problems(settings, errors, getattr(exc, "omitted", 0), data)
+    if code not in _NON_GRAPH_CODES:
+        settings.validated, settings.graph_ok = True, False
+        n = len(settings.problems) + settings.problems_omitted
+        return op.fail("Cannot build the %s: invalid graph, %d problem(s), first: %s [%s]" % (
+            what, n, _message_of(exc), code), settings)
+    hint = ""
+    if code == "infeasible_constraints":
+        hint = (" (a cell larger than the shortest polycube edge cannot keep the constraints: "
+                "use a smaller cell size or more faces)")
+    return op.fail("Cannot build the %s: %s [%s]%s" % (what, _message_of(exc), code, hint),
+                   settings)
+
+
+def output_object(src, current, name):
+    """The object to (re)use for a mesher output: `current` (the pointer on the source), else
+    an existing mesh object called `name`, else None (create one)."""
+    if current is not None and current.type == 'MESH':
+        return current
+    obj = bpy.data.objects.get(name)
+    return obj if obj is not None and obj.type == 'MESH' else None
+
+
+def replace_mesh(src, obj, name, mesh):
+    """Give `mesh` to `obj` (created when None) in the source's space and collections; the old
+    mesh is removed when nothing else uses it."""
+    old = None
+    if obj is None:
+        obj = bpy.data.objects.new(name, mesh)
+        obj.show_wire = True      # it lies on the source's surface: show its edges
+    else:
+        old = obj.data
+        obj.data = mesh
+    if old is not None and old.users == 0:
+        bpy.data.meshes.remove(old)
+        mesh.name = name
+    for coll in src.users_collection:
+        if obj.name not in coll.objects:
+            coll.objects.link(obj)
+    obj.matrix_world = src.matrix_world.copy()
+    obj.polycube.source_object = src
+    return obj
+
+
+def write_quad_object(src, res):
+    """Create or replace `<source>_quads` from a quad_mesh result: the quads in the source's
+    local space, a patch and an axis colour per face, the polycube corners as a point attribute
+    `corner` (node index, -1 elsewhere)."""
+    settings = src.polycube
+    name = "%s_quads" % src.name
+    V = np.asarray(res["V"], dtype=np.float64).reshape(-1, 3)
+    Q = np.asarray(res["Q"], dtype=np.int32).reshape(-1, 4)
+    face_patch = np.asarray(res["face_patch"], dtype=np.int64).ravel()
+    mesh = bpy.data.meshes.new(name)
+    mesh_io.build_loop_mesh(mesh, V, Q.ravel(), np.full(len(Q), 4, dtype=np.int32), flat=False)
+    mesh_io.set_int_attribute(mesh, "patch", 'FACE', face_patch)
+    corner = np.full(len(V), -1, dtype=np.int32)
+    nv = np.asarray(res["node_vertex"], dtype=np.int64).ravel()
+    corner[nv[(nv >= 0) & (nv < len(V))]] = np.flatnonzero((nv >= 0) & (nv < len(V)))
+    mesh_io.set_int_attribute(mesh, "corner", 'POINT', corner)
+    patch_axis = np.asarray(res["solution"].patch_axis, dtype=np.int64)
+    axis = patch_axis[face_patch] if len(face_patch) else face_patch
+    mesh_io.set_face_color_attribute(mesh, "axis_color",
+                                     np.asarray(AXIS_COLORS, dtype=np.float32)[axis])
+    for m in _polycube_materials():
+        mesh.materials.append(m)
+    mesh_io.set_material_indices(mesh, axis)
+    obj = replace_mesh(src, output_object(src, settings.quad_object, name), name, mesh)
+    settings.quad_object = obj
+    return obj
+
+
+def store_quad_quality(settings, res):
+    settings.quad_faces = int(res["faces"])
+    settings.quad_vertices = int(res["vertices"])
+    settings.quad_coarse_faces = int(res["coarse_faces"])
+    settings.quad_irregular = int(res["irregular"])
+    settings.quad_min_scaled_jacobian = float(res["min_scaled_jacobian"])
+    settings.quad_mean_scaled_jacobian = float(res["mean_scaled_jacobian"])
+    settings.quad_hausdorff = float(res["hausdorff"])
+    settings.quad_cell = float(res["size"])
+    settings.quad_time_ms = float(res["time_ms"]["total"])
+
+
+class POLYCUBE_OT_quad_mesh(_PolycubeOperator, bpy.types.Operator):
+    """Quad mesh of the source through its polycube (unit cells refined with OpenSubdiv and
+    pulled back onto the surface): create or update <source>_quads"""
+    bl_idname = "polycube.quad_mesh"
+    bl_label = "Quad Mesh"
+
+    def run(self, context):
+        obj, data, warnings, failed = self.source_data(context)
+        if failed:
+            return failed
+        settings = obj.polycube
+        if len(data["seams"]) == 0:
+            return self.fail(NO_GRAPH, settings)
+        qobj = settings.quad_object
+        if qobj is not None and qobj.mode == 'EDIT':
+            return self.fail("Leave Edit Mode of '%s' before quad meshing" % qobj.name,
+                             settings)
+        kwargs, msg = mesher_inputs(obj, data)
+        if kwargs is None:
+            return self.fail(msg, settings)
+        level = int(settings.quad_level)
+        if settings.quad_sizing == 'FACES':
+            kwargs["faces"] = int(settings.quad_target_faces)
+            estimate = float(settings.quad_target_faces)
+        else:
+            kwargs["size"] = float(settings.quad_cell_size)
+            # Unit cells cover about the surface (local units: bbox diagonal 1).
+            d = mesh_io.bbox_diagonal(data["V"])
+            estimate = (mesh_io.surface_area(obj.data) / max(d * d, 1e-300)
+                        / kwargs["size"] ** 2 * 4.0 ** level)
+        if estimate > MAX_QUADS:
+            return self.fail("About %.3g quads would be made (at most %d): use a larger cell "
+                             "size, fewer faces or fewer subdivisions" % (estimate, MAX_QUADS),
+                             settings)
+        pc = native.module()
+        try:
+            res = pc.quad_mesh(data["V"], data["F"], data["seams"],
+                               level=level,
+                               scheme=settings.quad_scheme, **kwargs)
+        except (pc.PolycubeError, ValueError) as exc:
+            return mesher_failure(self, obj, exc, data, "quad mesh")
+        qobj = write_quad_object(obj, res)
+        store_stats(settings, res["solution"])
+        settings.validated, settings.graph_ok = True, True
+        store_quad_quality(settings, res)
+        settings.quad_stale = False
+        settings.problems.clear()
+        settings.status = (
+            "Quad mesh '%s': %d quads (%d cells, level %d), %d irregular vertices, scaled "
+            "Jacobian %.3f min / %.3f mean, Hausdorff %.3g (%.0f ms)" % (
+                qobj.name, settings.quad_faces, settings.quad_coarse_faces, settings.quad_level,
+                settings.quad_irregular, settings.quad_min_scaled_jacobian,
+                settings.quad_mean_scaled_jacobian, settings.quad_hausdorff,
+                settings.quad_time_ms))
+        notes = list(warnings) + coarse_cell_notes(settings, res)
+        if notes:
+            settings.status += " (" + "; ".join(notes) + ")"
+        for n in notes:
+            self.report({'WARNING'}, n)
+        self.report({'INFO'}, settings.status)
+        return {'FINISHED'}
+
+
+def coarse_cell_notes(settings, res):
+    """Warnings when the cells are too coarse for the polycube: every arc keeps at least one
+    cell, so arcs shorter than a cell are stretched, and the quads may fold."""
+    sol = res["solution"]
+    lengths = np.abs(np.asarray(sol.arc_lengths_for(np.zeros(int(sol.dimension))),
+                                dtype=np.float64))
+    shortest = float(lengths.min()) if len(lengths) else 0.0
+    cell = float(res["size"])
+    notes = []
+    if settings.quad_min_scaled_jacobian <= 0:
+        notes.append("some quads are folded (min scaled Jacobian %.3f)"
+                     % settings.quad_min_scaled_jacobian)
+    if shortest > 0 and cell > shortest:
+        notes.append("the cell (%.4g) is longer than the shortest polycube edge (%.4g), which "
+                     "was stretched to one cell" % (cell, shortest))
+    if notes:
+        notes[-1] += ": use a smaller cell size or more faces"
+    return notes
+
+
+# ---------------------------------------------------------------------------------------------
 # Automatic layout graph (Propose Seams)
 
 class POLYCUBE_OT_propose_seams(_PolycubeOperator, bpy.types.Operator):
@@ -1033,16 +1270,10 @@ class POLYCUBE_OT_propose_seams(_PolycubeOperator, bpy.types.Operator):
     bl_label = "Propose Seams"
 
     def run(self, context):
-        obj, problem = self.source(context)
-        if problem:
-            return self.fail(problem)
+        obj, data, warnings, failed = self.source_data(context)
+        if failed:
+            return failed
         settings = obj.polycube
-        problem = native_problem()
-        if problem:
-            return self.fail(problem, settings)
-        data, warnings, problem = read_source_checked(obj)
-        if problem:
-            return self.fail(problem, settings)
         for w in warnings:
             self.report({'WARNING'}, w)
         replace = bool(settings.proposal_replace)
@@ -1093,7 +1324,7 @@ _classes = (POLYCUBE_OT_mark_graph, POLYCUBE_OT_clear_graph, POLYCUBE_OT_validat
             POLYCUBE_OT_select_problem, POLYCUBE_OT_generate, POLYCUBE_OT_reset_sliders,
             POLYCUBE_OT_make_valid, POLYCUBE_OT_constraint_length, POLYCUBE_OT_keep_apart,
             POLYCUBE_OT_constraint_clear, POLYCUBE_OT_parameterize,
-            POLYCUBE_OT_propose_seams)
+            POLYCUBE_OT_propose_seams, POLYCUBE_OT_quad_mesh)
 
 
 def register():

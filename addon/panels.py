@@ -235,9 +235,49 @@ class POLYCUBE_PT_mesh(_PolycubePanel, bpy.types.Panel):
                                                            s.mesh_area_ratio_max))
 
 
+class POLYCUBE_PT_quads(_PolycubePanel, bpy.types.Panel):
+    bl_idname = "POLYCUBE_PT_quads"
+    bl_parent_id = "POLYCUBE_PT_main"
+    bl_label = "Quad Mesh"
+
+    @classmethod
+    def poll(cls, context):
+        obj = _source(context)
+        return obj is not None and obj.type == 'MESH'
+
+    def draw(self, context):
+        layout = self.layout
+        s = _source(context).polycube
+        layout.row().prop(s, "quad_sizing", expand=True)
+        col = layout.column(align=True)
+        if s.quad_sizing == 'FACES':
+            col.prop(s, "quad_target_faces")
+        else:
+            col.prop(s, "quad_cell_size")
+        col.prop(s, "quad_level")
+        col.prop(s, "quad_scheme", text="")
+        layout.operator("polycube.quad_mesh", icon='MESH_GRID')
+        q = s.quad_object
+        if q is None or q.type != 'MESH':
+            return
+        col = layout.column(align=True)
+        col.prop(s, "quad_object", text="Object")
+        if s.quad_stale:
+            layout.label(text="The polycube changed: Quad Mesh again", icon='INFO')
+        col = layout.column(align=True)
+        col.label(text="Faces %d (%d cells)   Vertices %d" % (s.quad_faces, s.quad_coarse_faces,
+                                                             s.quad_vertices))
+        col.label(text="Irregular vertices %d" % s.quad_irregular)
+        col.label(text="Scaled Jacobian %.3f min, %.3f mean" % (s.quad_min_scaled_jacobian,
+                                                               s.quad_mean_scaled_jacobian),
+                  icon='CHECKMARK' if s.quad_min_scaled_jacobian > 0 else 'ERROR')
+        col.label(text="Hausdorff %.2e (of the diagonal)" % s.quad_hausdorff)
+        col.label(text="Cell %.4g   Time %.0f ms" % (s.quad_cell, s.quad_time_ms))
+
+
 _classes = (POLYCUBE_UL_problems, POLYCUBE_UL_coefficients, POLYCUBE_UL_constraints,
             POLYCUBE_PT_main, POLYCUBE_PT_graph, POLYCUBE_PT_generate, POLYCUBE_PT_shape_space,
-            POLYCUBE_PT_constraints, POLYCUBE_PT_mesh)
+            POLYCUBE_PT_constraints, POLYCUBE_PT_mesh, POLYCUBE_PT_quads)
 
 
 def register():

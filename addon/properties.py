@@ -57,6 +57,17 @@ ENERGIES = [
 ]
 
 
+QUAD_SIZINGS = [
+    ("SIZE", "Cell size", "Edge length of the integer polycube's unit cells"),
+    ("FACES", "Face count", "About this many quads after subdivision"),
+]
+
+QUAD_SCHEMES = [
+    ("bilinear", "Bilinear", "Subdivided points stay on their cells' faces"),
+    ("catmark", "Catmull-Clark", "Smooth subdivision; the polycube's edges stay sharp creases"),
+]
+
+
 class PolycubeSettings(bpy.types.PropertyGroup):
     # Graph statistics (from Validate or Generate).
     nodes: IntProperty(name="Nodes", default=0)
@@ -118,6 +129,36 @@ class PolycubeSettings(bpy.types.PropertyGroup):
     proposal_replace: BoolProperty(name="Replace existing seams", description="Discard the "
                                    "seams already marked; off: they are kept and the proposal "
                                    "builds around them", default=False)
+
+    # Options of Quad Mesh.
+    quad_sizing: EnumProperty(name="Sizing", items=QUAD_SIZINGS, default="SIZE")
+    quad_cell_size: FloatProperty(name="Cell size", description="Unit cell of the integer "
+                                  "polycube, as a fraction of the bounding-box diagonal; no "
+                                  "larger than the shortest polycube edge",
+                                  default=0.05, min=1e-4, soft_max=0.5, precision=4)
+    quad_target_faces: IntProperty(name="Faces", description="Target number of quads after "
+                                   "subdivision", default=4000, min=6, soft_max=200000)
+    quad_level: IntProperty(name="Subdivisions", description="Uniform OpenSubdiv levels: "
+                            "4^level quads per cell", default=1, min=0, max=8, soft_max=4)
+    quad_scheme: EnumProperty(name="Scheme", items=QUAD_SCHEMES, default="bilinear")
+
+    # Quad mesh: figures of the last Quad Mesh.
+    quad_faces: IntProperty(name="Faces", default=0)
+    quad_vertices: IntProperty(name="Vertices", default=0)
+    quad_coarse_faces: IntProperty(name="Coarse faces", description="Unit cells (quads "
+                                   "before subdivision)", default=0)
+    quad_irregular: IntProperty(name="Irregular vertices", description="Vertices of valence "
+                                "other than 4 (the polycube's corners)", default=0)
+    quad_min_scaled_jacobian: FloatProperty(name="Min scaled Jacobian", default=0.0)
+    quad_mean_scaled_jacobian: FloatProperty(name="Mean scaled Jacobian", default=0.0)
+    quad_hausdorff: FloatProperty(name="Hausdorff", description="Two-sided Hausdorff distance "
+                                  "to the source, relative to its bounding-box diagonal",
+                                  default=0.0, precision=5)
+    quad_cell: FloatProperty(name="Cell", description="Cell size used (local units)",
+                             default=0.0, precision=5)
+    quad_time_ms: FloatProperty(name="Time (ms)", default=0.0)
+    quad_stale: BoolProperty(name="Quad mesh out of date", description="The polycube changed "
+                             "since the last Quad Mesh", default=False)
 
     # Live slider state.
     slider_valid: BoolProperty(name="Sliders valid", default=True)

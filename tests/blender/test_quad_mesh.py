@@ -1,0 +1,389 @@
+# Quad Mesh: the object <source>_quads (all quads, closed, Euler characteristic 2 - 2g, on the
+# source's surface, irregular vertices exactly at the polycube's corners), subdivision levels
+# and schemes, sizing by cell or face count, the figures on Object.polycube and in the panel,
+# replacement without orphans, persistence and failure modes.
+
+import bpy
+import numpy as np
+import pytest
+from mathutils import Vector
+from mathutils.bvhtree import BVHTree
+
+from conftest import enable_addon
+from helpers import from_generator, int_attribute, positions, run, select_only, world_positions
+from test_generate import diag
+from test_panels import draw_all
+
+
+def quad_meshed(pc, genus=1, seed=21, generate=True, **kw):
+    kw.setdefault("target_triangles", 3000)
+    src, truth = from_generator(pc, genus=genus, seed=seed, **kw)
+    if generate:
+        res, msg = run(bpy.ops.polycube.generate)
+        assert res == {'FINISHED'}, msg
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'FINISHED'}, msg
+    return src, truth, src.polycube.quad_object
+
+
+def quads(me):
+    """#Q by 4 vertex ids; asserts every polygon is a quad."""
+    sizes = np.empty(len(me.polygons), dtype=np.int64)
+    me.polygons.foreach_get("loop_total", sizes)
+    assert len(sizes) and (sizes == 4).all(), np.unique(sizes)
+    loops = np.empty(len(me.loops), dtype=np.int64)
+    me.loops.foreach_get("vertex_index", loops)
+    return loops.reshape(-1, 4)
+
+
+def edge_face_counts(me):
+    """Number of faces around each edge of the mesh."""
+    edge_of_loop = np.empty(len(me.loops), dtype=np.int64)
+    me.loops.foreach_get("edge_index", edge_of_loop)
+    return np.bincount(edge_of_loop, minlength=len(me.edges))
+
+
+def valences(me):
+    e = np.empty(len(me.edges) * 2, dtype=np.int64)
+    me.edges.foreach_get("vertices", e)
+    return np.bincount(e, minlength=len(me.vertices))
+
+
+def check_quad_mesh(src, truth, qobj):
+    """Invariants every quad mesh of a polycube has."""
+    s = src.polycube
+    me = qobj.data
+    assert qobj.name == src.name + "_quads" and qobj.polycube.source_object == src
+    assert set(qobj.users_collection) == set(src.users_collection)
+    assert np.allclose(np.array(qobj.matrix_world), np.array(src.matrix_world))
+    Q = quads(me)
+    assert (edge_face_counts(me) == 2).all()              # closed and manifold
+    assert len(me.vertices) - len(me.edges) + len(me.polygons) == 2 - 2 * truth["genus"]
+    assert len(np.unique(Q)) == len(me.vertices)          # no loose vertices
+    # Irregular vertices: exactly the polycube's corners (valence 3, 5, 7 or 9).
+    val = valences(me)
+    corner = int_attribute(me, "corner")
+    assert int((val != 4).sum()) == truth["nodes"] == s.nodes
+    assert set(np.flatnonzero(val != 4).tolist()) == set(np.flatnonzero(corner >= 0).tolist())
+    assert sorted(corner[corner >= 0].tolist()) == list(range(truth["nodes"]))
+    # Each face names its polycube face (patch).
+    assert set(int_attribute(me, "patch").tolist()) == set(range(truth["patches"]))
+    # Figures on Object.polycube.
+    assert s.quad_faces == len(me.polygons) and s.quad_vertices == len(me.vertices)
+    assert s.quad_irregular == truth["nodes"]
+    assert 0 < s.quad_min_scaled_jacobian <= s.quad_mean_scaled_jacobian <= 1 + 1e-9
+    assert 0 <= s.quad_hausdorff < 0.05
+    assert s.quad_coarse_faces > 0 and s.quad_cell > 0 and s.quad_time_ms > 0
+    assert not s.quad_stale
+    assert "Quad mesh '%s'" % qobj.name in s.status
+    return Q
+
+
+def surface_distance(src, qobj):
+    """Largest distance of a quad vertex to the source's triangles (world space), and the
+    source's bounding-box diagonal."""
+    W = world_positions(src)
+    src.data.calc_loop_triangles()
+    tris = np.empty(len(src.data.loop_triangles) * 3, dtype=np.int64)
+    src.data.loop_triangles.foreach_get("vertices", tris)
+    tree = BVHTree.FromPolygons(W.tolist(), tris.reshape(-1, 3).tolist())
+    d = 0.0
+    for p in world_positions(qobj):
+        hit = tree.find_nearest(Vector(p))
+        assert hit[0] is not None
+        d = max(d, hit[3])
+    return d, diag(W)
+
+
+@pytest.mark.parametrize("genus", [0, 1, 2])
+def test_quad_mesh_object(fresh, pc, genus):
+    src, truth, qobj = quad_meshed(pc, genus=genus, seed=21 + genus)
+    Q = check_quad_mesh(src, truth, qobj)
+    d, D = surface_distance(src, qobj)
+    assert d < 1e-4 * D
+    # The core's two-sided figure agrees (quads back to the source and vice versa).
+    q = pc.quad_quality(positions(qobj), Q, positions(src), truth["F"])
+    assert q["faces"] == len(Q) and q["irregular"] == truth["nodes"]
+    assert abs(q["hausdorff"] - src.polycube.quad_hausdorff) < 1e-6
+    assert q["euler"] == 2 - 2 * truth["genus"]
+
+
+def test_levels_multiply_faces_by_four(fresh, pc):
+    src, truth, qobj = quad_meshed(pc, genus=1, seed=33)
+    s = src.polycube
+    s.quad_cell_size = 0.08
+    counts = {}
+    for level in (0, 1, 2):
+        s.quad_level = level
+        res, msg = run(bpy.ops.polycube.quad_mesh)
+        assert res == {'FINISHED'}, msg
+        assert s.quad_object == qobj
+        check_quad_mesh(src, truth, qobj)
+        counts[level] = (s.quad_coarse_faces, len(qobj.data.polygons))
+    coarse = counts[0][0]
+    for level, (c, n) in counts.items():
+        assert c == coarse and n == 4 ** level * coarse
+    assert counts[0][1] == coarse
+
+
+def test_catmull_clark_and_moved_source(fresh, pc):
+    src, truth = from_generator(pc, genus=1, seed=34, target_triangles=3000, smooth=0.3,
+                                noise=0.05)
+    src.location = (0.3, -1.2, 2.0)
+    src.rotation_euler = (0.3, 0.2, -0.7)
+    src.scale = (1.5, 1.5, 1.5)
+    bpy.context.view_layer.update()
+    assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
+    src.polycube.quad_scheme = 'catmark'
+    src.polycube.quad_level = 2
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'FINISHED'}, msg
+    qobj = src.polycube.quad_object
+    check_quad_mesh(src, truth, qobj)
+    assert len(qobj.data.polygons) == 16 * src.polycube.quad_coarse_faces
+    d, D = surface_distance(src, qobj)
+    assert d < 1e-4 * D
+
+
+def test_face_count_sizing(fresh, pc):
+    src, truth = from_generator(pc, genus=0, seed=35, target_triangles=3000)
+    s = src.polycube
+    s.quad_sizing = 'FACES'
+    for target in (1500, 6000):
+        s.quad_target_faces = target
+        res, msg = run(bpy.ops.polycube.quad_mesh)
+        assert res == {'FINISHED'}, msg
+        check_quad_mesh(src, truth, s.quad_object)
+        assert target / 2.5 < s.quad_faces < target * 2.5, (target, s.quad_faces)
+
+
+def test_without_generate_fits_afresh(fresh, pc):
+    src, truth, qobj = quad_meshed(pc, genus=1, seed=36, generate=False)
+    check_quad_mesh(src, truth, qobj)
+    assert src.polycube.polycube_object is None     # nothing else was created
+
+
+def test_constraints_of_generate_are_kept(fresh, pc):
+    src, truth, qobj = quad_meshed(pc, genus=0, seed=37)
+    s = src.polycube
+    s.quad_level = 0
+    assert run(bpy.ops.polycube.quad_mesh)[0] == {'FINISHED'}
+    before = s.quad_coarse_faces
+    pcobj = s.polycube_object
+    arcs = int_attribute(pcobj.data, "arc")
+    longest = int(np.argmax(np.abs(addon_arc_lengths(src))))
+    select_only(pcobj, edges=np.flatnonzero(arcs == longest))
+    bpy.context.view_layer.objects.active = pcobj
+    res, msg = run(bpy.ops.polycube.constraint_length, mode='SCALE', factor=2.0)
+    assert res == {'FINISHED'}, msg
+    assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
+    assert s.quad_stale
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'FINISHED'}, msg
+    check_quad_mesh(src, truth, qobj)
+    assert s.quad_coarse_faces > before        # the longer polycube needs more cells
+
+
+def addon_arc_lengths(src):
+    from test_generate import addon_solution
+    return np.asarray(addon_solution(src).arc_lengths_for(np.zeros(src.polycube.dimension)))
+
+
+def test_sliders_shape_the_quads_and_mark_stale(fresh, pc):
+    src, truth, qobj = quad_meshed(pc, genus=1, seed=51, smooth=0.2)
+    s = src.polycube
+    s.quad_level = 0
+    assert run(bpy.ops.polycube.quad_mesh)[0] == {'FINISHED'}
+    s.coefficients[0].value = 0.01
+    assert s.slider_valid, s.slider_message
+    assert s.quad_stale
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'FINISHED'}, msg
+    check_quad_mesh(src, truth, qobj)
+    assert abs(s.coefficients[0].value - 0.01) < 1e-9     # sliders left alone
+    s.coefficients[0].value = 0.5
+    assert not s.slider_valid
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'CANCELLED'} and "not valid" in msg and "Make Valid" in msg
+
+
+def test_again_replaces_without_orphans(fresh, pc):
+    src, truth, qobj = quad_meshed(pc, genus=0, seed=5)
+    for level in (2, 1):
+        src.polycube.quad_level = level
+        res, msg = run(bpy.ops.polycube.quad_mesh)
+        assert res == {'FINISHED'}, msg
+        assert src.polycube.quad_object == qobj
+    assert qobj.data.name == src.name + "_quads"
+    assert [o.name for o in bpy.data.objects if o.name.startswith(src.name + "_quads")] == \
+        [qobj.name]
+    assert len([m for m in bpy.data.meshes if m.users == 0]) == 0
+    # From the quad object itself, and from the source in Edit Mode.
+    bpy.context.view_layer.objects.active = qobj
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'FINISHED'}, msg
+    assert src.polycube.quad_object == qobj
+    bpy.context.view_layer.objects.active = src
+    bpy.ops.object.mode_set(mode='EDIT')
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'FINISHED'}, msg
+    bpy.ops.object.mode_set(mode='OBJECT')
+    check_quad_mesh(src, truth, qobj)
+
+
+def test_figures_in_the_panel(fresh, pc):
+    src, truth = from_generator(pc, genus=0, seed=92, target_triangles=1500)
+    log = draw_all(bpy.context)
+    assert ("operator", "polycube.quad_mesh") in log
+    assert ("prop", "quad_level") in log and ("prop", "quad_scheme") in log
+    assert ("prop", "quad_cell_size") in log and ("prop", "quad_target_faces") not in log
+    src.polycube.quad_sizing = 'FACES'
+    assert ("prop", "quad_target_faces") in draw_all(bpy.context)
+    assert ("prop", "quad_object") not in log
+    assert run(bpy.ops.polycube.quad_mesh)[0] == {'FINISHED'}
+    s = src.polycube
+    for active in (src, s.quad_object):
+        bpy.context.view_layer.objects.active = active
+        labels = [t for k, t in draw_all(bpy.context) if k == "label"]
+        assert ("Irregular vertices %d" % truth["nodes"]) in labels
+        assert any(t.startswith("Faces %d (%d cells)" % (s.quad_faces, s.quad_coarse_faces))
+                   for t in labels)
+        assert any(t.startswith("Scaled Jacobian %.3f min" % s.quad_min_scaled_jacobian)
+                   for t in labels)
+        assert any(t.startswith("Hausdorff") for t in labels)
+        assert any("ms" in t and t.startswith("Cell") for t in labels)
+    bpy.context.view_layer.objects.active = src
+    assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
+    assert any("Quad Mesh again" in t for k, t in draw_all(bpy.context) if k == "label")
+
+
+def test_save_reopen_keeps_the_quads(fresh, pc, tmp_path):
+    import polycube_shape_space.operators as ops
+    src, truth, qobj = quad_meshed(pc, genus=1, seed=71)
+    s = src.polycube
+    P = positions(qobj).copy()
+    figures = (s.quad_faces, s.quad_irregular, s.quad_min_scaled_jacobian, s.quad_hausdorff)
+    name, qname = src.name, qobj.name
+    path = str(tmp_path / "quads.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    bpy.ops.wm.read_homefile(use_empty=True)
+    enable_addon()
+    ops._CACHE.clear()                      # a new session
+    bpy.ops.wm.open_mainfile(filepath=path)
+    enable_addon()
+    src = bpy.data.objects[name]
+    s = src.polycube
+    qobj = s.quad_object
+    assert qobj is not None and qobj.name == qname and qobj.polycube.source_object == src
+    assert np.allclose(positions(qobj), P)
+    assert (s.quad_faces, s.quad_irregular, s.quad_min_scaled_jacobian, s.quad_hausdorff) == \
+        figures
+    check_quad_mesh(src, truth, qobj)
+    # Quad Mesh again after the reopen: the same mesh.
+    bpy.context.view_layer.objects.active = src
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'FINISHED'}, msg
+    assert s.quad_object == qobj and np.allclose(positions(qobj), P, atol=1e-6)
+
+
+def test_one_undo_step():
+    import polycube_shape_space.operators as ops
+    assert {'REGISTER', 'UNDO'} <= ops.POLYCUBE_OT_quad_mesh.bl_options
+
+
+# ---------------------------------------------------------------------------------------------
+# Failure modes: clear messages, nothing half-written
+
+def test_no_graph(fresh, pc):
+    src, truth = from_generator(pc, genus=0, seed=1, target_triangles=1500)
+    assert run(bpy.ops.polycube.clear_graph)[0] == {'FINISHED'}
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'CANCELLED'} and "No graph edges" in msg
+    assert src.polycube.quad_object is None
+
+
+def test_invalid_graph(fresh, pc):
+    src, truth = from_generator(pc, genus=0, seed=2, target_triangles=1500)
+    me = src.data
+    k = next(e.index for e in me.edges if e.use_seam)
+    me.edges[k].use_seam = False
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'CANCELLED'} and "invalid graph" in msg
+    s = src.polycube
+    assert len(s.problems) > 0 and s.validated and not s.graph_ok
+    assert s.quad_object is None
+    assert ("list", "problems") in draw_all(bpy.context)
+
+
+def test_cell_larger_than_the_shortest_arc(fresh, pc):
+    # Every arc keeps at least one cell: a cell longer than the shortest polycube edge stretches
+    # it, and the quads fold. The result is kept, with a warning that says what to change.
+    src, truth, qobj = quad_meshed(pc, genus=1, seed=3)
+    s = src.polycube
+    fine = s.quad_faces
+    s.quad_cell_size = 0.5
+    s.quad_level = 0
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'FINISHED'}, msg
+    assert "longer than the shortest polycube edge" in s.status
+    assert "use a smaller cell size or more faces" in s.status
+    assert s.quad_min_scaled_jacobian <= 0 and "folded" in s.status
+    check_topology = quads(qobj.data)
+    assert len(check_topology) == s.quad_faces < fine
+    s.quad_cell_size = 0.05
+    assert run(bpy.ops.polycube.quad_mesh)[0] == {'FINISHED'}
+    assert "shortest polycube edge" not in s.status and "folded" not in s.status
+
+
+def test_too_many_quads_is_refused(fresh, pc):
+    src, truth, qobj = quad_meshed(pc, genus=0, seed=4)
+    P = positions(qobj).copy()
+    s = src.polycube
+    s.quad_cell_size = 1e-4
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'CANCELLED'} and "quads would be made" in msg and "larger cell" in msg
+    s.quad_cell_size = 0.05
+    s.quad_level = 8
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'CANCELLED'} and "fewer subdivisions" in msg
+    assert np.array_equal(positions(qobj), P)      # the last quads are left alone
+
+
+def test_mesh_changed_since_generate(fresh, pc):
+    src, truth, qobj = quad_meshed(pc, genus=0, seed=83)
+    P = positions(qobj).copy()
+    src.data.vertices[0].co.x += 0.01
+    src.data.update()
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'CANCELLED'} and "changed since the last Generate" in msg
+    assert np.array_equal(positions(qobj), P)
+    assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'FINISHED'}, msg
+
+
+def test_quad_object_in_edit_mode(fresh, pc):
+    src, truth, qobj = quad_meshed(pc, genus=0, seed=84)
+    bpy.context.view_layer.objects.active = qobj
+    bpy.ops.object.mode_set(mode='EDIT')
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'CANCELLED'} and "Leave Edit Mode" in msg
+    bpy.ops.object.mode_set(mode='OBJECT')
+
+
+def test_quad_object_deleted_is_made_again(fresh, pc):
+    src, truth, qobj = quad_meshed(pc, genus=0, seed=85)
+    bpy.data.objects.remove(qobj)
+    bpy.context.view_layer.objects.active = src
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'FINISHED'}, msg
+    check_quad_mesh(src, truth, src.polycube.quad_object)
+
+
+def test_modifiers_use_the_base_mesh(fresh, pc):
+    src, truth = from_generator(pc, genus=0, seed=86, target_triangles=1500)
+    src.modifiers.new("Subdivision", 'SUBSURF')
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'FINISHED'}, msg
+    assert "base mesh" in src.polycube.status
+    check_quad_mesh(src, truth, src.polycube.quad_object)
