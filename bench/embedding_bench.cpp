@@ -67,10 +67,13 @@ void BM_EmbeddingQP(benchmark::State& state) {
   o.frame = c.exact.frame;
   o.permutation = c.exact.permutation;
   o.max_rounds = 1;
+  double qp_ms = 0;
   for (auto _ : state) {
     EmbeddingResult r = embed(c.graph, c.coloring, c.mesh.V, c.mesh.F, o);
     benchmark::DoNotOptimize(r.embedding.offsets.data());
+    qp_ms += r.embedding.qp_ms;
   }
+  state.counters["qp_ms"] = qp_ms / double(state.iterations());  // the three QPs alone
   counters(state, c);
 }
 
@@ -78,10 +81,13 @@ void BM_EmbeddingFit(benchmark::State& state) {
   const Case& c = pillar_grid(int(state.range(0)));
   EmbeddingOptions o;
   o.min_length = kMinLength;
+  double qp_ms = 0;
   for (auto _ : state) {
     EmbeddingResult r = embed(c.graph, c.coloring, c.mesh.V, c.mesh.F, o);
     benchmark::DoNotOptimize(r.embedding.offsets.data());
+    qp_ms += r.embedding.qp_ms;
   }
+  state.counters["qp_ms"] = qp_ms / double(state.iterations());  // the three QPs alone
   counters(state, c);
   state.counters["triangles"] = double(c.mesh.F.rows());
 }

@@ -8,6 +8,7 @@
 #include <Eigen/SVD>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -365,7 +366,9 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
         result.report.add(infeasible(pb, axis, cycle));
         return result;
       }
+      const auto t0 = std::chrono::steady_clock::now();
       const Eigen::VectorXd x = detail::solve_difference_qp(qp).x;
+      em.qp_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       for (size_t k = 0; k < pb.patches[axis].size(); ++k) em.offsets[pb.patches[axis][k]] = x[k];
     }
     check = detail::check_validity_detail(graph, space, em.offsets, vo);

@@ -32,6 +32,7 @@ Json solution_stats(const Solution& s) {
   j["permutation"] = e.permutation;
   j["separations_added"] = int(e.separations_added.size());
   j["qp_rounds"] = e.rounds;
+  j["qp_ms"] = e.qp_ms;
   // Sec. 3.2: corner curvatures of +-pi/2 sum to 2 pi (2 - 2g) and agree with the ones the
   // graph determines.
   int curvature = 0, mismatched = 0;

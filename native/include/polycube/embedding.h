@@ -68,6 +68,7 @@ struct Embedding {
   double energy = 0.0;
   std::vector<Difference> separations_added;  // by the degeneracy loop
   int rounds = 0;                              // QP solves done
+  double qp_ms = 0;                            // time in the per-axis QPs, all rounds
 };
 
 struct EmbeddingResult {
