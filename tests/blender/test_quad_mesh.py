@@ -328,8 +328,7 @@ def test_cell_larger_than_the_shortest_arc(fresh, pc):
     assert "longer than the shortest polycube edge" in s.status
     assert "use a smaller cell size or more faces" in s.status
     assert s.quad_min_scaled_jacobian <= 0 and "folded" in s.status
-    check_topology = quads(qobj.data)
-    assert len(check_topology) == s.quad_faces < fine
+    assert len(quads(qobj.data)) == s.quad_faces < fine
     s.quad_cell_size = 0.05
     assert run(bpy.ops.polycube.quad_mesh)[0] == {'FINISHED'}
     assert "shortest polycube edge" not in s.status and "folded" not in s.status
