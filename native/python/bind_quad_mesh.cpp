@@ -22,17 +22,6 @@ py::dict quality_dict(const QuadQuality& q) {
   return d;
 }
 
-// The constraints the integer polycube has to keep; solve() reads the same keywords.
-EmbeddingOptions constraints(const py::kwargs& kw) {
-  EmbeddingOptions o;
-  if (kw.contains("lengths"))
-    for (const auto& t : kw["lengths"].cast<std::vector<std::pair<int, double>>>()) o.lengths.push_back({t.first, t.second});
-  if (kw.contains("separations"))
-    for (const auto& t : kw["separations"].cast<std::vector<std::tuple<int, int, double>>>())
-      o.separations.push_back({std::get<0>(t), std::get<1>(t), std::get<2>(t)});
-  return o;
-}
-
 QuadMeshOptions options(const py::object& size, const py::object& faces, int level, const std::string& scheme) {
   if (!size.is_none() && !faces.is_none()) throw py::value_error("give size or faces, not both");
   QuadMeshOptions o;
@@ -62,10 +51,11 @@ py::dict quad_mesh_py(py::module_ m, const py::object& V, const py::object& F, c
   const auto solution = m.attr("solve")(V, F, seams, **kw).cast<std::shared_ptr<Solution>>();
   const double solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   if (!solution->validity.valid) raise(solution->validity.report);
+  const EmbeddingOptions constraints = embedding_options(kw);  // needs the GIL
   QuadMeshResult r;
   {
     py::gil_scoped_release release;
-    r = quad_mesh(*solution, v, f, constraints(kw), o);
+    r = quad_mesh(*solution, v, f, constraints, o);
   }
   if (!r.report.ok()) raise(r.report);
   py::dict d = quality_dict(r.quality);

@@ -5,12 +5,6 @@
 
 namespace polycube::python {
 
-namespace {
-
-Eigen::VectorXi to_vector(const std::vector<int>& v) {
-  return Eigen::Map<const Eigen::VectorXi>(v.data(), Eigen::Index(v.size()));
-}
-
 EmbeddingOptions embedding_options(const py::kwargs& kw) {
   EmbeddingOptions o;
   for (const auto& [key, value] : kw) {
@@ -51,6 +45,12 @@ EmbeddingOptions embedding_options(const py::kwargs& kw) {
     }
   }
   return o;
+}
+
+namespace {
+
+Eigen::VectorXi to_vector(const std::vector<int>& v) {
+  return Eigen::Map<const Eigen::VectorXi>(v.data(), Eigen::Index(v.size()));
 }
 
 Eigen::VectorXd checked_coefficients(const Solution& s, const Eigen::VectorXd& c) {

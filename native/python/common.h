@@ -1,7 +1,7 @@
 // Glue shared by the bind_*.cpp files: numpy conversion with shape checks, errors as dicts.
 #pragma once
 
-#include "polycube/types.h"
+#include "polycube/embedding.h"
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
@@ -27,6 +27,9 @@ Matrix to_matrix(const py::handle& obj, const char* name) {
 
 py::dict error_dict(const Error& e);
 py::list error_list(const Report& r);
+// The embedding keywords of solve() (energy, min_length, lengths, separations, frame, ...);
+// TypeError for an unknown one. Call with the GIL held.
+EmbeddingOptions embedding_options(const py::kwargs& kw);
 // Raises polycube.PolycubeError for the first error, carrying all of them.
 [[noreturn]] void raise(const Report& r);
 

@@ -92,3 +92,17 @@ def test_cli_quads(cli, tmp_path):
     assert len(faces) == j["faces"] and all(len(f.split()) == 5 for f in faces)
     assert j["irregular"] == j["corners"] == r["nodes"] and j["euler"] == 0
     assert j["min_scaled_jacobian"] > 0
+
+
+def test_prescribed_length_is_kept_in_whole_cells():
+    # Keyword constraints reach both the solve and the integer polycube (and are read with the
+    # GIL held: empty lists used to crash).
+    r = generated(seed=44, genus=1)
+    s = polycube.solve(r["V"], r["F"], r["seams"])
+    a = int(np.argmax(np.abs(s.arc_lengths)))
+    size = 0.04
+    cells = int(round(1.3 * s.arc_lengths[a] / size))
+    q = polycube.quad_mesh(r["V"], r["F"], r["seams"], size=size, lengths=[(a, cells * size)],
+                           separations=[])
+    assert q["arc_cells"][a] == cells
+    assert q["min_scaled_jacobian"] > 0
