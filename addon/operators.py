@@ -1044,11 +1044,8 @@ def mesher_inputs(src, data):
     """(solve keywords, message): the inputs Generate used, so that the meshers see the polycube
     the user sees: frame, permutation and energy of the last Generate, and its offsets at the
     slider values as targets. Without a Generate, the panel's settings (fitted afresh).
-    Keywords are None when the stored polycube cannot be used (message says why).
-
-    The constraints reach the meshers through those targets (the constrained solution's
-    offsets, which the target fit reproduces), not as `lengths` / `separations` keywords:
-    quad_mesh's binding reads those keywords with the GIL released and crashes."""
+    Keywords are None when the stored polycube cannot be used (message says why). The
+    constraints go along too, so the meshers' integer polycube keeps them in whole cells."""
     settings = src.polycube
     state = load_state(settings)
     if state is None:
@@ -1075,14 +1072,9 @@ def mesher_inputs(src, data):
 
 
 def _mesher_kwargs(state, targets, refit=False):
-    kwargs = _solve_kwargs(state, target_offsets=targets, refit=refit)
-    if targets is not None:   # the targets carry the constraints (see mesher_inputs)
-        kwargs.pop("lengths")
-        kwargs.pop("separations")
-    for key in ("lengths", "separations"):
-        if not kwargs.get(key, True):
-            kwargs.pop(key)
-    return kwargs
+    """The solve inputs of Generate, fitted to `targets` (the polycube as the sliders show it);
+    the constraints also reach the integer polycube, so lengths stay whole cells."""
+    return _solve_kwargs(state, target_offsets=targets, refit=refit)
 
 
 def mesher_failure(op, src, exc, data, what):
