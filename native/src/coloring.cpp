@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <array>
 #include <deque>
 #include <sstream>
 
@@ -13,20 +14,33 @@ namespace {
 // other two axes, alternating around every loop (two arcs meeting at a node always differ).
 struct Propagation {
   const LayoutGraph& g;
-  std::vector<int> axis;              // #P, -1 = not yet coloured
-  std::vector<std::vector<int>> patch_nodes;
-  std::deque<int> queue;              // nodes to re-examine
+  const RowMatrixX3d& normals;  // #P mean normals, for the choices the graph leaves open
+  const Eigen::VectorXd& areas;  // #P
+  std::vector<int> axis;         // #P, -1 = not yet coloured
+  std::vector<std::vector<int>> patch_nodes, patch_arcs;
+  std::deque<int> queue;         // nodes to re-examine
+  std::vector<int> frontier;     // arcs beside a newly coloured patch
+  std::array<Eigen::Matrix3d, 3> scatter;  // per axis: sum of area * n n^T of its patches
   int conflict_node = -1;
 
-  explicit Propagation(const LayoutGraph& graph) : g(graph), axis(graph.num_patches(), -1) {
+  Propagation(const LayoutGraph& graph, const RowMatrixX3d& n, const Eigen::VectorXd& a)
+      : g(graph), normals(n), areas(a), axis(graph.num_patches(), -1) {
     patch_nodes.resize(g.num_patches());
-    for (int n = 0; n < g.num_nodes(); ++n)
-      for (int p : g.node_patches[n]) patch_nodes[p].push_back(n);
+    patch_arcs.resize(g.num_patches());
+    for (int v = 0; v < g.num_nodes(); ++v)
+      for (int p : g.node_patches[v]) patch_nodes[p].push_back(v);
+    for (int e = 0; e < g.num_arcs(); ++e) {
+      patch_arcs[g.arcs[e].left].push_back(e);
+      patch_arcs[g.arcs[e].right].push_back(e);
+    }
+    scatter.fill(Eigen::Matrix3d::Zero());
   }
 
   void assign(int p, int a) {
     axis[p] = a;
+    scatter[a] += areas[p] * normals.row(p).transpose() * normals.row(p);
     for (int n : patch_nodes[p]) queue.push_back(n);
+    frontier.insert(frontier.end(), patch_arcs[p].begin(), patch_arcs[p].end());
   }
 
   // Forces the third patch of every node with two coloured ones; false on a conflict.
@@ -47,34 +61,32 @@ struct Propagation {
     }
     return true;
   }
+
+  // An uncoloured patch next to a coloured one through an arc, and the coloured one's axis.
+  bool pick_open_patch(int& patch, int& forbidden) {
+    while (!frontier.empty()) {
+      const Arc& arc = g.arcs[frontier.back()];
+      frontier.pop_back();
+      const int l = arc.left, r = arc.right;
+      if ((axis[l] < 0) == (axis[r] < 0)) continue;
+      patch = axis[l] < 0 ? l : r;
+      forbidden = axis[l] < 0 ? axis[r] : axis[l];
+      return true;
+    }
+    return false;
+  }
+
+  // Of the two axes other than `forbidden`, the one whose direction (the principal direction of
+  // the normals coloured with it so far) is closest to the patch's normal.
+  int closer_axis(int patch, int forbidden) const {
+    const int b = (forbidden + 1) % 3, c = (forbidden + 2) % 3;
+    auto along = [&](int a) {
+      const Eigen::Vector3d d = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter[a]).eigenvectors().col(2);
+      return std::abs(normals.row(patch).dot(d));
+    };
+    return along(b) >= along(c) ? b : c;
+  }
 };
-
-// Direction of each axis estimated from the patches coloured so far (principal direction of
-// their area-weighted normals), to decide the choices the graph leaves open.
-Eigen::Matrix3d axis_directions(const std::vector<int>& axis, const RowMatrixX3d& normals,
-                                const Eigen::VectorXd& areas) {
-  Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
-  for (int a = 0; a < 3; ++a) {
-    Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
-    for (size_t p = 0; p < axis.size(); ++p)
-      if (axis[p] == a) M += areas[p] * normals.row(p).transpose() * normals.row(p);
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(M);
-    D.col(a) = es.eigenvectors().col(2);
-  }
-  return D;
-}
-
-// An uncoloured patch next to a coloured one through an arc, with the axes it may take.
-bool pick_open_patch(const LayoutGraph& g, const std::vector<int>& axis, int& patch, int& forbidden) {
-  for (const Arc& arc : g.arcs) {
-    const int l = arc.left, r = arc.right;
-    if ((axis[l] < 0) == (axis[r] < 0)) continue;
-    patch = axis[l] < 0 ? l : r;
-    forbidden = axis[l] < 0 ? axis[r] : axis[l];
-    return true;
-  }
-  return false;
-}
 
 Error conflict_error(const LayoutGraph& g, int node) {
   std::vector<int> verts = {g.nodes[node]}, faces;
@@ -136,20 +148,17 @@ ColoringResult color_arcs(const LayoutGraph& g, const RowMatrixX3d& V, const Row
   // flipped and propagation restarts (the graph rarely leaves more than a few choices).
   std::vector<char> flips;
   for (int attempt = 0; attempt < 64; ++attempt) {
-    Propagation prop(g);
+    Propagation prop(g, normals, areas);
     if (g.num_nodes() == 0) break;
     const auto& root = g.node_patches[0];
     for (int i = 0; i < 3; ++i) prop.assign(root[i], i);
     size_t choice = 0;
     bool ok = prop.run();
     int patch = -1, forbidden = -1;
-    while (ok && pick_open_patch(g, prop.axis, patch, forbidden)) {
-      const Eigen::Matrix3d D = axis_directions(prop.axis, normals, areas);
-      const int b = (forbidden + 1) % 3, c = (forbidden + 2) % 3;
-      const Eigen::Vector3d n = normals.row(patch).transpose();
-      int pick = std::abs(n.dot(D.col(b))) >= std::abs(n.dot(D.col(c))) ? b : c;
+    while (ok && prop.pick_open_patch(patch, forbidden)) {
+      int pick = prop.closer_axis(patch, forbidden);
       if (choice == flips.size()) flips.push_back(0);
-      if (flips[choice++]) pick = pick == b ? c : b;
+      if (flips[choice++]) pick = 3 - forbidden - pick;
       prop.assign(patch, pick);
       ok = prop.run();
     }
