@@ -12,6 +12,7 @@
 // embeds; the smallest chart named by its errors merges and the topology is repaired again:
 //   infeasible_signs   the arcs' sign constraints contradict around a cycle
 //   polycube_defect    faces touch or cross, or an arc has zero length, after separation
+// (the first rounds grow the chart by a ring instead, keeping the charts)
 // Faces of a handle cut strip are never merged away nor taken by corner_split, so later rules
 // cannot close the handle again.
 #include "proposal/proposal_internal.h"
@@ -34,6 +35,7 @@ namespace {
 constexpr double kConflictCost = 1.0;
 constexpr int kHandleCutTries = 24;
 constexpr int kLoopBandRings = 3;  // width of the band that puts corners on a loop
+constexpr int kGrowRounds = 10;  // embedding rounds that grow a chart before merging one
 
 using Labels = std::vector<int>;
 
@@ -45,6 +47,7 @@ struct Repairer {
   Charts charts;
   std::vector<char> cut_face;       // #F: on a handle cut strip
   std::vector<char> chart_has_cut;  // #C
+  int embed_rounds = 0;             // embedding checks so far
 
   void find_charts_now() {
     charts = find_charts(ctx, labels);
@@ -472,9 +475,10 @@ struct Repairer {
   }
 
   // One fix per round, on the smallest chart the errors name (fixes of several errors at once
-  // would take away more charts than needed): a chart that can merge without making charts of
-  // one axis touch merges; otherwise (a thin band between opposite charts, whose merge the band
-  // rule would undo) the smallest grows by a ring.
+  // would take away more charts than needed). In the first kGrowRounds rounds the smallest
+  // grows by a ring, which lengthens its arcs and keeps the charts (a merged chart spanning
+  // several normal directions maps to its face with huge distortion); later, or when it cannot
+  // grow, a chart that can merge without making charts of one axis touch merges.
   bool fix_embedding(const Report& report, const LayoutGraph& g) {
     std::set<int> named;
     for (const Error& e : report.errors)
@@ -482,8 +486,12 @@ struct Repairer {
     std::vector<int> cs(named.begin(), named.end());
     if (cs.empty()) return false;
     std::sort(cs.begin(), cs.end(), [&](int a, int b) { return charts.area[a] < charts.area[b]; });
-    const bool merged = std::any_of(cs.begin(), cs.end(), [&](int c) { return merge_chart(c, false); });
-    if (!merged && !grow_chart(cs[0])) return false;
+    const bool grow_first = embed_rounds <= kGrowRounds;
+    const auto merge_any = [&] {
+      return std::any_of(cs.begin(), cs.end(), [&](int c) { return merge_chart(c, false); });
+    };
+    if (grow_first ? !grow_chart(cs[0]) && !merge_any() : !merge_any() && !grow_chart(cs[0]))
+      return false;
     fire(report.errors[0].code == ErrorCode::InfeasibleConstraints ? "infeasible_signs"
                                                                    : "polycube_defect");
     return true;
@@ -493,7 +501,6 @@ struct Repairer {
   // embedding check whose problems restart the topology rounds. Ends on the last valid layout.
   void run() {
     Labels last_valid;
-    int embed_rounds = 0;
     for (int round = 0; round < params.max_rounds; ++round) {
       find_charts_now();
       if (fix_small_charts() || fix_opposite_charts() || fix_corners()) continue;
