@@ -139,9 +139,7 @@ Staged stage(const RandomPolycube& r) {
   return {std::move(g.graph), std::move(c.coloring)};
 }
 
-double diagonal(const RowMatrixX3d& V) {
-  return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
-}
+using testing::diagonal;
 
 // Max distance of frame.to_world(node) from the generator's corner at the node's vertex.
 double corner_error(const RandomPolycube& r, const LayoutGraph& graph, const Embedding& em) {

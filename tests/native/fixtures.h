@@ -31,6 +31,23 @@ inline RandomPolycube box(int target_triangles = 2000, std::uint64_t seed = 3) {
   return random_polycube(o);
 }
 
+// The moderate deformation most tests use: smoothed, bent and noised, randomly posed.
+inline RandomPolycube deformed(std::uint64_t seed, int genus, int target_triangles = 3000,
+                               double noise = 0.1) {
+  RandomPolycubeOptions o;
+  o.seed = seed;
+  o.genus = genus;
+  o.target_triangles = target_triangles;
+  o.smooth = 0.4;
+  o.bend = 0.3;
+  o.noise = noise;
+  return random_polycube(o);
+}
+
+inline double diagonal(const RowMatrixX3d& V) {
+  return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+}
+
 inline std::vector<std::vector<int>> vertex_neighbours(const Mesh& m) {
   std::vector<std::set<int>> n(m.V.rows());
   for (int f = 0; f < m.F.rows(); ++f)

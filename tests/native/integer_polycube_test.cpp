@@ -15,16 +15,8 @@ namespace {
 
 using testing::has_code;
 
-RandomPolycube deformed(std::uint64_t seed, int genus) {
-  RandomPolycubeOptions o;
-  o.seed = seed;
-  o.genus = genus;
-  o.target_triangles = 2500;
-  o.smooth = 0.4;
-  o.bend = 0.3;
-  o.noise = 0.2;
-  return random_polycube(o);
-}
+// Coarser and noisier than the other tests' meshes: rounding has more to get wrong.
+RandomPolycube deformed(std::uint64_t seed, int genus) { return testing::deformed(seed, genus, 2500, 0.2); }
 
 Solution solved(const RandomPolycube& r, const SolveOptions& options = {}) {
   Solution s = solve(r.V, r.F, r.seams, options);

@@ -9,18 +9,6 @@ using namespace polycube::testing;
 
 namespace {
 
-RandomPolycube deformed(std::uint64_t seed, int genus) {
-  RandomPolycubeOptions o;
-  o.seed = seed;
-  o.genus = genus;
-  o.boxes = 2;
-  o.smooth = 0.3;
-  o.bend = 0.3;
-  o.noise = 0.1;
-  o.target_triangles = 3000;
-  return random_polycube(o);
-}
-
 // Every arc side appears in exactly one loop, loops chain node to node, patches alternate.
 void expect_consistent(const LayoutGraph& g, const RowMatrixX3i& F) {
   std::vector<int> seen(2 * g.num_arcs(), 0);

@@ -15,20 +15,9 @@
 namespace polycube {
 namespace {
 
+using testing::deformed;
+using testing::diagonal;
 using testing::has_code;
-
-RandomPolycube deformed(std::uint64_t seed, int genus) {
-  RandomPolycubeOptions o;
-  o.seed = seed;
-  o.genus = genus;
-  o.target_triangles = 3000;
-  o.smooth = 0.4;
-  o.bend = 0.3;
-  o.noise = 0.1;
-  return random_polycube(o);
-}
-
-double diagonal(const RowMatrixX3d& V) { return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm(); }
 
 std::vector<int> valences(const RowMatrixX4i& Q, int n) {
   std::map<std::pair<int, int>, int> edges;
