@@ -2,7 +2,7 @@
 // with about 10, 100 and 1,000 patches; the solve runs once outside the timing. Targets on two
 // cores: 100K triangles under 2 s, 1M under 20 s.
 #include "polycube/parameterization.h"
-#include "polycube/random_polycube.h"
+#include "fixtures.h"
 
 #include <benchmark/benchmark.h>
 
@@ -23,9 +23,7 @@ const Case& solved(int triangles, int patches) {
   const auto key = std::make_pair(triangles, patches);
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
-  RandomPolycubeOptions o;
-  o.pillars = std::max(1, int(std::lround(std::sqrt((patches - 6) / 5.0))));
-  o.target_triangles = triangles;
+  RandomPolycubeOptions o = bench::pillar_grid(patches, triangles);
   o.smooth = 0.3;
   Case& c = cache[key];
   c.mesh = random_polycube(o);

@@ -2,7 +2,7 @@
 // validity check) per stage, on PillarGrid meshes of 10K, 100K and 1M triangles with about
 // 10, 100, 1,000 and 10,000 patches. Targets: 1M triangles and 1,000 patches under 1 s in all,
 // and time linear in the mesh size (1M vs 100K <= 12x).
-#include "polycube/random_polycube.h"
+#include "fixtures.h"
 #include "polycube/solve.h"
 
 #include <benchmark/benchmark.h>
@@ -19,9 +19,7 @@ const RandomPolycube& mesh(int triangles, int patches) {
   const auto key = std::make_pair(triangles, patches);
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
-  RandomPolycubeOptions o;
-  o.pillars = std::max(1, int(std::lround(std::sqrt((patches - 6) / 5.0))));
-  o.target_triangles = triangles;
+  RandomPolycubeOptions o = bench::pillar_grid(patches, triangles);
   return cache[key] = random_polycube(o);
 }
 

@@ -2,7 +2,7 @@
 // cost of the shape-space dimension by offsets (|P| - 3 from build_shape_space) against the
 // paper's way (build W of Alg. 2 + Eqs. 3-4, nullity by SuiteSparseQR), on PillarGrid graphs
 // of about 10, 100, 1,000 and 10,000 patches.
-#include "polycube/random_polycube.h"
+#include "fixtures.h"
 #include "polycube/shape_space.h"
 
 #include <benchmark/benchmark.h>
@@ -21,14 +21,11 @@ struct BenchGraph {
   ShapeSpace space;
 };
 
-// A plate with n x n pillars has 6 + 5 n^2 patches; n is the closest to the requested count.
 const BenchGraph& pillar_graph(int patches) {
   static std::map<int, BenchGraph> cache;
   auto it = cache.find(patches);
   if (it != cache.end()) return it->second;
-  RandomPolycubeOptions o;
-  o.pillars = std::max(1, int(std::lround(std::sqrt((patches - 6) / 5.0))));
-  o.target_triangles = 24 * (6 + 5 * o.pillars * o.pillars);  // a few triangles per patch side
+  RandomPolycubeOptions o = bench::pillar_grid(patches, 24 * patches);  // a few per patch side
   o.random_pose = false;
   const RandomPolycube pc = random_polycube(o);
   LayoutGraphResult g = build_layout_graph(pc.V, pc.F, pc.seams);
