@@ -7,12 +7,10 @@
 
 import argparse
 import json
-import os
 import sys
-import tempfile
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+import blender_env
 
 
 def main():
@@ -20,14 +18,9 @@ def main():
     ap.add_argument("--triangles", type=int, nargs="+", default=[10000, 100000])
     ap.add_argument("--genus", type=int, default=1)
     ap.add_argument("--json", default="")
-    ap.add_argument("--build-dir", default=os.environ.get(
-        "POLYCUBE_BUILD_DIR", os.path.join(ROOT, "build", "python")))
+    blender_env.add_build_dir_argument(ap)
     args = ap.parse_args()
-    if os.path.isdir(os.path.join(args.build_dir, "python")):   # the CMake build dir
-        args.build_dir = os.path.join(args.build_dir, "python")
-    d = tempfile.mkdtemp(prefix="polycube_bench_")
-    os.symlink(os.path.join(ROOT, "addon"), os.path.join(d, "polycube_shape_space"))
-    sys.path[:0] = [d, args.build_dir]
+    blender_env.put_on_path(args.build_dir)
     import bpy
     import addon_utils
     import numpy as np
