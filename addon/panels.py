@@ -48,6 +48,31 @@ class _PolycubePanel:
     bl_category = "Polycube"
 
 
+def _mesh_source(context):
+    """The source mesh of the active object (itself, or the mesh its polycube came from)."""
+    obj = _source(context)
+    return obj if obj is not None and obj.type == 'MESH' else None
+
+
+class _MeshPanel(_PolycubePanel):
+    """A sub-panel shown for a mesh source."""
+    bl_parent_id = "POLYCUBE_PT_main"
+
+    @classmethod
+    def poll(cls, context):
+        return _mesh_source(context) is not None
+
+
+class _GeneratedPanel(_PolycubePanel):
+    """A sub-panel shown once the source has a polycube."""
+    bl_parent_id = "POLYCUBE_PT_main"
+
+    @classmethod
+    def poll(cls, context):
+        src = _mesh_source(context)
+        return src is not None and src.polycube.polycube_object is not None
+
+
 class POLYCUBE_PT_main(_PolycubePanel, bpy.types.Panel):
     bl_idname = "POLYCUBE_PT_main"
     bl_label = "Polycube Shape Space"
@@ -75,15 +100,9 @@ class POLYCUBE_PT_main(_PolycubePanel, bpy.types.Panel):
             layout.label(text=s.status)
 
 
-class POLYCUBE_PT_graph(_PolycubePanel, bpy.types.Panel):
+class POLYCUBE_PT_graph(_MeshPanel, bpy.types.Panel):
     bl_idname = "POLYCUBE_PT_graph"
-    bl_parent_id = "POLYCUBE_PT_main"
     bl_label = "Layout Graph"
-
-    @classmethod
-    def poll(cls, context):
-        obj = _source(context)
-        return obj is not None and obj.type == 'MESH'
 
     def draw(self, context):
         layout = self.layout
@@ -118,15 +137,9 @@ class POLYCUBE_PT_graph(_PolycubePanel, bpy.types.Panel):
                 box.label(text="... and %d more" % s.problems_omitted)
 
 
-class POLYCUBE_PT_generate(_PolycubePanel, bpy.types.Panel):
+class POLYCUBE_PT_generate(_MeshPanel, bpy.types.Panel):
     bl_idname = "POLYCUBE_PT_generate"
-    bl_parent_id = "POLYCUBE_PT_main"
     bl_label = "Polycube"
-
-    @classmethod
-    def poll(cls, context):
-        obj = _source(context)
-        return obj is not None and obj.type == 'MESH'
 
     def draw(self, context):
         layout = self.layout
@@ -142,15 +155,14 @@ class POLYCUBE_PT_generate(_PolycubePanel, bpy.types.Panel):
                       icon='CHECKMARK' if s.valid else 'ERROR')
 
 
-class POLYCUBE_PT_shape_space(_PolycubePanel, bpy.types.Panel):
+class POLYCUBE_PT_shape_space(_MeshPanel, bpy.types.Panel):
     bl_idname = "POLYCUBE_PT_shape_space"
-    bl_parent_id = "POLYCUBE_PT_main"
     bl_label = "Shape Space"
 
     @classmethod
     def poll(cls, context):
-        obj = _source(context)
-        return obj is not None and obj.type == 'MESH' and len(obj.polycube.coefficients) > 0
+        src = _mesh_source(context)
+        return src is not None and len(src.polycube.coefficients) > 0
 
     def draw(self, context):
         layout = self.layout
@@ -169,16 +181,9 @@ class POLYCUBE_PT_shape_space(_PolycubePanel, bpy.types.Panel):
             box.label(text=s.slider_message, icon='ERROR' if not s.slider_valid else 'INFO')
 
 
-class POLYCUBE_PT_constraints(_PolycubePanel, bpy.types.Panel):
+class POLYCUBE_PT_constraints(_GeneratedPanel, bpy.types.Panel):
     bl_idname = "POLYCUBE_PT_constraints"
-    bl_parent_id = "POLYCUBE_PT_main"
     bl_label = "Constraints"
-
-    @classmethod
-    def poll(cls, context):
-        obj = _source(context)
-        return (obj is not None and obj.type == 'MESH'
-                and obj.polycube.polycube_object is not None)
 
     def draw(self, context):
         layout = self.layout
@@ -197,16 +202,9 @@ class POLYCUBE_PT_constraints(_PolycubePanel, bpy.types.Panel):
             layout.operator("polycube.constraint_clear", text="Clear All").index = -2
 
 
-class POLYCUBE_PT_mesh(_PolycubePanel, bpy.types.Panel):
+class POLYCUBE_PT_mesh(_GeneratedPanel, bpy.types.Panel):
     bl_idname = "POLYCUBE_PT_mesh"
-    bl_parent_id = "POLYCUBE_PT_main"
     bl_label = "Polycube Mesh"
-
-    @classmethod
-    def poll(cls, context):
-        obj = _source(context)
-        return (obj is not None and obj.type == 'MESH'
-                and obj.polycube.polycube_object is not None)
 
     def draw(self, context):
         layout = self.layout
@@ -235,15 +233,9 @@ class POLYCUBE_PT_mesh(_PolycubePanel, bpy.types.Panel):
                                                            s.mesh_area_ratio_max))
 
 
-class POLYCUBE_PT_quads(_PolycubePanel, bpy.types.Panel):
+class POLYCUBE_PT_quads(_MeshPanel, bpy.types.Panel):
     bl_idname = "POLYCUBE_PT_quads"
-    bl_parent_id = "POLYCUBE_PT_main"
     bl_label = "Quad Mesh"
-
-    @classmethod
-    def poll(cls, context):
-        obj = _source(context)
-        return obj is not None and obj.type == 'MESH'
 
     def draw(self, context):
         layout = self.layout
