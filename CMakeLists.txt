@@ -30,6 +30,9 @@ find_library(ALGLIB_LIBRARY alglib REQUIRED)
 # OpenSubdiv's CMake config on Debian 12 names static libraries the package does not ship.
 find_path(OPENSUBDIV_INCLUDE_DIR opensubdiv/far/topologyRefiner.h REQUIRED)
 find_library(OSDCPU_LIBRARY osdCPU REQUIRED)
+# TetGen (Debian libtet1.5-dev): tetgen.h and libtet, no CMake config; TETLIBRARY is defined in
+# the one source that includes it.
+find_library(TETGEN_LIBRARY tet REQUIRED)
 
 file(GLOB POLYCUBE_SOURCES CONFIGURE_DEPENDS native/src/*.cpp native/src/detail/*.cpp
      native/src/proposal/*.cpp)
@@ -40,7 +43,7 @@ target_include_directories(polycube_core
 target_link_libraries(polycube_core
   PUBLIC Eigen3::Eigen Threads::Threads TBB::tbb
   PRIVATE ${SPQR_LIBRARY} ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ${ALGLIB_LIBRARY})
-target_link_libraries(polycube_core PRIVATE ${OSDCPU_LIBRARY})
+target_link_libraries(polycube_core PRIVATE ${OSDCPU_LIBRARY} ${TETGEN_LIBRARY})
 target_compile_options(polycube_core PRIVATE -Wall -Wextra)
 
 add_executable(polycube native/cli/main.cpp)

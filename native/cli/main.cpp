@@ -1,5 +1,6 @@
-// polycube propose|graph|solve|param|quads MESH.obj [--seams EDGES.txt] [-o OUT] [--json STATS.json]
+// polycube propose|graph|solve|param|quads|hex MESH.obj [--seams EDGES.txt] [-o OUT] [--json STATS.json]
 // Exit 0 on success, 2 on invalid input (errors in the JSON and on stderr), 1 on I/O failure.
+#include "polycube/hex_io.h"
 #include "polycube/obj_io.h"
 #include "polycube/proposal.h"
 #include "polycube/parameterization.h"
@@ -17,7 +18,7 @@ using namespace polycube;
 namespace {
 
 const char* kUsage =
-    "usage: polycube graph|solve|param|quads MESH.obj [--seams EDGES.txt] [-o OUT.obj] [--json STATS.json]\n"
+    "usage: polycube graph|solve|param|quads|hex MESH.obj [--seams EDGES.txt] [-o OUT.obj] [--json STATS.json]\n"
     "  graph  validate the seam graph and print its counts\n"
     "  solve  also fit the optimal polycube; -o writes it (input frame, arcs as 'l')\n"
     "  param  also map the mesh bijectively onto it; -o writes the polycube mesh (input frame,\n"
@@ -25,6 +26,9 @@ const char* kUsage =
     "  quads  quad mesh through the integer polycube (OpenSubdiv); -o writes the quads (input\n"
     "         frame), the JSON its figures; --size H (cell, fraction of the diagonal) or --faces N,\n"
     "         --level L (default 1), --scheme bilinear|catmark\n"
+    "  hex    all-hex mesh through the integer polycube (TetGen, volume map); -o writes HEX.mesh\n"
+    "         (MEDIT) or HEX.vtk, the JSON its figures; --size H or --cells N (surface cells),\n"
+    "         --padding on|off (default on)\n"
     "  propose  propose seams (automatic layout); -o writes the mesh with them as 'l' elements;\n"
     "           seams already in the input are kept (locked)\n"
     "  seams come from the OBJ's 'l' elements or from EDGES.txt (0-based 'i j' per line)\n"
@@ -37,6 +41,7 @@ struct Args {
   bool propose = false;
   ProposalOptions proposal;
   QuadMeshOptions quads;
+  HexMeshOptions hex;
 };
 
 bool parse(int argc, char** argv, Args& a) {
@@ -55,7 +60,9 @@ bool parse(int argc, char** argv, Args& a) {
     else if (k == "-o") a.out = v;
     else if (k == "--json") a.json = v;
     else if (k == "--detail") a.proposal.detail = std::stod(v);
-    else if (k == "--size") a.quads.grid.size = std::stod(v);
+    else if (k == "--size") a.quads.grid.size = a.hex.grid.size = std::stod(v);
+    else if (k == "--cells") a.hex.grid.cells = std::stoi(v);
+    else if (k == "--padding" && (v == "on" || v == "off")) a.hex.layout.padding = v == "on";
     else if (k == "--faces") a.quads.faces = std::stoi(v);
     else if (k == "--level") a.quads.refine.level = std::stoi(v);
     else if (k == "--scheme" && (v == "bilinear" || v == "catmark"))
@@ -67,7 +74,7 @@ bool parse(int argc, char** argv, Args& a) {
     else return false;
   }
   return a.command == "propose" || a.command == "graph" || a.command == "solve" || a.command == "param" ||
-         a.command == "quads";
+         a.command == "quads" || a.command == "hex";
 }
 
 // Polygons of the polycube in the mesh's frame, arcs as `l` elements.
@@ -98,6 +105,19 @@ Json quad_stats(const QuadMeshResult& r) {
             {"irregular", q.irregular}, {"corners", r.cube.nodes.rows()},
             {"min_scaled_jacobian", q.min_scaled_jacobian}, {"mean_scaled_jacobian", q.mean_scaled_jacobian},
             {"hausdorff", q.hausdorff}, {"euler", q.euler}, {"size", r.cube.size}, {"moved", r.cube.moved}};
+  for (const auto& [step, ms] : r.time_ms) j["time_ms"][step] = ms;
+  return j;
+}
+
+// Figures of the hex mesh, its tet mesh and volume map, and the time of each step.
+Json hex_stats(const HexMeshResult& r) {
+  const HexQuality& q = r.quality;
+  Json j = {{"hexes", q.hexes}, {"vertices", q.vertices}, {"cells", r.mesh.cells}, {"padding", r.mesh.padding},
+            {"min_scaled_jacobian", q.min_scaled_jacobian}, {"mean_scaled_jacobian", q.mean_scaled_jacobian},
+            {"inverted", q.inverted}, {"histogram", q.histogram}, {"boundary_quads", q.boundary_quads},
+            {"boundary_euler", q.boundary_euler}, {"hausdorff", q.hausdorff}, {"size", r.cube.size},
+            {"tets", r.tets.T.rows()}, {"tet_vertices", r.tets.V.rows()},
+            {"map_initial_inverted", r.map.initial_inverted}, {"map_inverted", r.map.inverted}};
   for (const auto& [step, ms] : r.time_ms) j["time_ms"][step] = ms;
   return j;
 }
@@ -196,6 +216,20 @@ int main(int argc, char** argv) {
       for (int q = 0; q < r.mesh.Q.rows(); ++q) quads[q] = {r.mesh.Q(q, 0), r.mesh.Q(q, 1), r.mesh.Q(q, 2), r.mesh.Q(q, 3)};
       try {
         write_obj(a.out, r.mesh.V, quads, RowMatrixX2i());
+      } catch (const std::exception& ex) {
+        std::cerr << "polycube: " << ex.what() << "\n";
+        return 1;
+      }
+    }
+    return finish(a, j, report, elapsed());
+  }
+  if (a.command == "hex" && report.ok()) {
+    const HexMeshResult r = hex_mesh(s, mesh.V, mesh.F, a.options.embedding, a.hex);
+    j["hex"] = hex_stats(r);
+    report.merge(r.report);
+    if (r.report.ok() && !a.out.empty()) {
+      try {
+        write_hex_mesh(a.out, r.mesh.V, r.mesh.H);
       } catch (const std::exception& ex) {
         std::cerr << "polycube: " << ex.what() << "\n";
         return 1;

@@ -8,6 +8,7 @@ void bind_solve(py::module_& m);
 void bind_proposal(py::module_& m);
 void bind_parameterization(py::module_& m);
 void bind_quad_mesh(py::module_& m);
+void bind_hex_mesh(py::module_& m);
 
 namespace {
 // Leaked on purpose: a static py::object would be destroyed after the interpreter.
@@ -62,5 +63,6 @@ PYBIND11_MODULE(polycube, m) {
   bind_proposal(m);
   bind_parameterization(m);
   bind_quad_mesh(m);
+  bind_hex_mesh(m);
   bind_random_polycube(m);
 }

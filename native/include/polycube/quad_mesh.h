@@ -40,6 +40,13 @@ struct RefineOptions {
 QuadLayout refine_layout(const QuadLayout& coarse, const IntegerPolycube& cube,
                          const RefineOptions& options = {});
 
+// The polycube mesh on the integer polycube: `solution` with its offsets and polycube replaced
+// by the cube's, parameterized again, so that the grid points are points of it. Shared by
+// quad_mesh and hex_mesh. V, F: the mesh given to solve().
+ParameterizationResult parameterize_on_grid(const Solution& solution, const IntegerPolycube& cube,
+                                            const RowMatrixX3d& V, const RowMatrixX3i& F,
+                                            const ParameterizationOptions& options = {});
+
 // Carries each vertex of `layout` (on the polycube of `param`, same frame) to the input mesh:
 // located in the triangles of its face by a BVH, interpolated on V_mesh. #V by 3, world units.
 RowMatrixX3d pull_back(const QuadLayout& layout, const Parameterization& param);

@@ -11,6 +11,13 @@ namespace polycube::detail {
 
 namespace {
 
+template <int d>
+using Points = Eigen::Matrix<double, Eigen::Dynamic, d, Eigen::RowMajor>;
+template <int d>
+using Vec = Eigen::Matrix<double, d, 1>;
+template <int d>
+using Mat = Eigen::Matrix<double, d, d>;
+
 // The regularized positive part of D: > 0 everywhere, -> max(D, 0) as eps -> 0. The two forms
 // are equal; each avoids cancellation on its side.
 double chi(double eps, double D) {
@@ -20,10 +27,46 @@ double chi(double eps, double D) {
 
 double chi_deriv(double eps, double D) { return 0.5 + 0.5 * D / std::sqrt(eps * eps + D * D); }
 
-// The free vertices and the triangles that touch them.
+// d det J / d J: the cofactor matrix.
+Mat<2> cofactor(const Mat<2>& J) {
+  Mat<2> K;
+  K << J(1, 1), -J(1, 0), -J(0, 1), J(0, 0);
+  return K;
+}
+
+Mat<3> cofactor(const Mat<3>& J) {
+  Mat<3> K;
+  K.row(0) = J.row(1).cross(J.row(2));
+  K.row(1) = J.row(2).cross(J.row(0));
+  K.row(2) = J.row(0).cross(J.row(1));
+  return K;
+}
+
+// chi^(2/d), the shape term's denominator that makes it scale-invariant.
+double shape_power(double c, int d) { return d == 2 ? c : std::cbrt(c * c); }
+
+template <int d>
+double signed_measure(const Vec<d> (&p)[d + 1]) {
+  Mat<d> E;
+  for (int i = 0; i < d; ++i) E.col(i) = p[i + 1] - p[0];
+  return E.determinant() / (d == 2 ? 2.0 : 6.0);
+}
+
+template <int d>
+std::vector<int> folded(const Simplices<d>& S, const Points<d>& X, double min_measure) {
+  std::vector<int> out;
+  for (int s = 0; s < S.rows(); ++s) {
+    Vec<d> p[d + 1];
+    for (int i = 0; i <= d; ++i) p[i] = X.row(S(s, i)).transpose();
+    if (signed_measure<d>(p) <= min_measure) out.push_back(s);
+  }
+  return out;
+}
+
+// The free vertices and the simplices that touch them.
 struct Region {
-  std::vector<int> var;   // #n variable index (x at 2 var, y at 2 var + 1), -1 when held
-  std::vector<int> tris;
+  std::vector<int> var;  // #n variable index (coordinates at d var .. d var + d - 1), -1 when held
+  std::vector<int> simplices;
   int vars = 0;
 };
 
@@ -31,43 +74,43 @@ struct Region {
 // The energy on a region, with the held vertices at their rows of X.
 // ============================================================================================
 
+template <int d>
 struct Energy {
-  const RowMatrixX3i& F;
-  const ReferenceTriangles& ref;
+  const Simplices<d>& S;
+  const ReferenceSimplices<d>& ref;
   const Region& region;
-  const RowMatrixX2d& X;
+  const Points<d>& X;
   double theta;
   double eps = 1.0;
 
-  Eigen::Vector2d position(const Eigen::VectorXd& x, int v) const {
+  Vec<d> position(const Eigen::VectorXd& x, int v) const {
     const int k = region.var[v];
-    return k >= 0 ? Eigen::Vector2d(x[2 * k], x[2 * k + 1]) : Eigen::Vector2d(X.row(v));
+    return k >= 0 ? Vec<d>(x.segment<d>(d * k)) : Vec<d>(X.row(v).transpose());
   }
 
-  Eigen::Matrix2d jacobian(const Eigen::VectorXd& x, int t) const {
-    Eigen::Matrix2d J = Eigen::Matrix2d::Zero();
-    for (int i = 0; i < 3; ++i)
-      J += position(x, F(t, i)) * Eigen::RowVector2d(ref.grad(t, 2 * i), ref.grad(t, 2 * i + 1));
+  Vec<d> grad(int s, int i) const { return ref.grad.row(s).template segment<d>(d * i).transpose(); }
+
+  Mat<d> jacobian(const Eigen::VectorXd& x, int s) const {
+    Mat<d> J = Mat<d>::Zero();
+    for (int i = 0; i <= d; ++i) J += position(x, S(s, i)) * grad(s, i).transpose();
     return J;
   }
 
   double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& g) const {
     g.setZero(x.size());
     double E = 0;
-    for (int t : region.tris) {
-      const Eigen::Matrix2d J = jacobian(x, t);
+    for (int s : region.simplices) {
+      const Mat<d> J = jacobian(x, s);
       const double det = J.determinant();
-      Eigen::Matrix2d K;  // d det / d J
-      K << J(1, 1), -J(1, 0), -J(0, 1), J(0, 0);
-      const double c1 = chi(eps, det), c2 = chi_deriv(eps, det);
-      const double f = J.squaredNorm() / c1, h = (1 + det * det) / c1;
-      E += ((1 - theta) * f + theta * h) * ref.area[t];
-      const Eigen::Matrix2d dJ =
-          ref.area[t] * ((1 - theta) * (2 * J - f * c2 * K) + theta * (2 * det - h * c2) * K) / c1;
-      for (int i = 0; i < 3; ++i) {
-        const int k = region.var[F(t, i)];
-        if (k < 0) continue;
-        g.segment<2>(2 * k) += dJ * Eigen::Vector2d(ref.grad(t, 2 * i), ref.grad(t, 2 * i + 1));
+      const Mat<d> K = cofactor(J);
+      const double c1 = chi(eps, det), c2 = chi_deriv(eps, det), cp = shape_power(c1, d);
+      const double f = J.squaredNorm() / cp, h = (1 + det * det) / c1;
+      E += ((1 - theta) * f + theta * h) * ref.measure[s];
+      const Mat<d> dJ = ref.measure[s] * ((1 - theta) * (2 * J / cp - (2.0 / d) * f * c2 / c1 * K) +
+                                          theta * (2 * det - h * c2) / c1 * K);
+      for (int i = 0; i <= d; ++i) {
+        const int k = region.var[S(s, i)];
+        if (k >= 0) g.segment<d>(d * k) += dJ * grad(s, i);
       }
     }
     return E;
@@ -75,12 +118,22 @@ struct Energy {
 
   double min_det(const Eigen::VectorXd& x) const {
     double m = std::numeric_limits<double>::infinity();
-    for (int t : region.tris) m = std::min(m, jacobian(x, t).determinant());
+    for (int s : region.simplices) m = std::min(m, jacobian(x, s).determinant());
     return m;
+  }
+
+  bool folded(const Eigen::VectorXd& x, double min_measure) const {
+    for (int s : region.simplices) {
+      Vec<d> p[d + 1];
+      for (int i = 0; i <= d; ++i) p[i] = position(x, S(s, i));
+      if (signed_measure<d>(p) <= min_measure) return true;
+    }
+    return false;
   }
 };
 
 // Limited-memory BFGS with Armijo backtracking; stops on stalled decrease or max_iter.
+template <class Energy>
 void lbfgs(const Energy& energy, Eigen::VectorXd& x, int max_iter, double first_step) {
   constexpr int kMemory = 7;
   std::deque<Eigen::VectorXd> S, Y;
@@ -124,24 +177,16 @@ void lbfgs(const Energy& energy, Eigen::VectorXd& x, int max_iter, double first_
 
 // The eps schedule of the paper: shrink eps with the relative energy decrease, down to 1e-9
 // once every det J clears it (then chi is the plain barrier).
-bool untangle_region(const RowMatrixX3i& F, const ReferenceTriangles& ref, const Region& region,
-                     double min_area, const ParameterizationOptions::Untangle& o,
-                     RowMatrixX2d& X) {
-  Energy energy{F, ref, region, X, o.theta};
-  Eigen::VectorXd x(2 * region.vars);
+template <int d>
+bool untangle_region(const Simplices<d>& S, const ReferenceSimplices<d>& ref, const Region& region,
+                     double min_measure, const ParameterizationOptions::Untangle& o, Points<d>& X) {
+  Energy<d> energy{S, ref, region, X, o.theta};
+  Eigen::VectorXd x(d * region.vars);
   for (int v = 0; v < int(region.var.size()); ++v)
-    if (region.var[v] >= 0) x.segment<2>(2 * region.var[v]) = X.row(v).transpose();
-  double area = 0;
-  for (int t : region.tris) area += ref.area[t];
-  const double first_step = 0.1 * std::sqrt(area / double(region.tris.size()));
-
-  auto folded = [&] {
-    for (int t : region.tris)
-      if (triangle_area_2d(energy.position(x, F(t, 0)), energy.position(x, F(t, 1)),
-                      energy.position(x, F(t, 2))) <= min_area)
-        return true;
-    return false;
-  };
+    if (region.var[v] >= 0) x.segment<d>(d * region.var[v]) = X.row(v).transpose();
+  double measure = 0;
+  for (int s : region.simplices) measure += ref.measure[s];
+  const double first_step = 0.1 * std::pow(measure / double(region.simplices.size()), 1.0 / d);
 
   double det_min = energy.min_det(x);
   energy.eps = std::sqrt(1e-12 + std::pow(std::min(det_min, 0.0), 2));
@@ -155,41 +200,81 @@ bool untangle_region(const RowMatrixX3i& F, const ReferenceTriangles& ref, const
     const double sigma = std::max(1 - E / E_prev, 0.1);
     const double mu = (1 - sigma) * chi(energy.eps, det_min);
     energy.eps = det_min < mu ? std::max(1e-9, 2 * std::sqrt(mu * (mu - det_min))) : 1e-9;
-    ok = det_min > 0 && !folded();
+    ok = det_min > 0 && !energy.folded(x, min_measure);
     if (ok && std::abs(E_prev - E) / E < o.energy_tolerance) break;
   }
   for (int v = 0; v < int(region.var.size()); ++v)
-    if (region.var[v] >= 0) X.row(v) = x.segment<2>(2 * region.var[v]).transpose();
+    if (region.var[v] >= 0) X.row(v) = x.segment<d>(d * region.var[v]).transpose();
   return ok;
 }
 
-// Vertices of the seed triangles grown by `rings` rings; free ones become variables.
-Region grow_region(const RowMatrixX3i& F, const std::vector<std::vector<int>>& vertex_tris,
+// Vertices of the seed simplices grown by `rings` rings; free ones become variables.
+template <int d>
+Region grow_region(const Simplices<d>& S, const std::vector<std::vector<int>>& vertex_simplices,
                    const std::vector<char>& fixed, const std::vector<int>& seeds, int rings) {
   const int n = int(fixed.size());
   std::vector<char> in(n, 0);
   std::vector<int> frontier;
-  for (int t : seeds)
-    for (int i = 0; i < 3; ++i)
-      if (!in[F(t, i)]) in[F(t, i)] = 1, frontier.push_back(F(t, i));
+  for (int s : seeds)
+    for (int i = 0; i <= d; ++i)
+      if (!in[S(s, i)]) in[S(s, i)] = 1, frontier.push_back(S(s, i));
   for (int r = 0; r < rings && !frontier.empty(); ++r) {
     std::vector<int> next;
     for (int v : frontier)
-      for (int t : vertex_tris[v])
-        for (int i = 0; i < 3; ++i)
-          if (!in[F(t, i)]) in[F(t, i)] = 1, next.push_back(F(t, i));
+      for (int s : vertex_simplices[v])
+        for (int i = 0; i <= d; ++i)
+          if (!in[S(s, i)]) in[S(s, i)] = 1, next.push_back(S(s, i));
     frontier = std::move(next);
   }
   Region region;
   region.var.assign(n, -1);
   for (int v = 0; v < n; ++v)
     if (in[v] && !fixed[v]) region.var[v] = region.vars++;
-  std::vector<char> taken(F.rows(), 0);
+  std::vector<char> taken(S.rows(), 0);
   for (int v = 0; v < n; ++v)
     if (region.var[v] >= 0)
-      for (int t : vertex_tris[v])
-        if (!taken[t]) taken[t] = 1, region.tris.push_back(t);
+      for (int s : vertex_simplices[v])
+        if (!taken[s]) taken[s] = 1, region.simplices.push_back(s);
   return region;
+}
+
+template <int d>
+int untangle_simplices(const Simplices<d>& S, const ReferenceSimplices<d>& ref, const std::vector<char>& fixed,
+                       double min_measure, const ParameterizationOptions::Untangle& options, Points<d>& X) {
+  std::vector<int> folds = folded<d>(S, X, min_measure);
+  if (folds.empty()) return 0;
+  std::vector<std::vector<int>> vertex_simplices(fixed.size());
+  for (int s = 0; s < S.rows(); ++s)
+    for (int i = 0; i <= d; ++i) vertex_simplices[S(s, i)].push_back(s);
+  const int free_vertices = int(std::count(fixed.begin(), fixed.end(), 0));
+  for (long rings = options.rings;; rings *= 4) {
+    const Region region = grow_region<d>(S, vertex_simplices, fixed, folds, int(std::min(rings, 1L << 30)));
+    if (region.vars == 0) return int(folds.size());  // folds among held vertices only
+    untangle_region<d>(S, ref, region, min_measure, options, X);
+    folds = folded<d>(S, X, min_measure);
+    if (folds.empty() || region.vars == free_vertices) return int(folds.size());
+  }
+}
+
+// Every free vertex a variable, every simplex in the energy.
+template <int d>
+Region whole(const Simplices<d>& S, const std::vector<char>& fixed) {
+  Region region;
+  region.var.assign(fixed.size(), -1);
+  for (size_t v = 0; v < fixed.size(); ++v)
+    if (!fixed[v]) region.var[v] = region.vars++;
+  region.simplices.resize(S.rows());
+  for (int s = 0; s < S.rows(); ++s) region.simplices[s] = s;
+  return region;
+}
+
+// Hat-function gradients from the reference edge matrix M (columns p_i - p_0, i = 1..d).
+template <int d>
+void set_reference(ReferenceSimplices<d>& ref, int s, const Mat<d>& M) {
+  const Mat<d> Mi = M.inverse();  // rows: gradients of hat functions 1..d
+  ref.grad.row(s).template segment<d>(0) = -Mi.colwise().sum();
+  for (int i = 0; i < d; ++i) ref.grad.row(s).template segment<d>(d * (i + 1)) = Mi.row(i);
+  ref.measure[s] = M.determinant() / (d == 2 ? 2.0 : 6.0);
 }
 
 }  // namespace
@@ -205,47 +290,64 @@ ReferenceTriangles reference_triangles(const RowMatrixX3i& F, const RowMatrixX3d
                                        double area_scale) {
   ReferenceTriangles ref;
   ref.grad.resize(F.rows(), 6);
-  ref.area.resize(F.rows());
+  ref.measure.resize(F.rows());
   const double s = std::sqrt(area_scale);
   for (int t = 0; t < F.rows(); ++t) {
     const Eigen::Vector3d e1 = s * (P.row(F(t, 1)) - P.row(F(t, 0))).transpose();
     const Eigen::Vector3d e2 = s * (P.row(F(t, 2)) - P.row(F(t, 0))).transpose();
-    const Eigen::Matrix2d M = laid_flat(e1, e2);
-    const Eigen::Matrix2d Mi = M.inverse();  // rows: gradients of hat functions 1 and 2
-    ref.grad.row(t) << -Mi.row(0) - Mi.row(1), Mi.row(0), Mi.row(1);
-    ref.area[t] = 0.5 * M.determinant();
+    set_reference<2>(ref, t, laid_flat(e1, e2));
+  }
+  return ref;
+}
+
+ReferenceTets reference_tets(const Simplices<3>& T, const RowMatrixX3d& P, double volume_scale) {
+  ReferenceTets ref;
+  ref.grad.resize(T.rows(), 12);
+  ref.measure.resize(T.rows());
+  const double s = std::cbrt(volume_scale);
+  for (int t = 0; t < T.rows(); ++t) {
+    Mat<3> M;
+    for (int i = 0; i < 3; ++i) M.col(i) = s * (P.row(T(t, i + 1)) - P.row(T(t, 0))).transpose();
+    set_reference<3>(ref, t, M);
   }
   return ref;
 }
 
 double triangle_area_2d(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1,
                         const Eigen::Vector2d& p2) {
-  const Eigen::Vector2d a = p1 - p0, b = p2 - p0;
-  return 0.5 * (a.x() * b.y() - a.y() * b.x());
+  const Vec<2> p[3] = {p0, p1, p2};
+  return signed_measure<2>(p);
+}
+
+double tet_volume(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
+                  const Eigen::Vector3d& p3) {
+  const Vec<3> p[4] = {p0, p1, p2, p3};
+  return signed_measure<3>(p);
 }
 
 std::vector<int> folded_triangles(const RowMatrixX3i& F, const RowMatrixX2d& X, double min_area) {
-  std::vector<int> out;
-  for (int t = 0; t < F.rows(); ++t)
-    if (triangle_area_2d(X.row(F(t, 0)), X.row(F(t, 1)), X.row(F(t, 2))) <= min_area) out.push_back(t);
-  return out;
+  return folded<2>(F, X, min_area);
+}
+
+std::vector<int> folded_tets(const Simplices<3>& T, const RowMatrixX3d& X, double min_volume) {
+  return folded<3>(T, X, min_volume);
 }
 
 int untangle(const RowMatrixX3i& F, const ReferenceTriangles& ref, const std::vector<char>& fixed,
              double min_area, const ParameterizationOptions::Untangle& options, RowMatrixX2d& X) {
-  std::vector<int> folds = folded_triangles(F, X, min_area);
-  if (folds.empty()) return 0;
-  std::vector<std::vector<int>> vertex_tris(fixed.size());
-  for (int t = 0; t < F.rows(); ++t)
-    for (int i = 0; i < 3; ++i) vertex_tris[F(t, i)].push_back(t);
-  const int free_vertices = int(std::count(fixed.begin(), fixed.end(), 0));
-  for (long rings = options.rings;; rings *= 4) {
-    const Region region = grow_region(F, vertex_tris, fixed, folds, int(std::min(rings, 1L << 30)));
-    if (region.vars == 0) return int(folds.size());  // folds among held vertices only
-    untangle_region(F, ref, region, min_area, options, X);
-    folds = folded_triangles(F, X, min_area);
-    if (folds.empty() || region.vars == free_vertices) return int(folds.size());
-  }
+  return untangle_simplices<2>(F, ref, fixed, min_area, options, X);
+}
+
+int untangle(const Simplices<3>& T, const ReferenceTets& ref, const std::vector<char>& fixed,
+             double min_volume, const ParameterizationOptions::Untangle& options, RowMatrixX3d& X) {
+  return untangle_simplices<3>(T, ref, fixed, min_volume, options, X);
+}
+
+int relax(const Simplices<3>& T, const ReferenceTets& ref, const std::vector<char>& fixed, double min_volume,
+          const ParameterizationOptions::Untangle& options, RowMatrixX3d& X) {
+  const Region region = whole<3>(T, fixed);
+  if (region.vars > 0) untangle_region<3>(T, ref, region, min_volume, options, X);
+  return int(folded<3>(T, X, min_volume).size());
 }
 
 }  // namespace polycube::detail

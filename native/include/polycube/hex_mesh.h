@@ -1,0 +1,111 @@
+// All-hex meshing from the polycube (paper Sec. 6.3): the input's interior is tetrahedralized
+// (TetMesh), the tetrahedra are mapped onto the volume of the integer polycube (VolumeMap), the
+// polycube is cut into its unit cells plus a padding layer along the surface (HexGrid), and
+// every hex vertex is carried back to the input: surface vertices through the polycube mesh as
+// the quads are, interior ones located in the mapped tetrahedra and interpolated barycentrically
+// on the input's. A last pass smooths and untangles without lowering the worst hex.
+#pragma once
+
+#include "polycube/tet_mesh.h"
+#include "polycube/volume_map.h"
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace polycube {
+
+// 8 vertex ids per hex in VTK's order: bottom quad 0-1-2-3 counter-clockwise seen from the top
+// quad 4-5-6-7 (k + 4 above k), so that the Jacobian is positive.
+using RowMatrixX8i = Eigen::Matrix<int, Eigen::Dynamic, 8, Eigen::RowMajor>;
+
+struct HexGridOptions {
+  // One layer of hexes between the surface quads and the cell grid shrunk inward by
+  // padding_depth cells: no hex then has two faces on the surface, which a curved input would
+  // flatten. 1/3 leaves a third to each layer in a one-cell-thick slab.
+  bool padding = true;
+  double padding_depth = 1.0 / 3.0;
+};
+
+// The hex mesh on the polycube, before the pull-back.
+struct HexGrid {
+  RowMatrixX3d V;     // #V by 3 local frame; rows [0, surface) are the layout's vertices
+  RowMatrixX8i H;     // #H by 8: the interior unit cells first, then one hex per surface quad
+  int surface = 0;    // vertices on the polycube's surface (the hex mesh's boundary vertices)
+  int cells = 0;      // hexes of unit cells: the cells whose centre is inside the polycube
+  int padding = 0;    // padding hexes (= the layout's quads when on, else 0)
+};
+
+// Cells inside the polycube by scan lines along x: each line through cell centres crosses the
+// x-normal faces at the unit cells of the layout, and is inside between pairs.
+// layout  quad_layout(cube), the surface quads (the padding hexes' tops)
+HexGrid hex_grid(const IntegerPolycube& cube, const QuadLayout& layout, const HexGridOptions& options = {});
+
+struct HexSmoothOptions {
+  // Gauss-Seidel sweeps over the interior vertices: each moves towards the mean of its edge
+  // neighbours (full, half or quarter way) only where the worst scaled Jacobian of its hexes
+  // rises, or stays and their mean rises: the mesh's minimum never drops. Surface vertices stay
+  // put, on the input. 0 turns the pass off.
+  int iterations = 10;
+};
+
+// Moves rows [fixed, #V) of V (#V by 3) of the hexes H as above.
+void smooth_hexes(const RowMatrixX8i& H, int fixed, const HexSmoothOptions& options, RowMatrixX3d& V);
+
+struct HexQuality {
+  int hexes = 0, vertices = 0;
+  // Verdict's hex scaled Jacobian: at each of the 8 corners the triple product of its three
+  // edges (in the order that is positive for a cube) over their lengths; the minimum over the
+  // corners, 0 for a zero-length edge. Min and mean over the hexes; inverted: <= 0.
+  double min_scaled_jacobian = 0, mean_scaled_jacobian = 0;
+  int inverted = 0;
+  std::vector<int> histogram;  // 20 bins of width 0.1 over [-1, 1] of the scaled Jacobians
+  // The boundary: quads in one hex only, outward.
+  int boundary_quads = 0;
+  int boundary_euler = 0;  // V - E + F of the boundary quads
+  double hausdorff = 0;    // of the boundary quads to the reference, as quad_quality's
+};
+
+double hex_scaled_jacobian(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& hex);
+
+// H's faces that belong to one hex only, counter-clockwise seen from outside. #B by 4.
+RowMatrixX4i boundary_quads(const RowMatrixX8i& H);
+
+// V #V by 3, H #H by 8 any hex mesh; V_ref #R by 3, F_ref #T by 3 the surface it fills.
+HexQuality hex_quality(const RowMatrixX3d& V, const RowMatrixX8i& H, const RowMatrixX3d& V_ref,
+                       const RowMatrixX3i& F_ref);
+
+struct HexMeshOptions {
+  IntegerPolycubeOptions grid;    // cell size h (local units), or about `cells` surface cells
+  HexGridOptions layout;
+  TetMeshOptions tets;
+  VolumeMapOptions map;
+  HexSmoothOptions smooth;
+  ParameterizationOptions param;  // of the polycube mesh on the integer polycube
+};
+
+struct HexMesh {
+  RowMatrixX3d V;           // #V by 3 in the input's interior, world units
+  RowMatrixX8i H;           // #H by 8, VTK order, as HexGrid's
+  RowMatrixX3d V_polycube;  // #V by 3 the same vertices in the integer polycube, local frame
+  int surface = 0, cells = 0, padding = 0;  // as HexGrid's
+};
+
+struct HexMeshResult {
+  IntegerPolycube cube;
+  TetMesh tets;    // of the polycube mesh's copy of the input (split vertices included)
+  VolumeMap map;   // tets onto the integer polycube, local frame
+  HexMesh mesh;
+  HexQuality quality;
+  Report report;   // the first failing stage's errors
+  // integer, param, tets, map (= harmonic + untangle + relax), grid, pull_back, smooth, quality
+  std::map<std::string, double> time_ms;
+};
+
+// The whole Sec. 6.3 pipeline after solve(): integer polycube, polycube mesh on it, tet mesh of
+// the input, volume map, hex grid, pull-back, smoothing, quality.
+// solution  a successful, valid solve() of V, F;  constraints  the EmbeddingOptions given to it
+HexMeshResult hex_mesh(const Solution& solution, const RowMatrixX3d& V, const RowMatrixX3i& F,
+                       const EmbeddingOptions& constraints = {}, const HexMeshOptions& options = {});
+
+}  // namespace polycube

@@ -1,0 +1,98 @@
+// hex_mesh(): solve, integer polycube, polycube mesh, TetGen, volume map, hex grid, pull-back,
+// smoothing, figures.
+#include "common.h"
+
+#include "polycube/hex_mesh.h"
+
+#include <chrono>
+
+namespace polycube::python {
+
+namespace {
+
+HexMeshOptions options(const py::object& size, const py::object& cells, bool padding) {
+  if (!size.is_none() && !cells.is_none()) throw py::value_error("give size or cells, not both");
+  HexMeshOptions o;
+  if (!size.is_none()) {
+    o.grid.size = size.cast<double>();
+    if (!(o.grid.size > 0)) throw py::value_error("size must be positive");
+  }
+  if (!cells.is_none()) {
+    o.grid.cells = cells.cast<int>();
+    if (o.grid.cells <= 0) throw py::value_error("cells must be positive");
+  }
+  o.layout.padding = padding;
+  return o;
+}
+
+py::dict hex_mesh_py(py::module_ m, const py::object& V, const py::object& F, const py::object& seams,
+                     const py::object& size, const py::object& cells, bool padding, const py::kwargs& kw) {
+  const HexMeshOptions o = options(size, cells, padding);
+  const auto v = to_matrix<RowMatrixX3d>(V, "V");
+  const auto f = to_matrix<RowMatrixX3i>(F, "F");
+  const auto start = std::chrono::steady_clock::now();
+  // solve() parses and checks the embedding keywords and raises on a bad graph.
+  const auto solution = m.attr("solve")(V, F, seams, **kw).cast<std::shared_ptr<Solution>>();
+  const double solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  if (!solution->validity.valid) raise(solution->validity.report);
+  const EmbeddingOptions constraints = embedding_options(kw);  // needs the GIL
+  HexMeshResult r;
+  {
+    py::gil_scoped_release release;
+    r = hex_mesh(*solution, v, f, constraints, o);
+  }
+  if (!r.report.ok()) raise(r.report);
+  const HexQuality& q = r.quality;
+  py::dict d;
+  d["V"] = r.mesh.V;
+  d["H"] = r.mesh.H;
+  d["V_polycube"] = r.mesh.V_polycube;
+  d["surface"] = r.mesh.surface;
+  d["cells"] = r.mesh.cells;
+  d["padding"] = r.mesh.padding;
+  d["hexes"] = q.hexes;
+  d["vertices"] = q.vertices;
+  d["min_scaled_jacobian"] = q.min_scaled_jacobian;
+  d["mean_scaled_jacobian"] = q.mean_scaled_jacobian;
+  d["inverted"] = q.inverted;
+  d["histogram"] = q.histogram;
+  d["boundary_quads"] = q.boundary_quads;
+  d["boundary_euler"] = q.boundary_euler;
+  d["hausdorff"] = q.hausdorff;
+  d["tets"] = r.tets.T.rows();
+  d["tet_volume"] = r.map.volume;
+  d["map_inverted"] = r.map.inverted;
+  d["size"] = r.cube.size;
+  d["surface_cells"] = r.cube.cells;
+  d["solution"] = solution;
+  py::dict time;
+  time["solve"] = solve_ms;
+  double total = solve_ms;
+  for (const auto& [step, ms] : r.time_ms) time[py::str(step)] = ms, total += ms;
+  time["total"] = total;
+  d["time_ms"] = time;
+  return d;
+}
+
+}  // namespace
+
+void bind_hex_mesh(py::module_& m) {
+  m.def(
+      "hex_mesh",
+      [m](const py::object& V, const py::object& F, const py::object& seams, const py::object& size,
+          const py::object& cells, bool padding, const py::kwargs& kw) {
+        return hex_mesh_py(m, V, F, seams, size, cells, padding, kw);
+      },
+      py::arg("V"), py::arg("F"), py::arg("seams"), py::kw_only(), py::arg("size") = py::none(),
+      py::arg("cells") = py::none(), py::arg("padding") = true,
+      "All-hex mesh of the interior of (V (n,3), F (m,3)) with seams (k,2) through its polycube\n"
+      "(paper Sec. 6.3). size: cell size of the integer polycube in units of the bbox diagonal\n"
+      "(default 0.05), or cells: about this many unit cells on the surface; padding: one layer of\n"
+      "hexes along the surface; other keywords go to solve(). Returns a dict: V (p,3), H (h,8) in\n"
+      "VTK order, V_polycube (p,3), surface (rows of V on the surface first), cells, padding (hex\n"
+      "counts), hexes, vertices, min/mean_scaled_jacobian, inverted, histogram (20 bins over\n"
+      "[-1, 1]), boundary_quads, boundary_euler, hausdorff, tets, tet_volume, map_inverted, size,\n"
+      "surface_cells, solution, time_ms (per stage and total).");
+}
+
+}  // namespace polycube::python

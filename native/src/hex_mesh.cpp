@@ -1,0 +1,386 @@
+#include "polycube/hex_mesh.h"
+
+#include "detail/require.h"
+#include "detail/stage_timer.h"
+#include "detail/tet_locator.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace polycube {
+
+namespace {
+
+struct GridKey {
+  std::size_t operator()(const Eigen::Vector3i& p) const {
+    return std::size_t(p.x()) * 73856093u ^ std::size_t(p.y()) * 19349663u ^ std::size_t(p.z()) * 83492791u;
+  }
+};
+
+// Corner k of a unit cell in VTK order: x, y, z offsets.
+constexpr int kCorner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
+                               {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+
+// ============================================================================================
+// Hex grid
+// ============================================================================================
+
+Eigen::Vector3i grid_point(const IntegerPolycube& cube, const Eigen::RowVector3d& local) {
+  return (local / cube.size).array().round().cast<int>().transpose();
+}
+
+// Scan lines along x through the cell centres (y + 1/2, z + 1/2): the x-normal surface quads
+// are their crossings; a valid polycube is closed, so crossings pair up into inside runs.
+std::vector<Eigen::Vector3i> inside_cells(const IntegerPolycube& cube, const QuadLayout& layout) {
+  std::map<std::pair<int, int>, std::vector<int>> crossings;
+  for (int q = 0; q < layout.Q.rows(); ++q) {
+    if (cube.polycube.faces[layout.face_patch[q]].axis != 0) continue;
+    Eigen::Vector3i lo = grid_point(cube, layout.V.row(layout.Q(q, 0)));
+    for (int k = 1; k < 4; ++k) lo = lo.cwiseMin(grid_point(cube, layout.V.row(layout.Q(q, k))));
+    crossings[{lo.y(), lo.z()}].push_back(lo.x());
+  }
+  std::vector<Eigen::Vector3i> cells;
+  for (auto& [line, xs] : crossings) {
+    std::sort(xs.begin(), xs.end());
+    POLYCUBE_REQUIRE(xs.size() % 2 == 0, "a scan line crosses the polycube an odd number of times");
+    for (size_t k = 0; k < xs.size(); k += 2)
+      for (int x = xs[k]; x < xs[k + 1]; ++x) cells.emplace_back(x, line.first, line.second);
+  }
+  return cells;
+}
+
+// Where a surface grid point goes when the cell grid shrinks by `depth`: along each axis away
+// from the side without cells (the corner of the polycube offset inward), or not at all when
+// both sides have cells. The sum of (cell centre - p) over the cells at p tells the sides.
+Eigen::Vector3d shrunk(const Eigen::Vector3i& p, const std::unordered_set<Eigen::Vector3i, GridKey>& cells,
+                       double depth) {
+  Eigen::Vector3d side = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3i c = p - Eigen::Vector3i(kCorner[k][0], kCorner[k][1], kCorner[k][2]);
+    if (cells.count(c)) side += c.cast<double>() + Eigen::Vector3d::Constant(0.5) - p.cast<double>();
+  }
+  Eigen::Vector3d out = p.cast<double>();
+  for (int a = 0; a < 3; ++a)
+    if (std::abs(side[a]) > 1e-9) out[a] += depth * (side[a] > 0 ? 1 : -1);
+  return out;
+}
+
+}  // namespace
+
+HexGrid hex_grid(const IntegerPolycube& cube, const QuadLayout& layout, const HexGridOptions& options) {
+  POLYCUBE_REQUIRE(!options.padding || (options.padding_depth > 0 && options.padding_depth < 0.5),
+                   "padding depth must be in (0, 1/2) cells");
+  const std::vector<Eigen::Vector3i> cells = inside_cells(cube, layout);
+  const std::unordered_set<Eigen::Vector3i, GridKey> cell_set(cells.begin(), cells.end());
+
+  // Surface vertices first, in the layout's order; interior grid points and the shrunk copies
+  // of the surface ones after.
+  std::unordered_map<Eigen::Vector3i, int, GridKey> surface_id, inner_id;
+  std::vector<Eigen::Vector3d> points;
+  for (int v = 0; v < layout.V.rows(); ++v) {
+    const Eigen::Vector3i p = grid_point(cube, layout.V.row(v));
+    surface_id.emplace(p, v);
+    points.push_back(p.cast<double>());
+  }
+  auto inner = [&](const Eigen::Vector3i& p) {  // the cell grid's vertex at p
+    const auto s = surface_id.find(p);
+    if (s != surface_id.end() && !options.padding) return s->second;
+    const auto [it, fresh] = inner_id.emplace(p, int(points.size()));
+    if (fresh) points.push_back(s == surface_id.end() ? p.cast<double>() : shrunk(p, cell_set, options.padding_depth));
+    return it->second;
+  };
+  HexGrid grid;
+  grid.surface = int(layout.V.rows());
+  grid.cells = int(cells.size());
+  grid.padding = options.padding ? int(layout.Q.rows()) : 0;
+  grid.H.resize(grid.cells + grid.padding, 8);
+  for (int c = 0; c < grid.cells; ++c)
+    for (int k = 0; k < 8; ++k)
+      grid.H(c, k) = inner(cells[c] + Eigen::Vector3i(kCorner[k][0], kCorner[k][1], kCorner[k][2]));
+  // A surface quad faces outward, so its shrunk copy is the bottom and it is the top.
+  for (int q = 0; q < grid.padding; ++q)
+    for (int k = 0; k < 4; ++k) {
+      grid.H(grid.cells + q, k) = inner_id.at(grid_point(cube, layout.V.row(layout.Q(q, k))));
+      grid.H(grid.cells + q, k + 4) = layout.Q(q, k);
+    }
+  grid.V.resize(points.size(), 3);
+  for (size_t v = 0; v < points.size(); ++v) grid.V.row(v) = cube.size * points[v].transpose();
+  return grid;
+}
+
+// ============================================================================================
+// Quality
+// ============================================================================================
+
+namespace {
+
+// The three edge neighbours of each corner, ordered so that their triple product is positive on
+// the unit cube (Verdict's).
+constexpr int kNeighbours[8][3] = {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7},
+                                   {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}};
+// Faces counter-clockwise seen from outside.
+constexpr int kFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                              {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+
+}  // namespace
+
+double hex_scaled_jacobian(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& hex) {
+  double worst = 1;
+  for (int k = 0; k < 8; ++k) {
+    Eigen::Vector3d e[3];
+    double length = 1;
+    for (int i = 0; i < 3; ++i) {
+      e[i] = (V.row(hex[kNeighbours[k][i]]) - V.row(hex[k])).transpose();
+      length *= e[i].norm();
+    }
+    if (length <= std::numeric_limits<double>::min()) return 0;
+    worst = std::min(worst, e[0].dot(e[1].cross(e[2])) / length);
+  }
+  return worst;
+}
+
+RowMatrixX4i boundary_quads(const RowMatrixX8i& H) {
+  std::map<std::array<int, 4>, std::pair<int, Eigen::Vector4i>> faces;  // sorted ids -> count, face
+  for (int h = 0; h < H.rows(); ++h)
+    for (const auto& f : kFaces) {
+      const Eigen::Vector4i q(H(h, f[0]), H(h, f[1]), H(h, f[2]), H(h, f[3]));
+      std::array<int, 4> key{q[0], q[1], q[2], q[3]};
+      std::sort(key.begin(), key.end());
+      auto& entry = faces[key];
+      ++entry.first;
+      entry.second = q;
+    }
+  std::vector<Eigen::Vector4i> once;
+  for (const auto& [key, entry] : faces)
+    if (entry.first == 1) once.push_back(entry.second);
+  RowMatrixX4i Q(once.size(), 4);
+  for (size_t q = 0; q < once.size(); ++q) Q.row(q) = once[q].transpose();
+  return Q;
+}
+
+HexQuality hex_quality(const RowMatrixX3d& V, const RowMatrixX8i& H, const RowMatrixX3d& V_ref,
+                       const RowMatrixX3i& F_ref) {
+  HexQuality out;
+  out.hexes = int(H.rows());
+  out.vertices = int(V.rows());
+  out.histogram.assign(20, 0);
+  std::vector<double> sj(H.rows());
+  tbb::parallel_for(0, int(H.rows()), [&](int h) { sj[h] = hex_scaled_jacobian(V, H.row(h)); });
+  double sum = 0;
+  out.min_scaled_jacobian = H.rows() ? 1 : 0;
+  for (double j : sj) {
+    sum += j;
+    out.min_scaled_jacobian = std::min(out.min_scaled_jacobian, j);
+    out.inverted += j <= 0;
+    ++out.histogram[std::clamp(int(std::floor((j + 1) * 10)), 0, 19)];
+  }
+  out.mean_scaled_jacobian = H.rows() ? sum / double(H.rows()) : 0;
+  // The boundary's own vertices only, so that quad_quality's V - E + F is the surface's.
+  RowMatrixX4i B = boundary_quads(H);
+  out.boundary_quads = int(B.rows());
+  std::vector<int> id(V.rows(), -1);
+  int nb = 0;
+  for (int i = 0; i < B.size(); ++i) {
+    int& v = B.data()[i];
+    if (id[v] < 0) id[v] = nb++;
+    v = id[v];
+  }
+  RowMatrixX3d VB(nb, 3);
+  for (int v = 0; v < V.rows(); ++v)
+    if (id[v] >= 0) VB.row(id[v]) = V.row(v);
+  const QuadQuality surface = quad_quality(VB, B, V_ref, F_ref);
+  out.boundary_euler = surface.euler;
+  out.hausdorff = surface.hausdorff;
+  return out;
+}
+
+// ============================================================================================
+// Smoothing
+// ============================================================================================
+
+namespace {
+
+// The sum of the corner scaled Jacobians of a hex: smooth where the minimum is not, so its
+// gradient says which way a vertex makes its hexes more orthogonal.
+double corner_sum(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& hex) {
+  double sum = 0;
+  for (int k = 0; k < 8; ++k) {
+    Eigen::Vector3d e[3];
+    double length = 1;
+    for (int i = 0; i < 3; ++i) {
+      e[i] = (V.row(hex[kNeighbours[k][i]]) - V.row(hex[k])).transpose();
+      length *= e[i].norm();
+    }
+    sum += length > std::numeric_limits<double>::min() ? e[0].dot(e[1].cross(e[2])) / length : -1;
+  }
+  return sum;
+}
+
+struct Smoother {
+  const RowMatrixX8i& H;
+  RowMatrixX3d& V;
+  std::vector<std::vector<int>> hexes, neighbours;  // per vertex
+
+  std::pair<double, double> local(int v) const {  // worst and mean scaled Jacobian of v's hexes
+    double worst = 1, sum = 0;
+    for (int h : hexes[v]) {
+      const double j = hex_scaled_jacobian(V, H.row(h));
+      worst = std::min(worst, j), sum += j;
+    }
+    return {worst, sum / double(hexes[v].size())};
+  }
+
+  double corners(int v) const {
+    double sum = 0;
+    for (int h : hexes[v]) sum += corner_sum(V, H.row(h));
+    return sum;
+  }
+
+  // Candidate moves: towards the neighbours' mean, and up the corner sum's gradient (central
+  // differences), each at a few step lengths.
+  std::vector<Eigen::RowVector3d> candidates(int v) {
+    const Eigen::RowVector3d old = V.row(v);
+    Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
+    double edge = 0;
+    for (int u : neighbours[v]) mean += V.row(u), edge += (V.row(u) - old).norm();
+    mean /= double(neighbours[v].size());
+    edge /= double(neighbours[v].size());
+    std::vector<Eigen::RowVector3d> out;
+    for (double step : {1.0, 0.5, 0.25}) out.push_back(old + step * (mean - old));
+    Eigen::RowVector3d g;
+    const double delta = 1e-4 * edge;
+    for (int a = 0; a < 3; ++a) {
+      V(v, a) = old[a] + delta;
+      const double up = corners(v);
+      V(v, a) = old[a] - delta;
+      g[a] = (up - corners(v)) / (2 * delta);
+      V(v, a) = old[a];
+    }
+    if (g.norm() > 0)
+      for (double step : {0.1, 0.03, 0.01}) out.push_back(old + step * edge * g.normalized());
+    return out;
+  }
+
+  // The best candidate that keeps the worst of v's hexes and raises their mean (or raises the
+  // worst); false when none does.
+  bool improve(int v) {
+    const Eigen::RowVector3d old = V.row(v);
+    const auto [worst, avg] = local(v);
+    Eigen::RowVector3d best = old;
+    double best_mean = avg, best_worst = worst;
+    for (const Eigen::RowVector3d& c : candidates(v)) {
+      V.row(v) = c;
+      const auto [w, a] = local(v);
+      if (w >= worst && (a > best_mean + 1e-9 || (w > best_worst + 1e-12 && a >= best_mean)))
+        best = c, best_mean = a, best_worst = w;
+    }
+    V.row(v) = best;
+    return best != old;
+  }
+};
+
+}  // namespace
+
+void smooth_hexes(const RowMatrixX8i& H, int fixed, const HexSmoothOptions& options, RowMatrixX3d& V) {
+  const int n = int(V.rows());
+  Smoother s{H, V, std::vector<std::vector<int>>(n), std::vector<std::vector<int>>(n)};
+  for (int h = 0; h < H.rows(); ++h)
+    for (int k = 0; k < 8; ++k) {
+      s.hexes[H(h, k)].push_back(h);
+      for (int i = 0; i < 3; ++i) s.neighbours[H(h, k)].push_back(H(h, kNeighbours[k][i]));
+    }
+  for (auto& nb : s.neighbours) {
+    std::sort(nb.begin(), nb.end());
+    nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+  }
+  for (int it = 0; it < options.iterations; ++it) {
+    int moved = 0;
+    for (int v = fixed; v < n; ++v)
+      if (!s.hexes[v].empty()) moved += s.improve(v);
+    if (moved == 0) break;
+  }
+}
+
+// ============================================================================================
+// Pipeline
+// ============================================================================================
+
+namespace {
+
+// Interior grid vertices located in the mapped tetrahedra (local frame), interpolated on the
+// input's; surface vertices as the quads are pulled back.
+RowMatrixX3d pull_back_hexes(const HexGrid& grid, const QuadLayout& layout, const Parameterization& param,
+                             const TetMesh& tets, const VolumeMap& map) {
+  RowMatrixX3d out(grid.V.rows(), 3);
+  out.topRows(grid.surface) = pull_back(layout, param);
+  const detail::TetLocator locator(map.X, tets.T);
+  tbb::parallel_for(grid.surface, int(grid.V.rows()), [&](int v) {
+    const detail::TetLocation l = locator.locate(grid.V.row(v).transpose());
+    Eigen::RowVector3d x = Eigen::RowVector3d::Zero();
+    for (int i = 0; i < 4; ++i) x += l.barycentric[i] * tets.V.row(tets.T(l.tet, i));
+    out.row(v) = x;
+  });
+  return out;
+}
+
+}  // namespace
+
+HexMeshResult hex_mesh(const Solution& solution, const RowMatrixX3d& V, const RowMatrixX3i& F,
+                       const EmbeddingOptions& constraints, const HexMeshOptions& options) {
+  HexMeshResult result;
+  detail::StageTimer timer(result.time_ms);
+  const HexGridOptions& lo = options.layout;
+  if ((lo.padding && !(lo.padding_depth > 0 && lo.padding_depth < 0.5)) || options.smooth.iterations < 0) {
+    result.report.add({ErrorCode::InvalidArgument, "padding_depth must be in (0, 1/2) and iterations >= 0", {}, {}, {}, {}, {}});
+    return result;
+  }
+  IntegerPolycubeResult integer = integer_polycube(solution, constraints, options.grid);
+  result.cube = std::move(integer.cube);
+  result.report = std::move(integer.report);
+  timer.lap("integer");
+  if (!result.report.ok()) return result;
+  const ParameterizationResult param = parameterize_on_grid(solution, result.cube, V, F, options.param);
+  timer.lap("param");
+  if (!param.report.ok()) {
+    result.report = param.report;
+    return result;
+  }
+
+  TetMeshResult tets = tetrahedralize(param.param.V_mesh, param.param.F, options.tets);
+  result.tets = std::move(tets.mesh);
+  timer.lap("tets");
+  if (!tets.report.ok()) {
+    result.report = std::move(tets.report);
+    return result;
+  }
+  VolumeMapResult map = map_volume(result.tets, param.param.V, options.map);
+  result.map = std::move(map.map);
+  timer.lap("map");
+  for (const auto& [step, ms] : map.time_ms) result.time_ms[step] = ms;
+  if (!map.report.ok()) {
+    result.report = std::move(map.report);
+    return result;
+  }
+
+  const QuadLayout layout = quad_layout(result.cube);
+  const HexGrid grid = hex_grid(result.cube, layout, options.layout);
+  timer.lap("grid");
+  HexMesh& mesh = result.mesh;
+  mesh.V = pull_back_hexes(grid, layout, param.param, result.tets, result.map);
+  mesh.H = grid.H;
+  mesh.V_polycube = grid.V;
+  mesh.surface = grid.surface, mesh.cells = grid.cells, mesh.padding = grid.padding;
+  timer.lap("pull_back");
+  smooth_hexes(mesh.H, mesh.surface, options.smooth, mesh.V);
+  timer.lap("smooth");
+  result.quality = hex_quality(mesh.V, mesh.H, V, F);
+  timer.lap("quality");
+  return result;
+}
+
+}  // namespace polycube
