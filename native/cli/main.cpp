@@ -199,7 +199,7 @@ int main(int argc, char** argv) {
     report.merge(r.report);
     if (r.report.ok() && !a.out.empty()) {
       try {
-        write_obj(a.out, s.embedding.frame.to_world(r.param.V), r.param.F, RowMatrixX2i());
+        write_obj(a.out, s.embedding.frame.to_world(r.param.V), r.param.F, r.param.uv);
       } catch (const std::exception& ex) {
         std::cerr << "polycube: " << ex.what() << "\n";
         return 1;

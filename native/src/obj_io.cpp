@@ -83,15 +83,26 @@ RowMatrixX2i read_edge_pairs(const std::string& path) {
   return to_matrix(pairs);
 }
 
-void write_obj(const std::string& path, const RowMatrixX3d& V,
-               const std::vector<std::vector<int>>& polygons, const RowMatrixX2i& lines) {
+namespace {
+
+// Polygons, lines and (optionally) one texture coordinate per polygon corner, in corner order.
+void write_obj_file(const std::string& path, const RowMatrixX3d& V,
+                    const std::vector<std::vector<int>>& polygons, const RowMatrixX2i& lines,
+                    const Eigen::MatrixXd* corner_uv) {
   std::FILE* out = std::fopen(path.c_str(), "w");
   if (!out) throw std::runtime_error(path + ": cannot write");
   for (int v = 0; v < V.rows(); ++v)
     std::fprintf(out, "v %.17g %.17g %.17g\n", V(v, 0), V(v, 1), V(v, 2));
+  if (corner_uv)
+    for (int k = 0; k < corner_uv->rows(); ++k)
+      std::fprintf(out, "vt %.17g %.17g\n", (*corner_uv)(k, 0), (*corner_uv)(k, 1));
+  int corner = 0;
   for (const auto& poly : polygons) {
     std::fputc('f', out);
-    for (int v : poly) std::fprintf(out, " %d", v + 1);
+    for (int v : poly) {
+      if (corner_uv) std::fprintf(out, " %d/%d", v + 1, ++corner);
+      else std::fprintf(out, " %d", v + 1);
+    }
     std::fputc('\n', out);
   }
   for (int l = 0; l < lines.rows(); ++l)
@@ -99,11 +110,29 @@ void write_obj(const std::string& path, const RowMatrixX3d& V,
   if (std::fclose(out) != 0) throw std::runtime_error(path + ": write failed");
 }
 
-void write_obj(const std::string& path, const RowMatrixX3d& V, const RowMatrixX3i& F,
-               const RowMatrixX2i& lines) {
+std::vector<std::vector<int>> triangles(const RowMatrixX3i& F) {
   std::vector<std::vector<int>> polys(F.rows());
   for (int f = 0; f < F.rows(); ++f) polys[f] = {F(f, 0), F(f, 1), F(f, 2)};
-  write_obj(path, V, polys, lines);
+  return polys;
+}
+
+}  // namespace
+
+void write_obj(const std::string& path, const RowMatrixX3d& V,
+               const std::vector<std::vector<int>>& polygons, const RowMatrixX2i& lines) {
+  write_obj_file(path, V, polygons, lines, nullptr);
+}
+
+void write_obj(const std::string& path, const RowMatrixX3d& V, const RowMatrixX3i& F,
+               const RowMatrixX2i& lines) {
+  write_obj_file(path, V, triangles(F), lines, nullptr);
+}
+
+void write_obj(const std::string& path, const RowMatrixX3d& V, const RowMatrixX3i& F,
+               const Eigen::MatrixXd& corner_uv) {
+  if (corner_uv.rows() != 3 * F.rows() || corner_uv.cols() != 2)
+    throw std::invalid_argument(path + ": need one uv per triangle corner");
+  write_obj_file(path, V, triangles(F), RowMatrixX2i(), &corner_uv);
 }
 
 }  // namespace polycube

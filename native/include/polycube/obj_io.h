@@ -23,5 +23,9 @@ void write_obj(const std::string& path, const RowMatrixX3d& V,
                const std::vector<std::vector<int>>& polygons, const RowMatrixX2i& lines);
 void write_obj(const std::string& path, const RowMatrixX3d& V, const RowMatrixX3i& F,
                const RowMatrixX2i& lines);
+// Triangles with per-corner texture coordinates: corner_uv 3#F by 2 (row 3f + i is corner i of
+// triangle f), written as `vt` and `f v/vt`.
+void write_obj(const std::string& path, const RowMatrixX3d& V, const RowMatrixX3i& F,
+               const Eigen::MatrixXd& corner_uv);
 
 }  // namespace polycube
