@@ -1,4 +1,4 @@
-// polycube propose|graph|solve|param|quads|hex MESH.obj [--seams EDGES.txt] [-o OUT] [--json STATS.json]
+// polycube graph|solve|param|quads|hex|propose MESH.obj [--seams EDGES.txt] [-o OUT] [--json STATS.json]
 // Exit 0 on success, 2 on invalid input (errors in the JSON and on stderr), 1 on I/O failure.
 #include "polycube/hex_io.h"
 #include "polycube/obj_io.h"
@@ -18,7 +18,7 @@ using namespace polycube;
 namespace {
 
 const char* kUsage =
-    "usage: polycube graph|solve|param|quads|hex MESH.obj [--seams EDGES.txt] [-o OUT.obj] [--json STATS.json]\n"
+    "usage: polycube graph|solve|param|quads|hex|propose MESH.obj [--seams EDGES.txt] [-o OUT.obj] [--json STATS.json]\n"
     "  graph  validate the seam graph and print its counts\n"
     "  solve  also fit the optimal polycube; -o writes it (input frame, arcs as 'l')\n"
     "  param  also map the mesh bijectively onto it; -o writes the polycube mesh (input frame,\n"
