@@ -4,7 +4,8 @@
     .venv/bin/python examples/demo.py --out out/
 
 Loads examples/example.obj (mesh + `l` seam elements), validates the graph, generates the
-polycube, saves out/demo.blend, renders out/demo.png (Workbench: the mesh coloured by patch
+polycube, moves a slider and resets it, makes the polycube mesh (bijective map with its UV map)
+and the quad mesh, saves out/demo.blend, renders out/demo.png (Workbench: the mesh coloured by patch
 axis with its seams drawn, the polycube beside it) and writes out/summary.json.
 """
 
@@ -170,6 +171,22 @@ def main():
     s.coefficients[0].value = 0.02
     summary["slider_update_ms"] = (time.perf_counter() - t) * 1e3
     bpy.ops.polycube.reset_sliders()
+
+    # The rest of the pipeline: the polycube mesh (bijective map with UVs) and the quad mesh.
+    for name, op in (("parameterize", bpy.ops.polycube.parameterize),
+                     ("quad_mesh", bpy.ops.polycube.quad_mesh)):
+        bpy.context.view_layer.objects.active = src
+        t = time.perf_counter()
+        if op() != {'FINISHED'}:
+            print("demo: %s failed: %s" % (name, s.status), file=sys.stderr)
+            return 1
+        summary[name + "_ms"] = (time.perf_counter() - t) * 1e3
+    summary["polycube_mesh"] = {k: getattr(s, "mesh_" + k) for k in (
+        "inverted", "degenerate", "split_vertices", "dirichlet_mean", "area_ratio_mean")}
+    summary["quads"] = {k: getattr(s, "quad_" + k) for k in (
+        "faces", "irregular", "min_scaled_jacobian")}
+    for obj in (s.mesh_object, s.quad_object):
+        obj.hide_render = True
 
     # ------------------------------------------------------------------ scene for the render
     scene = bpy.context.scene
