@@ -21,7 +21,7 @@ import zipfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PACKAGE_FILES = ("__init__.py", "native.py", "properties.py", "operators.py", "panels.py",
-                 "mesh_io.py")
+                 "mesh_io.py", "hex_io.py")
 PY_TAG = "cp311"
 PLATFORM = "linux_x86_64"
 

@@ -215,24 +215,30 @@ def set_seam_flags(mesh, flags, sharp=False):
     mesh.update()
 
 
-def set_int_attribute(mesh, name, domain, values):
+def _attribute(mesh, name, domain, data_type):
+    """Attribute `name` of `mesh` on `domain` of `data_type`, made anew if it differs."""
     attr = mesh.attributes.get(name)
-    if attr is not None and (attr.domain != domain or attr.data_type != 'INT'):
+    if attr is not None and (attr.domain != domain or attr.data_type != data_type):
         mesh.attributes.remove(attr)
         attr = None
     if attr is None:
-        attr = mesh.attributes.new(name, 'INT', domain)
-    attr.data.foreach_set("value", np.asarray(values, dtype=np.int32))
+        attr = mesh.attributes.new(name, data_type, domain)
+    return attr
+
+
+def set_int_attribute(mesh, name, domain, values):
+    _attribute(mesh, name, domain, 'INT').data.foreach_set(
+        "value", np.asarray(values, dtype=np.int32))
+
+
+def set_float_attribute(mesh, name, domain, values):
+    _attribute(mesh, name, domain, 'FLOAT').data.foreach_set(
+        "value", np.asarray(values, dtype=np.float32))
 
 
 def set_face_color_attribute(mesh, name, colors):
-    attr = mesh.attributes.get(name)
-    if attr is not None and (attr.domain != 'FACE' or attr.data_type != 'FLOAT_COLOR'):
-        mesh.attributes.remove(attr)
-        attr = None
-    if attr is None:
-        attr = mesh.attributes.new(name, 'FLOAT_COLOR', 'FACE')
-    attr.data.foreach_set("color", np.asarray(colors, dtype=np.float32).ravel())
+    _attribute(mesh, name, 'FACE', 'FLOAT_COLOR').data.foreach_set(
+        "color", np.asarray(colors, dtype=np.float32).ravel())
 
 
 def set_material_indices(mesh, indices):

@@ -15,7 +15,7 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 from mathutils import Matrix
 
-from . import mesh_io, native
+from . import hex_io, mesh_io, native
 
 AXIS_NAMES = "XYZ"
 AXIS_COLORS = ((0.80, 0.14, 0.12, 1.0), (0.18, 0.62, 0.20, 1.0), (0.15, 0.32, 0.85, 1.0))
@@ -23,6 +23,8 @@ INVALID_COLOR = (1.0, 0.80, 0.05, 1.0)
 INVALID_MATERIAL = 3
 NO_GRAPH = "No graph edges: mark the layout graph as seams first"
 MAX_QUADS = 2_000_000   # Quad Mesh refuses sizes that would make more
+MAX_HEXES = 1_000_000   # and Hex Mesh
+JACOBIAN_MATERIAL = "Polycube scaled Jacobian"
 
 # Solutions of the core, keyed by the solve key stored on the source (not saved in the .blend;
 # rebuilt by re-solving with the stored inputs when first needed).
@@ -336,6 +338,8 @@ def mark_outputs_stale(settings):
         settings.mesh_stale = True
     if settings.quad_object is not None:
         settings.quad_stale = True
+    if settings.hex_object is not None:
+        settings.hex_stale = True
 
 
 def on_coefficient_changed(src):
@@ -439,6 +443,25 @@ class _PolycubeOperator:
         if problem:
             return obj, None, warnings, self.fail(problem, obj.polycube)
         return obj, data, warnings, None
+
+    def mesher_data(self, context, output, verb):
+        """(source, data, solve keywords, warnings, failed): the prologue of the meshers, after
+        source_data(): a graph is marked, the output object `output` (a pointer name on
+        Object.polycube) is not in Edit Mode, and mesher_inputs() accepts the polycube."""
+        obj, data, warnings, failed = self.source_data(context)
+        if failed:
+            return obj, data, None, warnings, failed
+        settings = obj.polycube
+        if len(data["seams"]) == 0:
+            return obj, data, None, warnings, self.fail(NO_GRAPH, settings)
+        out = getattr(settings, output)
+        if out is not None and out.mode == 'EDIT':
+            return obj, data, None, warnings, self.fail(
+                "Leave Edit Mode of '%s' before %s" % (out.name, verb), settings)
+        kwargs, msg = mesher_inputs(obj, data)
+        if kwargs is None:
+            return obj, data, None, warnings, self.fail(msg, settings)
+        return obj, data, kwargs, warnings, None
 
 
 class POLYCUBE_OT_mark_graph(_PolycubeOperator, bpy.types.Operator):
@@ -1099,6 +1122,13 @@ def mesher_failure(op, src, exc, data, what):
                    settings)
 
 
+def mesher_succeeded(settings, res):
+    """A mesher solved the graph: its statistics, and no problems left."""
+    store_stats(settings, res["solution"])
+    settings.validated, settings.graph_ok = True, True
+    settings.problems.clear()
+
+
 def output_object(src, current, name):
     """The object to (re)use for a mesher output: `current` (the pointer on the source), else
     an existing mesh object called `name`, else None (create one)."""
@@ -1176,19 +1206,11 @@ class POLYCUBE_OT_quad_mesh(_PolycubeOperator, bpy.types.Operator):
     bl_label = "Quad Mesh"
 
     def run(self, context):
-        obj, data, warnings, failed = self.source_data(context)
+        obj, data, kwargs, warnings, failed = self.mesher_data(context, "quad_object",
+                                                               "quad meshing")
         if failed:
             return failed
         settings = obj.polycube
-        if len(data["seams"]) == 0:
-            return self.fail(NO_GRAPH, settings)
-        qobj = settings.quad_object
-        if qobj is not None and qobj.mode == 'EDIT':
-            return self.fail("Leave Edit Mode of '%s' before quad meshing" % qobj.name,
-                             settings)
-        kwargs, msg = mesher_inputs(obj, data)
-        if kwargs is None:
-            return self.fail(msg, settings)
         level = int(settings.quad_level)
         if settings.quad_sizing == 'FACES':
             kwargs["faces"] = int(settings.quad_target_faces)
@@ -1211,11 +1233,9 @@ class POLYCUBE_OT_quad_mesh(_PolycubeOperator, bpy.types.Operator):
         except (pc.PolycubeError, ValueError) as exc:
             return mesher_failure(self, obj, exc, data, "quad mesh")
         qobj = write_quad_object(obj, res)
-        store_stats(settings, res["solution"])
-        settings.validated, settings.graph_ok = True, True
+        mesher_succeeded(settings, res)
         store_quad_quality(settings, res)
         settings.quad_stale = False
-        settings.problems.clear()
         settings.status = (
             "Quad mesh '%s': %d quads (%d cells, level %d), %d irregular vertices, scaled "
             "Jacobian %.3f min / %.3f mean, Hausdorff %.3g (%.0f ms)" % (
@@ -1250,6 +1270,193 @@ def coarse_cell_notes(settings, res):
     if notes:
         notes[-1] += ": use a smaller cell size or more faces"
     return notes
+
+
+# ---------------------------------------------------------------------------------------------
+# Hex Mesh
+
+class Progress:
+    """The window manager's progress bar and the workspace's status text while an operator
+    works; both only with a window (in background mode there is neither, and nothing happens
+    but the messages collected in `messages`)."""
+
+    def __init__(self, context, steps, ui=None):
+        ui = not bpy.app.background if ui is None else ui
+        self.wm = context.window_manager if ui else None
+        self.workspace = getattr(context, "workspace", None) if ui else None
+        self.messages = []
+        if self.wm is not None:
+            self.wm.progress_begin(0, steps)
+
+    def step(self, value, message):
+        self.messages.append(message)
+        if self.wm is not None:
+            self.wm.progress_update(value)
+        if self.workspace is not None:
+            self.workspace.status_text_set(message)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if self.wm is not None:
+            self.wm.progress_end()
+        if self.workspace is not None:
+            self.workspace.status_text_set(None)
+        return False
+
+
+def _jacobian_material():
+    """A material colouring the faces by their `scaled_jacobian` attribute through a colour
+    ramp: red at 0 (and below: inverted), yellow at 0.5, green at 1."""
+    mat = bpy.data.materials.get(JACOBIAN_MATERIAL)
+    if mat is not None:
+        return mat
+    mat = bpy.data.materials.new(JACOBIAN_MATERIAL)
+    mat.diffuse_color = (0.2, 0.7, 0.2, 1.0)
+    if mat.node_tree is None:   # Blender < 5 creates materials without nodes
+        mat.use_nodes = True
+    nt = mat.node_tree
+    bsdf = next((n for n in nt.nodes if n.type == 'BSDF_PRINCIPLED'), None)
+    if bsdf is None:
+        return mat
+    bsdf.inputs["Roughness"].default_value = 0.6
+    attr = nt.nodes.new("ShaderNodeAttribute")
+    attr.attribute_type = 'GEOMETRY'
+    attr.attribute_name = "scaled_jacobian"
+    attr.location = (bsdf.location.x - 520, bsdf.location.y)
+    ramp = nt.nodes.new("ShaderNodeValToRGB")
+    ramp.location = (bsdf.location.x - 300, bsdf.location.y)
+    elements = ramp.color_ramp.elements
+    elements[0].position, elements[0].color = 0.0, (0.85, 0.05, 0.05, 1.0)
+    elements[1].position, elements[1].color = 1.0, (0.05, 0.75, 0.10, 1.0)
+    elements.new(0.5).color = (0.95, 0.80, 0.05, 1.0)
+    nt.links.new(attr.outputs["Fac"], ramp.inputs["Fac"])
+    nt.links.new(ramp.outputs["Color"], bsdf.inputs["Base Color"])
+    return mat
+
+
+def write_hex_object(src, res):
+    """Create or replace `<source>_hex` from a hex_mesh result: every hex face once (faces
+    shared by two hexes merged, boundary faces outward) in the source's local space, with per
+    face the FLOAT attribute `scaled_jacobian` (the minimum over its hexes) and the INT
+    attribute `hex_count` (1 on the boundary, 2 inside), coloured by the Jacobian material."""
+    settings = src.polycube
+    name = "%s_hex" % src.name
+    V = np.asarray(res["V"], dtype=np.float64).reshape(-1, 3)
+    H = np.asarray(res["H"], dtype=np.int64).reshape(-1, 8)
+    Q, hexes = hex_io.hex_faces(H)
+    per_hex = res.get("scaled_jacobian")
+    if per_hex is None:     # not in the binding (yet): the core's formula on the same arrays
+        per_hex = hex_io.scaled_jacobians(V, H)
+    mesh = bpy.data.meshes.new(name)
+    mesh_io.build_loop_mesh(mesh, V, Q.ravel(), np.full(len(Q), 4, dtype=np.int32))
+    mesh_io.set_float_attribute(mesh, "scaled_jacobian", 'FACE',
+                                hex_io.face_minimum(per_hex, hexes))
+    mesh_io.set_int_attribute(mesh, "hex_count", 'FACE', 1 + (hexes[:, 1] >= 0))
+    mesh.materials.append(_jacobian_material())
+    obj = replace_mesh(src, output_object(src, settings.hex_object, name), name, mesh)
+    settings.hex_object = obj
+    return obj
+
+
+def write_hex_file(pc, path, res):
+    """Write the hexes to `path` (.mesh / .vtk) with the core's writer when the binding has
+    one, else hex_io's copy of it. Raises OSError, ValueError or RuntimeError."""
+    writer = getattr(pc, "write_hex_mesh", None) or hex_io.write_hex_mesh
+    writer(path, np.asarray(res["V"], dtype=np.float64), np.asarray(res["H"], dtype=np.int32))
+
+
+def store_hex_quality(settings, res, written):
+    settings.hex_hexes = int(res["hexes"])
+    settings.hex_vertices = int(res["vertices"])
+    settings.hex_min_scaled_jacobian = float(res["min_scaled_jacobian"])
+    settings.hex_mean_scaled_jacobian = float(res["mean_scaled_jacobian"])
+    settings.hex_inverted = int(res["inverted"])
+    settings.hex_hausdorff = float(res["hausdorff"])
+    settings.hex_cell = float(res["size"])
+    settings.hex_time_ms = float(res["time_ms"]["total"])
+    settings.hex_written = written
+    settings.hex_stale = False
+
+
+def hex_estimate(settings, obj, data):
+    """About how many hexes the sizing makes: the surface cells (as Quad Mesh counts them), the
+    padding layer on them and the cells of a cube with that surface inside."""
+    if settings.hex_sizing == 'CELLS':
+        surface = float(settings.hex_target_cells)
+    else:
+        d = mesh_io.bbox_diagonal(data["V"])
+        surface = (mesh_io.surface_area(obj.data) / max(d * d, 1e-300)
+                   / float(settings.hex_cell_size) ** 2)
+    return surface * float(settings.hex_padding) + (surface / 6.0) ** 1.5
+
+
+class POLYCUBE_OT_hex_mesh(_PolycubeOperator, bpy.types.Operator):
+    """All-hex mesh of the source's interior through its polycube (unit cells, padding layer,
+    volume map): create or update <source>_hex, coloured by scaled Jacobian, and write the
+    file when a path is set"""
+    bl_idname = "polycube.hex_mesh"
+    bl_label = "Hex Mesh"
+
+    def run(self, context):
+        obj, data, kwargs, warnings, failed = self.mesher_data(context, "hex_object",
+                                                               "hex meshing")
+        if failed:
+            return failed
+        settings = obj.polycube
+        path = bpy.path.abspath(settings.hex_filepath) if settings.hex_filepath.strip() else ""
+        if path:
+            problem = hex_io.path_problem(path)
+            if problem:
+                return self.fail("Cannot write the hex mesh: %s" % problem, settings)
+        estimate = hex_estimate(settings, obj, data)
+        if estimate > MAX_HEXES:
+            return self.fail("About %.3g hexes would be made (at most %d): use a larger cell "
+                             "size or fewer cells" % (estimate, MAX_HEXES), settings)
+        if settings.hex_sizing == 'CELLS':
+            kwargs["cells"] = int(settings.hex_target_cells)
+        else:
+            kwargs["size"] = float(settings.hex_cell_size)
+        pc = native.module()
+        with Progress(context, 3) as progress:
+            progress.step(0, "Hex meshing '%s': tetrahedra, volume map, cells (about %.3g "
+                          "hexes)..." % (obj.name, estimate))
+            try:
+                res = pc.hex_mesh(data["V"], data["F"], data["seams"],
+                                  padding=bool(settings.hex_padding), **kwargs)
+            except (pc.PolycubeError, ValueError) as exc:
+                return mesher_failure(self, obj, exc, data, "hex mesh")
+            if path:
+                progress.step(1, "Writing %d hexes to '%s'..." % (int(res["hexes"]), path))
+                try:
+                    write_hex_file(pc, path, res)
+                except (OSError, ValueError, RuntimeError) as exc:
+                    return self.fail("Cannot write the hex mesh to '%s': %s" % (path, exc),
+                                     settings)
+            progress.step(2, "Building '%s_hex'..." % obj.name)
+            hobj = write_hex_object(obj, res)
+            progress.step(3, "Done")
+        mesher_succeeded(settings, res)
+        store_hex_quality(settings, res, path)
+        settings.status = (
+            "Hex mesh '%s': %d hexes, %d vertices, scaled Jacobian %.3f min / %.3f mean, "
+            "%d inverted, Hausdorff %.3g (%.0f ms)%s" % (
+                hobj.name, settings.hex_hexes, settings.hex_vertices,
+                settings.hex_min_scaled_jacobian, settings.hex_mean_scaled_jacobian,
+                settings.hex_inverted, settings.hex_hausdorff, settings.hex_time_ms,
+                (", written to '%s'" % path) if path else ""))
+        notes = list(warnings)
+        if settings.hex_inverted:
+            notes.append("%d hexes are inverted (min scaled Jacobian %.3f): use a smaller cell "
+                         "size or more cells" % (settings.hex_inverted,
+                                                 settings.hex_min_scaled_jacobian))
+        if notes:
+            settings.status += " (" + "; ".join(notes) + ")"
+        for n in notes:
+            self.report({'WARNING'}, n)
+        self.report({'INFO'}, settings.status)
+        return {'FINISHED'}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -1316,7 +1523,7 @@ _classes = (POLYCUBE_OT_mark_graph, POLYCUBE_OT_clear_graph, POLYCUBE_OT_validat
             POLYCUBE_OT_select_problem, POLYCUBE_OT_generate, POLYCUBE_OT_reset_sliders,
             POLYCUBE_OT_make_valid, POLYCUBE_OT_constraint_length, POLYCUBE_OT_keep_apart,
             POLYCUBE_OT_constraint_clear, POLYCUBE_OT_parameterize,
-            POLYCUBE_OT_propose_seams, POLYCUBE_OT_quad_mesh)
+            POLYCUBE_OT_propose_seams, POLYCUBE_OT_quad_mesh, POLYCUBE_OT_hex_mesh)
 
 
 def register():

@@ -267,9 +267,44 @@ class POLYCUBE_PT_quads(_MeshPanel, bpy.types.Panel):
         col.label(text="Cell %.4g   Time %.0f ms" % (s.quad_cell, s.quad_time_ms))
 
 
+class POLYCUBE_PT_hex(_MeshPanel, bpy.types.Panel):
+    bl_idname = "POLYCUBE_PT_hex"
+    bl_label = "Hex Mesh"
+
+    def draw(self, context):
+        layout = self.layout
+        s = _source(context).polycube
+        layout.row().prop(s, "hex_sizing", expand=True)
+        col = layout.column(align=True)
+        if s.hex_sizing == 'CELLS':
+            col.prop(s, "hex_target_cells")
+        else:
+            col.prop(s, "hex_cell_size")
+        col.prop(s, "hex_padding")
+        layout.prop(s, "hex_filepath")
+        layout.operator("polycube.hex_mesh", icon='MESH_CUBE')
+        h = s.hex_object
+        if h is None or h.type != 'MESH':
+            return
+        col = layout.column(align=True)
+        col.prop(s, "hex_object", text="Object")
+        if s.hex_stale:
+            layout.label(text="The polycube changed: Hex Mesh again", icon='INFO')
+        col = layout.column(align=True)
+        col.label(text="Hexes %d   Vertices %d" % (s.hex_hexes, s.hex_vertices))
+        col.label(text="Scaled Jacobian %.3f min, %.3f mean" % (s.hex_min_scaled_jacobian,
+                                                               s.hex_mean_scaled_jacobian),
+                  icon='CHECKMARK' if s.hex_inverted == 0 else 'ERROR')
+        col.label(text="Inverted %d" % s.hex_inverted)
+        col.label(text="Hausdorff %.2e (of the diagonal)" % s.hex_hausdorff)
+        col.label(text="Cell %.4g   Time %.0f ms" % (s.hex_cell, s.hex_time_ms))
+        if s.hex_written:
+            col.label(text="Written: %s" % s.hex_written, icon='FILE')
+
+
 _classes = (POLYCUBE_UL_problems, POLYCUBE_UL_coefficients, POLYCUBE_UL_constraints,
             POLYCUBE_PT_main, POLYCUBE_PT_graph, POLYCUBE_PT_generate, POLYCUBE_PT_shape_space,
-            POLYCUBE_PT_constraints, POLYCUBE_PT_mesh, POLYCUBE_PT_quads)
+            POLYCUBE_PT_constraints, POLYCUBE_PT_mesh, POLYCUBE_PT_quads, POLYCUBE_PT_hex)
 
 
 def register():

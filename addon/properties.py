@@ -62,6 +62,11 @@ QUAD_SIZINGS = [
     ("FACES", "Face count", "About this many quads after subdivision"),
 ]
 
+HEX_SIZINGS = [
+    ("SIZE", "Cell size", "Edge length of the integer polycube's unit cells"),
+    ("CELLS", "Cell count", "About this many unit cells on the surface"),
+]
+
 QUAD_SCHEMES = [
     ("bilinear", "Bilinear", "Subdivided points stay on their cells' faces"),
     ("catmark", "Catmull-Clark", "Smooth subdivision; the polycube's edges stay sharp creases"),
@@ -99,6 +104,8 @@ class PolycubeSettings(bpy.types.PropertyGroup):
                                    description="Set on a polycube object: the mesh it came from")
     mesh_object: PointerProperty(name="Polycube mesh", type=bpy.types.Object)
     quad_object: PointerProperty(name="Quad mesh", type=bpy.types.Object)
+    hex_object: PointerProperty(name="Hex mesh", type=bpy.types.Object,
+                                description="The faces of the last Hex Mesh")
     coefficients: CollectionProperty(type=PolycubeCoefficient)
     active_coefficient: IntProperty(default=0)
     constraints: CollectionProperty(type=PolycubeConstraint)
@@ -159,6 +166,38 @@ class PolycubeSettings(bpy.types.PropertyGroup):
     quad_time_ms: FloatProperty(name="Time (ms)", default=0.0)
     quad_stale: BoolProperty(name="Quad mesh out of date", description="The polycube changed "
                              "since the last Quad Mesh", default=False)
+
+    # Options of Hex Mesh.
+    hex_sizing: EnumProperty(name="Sizing", items=HEX_SIZINGS, default="SIZE")
+    hex_cell_size: FloatProperty(name="Cell size", description="Unit cell of the integer "
+                                 "polycube (the hexes' edge length), as a fraction of the "
+                                 "bounding-box diagonal", default=0.05, min=1e-3,
+                                 soft_max=0.5, precision=4)
+    hex_target_cells: IntProperty(name="Surface cells", description="About this many unit "
+                                  "cells on the surface", default=1500, min=6, soft_max=50000)
+    hex_padding: BoolProperty(name="Padding", description="One layer of hexes along the "
+                              "surface, so that no hex has two faces on it", default=True)
+    hex_filepath: StringProperty(name="File", description="Write the hex mesh here (.mesh "
+                                 "MEDIT or .vtk legacy VTK, by extension); empty: no file",
+                                 default="", subtype='FILE_PATH')
+
+    # Hex mesh: figures of the last Hex Mesh.
+    hex_hexes: IntProperty(name="Hexes", default=0)
+    hex_vertices: IntProperty(name="Vertices", default=0)
+    hex_min_scaled_jacobian: FloatProperty(name="Min scaled Jacobian", default=0.0)
+    hex_mean_scaled_jacobian: FloatProperty(name="Mean scaled Jacobian", default=0.0)
+    hex_inverted: IntProperty(name="Inverted", description="Hexes with a scaled Jacobian <= 0",
+                              default=0)
+    hex_hausdorff: FloatProperty(name="Hausdorff", description="Two-sided Hausdorff distance "
+                                 "of the boundary quads to the source, relative to its "
+                                 "bounding-box diagonal", default=0.0, precision=5)
+    hex_cell: FloatProperty(name="Cell", description="Cell size used (local units)",
+                            default=0.0, precision=5)
+    hex_time_ms: FloatProperty(name="Time (ms)", default=0.0)
+    hex_written: StringProperty(name="Written", description="File written by the last Hex "
+                                "Mesh (empty: none)", default="")
+    hex_stale: BoolProperty(name="Hex mesh out of date", description="The polycube changed "
+                            "since the last Hex Mesh", default=False)
 
     # Live slider state.
     slider_valid: BoolProperty(name="Sliders valid", default=True)

@@ -35,7 +35,7 @@ def test_zip_layout_and_manifest(built):
     with zipfile.ZipFile(zpath) as z:
         names = set(z.namelist())
         for f in ("blender_manifest.toml", "__init__.py", "properties.py", "operators.py",
-                  "panels.py", "mesh_io.py", "native.py"):
+                  "panels.py", "mesh_io.py", "hex_io.py", "native.py"):
             assert f in names
         assert "build_extension.py" not in names
         assert not any("__pycache__" in n for n in names)

@@ -14,7 +14,7 @@ from helpers import from_generator, mesh_object, positions, run
 
 OPERATORS = ["validate", "generate", "mark_graph", "clear_graph", "reset_sliders",
              "make_valid", "keep_apart", "constraint_length", "constraint_clear",
-             "parameterize", "propose_seams", "quad_mesh"]
+             "parameterize", "propose_seams", "quad_mesh", "hex_mesh"]
 
 
 @pytest.mark.parametrize("name", OPERATORS)
@@ -33,7 +33,8 @@ def test_wrong_object_type(fresh, name):
     assert res == {'CANCELLED'} and "not a mesh" in msg
 
 
-@pytest.mark.parametrize("name", ["validate", "generate", "propose_seams", "quad_mesh"])
+@pytest.mark.parametrize("name", ["validate", "generate", "propose_seams", "quad_mesh",
+                                  "hex_mesh"])
 def test_empty_mesh(fresh, pc, name):
     mesh_object("empty", np.zeros((0, 3)), np.zeros((0, 3), dtype=int))
     res, msg = run(getattr(bpy.ops.polycube, name))

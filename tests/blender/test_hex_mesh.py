@@ -1,0 +1,355 @@
+# Hex Mesh: the object <source>_hex (every hex face once, all quads, the boundary a closed
+# surface of Euler characteristic 2 - 2g), the per-face scaled Jacobian and its material, the
+# .mesh / .vtk file, the figures on Object.polycube and in the panel, replacement without
+# orphans, progress and failure modes.
+
+import os
+
+import bpy
+import numpy as np
+import pytest
+
+from helpers import from_generator, int_attribute, positions, run
+from test_panels import draw_all
+from test_quad_mesh import quads
+
+# Seeds whose hex meshes at the default cell size have no inverted hex.
+GOOD = {0: 21, 1: 22, 2: 21}
+
+
+def hex_meshed(pc, genus=0, generate=True, **kw):
+    kw.setdefault("target_triangles", 2000)
+    src, truth = from_generator(pc, genus=genus, seed=GOOD[genus], boxes=2, **kw)
+    if generate:
+        res, msg = run(bpy.ops.polycube.generate)
+        assert res == {'FINISHED'}, msg
+    res, msg = run(bpy.ops.polycube.hex_mesh)
+    assert res == {'FINISHED'}, msg
+    return src, truth, src.polycube.hex_object
+
+
+def float_attribute(me, name):
+    a = me.attributes[name]
+    assert a.domain == 'FACE' and a.data_type == 'FLOAT'
+    out = np.empty(len(a.data), dtype=np.float64)
+    a.data.foreach_get("value", out)
+    return out
+
+
+def check_hex_mesh(src, truth, hobj):
+    """Invariants of every hex mesh object; returns its quads and the boundary mask."""
+    s = src.polycube
+    me = hobj.data
+    assert hobj.name == src.name + "_hex" and hobj.polycube.source_object == src
+    assert set(hobj.users_collection) == set(src.users_collection)
+    assert np.allclose(np.array(hobj.matrix_world), np.array(src.matrix_world))
+    Q = quads(me)
+    assert len(np.unique(np.sort(Q, axis=1), axis=0)) == len(Q)     # shared faces merged
+    assert len(np.unique(Q)) == len(me.vertices) == s.hex_vertices
+    count = int_attribute(me, "hex_count")
+    assert set(count.tolist()) <= {1, 2}
+    assert count.sum() == 6 * s.hex_hexes                         # each hex has six faces
+    # The boundary (faces of one hex): closed, every edge in two of its faces, genus g.
+    boundary = count == 1
+    edge_of_loop = np.empty(len(me.loops), dtype=np.int64)
+    me.loops.foreach_get("edge_index", edge_of_loop)
+    per_edge = np.bincount(edge_of_loop.reshape(-1, 4)[boundary].ravel(),
+                           minlength=len(me.edges))
+    used = per_edge > 0
+    assert (per_edge[used] == 2).all()
+    nv = len(np.unique(Q[boundary]))
+    assert nv - int(used.sum()) + int(boundary.sum()) == 2 - 2 * truth["genus"]
+    # The scaled Jacobian per face: in (0, 1], its minimum the reported one.
+    sj = float_attribute(me, "scaled_jacobian")
+    assert len(sj) == len(Q) and (sj > 0).all() and (sj <= 1 + 1e-6).all()
+    assert sj.min() == pytest.approx(s.hex_min_scaled_jacobian, abs=1e-6)
+    assert [m.name for m in me.materials] == ["Polycube scaled Jacobian"]
+    # Figures on Object.polycube.
+    assert 0 < s.hex_min_scaled_jacobian <= s.hex_mean_scaled_jacobian <= 1 + 1e-9
+    assert s.hex_inverted == 0 and s.hex_hexes > 0
+    assert 0 <= s.hex_hausdorff < 0.05
+    assert s.hex_cell > 0 and s.hex_time_ms > 0 and not s.hex_stale
+    assert s.nodes == truth["nodes"] and s.graph_ok and len(s.problems) == 0
+    assert "Hex mesh '%s'" % hobj.name in s.status
+    return Q, boundary
+
+
+@pytest.mark.parametrize("genus", [0, 1, 2])
+def test_hex_mesh_object(fresh, pc, genus):
+    src, truth, hobj = hex_meshed(pc, genus=genus)
+    Q, boundary = check_hex_mesh(src, truth, hobj)
+    # The boundary lies on the source (the same figure as the core's).
+    P = positions(hobj)
+    V = positions(src)
+    assert np.all(P.min(0) >= V.min(0) - 1e-3) and np.all(P.max(0) <= V.max(0) + 1e-3)
+
+
+def test_material_colours_by_the_attribute(fresh, pc):
+    src, truth, hobj = hex_meshed(pc)
+    nt = hobj.data.materials[0].node_tree
+    attr = next(n for n in nt.nodes if n.type == 'ATTRIBUTE')
+    ramp = next(n for n in nt.nodes if n.type == 'VALTORGB')
+    bsdf = next(n for n in nt.nodes if n.type == 'BSDF_PRINCIPLED')
+    assert attr.attribute_name == "scaled_jacobian"
+    links = {(lk.from_node.name, lk.to_node.name, lk.to_socket.identifier) for lk in nt.links}
+    assert (attr.name, ramp.name, "Fac") in links and (ramp.name, bsdf.name, "Base Color") in links
+    bad, good = ramp.color_ramp.evaluate(0.0), ramp.color_ramp.evaluate(1.0)
+    assert bad[0] > 0.5 > bad[1] and good[1] > 0.5 > good[0]
+
+
+@pytest.mark.parametrize("ext", [".vtk", ".mesh"])
+def test_file_is_written(fresh, pc, tmp_path, ext):
+    src, truth = from_generator(pc, genus=1, seed=GOOD[1], boxes=2, target_triangles=2000)
+    s = src.polycube
+    path = str(tmp_path / ("out" + ext))
+    s.hex_filepath = path
+    res, msg = run(bpy.ops.polycube.hex_mesh)
+    assert res == {'FINISHED'}, msg
+    assert os.path.getsize(path) > 0 and s.hex_written == path and path in s.status
+    words = open(path).read().split()
+    if ext == ".vtk":
+        assert words[:2] == ["#", "vtk"]
+        i = words.index("CELLS")
+        assert int(words[i + 1]) == s.hex_hexes and int(words[i + 2]) == 9 * s.hex_hexes
+        assert int(words[words.index("POINTS") + 1]) == s.hex_vertices
+        assert int(words[words.index("CELL_TYPES") + 1]) == s.hex_hexes
+    else:
+        assert words[:2] == ["MeshVersionFormatted", "2"]
+        assert int(words[words.index("Hexahedra") + 1]) == s.hex_hexes
+        assert int(words[words.index("Vertices") + 1]) == s.hex_vertices
+    check_hex_mesh(src, truth, s.hex_object)
+    # Empty path: no file.
+    os.remove(path)
+    s.hex_filepath = ""
+    assert run(bpy.ops.polycube.hex_mesh)[0] == {'FINISHED'}
+    assert not os.path.exists(path) and s.hex_written == ""
+
+
+def test_file_matches_the_object(fresh, pc, tmp_path):
+    src, truth = from_generator(pc, genus=0, seed=GOOD[0], boxes=2, target_triangles=2000)
+    s = src.polycube
+    s.hex_filepath = str(tmp_path / "out.mesh")
+    assert run(bpy.ops.polycube.hex_mesh)[0] == {'FINISHED'}
+    words = open(s.hex_filepath).read().split()
+    i = words.index("Vertices")
+    n = int(words[i + 1])
+    V = np.array(words[i + 2:i + 2 + 4 * n], dtype=float).reshape(n, 4)[:, :3]
+    i = words.index("Hexahedra")
+    m = int(words[i + 1])
+    H = np.array(words[i + 2:i + 2 + 9 * m], dtype=np.int64).reshape(m, 9)[:, :8] - 1
+    from polycube_shape_space import hex_io
+    Q, _ = hex_io.hex_faces(H)
+    assert np.allclose(V[Q], positions(s.hex_object)[quads(s.hex_object.data)], atol=1e-5)
+    sj = hex_io.scaled_jacobians(V, H)
+    assert sj.min() == pytest.approx(s.hex_min_scaled_jacobian, abs=1e-6)   # float32 props
+    assert sj.mean() == pytest.approx(s.hex_mean_scaled_jacobian, abs=1e-6)
+
+
+@pytest.mark.parametrize("name, problem", [
+    ("out.obj", "neither .mesh nor .vtk"),
+    (os.path.join("missing", "out.vtk"), "does not exist"),
+    ("folder.vtk", "is a folder"),
+])
+def test_file_not_writable(fresh, pc, tmp_path, name, problem):
+    src, truth = from_generator(pc, genus=0, seed=GOOD[0], boxes=2, target_triangles=2000)
+    if name == "folder.vtk":
+        (tmp_path / name).mkdir()
+    src.polycube.hex_filepath = str(tmp_path / name)
+    res, msg = run(bpy.ops.polycube.hex_mesh)
+    assert res == {'CANCELLED'} and "Cannot write the hex mesh" in msg and problem in msg, msg
+    assert src.polycube.hex_object is None and bpy.data.objects.get(src.name + "_hex") is None
+
+
+def test_padding_and_cell_count(fresh, pc):
+    src, truth, hobj = hex_meshed(pc)
+    s = src.polycube
+    padded = s.hex_hexes
+    boundary_faces = int((int_attribute(hobj.data, "hex_count") == 1).sum())
+    s.hex_padding = False
+    assert run(bpy.ops.polycube.hex_mesh)[0] == {'FINISHED'}
+    assert s.hex_object == hobj
+    assert s.hex_hexes == padded - boundary_faces        # one padding hex per boundary quad
+    s.hex_padding = True
+    s.hex_sizing = 'CELLS'
+    counts = []
+    for cells in (300, 1200):
+        s.hex_target_cells = cells
+        res, msg = run(bpy.ops.polycube.hex_mesh)
+        assert res == {'FINISHED'}, msg
+        counts.append(s.hex_hexes)
+        check_hex_mesh(src, truth, hobj)
+    assert counts[0] < counts[1]
+
+
+def test_again_replaces_without_orphans(fresh, pc):
+    src, truth, hobj = hex_meshed(pc)
+    for size in (0.07, 0.05):
+        src.polycube.hex_cell_size = size
+        res, msg = run(bpy.ops.polycube.hex_mesh)
+        assert res == {'FINISHED'}, msg
+        assert src.polycube.hex_object == hobj
+    assert hobj.data.name == src.name + "_hex"
+    assert [o.name for o in bpy.data.objects if o.name.startswith(src.name + "_hex")] == \
+        [hobj.name]
+    assert len([m for m in bpy.data.meshes if m.users == 0]) == 0
+    assert len([m for m in bpy.data.materials if m.name.startswith("Polycube scaled")]) == 1
+    # From the hex object itself, and from the source in Edit Mode.
+    bpy.context.view_layer.objects.active = hobj
+    res, msg = run(bpy.ops.polycube.hex_mesh)
+    assert res == {'FINISHED'}, msg
+    assert src.polycube.hex_object == hobj
+    bpy.context.view_layer.objects.active = src
+    bpy.ops.object.mode_set(mode='EDIT')
+    res, msg = run(bpy.ops.polycube.hex_mesh)
+    assert res == {'FINISHED'}, msg
+    bpy.ops.object.mode_set(mode='OBJECT')
+    check_hex_mesh(src, truth, hobj)
+    # Deleted: made again.
+    bpy.data.objects.remove(hobj)
+    res, msg = run(bpy.ops.polycube.hex_mesh)
+    assert res == {'FINISHED'}, msg
+    check_hex_mesh(src, truth, src.polycube.hex_object)
+
+
+def test_moved_source_and_without_generate(fresh, pc):
+    src, truth = from_generator(pc, genus=1, seed=GOOD[1], boxes=2, target_triangles=2000)
+    src.location = (0.3, -1.2, 2.0)
+    src.rotation_euler = (0.3, 0.2, -0.7)
+    bpy.context.view_layer.update()
+    res, msg = run(bpy.ops.polycube.hex_mesh)
+    assert res == {'FINISHED'}, msg
+    check_hex_mesh(src, truth, src.polycube.hex_object)
+    assert src.polycube.polycube_object is None          # nothing else was created
+
+
+def test_figures_in_the_panel(fresh, pc, tmp_path):
+    src, truth = from_generator(pc, genus=0, seed=GOOD[0], boxes=2, target_triangles=2000)
+    log = draw_all(bpy.context)
+    assert ("operator", "polycube.hex_mesh") in log
+    for prop in ("hex_sizing", "hex_cell_size", "hex_padding", "hex_filepath"):
+        assert ("prop", prop) in log
+    assert ("prop", "hex_target_cells") not in log and ("prop", "hex_object") not in log
+    src.polycube.hex_sizing = 'CELLS'
+    assert ("prop", "hex_target_cells") in draw_all(bpy.context)
+    src.polycube.hex_sizing = 'SIZE'
+    src.polycube.hex_filepath = str(tmp_path / "panel.vtk")
+    assert run(bpy.ops.polycube.hex_mesh)[0] == {'FINISHED'}
+    s = src.polycube
+    for active in (src, s.hex_object):
+        bpy.context.view_layer.objects.active = active
+        labels = [t for k, t in draw_all(bpy.context) if k == "label"]
+        assert "Hexes %d   Vertices %d" % (s.hex_hexes, s.hex_vertices) in labels
+        assert "Scaled Jacobian %.3f min, %.3f mean" % (s.hex_min_scaled_jacobian,
+                                                        s.hex_mean_scaled_jacobian) in labels
+        assert "Inverted 0" in labels
+        assert any(t.startswith("Hausdorff") for t in labels)
+        assert any("ms" in t and t.startswith("Cell") for t in labels)
+        assert "Written: %s" % s.hex_filepath in labels
+    bpy.context.view_layer.objects.active = src
+    assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
+    assert s.hex_stale
+    assert any("Hex Mesh again" in t for k, t in draw_all(bpy.context) if k == "label")
+
+
+def test_progress_with_a_window():
+    from polycube_shape_space.operators import Progress
+    calls = []
+
+    class Recorder:
+        def __getattr__(self, name):
+            return lambda *a: calls.append((name,) + a)
+
+    class Context:
+        window_manager = Recorder()
+        workspace = Recorder()
+
+    with Progress(Context(), 3, ui=True) as p:
+        p.step(1, "working")
+    assert calls[0] == ("progress_begin", 0, 3) and ("progress_update", 1) in calls
+    assert ("status_text_set", "working") in calls
+    assert calls[-2:] == [("progress_end",), ("status_text_set", None)]
+    calls.clear()
+    with Progress(Context(), 3) as p:       # background mode: no window, only the messages
+        p.step(1, "working")
+    assert calls == [] and p.messages == ["working"]
+
+
+def test_one_undo_step():
+    import polycube_shape_space.operators as ops
+    assert {'REGISTER', 'UNDO'} <= ops.POLYCUBE_OT_hex_mesh.bl_options
+
+
+def test_hex_faces_and_jacobians_of_two_cubes():
+    from polycube_shape_space import hex_io
+    V = np.array([[x, y, z] for z in (0, 1) for y in (0, 1) for x in (0, 1, 2)], dtype=float)
+    # VTK order: bottom 0-1-2-3 counter-clockwise from above, top 4-7 above it.
+    H = np.array([[0, 1, 4, 3, 6, 7, 10, 9], [1, 2, 5, 4, 7, 8, 11, 10]])
+    Q, hexes = hex_io.hex_faces(H)
+    assert len(Q) == 11 and ((hexes[:, 1] >= 0).sum() == 1)
+    shared = Q[hexes[:, 1] >= 0][0]
+    assert sorted(shared.tolist()) == [1, 4, 7, 10]
+    assert np.allclose(hex_io.scaled_jacobians(V, H), 1.0)
+    W = V.copy()
+    W[7] = [1.0, 0.0, -1.0]                      # pushed through the bottom: inverted
+    sj = hex_io.scaled_jacobians(W, H)
+    assert (sj < 0).all()
+    assert np.allclose(hex_io.face_minimum(sj, hexes)[hexes[:, 1] >= 0], sj.min())
+    W[1] = W[0]                                  # a zero-length edge: 0
+    assert hex_io.scaled_jacobians(W, H)[0] == 0
+
+
+# ---------------------------------------------------------------------------------------------
+# Failure modes: clear messages, nothing half-written
+
+def test_no_graph(fresh, pc):
+    src, truth = from_generator(pc, genus=0, seed=1, target_triangles=1500)
+    assert run(bpy.ops.polycube.clear_graph)[0] == {'FINISHED'}
+    res, msg = run(bpy.ops.polycube.hex_mesh)
+    assert res == {'CANCELLED'} and "No graph edges" in msg
+    assert src.polycube.hex_object is None
+
+
+def test_invalid_graph(fresh, pc):
+    src, truth = from_generator(pc, genus=0, seed=2, target_triangles=1500)
+    me = src.data
+    k = next(e.index for e in me.edges if e.use_seam)
+    me.edges[k].use_seam = False
+    res, msg = run(bpy.ops.polycube.hex_mesh)
+    assert res == {'CANCELLED'} and "invalid graph" in msg and "hex mesh" in msg
+    s = src.polycube
+    assert len(s.problems) > 0 and s.validated and not s.graph_ok
+    assert s.hex_object is None
+
+
+def test_mesh_changed_and_sliders_invalid(fresh, pc):
+    src, truth, hobj = hex_meshed(pc, genus=1)
+    s = src.polycube
+    P = positions(hobj).copy()
+    s.coefficients[0].value = 0.5
+    assert not s.slider_valid and s.hex_stale
+    res, msg = run(bpy.ops.polycube.hex_mesh)
+    assert res == {'CANCELLED'} and "not valid" in msg and "Make Valid" in msg
+    assert run(bpy.ops.polycube.reset_sliders)[0] == {'FINISHED'}
+    src.data.vertices[0].co.x += 0.01
+    src.data.update()
+    res, msg = run(bpy.ops.polycube.hex_mesh)
+    assert res == {'CANCELLED'} and "changed since the last Generate" in msg
+    assert np.array_equal(positions(hobj), P)        # the last hexes are left alone
+
+
+def test_too_many_hexes_is_refused(fresh, pc):
+    src, truth, hobj = hex_meshed(pc)
+    n = len(hobj.data.polygons)
+    src.polycube.hex_cell_size = 1e-3
+    res, msg = run(bpy.ops.polycube.hex_mesh)
+    assert res == {'CANCELLED'} and "hexes would be made" in msg and "larger cell" in msg
+    assert len(hobj.data.polygons) == n
+
+
+def test_hex_object_in_edit_mode(fresh, pc):
+    src, truth, hobj = hex_meshed(pc)
+    bpy.context.view_layer.objects.active = hobj
+    bpy.ops.object.mode_set(mode='EDIT')
+    res, msg = run(bpy.ops.polycube.hex_mesh)
+    assert res == {'CANCELLED'} and "Leave Edit Mode" in msg and "hex meshing" in msg
+    bpy.ops.object.mode_set(mode='OBJECT')
