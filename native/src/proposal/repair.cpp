@@ -13,6 +13,8 @@
 //   infeasible_signs   the arcs' sign constraints contradict around a cycle
 //   polycube_defect    faces touch or cross, or an arc has zero length, after separation
 // (the first rounds grow the chart by a ring instead, keeping the charts)
+//   restore_chart      once it embeds, a chart the embedding rounds took away comes back if the
+//                      layout stays valid and still embeds
 // Faces of a handle cut strip are never merged away nor taken by corner_split, so later rules
 // cannot close the handle again.
 #include "proposal/proposal_internal.h"
@@ -35,6 +37,7 @@ namespace {
 constexpr double kConflictCost = 1.0;
 constexpr int kHandleCutTries = 24;
 constexpr int kLoopBandRings = 3;  // width of the band that puts corners on a loop
+constexpr int kRestoreTries = 40;  // charts restore_charts tries to give back
 constexpr int kGrowRounds = 10;  // embedding rounds that grow a chart before merging one
 
 using Labels = std::vector<int>;
@@ -497,10 +500,39 @@ struct Repairer {
     return true;
   }
 
+  // ---- restore_chart --------------------------------------------------------------------------
+
+  // The embedding rounds merge and grow charts until the layout embeds, often more than needed:
+  // the problem a merge fixed may be gone after later ones. Each chart of the first valid layout
+  // whose faces lost its label takes it back if the layout stays valid and still embeds, the
+  // charts whose loss costs most data first (a chart spanning several normal directions maps to
+  // its face with huge distortion).
+  void restore_charts(const Labels& first_valid) {
+    const Charts before = find_charts(ctx, first_valid);
+    std::vector<std::pair<double, int>> order;  // (data cost the chart's label saves, chart)
+    for (int c = 0; c < before.count(); ++c) {
+      double gain = 0;
+      for (int f : before.faces[c]) gain += ctx.data(f, labels[f]) - ctx.data(f, before.label[c]);
+      if (gain > 0) order.emplace_back(gain, c);
+    }
+    std::sort(order.rbegin(), order.rend());
+    if (order.size() > size_t(kRestoreTries)) order.resize(kRestoreTries);
+    for (auto [gain, c] : order) {
+      Labels kept = labels;
+      relabel(before.faces[c], before.label[c]);
+      if (validate_seams(ctx, chart_seams(ctx, labels), params.graph).ok() &&
+          embedding_problems(ctx, labels).ok())
+        fire("restore_chart");
+      else
+        labels.swap(kept);
+    }
+  }
+
   // Topology rounds until the layout is valid; then, while embedding rounds are left, an
-  // embedding check whose problems restart the topology rounds. Ends on the last valid layout.
+  // embedding check whose problems restart the topology rounds. Ends on the last valid layout,
+  // with the charts the embedding rounds took away restored where they can be.
   void run() {
-    Labels last_valid;
+    Labels first_valid, last_valid;
     for (int round = 0; round < params.max_rounds; ++round) {
       find_charts_now();
       if (fix_small_charts() || fix_opposite_charts() || fix_corners()) continue;
@@ -511,6 +543,7 @@ struct Repairer {
         continue;
       }
       last_valid = labels;
+      if (first_valid.empty()) first_valid = labels;
       if (params.max_embed_rounds == 0) break;
       result.embedding_report = embedding_problems(ctx, labels, &g);
       result.embeds = result.embedding_report.ok();
@@ -519,6 +552,7 @@ struct Repairer {
     }
     if (!last_valid.empty()) {
       labels.swap(last_valid);
+      if (result.embeds && embed_rounds > 0) restore_charts(first_valid);
       result.valid = true;
       result.report = {};
       return;
