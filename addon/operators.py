@@ -1100,9 +1100,10 @@ def _mesher_kwargs(state, targets, refit=False):
     return _solve_kwargs(state, target_offsets=targets, refit=refit)
 
 
-def mesher_failure(op, src, exc, data, what):
+def mesher_failure(op, src, exc, data, what, hint=""):
     """Report a PolycubeError / ValueError of a mesher: problems stored on the source (graph
-    errors also mark the graph invalid, for the Layout Graph panel)."""
+    errors also mark the graph invalid, for the Layout Graph panel). `hint` is added to the
+    message of a failure that is not about the graph."""
     settings = src.polycube
     code = getattr(exc, "code", "")
     errors = list(getattr(exc, "errors", []))
@@ -1114,7 +1115,6 @@ def mesher_failure(op, src, exc, data, what):
         n = len(settings.problems) + settings.problems_omitted
         return op.fail("Cannot build the %s: invalid graph, %d problem(s), first: %s [%s]" % (
             what, n, _message_of(exc), code), settings)
-    hint = ""
     if code == "infeasible_constraints":
         hint = (" (a cell larger than the shortest polycube edge cannot keep the constraints: "
                 "use a smaller cell size or more faces)")
@@ -1426,7 +1426,8 @@ class POLYCUBE_OT_hex_mesh(_PolycubeOperator, bpy.types.Operator):
                 res = pc.hex_mesh(data["V"], data["F"], data["seams"],
                                   padding=bool(settings.hex_padding), **kwargs)
             except (pc.PolycubeError, ValueError) as exc:
-                return mesher_failure(self, obj, exc, data, "hex mesh")
+                return mesher_failure(self, obj, exc, data, "hex mesh",
+                                      " (try another cell size or cell count)")
             if path:
                 progress.step(1, "Writing %d hexes to '%s'..." % (int(res["hexes"]), path))
                 try:
