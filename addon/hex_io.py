@@ -1,9 +1,5 @@
-# Hex mesh arrays for display and export: numpy only, no bpy.
-#
-# The binding's hex_mesh() returns V (#V by 3) and H (#H by 8, VTK order) and the figures, but
-# neither the per-hex scaled Jacobian nor the core's .mesh / .vtk writer (polycube/hex_io.h).
-# Until it does, the two functions below mirror the core exactly (same formula, same files);
-# the callers prefer the binding's own `scaled_jacobian` key and `write_hex_mesh` when present.
+# Hex mesh arrays for display: numpy only, no bpy. The figures (per-hex scaled Jacobian) and
+# the .mesh / .vtk files come from the core (polycube.hex_mesh, polycube.write_hex_mesh).
 
 import os
 
@@ -12,9 +8,6 @@ import numpy as np
 # Faces of a VTK hexahedron, counter-clockwise seen from outside (the core's kFaces).
 HEX_FACES = np.array([[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4],
                       [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]], dtype=np.int64)
-# The three edge neighbours of each corner, in the order that is positive for a cube.
-_NEIGHBOURS = np.array([[1, 3, 4], [2, 0, 5], [3, 1, 6], [0, 2, 7],
-                        [7, 5, 0], [4, 6, 1], [5, 7, 2], [6, 4, 3]], dtype=np.int64)
 EXTENSIONS = (".mesh", ".vtk")
 
 
@@ -45,22 +38,6 @@ def hex_faces(H):
     return all_faces[first[order]], hexes
 
 
-def scaled_jacobians(V, H):
-    """#H scaled Jacobians (Verdict's, as polycube::hex_scaled_jacobian): the minimum over
-    the 8 corners of the triple product of the corner's edges over their lengths; 0 for a
-    zero-length edge."""
-    V = np.asarray(V, dtype=np.float64).reshape(-1, 3)
-    H = np.asarray(H, dtype=np.int64).reshape(-1, 8)
-    corner = V[H]                                            # #H, 8, 3
-    e = V[H[:, _NEIGHBOURS]] - corner[:, :, None, :]         # #H, 8, 3 edges, 3
-    length = np.linalg.norm(e, axis=3).prod(axis=2)          # #H, 8
-    triple = np.einsum("hkj,hkj->hk", e[:, :, 0], np.cross(e[:, :, 1], e[:, :, 2]))
-    tiny = length <= np.finfo(np.float64).tiny
-    sj = np.minimum(np.where(tiny, 0.0, triple / np.where(tiny, 1.0, length)).min(axis=1), 1.0)
-    sj[tiny.any(axis=1)] = 0.0
-    return sj
-
-
 def face_minimum(per_hex, hexes):
     """#Q: the minimum of per_hex over the (one or two) hexes of each face."""
     per_hex = np.asarray(per_hex, dtype=np.float64)
@@ -83,29 +60,3 @@ def path_problem(path):
     if not os.access(folder, os.W_OK) or (os.path.exists(path) and not os.access(path, os.W_OK)):
         return "'%s' is not writable" % path
     return None
-
-
-def write_hex_mesh(path, V, H):
-    """The core's write_hex_mesh: MEDIT (1-based ids, reference 0) or legacy ASCII VTK (cell
-    type 12) by extension, full double precision. Raises OSError / ValueError."""
-    V = np.asarray(V, dtype=np.float64).reshape(-1, 3)
-    H = np.asarray(H, dtype=np.int64).reshape(-1, 8)
-    ext = os.path.splitext(path)[1].lower()
-    if ext not in EXTENSIONS:
-        raise ValueError("%s: hex meshes are written as .mesh or .vtk" % path)
-    with open(path, "w") as out:
-        if ext == ".mesh":
-            out.write("MeshVersionFormatted 2\nDimension 3\nVertices\n%d\n" % len(V))
-            np.savetxt(out, np.column_stack([V, np.zeros(len(V))]), fmt="%.17g %.17g %.17g %d")
-            out.write("Hexahedra\n%d\n" % len(H))
-            np.savetxt(out, np.column_stack([H + 1, np.zeros(len(H), dtype=np.int64)]),
-                       fmt="%d")
-            out.write("End\n")
-        else:
-            out.write("# vtk DataFile Version 3.0\npolycube hex mesh\nASCII\n"
-                      "DATASET UNSTRUCTURED_GRID\nPOINTS %d double\n" % len(V))
-            np.savetxt(out, V, fmt="%.17g")
-            out.write("CELLS %d %d\n" % (len(H), 9 * len(H)))
-            np.savetxt(out, np.column_stack([np.full(len(H), 8, dtype=np.int64), H]), fmt="%d")
-            out.write("CELL_TYPES %d\n" % len(H))
-            np.savetxt(out, np.full((len(H), 1), 12, dtype=np.int64), fmt="%d")

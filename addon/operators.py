@@ -1346,9 +1346,7 @@ def write_hex_object(src, res):
     V = np.asarray(res["V"], dtype=np.float64).reshape(-1, 3)
     H = np.asarray(res["H"], dtype=np.int64).reshape(-1, 8)
     Q, hexes = hex_io.hex_faces(H)
-    per_hex = res.get("scaled_jacobian")
-    if per_hex is None:     # not in the binding (yet): the core's formula on the same arrays
-        per_hex = hex_io.scaled_jacobians(V, H)
+    per_hex = np.asarray(res["scaled_jacobian"], dtype=np.float64)
     mesh = bpy.data.meshes.new(name)
     mesh_io.build_loop_mesh(mesh, V, Q.ravel(), np.full(len(Q), 4, dtype=np.int32))
     mesh_io.set_float_attribute(mesh, "scaled_jacobian", 'FACE',
@@ -1361,10 +1359,9 @@ def write_hex_object(src, res):
 
 
 def write_hex_file(pc, path, res):
-    """Write the hexes to `path` (.mesh / .vtk) with the core's writer when the binding has
-    one, else hex_io's copy of it. Raises OSError, ValueError or RuntimeError."""
-    writer = getattr(pc, "write_hex_mesh", None) or hex_io.write_hex_mesh
-    writer(path, np.asarray(res["V"], dtype=np.float64), np.asarray(res["H"], dtype=np.int32))
+    """Write the hexes to `path` (.mesh / .vtk) with the core's writer. Raises ValueError."""
+    pc.write_hex_mesh(path, np.asarray(res["V"], dtype=np.float64),
+                      np.asarray(res["H"], dtype=np.int32))
 
 
 def store_hex_quality(settings, res, written):

@@ -2,6 +2,7 @@
 // smoothing, figures.
 #include "common.h"
 
+#include "polycube/hex_io.h"
 #include "polycube/hex_mesh.h"
 
 #include <chrono>
@@ -9,6 +10,19 @@
 namespace polycube::python {
 
 namespace {
+
+Eigen::VectorXd scaled_jacobians(const RowMatrixX3d& V, const RowMatrixX8i& H) {
+  Eigen::VectorXd out(H.rows());
+  for (Eigen::Index h = 0; h < H.rows(); ++h) out[h] = hex_scaled_jacobian(V, H.row(h));
+  return out;
+}
+
+RowMatrixX8i checked_hexes(const py::object& H, Eigen::Index num_vertices) {
+  const auto h = to_matrix<RowMatrixX8i>(H, "H");
+  if (h.size() && (h.minCoeff() < 0 || h.maxCoeff() >= num_vertices))
+    throw py::value_error("H refers to missing vertices");
+  return h;
+}
 
 HexMeshOptions options(const py::object& size, const py::object& cells, bool padding) {
   if (!size.is_none() && !cells.is_none()) throw py::value_error("give size or cells, not both");
@@ -50,6 +64,7 @@ py::dict hex_mesh_py(py::module_ m, const py::object& V, const py::object& F, co
   d["surface"] = r.mesh.surface;
   d["cells"] = r.mesh.cells;
   d["padding"] = r.mesh.padding;
+  d["scaled_jacobian"] = scaled_jacobians(r.mesh.V, r.mesh.H);
   d["hexes"] = q.hexes;
   d["vertices"] = q.vertices;
   d["min_scaled_jacobian"] = q.min_scaled_jacobian;
@@ -92,7 +107,42 @@ void bind_hex_mesh(py::module_& m) {
       "VTK order, V_polycube (p,3), surface (rows of V on the surface first), cells, padding (hex\n"
       "counts), hexes, vertices, min/mean_scaled_jacobian, inverted, histogram (20 bins over\n"
       "[-1, 1]), boundary_quads, boundary_euler, hausdorff, tets, tet_volume, map_inverted, size,\n"
-      "surface_cells, solution, time_ms (per stage and total).");
+      "surface_cells, solution, time_ms (per stage and total), scaled_jacobian (h,) per hex.");
+  m.def(
+      "write_hex_mesh",
+      [](const std::string& path, const py::object& V, const py::object& H) {
+        const auto v = to_matrix<RowMatrixX3d>(V, "V");
+        const auto h = checked_hexes(H, v.rows());
+        try {
+          write_hex_mesh(path, v, h);
+        } catch (const std::runtime_error& e) {
+          throw py::value_error(e.what());
+        }
+      },
+      py::arg("path"), py::arg("V"), py::arg("H"),
+      "Write a hex mesh: MEDIT .mesh or legacy VTK .vtk (cell type 12), by the extension; H in "
+      "VTK hexahedron order. ValueError when the file cannot be written.");
+  m.def(
+      "read_hex_mesh",
+      [](const std::string& path) {
+        HexMeshFile f;
+        try {
+          f = read_hex_mesh(path);
+        } catch (const std::runtime_error& e) {
+          throw py::value_error(e.what());
+        }
+        return py::make_tuple(f.V, f.H);
+      },
+      py::arg("path"), "Read a .mesh / .vtk hex mesh written by write_hex_mesh: (V, H).");
+  m.def(
+      "hex_scaled_jacobians",
+      [](const py::object& V, const py::object& H) {
+        const auto v = to_matrix<RowMatrixX3d>(V, "V");
+        return scaled_jacobians(v, checked_hexes(H, v.rows()));
+      },
+      py::arg("V"), py::arg("H"),
+      "(h,) scaled Jacobian of each hex (Verdict: the minimum over the 8 corners of the "
+      "normalised triple product of the corner's edges), H in VTK order.");
 }
 
 }  // namespace polycube::python

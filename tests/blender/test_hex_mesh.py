@@ -140,7 +140,7 @@ def test_file_matches_the_object(fresh, pc, tmp_path):
     from polycube_shape_space import hex_io
     Q, _ = hex_io.hex_faces(H)
     assert np.allclose(V[Q], positions(s.hex_object)[quads(s.hex_object.data)], atol=1e-5)
-    sj = hex_io.scaled_jacobians(V, H)
+    sj = pc.hex_scaled_jacobians(V, H)
     assert sj.min() == pytest.approx(s.hex_min_scaled_jacobian, abs=1e-6)   # float32 props
     assert sj.mean() == pytest.approx(s.hex_mean_scaled_jacobian, abs=1e-6)
 
@@ -279,7 +279,7 @@ def test_one_undo_step():
     assert {'REGISTER', 'UNDO'} <= ops.POLYCUBE_OT_hex_mesh.bl_options
 
 
-def test_hex_faces_and_jacobians_of_two_cubes():
+def test_hex_faces_and_jacobians_of_two_cubes(pc):
     from polycube_shape_space import hex_io
     V = np.array([[x, y, z] for z in (0, 1) for y in (0, 1) for x in (0, 1, 2)], dtype=float)
     # VTK order: bottom 0-1-2-3 counter-clockwise from above, top 4-7 above it.
@@ -288,14 +288,14 @@ def test_hex_faces_and_jacobians_of_two_cubes():
     assert len(Q) == 11 and ((hexes[:, 1] >= 0).sum() == 1)
     shared = Q[hexes[:, 1] >= 0][0]
     assert sorted(shared.tolist()) == [1, 4, 7, 10]
-    assert np.allclose(hex_io.scaled_jacobians(V, H), 1.0)
+    assert np.allclose(pc.hex_scaled_jacobians(V, H), 1.0)
     W = V.copy()
     W[7] = [1.0, 0.0, -1.0]                      # pushed through the bottom: inverted
-    sj = hex_io.scaled_jacobians(W, H)
+    sj = pc.hex_scaled_jacobians(W, H)
     assert (sj < 0).all()
     assert np.allclose(hex_io.face_minimum(sj, hexes)[hexes[:, 1] >= 0], sj.min())
     W[1] = W[0]                                  # a zero-length edge: 0
-    assert hex_io.scaled_jacobians(W, H)[0] == 0
+    assert pc.hex_scaled_jacobians(W, H)[0] == 0
 
 
 # ---------------------------------------------------------------------------------------------

@@ -125,3 +125,19 @@ def test_cli_hex_writes_mesh_and_vtk(cli, tmp_path):
     assert np.allclose(results["mesh"][0], results["vtk"][0], rtol=0, atol=1e-12 * diagonal(r["V"]))
     p = subprocess.run([cli, "hex", str(tmp_path / "m.obj"), "--padding", "maybe"], capture_output=True, text=True)
     assert p.returncode == 2
+
+
+@pytest.mark.parametrize("ext", [".mesh", ".vtk"])
+def test_write_and_read_back_from_python(tmp_path, ext):
+    r = generated(seed=56, genus=1)
+    h = polycube.hex_mesh(r["V"], r["F"], r["seams"], size=0.08)
+    path = str(tmp_path / ("hex" + ext))
+    polycube.write_hex_mesh(path, h["V"], h["H"])
+    V, H = polycube.read_hex_mesh(path)
+    assert np.array_equal(H, h["H"]) and np.array_equal(V, h["V"])
+    sj = polycube.hex_scaled_jacobians(V, H)
+    assert np.allclose(sj, h["scaled_jacobian"]) and np.allclose(sj, scaled_jacobians(V, H))
+    with pytest.raises(ValueError):
+        polycube.write_hex_mesh(str(tmp_path / "hex.obj"), V, H)
+    with pytest.raises(ValueError, match="missing vertices"):
+        polycube.hex_scaled_jacobians(V[:3], H)
