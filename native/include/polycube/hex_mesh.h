@@ -3,7 +3,8 @@
 // polycube is cut into its unit cells plus a padding layer along the surface (HexGrid), and
 // every hex vertex is carried back to the input: surface vertices through the polycube mesh as
 // the quads are, interior ones located in the mapped tetrahedra and interpolated barycentrically
-// on the input's. A last pass smooths and untangles without lowering the worst hex.
+// on the input's. A last pass smooths and untangles without lowering the worst hex, boundary
+// vertices sliding on the input (along its arcs on the polycube's edges), worst hexes last.
 #pragma once
 
 #include "polycube/tet_mesh.h"
@@ -22,9 +23,10 @@ using RowMatrixX8i = Eigen::Matrix<int, Eigen::Dynamic, 8, Eigen::RowMajor>;
 struct HexGridOptions {
   // One layer of hexes between the surface quads and the cell grid shrunk inward by
   // padding_depth cells: no hex then has two faces on the surface, which a curved input would
-  // flatten. 1/3 leaves a third to each layer in a one-cell-thick slab.
+  // flatten. 0.4 (of the cell next to the surface) shears the padding hexes at concave edges
+  // and corners less than 1/3 does and leaves 0.2 to the middle of a one-cell-thick slab.
   bool padding = true;
-  double padding_depth = 1.0 / 3.0;
+  double padding_depth = 0.4;
 };
 
 // The hex mesh on the polycube, before the pull-back.
@@ -42,15 +44,37 @@ struct HexGrid {
 HexGrid hex_grid(const IntegerPolycube& cube, const QuadLayout& layout, const HexGridOptions& options = {});
 
 struct HexSmoothOptions {
-  // Gauss-Seidel sweeps over the interior vertices: each moves towards the mean of its edge
-  // neighbours (full, half or quarter way) only where the worst scaled Jacobian of its hexes
-  // rises, or stays and their mean rises: the mesh's minimum never drops. Surface vertices stay
-  // put, on the input. 0 turns the pass off.
+  // Gauss-Seidel sweeps over the vertices: each moves towards the mean of its edge neighbours
+  // (full, half or quarter way) or up the gradient of its hexes' corner sum, only where the
+  // worst scaled Jacobian of its hexes does not drop and their mean rises: the mesh's minimum
+  // never drops. 0 turns the pass off.
   int iterations = 10;
+  // Then rounds of a local max-min step on the vertices of the hexes below `worst_below`,
+  // worst hexes first: up the gradient of a soft minimum of their corners' scaled Jacobians,
+  // kept only where the worst of the vertex's hexes rises. 0 turns it off.
+  int worst_rounds = 30;
+  double worst_below = 0.6;
+  // Boundary vertices (given a HexBoundary) slide on the input: inside a polycube face on its
+  // patch, on a polycube edge along the arc between its two patches, projected back after each
+  // move; corners stay. Off: they stay put.
+  bool slide_boundary = true;
 };
 
-// Moves rows [fixed, #V) of V (#V by 3) of the hexes H as above.
-void smooth_hexes(const RowMatrixX8i& H, int fixed, const HexSmoothOptions& options, RowMatrixX3d& V);
+// Where the boundary vertices of a hex mesh may go: the input surface cut into the polycube's
+// faces (the polycube mesh's copy of the input, param.V_mesh, param.F, param.face_patch).
+struct HexBoundary {
+  const RowMatrixX3d* V = nullptr;         // surface vertices, world units
+  const RowMatrixX3i* F = nullptr;         // triangles
+  const Eigen::VectorXi* face_patch = nullptr;  // patch (polycube face) of each triangle
+  // Per boundary vertex (rows [0, surface) of the hex mesh): the patches it lies on, i.e. of
+  // its boundary quads. One: slides on that patch; two: along their common arc; more: a corner.
+  std::vector<std::vector<int>> patches;
+};
+
+// Moves rows [fixed, #V) of V (#V by 3) of the hexes H as above; with `boundary`, rows
+// [0, fixed) slide on it as above (fixed = boundary->patches.size()).
+void smooth_hexes(const RowMatrixX8i& H, int fixed, const HexSmoothOptions& options, RowMatrixX3d& V,
+                  const HexBoundary* boundary = nullptr);
 
 struct HexQuality {
   int hexes = 0, vertices = 0;
