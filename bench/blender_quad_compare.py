@@ -17,39 +17,14 @@ import time
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+import blender_env
 
-
-def read_obj(path):
-    """V (n,3), F (m,3) fan-triangulated, seams (k,2) from `l` polylines; 0-based."""
-    V, F, S = [], [], []
-    for line in open(path):
-        t = line.split()
-        if not t:
-            continue
-        if t[0] == "v":
-            V.append([float(x) for x in t[1:4]])
-        elif t[0] in ("f", "l"):
-            ids = [int(x.split("/")[0]) - 1 for x in t[1:]]
-            if t[0] == "f":
-                F += [[ids[0], ids[k], ids[k + 1]] for k in range(1, len(ids) - 1)]
-            else:
-                S += [[ids[k], ids[k + 1]] for k in range(len(ids) - 1)]
-    return np.array(V), np.array(F, dtype=np.int32), np.array(S, dtype=np.int32).reshape(-1, 2)
-
-
-def mesh_object(bpy, name, V, faces):
-    me = bpy.data.meshes.new(name)
-    me.from_pydata(np.asarray(V).tolist(), [], np.asarray(faces).tolist())
-    me.update()
-    obj = bpy.data.objects.new(name, me)
-    bpy.context.scene.collection.objects.link(obj)
-    return obj
+ROOT = blender_env.ROOT
 
 
 def quadriflow(bpy, V, F, faces):
     """QuadriFlow on a fresh object; returns (V, Q, ms). Non-quad faces are dropped (counted)."""
-    obj = mesh_object(bpy, "quadriflow", V, F)
+    obj = blender_env.mesh_object(bpy, "quadriflow", V, F)
     for o in bpy.context.scene.objects:
         o.select_set(o == obj)
     bpy.context.view_layer.objects.active = obj
@@ -133,7 +108,7 @@ def render(bpy, path, V, ours, qobj, qf, resolution=(1800, 900)):
     from mathutils import Matrix, Vector
     scene = bpy.context.scene
     diag = float(np.linalg.norm(V.max(0) - V.min(0)))
-    ours_obj = mesh_object(bpy, "ours", ours["V"], ours["Q"])
+    ours_obj = blender_env.mesh_object(bpy, "ours", ours["V"], ours["Q"])
     dressed(bpy, ours_obj, (0.66, 0.78, 1.0, 1), 0.0012 * diag)
     dressed(bpy, qobj, (1.0, 0.76, 0.6, 1), 0.0012 * diag)
     view = Vector((0.55, -1.0, 0.65)).normalized()
@@ -195,18 +170,15 @@ def main():
     ap.add_argument("--render", default="", help="PNG of the example: ours left, QuadriFlow right")
     ap.add_argument("--render-size", type=float, default=0.045, help="cell size of the rendered meshes")
     ap.add_argument("--json", default="")
-    ap.add_argument("--build-dir", default=os.environ.get("POLYCUBE_BUILD_DIR", os.path.join(ROOT, "build")))
+    blender_env.add_build_dir_argument(ap)
     args = ap.parse_args()
-    build = args.build_dir
-    if os.path.isdir(os.path.join(build, "python")):  # the CMake build dir
-        build = os.path.join(build, "python")
-    sys.path.insert(0, build)
+    blender_env.put_on_path(args.build_dir)
     import bpy
     import polycube
 
     bpy.ops.wm.read_homefile(use_empty=True)
     results = []
-    V, F, S = read_obj(os.path.join(ROOT, "examples", "example.obj"))
+    V, F, S = blender_env.read_obj(os.path.join(ROOT, "examples", "example.obj"))
     res, _, qobj = compare(bpy, polycube, "example.obj", V, F, S, args)
     results.append(res)
     bpy.data.objects.remove(qobj)
