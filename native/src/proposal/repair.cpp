@@ -7,7 +7,9 @@
 //   handle_cut         a chart with a handle: a strip across the handle gets another label
 //   corner_free_loop   a boundary loop without corners: the smaller chart joins the other
 //   degenerate_arc     an arc whose ends share their third chart (a loop of two corners), a
-//                      self-loop arc or a coloring conflict: the smallest chart involved merges
+//                      self-loop arc or a coloring conflict: the chart involved whose merge
+//                      costs least data merges (if that does not converge, a second run merges
+//                      the smallest)
 // Once the layout is valid (with RepairParams::max_embed_rounds > 0), solve() checks that it
 // embeds; the smallest chart named by its errors merges and the topology is repaired again:
 //   infeasible_signs   the arcs' sign constraints contradict around a cycle
@@ -51,6 +53,7 @@ struct Repairer {
   std::vector<char> cut_face;       // #F: on a handle cut strip
   std::vector<char> chart_has_cut;  // #C
   int embed_rounds = 0;             // embedding checks so far
+  bool merge_cheapest = true;       // degenerate arcs: merge the cheapest chart, or the smallest
 
   void find_charts_now() {
     charts = find_charts(ctx, labels);
@@ -423,6 +426,25 @@ struct Repairer {
     });
   }
 
+  // Data cost the chart's best merge adds (infinite if it cannot merge).
+  double merge_cost(int c) const {
+    const std::set<int> nbrs = neighbour_charts(charts.faces[c], c);
+    double best = std::numeric_limits<double>::infinity();
+    for (int n : nbrs)
+      if (charts.label[n] != charts.label[c])
+        best = std::min(best, relabel_cost(charts.faces[c], nbrs, charts.label[n]));
+    return best - data_cost(ctx, charts.faces[c], charts.label[c]);
+  }
+
+  // The chart whose merge costs least data (one holding no handle cut first): merging the
+  // smallest instead took large charts of another normal direction along (fandisk's dirichlet
+  // 9.8e3 -> 6.9).
+  int cheapest(const std::vector<int>& cs) const {
+    return *std::min_element(cs.begin(), cs.end(), [&](int a, int b) {
+      return std::pair(chart_has_cut[a], merge_cost(a)) < std::pair(chart_has_cut[b], merge_cost(b));
+    });
+  }
+
   // Returns false when no error can be repaired by relabeling (bad mesh, too few charts).
   bool fix_from_report(const Report& report, const LayoutGraph& g) {
     std::vector<char> touched(charts.count(), 0);
@@ -445,7 +467,7 @@ struct Repairer {
         case ErrorCode::SelfLoopArc:
         case ErrorCode::ColoringConflict:
         case ErrorCode::OddPatchValence:
-          merge_chart(smallest(cs)), done = true;
+          merge_chart(merge_cheapest ? cheapest(cs) : smallest(cs)), done = true;
           fire("degenerate_arc");
           break;
         default:
@@ -584,11 +606,36 @@ Report embedding_problems(const Context& ctx, const std::vector<int>& labels,
   return out;
 }
 
+namespace {
+
+RepairResult repair_with(const Context& ctx, std::vector<int>& labels, const RepairParams& params,
+                         bool merge_cheapest) {
+  RepairResult result;
+  Repairer r{ctx, labels, params, result, {}, std::vector<char>(labels.size(), 0), {}};
+  r.merge_cheapest = merge_cheapest;
+  r.run();
+  return result;
+}
+
+// Valid and embedding (when checked) beats valid beats invalid.
+int rank(const RepairResult& r, const RepairParams& params) {
+  return r.valid + (r.valid && (r.embeds || params.max_embed_rounds == 0));
+}
+
+}  // namespace
+
+// Merging the cheapest chart keeps distortion low but sometimes ends where merging the smallest
+// converges (elephant); the second strategy runs only when the first falls short.
 RepairResult repair_labels(const Context& ctx, std::vector<int>& labels,
                            const RepairParams& params) {
-  RepairResult result;
-  Repairer{ctx, labels, params, result, {}, std::vector<char>(labels.size(), 0), {}}.run();
-  return result;
+  const std::vector<int> start = labels;
+  RepairResult first = repair_with(ctx, labels, params, true);
+  if (rank(first, params) == 2) return first;
+  std::vector<int> second_labels = start;
+  RepairResult second = repair_with(ctx, second_labels, params, false);
+  if (rank(second, params) <= rank(first, params)) return first;
+  labels.swap(second_labels);
+  return second;
 }
 
 }  // namespace polycube::proposal
