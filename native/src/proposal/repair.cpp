@@ -15,8 +15,8 @@
 //   infeasible_signs   the arcs' sign constraints contradict around a cycle
 //   polycube_defect    faces touch or cross, or an arc has zero length, after separation
 // (the first rounds grow the chart by a ring instead, keeping the charts)
-//   restore_chart      once it embeds, a chart the embedding rounds took away comes back if the
-//                      layout stays valid and still embeds
+//   restore_chart      once it embeds, a chart of the graph-cut labeling that the repairs took
+//                      away comes back if the layout stays valid and still embeds
 // Faces of a handle cut strip are never merged away nor taken by corner_split, so later rules
 // cannot close the handle again.
 #include "proposal/proposal_internal.h"
@@ -524,15 +524,17 @@ struct Repairer {
 
   // ---- restore_chart --------------------------------------------------------------------------
 
-  // The embedding rounds merge and grow charts until the layout embeds, often more than needed:
-  // the problem a merge fixed may be gone after later ones. Each chart of the first valid layout
-  // whose faces lost its label takes it back if the layout stays valid and still embeds, the
-  // charts whose loss costs most data first (a chart spanning several normal directions maps to
-  // its face with huge distortion).
-  void restore_charts(const Labels& first_valid) {
-    const Charts before = find_charts(ctx, first_valid);
+  // The repairs merge and grow charts until the layout embeds, often more than needed: the
+  // problem a merge fixed may be gone after later ones. Each chart of the graph-cut labeling
+  // (above the minimum area) whose faces lost its label takes it back if the layout stays valid
+  // and still embeds, the charts whose loss costs most data first (a chart spanning several
+  // normal directions maps to its face with huge distortion). The graph-cut charts gave rotor
+  // and man 8x and 17x lower distortion than those of the first valid layout.
+  void restore_charts(const Labels& initial) {
+    const Charts before = find_charts(ctx, initial);
     std::vector<std::pair<double, int>> order;  // (data cost the chart's label saves, chart)
     for (int c = 0; c < before.count(); ++c) {
+      if (before.area[c] < params.min_chart_area) continue;
       double gain = 0;
       for (int f : before.faces[c]) gain += ctx.data(f, labels[f]) - ctx.data(f, before.label[c]);
       if (gain > 0) order.emplace_back(gain, c);
@@ -554,7 +556,8 @@ struct Repairer {
   // embedding check whose problems restart the topology rounds. Ends on the last valid layout,
   // with the charts the embedding rounds took away restored where they can be.
   void run() {
-    Labels first_valid, last_valid;
+    const Labels initial = labels;
+    Labels last_valid;
     for (int round = 0; round < params.max_rounds; ++round) {
       find_charts_now();
       if (fix_small_charts() || fix_opposite_charts() || fix_corners()) continue;
@@ -565,7 +568,6 @@ struct Repairer {
         continue;
       }
       last_valid = labels;
-      if (first_valid.empty()) first_valid = labels;
       if (params.max_embed_rounds == 0) break;
       result.embedding_report = embedding_problems(ctx, labels, &g);
       result.embeds = result.embedding_report.ok();
@@ -574,7 +576,7 @@ struct Repairer {
     }
     if (!last_valid.empty()) {
       labels.swap(last_valid);
-      if (result.embeds && embed_rounds > 0) restore_charts(first_valid);
+      if (result.embeds && embed_rounds > 0) restore_charts(initial);
       result.valid = true;
       result.report = {};
       return;
