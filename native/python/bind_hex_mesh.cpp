@@ -5,7 +5,6 @@
 #include "polycube/hex_io.h"
 #include "polycube/hex_mesh.h"
 
-#include <chrono>
 
 namespace polycube::python {
 
@@ -42,18 +41,12 @@ HexMeshOptions options(const py::object& size, const py::object& cells, bool pad
 py::dict hex_mesh_py(py::module_ m, const py::object& V, const py::object& F, const py::object& seams,
                      const py::object& size, const py::object& cells, bool padding, const py::kwargs& kw) {
   const HexMeshOptions o = options(size, cells, padding);
-  const auto v = to_matrix<RowMatrixX3d>(V, "V");
-  const auto f = to_matrix<RowMatrixX3i>(F, "F");
-  const auto start = std::chrono::steady_clock::now();
-  // solve() parses and checks the embedding keywords and raises on a bad graph.
-  const auto solution = m.attr("solve")(V, F, seams, **kw).cast<std::shared_ptr<Solution>>();
-  const double solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  if (!solution->validity.valid) raise(solution->validity.report);
-  const EmbeddingOptions constraints = embedding_options(kw);  // needs the GIL
+  const MesherInput in = mesher_input(m, V, F, seams, kw);
+  const auto& solution = in.solution;
   HexMeshResult r;
   {
     py::gil_scoped_release release;
-    r = hex_mesh(*solution, v, f, constraints, o);
+    r = hex_mesh(*solution, in.V, in.F, in.constraints, o);
   }
   if (!r.report.ok()) raise(r.report);
   const HexQuality& q = r.quality;
@@ -80,12 +73,7 @@ py::dict hex_mesh_py(py::module_ m, const py::object& V, const py::object& F, co
   d["size"] = r.cube.size;
   d["surface_cells"] = r.cube.cells;
   d["solution"] = solution;
-  py::dict time;
-  time["solve"] = solve_ms;
-  double total = solve_ms;
-  for (const auto& [step, ms] : r.time_ms) time[py::str(step)] = ms, total += ms;
-  time["total"] = total;
-  d["time_ms"] = time;
+  d["time_ms"] = mesher_times(in.solve_ms, r.time_ms);
   return d;
 }
 

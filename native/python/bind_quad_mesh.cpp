@@ -4,7 +4,6 @@
 
 #include "polycube/quad_mesh.h"
 
-#include <chrono>
 
 namespace polycube::python {
 
@@ -44,18 +43,12 @@ py::dict quad_mesh_py(py::module_ m, const py::object& V, const py::object& F, c
                       const py::object& size, const py::object& faces, int level, const std::string& scheme,
                       const py::kwargs& kw) {
   const QuadMeshOptions o = options(size, faces, level, scheme);
-  const auto v = to_matrix<RowMatrixX3d>(V, "V");
-  const auto f = to_matrix<RowMatrixX3i>(F, "F");
-  const auto start = std::chrono::steady_clock::now();
-  // solve() parses and checks the embedding keywords and raises on a bad graph.
-  const auto solution = m.attr("solve")(V, F, seams, **kw).cast<std::shared_ptr<Solution>>();
-  const double solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  if (!solution->validity.valid) raise(solution->validity.report);
-  const EmbeddingOptions constraints = embedding_options(kw);  // needs the GIL
+  const MesherInput in = mesher_input(m, V, F, seams, kw);
+  const auto& solution = in.solution;
   QuadMeshResult r;
   {
     py::gil_scoped_release release;
-    r = quad_mesh(*solution, v, f, constraints, o);
+    r = quad_mesh(*solution, in.V, in.F, in.constraints, o);
   }
   if (!r.report.ok()) raise(r.report);
   py::dict d = quality_dict(r.quality);
@@ -71,12 +64,7 @@ py::dict quad_mesh_py(py::module_ m, const py::object& V, const py::object& F, c
   d["arc_cells"] = r.cube.arc_cells;
   d["moved"] = r.cube.moved;
   d["solution"] = solution;
-  py::dict time;
-  time["solve"] = solve_ms;
-  double total = solve_ms;
-  for (const auto& [step, ms] : r.time_ms) time[py::str(step)] = ms, total += ms;
-  time["total"] = total;
-  d["time_ms"] = time;
+  d["time_ms"] = mesher_times(in.solve_ms, r.time_ms);
   return d;
 }
 

@@ -3,6 +3,8 @@
 #include "polycube/solve.h"
 #include "polycube/stats.h"
 
+#include <chrono>
+
 namespace polycube::python {
 
 EmbeddingOptions embedding_options(const py::kwargs& kw) {
@@ -45,6 +47,29 @@ EmbeddingOptions embedding_options(const py::kwargs& kw) {
     }
   }
   return o;
+}
+
+MesherInput mesher_input(const py::module_& m, const py::object& V, const py::object& F,
+                         const py::object& seams, const py::kwargs& kw) {
+  MesherInput in;
+  in.V = to_matrix<RowMatrixX3d>(V, "V");
+  in.F = to_matrix<RowMatrixX3i>(F, "F");
+  const auto start = std::chrono::steady_clock::now();
+  // solve() parses and checks the embedding keywords and raises on a bad graph.
+  in.solution = m.attr("solve")(V, F, seams, **kw).cast<std::shared_ptr<Solution>>();
+  in.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  if (!in.solution->validity.valid) raise(in.solution->validity.report);
+  in.constraints = embedding_options(kw);
+  return in;
+}
+
+py::dict mesher_times(double solve_ms, const std::map<std::string, double>& steps) {
+  py::dict time;
+  time["solve"] = solve_ms;
+  double total = solve_ms;
+  for (const auto& [step, ms] : steps) time[py::str(step)] = ms, total += ms;
+  time["total"] = total;
+  return time;
 }
 
 namespace {

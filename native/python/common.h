@@ -1,7 +1,7 @@
 // Glue shared by the bind_*.cpp files: numpy conversion with shape checks, errors as dicts.
 #pragma once
 
-#include "polycube/embedding.h"
+#include "polycube/solve.h"
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
@@ -30,6 +30,20 @@ py::list error_list(const Report& r);
 // The embedding keywords of solve() (energy, min_length, lengths, separations, frame, ...);
 // TypeError for an unknown one. Call with the GIL held.
 EmbeddingOptions embedding_options(const py::kwargs& kw);
+// What every mesher binding (quad_mesh, hex_mesh) starts from: the mesh, solve() with the
+// keywords (raising on a bad graph or an invalid polycube) and the constraints the integer
+// polycube must keep. Call with the GIL held.
+struct MesherInput {
+  RowMatrixX3d V;
+  RowMatrixX3i F;
+  std::shared_ptr<Solution> solution;
+  EmbeddingOptions constraints;
+  double solve_ms = 0;
+};
+MesherInput mesher_input(const py::module_& m, const py::object& V, const py::object& F,
+                         const py::object& seams, const py::kwargs& kw);
+// {"solve": solve_ms, each step's ms, "total": their sum}
+py::dict mesher_times(double solve_ms, const std::map<std::string, double>& steps);
 // Raises polycube.PolycubeError for the first error, carrying all of them.
 [[noreturn]] void raise(const Report& r);
 

@@ -1,8 +1,9 @@
 // propose_layout: orientation -> graph-cut labeling -> topology repair -> straight arcs.
 #include "proposal/proposal_internal.h"
 
+#include "detail/stage_timer.h"
+
 #include <algorithm>
-#include <chrono>
 
 namespace polycube {
 
@@ -13,20 +14,6 @@ using proposal::Context;
 // The boundary-length weight at detail 0 (lengths in units of sqrt(total area)); a chart of
 // relative size r survives the smoothness term roughly when r > 4 * weight / deviation cost.
 constexpr double kSmoothnessAtZeroDetail = 0.02;
-
-class Timer {
- public:
-  explicit Timer(std::map<std::string, double>& out) : out_(out) {}
-  void lap(const std::string& step) {
-    const auto now = std::chrono::steady_clock::now();
-    out_[step] = std::chrono::duration<double, std::milli>(now - last_).count();
-    last_ = now;
-  }
-
- private:
-  std::map<std::string, double>& out_;
-  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
-};
 
 // Mesh problems the proposal cannot work around. A mesh without seams is one patch, so the
 // graph-level errors (too few patches, a patch with handles) are expected here and dropped.
@@ -59,7 +46,7 @@ void straighten(const Context& ctx, const ProposalOptions& options, bool embeds,
 Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
                         const ProposalOptions& options) {
   Proposal out;
-  Timer timer(out.time_ms);
+  detail::StageTimer timer(out.time_ms);
   out.report = check_mesh(V, F);
   timer.lap("check");
   if (!out.report.ok()) return out;
