@@ -424,6 +424,12 @@ class _PolycubeOperator:
         self.report({'ERROR'}, message)
         return {'CANCELLED'}
 
+    def done(self, settings, message):
+        """Success: the message on the panel's status line and in the report."""
+        settings.status = message
+        self.report({'INFO'}, message)
+        return {'FINISHED'}
+
     def source(self, context):
         """(source object, error message)."""
         obj = source_of(context.active_object)
@@ -478,9 +484,7 @@ class POLYCUBE_OT_mark_graph(_PolycubeOperator, bpy.types.Operator):
             return self.fail("No edges selected: select the graph edges in Edit Mode",
                              obj.polycube)
         mesh_io.set_seams(obj, ids, True)
-        obj.polycube.status = "Marked %d edge(s) as graph edges" % len(ids)
-        self.report({'INFO'}, obj.polycube.status)
-        return {'FINISHED'}
+        return self.done(obj.polycube, "Marked %d edge(s) as graph edges" % len(ids))
 
 
 class POLYCUBE_OT_clear_graph(_PolycubeOperator, bpy.types.Operator):
@@ -497,9 +501,7 @@ class POLYCUBE_OT_clear_graph(_PolycubeOperator, bpy.types.Operator):
         settings.validated = False
         settings.graph_ok = False
         settings.problems.clear()
-        settings.status = "Graph cleared"
-        self.report({'INFO'}, settings.status)
-        return {'FINISHED'}
+        return self.done(settings, "Graph cleared")
 
 
 class POLYCUBE_OT_validate(_PolycubeOperator, bpy.types.Operator):
@@ -701,9 +703,7 @@ class POLYCUBE_OT_reset_sliders(_PolycubeOperator, bpy.types.Operator):
         reset_coefficients(settings)
         if not apply_coefficients(obj):
             return self.fail(settings.slider_message, settings)
-        settings.status = "Sliders reset to the optimal fit"
-        self.report({'INFO'}, settings.status)
-        return {'FINISHED'}
+        return self.done(settings, "Sliders reset to the optimal fit")
 
 
 class POLYCUBE_OT_make_valid(_PolycubeOperator, bpy.types.Operator):
@@ -800,11 +800,9 @@ class POLYCUBE_OT_constraint_length(_PolycubeOperator, bpy.types.Operator):
                 _set_length(settings, a, 'LENGTH', self.factor, self.factor * float(current[a]))
             else:
                 _set_length(settings, a, 'FLIP', -1.0, -float(current[a]))
-        settings.status = "%s constraint on arc(s) %s: click Generate Polycube to apply" % (
-            "Length x%g" % self.factor if self.mode == 'SCALE' else "Flip",
-            ", ".join(map(str, arcs)))
-        self.report({'INFO'}, settings.status)
-        return {'FINISHED'}
+        kind = "Length x%g" % self.factor if self.mode == 'SCALE' else "Flip"
+        return self.done(settings, "%s constraint on arc(s) %s: click Generate Polycube to "
+                         "apply" % (kind, ", ".join(map(str, arcs))))
 
 
 class POLYCUBE_OT_keep_apart(_PolycubeOperator, bpy.types.Operator):
@@ -838,11 +836,9 @@ class POLYCUBE_OT_keep_apart(_PolycubeOperator, bpy.types.Operator):
                 settings.constraints.remove(k)
         c = settings.constraints.add()
         c.kind, c.patch_a, c.patch_b, c.lower = 'SEPARATION', i, j, settings.min_length
-        settings.status = ("Keep apart: patch %d stays at least %g above patch %d along %s: "
-                           "click Generate Polycube to apply" % (i, c.lower, j,
-                                                                  AXIS_NAMES[axis[i]]))
-        self.report({'INFO'}, settings.status)
-        return {'FINISHED'}
+        return self.done(settings, "Keep apart: patch %d stays at least %g above patch %d "
+                         "along %s: click Generate Polycube to apply"
+                         % (i, c.lower, j, AXIS_NAMES[axis[i]]))
 
 
 class POLYCUBE_OT_constraint_clear(_PolycubeOperator, bpy.types.Operator):
@@ -881,9 +877,7 @@ class POLYCUBE_OT_constraint_clear(_PolycubeOperator, bpy.types.Operator):
                     cons.remove(k)
                     n += 1
         settings.active_constraint = min(settings.active_constraint, max(len(cons) - 1, 0))
-        settings.status = "Removed %d constraint(s): click Generate Polycube to apply" % n
-        self.report({'INFO'}, settings.status)
-        return {'FINISHED'}
+        return self.done(settings, "Removed %d constraint(s): click Generate Polycube to apply" % n)
 
 
 # ---------------------------------------------------------------------------------------------
