@@ -313,6 +313,7 @@ QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const Row
     for (int k = 0; k < 4; ++k) x[k] = V.row(Q(q, k)).transpose();
     const double j = scaled_jacobian(x);
     sum += j;
+    out.inverted += j <= 0;
     out.min_scaled_jacobian = std::min(out.min_scaled_jacobian, j);
   }
   out.mean_scaled_jacobian = Q.rows() ? sum / Q.rows() : 0;

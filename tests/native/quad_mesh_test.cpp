@@ -73,6 +73,7 @@ void expect_quad_mesh(const RandomPolycube& in, const Solution& s, const QuadMes
   for (int v = 0; v < m.V.rows(); ++v) worst = std::max(worst, bvh.closest(m.V.row(v).transpose()).squared_distance);
   EXPECT_LT(std::sqrt(worst), 1e-6 * diagonal(in.V));
   EXPECT_GT(r.quality.min_scaled_jacobian, 0);
+  EXPECT_EQ(r.quality.inverted, 0);
   EXPECT_LT(r.quality.hausdorff, 0.05);
 
   // Irregular exactly at the corners.

@@ -57,6 +57,7 @@ struct QuadQuality {
   // Verdict's quad scaled Jacobian: per corner the normalized cross product of its two edges
   // dotted with the quad's unit centre normal, minimum over the corners; min and mean over quads.
   double min_scaled_jacobian = 0, mean_scaled_jacobian = 0;
+  int inverted = 0;  // quads with scaled Jacobian <= 0
   // Two-sided Hausdorff distance between the quads (split into triangles) and the reference,
   // sampled at vertices, edge midpoints and face centres, relative to the reference's bbox
   // diagonal.
