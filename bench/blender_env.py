@@ -49,3 +49,27 @@ def mesh_object(bpy, name, V, faces):
     obj = bpy.data.objects.new(name, me)
     bpy.context.scene.collection.objects.link(obj)
     return obj
+
+
+def workbench(bpy, scene, resolution, background=(0.95, 0.95, 0.96)):
+    """The Workbench settings the README's pictures share (studio light, material colours, 16x
+    anti-aliasing, a light background); returns the shading settings for the rest."""
+    scene.render.engine = 'BLENDER_WORKBENCH'
+    shading = scene.display.shading
+    shading.light = 'STUDIO'
+    shading.color_type = 'MATERIAL'
+    shading.show_cavity = False
+    scene.display.render_aa = '16'
+    scene.render.resolution_x, scene.render.resolution_y = resolution
+    scene.render.resolution_percentage = 100
+    scene.view_settings.view_transform = 'Standard'
+    world = bpy.data.worlds.new("World")
+    world.color = background
+    scene.world = world
+    return shading
+
+
+def render_png(bpy, scene, path):
+    scene.render.filepath = os.path.abspath(path)
+    scene.render.image_settings.file_format = 'PNG'
+    bpy.ops.render.render(write_still=True)

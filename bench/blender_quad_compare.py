@@ -141,22 +141,9 @@ def render(bpy, path, V, ours, qobj, qf, resolution=(1800, 900)):
     cam.data.ortho_scale = 1.08 * max(ext_x, ext_y * resolution[0] / resolution[1])
     cam.data.shift_x = (max(p.x for p in proj) + min(p.x for p in proj)) / 2 / cam.data.ortho_scale
     cam.data.shift_y = (max(p.y for p in proj) + min(p.y for p in proj)) / 2 / cam.data.ortho_scale
-    scene.render.engine = 'BLENDER_WORKBENCH'
-    shading = scene.display.shading
-    shading.light = 'STUDIO'
+    shading = blender_env.workbench(bpy, scene, resolution)
     shading.studio_light = 'outdoor.sl'
-    shading.color_type = 'MATERIAL'
-    shading.show_cavity = False
-    scene.display.render_aa = '16'
-    scene.render.resolution_x, scene.render.resolution_y = resolution
-    scene.render.resolution_percentage = 100
-    scene.view_settings.view_transform = 'Standard'
-    world = bpy.data.worlds.new("World")
-    world.color = (0.95, 0.95, 0.96)
-    scene.world = world
-    scene.render.filepath = os.path.abspath(path)
-    scene.render.image_settings.file_format = 'PNG'
-    bpy.ops.render.render(write_still=True)
+    blender_env.render_png(bpy, scene, path)
 
 
 # -------------------------------------------------------------------------------------- main

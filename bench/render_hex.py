@@ -74,19 +74,8 @@ def main():
     cam.rotation_euler = (-Vector(view)).to_track_quat('-Z', 'Y').to_euler()
     cam.data.type = 'ORTHO'
     cam.data.ortho_scale = 1.3 * radius
-    scene.render.engine = 'BLENDER_WORKBENCH'
-    shading = scene.display.shading
-    shading.light = 'STUDIO'
-    shading.color_type = 'MATERIAL'
-    shading.show_cavity = True
-    scene.display.render_aa = '16'
-    scene.render.resolution_x, scene.render.resolution_y = 1400, 1000
-    scene.view_settings.view_transform = 'Standard'
-    world = bpy.data.worlds.new("World")
-    world.color = (0.95, 0.95, 0.96)
-    scene.world = world
-    scene.render.filepath = args.out
-    bpy.ops.render.render(write_still=True)
+    blender_env.workbench(bpy, scene, (1400, 1000)).show_cavity = True
+    blender_env.render_png(bpy, scene, args.out)
     print("hexes %d, min SJ %.3f, mean SJ %.3f -> %s" % (
         len(H), h["min_scaled_jacobian"], h["mean_scaled_jacobian"], args.out))
     return 0

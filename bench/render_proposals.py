@@ -13,7 +13,9 @@ import tarfile
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+import blender_env
+
+ROOT = blender_env.ROOT
 ARCHIVES = ["/usr/share/doc/libcgal-demo/data.tar.gz", "/usr/share/doc/libcgal-dev/data.tar.gz",
             "/usr/share/doc/libcgal-demo/examples/data.tar.gz"]
 
@@ -149,24 +151,11 @@ def render(bpy, path, captions, view, resolution):
     cam.data.ortho_scale = 1.06 * max(ext_x, ext_y * resolution[0] / resolution[1])
     cam.data.shift_x = (max(p.x for p in proj) + min(p.x for p in proj)) / 2 / cam.data.ortho_scale
     cam.data.shift_y = (max(p.y for p in proj) + min(p.y for p in proj)) / 2 / cam.data.ortho_scale
-    scene.render.engine = 'BLENDER_WORKBENCH'
-    shading = scene.display.shading
-    shading.light = 'STUDIO'
+    shading = blender_env.workbench(bpy, scene, resolution, background=(0.96, 0.96, 0.97))
     # Light turned towards the camera, so that +X faces (the right sides) are not in shadow.
     shading.use_world_space_lighting = True
     shading.studiolight_rotate_z = -0.9
-    shading.color_type = 'MATERIAL'
-    shading.show_cavity = False
-    scene.display.render_aa = '16'
-    scene.render.resolution_x, scene.render.resolution_y = resolution
-    scene.render.resolution_percentage = 100
-    scene.view_settings.view_transform = 'Standard'
-    world = bpy.data.worlds.new("World")
-    world.color = (0.96, 0.96, 0.97)
-    scene.world = world
-    scene.render.filepath = os.path.abspath(path)
-    scene.render.image_settings.file_format = 'PNG'
-    bpy.ops.render.render(write_still=True)
+    blender_env.render_png(bpy, scene, path)
     print("\n".join(captions))
     print("wrote", path)
 
@@ -175,9 +164,9 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--meshes", nargs="+", default=["fandisk", "bunny00", "eight"])
     ap.add_argument("--out", default=os.path.join(ROOT, "examples", "images", "proposals.png"))
-    ap.add_argument("--build-dir", default=os.environ.get("POLYCUBE_BUILD_DIR", os.path.join(ROOT, "build")))
+    blender_env.add_build_dir_argument(ap)
     args = ap.parse_args()
-    sys.path.insert(0, os.path.join(args.build_dir, "python"))
+    blender_env.put_on_path(args.build_dir)
     import bpy
     import polycube
     from mathutils import Vector
