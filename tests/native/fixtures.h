@@ -5,6 +5,8 @@
 #include "polycube/layout_graph.h"
 #include "polycube/random_polycube.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <map>
 #include <set>
@@ -119,6 +121,18 @@ inline std::vector<int> vertex_link(const Mesh& m, int c) {
   std::vector<int> ring = {next.begin()->first};
   while (next[ring.back()] != ring.front()) ring.push_back(next[ring.back()]);
   return ring;
+}
+
+// A closed, oriented quad surface (#Q by 4): every directed edge once and its reverse once, so
+// every edge in exactly two quads.
+template <class Quads>
+void expect_closed_oriented(const Quads& Q) {
+  std::map<std::pair<int, int>, int> directed;
+  for (int q = 0; q < Q.rows(); ++q)
+    for (int k = 0; k < 4; ++k) ++directed[{Q(q, k), Q(q, (k + 1) % 4)}];
+  int bad = 0;
+  for (const auto& [e, count] : directed) bad += count != 1 || directed.count({e.second, e.first}) != 1;
+  EXPECT_EQ(bad, 0);
 }
 
 inline bool has_code(const Report& r, ErrorCode code) {

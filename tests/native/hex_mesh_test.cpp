@@ -21,6 +21,7 @@
 namespace polycube {
 namespace {
 
+using testing::expect_closed_oriented;
 using testing::has_code;
 
 RandomPolycube deformed(std::uint64_t seed, int genus) {
@@ -46,16 +47,6 @@ long long volume_in_cells(const IntegerPolycube& cube) {
     if (f.axis == 0) volume += f.sign * std::lround(layout.V(layout.Q(q, 0), 0) / cube.size);
   }
   return volume;
-}
-
-// Closed and oriented: every directed edge once and its reverse once.
-void expect_closed_oriented(const RowMatrixX4i& Q) {
-  std::map<std::pair<int, int>, int> directed;
-  for (int q = 0; q < Q.rows(); ++q)
-    for (int k = 0; k < 4; ++k) ++directed[{Q(q, k), Q(q, (k + 1) % 4)}];
-  int bad = 0;
-  for (const auto& [e, count] : directed) bad += count != 1 || directed.count({e.second, e.first}) != 1;
-  EXPECT_EQ(bad, 0);
 }
 
 void expect_tet_mesh(const TetMesh& tets, const RowMatrixX3d& V, const RowMatrixX3i& F) {

@@ -17,6 +17,7 @@ namespace {
 
 using testing::deformed;
 using testing::diagonal;
+using testing::expect_closed_oriented;
 using testing::has_code;
 
 std::vector<int> valences(const RowMatrixX4i& Q, int n) {
@@ -26,16 +27,6 @@ std::vector<int> valences(const RowMatrixX4i& Q, int n) {
   std::vector<int> valence(n, 0);
   for (const auto& [e, count] : edges) ++valence[e.first], ++valence[e.second];
   return valence;
-}
-
-// Closed and oriented: every directed edge once, its reverse once (so every edge in two quads).
-void expect_closed_oriented(const RowMatrixX4i& Q) {
-  std::map<std::pair<int, int>, int> directed;
-  for (int q = 0; q < Q.rows(); ++q)
-    for (int k = 0; k < 4; ++k) ++directed[{Q(q, k), Q(q, (k + 1) % 4)}];
-  int bad = 0;
-  for (const auto& [e, count] : directed) bad += count != 1 || directed.count({e.second, e.first}) != 1;
-  EXPECT_EQ(bad, 0);
 }
 
 // In the polycube domain each quad lies in its face's plane and faces outward.
