@@ -73,3 +73,21 @@ def render_png(bpy, scene, path):
     scene.render.filepath = os.path.abspath(path)
     scene.render.image_settings.file_format = 'PNG'
     bpy.ops.render.render(write_still=True)
+
+
+def ortho_camera(bpy, scene, points, view):
+    """An orthographic camera looking along -view at the bounding box of `points` (mathutils
+    Vectors); returns it and the box diagonal. Framing (ortho_scale, shift) is the caller's."""
+    from mathutils import Vector
+    lo = Vector([min(p[i] for p in points) for i in range(3)])
+    hi = Vector([max(p[i] for p in points) for i in range(3)])
+    center, radius = (lo + hi) / 2, (hi - lo).length
+    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    cam.data.type = 'ORTHO'
+    cam.location = center + view * radius * 2
+    cam.rotation_euler = (-view).to_track_quat('-Z', 'Y').to_euler()
+    cam.data.clip_end = radius * 10
+    bpy.context.view_layer.update()
+    return cam, radius

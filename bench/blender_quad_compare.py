@@ -118,17 +118,7 @@ def render(bpy, path, V, ours, qobj, qf, resolution=(1800, 900)):
     qobj.matrix_world = Matrix.Translation(right * 1.1 * width)
     bpy.context.view_layer.update()
     pts = [o.matrix_world @ Vector(c) for o in (ours_obj, qobj) for c in o.bound_box]
-    lo = Vector([min(p[i] for p in pts) for i in range(3)])
-    hi = Vector([max(p[i] for p in pts) for i in range(3)])
-    center, radius = (lo + hi) / 2, (hi - lo).length
-    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-    scene.collection.objects.link(cam)
-    scene.camera = cam
-    cam.data.type = 'ORTHO'
-    cam.location = center + view * radius * 2
-    cam.rotation_euler = (-view).to_track_quat('-Z', 'Y').to_euler()
-    cam.data.clip_end = radius * 10
-    bpy.context.view_layer.update()
+    cam, radius = blender_env.ortho_camera(bpy, scene, pts, view)
     labels = [label(bpy, scene, cam, obj, "%s: %d quads, %d irregular" % (name, q["faces"], q["irregular"]),
                     0.018 * radius)
               for obj, name, q in ((ours_obj, "polycube + OpenSubdiv", ours), (qobj, "QuadriFlow", qf))]

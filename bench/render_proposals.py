@@ -133,17 +133,7 @@ def render(bpy, path, captions, view, resolution):
     scene = bpy.context.scene
     bpy.context.view_layer.update()
     pts = [o.matrix_world @ Vector(c) for o in scene.objects for c in o.bound_box]
-    lo = Vector([min(p[i] for p in pts) for i in range(3)])
-    hi = Vector([max(p[i] for p in pts) for i in range(3)])
-    center, radius = (lo + hi) / 2, (hi - lo).length
-    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-    scene.collection.objects.link(cam)
-    scene.camera = cam
-    cam.data.type = 'ORTHO'
-    cam.location = center + view * radius * 2
-    cam.rotation_euler = (-view).to_track_quat('-Z', 'Y').to_euler()
-    cam.data.clip_end = radius * 10
-    bpy.context.view_layer.update()
+    cam, radius = blender_env.ortho_camera(bpy, scene, pts, view)
     inv = cam.matrix_world.inverted()
     proj = [inv @ p for p in pts]
     ext_x = max(p.x for p in proj) - min(p.x for p in proj)
