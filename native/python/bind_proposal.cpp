@@ -20,6 +20,7 @@ py::dict propose(const py::object& V, const py::object& F, const py::object& loc
     if (R.rows() != 3) throw py::value_error("rotation must have shape (3, 3)");
     o.rotation = Eigen::Matrix3d(R);
   }
+  o.detail = detail;
   o.arcs.straighten = straighten_arcs;
   o.repair.max_rounds = max_rounds;
   Proposal p;

@@ -93,3 +93,10 @@ def test_cli_propose_flag_runs_first_without_seams(cli, tmp_path):
     # Without --propose the seamless mesh is rejected as before.
     q = run(cli, "graph", tmp_path / "m.obj")
     assert q.returncode == 2
+
+
+def test_detail_reaches_the_solver():
+    # A strongly deformed polycube whose bent sides split into more charts at higher detail.
+    r = generated(seed=2, genus=0, bend=0.6, noise=0.4, smooth=0.6)
+    charts = [polycube.propose(r["V"], r["F"], detail=d)["charts"] for d in (0.0, 0.5, 1.0)]
+    assert charts[0] <= charts[1] <= charts[2] and charts[0] < charts[2], charts
