@@ -1499,12 +1499,22 @@ class POLYCUBE_OT_propose_seams(_PolycubeOperator, bpy.types.Operator):
         before = set(int(e) for e in data["seam_edges"]) if not replace else set()
         mesh_io.set_seams(obj, ids, True)
         added = len(set(int(e) for e in ids) - before)
-        prefix = ("Proposed %d graph edge(s) (%s), %d charts, %d corners, detail %.2f "
+        prefix = ("Proposed %d graph edge(s) (%s), %d charts, %d corners, detail %.2f%s "
                   "(%.0f ms). " % (
                       len(ids), ("%d kept, %d added" % (kept, added)) if locked is not None
                       else ("replacing %d" % len(existing)) if len(existing) else "new",
                       int(_field(res, "charts", 0)), int(_field(res, "corners", 0)),
-                      settings.proposal_detail, ms))
+                      float(_field(res, "detail", settings.proposal_detail)),
+                      ", attempt %d" % int(_field(res, "attempts", 1))
+                      if int(_field(res, "attempts", 1)) > 1 else "", ms))
+        if not bool(_field(res, "maps", True)):
+            problems = (list(_field(res, "embedding_errors", None) or [])
+                        + list(_field(res, "map_errors", None) or []))
+            self.report({'WARNING'}, "The proposed layout is valid but %s%s; edit the seams or "
+                        "try another detail" % (
+                            "its map folds" if _field(res, "embeds", False)
+                            else "does not embed as a valid polycube",
+                            ": " + str(problems[0].get("message", "")) if problems else ""))
         data, warnings, problem = read_source_checked(obj)
         if problem:
             return self.fail(problem, settings)

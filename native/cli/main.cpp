@@ -32,7 +32,8 @@ const char* kUsage =
     "  propose  propose seams (automatic layout); -o writes the mesh with them as 'l' elements;\n"
     "           seams already in the input are kept (locked)\n"
     "  seams come from the OBJ's 'l' elements or from EDGES.txt (0-based 'i j' per line)\n"
-    "  --propose (any command): propose seams first when the mesh has none; --detail 0..1\n"
+    "  --propose (any command): propose seams first when the mesh has none; --detail 0..1,\n"
+    "           --attempts N (settings tried until the layout embeds and maps, default 6)\n"
     "  solve options: --energy planes|nodes  --min-length EPS (fraction of the diagonal)\n";
 
 struct Args {
@@ -60,6 +61,7 @@ bool parse(int argc, char** argv, Args& a) {
     else if (k == "-o") a.out = v;
     else if (k == "--json") a.json = v;
     else if (k == "--detail") a.proposal.detail = std::stod(v);
+    else if (k == "--attempts") a.proposal.attempts.max_attempts = std::stoi(v);
     else if (k == "--size") a.quads.grid.size = a.hex.grid.size = std::stod(v);
     else if (k == "--cells") a.hex.grid.cells = std::stoi(v);
     else if (k == "--padding" && (v == "on" || v == "off")) a.hex.layout.padding = v == "on";
@@ -160,7 +162,8 @@ int main(int argc, char** argv) {
     const Proposal p = propose_layout(mesh.V, mesh.F, a.proposal);
     if (a.command == "propose") {
       Json j = {{"charts", p.charts}, {"corners", p.corners}, {"seams", p.seams.rows()},
-                {"valid", p.valid}, {"repairs", p.repairs}};
+                {"valid", p.valid}, {"embeds", p.embeds}, {"maps", p.maps},
+                {"attempts", p.attempts}, {"detail", p.detail}, {"repairs", p.repairs}};
       for (const auto& [step, ms] : p.time_ms) j["time_ms"][step] = ms;
       if (p.valid && !a.out.empty()) {
         try {

@@ -8,13 +8,16 @@ namespace {
 
 py::dict propose(const py::object& V, const py::object& F, const py::object& locked_seams,
                  double detail, const py::object& rotation, bool straighten_arcs,
-                 int max_rounds) {
+                 int max_rounds, int attempts, bool check_map) {
   const auto v = to_matrix<RowMatrixX3d>(V, "V");
   const auto f = to_matrix<RowMatrixX3i>(F, "F");
   ProposalOptions o;
   if (!locked_seams.is_none()) o.locked_seams = to_matrix<RowMatrixX2i>(locked_seams, "locked_seams");
   if (!(detail >= 0.0 && detail <= 1.0)) throw py::value_error("detail must be in [0, 1]");
   if (max_rounds < 0) throw py::value_error("max_rounds must be >= 0");
+  if (attempts < 1) throw py::value_error("attempts must be >= 1");
+  o.attempts.max_attempts = attempts;
+  o.attempts.check_map = check_map;
   if (!rotation.is_none()) {
     const auto R = to_matrix<RowMatrixX3d>(rotation, "rotation");
     if (R.rows() != 3) throw py::value_error("rotation must have shape (3, 3)");
@@ -41,6 +44,10 @@ py::dict propose(const py::object& V, const py::object& F, const py::object& loc
   d["errors"] = error_list(p.report);
   d["embeds"] = p.embeds;
   d["embedding_errors"] = error_list(p.embedding_report);
+  d["maps"] = p.maps;
+  d["map_errors"] = error_list(p.map_report);
+  d["attempts"] = p.attempts;
+  d["detail"] = p.detail;
   return d;
 }
 
@@ -50,12 +57,15 @@ void bind_proposal(py::module_& m) {
   m.def("propose", &propose, py::arg("V"), py::arg("F"), py::arg("locked_seams") = py::none(),
         py::arg("detail") = 0.5, py::arg("rotation") = py::none(),
         py::arg("straighten_arcs") = true, py::arg("max_rounds") = 200,
+        py::arg("attempts") = ProposalOptions().attempts.max_attempts, py::arg("check_map") = true,
         "Propose a polycube layout graph for a closed mesh. V (n, 3) float, F (m, 3) int, "
         "locked_seams (k, 2) vertex pairs that must stay seams, detail 0..1 (more charts), "
-        "rotation (3, 3) to label in (default: the most axis-aligned one). Returns {seams (s, 2) "
-        "int32, labels (m,) in 0..5 = 2*axis + (normal along -axis), face_chart (m,), charts, "
-        "corners, rotation (3, 3), repairs, time_ms, valid, errors}; never raises for bad "
-        "geometry (errors lists it).");
+        "rotation (3, 3) to label in (default: the most axis-aligned one), attempts: settings "
+        "tried until the layout goes through (other details, turned frames), check_map: "
+        "parameterize to check that. Returns {seams (s, 2) int32, labels (m,) in 0..5 = "
+        "2*axis + (normal along -axis), face_chart (m,), charts, corners, rotation (3, 3) used, "
+        "detail used, attempts, repairs, time_ms, valid, errors, embeds, embedding_errors, "
+        "maps, map_errors}; never raises for bad geometry (errors lists it).");
 }
 
 }  // namespace polycube::python

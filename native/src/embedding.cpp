@@ -8,6 +8,7 @@
 #include <Eigen/SVD>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <set>
@@ -296,6 +297,55 @@ std::vector<Candidate> arc_fixes(const LayoutGraph& graph, const ShapeSpace& spa
   return out;
 }
 
+// Patches of `axis` at the nodes of one loop: their offsets give the loop's extent.
+std::vector<int> loop_patches(const ShapeSpace& space, const Loop& loop, int axis) {
+  std::set<int> out;
+  for (int n : loop.nodes) out.insert(space.node_patch(n, axis));
+  return {out.begin(), out.end()};
+}
+
+// A face whose loops do not nest, as lists of candidates (one is taken from each): per in-plane
+// axis, every hole within the extent of the outer loop (the mesh's, loops[0]) between its
+// lowest and highest patch by the mesh; every two holes whose extents overlap now, apart along
+// one in-plane axis. Sufficient where the loops are rectangles, a push the right way otherwise.
+std::vector<std::vector<Candidate>> nesting_fixes(const LayoutGraph& graph, const ShapeSpace& space,
+                                                  const Problem& pb, const Eigen::VectorXd& offsets,
+                                                  int face, double eps) {
+  const std::vector<Loop>& loops = graph.patches[face].loops;
+  const int axis = space.patch_axis[face];
+  const std::array<int, 2> plane{(axis + 1) % 3, (axis + 2) % 3};
+  const auto by_target = [&](int a, int b) { return pb.targets[a] < pb.targets[b]; };
+  const auto by_offset = [&](int a, int b) { return offsets[a] < offsets[b]; };
+  std::vector<std::vector<Candidate>> out;
+  for (size_t k = 1; k < loops.size(); ++k)
+    for (int x : plane) {
+      const std::vector<int> hole = loop_patches(space, loops[k], x);
+      const std::vector<int> outer = loop_patches(space, loops[0], x);
+      Candidate inside = beyond({*std::min_element(outer.begin(), outer.end(), by_target)}, hole, eps);
+      const Candidate below_top = beyond(hole, {*std::max_element(outer.begin(), outer.end(), by_target)}, eps);
+      inside.insert(inside.end(), below_top.begin(), below_top.end());
+      out.push_back({inside});
+    }
+  for (size_t i = 1; i < loops.size(); ++i)
+    for (size_t j = i + 1; j < loops.size(); ++j) {
+      std::vector<Candidate> apart;
+      bool overlap = true;
+      for (int x : plane) {
+        const std::vector<int> a = loop_patches(space, loops[i], x);
+        const std::vector<int> b = loop_patches(space, loops[j], x);
+        overlap = overlap &&
+                  offsets[*std::min_element(a.begin(), a.end(), by_offset)] <
+                      offsets[*std::max_element(b.begin(), b.end(), by_offset)] &&
+                  offsets[*std::min_element(b.begin(), b.end(), by_offset)] <
+                      offsets[*std::max_element(a.begin(), a.end(), by_offset)];
+        apart.push_back(beyond(a, b, eps));
+        apart.push_back(beyond(b, a, eps));
+      }
+      if (overlap) out.push_back(apart);
+    }
+  return out;
+}
+
 double violation(const Candidate& c, const Eigen::VectorXd& targets) {
   double v = 0.0;
   for (const Difference& d : c) v += std::max(0.0, d.lower - (targets[d.i] - targets[d.j]));
@@ -391,6 +441,10 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
     }
     for (const detail::ArcContact& c : check.arc_contacts)
       take(arc_fixes(graph, space, c, options.min_length));
+    for (int f : check.unnested_faces)
+      for (const std::vector<Candidate>& fixes :
+           nesting_fixes(graph, space, pb, em.offsets, f, options.min_length))
+        take(fixes);
     if (!added) break;
   }
   em.energy = pb.residual + (em.offsets - em.targets).cwiseAbs2().dot(em.weights);

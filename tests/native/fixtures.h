@@ -135,6 +135,9 @@ void expect_closed_oriented(const Quads& Q) {
   EXPECT_EQ(bad, 0);
 }
 
+// The first error's message, for failure output ("" when there is none).
+inline std::string first_message(const Report& r) { return r.errors.empty() ? "" : r.errors[0].message; }
+
 inline bool has_code(const Report& r, ErrorCode code) {
   for (const Error& e : r.errors)
     if (e.code == code) return true;

@@ -359,6 +359,14 @@ bool read_off(const std::string& path, RowMatrixX3d& V, RowMatrixX3i& F) {
   return bool(all);
 }
 
+RowMatrixX3d cgal_V;  // set by load_cgal
+RowMatrixX3i cgal_F;
+void load_cgal(const std::string& name) {
+  const std::string path = cgal_mesh(name);
+  ASSERT_TRUE(!path.empty() && read_off(path, cgal_V, cgal_F))
+      << "libcgal-demo is not installed (.ci/setup installs it)";
+}
+
 // Closed manifold models of genus 0..9, 600 to 90K triangles.
 const char* const kCgalMeshes[] = {
     "fandisk", "eight",       "knot1", "couplingdown", "handle",   "rotor",  "spool",
@@ -368,20 +376,67 @@ const char* const kCgalMeshes[] = {
 // More detail never gives fewer charts (an organic shape, where the smoothness term matters).
 // Embedding repairs are off: they merge whatever charts the cow's geometry needs, at any detail.
 TEST(ProposalCgal, DetailControlsChartCount) {
-  RowMatrixX3d V;
-  RowMatrixX3i F;
-  const std::string path = cgal_mesh("cow");
-  ASSERT_TRUE(!path.empty() && read_off(path, V, F)) << "libcgal-demo is not installed (.ci/setup installs it)";
+  load_cgal("cow");
   std::vector<int> charts;
   for (double detail : {0.0, 0.5, 0.9}) {
     ProposalOptions o;
     o.detail = detail;
     o.repair.max_embed_rounds = 0;
-    charts.push_back(propose_layout(V, F, o).charts);
+    charts.push_back(propose_layout(cgal_V, cgal_F, o).charts);
   }
   EXPECT_LE(charts[0], charts[1]);
   EXPECT_LE(charts[1], charts[2]);
   EXPECT_LT(charts[0], charts[2]);
+}
+
+// The cow's first layout has arcs whose signs contradict (infeasible); a lower detail goes
+// through. The retry is one of the listed settings, and it maps bijectively.
+TEST(ProposalCgal, RetriesUntilTheLayoutGoesThrough) {
+  load_cgal("cow");
+  ProposalOptions once;
+  once.attempts.max_attempts = 1;
+  const Proposal first = propose_layout(cgal_V, cgal_F, once);
+  EXPECT_EQ(first.attempts, 1);
+  EXPECT_TRUE(first.valid);
+  EXPECT_FALSE(first.maps);
+  const Proposal p = propose_layout(cgal_V, cgal_F);
+  ASSERT_TRUE(p.maps) << testing::first_message(p.embedding_report) << testing::first_message(p.map_report);
+  EXPECT_GT(p.attempts, 1);
+  EXPECT_TRUE(p.embeds && p.valid);
+  const Solution s = solve(cgal_V, cgal_F, p.seams);
+  ASSERT_TRUE(s.ok() && s.validity.valid);
+  EXPECT_TRUE(parameterize(s, cgal_V, cgal_F).report.ok());
+  const bool listed_detail = std::abs(p.detail - 0.2) < 1e-12 || std::abs(p.detail - 0.7) < 1e-12;
+  EXPECT_TRUE(listed_detail || (p.detail == 0.5 && !p.rotation.isApprox(first.rotation)));
+}
+
+// With a given frame the retries change only the detail.
+TEST(ProposalCgal, RetriesKeepTheGivenFrame) {
+  load_cgal("cow");
+  ProposalOptions o;
+  o.rotation = Eigen::Matrix3d::Identity();
+  o.attempts.detail_steps = {};  // nothing but turned frames would be left: none are tried
+  const Proposal p = propose_layout(cgal_V, cgal_F, o);
+  EXPECT_EQ(p.attempts, 1);
+  EXPECT_TRUE(p.rotation.isIdentity());
+}
+
+// couplingdown (genus 9) in its frame turned by 12 degrees about x: the embedding puts a hole
+// of a face outside its outer loop unless the degeneracy rounds keep holes inside (and apart).
+TEST(ProposalCgal, HolesStayInsideTheirFaces) {
+  load_cgal("couplingdown");
+  ProposalOptions o;
+  o.attempts.max_attempts = 1;
+  const Eigen::Matrix3d R = propose_layout(cgal_V, cgal_F, o).rotation;
+  o.rotation = Eigen::AngleAxisd(-12.0 * std::acos(-1.0) / 180.0, Eigen::Vector3d::UnitX()) * R;
+  const Proposal p = propose_layout(cgal_V, cgal_F, o);
+  ASSERT_TRUE(p.valid);
+  const Solution s = solve(cgal_V, cgal_F, p.seams);
+  ASSERT_TRUE(s.ok());
+  EXPECT_TRUE(s.validity.valid) << testing::first_message(s.validity.report);
+  int faces_with_holes = 0;
+  for (const Patch& patch : s.graph.patches) faces_with_holes += patch.loops.size() > 1;
+  EXPECT_GT(faces_with_holes, 5);
 }
 
 // One row of the table: the proposal, and on a valid one the pipeline after it.
@@ -452,11 +507,11 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
   std::printf("valid proposals %d / %d, valid polycubes %d / %d, through quads %d / %d\n", valid,
               tried, solved, tried, through, tried);
   ASSERT_GE(tried, 10);
-  // Floors at what the pipeline reaches now; issue 6 asks for 90 % valid proposals (met) and
-  // the whole pipeline without an inverted triangle on every valid one (13 of 14 now).
+  // Floors at what the pipeline reaches now; issue 6 asks for 90 % valid proposals (19 of 20)
+  // and the whole pipeline without an inverted triangle on every valid one (16 of 19 now).
   EXPECT_GE(valid, 0.9 * tried);
-  EXPECT_GE(solved, 14);
-  EXPECT_GE(through, 13);
+  EXPECT_GE(solved, 16);
+  EXPECT_GE(through, 16);
 }
 
 }  // namespace

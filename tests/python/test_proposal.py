@@ -41,6 +41,7 @@ def test_result_shapes_and_types():
     v = polycube.validate(r["V"], r["F"], p["seams"])
     assert v["ok"] and v["patches"] == p["charts"]
     assert p["embeds"] and p["embedding_errors"] == []
+    assert p["maps"] and p["map_errors"] == [] and p["attempts"] == 1 and p["detail"] == 0.5
     assert polycube.solve(r["V"], r["F"], p["seams"]).valid
 
 
@@ -63,6 +64,8 @@ def test_bad_input():
     with pytest.raises(ValueError):
         polycube.propose(r["V"], r["F"], detail=2.0)
     with pytest.raises(ValueError):
+        polycube.propose(r["V"], r["F"], attempts=0)
+    with pytest.raises(ValueError):
         polycube.propose(r["V"][:, :2], r["F"])
     p = polycube.propose(r["V"], r["F"][:-1])  # open mesh: reported, not raised
     assert not p["valid"] and p["errors"][0]["code"] == "open_mesh"
@@ -76,6 +79,7 @@ def test_cli_propose_writes_seams(cli, tmp_path):
     assert p.returncode == 0, p.stderr
     j = json.load(open(tmp_path / "p.json"))
     assert j["valid"] and j["charts"] == r["patches"] and j["corners"] == r["nodes"]
+    assert j["embeds"] and j["maps"] and j["attempts"] == 1 and j["detail"] == 0.5
     lines = [l.split()[1:] for l in open(tmp_path / "seams.obj") if l.startswith("l ")]
     assert len(lines) == j["seams"]
     g = run(cli, "graph", tmp_path / "seams.obj", "--json", tmp_path / "g.json")

@@ -9,6 +9,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace polycube {
 
@@ -46,6 +47,19 @@ struct ProposalOptions {
     bool straighten = true;  // replace each arc by the shortest edge path in a corridor
     int corridor_rings = 3;  // corridor: faces within this many vertex rings of the arc
   } arcs;
+
+  // A layout that does not go through (embed as a valid polycube whose map is bijective) is
+  // proposed again at other settings, in this order, until one does: detail + each step
+  // (clamped to [0, 1]), then the frame turned by +-turn_degrees about each axis (not when
+  // `rotation` is given). Charts of another size or a slightly turned labeling often avoid the
+  // contradicting arcs or defects of the first one. The first that goes through wins, else the
+  // best (embeds over valid over invalid, earliest first).
+  struct Attempts {
+    int max_attempts = 6;                      // in all, the first included; 1: no retries
+    std::vector<double> detail_steps = {-0.3, 0.2};
+    double turn_degrees = 12.0;
+    bool check_map = true;  // parameterize an embedding layout; false: embedding is enough
+  } attempts;
 };
 
 struct Proposal {
@@ -61,6 +75,10 @@ struct Proposal {
   Report report;       // the validator's errors when !valid (or bad input)
   bool embeds = false;      // valid, and solve() on the seams gives a valid polycube
   Report embedding_report;  // solve()'s errors or defects when valid but !embeds
+  bool maps = false;        // embeds, and its parameterization is bijective (if checked)
+  Report map_report;        // parameterize()'s errors when embeds but !maps
+  int attempts = 0;         // settings tried (see ProposalOptions::Attempts)
+  double detail = 0.5;      // the detail of the layout returned
 };
 
 // V  #V by 3 vertex positions

@@ -10,10 +10,10 @@ namespace polycube::detail {
 class StageTimer {
  public:
   explicit StageTimer(std::map<std::string, double>& out) : out_(out) {}
-  // Records the time since the previous lap (or construction) under `stage`.
+  // Adds the time since the previous lap (or construction) to `stage`.
   void lap(const std::string& stage) {
     const auto now = std::chrono::steady_clock::now();
-    out_[stage] = std::chrono::duration<double, std::milli>(now - last_).count();
+    out_[stage] += std::chrono::duration<double, std::milli>(now - last_).count();
     last_ = now;
   }
 

@@ -301,6 +301,7 @@ ValidityDetail check_validity_detail(const LayoutGraph& graph, const ShapeSpace&
     const std::vector<ArcContact> contacts = arc_contacts(faces.back());
     if (contacts.empty() && loops_nest(faces.back())) continue;
     v.bad_faces.push_back(p);
+    if (contacts.empty()) out.unnested_faces.push_back(p);
     std::ostringstream msg;
     msg << "face of patch " << p
         << (contacts.empty() ? ": a hole lies outside its outer loop or inside another hole"

@@ -33,6 +33,7 @@ struct ArcContact {
 struct ValidityDetail {
   Validity validity;
   std::vector<ArcContact> arc_contacts;
+  std::vector<int> unnested_faces;  // faces without contacts whose loops do not nest
 };
 
 ValidityDetail check_validity_detail(const LayoutGraph& graph, const ShapeSpace& space,

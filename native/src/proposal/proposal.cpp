@@ -1,9 +1,15 @@
-// propose_layout: orientation -> graph-cut labeling -> topology repair -> straight arcs.
+// propose_layout: orientation -> graph-cut labeling -> topology repair -> straight arcs, again
+// at other settings while the layout does not go through.
 #include "proposal/proposal_internal.h"
 
 #include "detail/stage_timer.h"
+#include "polycube/parameterization.h"
+#include "polycube/solve.h"
+
+#include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cmath>
 
 namespace polycube {
 
@@ -41,23 +47,28 @@ void straighten(const Context& ctx, const ProposalOptions& options, bool embeds,
   labels.swap(trial);
 }
 
-}  // namespace
+// A layout goes through when it embeds as a valid polycube whose map is bijective (or, without
+// the map check, when it embeds).
+void check_map(const RowMatrixX3d& V, const RowMatrixX3i& F,
+               const ProposalOptions::Attempts& options, Proposal& p) {
+  if (!p.embeds || !options.check_map) {
+    p.maps = p.embeds;
+    return;
+  }
+  p.map_report = parameterize(solve(V, F, p.seams), V, F).report;
+  p.maps = p.map_report.ok();
+}
 
-Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
-                        const ProposalOptions& options) {
+int rank(const Proposal& p) { return int(p.valid) + int(p.embeds) + int(p.maps); }
+
+// One proposal in the frame R at one detail: labeling, repair, arcs, validation.
+Proposal propose_once(const RowMatrixX3d& V, const RowMatrixX3i& F, const ProposalOptions& options,
+                      const Eigen::Matrix3d& R, double detail, std::map<std::string, double>& time_ms) {
   Proposal out;
-  detail::StageTimer timer(out.time_ms);
-  out.report = check_mesh(V, F);
-  timer.lap("check");
-  if (!out.report.ok()) return out;
-  const double detail = std::clamp(options.detail, 0.0, 1.0);
-
-  out.rotation = options.rotation ? *options.rotation
-                                  : proposal::most_axis_aligned_rotation(triangle_area_vectors(V, F));
-  timer.lap("orientation");
-
-  const Context ctx =
-      proposal::make_context(V, F, out.rotation, options.locked_seams, options.labeling.sigma);
+  out.rotation = R;
+  out.detail = detail;
+  detail::StageTimer timer(time_ms);
+  const Context ctx = proposal::make_context(V, F, R, options.locked_seams, options.labeling.sigma);
   proposal::LabelingParams lp;
   lp.smoothness = options.labeling.smoothness * kSmoothnessAtZeroDetail * (1.0 - detail);
   lp.crease_width = options.labeling.crease_width;
@@ -89,6 +100,56 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
   out.charts = charts.count();
   for (int v = 0; v < int(V.rows()); ++v) out.corners += proposal::boundary_valence(ctx, labels, v) >= 3;
   timer.lap("validate");
+  return out;
+}
+
+// The settings of every attempt in order: the given detail in the frame R, other details, then
+// R turned about each axis (only when the frame is the proposal's own).
+std::vector<std::pair<double, Eigen::Matrix3d>> attempt_settings(const ProposalOptions& options,
+                                                                 double detail,
+                                                                 const Eigen::Matrix3d& R) {
+  std::vector<std::pair<double, Eigen::Matrix3d>> out{{detail, R}};
+  for (double step : options.attempts.detail_steps)
+    out.emplace_back(std::clamp(detail + step, 0.0, 1.0), R);
+  if (!options.rotation)
+    for (int axis = 0; axis < 3; ++axis)
+      for (double sign : {-1.0, 1.0}) {
+        const double angle = sign * options.attempts.turn_degrees * std::acos(-1.0) / 180.0;
+        out.emplace_back(detail,
+                         Eigen::AngleAxisd(angle, Eigen::Vector3d::Unit(axis)).toRotationMatrix() * R);
+      }
+  out.resize(std::min(out.size(), size_t(std::max(1, options.attempts.max_attempts))));
+  return out;
+}
+
+}  // namespace
+
+Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
+                        const ProposalOptions& options) {
+  std::map<std::string, double> time_ms;
+  detail::StageTimer timer(time_ms);
+  Proposal out;
+  out.report = check_mesh(V, F);
+  timer.lap("check");
+  if (!out.report.ok()) {
+    out.time_ms = time_ms;
+    return out;
+  }
+  const Eigen::Matrix3d R = options.rotation ? *options.rotation
+                                             : proposal::most_axis_aligned_rotation(triangle_area_vectors(V, F));
+  timer.lap("orientation");
+  int tried = 0;
+  for (const auto& [detail, frame] : attempt_settings(options, std::clamp(options.detail, 0.0, 1.0), R)) {
+    Proposal p = propose_once(V, F, options, frame, detail, time_ms);
+    detail::StageTimer map_timer(time_ms);
+    check_map(V, F, options.attempts, p);
+    map_timer.lap("map");
+    ++tried;
+    if (tried == 1 || rank(p) > rank(out)) out = std::move(p);
+    if (out.maps) break;
+  }
+  out.attempts = tried;
+  out.time_ms = time_ms;
   return out;
 }
 
