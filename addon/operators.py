@@ -1510,11 +1510,12 @@ class POLYCUBE_OT_propose_seams(_PolycubeOperator, bpy.types.Operator):
         if not bool(_field(res, "maps", True)):
             problems = (list(_field(res, "embedding_errors", None) or [])
                         + list(_field(res, "map_errors", None) or []))
-            self.report({'WARNING'}, "The proposed layout is valid but %s%s; edit the seams or "
-                        "try another detail" % (
-                            "its map folds" if _field(res, "embeds", False)
-                            else "does not embed as a valid polycube",
-                            ": " + str(problems[0].get("message", "")) if problems else ""))
+            warning = "The layout %s%s; edit the seams or try another detail." % (
+                "embeds but its map folds" if _field(res, "embeds", False)
+                else "does not embed as a valid polycube",
+                " (" + str(problems[0].get("message", "")) + ")" if problems else "")
+            self.report({'WARNING'}, warning)
+            prefix += warning + " "
         data, warnings, problem = read_source_checked(obj)
         if problem:
             return self.fail(problem, settings)

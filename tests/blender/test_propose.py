@@ -1,6 +1,9 @@
 # Propose Seams: an automatic layout graph marked as seams and validated; seams the user marked
 # are kept (locked) unless "Replace existing seams" is on; failures leave the seams alone.
 
+import os
+import subprocess
+
 import bpy
 import numpy as np
 import pytest
@@ -143,3 +146,36 @@ def test_open_mesh_is_refused_and_seams_stay(fresh, pc):
 def test_operator_is_one_undo_step(fresh):
     import polycube_shape_space.operators as ops
     assert {'REGISTER', 'UNDO'} <= set(ops.POLYCUBE_OT_propose_seams.bl_options)
+
+
+def read_off(path):
+    """OFF polygons fanned into triangles ('#' comments skipped)."""
+    tokens = [t for line in open(path) for t in line.split("#")[0].split()]
+    assert tokens[0] == "OFF"
+    nv, nf = int(tokens[1]), int(tokens[2])
+    V = np.array(tokens[4:4 + 3 * nv], float).reshape(nv, 3)
+    F, i = [], 4 + 3 * nv
+    for _ in range(nf):
+        k = int(tokens[i])
+        p = [int(x) for x in tokens[i + 1:i + 1 + k]]
+        F += [[p[0], p[j], p[j + 1]] for j in range(1, k - 1)]
+        i += 1 + k
+    return V, np.array(F)
+
+
+def test_layout_that_does_not_embed_is_marked_with_a_warning(fresh, pc, tmp_path):
+    # CGAL's knot1 (genus 1): every attempt gives a valid layout whose polycube has defects. The
+    # seams are marked (the graph is valid, a start for editing) and the status says so.
+    archive = "/usr/share/doc/libcgal-demo/data.tar.gz"
+    if not os.path.exists(archive):
+        pytest.fail("libcgal-demo is not installed (.ci/setup installs it)")
+    subprocess.run(["tar", "xzf", archive, "-C", str(tmp_path), "data/meshes/knot1.off"], check=True)
+    V, F = read_off(tmp_path / "data/meshes/knot1.off")
+    src = mesh_object("knot1", V, F)
+    res, msg = run(bpy.ops.polycube.propose_seams)
+    assert res == {'FINISHED'}, msg
+    s = src.polycube
+    assert s.graph_ok and seam_flags(src).sum() > 0
+    assert "does not embed as a valid polycube" in s.status and "attempt 6" in s.status
+    res, msg = run(bpy.ops.polycube.generate)
+    assert res == {'CANCELLED'} or not s.valid
