@@ -19,6 +19,9 @@ EmbeddingOptions embedding_options(const py::kwargs& kw) {
     } else if (k == "min_length") {
       o.min_length = value.cast<double>();
       if (!(o.min_length > 0)) throw py::value_error("min_length must be positive");
+    } else if (k == "sign_tolerance") {
+      o.sign_tolerance = value.cast<double>();
+      if (!(o.sign_tolerance >= 0)) throw py::value_error("sign_tolerance must be >= 0");
     } else if (k == "lengths") {
       for (const auto& t : value.cast<std::vector<std::pair<int, double>>>()) o.lengths.push_back({t.first, t.second});
     } else if (k == "separations") {
@@ -175,6 +178,7 @@ void bind_solve(py::module_& m) {
         for (const Difference& d : s.embedding.separations_added) out.emplace_back(d.i, d.j, d.lower);
         return out;
       })
+      .def_property_readonly("arcs_turned", [](const S& s) { return s.embedding.arcs_turned; })
       .def_property_readonly("zero_arcs", [](const S& s) { return to_vector(s.validity.zero_arcs); })
       .def_property_readonly("touching_faces", [](const S& s) { return s.validity.touching_faces; })
       .def_property_readonly("errors", [](const S& s) { return error_list(s.validity.report); })
@@ -202,7 +206,8 @@ void bind_solve(py::module_& m) {
   m.def("solve", &solve_py, py::arg("V"), py::arg("F"), py::arg("seams"),
         "solve(V, F, seams, *, energy='planes', min_length=0.01, lengths=[(arc, L)], "
         "separations=[(i, j, lower)], target_offsets=None, frame=None, permutation=None, "
-        "fit_rotation=True, try_permutations=True, max_rounds=16) -> Solution. Raises "
+        "fit_rotation=True, try_permutations=True, max_rounds=16, sign_tolerance=0.02) -> Solution. "
+        "Raises "
         "PolycubeError for an invalid graph or infeasible constraints.");
 }
 

@@ -233,6 +233,30 @@ Error infeasible(const Problem& pb, int axis, const std::vector<int>& cycle) {
   return e;
 }
 
+// Turns around the arc of a positive cycle whose mesh direction is least certain (its ends most
+// nearly level along its axis, within `tolerance`): on a curved or noisy mesh a short arc's
+// direction is a guess. False when no arc of the cycle may turn.
+bool turn_weakest_arc(const LayoutGraph& graph, const RowMatrixX3d& local, int axis,
+                      const std::vector<int>& cycle, double tolerance, std::vector<int>& turned,
+                      Problem& pb) {
+  int best = -1;
+  double best_rise = tolerance;
+  for (int r : cycle) {
+    const DifferenceRow& row = pb.rows[axis][r];
+    if (row.tag < 0 || row.equal ||
+        std::find(turned.begin(), turned.end(), row.tag) != turned.end())
+      continue;
+    const Arc& arc = graph.arcs[row.tag];
+    const double rise = std::abs(local(graph.nodes[arc.v], axis) - local(graph.nodes[arc.u], axis));
+    if (rise < best_rise) best_rise = rise, best = r;
+  }
+  if (best < 0) return false;
+  DifferenceRow& row = pb.rows[axis][best];
+  std::swap(row.i, row.j);
+  turned.push_back(row.tag);
+  return true;
+}
+
 // ============================================================================================
 // Degeneracy repair (Sec. 5.2): keep the side the mesh suggests
 // ============================================================================================
@@ -410,12 +434,16 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
   detail::ValidityDetail check;
   for (em.rounds = 1;; ++em.rounds) {
     for (int axis = 0; axis < 3; ++axis) {
-      const detail::DifferenceQP qp = axis_qp(pb, axis);
-      const std::vector<int> cycle = detail::positive_cycle(int(qp.targets.size()), qp.rows);
+      const int n = int(pb.patches[axis].size());
+      std::vector<int> cycle;
+      while (!(cycle = detail::positive_cycle(n, pb.rows[axis])).empty() &&
+             turn_weakest_arc(graph, local, axis, cycle, options.sign_tolerance, em.arcs_turned, pb)) {
+      }
       if (!cycle.empty()) {
         result.report.add(infeasible(pb, axis, cycle));
         return result;
       }
+      const detail::DifferenceQP qp = axis_qp(pb, axis);
       const auto t0 = std::chrono::steady_clock::now();
       const Eigen::VectorXd x = detail::solve_difference_qp(qp).x;
       em.qp_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -458,6 +486,7 @@ std::optional<Error> invalid_options(const LayoutGraph& graph, const Coloring& c
     return Error{ErrorCode::InvalidArgument, what, {}, {}, {}, {}, {}};
   };
   if (!(o.min_length > 0)) return bad("min_length must be positive");
+  if (!(o.sign_tolerance >= 0)) return bad("sign_tolerance must be >= 0");
   for (const ArcLength& l : o.lengths)
     if (l.arc < 0 || l.arc >= graph.num_arcs() || !std::isfinite(l.length))
       return bad("prescribed length names no arc or is not finite: arc " + std::to_string(l.arc));

@@ -31,6 +31,7 @@ Json solution_stats(const Solution& s) {
   j["translation"] = {e.frame.translation.x(), e.frame.translation.y(), e.frame.translation.z()};
   j["permutation"] = e.permutation;
   j["separations_added"] = int(e.separations_added.size());
+  j["arcs_turned"] = e.arcs_turned;
   j["qp_rounds"] = e.rounds;
   j["qp_ms"] = e.qp_ms;
   // Sec. 3.2: corner curvatures of +-pi/2 sum to 2 pi (2 - 2g) and agree with the ones the

@@ -320,7 +320,7 @@ TEST(EmbeddingLengths, ContradictoryLengthsAreInfeasible) {
 TEST(EmbeddingOptions, MalformedOptionsAreRejected) {
   const RandomPolycube box = testing::box();
   const Staged s = stage(box);
-  std::vector<EmbeddingOptions> bad(5);
+  std::vector<EmbeddingOptions> bad(6);
   bad[0].min_length = 0;
   bad[1].lengths = {{s.graph.num_arcs(), 1.0}};
   int other = 1;  // a patch of another axis than patch 0
@@ -328,6 +328,7 @@ TEST(EmbeddingOptions, MalformedOptionsAreRejected) {
   bad[2].separations = {{0, other, 0.1}};
   bad[3].target_offsets = Eigen::VectorXd::Zero(3);
   bad[4].permutation = std::array<int, 3>{0, 0, 1};
+  bad[5].sign_tolerance = -1;
   for (const EmbeddingOptions& o : bad)
     EXPECT_TRUE(has_code(embed(s.graph, s.coloring, box.V, box.F, o).report,
                          ErrorCode::InvalidArgument));

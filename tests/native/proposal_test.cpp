@@ -389,10 +389,10 @@ TEST(ProposalCgal, DetailControlsChartCount) {
   EXPECT_LT(charts[0], charts[2]);
 }
 
-// The cow's first layout has arcs whose signs contradict (infeasible); a lower detail goes
-// through. The retry is one of the listed settings, and it maps bijectively.
+// couplingdown's first layout gives a polycube with defects; a retry goes through. The retry
+// is one of the listed settings, and it maps bijectively.
 TEST(ProposalCgal, RetriesUntilTheLayoutGoesThrough) {
-  load_cgal("cow");
+  load_cgal("couplingdown");
   ProposalOptions once;
   once.attempts.max_attempts = 1;
   const Proposal first = propose_layout(cgal_V, cgal_F, once);
@@ -408,6 +408,36 @@ TEST(ProposalCgal, RetriesUntilTheLayoutGoesThrough) {
   EXPECT_TRUE(parameterize(s, cgal_V, cgal_F).report.ok());
   const bool listed_detail = std::abs(p.detail - 0.2) < 1e-12 || std::abs(p.detail - 0.7) < 1e-12;
   EXPECT_TRUE(listed_detail || (p.detail == 0.5 && !p.rotation.isApprox(first.rotation)));
+}
+
+// On triceratops' layout some arcs' ends are nearly level, and the directions read off the mesh
+// contradict: those arcs turn around (within sign_tolerance) and the layout embeds; with no
+// tolerance the signs are infeasible.
+TEST(ProposalCgal, NearlyLevelArcsTurnAround) {
+  load_cgal("triceratops");
+  ProposalOptions once;
+  once.attempts.max_attempts = 1;
+  const Proposal p = propose_layout(cgal_V, cgal_F, once);
+  ASSERT_TRUE(p.valid);
+  const Solution s = solve(cgal_V, cgal_F, p.seams);
+  ASSERT_TRUE(s.ok()) << testing::first_message(s.report);
+  EXPECT_TRUE(s.validity.valid);
+  ASSERT_FALSE(s.embedding.arcs_turned.empty());
+  const EmbeddingOptions defaults;
+  const RowMatrixX3d local = s.embedding.frame.to_local(cgal_V);
+  for (int a : s.embedding.arcs_turned) {
+    const Arc& arc = s.graph.arcs[a];
+    const int axis = s.embedding.space.arc_axis[a];
+    EXPECT_LT(std::abs(local(s.graph.nodes[arc.v], axis) - local(s.graph.nodes[arc.u], axis)),
+              defaults.sign_tolerance);
+    // It runs against its mesh direction now.
+    const double rise = local(s.graph.nodes[arc.v], axis) - local(s.graph.nodes[arc.u], axis);
+    EXPECT_LT(rise * s.embedding.space.arc_lengths(s.graph, s.embedding.offsets)[a], 0.0);
+  }
+  SolveOptions strict;
+  strict.embedding.sign_tolerance = 0;
+  EXPECT_TRUE(testing::has_code(solve(cgal_V, cgal_F, p.seams, strict).report,
+                                ErrorCode::InfeasibleConstraints));
 }
 
 // With a given frame the retries change only the detail.

@@ -133,6 +133,14 @@ def test_prescribed_length_and_flip_are_met():
     assert info.value.code in ("infeasible_constraints", "invalid_argument")
 
 
+def test_sign_tolerance_option():
+    r = generated(seed=10)
+    s = polycube.solve(r["V"], r["F"], r["seams"], sign_tolerance=0.0)
+    assert s.valid and s.arcs_turned == [] and s.to_dict()["arcs_turned"] == []
+    with pytest.raises(ValueError, match="sign_tolerance"):
+        polycube.solve(r["V"], r["F"], r["seams"], sign_tolerance=-1.0)
+
+
 def test_unknown_option_is_a_type_error():
     r = generated(seed=10, deform=False)
     with pytest.raises(TypeError, match="min_lenght"):

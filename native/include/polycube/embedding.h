@@ -44,6 +44,10 @@ struct EmbeddingOptions {
   bool fit_rotation = true;      // false: the polycube axes are the mesh's axes
   bool try_permutations = true;  // choose among the six colour permutations
   int max_rounds = 16;           // separation re-solves before giving up
+  // Each arc keeps the direction it has on the mesh. Where those contradict around a cycle, the
+  // arc of the cycle whose ends are most nearly level on the mesh turns around, if they are
+  // level within this (local units; 0: never), each arc at most once.
+  double sign_tolerance = 0.02;
   std::vector<ArcLength> lengths;        // prescribed lengths / flips, always honoured
   std::vector<Difference> separations;   // user's "keep apart", always honoured
   // "Make valid": fit to these #P offsets (local units) instead of the mesh, same constraints.
@@ -67,6 +71,7 @@ struct Embedding {
   // target_offsets only the second term.
   double energy = 0.0;
   std::vector<Difference> separations_added;  // by the degeneracy loop
+  std::vector<int> arcs_turned;                // against their mesh direction (sign_tolerance)
   int rounds = 0;                              // QP solves done
   double qp_ms = 0;                            // time in the per-axis QPs, all rounds
 };
