@@ -33,7 +33,7 @@ const char* kUsage =
     "           seams already in the input are kept (locked)\n"
     "  seams come from the OBJ's 'l' elements or from EDGES.txt (0-based 'i j' per line)\n"
     "  --propose (any command): propose seams first when the mesh has none; --detail 0..1,\n"
-    "           --attempts N (settings tried until the layout embeds and maps, default 6)\n"
+    "           --attempts N (settings tried until the layout embeds and maps, default 9)\n"
     "  solve options: --energy planes|nodes  --min-length EPS (fraction of the diagonal)\n";
 
 struct Args {

@@ -164,18 +164,18 @@ def read_off(path):
 
 
 def test_layout_that_does_not_embed_is_marked_with_a_warning(fresh, pc, tmp_path):
-    # CGAL's knot1 (genus 1): every attempt gives a valid layout whose polycube has defects. The
-    # seams are marked (the graph is valid, a start for editing) and the status says so.
+    # CGAL's elephant (genus 3): no attempt gives a layout that embeds, some give valid ones.
+    # The seams are marked (the graph is valid, a start for editing) and the status says so.
     archive = "/usr/share/doc/libcgal-demo/data.tar.gz"
     if not os.path.exists(archive):
         pytest.fail("libcgal-demo is not installed (.ci/setup installs it)")
-    subprocess.run(["tar", "xzf", archive, "-C", str(tmp_path), "data/meshes/knot1.off"], check=True)
-    V, F = read_off(tmp_path / "data/meshes/knot1.off")
-    src = mesh_object("knot1", V, F)
+    subprocess.run(["tar", "xzf", archive, "-C", str(tmp_path), "data/meshes/elephant.off"], check=True)
+    V, F = read_off(tmp_path / "data/meshes/elephant.off")
+    src = mesh_object("elephant", V, F)
     res, msg = run(bpy.ops.polycube.propose_seams)
     assert res == {'FINISHED'}, msg
     s = src.polycube
     assert s.graph_ok and seam_flags(src).sum() > 0
-    assert "does not embed as a valid polycube" in s.status and "attempt 6" in s.status
+    assert "does not embed as a valid polycube" in s.status and "attempt 9" in s.status
     res, msg = run(bpy.ops.polycube.generate)
     assert res == {'CANCELLED'} or not s.valid

@@ -49,15 +49,16 @@ struct ProposalOptions {
   } arcs;
 
   // A layout that does not go through (embed as a valid polycube whose map is bijective) is
-  // proposed again at other settings, in this order, until one does: detail + each step
-  // (clamped to [0, 1]), then the frame turned by +-turn_degrees about each axis (not when
-  // `rotation` is given). Charts of another size or a slightly turned labeling often avoid the
-  // contradicting arcs or defects of the first one. The first that goes through wins, else the
-  // best (embeds over valid over invalid, earliest first).
+  // proposed again at other settings until one does: for k = 0, 1, ... detail +
+  // detail_steps[k] (clamped to [0, 1]), then the frame turned by turn_degrees[k] about x, y
+  // and z (not when `rotation` is given). Charts of another size or a turned labeling often
+  // avoid the contradicting arcs or defects of the first (a knot has no preferred frame). The
+  // first that goes through wins, else the best (embeds over valid over invalid, earliest).
+  // Each attempt costs about as much as the first.
   struct Attempts {
-    int max_attempts = 6;                      // in all, the first included; 1: no retries
+    int max_attempts = 9;  // in all, the first included; 1: no retries
     std::vector<double> detail_steps = {-0.3, 0.2};
-    double turn_degrees = 12.0;
+    std::vector<double> turn_degrees = {25.0, -25.0};
     bool check_map = true;  // parameterize an embedding layout; false: embedding is enough
   } attempts;
 };

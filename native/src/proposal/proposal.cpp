@@ -103,22 +103,21 @@ Proposal propose_once(const RowMatrixX3d& V, const RowMatrixX3i& F, const Propos
   return out;
 }
 
-// The settings of every attempt in order: the given detail in the frame R, other details, then
-// R turned about each axis (only when the frame is the proposal's own).
+// The settings of every attempt in order (see ProposalOptions::Attempts).
 std::vector<std::pair<double, Eigen::Matrix3d>> attempt_settings(const ProposalOptions& options,
                                                                  double detail,
                                                                  const Eigen::Matrix3d& R) {
+  const ProposalOptions::Attempts& a = options.attempts;
   std::vector<std::pair<double, Eigen::Matrix3d>> out{{detail, R}};
-  for (double step : options.attempts.detail_steps)
-    out.emplace_back(std::clamp(detail + step, 0.0, 1.0), R);
-  if (!options.rotation)
-    for (int axis = 0; axis < 3; ++axis)
-      for (double sign : {-1.0, 1.0}) {
-        const double angle = sign * options.attempts.turn_degrees * std::acos(-1.0) / 180.0;
-        out.emplace_back(detail,
-                         Eigen::AngleAxisd(angle, Eigen::Vector3d::Unit(axis)).toRotationMatrix() * R);
+  for (size_t k = 0; k < std::max(a.detail_steps.size(), a.turn_degrees.size()); ++k) {
+    if (k < a.detail_steps.size()) out.emplace_back(std::clamp(detail + a.detail_steps[k], 0.0, 1.0), R);
+    if (k < a.turn_degrees.size() && !options.rotation)
+      for (int axis = 0; axis < 3; ++axis) {
+        const double angle = a.turn_degrees[k] * std::acos(-1.0) / 180.0;
+        out.emplace_back(detail, Eigen::AngleAxisd(angle, Eigen::Vector3d::Unit(axis)).toRotationMatrix() * R);
       }
-  out.resize(std::min(out.size(), size_t(std::max(1, options.attempts.max_attempts))));
+  }
+  out.resize(std::min(out.size(), size_t(std::max(1, a.max_attempts))));
   return out;
 }
 
