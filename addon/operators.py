@@ -1474,7 +1474,8 @@ class POLYCUBE_OT_propose_seams(_PolycubeOperator, bpy.types.Operator):
         t0 = time.perf_counter()
         try:
             res = pc.propose(data["V"], data["F"], locked_seams=locked,
-                             detail=float(settings.proposal_detail))
+                             detail=float(settings.proposal_detail),
+                             attempts=int(settings.proposal_attempts))
         except (pc.PolycubeError, ValueError) as exc:
             store_problems(settings, list(getattr(exc, "errors", [])),
                            getattr(exc, "omitted", 0), data)
@@ -1505,7 +1506,7 @@ class POLYCUBE_OT_propose_seams(_PolycubeOperator, bpy.types.Operator):
                       else ("replacing %d" % len(existing)) if len(existing) else "new",
                       int(_field(res, "charts", 0)), int(_field(res, "corners", 0)),
                       float(_field(res, "detail", settings.proposal_detail)),
-                      ", attempt %d" % int(_field(res, "attempts", 1))
+                      ", %d attempts" % int(_field(res, "attempts", 1))
                       if int(_field(res, "attempts", 1)) > 1 else "", ms))
         if not bool(_field(res, "maps", True)):
             problems = (list(_field(res, "embedding_errors", None) or [])

@@ -116,7 +116,9 @@ class POLYCUBE_PT_graph(_MeshPanel, bpy.types.Panel):
         row = box.row(align=True)
         row.prop(s, "proposal_detail", slider=True)
         row.operator("polycube.propose_seams", icon='AUTO')
-        box.prop(s, "proposal_replace")
+        row = box.row(align=True)
+        row.prop(s, "proposal_replace")
+        row.prop(s, "proposal_attempts")
         layout.operator("polycube.validate", icon='CHECKMARK')
         if not s.validated:
             layout.label(text="Not validated yet")

@@ -133,6 +133,10 @@ class PolycubeSettings(bpy.types.PropertyGroup):
     proposal_detail: FloatProperty(name="Detail", description="More detail: more, smaller "
                                    "charts (0.5 suits CAD-like and organic models)",
                                    default=0.5, min=0.0, max=1.0, precision=2)
+    proposal_attempts: IntProperty(name="Attempts", description="Settings tried (other "
+                                   "details, turned frames) until the layout embeds as a valid "
+                                   "polycube with a bijective map; each costs about as much as "
+                                   "the first", default=9, min=1, max=30)
     proposal_replace: BoolProperty(name="Replace existing seams", description="Discard the "
                                    "seams already marked; off: they are kept and the proposal "
                                    "builds around them", default=False)

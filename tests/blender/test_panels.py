@@ -100,6 +100,7 @@ def test_draw_proposal_and_polycube_mesh(fresh, pc):
     log = draw_all(bpy.context)
     assert ("operator", "polycube.propose_seams") in log
     assert ("prop", "proposal_detail") in log and ("prop", "proposal_replace") in log
+    assert ("prop", "proposal_attempts") in log
     assert ("operator", "polycube.parameterize") not in log    # no polycube yet
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
     log = draw_all(bpy.context)

@@ -176,6 +176,10 @@ def test_layout_that_does_not_embed_is_marked_with_a_warning(fresh, pc, tmp_path
     assert res == {'FINISHED'}, msg
     s = src.polycube
     assert s.graph_ok and seam_flags(src).sum() > 0
-    assert "does not embed as a valid polycube" in s.status and "attempt 9" in s.status
+    assert "does not embed as a valid polycube" in s.status and "9 attempts" in s.status
+    # The attempts setting reaches the solver.
+    s.proposal_attempts, s.proposal_replace = 2, True
+    assert run(bpy.ops.polycube.propose_seams)[0] == {'FINISHED'}
+    assert "2 attempts" in s.status and "9 attempts" not in s.status
     res, msg = run(bpy.ops.polycube.generate)
     assert res == {'CANCELLED'} or not s.valid
