@@ -389,6 +389,27 @@ TEST(ProposalCgal, DetailControlsChartCount) {
   EXPECT_LT(charts[0], charts[2]);
 }
 
+// The embedding rules on real meshes (one attempt each): rotor's valid layout has polycube
+// defects and triceratops' contradicting arc signs; the rules repair them (and charts the repairs
+// took away come back) until the layout embeds. Without them neither embeds.
+TEST(ProposalCgal, EmbeddingRulesRepairRealLayouts) {
+  for (const auto& [name, rule] : {std::pair{"rotor", "polycube_defect"},
+                                   std::pair{"triceratops", "infeasible_signs"}}) {
+    load_cgal(name);
+    ProposalOptions o;
+    o.attempts.max_attempts = 1;
+    const Proposal p = propose_layout(cgal_V, cgal_F, o);
+    EXPECT_GT(p.repairs.count(rule), 0u) << name;
+    EXPECT_GT(p.repairs.count("restore_chart"), 0u) << name;
+    EXPECT_TRUE(p.valid && p.embeds && p.maps) << name;
+    o.repair.max_embed_rounds = 0;
+    const Proposal plain = propose_layout(cgal_V, cgal_F, o);
+    ASSERT_TRUE(plain.valid) << name;
+    const Solution s = solve(cgal_V, cgal_F, plain.seams);
+    EXPECT_FALSE(s.ok() && s.validity.valid) << name;
+  }
+}
+
 // couplingdown's first layout gives a polycube with defects; a retry goes through. The retry
 // is one of the listed settings, and it maps bijectively.
 TEST(ProposalCgal, RetriesUntilTheLayoutGoesThrough) {
