@@ -10,6 +10,7 @@ import argparse
 import os
 import sys
 import tarfile
+import tempfile
 
 import numpy as np
 
@@ -28,23 +29,15 @@ SEAM_RGBA = (0.04, 0.04, 0.05, 1)
 
 # ------------------------------------------------------------------------------------- input
 
-def read_cgal_off(name):
-    """data/meshes/<name>.off from the CGAL archive, polygons fanned into triangles."""
+def read_cgal_off(polycube, name):
+    """data/meshes/<name>.off from the CGAL archive, read by the module (polygons fanned)."""
     archive = next((a for a in ARCHIVES if os.path.exists(a)), None)
     if archive is None:
         sys.exit("libcgal-demo is not installed (.ci/setup installs it)")
-    with tarfile.open(archive) as tar:
-        text = tar.extractfile("data/meshes/%s.off" % name).read().decode()
-    toks = " ".join(line.split("#")[0] for line in text.splitlines()).split()
-    nv, nf = int(toks[1]), int(toks[2])
-    V = np.array(toks[4:4 + 3 * nv], float).reshape(nv, 3)
-    F, i = [], 4 + 3 * nv
-    for _ in range(nf):
-        k = int(toks[i])
-        p = [int(x) for x in toks[i + 1:i + 1 + k]]
-        F += [[p[0], p[j], p[j + 1]] for j in range(1, k - 1)]
-        i += 1 + k
-    return V, np.array(F, np.int32)
+    with tempfile.TemporaryDirectory() as tmp, tarfile.open(archive) as tar:
+        tar.extract("data/meshes/%s.off" % name, tmp)
+        m = polycube.read_mesh(os.path.join(tmp, "data", "meshes", name + ".off"))
+    return m["V"], m["F"]
 
 
 # ------------------------------------------------------------------------------------ scene
@@ -104,7 +97,7 @@ def normalized(V):
 
 def add_pair(bpy, polycube, name, column, view_right, view_up, rotation):
     """Mesh on top, its polycube below, in column `column` of the picture."""
-    V, F = read_cgal_off(name)
+    V, F = read_cgal_off(polycube, name)
     p = polycube.propose(V, F)
     if not p["valid"]:
         sys.exit("%s: no valid proposal: %s" % (name, p["errors"]))

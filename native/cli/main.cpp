@@ -29,6 +29,7 @@ const char* kUsage =
     "  hex    all-hex mesh through the integer polycube (TetGen, volume map); -o writes HEX.mesh\n"
     "         (MEDIT) or HEX.vtk, the JSON its figures; --size H or --cells N (surface cells),\n"
     "         --padding on|off (default on)\n"
+    "  MESH is an OBJ (seams as 'l' elements) or an OFF file (no seams)\n"
     "  propose  propose seams (automatic layout); -o writes the mesh with them as 'l' elements;\n"
     "           seams already in the input are kept (locked)\n"
     "  seams come from the OBJ's 'l' elements or from EDGES.txt (0-based 'i j' per line)\n"
@@ -151,7 +152,7 @@ int main(int argc, char** argv) {
   auto elapsed = [&] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
   ObjMesh mesh;
   try {
-    mesh = read_obj(a.mesh);
+    mesh = read_mesh(a.mesh);
     if (!a.seams.empty()) mesh.lines = read_edge_pairs(a.seams);
   } catch (const std::exception& ex) {
     std::cerr << "polycube: " << ex.what() << "\n";

@@ -9,6 +9,7 @@ void bind_proposal(py::module_& m);
 void bind_parameterization(py::module_& m);
 void bind_quad_mesh(py::module_& m);
 void bind_hex_mesh(py::module_& m);
+void bind_obj_io(py::module_& m);
 
 namespace {
 // Leaked on purpose: a static py::object would be destroyed after the interpreter.
@@ -64,5 +65,6 @@ PYBIND11_MODULE(polycube, m) {
   bind_parameterization(m);
   bind_quad_mesh(m);
   bind_hex_mesh(m);
+  bind_obj_io(m);
   bind_random_polycube(m);
 }

@@ -1,5 +1,7 @@
 #include "polycube/obj_io.h"
 
+#include <array>
+#include <cctype>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -64,6 +66,56 @@ ObjMesh read_obj(const std::string& path) {
     }
   }
   return {to_matrix(verts), to_matrix(tris), to_matrix(lines)};
+}
+
+namespace {
+
+// The next line with content, '#' comments removed; false at the end of the file.
+bool content_line(std::istream& in, long& ln, std::istringstream& out) {
+  for (std::string text; std::getline(in, text);) {
+    ++ln;
+    text = text.substr(0, text.find('#'));
+    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+    out.clear();
+    out.str(text);
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+ObjMesh read_off(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  long ln = 0;
+  std::istringstream s;
+  std::string head;
+  if (!content_line(in, ln, s) || !(s >> head) || head != "OFF") fail(path, ln, "not an OFF file");
+  long nv = 0, nf = 0;
+  if (!(s >> nv) && !(content_line(in, ln, s) && s >> nv)) fail(path, ln, "missing counts");
+  if (!(s >> nf) || nv < 0 || nf < 0) fail(path, ln, "bad vertex or face count");
+  std::vector<std::array<double, 3>> verts(nv);
+  for (auto& p : verts)
+    if (!content_line(in, ln, s) || !(s >> p[0] >> p[1] >> p[2]))
+      fail(path, ln, "a vertex needs three coordinates");
+  std::vector<std::array<int, 3>> tris;
+  for (long f = 0; f < nf; ++f) {
+    int k = 0;
+    if (!content_line(in, ln, s) || !(s >> k) || k < 3) fail(path, ln, "a face needs at least three vertices");
+    std::vector<int> ids(k);
+    for (int& i : ids)  // colour values may follow the indices
+      if (!(s >> i) || i < 0 || i >= nv) fail(path, ln, "vertex index missing or out of range");
+    for (int j = 1; j + 1 < k; ++j) tris.push_back({ids[0], ids[j], ids[j + 1]});
+  }
+  return {to_matrix(verts), to_matrix(tris), RowMatrixX2i(0, 2)};
+}
+
+ObjMesh read_mesh(const std::string& path) {
+  const size_t dot = path.rfind('.');
+  std::string ext = dot == std::string::npos ? "" : path.substr(dot + 1);
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext == "off" ? read_off(path) : read_obj(path);
 }
 
 RowMatrixX2i read_edge_pairs(const std::string& path) {

@@ -148,21 +148,6 @@ def test_operator_is_one_undo_step(fresh):
     assert {'REGISTER', 'UNDO'} <= set(ops.POLYCUBE_OT_propose_seams.bl_options)
 
 
-def read_off(path):
-    """OFF polygons fanned into triangles ('#' comments skipped)."""
-    tokens = [t for line in open(path) for t in line.split("#")[0].split()]
-    assert tokens[0] == "OFF"
-    nv, nf = int(tokens[1]), int(tokens[2])
-    V = np.array(tokens[4:4 + 3 * nv], float).reshape(nv, 3)
-    F, i = [], 4 + 3 * nv
-    for _ in range(nf):
-        k = int(tokens[i])
-        p = [int(x) for x in tokens[i + 1:i + 1 + k]]
-        F += [[p[0], p[j], p[j + 1]] for j in range(1, k - 1)]
-        i += 1 + k
-    return V, np.array(F)
-
-
 def test_layout_that_does_not_embed_is_marked_with_a_warning(fresh, pc, tmp_path):
     # CGAL's elephant (genus 3): no attempt gives a layout that embeds, some give valid ones.
     # The seams are marked (the graph is valid, a start for editing) and the status says so.
@@ -170,7 +155,8 @@ def test_layout_that_does_not_embed_is_marked_with_a_warning(fresh, pc, tmp_path
     if not os.path.exists(archive):
         pytest.fail("libcgal-demo is not installed (.ci/setup installs it)")
     subprocess.run(["tar", "xzf", archive, "-C", str(tmp_path), "data/meshes/elephant.off"], check=True)
-    V, F = read_off(tmp_path / "data/meshes/elephant.off")
+    m = pc.read_mesh(str(tmp_path / "data/meshes/elephant.off"))
+    V, F = m["V"], m["F"]
     src = mesh_object("elephant", V, F)
     res, msg = run(bpy.ops.polycube.propose_seams)
     assert res == {'FINISHED'}, msg

@@ -2,6 +2,7 @@
 // per repair rule, and the real closed meshes of Debian's libcgal-demo (table on stdout).
 #include "fixtures.h"
 
+#include "polycube/obj_io.h"
 #include "polycube/parameterization.h"
 #include "polycube/proposal.h"
 #include "polycube/quad_mesh.h"
@@ -336,35 +337,13 @@ std::string cgal_mesh(const std::string& name) {
   return file.string();
 }
 
-// OFF with polygons fanned into triangles; comments and blank lines skipped.
-bool read_off(const std::string& path, RowMatrixX3d& V, RowMatrixX3i& F) {
-  std::ifstream in(path);
-  std::stringstream all;
-  for (std::string line; std::getline(in, line);) all << line.substr(0, line.find('#')) << ' ';
-  std::string head;
-  int nv = 0, nf = 0, ne = 0;
-  if (!(all >> head >> nv >> nf >> ne) || head != "OFF") return false;
-  V.resize(nv, 3);
-  for (int i = 0; i < nv; ++i) all >> V(i, 0) >> V(i, 1) >> V(i, 2);
-  std::vector<std::array<int, 3>> tris;
-  for (int i = 0; i < nf; ++i) {
-    int k = 0;
-    all >> k;
-    std::vector<int> p(k);
-    for (int& x : p) all >> x;
-    for (int j = 1; j + 1 < k; ++j) tris.push_back({p[0], p[j], p[j + 1]});
-  }
-  F.resize(Eigen::Index(tris.size()), 3);
-  for (size_t i = 0; i < tris.size(); ++i) F.row(Eigen::Index(i)) << tris[i][0], tris[i][1], tris[i][2];
-  return bool(all);
-}
-
 RowMatrixX3d cgal_V;  // set by load_cgal
 RowMatrixX3i cgal_F;
 void load_cgal(const std::string& name) {
   const std::string path = cgal_mesh(name);
-  ASSERT_TRUE(!path.empty() && read_off(path, cgal_V, cgal_F))
-      << "libcgal-demo is not installed (.ci/setup installs it)";
+  ASSERT_FALSE(path.empty()) << "libcgal-demo is not installed (.ci/setup installs it)";
+  const ObjMesh m = read_off(path);
+  cgal_V = m.V, cgal_F = m.F;
 }
 
 // Closed manifold models of genus 0..9, 600 to 90K triangles.
@@ -526,10 +505,9 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
               "genus", "charts", "corners", "ms", "valid", "solve", "dirichlet", "area_ratio",
               "inverted", "quads", "quad_SJ");
   for (const char* name : kCgalMeshes) {
-    RowMatrixX3d V;
-    RowMatrixX3i F;
-    const std::string path = cgal_mesh(name);
-    if (path.empty() || !read_off(path, V, F)) continue;
+    load_cgal(name);
+    const RowMatrixX3d& V = cgal_V;
+    const RowMatrixX3i& F = cgal_F;
     const LayoutGraphResult mesh_check = build_layout_graph(V, F, RowMatrixX2i(0, 2));
     if (!mesh_check.report.ok() && !testing::has_code(mesh_check.report, ErrorCode::TooFewPatches) &&
         !testing::has_code(mesh_check.report, ErrorCode::PatchWithHandle))

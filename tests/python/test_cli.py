@@ -2,6 +2,9 @@ import json
 import subprocess
 
 import numpy as np
+import pytest
+
+import polycube
 
 from conftest import generated, write_obj
 
@@ -81,3 +84,27 @@ def test_usage_and_unreadable_file(cli, tmp_path):
     (tmp_path / "bad.obj").write_text("v 0 0\n")
     p = run(cli, "graph", tmp_path / "bad.obj")
     assert p.returncode == 1 and "bad.obj:1" in p.stderr
+
+
+def write_off(path, V, F):
+    with open(path, "w") as f:
+        f.write("OFF\n# written by the test\n%d %d 0\n" % (len(V), len(F)))
+        f.writelines("%.17g %.17g %.17g\n" % tuple(v) for v in V)
+        f.writelines("3 %d %d %d\n" % tuple(t) for t in F)
+
+
+def test_off_meshes_are_read(cli, tmp_path):
+    r = generated(seed=24, genus=1)
+    write_off(tmp_path / "m.off", r["V"], r["F"])
+    m = polycube.read_mesh(str(tmp_path / "m.off"))
+    assert np.array_equal(m["F"], r["F"]) and np.allclose(m["V"], r["V"], rtol=0, atol=0)
+    assert m["seams"].shape == (0, 2)
+    # OFF has no seams: the CLI proposes them, then solves.
+    p = run(cli, "solve", tmp_path / "m.off", "--propose", "--json", tmp_path / "s.json")
+    assert p.returncode == 0, p.stderr
+    assert json.load(open(tmp_path / "s.json"))["patches"] == r["patches"]
+    (tmp_path / "bad.off").write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n")
+    q = run(cli, "graph", tmp_path / "bad.off")
+    assert q.returncode == 1 and "bad.off:6" in q.stderr and "out of range" in q.stderr
+    with pytest.raises(ValueError, match="out of range"):
+        polycube.read_mesh(str(tmp_path / "bad.off"))

@@ -1,4 +1,5 @@
-// Wavefront OBJ with seams: `v`, `f` (polygons fan-triangulated on read) and `l` elements.
+// Wavefront OBJ with seams: `v`, `f` (polygons fan-triangulated on read) and `l` elements;
+// OFF (Object File Format, as in CGAL's data) read without seams.
 #pragma once
 
 #include "polycube/types.h"
@@ -15,6 +16,11 @@ struct ObjMesh {
 
 // Throws std::runtime_error with the file name and line on unreadable input.
 ObjMesh read_obj(const std::string& path);
+// OFF: header "OFF", vertex and face counts, vertices, faces "k i_1 .. i_k" (0-based, polygons
+// fanned, colours after the indices ignored). lines is empty. Throws like read_obj.
+ObjMesh read_off(const std::string& path);
+// read_off for a ".off" name (any case), read_obj otherwise.
+ObjMesh read_mesh(const std::string& path);
 // Seams from a text file: one 0-based "i j" vertex pair per line; '#' starts a comment.
 RowMatrixX2i read_edge_pairs(const std::string& path);
 

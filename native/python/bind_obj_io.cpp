@@ -1,0 +1,29 @@
+#include "common.h"
+
+#include "polycube/obj_io.h"
+
+namespace polycube::python {
+
+void bind_obj_io(py::module_& m) {
+  m.def(
+      "read_mesh",
+      [](const std::string& path) {
+        ObjMesh mesh;
+        try {
+          mesh = read_mesh(path);
+        } catch (const std::runtime_error& e) {
+          throw py::value_error(e.what());
+        }
+        py::dict d;
+        d["V"] = py::cast(mesh.V);
+        d["F"] = py::cast(mesh.F);
+        d["seams"] = py::cast(mesh.lines);
+        return d;
+      },
+      py::arg("path"),
+      "Read a mesh the CLI reads: OBJ (polygons fanned, 'l' elements as seams) or OFF (by the "
+      "'.off' suffix, no seams). Returns {V (n,3) float, F (m,3) int32, seams (k,2) int32}; "
+      "ValueError with the file and line on unreadable input.");
+}
+
+}  // namespace polycube::python

@@ -1,0 +1,64 @@
+// Mesh files: OFF as in CGAL's data (comments, polygons, colours), read_mesh's dispatch by
+// suffix, and a clear error naming the file and line for every malformed OFF.
+#include "polycube/obj_io.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace polycube {
+namespace {
+
+std::string write_file(const std::string& name, const std::string& text) {
+  const std::filesystem::path p = std::filesystem::temp_directory_path() / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+TEST(OffIo, PolygonsAreFannedAndCommentsSkipped) {
+  const std::string path = write_file("polycube_io_test.off",
+                                      "OFF # a square pyramid\n\n5 2 0\n"
+                                      "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0.5 0.5 1 # apex\n"
+                                      "4 3 2 1 0 255 0 0\n3 0 1 4\n");
+  const ObjMesh m = read_off(path);
+  ASSERT_EQ(m.V.rows(), 5);
+  EXPECT_EQ(m.V(4, 2), 1.0);
+  ASSERT_EQ(m.F.rows(), 3);  // the quad as two triangles, then the triangle
+  EXPECT_EQ(m.F.row(0), Eigen::RowVector3i(3, 2, 1));
+  EXPECT_EQ(m.F.row(1), Eigen::RowVector3i(3, 1, 0));
+  EXPECT_EQ(m.F.row(2), Eigen::RowVector3i(0, 1, 4));
+  EXPECT_EQ(m.lines.rows(), 0);
+  EXPECT_EQ(read_mesh(path).F, m.F);  // by the suffix
+}
+
+TEST(OffIo, CountsOnTheirOwnLine) {
+  const ObjMesh m = read_off(write_file("polycube_io_counts.off", "OFF\n3 1 3\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
+  EXPECT_EQ(m.F.rows(), 1);
+}
+
+TEST(OffIo, MalformedFilesNameTheLine) {
+  const std::pair<const char*, const char*> bad[] = {
+      {"OBJ\n", "not an OFF file"},
+      {"OFF\n", "missing counts"},
+      {"OFF 3 -1 0\n", "bad vertex or face count"},
+      {"OFF 3 1 0\n0 0 0\n1 0\n", "three coordinates"},
+      {"OFF 3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n", "at least three vertices"},
+      {"OFF 3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", "out of range"},
+      {"OFF 3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "at least three vertices"},  // face missing
+  };
+  for (const auto& [text, what] : bad) {
+    const std::string path = write_file("polycube_io_bad.off", text);
+    try {
+      read_off(path);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(path + ":"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(read_mesh("/nonexistent/mesh.off"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace polycube
