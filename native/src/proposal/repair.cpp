@@ -41,6 +41,7 @@ constexpr int kHandleCutTries = 24;
 constexpr int kLoopBandRings = 3;  // width of the band that puts corners on a loop
 constexpr int kRestoreTries = 40;  // charts restore_charts tries to give back
 constexpr int kGrowRounds = 10;  // embedding rounds that grow a chart before merging one
+constexpr double kGrowMaxArea = 0.05;  // charts above this fraction of the area never grow
 
 using Labels = std::vector<int>;
 
@@ -483,8 +484,11 @@ struct Repairer {
   // ---- embedding ----------------------------------------------------------------------------
 
   // Faces of other charts (none holding a handle cut) sharing a vertex with chart c take its
-  // label: its arcs get longer. Returns whether any face changed.
+  // label: its arcs get longer. Only small charts grow: a large one named round after round
+  // would swallow its neighbours, and their triangles would face away from its label (the cow
+  // had 27 % of its area labeled backwards). Returns whether any face changed.
   bool grow_chart(int c) {
+    if (charts.area[c] > kGrowMaxArea) return false;
     std::vector<char> rim(ctx.topo.num_vertices, 0);
     for (int f : charts.faces[c])
       for (int k = 0; k < 3; ++k) rim[(*ctx.F)(f, k)] = 1;
