@@ -22,6 +22,14 @@ ParameterizationOptions parameterization_options(const py::kwargs& kw) {
     } else if (k == "uv_margin") {
       o.uv.margin = value.cast<double>();
       if (!(o.uv.margin >= 0 && o.uv.margin < 0.5)) throw py::value_error("uv_margin must be in [0, 0.5)");
+    } else if (k == "relax") {
+      o.relax.enabled = value.cast<bool>();
+    } else if (k == "relax_theta") {
+      o.relax.theta = value.cast<double>();
+      if (!(o.relax.theta >= 0 && o.relax.theta <= 1)) throw py::value_error("relax_theta must be in [0, 1]");
+    } else if (k == "relax_iterations") {
+      o.relax.iterations = value.cast<int>();
+      if (o.relax.iterations < 0) throw py::value_error("relax_iterations must be >= 0");
     } else if (k != "coefficients") {
       throw py::type_error("parameterize() got an unexpected keyword argument '" + k + "'");
     }
@@ -88,8 +96,10 @@ void bind_parameterization(py::module_& m) {
       &parameterize_py, py::name("parameterize"), py::is_method(solution),
       py::sibling(py::getattr(solution, "parameterize", py::none())), py::arg("V"), py::arg("F"),
       "parameterize(V, F, *, weights='cotangent', cotangent_floor=0.01, uv_margin=0.004, "
-      "coefficients=None) -> dict. The polycube mesh of this solution for the mesh (V, F) it "
-      "was solved on, or for the polycube at shape-space `coefficients` (the sliders):\n"
+      "relax=True, relax_theta=0.1, relax_iterations=1000, coefficients=None) -> dict. The "
+      "polycube mesh of this solution for the mesh (V, F) it was solved on, or for the polycube "
+      "at shape-space `coefficients` (the sliders); `relax` lowers the distortion of the "
+      "bijective map, relax_theta is its energy's area weight:\n"
       "  V (V',3) positions on the polycube, local frame (rows < len(V): the input's vertices)\n"
       "  F (F',3) triangles; face_patch (F',) and parent_face (F',) input triangle of each\n"
       "  V_mesh (V',3) the same vertices on the input mesh (split midpoints appended)\n"

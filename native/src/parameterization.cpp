@@ -74,7 +74,7 @@ void place_boundary(const Solution& s, const RowMatrixX3d& V, RowMatrixX3d& out,
 }
 
 // ============================================================================================
-// One patch: Tutte map with all loops fixed, untangled when it folds.
+// One patch: Tutte map with all loops fixed, untangled when it folds, relaxed once it does not.
 // ============================================================================================
 
 struct PatchOutcome {
@@ -112,12 +112,13 @@ PatchOutcome map_patch(const detail::SplitMesh& mesh, const std::vector<int>& fa
   PatchOutcome r;
   r.initial_folds = int(detail::folded_triangles(F, X, min_area).size());
   r.folds = r.initial_folds;
+  const double mesh_area = 0.5 * triangle_area_vectors(P, F).rowwise().norm().sum();
+  const detail::ReferenceTriangles ref = detail::reference_triangles(F, P, area / mesh_area);
   if (r.initial_folds > 0) {
-    const double mesh_area = 0.5 * triangle_area_vectors(P, F).rowwise().norm().sum();
-    const detail::ReferenceTriangles ref = detail::reference_triangles(F, P, area / mesh_area);
     r.folds = detail::untangle(F, ref, fixed, min_area, options.untangle, X);
     r.untangled = true;
   }
+  if (options.relax.enabled && r.folds == 0) detail::relax(F, ref, fixed, min_area, options.relax, X);
   for (int i = 0; i < n; ++i)
     if (!fixed[i]) out.row(verts[i]) = frame.lift(X.row(i).transpose());
   return r;

@@ -1,7 +1,8 @@
 // Parameterization: the polycube mesh is checked against the polycube alone (every triangle in
 // its face's plane, positive seen from outside, areas summing to the face's polygons) on random
 // polycubes of genus 0..3 with holes and deformations, and on meshes made hard on purpose: thin
-// triangles, zig-zag seams, tiny and huge patches, a face where plain Tutte folds.
+// triangles, zig-zag seams, tiny and huge patches, a face where plain Tutte folds, a bump that
+// Tutte squeezes and the relaxation spreads out.
 #include "polycube/parameterization.h"
 
 #include "detail/split_chords.h"
@@ -10,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 
 namespace polycube {
@@ -301,6 +303,39 @@ TEST(ParameterizationUntangle, PolycubesUnlikeTheirMesh) {
     }
   EXPECT_GT(holed_folds, 0);
   EXPECT_GT(plain_folds, 0);
+}
+
+// A box whose top face carries a bump up to four times as tall as the box: Tutte maps the bump's
+// crest onto a small spot of the face. Relaxing spreads it out, stays bijective and moves no
+// vertex on a seam; with no iterations it changes nothing.
+TEST(ParameterizationRelax, SpreadsOutWhatTutteSqueezes) {
+  ParameterizationOptions tutte_only;
+  tutte_only.relax.enabled = false;
+  ParameterizationOptions no_iterations;
+  no_iterations.relax.iterations = 0;
+  for (double height : {1.0, 2.0, 4.0}) {
+    SCOPED_TRACE(::testing::Message() << "bump height " << height);
+    Mesh m = testing::from(testing::box(3000, 3));
+    const Eigen::RowVector3d lo = m.V.colwise().minCoeff(), hi = m.V.colwise().maxCoeff();
+    const Eigen::RowVector3d extent = hi - lo, centre = 0.5 * (lo + hi);
+    for (int v = 0; v < m.V.rows(); ++v) {
+      if (m.V(v, 2) < hi[2] - 1e-9 * extent[2]) continue;
+      const double r2 = std::pow((m.V(v, 0) - centre[0]) / extent[0], 2) + std::pow((m.V(v, 1) - centre[1]) / extent[1], 2);
+      m.V(v, 2) += height * extent[2] * std::exp(-r2 / 0.04);
+    }
+    const Parameterization tutte = expect_valid_map(m, tutte_only);
+    const Parameterization relaxed = expect_valid_map(m);
+    EXPECT_GT(tutte.dirichlet_mean, 5.0);  // distorted indeed
+    EXPECT_LT(relaxed.dirichlet_mean - 4, 0.5 * (tutte.dirichlet_mean - 4));
+    EXPECT_LT(relaxed.area_ratio_mean - 1, 0.5 * (tutte.area_ratio_mean - 1));
+    EXPECT_LT(relaxed.area_ratio_max, tutte.area_ratio_max);
+    int seam_moved = 0;
+    for (int k = 0; k < m.S.rows(); ++k)
+      for (int v : {m.S(k, 0), m.S(k, 1)}) seam_moved += tutte.V.row(v) != relaxed.V.row(v);
+    EXPECT_EQ(seam_moved, 0);
+    EXPECT_GT((relaxed.V - tutte.V).cwiseAbs().maxCoeff(), 1e-3 * extent.norm());
+    EXPECT_EQ(expect_valid_map(m, no_iterations).V, tutte.V);
+  }
 }
 
 TEST(ParameterizationAdversarial, LongThinTriangles) {

@@ -63,6 +63,26 @@ def test_parameterize_at_slider_values_follows_the_sliders():
     assert np.allclose(p["V"][p["F"][on], s.patch_axis[moved]], s.offsets_for(c)[moved])
 
 
+def test_relax_lowers_the_distortion_and_keeps_the_seams():
+    r = generated(seed=77, genus=1, bend=0.6)
+    s = polycube.solve(r["V"], r["F"], r["seams"])
+    tutte = s.parameterize(r["V"], r["F"], relax=False)
+    relaxed = s.parameterize(r["V"], r["F"])                # relax=True by default
+    for p in (tutte, relaxed):
+        check_bijective(s, p)
+    assert relaxed["dirichlet_mean"] < tutte["dirichlet_mean"]
+    seam = np.unique(r["seams"])
+    assert np.array_equal(relaxed["V"][seam], tutte["V"][seam])
+    none = s.parameterize(r["V"], r["F"], relax_iterations=0)
+    assert np.array_equal(none["V"], tutte["V"])
+    area_weighted = s.parameterize(r["V"], r["F"], relax_theta=0.5)
+    check_bijective(s, area_weighted)
+    assert area_weighted["area_ratio_mean"] < relaxed["area_ratio_mean"]
+    for bad in (dict(relax_iterations=-1), dict(relax_theta=1.5)):
+        with pytest.raises(ValueError):
+            s.parameterize(r["V"], r["F"], **bad)
+
+
 def test_cli_param_writes_the_polycube_mesh_with_uvs(cli, tmp_path):
     r = generated(seed=76, genus=1)
     write_obj(tmp_path / "m.obj", r["V"], r["F"], r["seams"])

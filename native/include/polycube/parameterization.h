@@ -2,7 +2,8 @@
 // Sec. 6.1). Nodes go to the polycube's corners, arc vertices onto its edges by arc-length
 // ratio, and every patch is mapped onto its face with all of its loops fixed: a Tutte map with
 // positive weights (bijective on a rectangle), untangled (Garanzha et al. 2021) where the face
-// is not convex or has holes. Patches are solved in parallel.
+// is not convex or has holes, then relaxed with the same foldover-free energy to lower its
+// distortion. Patches are solved in parallel.
 #pragma once
 
 #include "polycube/solve.h"
@@ -31,6 +32,19 @@ struct ParameterizationOptions {
     int rings = 3;                   // first attempt frees this many rings around the folds;
                                      // each failure quadruples it, up to the whole patch
   } untangle;
+
+  // Then, on every patch whose map is foldover-free, the same barrier energy minimized over all
+  // interior vertices, boundary fixed, from that map (so it stays foldover-free): Tutte squeezes
+  // the interior wherever the face's outline differs from the patch's (triangles at 1e-6 of
+  // their area on organic meshes); this spreads it out.
+  struct Relax {
+    bool enabled = true;
+    // Area weight (shape gets 1 - theta). Tutte's distortion is mostly in area: the untangler's
+    // 1/128 leaves much of it, 0.5 removes more but folds more quads pulled back through the map.
+    double theta = 0.1;
+    int iterations = 1000;    // L-BFGS iterations per patch at most: the bound on its cost
+    double tolerance = 1e-6;  // stop once an iteration lowers the energy by less, relatively
+  } relax;
 
   struct Uv {
     double margin = 0.004;  // gap around each island, in units of the unit square

@@ -132,9 +132,10 @@ struct Energy {
   }
 };
 
-// Limited-memory BFGS with Armijo backtracking; stops on stalled decrease or max_iter.
+// Limited-memory BFGS with Armijo backtracking; stops after max_iter or once a step lowers the
+// energy by less than tolerance * |E|.
 template <class Energy>
-void lbfgs(const Energy& energy, Eigen::VectorXd& x, int max_iter, double first_step) {
+void lbfgs(const Energy& energy, Eigen::VectorXd& x, int max_iter, double first_step, double tolerance) {
   constexpr int kMemory = 7;
   std::deque<Eigen::VectorXd> S, Y;
   Eigen::VectorXd g, gn;
@@ -171,22 +172,45 @@ void lbfgs(const Energy& energy, Eigen::VectorXd& x, int max_iter, double first_
     }
     const double decrease = fx - fn;
     x = std::move(xn), g = gn, fx = fn;
-    if (decrease <= 1e-12 * std::abs(fx)) return;
+    if (decrease <= tolerance * std::abs(fx)) return;
   }
 }
 
-// The eps schedule of the paper: shrink eps with the relative energy decrease, down to 1e-9
-// once every det J clears it (then chi is the plain barrier).
+// The smallest eps: chi is then the plain barrier wherever det J is not tiny.
+constexpr double kEpsFloor = 1e-9;
+// While untangling, L-BFGS runs until one step lowers the energy by less than this, relatively.
+constexpr double kStall = 1e-12;
+
+template <int d>
+Eigen::VectorXd gather(const Region& region, const Points<d>& X) {
+  Eigen::VectorXd x(d * region.vars);
+  for (int v = 0; v < int(region.var.size()); ++v)
+    if (region.var[v] >= 0) x.segment<d>(d * region.var[v]) = X.row(v).transpose();
+  return x;
+}
+
+template <int d>
+void scatter(const Region& region, const Eigen::VectorXd& x, Points<d>& X) {
+  for (int v = 0; v < int(region.var.size()); ++v)
+    if (region.var[v] >= 0) X.row(v) = x.segment<d>(d * region.var[v]).transpose();
+}
+
+// A tenth of the region's mean reference edge: the length of the first, steepest-descent step.
+template <int d>
+double first_step(const ReferenceSimplices<d>& ref, const Region& region) {
+  double measure = 0;
+  for (int s : region.simplices) measure += ref.measure[s];
+  return 0.1 * std::pow(measure / double(region.simplices.size()), 1.0 / d);
+}
+
+// The eps schedule of the paper: shrink eps with the relative energy decrease, down to
+// kEpsFloor once every det J clears it.
 template <int d>
 bool untangle_region(const Simplices<d>& S, const ReferenceSimplices<d>& ref, const Region& region,
                      double min_measure, const ParameterizationOptions::Untangle& o, Points<d>& X) {
   Energy<d> energy{S, ref, region, X, o.theta};
-  Eigen::VectorXd x(d * region.vars);
-  for (int v = 0; v < int(region.var.size()); ++v)
-    if (region.var[v] >= 0) x.segment<d>(d * region.var[v]) = X.row(v).transpose();
-  double measure = 0;
-  for (int s : region.simplices) measure += ref.measure[s];
-  const double first_step = 0.1 * std::pow(measure / double(region.simplices.size()), 1.0 / d);
+  Eigen::VectorXd x = gather<d>(region, X);
+  const double step = first_step<d>(ref, region);
 
   double det_min = energy.min_det(x);
   energy.eps = std::sqrt(1e-12 + std::pow(std::min(det_min, 0.0), 2));
@@ -194,17 +218,16 @@ bool untangle_region(const Simplices<d>& S, const ReferenceSimplices<d>& ref, co
   bool ok = false;
   for (int outer = 0; outer < o.max_outer; ++outer) {
     const double E_prev = energy(x, g);
-    lbfgs(energy, x, o.max_inner, first_step);
+    lbfgs(energy, x, o.max_inner, step, kStall);
     const double E = energy(x, g);
     det_min = energy.min_det(x);
     const double sigma = std::max(1 - E / E_prev, 0.1);
     const double mu = (1 - sigma) * chi(energy.eps, det_min);
-    energy.eps = det_min < mu ? std::max(1e-9, 2 * std::sqrt(mu * (mu - det_min))) : 1e-9;
+    energy.eps = det_min < mu ? std::max(kEpsFloor, 2 * std::sqrt(mu * (mu - det_min))) : kEpsFloor;
     ok = det_min > 0 && !energy.folded(x, min_measure);
     if (ok && std::abs(E_prev - E) / E < o.energy_tolerance) break;
   }
-  for (int v = 0; v < int(region.var.size()); ++v)
-    if (region.var[v] >= 0) X.row(v) = x.segment<d>(d * region.var[v]).transpose();
+  scatter<d>(region, x, X);
   return ok;
 }
 
@@ -266,6 +289,21 @@ Region whole(const Simplices<d>& S, const std::vector<char>& fixed) {
   region.simplices.resize(S.rows());
   for (int s = 0; s < S.rows(); ++s) region.simplices[s] = s;
   return region;
+}
+
+// From a foldover-free X no eps schedule is needed: with the plain barrier a step that folds
+// has an energy far beyond the Armijo bound, so the line search never takes one.
+template <int d>
+int relax_simplices(const Simplices<d>& S, const ReferenceSimplices<d>& ref, const std::vector<char>& fixed,
+                    double min_measure, const ParameterizationOptions::Relax& o, Points<d>& X) {
+  const Region region = whole<d>(S, fixed);
+  const Energy<d> energy{S, ref, region, X, o.theta, kEpsFloor};
+  Eigen::VectorXd x = gather<d>(region, X);
+  if (region.vars > 0 && !energy.folded(x, min_measure)) {
+    lbfgs(energy, x, o.iterations, first_step<d>(ref, region), o.tolerance);
+    if (!energy.folded(x, min_measure)) scatter<d>(region, x, X);  // the barrier's guarantee, checked
+  }
+  return int(folded<d>(S, X, min_measure).size());
 }
 
 // Hat-function gradients from the reference edge matrix M (columns p_i - p_0, i = 1..d).
@@ -341,6 +379,11 @@ int untangle(const RowMatrixX3i& F, const ReferenceTriangles& ref, const std::ve
 int untangle(const Simplices<3>& T, const ReferenceTets& ref, const std::vector<char>& fixed,
              double min_volume, const ParameterizationOptions::Untangle& options, RowMatrixX3d& X) {
   return untangle_simplices<3>(T, ref, fixed, min_volume, options, X);
+}
+
+int relax(const RowMatrixX3i& F, const ReferenceTriangles& ref, const std::vector<char>& fixed, double min_area,
+          const ParameterizationOptions::Relax& options, RowMatrixX2d& X) {
+  return relax_simplices<2>(F, ref, fixed, min_area, options, X);
 }
 
 int relax(const Simplices<3>& T, const ReferenceTets& ref, const std::vector<char>& fixed, double min_volume,

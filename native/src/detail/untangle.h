@@ -55,7 +55,11 @@ int untangle(const Simplices<3>& T, const ReferenceTets& ref, const std::vector<
              double min_volume, const ParameterizationOptions::Untangle& options, RowMatrixX3d& X);
 
 // The barrier energy minimized over all free vertices of a foldover-free X (not only around
-// folds): lowers the distortion of a harmonic start. Returns the folded count after.
+// folds): lowers the distortion of a Tutte or harmonic start. Returns the folded count after.
+// In the plane: one L-BFGS run on the plain barrier, bounded by `options`; X stays as it was
+// if it is folded, before or after. In space: the untangler's eps schedule with its settings.
+int relax(const RowMatrixX3i& F, const ReferenceTriangles& ref, const std::vector<char>& fixed, double min_area,
+          const ParameterizationOptions::Relax& options, RowMatrixX2d& X);
 int relax(const Simplices<3>& T, const ReferenceTets& ref, const std::vector<char>& fixed, double min_volume,
           const ParameterizationOptions::Untangle& options, RowMatrixX3d& X);
 
