@@ -55,7 +55,9 @@ void check_map(const RowMatrixX3d& V, const RowMatrixX3i& F,
     p.maps = p.embeds;
     return;
   }
-  p.map_report = parameterize(solve(V, F, p.seams), V, F).report;
+  ParameterizationOptions po;
+  po.relax.enabled = false;  // bijectivity is decided before the relaxation
+  p.map_report = parameterize(solve(V, F, p.seams), V, F, po).report;
   p.maps = p.map_report.ok();
 }
 
