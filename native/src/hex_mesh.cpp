@@ -3,7 +3,7 @@
 #include "detail/require.h"
 #include "detail/stage_timer.h"
 #include "detail/tet_locator.h"
-#include "detail/triangle_bvh.h"
+#include "detail/vertex_smoother.h"
 
 #include <tbb/parallel_for.h>
 
@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <memory>
+#include <numeric>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -218,254 +219,44 @@ double corner_jacobian(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& he
   return length > std::numeric_limits<double>::min() ? e[0].dot(e[1].cross(e[2])) / length : -1;
 }
 
-// The sum of the corner scaled Jacobians of a hex: smooth where the minimum is not, so its
-// gradient says which way a vertex makes its hexes more orthogonal.
-double corner_sum(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& hex) {
-  double sum = 0;
-  for (int k = 0; k < 8; ++k) sum += corner_jacobian(V, hex, k);
-  return sum;
-}
-
-// Closest points on the input for the boundary vertices: a BVH per patch for those inside a
-// face, the edges between two patches (the arcs) for those on a polycube edge.
-class BoundaryProjector {
+// The hexes' scaled Jacobians, as the smoother measures them.
+class HexJacobians : public detail::ElementQuality {
  public:
-  explicit BoundaryProjector(const HexBoundary& b) : b_(b) {
-    const RowMatrixX3i& F = *b.F;
-    const Eigen::VectorXi& patch = *b.face_patch;
-    const int np = patch.size() ? patch.maxCoeff() + 1 : 0;
-    std::vector<std::vector<int>> triangles(np);
-    for (int t = 0; t < F.rows(); ++t) triangles[patch[t]].push_back(t);
-    bvh_.resize(np);
-    tbb::parallel_for(0, np, [&](int p) {
-      if (!triangles[p].empty()) bvh_[p] = std::make_unique<detail::TriangleBvh>(*b.V, F, std::move(triangles[p]));
-    });
-    std::map<std::pair<int, int>, int> edge_patch;  // directed edge -> patch of its triangle
-    for (int t = 0; t < F.rows(); ++t)
-      for (int k = 0; k < 3; ++k) edge_patch[{F(t, k), F(t, (k + 1) % 3)}] = patch[t];
-    for (const auto& [e, p] : edge_patch) {
-      const auto twin = edge_patch.find({e.second, e.first});
-      if (e.first < e.second && twin != edge_patch.end() && twin->second != p)
-        arcs_[{std::min(p, twin->second), std::max(p, twin->second)}].push_back(e);
-    }
-  }
-
-  // Inside a face or on a polycube edge (with an arc on the input), not a corner.
-  bool movable(int v) const {
-    const std::vector<int>& p = b_.patches[v];
-    if (p.size() == 1) return p[0] >= 0 && p[0] < int(bvh_.size()) && bvh_[p[0]];
-    return p.size() == 2 && arcs_.count({std::min(p[0], p[1]), std::max(p[0], p[1])});
-  }
-
-  Eigen::RowVector3d project(int v, const Eigen::RowVector3d& x) const {
-    const std::vector<int>& p = b_.patches[v];
-    const RowMatrixX3d& V = *b_.V;
-    if (p.size() == 1) {
-      const detail::ClosestPoint c = bvh_[p[0]]->closest(x.transpose());
-      Eigen::RowVector3d out = Eigen::RowVector3d::Zero();
-      for (int i = 0; i < 3; ++i) out += c.barycentric[i] * V.row((*b_.F)(c.triangle, i));
-      return out;
-    }
-    Eigen::RowVector3d best = x;
-    double best_d = std::numeric_limits<double>::infinity();
-    for (const auto& [i, j] : arcs_.at({std::min(p[0], p[1]), std::max(p[0], p[1])})) {
-      const Eigen::RowVector3d a = V.row(i), d = V.row(j) - a;
-      const double t = std::clamp((x - a).dot(d) / std::max(d.squaredNorm(), 1e-300), 0.0, 1.0);
-      const Eigen::RowVector3d c = a + t * d;
-      const double dist = (c - x).squaredNorm();
-      if (dist < best_d) best_d = dist, best = c;
-    }
-    return best;
+  HexJacobians(const RowMatrixX8i& H, const RowMatrixX3d& V) : H_(H), V_(V) {}
+  double element(int h) const override { return hex_scaled_jacobian(V_, H_.row(h)); }
+  void corners(int h, std::vector<double>& out) const override {
+    for (int k = 0; k < 8; ++k) out.push_back(corner_jacobian(V_, H_.row(h), k));
   }
 
  private:
-  const HexBoundary& b_;
-  std::vector<std::unique_ptr<detail::TriangleBvh>> bvh_;
-  std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> arcs_;  // patch pair -> edges
-};
-
-struct Smoother {
-  const RowMatrixX8i& H;
-  RowMatrixX3d& V;
-  std::vector<std::vector<int>> hexes, neighbours;  // per vertex
-  int fixed = 0;                                    // rows [0, fixed) on the boundary
-  const BoundaryProjector* boundary = nullptr;      // lets them slide; null: they stay
-
-  bool movable(int v) const {
-    if (hexes[v].empty()) return false;
-    return v >= fixed || (boundary && boundary->movable(v));
-  }
-  Eigen::RowVector3d place(int v, const Eigen::RowVector3d& x) const {
-    return v < fixed ? boundary->project(v, x) : x;
-  }
-
-  std::pair<double, double> local(int v) const {  // worst and mean scaled Jacobian of v's hexes
-    double worst = 1, sum = 0;
-    for (int h : hexes[v]) {
-      const double j = hex_scaled_jacobian(V, H.row(h));
-      worst = std::min(worst, j), sum += j;
-    }
-    return {worst, sum / double(hexes[v].size())};
-  }
-
-  double corners(int v) const {
-    double sum = 0;
-    for (int h : hexes[v]) sum += corner_sum(V, H.row(h));
-    return sum;
-  }
-
-  // A smooth minimum of the corner scaled Jacobians of v's hexes (log-sum-exp, sharpness 40):
-  // its gradient lifts the worst corners together rather than one at a time.
-  double soft_min(int v) const {
-    thread_local std::vector<double> j;
-    j.clear();
-    double m = 1;
-    for (int h : hexes[v])
-      for (int k = 0; k < 8; ++k) j.push_back(corner_jacobian(V, H.row(h), k)), m = std::min(m, j.back());
-    constexpr double t = 40;
-    double sum = 0;
-    for (double x : j) sum += std::exp(-t * (x - m));
-    return m - std::log(sum) / t;
-  }
-
-  // The neighbours' mean (on the boundary: its boundary neighbours') and the mean edge length.
-  std::pair<Eigen::RowVector3d, double> centre(int v) const {
-    const Eigen::RowVector3d old = V.row(v);
-    Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
-    double edge = 0;
-    int n = 0;
-    for (int u : neighbours[v]) {
-      edge += (V.row(u) - old).norm();
-      if (v >= fixed || u < fixed) mean += V.row(u), ++n;
-    }
-    edge /= double(neighbours[v].size());
-    return {n ? Eigen::RowVector3d(mean / double(n)) : old, edge};
-  }
-
-  // The gradient of f at v by central differences, as a unit direction v can move in (on the
-  // boundary: the projected move, tangent to the surface or arc); zero when there is none.
-  template <class Objective>
-  Eigen::RowVector3d ascent(int v, double edge, Objective f) {
-    const Eigen::RowVector3d old = V.row(v);
-    Eigen::RowVector3d g;
-    const double delta = 1e-4 * edge;
-    for (int a = 0; a < 3; ++a) {
-      V(v, a) = old[a] + delta;
-      const double up = f();
-      V(v, a) = old[a] - delta;
-      g[a] = (up - f()) / (2 * delta);
-      V(v, a) = old[a];
-    }
-    if (!(g.norm() > 0)) return Eigen::RowVector3d::Zero();
-    g.normalize();
-    if (v >= fixed) return g;
-    const Eigen::RowVector3d d = place(v, old + 0.01 * edge * g) - old;
-    return d.norm() > 1e-6 * edge ? Eigen::RowVector3d(d.normalized()) : Eigen::RowVector3d::Zero();
-  }
-
-  // Candidate moves: towards the neighbours' mean, and up the corner sum's gradient, each at a
-  // few step lengths.
-  std::vector<Eigen::RowVector3d> candidates(int v) {
-    const Eigen::RowVector3d old = V.row(v);
-    const auto [mean, edge] = centre(v);
-    std::vector<Eigen::RowVector3d> out;
-    for (double step : {1.0, 0.5, 0.25}) out.push_back(place(v, old + step * (mean - old)));
-    const Eigen::RowVector3d g = ascent(v, edge, [&] { return corners(v); });
-    if (g.norm() > 0)
-      for (double step : {0.1, 0.03, 0.01}) out.push_back(place(v, old + step * edge * g));
-    return out;
-  }
-
-  // The best candidate that keeps the worst of v's hexes and raises their mean (or raises the
-  // worst); false when none does.
-  bool improve(int v) {
-    const Eigen::RowVector3d old = V.row(v);
-    const auto [worst, avg] = local(v);
-    Eigen::RowVector3d best = old;
-    double best_mean = avg, best_worst = worst;
-    for (const Eigen::RowVector3d& c : candidates(v)) {
-      V.row(v) = c;
-      const auto [w, a] = local(v);
-      if (w >= worst && (a > best_mean + 1e-9 || (w > best_worst + 1e-12 && a >= best_mean)))
-        best = c, best_mean = a, best_worst = w;
-    }
-    V.row(v) = best;
-    return best != old;
-  }
-
-  // The local max-min step: up the soft minimum's gradient (and towards the neighbours' mean)
-  // at a few lengths, the one that raises the worst of v's hexes most; false when none does.
-  bool raise(int v) {
-    const Eigen::RowVector3d old = V.row(v);
-    const double worst = local(v).first;
-    const auto [mean, edge] = centre(v);
-    const Eigen::RowVector3d g = ascent(v, edge, [&] { return soft_min(v); });
-    std::vector<Eigen::RowVector3d> moves;
-    if (g.norm() > 0)
-      for (double step : {0.3, 0.1, 0.03, 0.01, 0.003}) moves.push_back(place(v, old + step * edge * g));
-    for (double step : {1.0, 0.5, 0.25}) moves.push_back(place(v, old + step * (mean - old)));
-    Eigen::RowVector3d best = old;
-    double best_worst = worst;
-    for (const Eigen::RowVector3d& c : moves) {
-      V.row(v) = c;
-      const double w = local(v).first;
-      if (w > best_worst + 1e-9) best = c, best_worst = w;
-    }
-    V.row(v) = best;
-    return best != old;
-  }
+  const RowMatrixX8i& H_;
+  const RowMatrixX3d& V_;
 };
 
 }  // namespace
 
 void smooth_hexes(const RowMatrixX8i& H, int fixed, const HexSmoothOptions& options, RowMatrixX3d& V,
                   const HexBoundary* boundary) {
-  const int n = int(V.rows());
   POLYCUBE_REQUIRE(!boundary || (int(boundary->patches.size()) == fixed && boundary->V && boundary->F &&
                                  boundary->face_patch && boundary->face_patch->size() == boundary->F->rows()),
                    "the boundary must give the patches of each of the first `fixed` vertices");
-  std::unique_ptr<BoundaryProjector> projector;
-  if (boundary && options.slide_boundary && fixed > 0) projector = std::make_unique<BoundaryProjector>(*boundary);
-  Smoother s{H, V, std::vector<std::vector<int>>(n), std::vector<std::vector<int>>(n), fixed, projector.get()};
-  for (int h = 0; h < H.rows(); ++h)
-    for (int k = 0; k < 8; ++k) {
-      s.hexes[H(h, k)].push_back(h);
-      for (int i = 0; i < 3; ++i) s.neighbours[H(h, k)].push_back(H(h, kNeighbours[k][i]));
-    }
-  for (auto& nb : s.neighbours) {
-    std::sort(nb.begin(), nb.end());
-    nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
-  }
-  std::vector<int> movable;
-  for (int v = 0; v < n; ++v)
+  std::unique_ptr<detail::SurfaceProjector> projector;
+  if (boundary && options.slide_boundary && fixed > 0)
+    projector = std::make_unique<detail::SurfaceProjector>(*boundary->V, *boundary->F, *boundary->face_patch,
+                                                           boundary->patches);
+  std::vector<std::pair<int, int>> edges;
+  for (int k = 0; k < 8; ++k)
+    for (int i = 0; i < 3; ++i) edges.emplace_back(k, kNeighbours[k][i]);
+  const HexJacobians quality(H, V);
+  detail::VertexSmoother s(V, detail::RowMatrixXi(H), edges, quality, {fixed, projector.get()});
+  std::vector<int> movable, all(H.rows());
+  for (int v = 0; v < V.rows(); ++v)
     if (s.movable(v)) movable.push_back(v);
-  auto sweeps = [&](int iterations) {
-    for (int it = 0; it < iterations; ++it) {
-      int moved = 0;
-      for (int v : movable) moved += s.improve(v);
-      if (moved == 0) break;
-    }
-  };
-  sweeps(options.iterations);
-  // Worst hexes first: their movable vertices in order of their worst hex.
-  std::vector<double> sj(H.rows());
-  std::vector<char> seen(n, 0);
-  for (int round = 0; round < options.worst_rounds; ++round) {
-    tbb::parallel_for(0, int(H.rows()), [&](int h) { sj[h] = hex_scaled_jacobian(V, H.row(h)); });
-    std::vector<int> bad;
-    for (int h = 0; h < H.rows(); ++h)
-      if (sj[h] < options.worst_below) bad.push_back(h);
-    std::sort(bad.begin(), bad.end(), [&](int a, int b) { return sj[a] < sj[b]; });
-    std::vector<int> order;
-    for (int h : bad)
-      for (int k = 0; k < 8; ++k)
-        if (!seen[H(h, k)] && s.movable(H(h, k))) seen[H(h, k)] = 1, order.push_back(H(h, k));
-    int moved = 0;
-    for (int v : order) moved += s.raise(v), seen[v] = 0;
-    if (moved == 0) break;
-  }
+  std::iota(all.begin(), all.end(), 0);
+  s.sweeps(movable, options.iterations);
+  s.raise_worst(all, options.worst_below, options.worst_rounds);
   // The max-min steps trade some mean for the minimum: smooth again around what they lifted.
-  if (options.worst_rounds > 0) sweeps(std::min(options.iterations, 5));
+  if (options.worst_rounds > 0) s.sweeps(movable, std::min(options.iterations, 5));
 }
 
 // ============================================================================================
@@ -539,16 +330,8 @@ HexMeshResult hex_mesh(const Solution& solution, const RowMatrixX3d& V, const Ro
   mesh.surface = grid.surface, mesh.cells = grid.cells, mesh.padding = grid.padding;
   timer.lap("pull_back");
   // The boundary vertices' patches: of their quads, all of a corner's (which stays put).
-  HexBoundary boundary{&param.param.V_mesh, &param.param.F, &param.param.face_patch,
-                       std::vector<std::vector<int>>(mesh.surface)};
-  for (int q = 0; q < layout.Q.rows(); ++q)
-    for (int k = 0; k < 4; ++k) boundary.patches[layout.Q(q, k)].push_back(layout.face_patch[q]);
-  for (auto& p : boundary.patches) {
-    std::sort(p.begin(), p.end());
-    p.erase(std::unique(p.begin(), p.end()), p.end());
-  }
-  for (int k = 0; k < layout.node_vertex.size(); ++k)
-    if (layout.node_vertex[k] >= 0) boundary.patches[layout.node_vertex[k]].assign(3, -1);
+  const HexBoundary boundary{&param.param.V_mesh, &param.param.F, &param.param.face_patch,
+                             detail::vertex_patches(mesh.surface, layout.Q, layout.face_patch, layout.node_vertex)};
   smooth_hexes(mesh.H, mesh.surface, options.smooth, mesh.V, &boundary);
   timer.lap("smooth");
   result.quality = hex_quality(mesh.V, mesh.H, V, F);

@@ -12,8 +12,6 @@
 
 namespace polycube {
 
-using RowMatrixX4i = Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor>;
-
 // A quad mesh on the polycube (local frame) before the pull-back.
 struct QuadLayout {
   RowMatrixX3d V;              // #V by 3 positions on the integer polycube, local units

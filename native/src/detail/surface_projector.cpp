@@ -1,0 +1,92 @@
+#include "detail/surface_projector.h"
+
+#include "detail/require.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <limits>
+
+namespace polycube::detail {
+
+std::vector<std::vector<int>> vertex_patches(int vertices, const RowMatrixX4i& Q, const Eigen::VectorXi& face_patch,
+                                             const Eigen::VectorXi& node_vertex) {
+  std::vector<std::vector<int>> patches(vertices);
+  for (int q = 0; q < Q.rows(); ++q)
+    for (int k = 0; k < 4; ++k) patches[Q(q, k)].push_back(face_patch[q]);
+  for (auto& p : patches) {
+    std::sort(p.begin(), p.end());
+    p.erase(std::unique(p.begin(), p.end()), p.end());
+  }
+  for (int n = 0; n < node_vertex.size(); ++n)
+    if (node_vertex[n] >= 0) patches[node_vertex[n]].assign(3, -1);
+  return patches;
+}
+
+SurfaceProjector::SurfaceProjector(const RowMatrixX3d& V, const RowMatrixX3i& F, const Eigen::VectorXi& face_patch,
+                                   std::vector<std::vector<int>> patches, const std::vector<int>& only)
+    : V_(V), F_(F), patches_(std::move(patches)) {
+  POLYCUBE_REQUIRE(face_patch.size() == F.rows(), "one patch per surface triangle");
+  const int np = face_patch.size() ? face_patch.maxCoeff() + 1 : 0;
+  std::vector<char> indexed(np, only.empty());
+  for (int v : only)
+    for (int p : patches_[v])
+      if (p >= 0 && p < np) indexed[p] = 1;
+  std::vector<std::vector<int>> triangles(np);
+  for (int t = 0; t < F.rows(); ++t)
+    if (indexed[face_patch[t]]) triangles[face_patch[t]].push_back(t);
+  bvh_.resize(np);
+  tbb::parallel_for(0, np, [&](int p) {
+    if (!triangles[p].empty()) bvh_[p] = std::make_unique<TriangleBvh>(V, F, std::move(triangles[p]));
+  });
+  // An arc is the mesh edges whose two triangles lie on different patches: sorted by their
+  // vertex pair, an edge's two sides are neighbours.
+  std::vector<std::array<int, 3>> sides;  // min vertex, max vertex, patch
+  for (int t = 0; t < F.rows(); ++t)
+    if (indexed[face_patch[t]])
+      for (int k = 0; k < 3; ++k) {
+        const auto [a, b] = std::minmax(F(t, k), F(t, (k + 1) % 3));
+        sides.push_back({a, b, face_patch[t]});
+      }
+  std::sort(sides.begin(), sides.end());
+  for (size_t i = 0; i + 1 < sides.size(); ++i) {
+    const auto &s = sides[i], &twin = sides[i + 1];
+    if (s[0] == twin[0] && s[1] == twin[1] && s[2] != twin[2])
+      arcs_[{std::min(s[2], twin[2]), std::max(s[2], twin[2])}].emplace_back(s[0], s[1]);
+  }
+}
+
+bool SurfaceProjector::movable(int v) const {
+  const std::vector<int>& p = patches_[v];
+  if (p.size() == 1) return p[0] >= 0 && p[0] < int(bvh_.size()) && bvh_[p[0]];
+  return p.size() == 2 && arcs_.count({std::min(p[0], p[1]), std::max(p[0], p[1])});
+}
+
+Eigen::RowVector3d SurfaceProjector::project(int v, const Eigen::RowVector3d& x) const {
+  const std::vector<int>& p = patches_[v];
+  if (p.size() == 1) {
+    const ClosestPoint c = bvh_[p[0]]->closest(x.transpose());
+    Eigen::RowVector3d out = Eigen::RowVector3d::Zero();
+    for (int i = 0; i < 3; ++i) out += c.barycentric[i] * V_.row(F_(c.triangle, i));
+    return out;
+  }
+  Eigen::RowVector3d best = x;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (const auto& [i, j] : arcs_.at({std::min(p[0], p[1]), std::max(p[0], p[1])})) {
+    const Eigen::RowVector3d a = V_.row(i), d = V_.row(j) - a;
+    const double t = std::clamp((x - a).dot(d) / std::max(d.squaredNorm(), 1e-300), 0.0, 1.0);
+    const Eigen::RowVector3d c = a + t * d;
+    const double dist = (c - x).squaredNorm();
+    if (dist < best_d) best_d = dist, best = c;
+  }
+  return best;
+}
+
+Eigen::Vector3d SurfaceProjector::normal(int patch, const Eigen::Vector3d& x) const {
+  const int t = bvh_[patch]->closest(x).triangle;
+  const Eigen::Vector3d a = V_.row(F_(t, 0)), b = V_.row(F_(t, 1)), c = V_.row(F_(t, 2));
+  return (b - a).cross(c - a).normalized();
+}
+
+}  // namespace polycube::detail

@@ -1,0 +1,187 @@
+#include "detail/vertex_smoother.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace polycube::detail {
+
+VertexSmoother::VertexSmoother(RowMatrixX3d& V, const RowMatrixXi& E, const std::vector<std::pair<int, int>>& edges,
+                               const ElementQuality& quality, SurfaceVertices surface)
+    : V_(V), E_(E), quality_(quality), surface_(surface), elements_(V.rows()), neighbours_(V.rows()) {
+  for (int e = 0; e < E.rows(); ++e) {
+    for (int k = 0; k < E.cols(); ++k) elements_[E(e, k)].push_back(e);
+    for (const auto& [a, b] : edges) {
+      neighbours_[E(e, a)].push_back(E(e, b));
+      neighbours_[E(e, b)].push_back(E(e, a));
+    }
+  }
+  for (auto& nb : neighbours_) {
+    std::sort(nb.begin(), nb.end());
+    nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+  }
+}
+
+bool VertexSmoother::movable(int v) const {
+  if (elements_[v].empty()) return false;
+  return v >= surface_.vertices || (surface_.projector && surface_.projector->movable(v));
+}
+
+Eigen::RowVector3d VertexSmoother::place(int v, const Eigen::RowVector3d& x) const {
+  return v < surface_.vertices ? surface_.projector->project(v, x) : x;
+}
+
+std::pair<double, double> VertexSmoother::local(int v) const {  // worst and mean of v's elements
+  double worst = 1, sum = 0;
+  for (int e : elements_[v]) {
+    const double q = quality_.element(e);
+    worst = std::min(worst, q), sum += q;
+  }
+  return {worst, sum / double(elements_[v].size())};
+}
+
+double VertexSmoother::corner_sum(int v) const {
+  thread_local std::vector<double> q;
+  double sum = 0;
+  for (int e : elements_[v]) {
+    q.clear();
+    quality_.corners(e, q);
+    double element = 0;
+    for (double x : q) element += x;
+    sum += element;
+  }
+  return sum;
+}
+
+// A smooth minimum of the corners of v's elements (log-sum-exp, sharpness 40): its gradient
+// lifts the worst corners together rather than one at a time.
+double VertexSmoother::soft_min(int v) const {
+  thread_local std::vector<double> q;
+  q.clear();
+  for (int e : elements_[v]) quality_.corners(e, q);
+  const double m = std::min(1.0, *std::min_element(q.begin(), q.end()));
+  constexpr double t = 40;
+  double sum = 0;
+  for (double x : q) sum += std::exp(-t * (x - m));
+  return m - std::log(sum) / t;
+}
+
+// The neighbours' mean (on the surface: its neighbours on the surface) and the mean edge length.
+std::pair<Eigen::RowVector3d, double> VertexSmoother::centre(int v) const {
+  const Eigen::RowVector3d old = V_.row(v);
+  Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
+  double edge = 0;
+  int n = 0;
+  for (int u : neighbours_[v]) {
+    edge += (V_.row(u) - old).norm();
+    if (v >= surface_.vertices || u < surface_.vertices) mean += V_.row(u), ++n;
+  }
+  edge /= double(neighbours_[v].size());
+  return {n ? Eigen::RowVector3d(mean / double(n)) : old, edge};
+}
+
+// The gradient of f at v by central differences, as a unit direction v can move in (on the
+// surface: the projected move, tangent to the surface or arc); zero when there is none.
+template <class Objective>
+Eigen::RowVector3d VertexSmoother::ascent(int v, double edge, Objective f) {
+  const Eigen::RowVector3d old = V_.row(v);
+  Eigen::RowVector3d g;
+  const double delta = 1e-4 * edge;
+  for (int a = 0; a < 3; ++a) {
+    V_(v, a) = old[a] + delta;
+    const double up = f();
+    V_(v, a) = old[a] - delta;
+    g[a] = (up - f()) / (2 * delta);
+    V_(v, a) = old[a];
+  }
+  if (!(g.norm() > 0)) return Eigen::RowVector3d::Zero();
+  g.normalize();
+  if (v >= surface_.vertices) return g;
+  const Eigen::RowVector3d d = place(v, old + 0.01 * edge * g) - old;
+  return d.norm() > 1e-6 * edge ? Eigen::RowVector3d(d.normalized()) : Eigen::RowVector3d::Zero();
+}
+
+// Candidate smoothing moves: towards the neighbours' mean, and up the corner sum's gradient,
+// each at a few step lengths.
+std::vector<Eigen::RowVector3d> VertexSmoother::candidates(int v) {
+  const Eigen::RowVector3d old = V_.row(v);
+  const auto [mean, edge] = centre(v);
+  std::vector<Eigen::RowVector3d> out;
+  for (double step : {1.0, 0.5, 0.25}) out.push_back(place(v, old + step * (mean - old)));
+  const Eigen::RowVector3d g = ascent(v, edge, [&] { return corner_sum(v); });
+  if (g.norm() > 0)
+    for (double step : {0.1, 0.03, 0.01}) out.push_back(place(v, old + step * edge * g));
+  return out;
+}
+
+// The best candidate that keeps the worst of v's elements and raises their mean (or raises the
+// worst); false when none does.
+bool VertexSmoother::improve(int v) {
+  const Eigen::RowVector3d old = V_.row(v);
+  const auto [worst, avg] = local(v);
+  Eigen::RowVector3d best = old;
+  double best_mean = avg, best_worst = worst;
+  for (const Eigen::RowVector3d& c : candidates(v)) {
+    V_.row(v) = c;
+    const auto [w, a] = local(v);
+    if (w >= worst && (a > best_mean + 1e-9 || (w > best_worst + 1e-12 && a >= best_mean)))
+      best = c, best_mean = a, best_worst = w;
+  }
+  V_.row(v) = best;
+  return best != old;
+}
+
+// The local max-min step: up the soft minimum's gradient (and towards the neighbours' mean) at
+// a few lengths, the one that raises the worst of v's elements most; false when none does.
+bool VertexSmoother::raise(int v) {
+  const Eigen::RowVector3d old = V_.row(v);
+  const double worst = local(v).first;
+  const auto [mean, edge] = centre(v);
+  const Eigen::RowVector3d g = ascent(v, edge, [&] { return soft_min(v); });
+  std::vector<Eigen::RowVector3d> moves;
+  if (g.norm() > 0)
+    for (double step : {0.3, 0.1, 0.03, 0.01, 0.003}) moves.push_back(place(v, old + step * edge * g));
+  for (double step : {1.0, 0.5, 0.25}) moves.push_back(place(v, old + step * (mean - old)));
+  Eigen::RowVector3d best = old;
+  double best_worst = worst;
+  for (const Eigen::RowVector3d& c : moves) {
+    V_.row(v) = c;
+    const double w = local(v).first;
+    if (w > best_worst + 1e-9) best = c, best_worst = w;
+  }
+  V_.row(v) = best;
+  return best != old;
+}
+
+void VertexSmoother::sweeps(const std::vector<int>& vertices, int iterations) {
+  for (int it = 0; it < iterations; ++it) {
+    int moved = 0;
+    for (int v : vertices)
+      if (movable(v)) moved += improve(v);
+    if (moved == 0) break;
+  }
+}
+
+void VertexSmoother::raise_worst(const std::vector<int>& elements, double below, int rounds) {
+  std::vector<double> q(elements.size());
+  std::vector<char> seen(V_.rows(), 0);
+  for (int round = 0; round < rounds; ++round) {
+    tbb::parallel_for(0, int(elements.size()), [&](int i) { q[i] = quality_.element(elements[i]); });
+    std::vector<int> bad;  // positions in `elements`
+    for (int i = 0; i < int(elements.size()); ++i)
+      if (q[i] < below) bad.push_back(i);
+    std::sort(bad.begin(), bad.end(), [&](int a, int b) { return q[a] < q[b]; });
+    std::vector<int> order;
+    for (int i : bad)
+      for (int k = 0; k < E_.cols(); ++k) {
+        const int v = E_(elements[i], k);
+        if (!seen[v] && movable(v)) seen[v] = 1, order.push_back(v);
+      }
+    int moved = 0;
+    for (int v : order) moved += raise(v), seen[v] = 0;
+    if (moved == 0) break;
+  }
+}
+
+}  // namespace polycube::detail

@@ -1,0 +1,71 @@
+// Vertex moves that never lower the worst element around the moved vertex, for hex and quad
+// meshes: smoothing sweeps (towards the neighbours' mean, or up the sum of the corner
+// qualities) kept only where the local minimum stays and the local mean rises, and local
+// max-min steps (up a soft minimum of the corners) kept only where the local minimum rises.
+// Vertices on the surface slide on it through a SurfaceProjector.
+#pragma once
+
+#include "detail/surface_projector.h"
+
+#include <utility>
+#include <vector>
+
+namespace polycube::detail {
+
+using RowMatrixXi = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// The quality of the elements being smoothed, read from the positions the smoother moves, in
+// [-1, 1] (a scaled Jacobian): per element, and per corner (the element's is their minimum).
+// Called concurrently.
+class ElementQuality {
+ public:
+  virtual ~ElementQuality() = default;
+  virtual double element(int e) const = 0;
+  virtual void corners(int e, std::vector<double>& out) const = 0;  // appends e's corners
+};
+
+// Rows [0, vertices) of V lie on the surface. With a projector the movable ones among them
+// slide on it; without, they stay.
+struct SurfaceVertices {
+  int vertices = 0;
+  const SurfaceProjector* projector = nullptr;
+};
+
+class VertexSmoother {
+ public:
+  // V #V by 3, moved in place (`quality` reads it); E #E by k the vertices of each element;
+  // edges the element's edges as pairs of its corners (columns of E).
+  VertexSmoother(RowMatrixX3d& V, const RowMatrixXi& E, const std::vector<std::pair<int, int>>& edges,
+                 const ElementQuality& quality, SurfaceVertices surface);
+
+  // In an element; off the surface, or on it and movable by the projector.
+  bool movable(int v) const;
+
+  // Gauss-Seidel sweeps of the smoothing move over `vertices` (movable ones), until one moves
+  // none or after `iterations`.
+  void sweeps(const std::vector<int>& vertices, int iterations);
+
+  // Rounds of the max-min step on the movable vertices of those of `elements` below `below`,
+  // worst elements first, until a round moves none or after `rounds`.
+  void raise_worst(const std::vector<int>& elements, double below, int rounds);
+
+ private:
+  Eigen::RowVector3d place(int v, const Eigen::RowVector3d& x) const;
+  std::pair<double, double> local(int v) const;
+  double corner_sum(int v) const;
+  double soft_min(int v) const;
+  std::pair<Eigen::RowVector3d, double> centre(int v) const;
+  template <class Objective>
+  Eigen::RowVector3d ascent(int v, double edge, Objective f);
+  std::vector<Eigen::RowVector3d> candidates(int v);
+  bool improve(int v);
+  bool raise(int v);
+
+  RowMatrixX3d& V_;
+  RowMatrixXi E_;
+  const ElementQuality& quality_;
+  SurfaceVertices surface_;
+  std::vector<std::vector<int>> elements_, neighbours_;  // per vertex
+};
+
+}  // namespace polycube::detail
