@@ -247,7 +247,7 @@ void smooth_hexes(const RowMatrixX8i& H, int fixed, const HexSmoothOptions& opti
   std::vector<std::pair<int, int>> edges;
   for (int k = 0; k < 8; ++k)
     for (int i = 0; i < 3; ++i) edges.emplace_back(k, kNeighbours[k][i]);
-  const HexJacobians quality(H, V);
+  HexJacobians quality(H, V);
   detail::VertexSmoother s(V, detail::RowMatrixXi(H), edges, quality, {fixed, projector.get()});
   std::vector<int> movable, all(H.rows());
   for (int v = 0; v < V.rows(); ++v)

@@ -3,6 +3,7 @@
 #include "detail/require.h"
 #include "detail/stage_timer.h"
 #include "detail/triangle_bvh.h"
+#include "detail/vertex_smoother.h"
 
 #include <opensubdiv/far/primvarRefiner.h>
 #include <opensubdiv/far/topologyDescriptor.h>
@@ -11,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <numeric>
 #include <unordered_map>
 
 namespace polycube {
@@ -249,19 +251,32 @@ RowMatrixX3d pull_back(const QuadLayout& layout, const Parameterization& param) 
 
 namespace {
 
+// The unit normal of a quad through its diagonals (Verdict's centre normal); zero when they are
+// parallel.
+Eigen::Vector3d centre_normal(const Eigen::Vector3d x[4]) {
+  return ((x[1] - x[0]) - (x[3] - x[2])).cross((x[2] - x[1]) - (x[0] - x[3])).normalized();
+}
+
+// The scaled Jacobian of corner k of the quad x against the unit normal n: the cross product of
+// the edges into and out of the corner over their lengths, dotted with n; -1 for a zero-length
+// edge.
+double corner_jacobian(const Eigen::Vector3d x[4], int k, const Eigen::Vector3d& n) {
+  const Eigen::Vector3d in = x[k] - x[(k + 3) % 4], out = x[(k + 1) % 4] - x[k];
+  const double length = in.norm() * out.norm();
+  return length > std::numeric_limits<double>::min() ? n.dot(in.cross(out)) / length : -1;
+}
+
 double scaled_jacobian(const Eigen::Vector3d x[4]) {
-  Eigen::Vector3d e[4];
-  for (int k = 0; k < 4; ++k) e[k] = x[(k + 1) % 4] - x[k];
   for (int k = 0; k < 4; ++k)
-    if (e[k].norm() <= std::numeric_limits<double>::min()) return 0;
-  const Eigen::Vector3d centre = (e[0] - e[2]).cross(e[1] - e[3]).normalized();
+    if ((x[(k + 1) % 4] - x[k]).norm() <= std::numeric_limits<double>::min()) return 0;
+  const Eigen::Vector3d centre = centre_normal(x);
   double worst = 1;
-  for (int k = 0; k < 4; ++k) {
-    const Eigen::Vector3d& in = e[(k + 3) % 4];
-    const double j = centre.dot(in.cross(e[k])) / (in.norm() * e[k].norm());
-    worst = std::min(worst, j);
-  }
+  for (int k = 0; k < 4; ++k) worst = std::min(worst, corner_jacobian(x, k, centre));
   return std::max(-1.0, worst);
+}
+
+void corners_of(const RowMatrixX3d& V, const RowMatrixX4i& Q, int q, Eigen::Vector3d x[4]) {
+  for (int k = 0; k < 4; ++k) x[k] = V.row(Q(q, k)).transpose();
 }
 
 // Corners, edge midpoints and the centre of every polygon (rows of P, `sides` ids each).
@@ -310,7 +325,7 @@ QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const Row
   out.min_scaled_jacobian = Q.rows() ? 1 : 0;
   for (int q = 0; q < Q.rows(); ++q) {
     Eigen::Vector3d x[4];
-    for (int k = 0; k < 4; ++k) x[k] = V.row(Q(q, k)).transpose();
+    corners_of(V, Q, q, x);
     const double j = scaled_jacobian(x);
     sum += j;
     out.inverted += j <= 0;
@@ -330,6 +345,166 @@ QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const Row
 }
 
 // ============================================================================================
+// Untangling
+// ============================================================================================
+
+namespace {
+
+// The quads' scaled Jacobians as the pass measures them. Verdict's centre normal turns over with
+// a quad folded over the input, so a quad facing away from the input (its centre normal against
+// the mean of the input's normals at its corners, on its patch) counts each corner as minus the
+// size of Verdict's: turned over is inverted. The input's normal at each corner in place of the
+// centre normal would score a quad bent over a crease inside its patch as folded, and hold the
+// vertices around it.
+class SurfaceJacobians : public detail::ElementQuality {
+ public:
+  // Q #E by 4 the measured quads, patch #E their faces.
+  SurfaceJacobians(const RowMatrixX3d& V, const RowMatrixX4i& Q, const std::vector<int>& patch,
+                   const detail::SurfaceProjector& surface)
+      : V_(V), Q_(Q), patch_(patch), surface_(surface), normal_(4 * Q.rows()), at_(4 * Q.rows()) {
+    std::vector<double> gap(Q.rows(), 0);
+    tbb::parallel_for(0, int(Q.rows()), [&](int q) {
+      for (int k = 0; k < 4; ++k) look_up(q, k), gap[q] = std::max(gap[q], this->gap(q, k));
+    });
+    // Plus rounding, for the quads on a plane.
+    Eigen::AlignedBox3d box;
+    for (const Eigen::Vector3d& x : at_) box.extend(x);
+    bound_ = *std::max_element(gap.begin(), gap.end()) + 1e-9 * box.diagonal().norm();
+  }
+
+  double element(int q) const override {
+    thread_local std::vector<double> c;
+    c.clear();
+    corners(q, c);
+    return *std::min_element(c.begin(), c.end());
+  }
+
+  void corners(int q, std::vector<double>& out) const override {
+    Eigen::Vector3d x[4], surface = Eigen::Vector3d::Zero();
+    corners_of(V_, Q_, q, x);
+    for (int k = 0; k < 4; ++k)  // the normals where the vertices stay, fresh at a trial position
+      surface += x[k] == at_[4 * q + k] ? normal_[4 * q + k] : trial_normal(patch_[q], x[k]);
+    const Eigen::Vector3d centre = centre_normal(x);
+    const bool facing = centre.dot(surface) >= 0;
+    for (int k = 0; k < 4; ++k) {
+      const double j = corner_jacobian(x, k, centre);
+      out.push_back(facing ? j : -std::abs(j));
+    }
+  }
+
+  // No sample of v's quads (edge midpoints, centres) farther from the input than the farthest
+  // was before the pass: sliding vertices would otherwise cut across creases.
+  bool fits(int v, const std::vector<int>& quads) const override {
+    for (int q : quads)
+      for (int k = 0; k < 4; ++k)
+        if (Q_(q, k) == v && gap(q, k) > bound_) return false;
+    return true;
+  }
+
+  void moved(int v, const std::vector<int>& quads) override {
+    for (int q : quads)
+      for (int k = 0; k < 4; ++k)
+        if (Q_(q, k) == v) look_up(q, k);
+  }
+
+ private:
+  // The input's normal at a trial position of one vertex: its quads ask for it in turn, so the
+  // last answer is kept.
+  Eigen::Vector3d trial_normal(int patch, const Eigen::Vector3d& x) const {
+    thread_local const SurfaceJacobians* owner = nullptr;
+    thread_local int last_patch = -1;
+    thread_local Eigen::Vector3d last_x, last_normal;
+    if (owner != this || patch != last_patch || x != last_x)
+      owner = this, last_patch = patch, last_x = x, last_normal = surface_.normal(patch, x);
+    return last_normal;
+  }
+
+  // The farthest from the input of the midpoints of the two edges at corner k of quad q and of
+  // its centre.
+  double gap(int q, int k) const {
+    Eigen::Vector3d x[4];
+    corners_of(V_, Q_, q, x);
+    const int patch = patch_[q];
+    return std::max({surface_.distance(patch, (x[0] + x[1] + x[2] + x[3]) / 4),
+                     surface_.distance(patch, (x[(k + 3) % 4] + x[k]) / 2),
+                     surface_.distance(patch, (x[k] + x[(k + 1) % 4]) / 2)});
+  }
+
+  void look_up(int q, int k) {
+    at_[4 * q + k] = V_.row(Q_(q, k)).transpose();
+    normal_[4 * q + k] = surface_.normal(patch_[q], at_[4 * q + k]);
+  }
+
+  const RowMatrixX3d& V_;
+  const RowMatrixX4i& Q_;
+  const std::vector<int>& patch_;
+  const detail::SurfaceProjector& surface_;
+  std::vector<Eigen::Vector3d> normal_, at_;  // per corner of each quad: the input's normal, and where
+  double bound_ = 0;                           // the farthest sample before the pass
+};
+
+// A set of quads that grows by rings: the quads sharing a vertex with one of it.
+struct QuadRegion {
+  const RowMatrixX4i& Q;
+  std::vector<int> quads;
+  std::vector<char> in, touched;  // per quad, per vertex
+
+  QuadRegion(const RowMatrixX4i& Q, int vertices) : Q(Q), in(Q.rows(), 0), touched(vertices, 0) {}
+  void add(int q) {
+    if (!in[q]) in[q] = 1, quads.push_back(q);
+  }
+  void add_ring() {
+    for (int q : quads)
+      for (int k = 0; k < 4; ++k) touched[Q(q, k)] = 1;
+    for (int q = 0; q < Q.rows(); ++q)
+      if (touched[Q(q, 0)] || touched[Q(q, 1)] || touched[Q(q, 2)] || touched[Q(q, 3)]) add(q);
+  }
+};
+
+// The distinct vertices of quads [0, count) of Q.
+std::vector<int> vertices_of(const RowMatrixX4i& Q, Eigen::Index count) {
+  std::vector<int> out(Q.data(), Q.data() + 4 * count);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+}  // namespace
+
+void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options) {
+  // Seeds by Verdict's measure, which needs no surface. The region around them moves; the ring
+  // beyond is measured too (it holds the other corners of the region's vertices).
+  QuadRegion region(mesh.Q, int(mesh.V.rows()));
+  for (int q = 0; q < mesh.Q.rows(); ++q) {
+    Eigen::Vector3d x[4];
+    corners_of(mesh.V, mesh.Q, q, x);
+    if (scaled_jacobian(x) < options.below) region.add(q);
+  }
+  if (region.quads.empty()) return;
+  for (int ring = 0; ring < options.rings; ++ring) region.add_ring();
+  const int moving = int(region.quads.size());
+  region.add_ring();
+
+  RowMatrixX4i Q(region.quads.size(), 4);  // the measured quads, the moving ones first
+  std::vector<int> patch(region.quads.size());
+  for (size_t e = 0; e < region.quads.size(); ++e) {
+    Q.row(e) = mesh.Q.row(region.quads[e]);
+    patch[e] = mesh.face_patch[region.quads[e]];
+  }
+  const detail::SurfaceProjector surface(
+      param.V_mesh, param.F, param.face_patch,
+      detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex),
+      vertices_of(Q, Q.rows()));
+  SurfaceJacobians quality(mesh.V, Q, patch, surface);
+  detail::VertexSmoother s(mesh.V, detail::RowMatrixXi(Q), {{0, 1}, {1, 2}, {2, 3}, {3, 0}}, quality,
+                           {int(mesh.V.rows()), &surface});
+  std::vector<int> own(moving);
+  std::iota(own.begin(), own.end(), 0);
+  s.raise_worst(own, options.below, options.rounds);
+  s.sweeps(vertices_of(Q, moving), options.sweeps);
+}
+
+// ============================================================================================
 // Pipeline
 // ============================================================================================
 
@@ -337,8 +512,11 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
                          const EmbeddingOptions& constraints, const QuadMeshOptions& options) {
   QuadMeshResult result;
   detail::StageTimer timer(result.time_ms);
-  if (options.refine.level < 0 || options.refine.level > 8 || options.faces < 0) {
-    result.report.add({ErrorCode::InvalidArgument, "level must be in 0..8 and faces >= 0", {}, {}, {}, {}, {}});
+  const QuadUntangleOptions& u = options.untangle;
+  if (options.refine.level < 0 || options.refine.level > 8 || options.faces < 0 || u.rings < 0 || u.rounds < 0 ||
+      u.sweeps < 0) {
+    result.report.add({ErrorCode::InvalidArgument, "level must be in 0..8, faces and the untangling's rings, "
+                       "rounds and sweeps >= 0", {}, {}, {}, {}, {}});
     return result;
   }
   IntegerPolycubeOptions grid = options.grid;
@@ -369,6 +547,8 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
   mesh.V_polycube = fine.V;
   mesh.coarse_faces = int(coarse.Q.rows());
   timer.lap("pull_back");
+  if (options.untangle.enabled) untangle_quads(mesh, param.param, options.untangle);
+  timer.lap("untangle");
   result.quality = quad_quality(mesh.V, mesh.Q, V, F);
   timer.lap("quality");
   return result;

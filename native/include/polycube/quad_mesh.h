@@ -67,20 +67,43 @@ struct QuadQuality {
 QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d& V_ref,
                          const RowMatrixX3i& F_ref);
 
-struct QuadMeshOptions {
-  IntegerPolycubeOptions grid;    // cell size h, or a cell count (see quad_mesh's faces)
-  int faces = 0;                  // > 0: target quad count after refinement (overrides grid)
-  RefineOptions refine;
-  ParameterizationOptions param;  // of the polycube mesh on the integer polycube
-};
-
 struct QuadMesh {
   RowMatrixX3d V;               // #V by 3 on the input mesh, world units
   RowMatrixX4i Q;               // #Q by 4, counter-clockwise seen from outside
   Eigen::VectorXi face_patch;   // #Q
   Eigen::VectorXi node_vertex;  // #N vertex at each polycube corner
-  RowMatrixX3d V_polycube;      // #V by 3 the same vertices on the integer polycube, local frame
+  RowMatrixX3d V_polycube;      // #V by 3 the grid points they come from, on the integer polycube
+                                // (local frame): where the pull-back found them
   int coarse_faces = 0;         // quads before refinement (= cube.cells)
+};
+
+// Where the surface map is very anisotropic (at a few polycube corners of proposed layouts) the
+// pulled-back quads fold. This pass moves vertices to raise the worst quad's scaled Jacobian,
+// locally: only around the quads below `below`, worst first (the max-min step of hex smoothing,
+// which never lowers the minimum), then a few smoothing sweeps there. Vertices slide on the
+// input: inside a face on its patch, on a polycube edge along the arc; corners stay. The scaled
+// Jacobian is Verdict's, made negative for a quad turned over (its centre normal against the
+// input's normals at its corners), and no move takes a quad's edge midpoints or centre farther
+// from the input than the farthest of them was.
+struct QuadUntangleOptions {
+  bool enabled = true;  // off: the vertices stay where the pull-back put them
+  double below = 0.3;   // quads under this scaled Jacobian are raised
+  int rings = 2;        // rings of quads around them that may move as well
+  int rounds = 30;      // worst-first max-min rounds, until one moves nothing
+  int sweeps = 5;       // smoothing sweeps over the moving vertices after them
+};
+
+// Moves the vertices of `mesh` (pulled back through `param`, whose V_mesh, F and face_patch are
+// the surface they slide on) as QuadUntangleOptions says; Q, face_patch, node_vertex and
+// V_polycube stay.
+void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options = {});
+
+struct QuadMeshOptions {
+  IntegerPolycubeOptions grid;    // cell size h, or a cell count (see quad_mesh's faces)
+  int faces = 0;                  // > 0: target quad count after refinement (overrides grid)
+  RefineOptions refine;
+  ParameterizationOptions param;  // of the polycube mesh on the integer polycube
+  QuadUntangleOptions untangle;   // on by default
 };
 
 struct QuadMeshResult {
@@ -88,11 +111,12 @@ struct QuadMeshResult {
   QuadMesh mesh;
   QuadQuality quality;
   Report report;  // the integer polycube's or the parameterization's errors
-  std::map<std::string, double> time_ms;  // integer, param, layout, refine, pull_back, quality
+  std::map<std::string, double> time_ms;  // integer, param, layout, refine, pull_back, untangle, quality
 };
 
 // The whole Sec. 6.2 pipeline after solve(): integer polycube, polycube mesh on it (the mesh
-// parameterized again, onto the integer polycube), layout, refinement, pull-back, quality.
+// parameterized again, onto the integer polycube), layout, refinement, pull-back, untangling,
+// quality.
 // solution  a successful, valid solve() of V, F;  constraints  the EmbeddingOptions given to it
 QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const RowMatrixX3i& F,
                          const EmbeddingOptions& constraints = {}, const QuadMeshOptions& options = {});

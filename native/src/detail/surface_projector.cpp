@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 
 namespace polycube::detail {
@@ -41,13 +42,21 @@ SurfaceProjector::SurfaceProjector(const RowMatrixX3d& V, const RowMatrixX3i& F,
     if (!triangles[p].empty()) bvh_[p] = std::make_unique<TriangleBvh>(V, F, std::move(triangles[p]));
   });
   // An arc is the mesh edges whose two triangles lie on different patches: sorted by their
-  // vertex pair, an edge's two sides are neighbours.
+  // vertex pair, an edge's two sides are neighbours. Only edges between two vertices on two
+  // patches can be such.
+  std::vector<int> seen(V.rows(), -1);  // a patch of the vertex's triangles; -2: two of them
+  for (int t = 0; t < F.rows(); ++t)
+    if (indexed[face_patch[t]])
+      for (int k = 0; k < 3; ++k) {
+        int& p = seen[F(t, k)];
+        p = p == -1 || p == face_patch[t] ? face_patch[t] : -2;
+      }
   std::vector<std::array<int, 3>> sides;  // min vertex, max vertex, patch
   for (int t = 0; t < F.rows(); ++t)
     if (indexed[face_patch[t]])
       for (int k = 0; k < 3; ++k) {
         const auto [a, b] = std::minmax(F(t, k), F(t, (k + 1) % 3));
-        sides.push_back({a, b, face_patch[t]});
+        if (seen[a] == -2 && seen[b] == -2) sides.push_back({a, b, face_patch[t]});
       }
   std::sort(sides.begin(), sides.end());
   for (size_t i = 0; i + 1 < sides.size(); ++i) {
@@ -87,6 +96,10 @@ Eigen::Vector3d SurfaceProjector::normal(int patch, const Eigen::Vector3d& x) co
   const int t = bvh_[patch]->closest(x).triangle;
   const Eigen::Vector3d a = V_.row(F_(t, 0)), b = V_.row(F_(t, 1)), c = V_.row(F_(t, 2));
   return (b - a).cross(c - a).normalized();
+}
+
+double SurfaceProjector::distance(int patch, const Eigen::Vector3d& x) const {
+  return std::sqrt(bvh_[patch]->closest(x).squared_distance);
 }
 
 }  // namespace polycube::detail

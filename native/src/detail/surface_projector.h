@@ -37,6 +37,8 @@ class SurfaceProjector {
   // The unit normal of the triangle of `patch` closest to x (outward when F is); the patch must
   // be one of an indexed vertex.
   Eigen::Vector3d normal(int patch, const Eigen::Vector3d& x) const;
+  // The distance from x to the triangles of `patch` (indexed as for normal).
+  double distance(int patch, const Eigen::Vector3d& x) const;
 
  private:
   const RowMatrixX3d& V_;

@@ -8,7 +8,7 @@
 namespace polycube::detail {
 
 VertexSmoother::VertexSmoother(RowMatrixX3d& V, const RowMatrixXi& E, const std::vector<std::pair<int, int>>& edges,
-                               const ElementQuality& quality, SurfaceVertices surface)
+                               ElementQuality& quality, SurfaceVertices surface)
     : V_(V), E_(E), quality_(quality), surface_(surface), elements_(V.rows()), neighbours_(V.rows()) {
   for (int e = 0; e < E.rows(); ++e) {
     for (int k = 0; k < E.cols(); ++k) elements_[E(e, k)].push_back(e);
@@ -115,43 +115,58 @@ std::vector<Eigen::RowVector3d> VertexSmoother::candidates(int v) {
   return out;
 }
 
-// The best candidate that keeps the worst of v's elements and raises their mean (or raises the
+// Moves v to the candidate that `better` picks, scanning in order from v's (worst, mean) and
+// replacing the pick by each later one it prefers. A pick v's elements do not fit is refused and
+// the scan runs again without it: the fit is tested only on picks. False when v stays.
+template <class Better>
+bool VertexSmoother::settle(int v, const std::vector<Eigen::RowVector3d>& moves, Better better) {
+  const Eigen::RowVector3d old = V_.row(v);
+  const std::pair<double, double> now = local(v);
+  std::vector<std::pair<double, double>> score;  // worst and mean of v's elements per move
+  for (const Eigen::RowVector3d& c : moves) {
+    V_.row(v) = c;
+    score.push_back(local(v));
+  }
+  std::vector<char> refused(moves.size(), 0);
+  for (;;) {
+    int pick = -1;
+    std::pair<double, double> best = now;
+    for (size_t i = 0; i < moves.size(); ++i)
+      if (!refused[i] && better(score[i], best, now)) pick = int(i), best = score[i];
+    if (pick < 0) return keep(v, old, old);
+    V_.row(v) = moves[pick];
+    if (quality_.fits(v, elements_[v])) return keep(v, old, moves[pick]);
+    refused[pick] = 1;
+  }
+}
+
+// The candidate that keeps the worst of v's elements and raises their mean most (or raises the
 // worst); false when none does.
 bool VertexSmoother::improve(int v) {
-  const Eigen::RowVector3d old = V_.row(v);
-  const auto [worst, avg] = local(v);
-  Eigen::RowVector3d best = old;
-  double best_mean = avg, best_worst = worst;
-  for (const Eigen::RowVector3d& c : candidates(v)) {
-    V_.row(v) = c;
-    const auto [w, a] = local(v);
-    if (w >= worst && (a > best_mean + 1e-9 || (w > best_worst + 1e-12 && a >= best_mean)))
-      best = c, best_mean = a, best_worst = w;
-  }
-  V_.row(v) = best;
-  return best != old;
+  return settle(v, candidates(v), [](auto s, auto best, auto now) {
+    const auto [w, a] = s;
+    return w >= now.first && (a > best.second + 1e-9 || (w > best.first + 1e-12 && a >= best.second));
+  });
 }
 
 // The local max-min step: up the soft minimum's gradient (and towards the neighbours' mean) at
 // a few lengths, the one that raises the worst of v's elements most; false when none does.
 bool VertexSmoother::raise(int v) {
   const Eigen::RowVector3d old = V_.row(v);
-  const double worst = local(v).first;
   const auto [mean, edge] = centre(v);
   const Eigen::RowVector3d g = ascent(v, edge, [&] { return soft_min(v); });
   std::vector<Eigen::RowVector3d> moves;
   if (g.norm() > 0)
     for (double step : {0.3, 0.1, 0.03, 0.01, 0.003}) moves.push_back(place(v, old + step * edge * g));
   for (double step : {1.0, 0.5, 0.25}) moves.push_back(place(v, old + step * (mean - old)));
-  Eigen::RowVector3d best = old;
-  double best_worst = worst;
-  for (const Eigen::RowVector3d& c : moves) {
-    V_.row(v) = c;
-    const double w = local(v).first;
-    if (w > best_worst + 1e-9) best = c, best_worst = w;
-  }
+  return settle(v, moves, [](auto s, auto best, auto) { return s.first > best.first + 1e-9; });
+}
+
+bool VertexSmoother::keep(int v, const Eigen::RowVector3d& old, const Eigen::RowVector3d& best) {
   V_.row(v) = best;
-  return best != old;
+  if (best == old) return false;
+  quality_.moved(v, elements_[v]);
+  return true;
 }
 
 void VertexSmoother::sweeps(const std::vector<int>& vertices, int iterations) {

@@ -1,8 +1,9 @@
 // Vertex moves that never lower the worst element around the moved vertex, for hex and quad
 // meshes: smoothing sweeps (towards the neighbours' mean, or up the sum of the corner
 // qualities) kept only where the local minimum stays and the local mean rises, and local
-// max-min steps (up a soft minimum of the corners) kept only where the local minimum rises.
-// Vertices on the surface slide on it through a SurfaceProjector.
+// max-min steps (up a soft minimum of the corners) kept only where the local minimum rises;
+// both only where the elements still fit (ElementQuality::fits). Vertices on the surface
+// slide on it through a SurfaceProjector.
 #pragma once
 
 #include "detail/surface_projector.h"
@@ -22,6 +23,11 @@ class ElementQuality {
   virtual ~ElementQuality() = default;
   virtual double element(int e) const = 0;
   virtual void corners(int e, std::vector<double>& out) const = 0;  // appends e's corners
+  // Whether v's `elements` may be where a trial move of v put them (closer to a surface than a
+  // bound, say); a move they do not fit is refused whatever its quality.
+  virtual bool fits(int /*v*/, const std::vector<int>& /*elements*/) const { return true; }
+  // Vertex v has moved to stay, in `elements`: for what a quality keeps per vertex.
+  virtual void moved(int /*v*/, const std::vector<int>& /*elements*/) {}
 };
 
 // Rows [0, vertices) of V lie on the surface. With a projector the movable ones among them
@@ -36,7 +42,7 @@ class VertexSmoother {
   // V #V by 3, moved in place (`quality` reads it); E #E by k the vertices of each element;
   // edges the element's edges as pairs of its corners (columns of E).
   VertexSmoother(RowMatrixX3d& V, const RowMatrixXi& E, const std::vector<std::pair<int, int>>& edges,
-                 const ElementQuality& quality, SurfaceVertices surface);
+                 ElementQuality& quality, SurfaceVertices surface);
 
   // In an element; off the surface, or on it and movable by the projector.
   bool movable(int v) const;
@@ -58,12 +64,15 @@ class VertexSmoother {
   template <class Objective>
   Eigen::RowVector3d ascent(int v, double edge, Objective f);
   std::vector<Eigen::RowVector3d> candidates(int v);
+  template <class Better>
+  bool settle(int v, const std::vector<Eigen::RowVector3d>& moves, Better better);
   bool improve(int v);
   bool raise(int v);
+  bool keep(int v, const Eigen::RowVector3d& old, const Eigen::RowVector3d& best);  // moves v to best
 
   RowMatrixX3d& V_;
   RowMatrixXi E_;
-  const ElementQuality& quality_;
+  ElementQuality& quality_;
   SurfaceVertices surface_;
   std::vector<std::vector<int>> elements_, neighbours_;  // per vertex
 };
