@@ -10,7 +10,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <limits>
 #include <map>
+#include <memory>
+#include <set>
 
 namespace polycube {
 namespace {
@@ -123,6 +127,89 @@ TEST(QuadMesh, FaceCountTarget) {
   EXPECT_NEAR(r.mesh.Q.rows() / 8000.0, 1.0, 0.1);
 }
 
+// Distance from x to the polyline P (vertex ids into V).
+double to_polyline(const RowMatrixX3d& V, const std::vector<int>& P, const Eigen::RowVector3d& x) {
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i + 1 < P.size(); ++i) {
+    const Eigen::RowVector3d a = V.row(P[i]), d = V.row(P[i + 1]) - a;
+    const double t = std::clamp((x - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (a + t * d - x).norm());
+  }
+  return best;
+}
+
+// Each vertex where it may be: a corner where the pull-back put it, a vertex on a polycube edge
+// on the arc between its two patches, any other on its patch.
+void expect_on_own_place(const RandomPolycube& in, const Solution& s, const QuadMesh& before, const QuadMesh& m) {
+  std::vector<std::set<int>> patches(m.V.rows());
+  for (int q = 0; q < m.Q.rows(); ++q)
+    for (int k = 0; k < 4; ++k) patches[m.Q(q, k)].insert(m.face_patch[q]);
+  std::vector<std::unique_ptr<detail::TriangleBvh>> patch_bvh;
+  for (const Patch& p : s.graph.patches) patch_bvh.push_back(std::make_unique<detail::TriangleBvh>(in.V, in.F, p.faces));
+  const double tolerance = 1e-6 * diagonal(in.V);
+  std::vector<char> corner(m.V.rows(), 0);
+  for (int n = 0; n < m.node_vertex.size(); ++n) {
+    corner[m.node_vertex[n]] = 1;
+    EXPECT_EQ(m.V.row(m.node_vertex[n]), before.V.row(m.node_vertex[n])) << "corner " << n;
+  }
+  int off_patch = 0, off_arc = 0;
+  for (int v = 0; v < m.V.rows(); ++v) {
+    if (corner[v]) continue;
+    const std::vector<int> p(patches[v].begin(), patches[v].end());
+    ASSERT_LE(p.size(), 2u) << "vertex " << v << " is on more than two faces but no corner";
+    if (p.size() == 1) {
+      off_patch += std::sqrt(patch_bvh[p[0]]->closest(m.V.row(v).transpose()).squared_distance) > tolerance;
+      continue;
+    }
+    double d = std::numeric_limits<double>::infinity();
+    for (const Arc& a : s.graph.arcs)
+      if (std::minmax(a.left, a.right) == std::minmax(p[0], p[1])) d = std::min(d, to_polyline(in.V, a.vertices, m.V.row(v)));
+    off_arc += d > tolerance;
+  }
+  EXPECT_EQ(off_patch, 0);
+  EXPECT_EQ(off_arc, 0);
+}
+
+// Strongly smoothed polycubes at coarse cells fold a quad or two where the map is anisotropic
+// (the proposals' CGAL meshes do so more). The untangling pass leaves none, never lowers the
+// worst quad, keeps the connectivity, the corners, the arcs, the patches and the mean, and stays
+// about as close to the input.
+TEST(QuadUntangle, UnfoldsWhatThePullBackFolds) {
+  struct Case {
+    int genus;
+    std::uint64_t seed;
+    double bend, size;
+  };
+  for (const Case& c : {Case{0, 4, 0.0, 0.1}, Case{1, 3, 0.0, 0.1}, Case{1, 1, 1.0, 0.05}}) {
+    SCOPED_TRACE(::testing::Message() << "genus " << c.genus << " seed " << c.seed << " bend " << c.bend);
+    RandomPolycubeOptions ro;
+    ro.seed = c.seed, ro.genus = c.genus, ro.target_triangles = 3000, ro.smooth = 1.0, ro.bend = c.bend;
+    const RandomPolycube in = random_polycube(ro);
+    const Solution s = solve(in.V, in.F, in.seams);
+    ASSERT_TRUE(s.ok() && s.validity.valid);
+    QuadMeshOptions o;
+    o.grid.size = c.size;
+    o.untangle.enabled = false;
+    const QuadMeshResult off = quad_mesh(s, in.V, in.F, {}, o);
+    ASSERT_TRUE(off.report.ok());
+    ASSERT_GT(off.quality.inverted, 0) << "the case no longer folds: pick another";
+    o.untangle = {};
+    const QuadMeshResult on = quad_mesh(s, in.V, in.F, {}, o);
+    expect_quad_mesh(in, s, on, 1);
+    EXPECT_EQ(on.quality.inverted, 0);
+    EXPECT_GE(on.quality.min_scaled_jacobian, off.quality.min_scaled_jacobian);
+    EXPECT_GE(on.quality.mean_scaled_jacobian, off.quality.mean_scaled_jacobian - 0.002);
+    EXPECT_LE(on.quality.hausdorff, 1.05 * off.quality.hausdorff);
+    EXPECT_EQ(on.mesh.Q, off.mesh.Q);
+    EXPECT_EQ(on.mesh.face_patch, off.mesh.face_patch);
+    EXPECT_EQ(on.mesh.node_vertex, off.mesh.node_vertex);
+    EXPECT_EQ(on.mesh.V_polycube, off.mesh.V_polycube);
+    expect_on_own_place(in, s, off.mesh, on.mesh);
+    EXPECT_GT(on.time_ms.at("untangle"), 0);
+    EXPECT_EQ(off.time_ms.count("untangle"), 1u);
+  }
+}
+
 TEST(QuadLayout, BoxCellsAreItsArea) {
   // An unposed, undeformed box: a x b x c cells give 2(ab + bc + ca) quads, 8 valence-3 corners.
   const RandomPolycube in = testing::box(1500);
@@ -173,6 +260,9 @@ TEST(QuadMesh, BadOptionsAndInvalidSolutionsAreReported) {
   o.refine.level = 9;
   EXPECT_TRUE(has_code(quad_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
   o.refine.level = 1;
+  o.untangle.rings = -1;
+  EXPECT_TRUE(has_code(quad_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
+  o.untangle.rings = 2;
   o.grid.size = -1;
   EXPECT_TRUE(has_code(quad_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
 }
