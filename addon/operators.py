@@ -1223,7 +1223,8 @@ class POLYCUBE_OT_quad_mesh(_PolycubeOperator, bpy.types.Operator):
         try:
             res = pc.quad_mesh(data["V"], data["F"], data["seams"],
                                level=level,
-                               scheme=settings.quad_scheme, **kwargs)
+                               scheme=settings.quad_scheme,
+                               untangle=bool(settings.quad_untangle), **kwargs)
         except (pc.PolycubeError, ValueError) as exc:
             return mesher_failure(self, obj, exc, data, "quad mesh")
         qobj = write_quad_object(obj, res)

@@ -250,6 +250,7 @@ class POLYCUBE_PT_quads(_MeshPanel, bpy.types.Panel):
             col.prop(s, "quad_cell_size")
         col.prop(s, "quad_level")
         col.prop(s, "quad_scheme", text="")
+        col.prop(s, "quad_untangle")
         layout.operator("polycube.quad_mesh", icon='MESH_GRID')
         q = s.quad_object
         if q is None or q.type != 'MESH':

@@ -152,6 +152,9 @@ class PolycubeSettings(bpy.types.PropertyGroup):
     quad_level: IntProperty(name="Subdivisions", description="Uniform OpenSubdiv levels: "
                             "4^level quads per cell", default=1, min=0, max=8, soft_max=4)
     quad_scheme: EnumProperty(name="Scheme", items=QUAD_SCHEMES, default="bilinear")
+    quad_untangle: BoolProperty(name="Untangle", description="Where the surface map folds "
+                                "quads, slide their vertices on the surface to raise the worst "
+                                "quad; off: the vertices as pulled back", default=True)
 
     # Quad mesh: figures of the last Quad Mesh.
     quad_faces: IntProperty(name="Faces", default=0)

@@ -25,7 +25,8 @@ const char* kUsage =
     "         input vertices first, split midpoints appended), the JSON its quality figures\n"
     "  quads  quad mesh through the integer polycube (OpenSubdiv); -o writes the quads (input\n"
     "         frame), the JSON its figures; --size H (cell, fraction of the diagonal) or --faces N,\n"
-    "         --level L (default 1), --scheme bilinear|catmark\n"
+    "         --level L (default 1), --scheme bilinear|catmark, --untangle on|off (default on:\n"
+    "         vertices slide on the surface where quads fold)\n"
     "  hex    all-hex mesh through the integer polycube (TetGen, volume map); -o writes HEX.mesh\n"
     "         (MEDIT) or HEX.vtk, the JSON its figures; --size H or --cells N (surface cells),\n"
     "         --padding on|off (default on)\n"
@@ -68,6 +69,7 @@ bool parse(int argc, char** argv, Args& a) {
     else if (k == "--padding" && (v == "on" || v == "off")) a.hex.layout.padding = v == "on";
     else if (k == "--faces") a.quads.faces = std::stoi(v);
     else if (k == "--level") a.quads.refine.level = std::stoi(v);
+    else if (k == "--untangle" && (v == "on" || v == "off")) a.quads.untangle.enabled = v == "on";
     else if (k == "--scheme" && (v == "bilinear" || v == "catmark"))
       a.quads.refine.scheme = v == "catmark" ? RefineOptions::Scheme::CatmullClark : RefineOptions::Scheme::Bilinear;
     else if (k == "--min-length") a.options.embedding.min_length = std::stod(v);
@@ -107,7 +109,8 @@ Json quad_stats(const QuadMeshResult& r) {
   Json j = {{"faces", q.faces}, {"vertices", q.vertices}, {"coarse_faces", r.mesh.coarse_faces},
             {"irregular", q.irregular}, {"corners", r.cube.nodes.rows()},
             {"min_scaled_jacobian", q.min_scaled_jacobian}, {"mean_scaled_jacobian", q.mean_scaled_jacobian},
-            {"hausdorff", q.hausdorff}, {"euler", q.euler}, {"size", r.cube.size}, {"moved", r.cube.moved}};
+            {"inverted", q.inverted}, {"hausdorff", q.hausdorff}, {"euler", q.euler}, {"size", r.cube.size},
+            {"moved", r.cube.moved}};
   for (const auto& [step, ms] : r.time_ms) j["time_ms"][step] = ms;
   return j;
 }

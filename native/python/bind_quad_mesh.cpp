@@ -16,12 +16,14 @@ py::dict quality_dict(const QuadQuality& q) {
   d["irregular"] = q.irregular;
   d["min_scaled_jacobian"] = q.min_scaled_jacobian;
   d["mean_scaled_jacobian"] = q.mean_scaled_jacobian;
+  d["inverted"] = q.inverted;
   d["hausdorff"] = q.hausdorff;
   d["euler"] = q.euler;
   return d;
 }
 
-QuadMeshOptions options(const py::object& size, const py::object& faces, int level, const std::string& scheme) {
+QuadMeshOptions options(const py::object& size, const py::object& faces, int level, const std::string& scheme,
+                        bool untangle) {
   if (!size.is_none() && !faces.is_none()) throw py::value_error("give size or faces, not both");
   QuadMeshOptions o;
   if (!size.is_none()) {
@@ -36,13 +38,14 @@ QuadMeshOptions options(const py::object& size, const py::object& faces, int lev
   o.refine.level = level;
   if (scheme != "bilinear" && scheme != "catmark") throw py::value_error("scheme must be 'bilinear' or 'catmark'");
   o.refine.scheme = scheme == "catmark" ? RefineOptions::Scheme::CatmullClark : RefineOptions::Scheme::Bilinear;
+  o.untangle.enabled = untangle;
   return o;
 }
 
 py::dict quad_mesh_py(py::module_ m, const py::object& V, const py::object& F, const py::object& seams,
                       const py::object& size, const py::object& faces, int level, const std::string& scheme,
-                      const py::kwargs& kw) {
-  const QuadMeshOptions o = options(size, faces, level, scheme);
+                      bool untangle, const py::kwargs& kw) {
+  const QuadMeshOptions o = options(size, faces, level, scheme, untangle);
   const MesherInput in = mesher_input(m, V, F, seams, kw);
   const auto& solution = in.solution;
   QuadMeshResult r;
@@ -92,21 +95,23 @@ void bind_quad_mesh(py::module_& m) {
   m.def(
       "quad_mesh",
       [m](const py::object& V, const py::object& F, const py::object& seams, const py::object& size,
-          const py::object& faces, int level, const std::string& scheme, const py::kwargs& kw) {
-        return quad_mesh_py(m, V, F, seams, size, faces, level, scheme, kw);
+          const py::object& faces, int level, const std::string& scheme, bool untangle, const py::kwargs& kw) {
+        return quad_mesh_py(m, V, F, seams, size, faces, level, scheme, untangle, kw);
       },
       py::arg("V"), py::arg("F"), py::arg("seams"), py::kw_only(), py::arg("size") = py::none(),
       py::arg("faces") = py::none(), py::arg("level") = 1, py::arg("scheme") = "bilinear",
+      py::arg("untangle") = true,
       "Quad mesh of (V (n,3), F (m,3)) with seams (k,2) through its polycube (paper Sec. 6.2).\n"
       "size: cell size of the integer polycube in units of the bbox diagonal (default 0.05), or\n"
       "faces: target quad count after refinement; level: uniform OpenSubdiv levels (4^level quads\n"
-      "per cell); scheme: 'bilinear' or 'catmark'; other keywords go to solve(). Returns a dict:\n"
+      "per cell); scheme: 'bilinear' or 'catmark'; untangle: move the vertices on the surface where\n"
+      "quads fold (off: as pulled back); other keywords go to solve(). Returns a dict:\n"
       "V (p,3), Q (q,4), face_patch (q,), node_vertex, V_polycube, the quad_quality figures,\n"
       "coarse_faces, corners, size, time_ms (per stage and total).");
   m.def("quad_quality", &quad_quality_py, py::arg("V"), py::arg("Q"), py::arg("V_ref"), py::arg("F_ref"),
         "Figures of any quad mesh V (p,3), Q (q,4) against the surface V_ref (n,3), F_ref (m,3): faces,\n"
-        "vertices, irregular (valence != 4), min/mean scaled Jacobian (Verdict), hausdorff (two-sided,\n"
-        "sampled, relative to V_ref's bbox diagonal), euler.");
+        "vertices, irregular (valence != 4), min/mean scaled Jacobian (Verdict), inverted (<= 0),\n"
+        "hausdorff (two-sided, sampled, relative to V_ref's bbox diagonal), euler.");
 }
 
 }  // namespace polycube::python

@@ -126,6 +126,27 @@ def test_levels_multiply_faces_by_four(fresh, pc):
     assert counts[0][1] == coarse
 
 
+def test_untangle_switch(fresh, pc):
+    # A strongly smoothed polycube at coarse cells: the pulled-back quads fold; untangled they
+    # do not, with the same quads.
+    src, truth = from_generator(pc, genus=0, seed=4, target_triangles=3000, smooth=1.0)
+    s = src.polycube
+    s.quad_cell_size = 0.1
+    s.quad_untangle = False
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'FINISHED'}, msg
+    assert s.quad_min_scaled_jacobian <= 0 and "folded" in s.status
+    qobj = s.quad_object
+    loops = quads(qobj.data).copy()
+    s.quad_untangle = True
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'FINISHED'}, msg
+    assert s.quad_object == qobj and np.array_equal(quads(qobj.data), loops)
+    check_quad_mesh(src, truth, qobj)
+    d, D = surface_distance(src, qobj)
+    assert d < 1e-4 * D
+
+
 def test_catmull_clark_and_moved_source(fresh, pc):
     src, truth = from_generator(pc, genus=1, seed=34, target_triangles=3000, smooth=0.3,
                                 noise=0.05)
@@ -236,6 +257,7 @@ def test_figures_in_the_panel(fresh, pc):
     log = draw_all(bpy.context)
     assert ("operator", "polycube.quad_mesh") in log
     assert ("prop", "quad_level") in log and ("prop", "quad_scheme") in log
+    assert ("prop", "quad_untangle") in log
     assert ("prop", "quad_cell_size") in log and ("prop", "quad_target_faces") not in log
     src.polycube.quad_sizing = 'FACES'
     assert ("prop", "quad_target_faces") in draw_all(bpy.context)
@@ -317,18 +339,23 @@ def test_invalid_graph(fresh, pc):
 
 def test_cell_larger_than_the_shortest_arc(fresh, pc):
     # Every arc keeps at least one cell: a cell longer than the shortest polycube edge stretches
-    # it, and the quads fold. The result is kept, with a warning that says what to change.
+    # it, and the quads fold (untangled, they do not here). The result is kept, with a warning
+    # that says what to change.
     src, truth, qobj = quad_meshed(pc, genus=1, seed=3)
     s = src.polycube
     fine = s.quad_faces
     s.quad_cell_size = 0.5
     s.quad_level = 0
+    s.quad_untangle = False
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'FINISHED'}, msg
     assert "longer than the shortest polycube edge" in s.status
     assert "use a smaller cell size or more faces" in s.status
     assert s.quad_min_scaled_jacobian <= 0 and "folded" in s.status
     assert len(quads(qobj.data)) == s.quad_faces < fine
+    s.quad_untangle = True
+    assert run(bpy.ops.polycube.quad_mesh)[0] == {'FINISHED'}
+    assert "longer than the shortest polycube edge" in s.status and "folded" not in s.status
     s.quad_cell_size = 0.05
     assert run(bpy.ops.polycube.quad_mesh)[0] == {'FINISHED'}
     assert "shortest polycube edge" not in s.status and "folded" not in s.status

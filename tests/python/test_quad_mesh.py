@@ -80,6 +80,26 @@ def test_bad_arguments_raise():
     assert e.value.code == "open_mesh"
 
 
+def folding():
+    """A strongly smoothed polycube whose quads at coarse cells fold without the untangling."""
+    return polycube.random_polycube(seed=4, genus=0, target_triangles=3000, smooth=1.0)
+
+
+def test_untangle_unfolds_and_keeps_the_connectivity():
+    r = folding()
+    off = polycube.quad_mesh(r["V"], r["F"], r["seams"], size=0.1, untangle=False)
+    on = polycube.quad_mesh(r["V"], r["F"], r["seams"], size=0.1)
+    assert off["inverted"] > 0 and off["min_scaled_jacobian"] <= 0
+    assert on["inverted"] == 0 and on["min_scaled_jacobian"] > 0
+    assert on["mean_scaled_jacobian"] >= off["mean_scaled_jacobian"] - 0.002
+    for key in ("Q", "face_patch", "node_vertex", "V_polycube"):
+        assert np.array_equal(on[key], off[key]), key
+    assert np.array_equal(on["V"][on["node_vertex"]], off["V"][off["node_vertex"]])
+    moved = np.linalg.norm(on["V"] - off["V"], axis=1) > 0
+    assert 0 < moved.sum() < len(on["V"]) / 4      # local: a few rings around the folds
+    assert on["time_ms"]["untangle"] > 0
+
+
 def test_cli_quads(cli, tmp_path):
     r = generated(seed=47, genus=1)
     write_obj(tmp_path / "m.obj", r["V"], r["F"], r["seams"])
@@ -91,7 +111,21 @@ def test_cli_quads(cli, tmp_path):
     faces = [l for l in open(tmp_path / "q.obj") if l.startswith("f ")]
     assert len(faces) == j["faces"] and all(len(f.split()) == 5 for f in faces)
     assert j["irregular"] == j["corners"] == r["nodes"] and j["euler"] == 0
-    assert j["min_scaled_jacobian"] > 0
+    assert j["min_scaled_jacobian"] > 0 and j["inverted"] == 0 and "untangle" in j["time_ms"]
+
+
+def test_cli_untangle_switch(cli, tmp_path):
+    r = folding()
+    write_obj(tmp_path / "m.obj", r["V"], r["F"], r["seams"])
+    inverted = {}
+    for switch in ("on", "off"):
+        p = subprocess.run([cli, "quads", str(tmp_path / "m.obj"), "--size", "0.1", "--untangle", switch,
+                            "--json", str(tmp_path / "q.json")], capture_output=True, text=True, timeout=120)
+        assert p.returncode == 0, p.stderr
+        inverted[switch] = json.load(open(tmp_path / "q.json"))["quads"]["inverted"]
+    assert inverted["on"] == 0 < inverted["off"]
+    p = subprocess.run([cli, "quads", str(tmp_path / "m.obj"), "--untangle", "maybe"], capture_output=True, text=True)
+    assert p.returncode == 2
 
 
 def test_prescribed_length_is_kept_in_whole_cells():
