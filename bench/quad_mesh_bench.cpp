@@ -1,0 +1,64 @@
+// Quad meshing (Sec. 6.2) per stage on a strongly smoothed random polycube of 100K and 1M
+// triangles, whose quads at h = 0.1 fold at two corners: the untangling pass off and on, and
+// at h = 0.02 (nothing to untangle). The solve runs once outside the timing. Target: the pass a
+// small fraction of quad_mesh.
+#include "polycube/quad_mesh.h"
+#include "polycube/random_polycube.h"
+
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <stdexcept>
+
+namespace polycube {
+namespace {
+
+struct Case {
+  RandomPolycube mesh;
+  Solution solution;
+};
+
+const Case& solved(int triangles) {
+  static std::map<int, Case> cache;
+  auto it = cache.find(triangles);
+  if (it != cache.end()) return it->second;
+  RandomPolycubeOptions o;
+  o.seed = 4;
+  o.target_triangles = triangles;
+  o.smooth = 1.0;
+  Case& c = cache[triangles];
+  c.mesh = random_polycube(o);
+  c.solution = solve(c.mesh.V, c.mesh.F, c.mesh.seams);
+  if (!c.solution.ok() || !c.solution.validity.valid) throw std::runtime_error("bench mesh did not solve");
+  return c;
+}
+
+void BM_QuadMesh(benchmark::State& state) {
+  const Case& c = solved(int(state.range(0)));
+  QuadMeshOptions options;
+  options.grid.size = state.range(1) / 1000.0;
+  options.untangle.enabled = state.range(2) != 0;
+  std::map<std::string, double> total;
+  QuadMeshResult r;
+  for (auto _ : state) {
+    r = quad_mesh(c.solution, c.mesh.V, c.mesh.F, {}, options);
+    if (!r.report.ok()) throw std::runtime_error(r.report.errors[0].message);
+    for (const auto& [stage, ms] : r.time_ms) total[stage] += ms, total["total"] += ms;
+  }
+  for (const auto& [stage, ms] : total) state.counters[stage + "_ms"] = ms / double(state.iterations());
+  state.counters["triangles"] = double(c.mesh.F.rows());
+  state.counters["quads"] = r.quality.faces;
+  state.counters["inverted"] = r.quality.inverted;
+  state.counters["min_sj"] = r.quality.min_scaled_jacobian;
+  state.counters["mean_sj"] = r.quality.mean_scaled_jacobian;
+  state.counters["hausdorff"] = r.quality.hausdorff;
+}
+
+// {input triangles, h in thousandths of the diagonal, untangle off/on}
+BENCHMARK(BM_QuadMesh)
+    ->Args({100'000, 100, 0})->Args({100'000, 100, 1})
+    ->Args({1'000'000, 100, 0})->Args({1'000'000, 100, 1})->Args({1'000'000, 20, 1})
+    ->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+
+}  // namespace
+}  // namespace polycube
