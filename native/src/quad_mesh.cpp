@@ -461,12 +461,10 @@ struct QuadRegion {
   }
 };
 
-// The distinct vertices of quads [0, count) of Q.
-std::vector<int> vertices_of(const RowMatrixX4i& Q, Eigen::Index count) {
-  std::vector<int> out(Q.data(), Q.data() + 4 * count);
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
+std::vector<int> distinct(std::vector<int> ids) {
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  return ids;
 }
 
 }  // namespace
@@ -491,17 +489,17 @@ void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUnt
     Q.row(e) = mesh.Q.row(region.quads[e]);
     patch[e] = mesh.face_patch[region.quads[e]];
   }
+  // Their patches hold every patch and arc of the moving vertices.
   const detail::SurfaceProjector surface(
       param.V_mesh, param.F, param.face_patch,
-      detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex),
-      vertices_of(Q, Q.rows()));
+      detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex), distinct(patch));
   SurfaceJacobians quality(mesh.V, Q, patch, surface);
   detail::VertexSmoother s(mesh.V, detail::RowMatrixXi(Q), {{0, 1}, {1, 2}, {2, 3}, {3, 0}}, quality,
                            {int(mesh.V.rows()), &surface});
   std::vector<int> own(moving);
   std::iota(own.begin(), own.end(), 0);
   s.raise_worst(own, options.below, options.rounds);
-  s.sweeps(vertices_of(Q, moving), options.sweeps);
+  s.sweeps(distinct(std::vector<int>(Q.data(), Q.data() + 4 * moving)), options.sweeps);
 }
 
 // ============================================================================================

@@ -31,9 +31,8 @@ SurfaceProjector::SurfaceProjector(const RowMatrixX3d& V, const RowMatrixX3i& F,
   POLYCUBE_REQUIRE(face_patch.size() == F.rows(), "one patch per surface triangle");
   const int np = face_patch.size() ? face_patch.maxCoeff() + 1 : 0;
   std::vector<char> indexed(np, only.empty());
-  for (int v : only)
-    for (int p : patches_[v])
-      if (p >= 0 && p < np) indexed[p] = 1;
+  for (int p : only)
+    if (p >= 0 && p < np) indexed[p] = 1;
   std::vector<std::vector<int>> triangles(np);
   for (int t = 0; t < F.rows(); ++t)
     if (indexed[face_patch[t]]) triangles[face_patch[t]].push_back(t);

@@ -23,8 +23,8 @@ class SurfaceProjector {
  public:
   // V #V by 3, F #F by 3 the surface (world units), face_patch #F the patch of each triangle;
   // referenced, not copied: they must outlive the projector. patches: per vertex of the moving
-  // mesh the patches it lies on (as vertex_patches gives). only: the vertices that will be
-  // projected or measured; only their patches and arcs are indexed (all of them when empty).
+  // mesh the patches it lies on (as vertex_patches gives). only: the patches to index, and the
+  // arcs between them (all of them when empty).
   SurfaceProjector(const RowMatrixX3d& V, const RowMatrixX3i& F, const Eigen::VectorXi& face_patch,
                    std::vector<std::vector<int>> patches, const std::vector<int>& only = {});
 
@@ -35,7 +35,7 @@ class SurfaceProjector {
   Eigen::RowVector3d project(int v, const Eigen::RowVector3d& x) const;
 
   // The unit normal of the triangle of `patch` closest to x (outward when F is); the patch must
-  // be one of an indexed vertex.
+  // be indexed.
   Eigen::Vector3d normal(int patch, const Eigen::Vector3d& x) const;
   // The distance from x to the triangles of `patch` (indexed as for normal).
   double distance(int patch, const Eigen::Vector3d& x) const;
