@@ -1,10 +1,12 @@
-// Benchmark inputs: PillarGrid polycubes sized by patch count.
+// Benchmark inputs: PillarGrid polycubes sized by patch count, and solved generated meshes.
 #pragma once
 
 #include "polycube/random_polycube.h"
+#include "polycube/solve.h"
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace polycube::bench {
 
@@ -14,6 +16,18 @@ inline RandomPolycubeOptions pillar_grid(int patches, int target_triangles) {
   o.pillars = std::max(1, int(std::lround(std::sqrt((patches - 6) / 5.0))));
   o.target_triangles = target_triangles;
   return o;
+}
+
+// A generated polycube solved on its own seams; a benchmark needs it valid.
+struct Solved {
+  RandomPolycube mesh;
+  Solution solution;
+};
+inline Solved solved(const RandomPolycubeOptions& o) {
+  Solved c{random_polycube(o), {}};
+  c.solution = solve(c.mesh.V, c.mesh.F, c.mesh.seams);
+  if (!c.solution.ok() || !c.solution.validity.valid) throw std::runtime_error("bench mesh did not solve");
+  return c;
 }
 
 }  // namespace polycube::bench

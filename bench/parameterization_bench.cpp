@@ -13,27 +13,18 @@
 namespace polycube {
 namespace {
 
-struct Case {
-  RandomPolycube mesh;
-  Solution solution;
-};
-
-const Case& solved(int triangles, int patches) {
-  static std::map<std::pair<int, int>, Case> cache;
+const bench::Solved& solved(int triangles, int patches) {
+  static std::map<std::pair<int, int>, bench::Solved> cache;
   const auto key = std::make_pair(triangles, patches);
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   RandomPolycubeOptions o = bench::pillar_grid(patches, triangles);
   o.smooth = 0.3;
-  Case& c = cache[key];
-  c.mesh = random_polycube(o);
-  c.solution = solve(c.mesh.V, c.mesh.F, c.mesh.seams);
-  if (!c.solution.ok() || !c.solution.validity.valid) throw std::runtime_error("bench mesh did not solve");
-  return c;
+  return cache.emplace(key, bench::solved(o)).first->second;
 }
 
 void BM_Parameterize(benchmark::State& state) {
-  const Case& c = solved(int(state.range(0)), int(state.range(1)));
+  const bench::Solved& c = solved(int(state.range(0)), int(state.range(1)));
   std::map<std::string, double> total;
   ParameterizationResult r;
   for (auto _ : state) {

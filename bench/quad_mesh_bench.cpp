@@ -3,7 +3,7 @@
 // at h = 0.02 (nothing to untangle). The solve runs once outside the timing. Target: the pass a
 // small fraction of quad_mesh.
 #include "polycube/quad_mesh.h"
-#include "polycube/random_polycube.h"
+#include "fixtures.h"
 
 #include <benchmark/benchmark.h>
 
@@ -13,28 +13,19 @@
 namespace polycube {
 namespace {
 
-struct Case {
-  RandomPolycube mesh;
-  Solution solution;
-};
-
-const Case& solved(int triangles) {
-  static std::map<int, Case> cache;
+const bench::Solved& solved(int triangles) {
+  static std::map<int, bench::Solved> cache;
   auto it = cache.find(triangles);
   if (it != cache.end()) return it->second;
   RandomPolycubeOptions o;
   o.seed = 4;
   o.target_triangles = triangles;
   o.smooth = 1.0;
-  Case& c = cache[triangles];
-  c.mesh = random_polycube(o);
-  c.solution = solve(c.mesh.V, c.mesh.F, c.mesh.seams);
-  if (!c.solution.ok() || !c.solution.validity.valid) throw std::runtime_error("bench mesh did not solve");
-  return c;
+  return cache.emplace(triangles, bench::solved(o)).first->second;
 }
 
 void BM_QuadMesh(benchmark::State& state) {
-  const Case& c = solved(int(state.range(0)));
+  const bench::Solved& c = solved(int(state.range(0)));
   QuadMeshOptions options;
   options.grid.size = state.range(1) / 1000.0;
   options.untangle.enabled = state.range(2) != 0;
