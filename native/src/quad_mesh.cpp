@@ -350,26 +350,36 @@ QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const Row
 
 namespace {
 
-// The quads' scaled Jacobians as the pass measures them. Verdict's centre normal turns over with
-// a quad folded over the input, so a quad facing away from the input (its centre normal against
-// the mean of the input's normals at its corners, on its patch) counts each corner as minus the
-// size of Verdict's: turned over is inverted. The input's normal at each corner in place of the
-// centre normal would score a quad bent over a crease inside its patch as folded, and hold the
-// vertices around it.
+// The quads' scaled Jacobians as the pass measures them, and how close to the input they must
+// stay. Verdict's centre normal turns over with a quad folded over the input, so a quad facing
+// away from the input (its centre normal against the mean of the input's normals at its
+// corners, on its patch) counts each corner as minus the size of Verdict's: turned over is
+// inverted. The input's normal at each corner in place of the centre normal would score a quad
+// bent over a crease inside its patch as folded, and hold the vertices around it.
+// A move that takes the quads farther from the input is refused: a sample of theirs (edge
+// midpoints, centres) beyond the farthest one before the pass, or an input vertex near them
+// beyond that or beyond its own distance before, whichever is larger. Sliding vertices would
+// otherwise cut across creases and uncover tips.
 class SurfaceJacobians : public detail::ElementQuality {
  public:
-  // Q #E by 4 the measured quads, patch #E their faces.
+  // Q #E by 4 the measured quads, patch #E their faces; input the polycube mesh whose V_mesh, F
+  // and face_patch the surface projector holds.
   SurfaceJacobians(const RowMatrixX3d& V, const RowMatrixX4i& Q, const std::vector<int>& patch,
-                   const detail::SurfaceProjector& surface)
-      : V_(V), Q_(Q), patch_(patch), surface_(surface), normal_(4 * Q.rows()), at_(4 * Q.rows()) {
+                   const detail::SurfaceProjector& surface, const Parameterization& input)
+      : V_(V), Q_(Q), patch_(patch), surface_(surface), normal_(4 * Q.rows()), at_(4 * Q.rows()),
+        owned_(Q.rows()) {
     std::vector<double> gap(Q.rows(), 0);
     tbb::parallel_for(0, int(Q.rows()), [&](int q) {
       for (int k = 0; k < 4; ++k) look_up(q, k), gap[q] = std::max(gap[q], this->gap(q, k));
     });
-    // Plus rounding, for the quads on a plane.
     Eigen::AlignedBox3d box;
-    for (const Eigen::Vector3d& x : at_) box.extend(x);
+    double edge = 0;
+    for (int q = 0; q < Q.rows(); ++q)
+      for (int k = 0; k < 4; ++k)
+        box.extend(at_[4 * q + k]), edge = std::max(edge, (at_[4 * q + (k + 1) % 4] - at_[4 * q + k]).norm());
+    // Plus rounding, for the quads on a plane.
     bound_ = *std::max_element(gap.begin(), gap.end()) + 1e-9 * box.diagonal().norm();
+    own_input_vertices(input, box, edge);
   }
 
   double element(int q) const override {
@@ -392,12 +402,13 @@ class SurfaceJacobians : public detail::ElementQuality {
     }
   }
 
-  // No sample of v's quads (edge midpoints, centres) farther from the input than the farthest
-  // was before the pass: sliding vertices would otherwise cut across creases.
   bool fits(int v, const std::vector<int>& quads) const override {
-    for (int q : quads)
+    for (int q : quads) {
       for (int k = 0; k < 4; ++k)
         if (Q_(q, k) == v && gap(q, k) > bound_) return false;
+      for (const auto& [i, limit] : owned_[q])
+        if (nearest(q, points_[i]) > limit) return false;
+    }
     return true;
   }
 
@@ -408,6 +419,40 @@ class SurfaceJacobians : public detail::ElementQuality {
   }
 
  private:
+  // The input's vertices on the quads' patches and within the longest quad edge of them, each
+  // owned by its nearest quad with the limit on its distance to that quad's ring.
+  void own_input_vertices(const Parameterization& input, Eigen::AlignedBox3d box, double edge) {
+    std::vector<char> on(input.face_patch.maxCoeff() + 1, 0), taken(input.V_mesh.rows(), 0);
+    for (int p : patch_) on[p] = 1;
+    box.extend(box.min() - Eigen::Vector3d::Constant(edge));
+    box.extend(box.max() + Eigen::Vector3d::Constant(edge));
+    for (int t = 0; t < input.F.rows(); ++t)
+      if (on[input.face_patch[t]])
+        for (int i = 0; i < 3; ++i) {
+          const int u = input.F(t, i);
+          const Eigen::Vector3d p = input.V_mesh.row(u).transpose();
+          if (!taken[u] && box.contains(p)) taken[u] = 1, points_.push_back(p);
+        }
+    RowMatrixX3i T(2 * Q_.rows(), 3);
+    for (int q = 0; q < Q_.rows(); ++q)
+      T.row(2 * q) << Q_(q, 0), Q_(q, 1), Q_(q, 2), T.row(2 * q + 1) << Q_(q, 0), Q_(q, 2), Q_(q, 3);
+    const detail::TriangleBvh quads(V_, T);
+    std::unordered_map<int, std::vector<int>> at;  // vertex -> its measured quads
+    for (int q = 0; q < Q_.rows(); ++q)
+      for (int k = 0; k < 4; ++k) at[Q_(q, k)].push_back(q);
+    ring_.resize(Q_.rows());
+    for (int q = 0; q < Q_.rows(); ++q) {
+      for (int k = 0; k < 4; ++k) ring_[q].insert(ring_[q].end(), at[Q_(q, k)].begin(), at[Q_(q, k)].end());
+      std::sort(ring_[q].begin(), ring_[q].end());
+      ring_[q].erase(std::unique(ring_[q].begin(), ring_[q].end()), ring_[q].end());
+    }
+    for (int i = 0; i < int(points_.size()); ++i) {
+      const detail::ClosestPoint c = quads.closest(points_[i]);
+      const double d = std::sqrt(c.squared_distance);
+      if (d < edge) owned_[c.triangle / 2].emplace_back(i, std::max(bound_, d));
+    }
+  }
+
   // The input's normal at a trial position of one vertex: its quads ask for it in turn, so the
   // last answer is kept.
   Eigen::Vector3d trial_normal(int patch, const Eigen::Vector3d& x) const {
@@ -430,6 +475,21 @@ class SurfaceJacobians : public detail::ElementQuality {
                      surface_.distance(patch, (x[k] + x[(k + 1) % 4]) / 2)});
   }
 
+  // The distance from p to the quads sharing a vertex with q (q too), split into triangles as
+  // quad_quality does: moves hand input points on to the neighbours.
+  double nearest(int q, const Eigen::Vector3d& p) const {
+    double d = std::numeric_limits<double>::infinity();
+    for (int r : ring_[q]) {
+      Eigen::Vector3d x[4];
+      corners_of(V_, Q_, r, x);
+      for (int t : {1, 2}) {
+        const Eigen::Vector3d w = detail::closest_barycentric(p, x[0], x[t], x[t + 1]);
+        d = std::min(d, (w[0] * x[0] + w[1] * x[t] + w[2] * x[t + 1] - p).norm());
+      }
+    }
+    return d;
+  }
+
   void look_up(int q, int k) {
     at_[4 * q + k] = V_.row(Q_(q, k)).transpose();
     normal_[4 * q + k] = surface_.normal(patch_[q], at_[4 * q + k]);
@@ -440,7 +500,10 @@ class SurfaceJacobians : public detail::ElementQuality {
   const std::vector<int>& patch_;
   const detail::SurfaceProjector& surface_;
   std::vector<Eigen::Vector3d> normal_, at_;  // per corner of each quad: the input's normal, and where
-  double bound_ = 0;                           // the farthest sample before the pass
+  double bound_ = 0;                           // the farthest quad sample before the pass
+  std::vector<Eigen::Vector3d> points_;        // input vertices about the quads
+  std::vector<std::vector<std::pair<int, double>>> owned_;  // per quad: its points, their limits
+  std::vector<std::vector<int>> ring_;                      // per quad: those sharing a vertex
 };
 
 // A set of quads that grows by rings: the quads sharing a vertex with one of it.
@@ -493,7 +556,7 @@ void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUnt
   const detail::SurfaceProjector surface(
       param.V_mesh, param.F, param.face_patch,
       detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex), distinct(patch));
-  SurfaceJacobians quality(mesh.V, Q, patch, surface);
+  SurfaceJacobians quality(mesh.V, Q, patch, surface, param);
   detail::VertexSmoother s(mesh.V, detail::RowMatrixXi(Q), {{0, 1}, {1, 2}, {2, 3}, {3, 0}}, quality,
                            {int(mesh.V.rows()), &surface});
   std::vector<int> own(moving);
