@@ -83,8 +83,9 @@ struct QuadMesh {
 // which never lowers the minimum), then a few smoothing sweeps there. Vertices slide on the
 // input: inside a face on its patch, on a polycube edge along the arc; corners stay. The scaled
 // Jacobian is Verdict's, made negative for a quad turned over (its centre normal against the
-// input's normals at its corners), and no move takes a quad's edge midpoints or centre farther
-// from the input than the farthest of them was.
+// input's normals at its corners). No move takes a quad's edge midpoints or centre farther from
+// the input than the farthest of them was, nor an input vertex near the quads farther from them
+// than that or than it was: the Hausdorff distance stays about what it was.
 struct QuadUntangleOptions {
   bool enabled = true;  // off: the vertices stay where the pull-back put them
   double below = 0.3;   // quads under this scaled Jacobian are raised
