@@ -340,13 +340,22 @@ std::vector<std::vector<Candidate>> nesting_fixes(const LayoutGraph& graph, cons
   const std::array<int, 2> plane{(axis + 1) % 3, (axis + 2) % 3};
   const auto by_target = [&](int a, int b) { return pb.targets[a] < pb.targets[b]; };
   const auto by_offset = [&](int a, int b) { return offsets[a] < offsets[b]; };
+  const auto extent = [&](const std::vector<int>& ps) {  // now
+    return std::pair(offsets[*std::min_element(ps.begin(), ps.end(), by_offset)],
+                     offsets[*std::max_element(ps.begin(), ps.end(), by_offset)]);
+  };
+  std::array<std::pair<int, int>, 2> outer;  // per in-plane axis: its lowest, highest patch
+  for (int k = 0; k < 2; ++k) {
+    const std::vector<int> ps = loop_patches(space, loops[0], plane[k]);
+    outer[k] = {*std::min_element(ps.begin(), ps.end(), by_target),
+                *std::max_element(ps.begin(), ps.end(), by_target)};
+  }
   std::vector<std::vector<Candidate>> out;
-  for (size_t k = 1; k < loops.size(); ++k)
-    for (int x : plane) {
-      const std::vector<int> hole = loop_patches(space, loops[k], x);
-      const std::vector<int> outer = loop_patches(space, loops[0], x);
-      Candidate inside = beyond({*std::min_element(outer.begin(), outer.end(), by_target)}, hole, eps);
-      const Candidate below_top = beyond(hole, {*std::max_element(outer.begin(), outer.end(), by_target)}, eps);
+  for (size_t h = 1; h < loops.size(); ++h)
+    for (int k = 0; k < 2; ++k) {
+      const std::vector<int> hole = loop_patches(space, loops[h], plane[k]);
+      Candidate inside = beyond({outer[k].first}, hole, eps);
+      const Candidate below_top = beyond(hole, {outer[k].second}, eps);
       inside.insert(inside.end(), below_top.begin(), below_top.end());
       out.push_back({inside});
     }
@@ -357,11 +366,9 @@ std::vector<std::vector<Candidate>> nesting_fixes(const LayoutGraph& graph, cons
       for (int x : plane) {
         const std::vector<int> a = loop_patches(space, loops[i], x);
         const std::vector<int> b = loop_patches(space, loops[j], x);
-        overlap = overlap &&
-                  offsets[*std::min_element(a.begin(), a.end(), by_offset)] <
-                      offsets[*std::max_element(b.begin(), b.end(), by_offset)] &&
-                  offsets[*std::min_element(b.begin(), b.end(), by_offset)] <
-                      offsets[*std::max_element(a.begin(), a.end(), by_offset)];
+        const auto [alo, ahi] = extent(a);
+        const auto [blo, bhi] = extent(b);
+        overlap = overlap && alo < bhi && blo < ahi;
         apart.push_back(beyond(a, b, eps));
         apart.push_back(beyond(b, a, eps));
       }
