@@ -350,6 +350,12 @@ QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const Row
 
 namespace {
 
+std::vector<int> distinct(std::vector<int> ids) {
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  return ids;
+}
+
 // The quads' scaled Jacobians as the pass measures them, and how close to the input they must
 // stay. Verdict's centre normal turns over with a quad folded over the input, so a quad facing
 // away from the input (its centre normal against the mean of the input's normals at its
@@ -442,9 +448,9 @@ class SurfaceJacobians : public detail::ElementQuality {
       for (int k = 0; k < 4; ++k) at[Q_(q, k)].push_back(q);
     ring_.resize(Q_.rows());
     for (int q = 0; q < Q_.rows(); ++q) {
-      for (int k = 0; k < 4; ++k) ring_[q].insert(ring_[q].end(), at[Q_(q, k)].begin(), at[Q_(q, k)].end());
-      std::sort(ring_[q].begin(), ring_[q].end());
-      ring_[q].erase(std::unique(ring_[q].begin(), ring_[q].end()), ring_[q].end());
+      std::vector<int> ring;
+      for (int k = 0; k < 4; ++k) ring.insert(ring.end(), at[Q_(q, k)].begin(), at[Q_(q, k)].end());
+      ring_[q] = distinct(std::move(ring));
     }
     for (int i = 0; i < int(points_.size()); ++i) {
       const detail::ClosestPoint c = quads.closest(points_[i]);
@@ -523,12 +529,6 @@ struct QuadRegion {
       if (touched[Q(q, 0)] || touched[Q(q, 1)] || touched[Q(q, 2)] || touched[Q(q, 3)]) add(q);
   }
 };
-
-std::vector<int> distinct(std::vector<int> ids) {
-  std::sort(ids.begin(), ids.end());
-  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-  return ids;
-}
 
 }  // namespace
 
