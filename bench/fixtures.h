@@ -4,9 +4,13 @@
 #include "polycube/random_polycube.h"
 #include "polycube/solve.h"
 
+#include <benchmark/benchmark.h>
+
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <stdexcept>
+#include <string>
 
 namespace polycube::bench {
 
@@ -29,5 +33,17 @@ inline Solved solved(const RandomPolycubeOptions& o) {
   if (!c.solution.ok() || !c.solution.validity.valid) throw std::runtime_error("bench mesh did not solve");
   return c;
 }
+
+// Per-stage times (a result's time_ms) summed over the iterations and reported as means; the
+// benchmark's own time is their total.
+struct StageTimes {
+  std::map<std::string, double> sum;
+  void add(const std::map<std::string, double>& time_ms) {
+    for (const auto& [stage, ms] : time_ms) sum[stage] += ms;
+  }
+  void report(benchmark::State& state) const {
+    for (const auto& [stage, ms] : sum) state.counters[stage + "_ms"] = ms / double(state.iterations());
+  }
+};
 
 }  // namespace polycube::bench

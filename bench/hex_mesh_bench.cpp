@@ -1,12 +1,12 @@
 // Hex meshing (Sec. 6.3) per stage on random deformed polycubes of genus 1: input triangles
 // (which set the tet count: the interior is as fine as the surface) and cell size h. Target: a
 // 100K-tet input under 30 s in all.
+#include "fixtures.h"
 #include "polycube/hex_mesh.h"
 #include "polycube/random_polycube.h"
 
 #include <benchmark/benchmark.h>
 
-#include <map>
 #include <stdexcept>
 
 namespace polycube {
@@ -25,14 +25,14 @@ void BM_HexMesh(benchmark::State& state) {
   if (!s.ok() || !s.validity.valid) throw std::runtime_error("bench mesh did not solve");
   HexMeshOptions options;
   options.grid.size = state.range(1) / 1000.0;
-  std::map<std::string, double> total;
+  bench::StageTimes times;
   HexMeshResult r;
   for (auto _ : state) {
     r = hex_mesh(s, m.V, m.F, {}, options);
     if (!r.report.ok()) throw std::runtime_error(r.report.errors[0].message);
-    for (const auto& [stage, ms] : r.time_ms) total[stage] += ms;
+    times.add(r.time_ms);
   }
-  for (const auto& [stage, ms] : total) state.counters[stage + "_ms"] = ms / double(state.iterations());
+  times.report(state);
   state.counters["triangles"] = double(m.F.rows());
   state.counters["tets"] = double(r.tets.T.rows());
   state.counters["hexes"] = double(r.mesh.H.rows());

@@ -25,14 +25,14 @@ const bench::Solved& solved(int triangles, int patches) {
 
 void BM_Parameterize(benchmark::State& state) {
   const bench::Solved& c = solved(int(state.range(0)), int(state.range(1)));
-  std::map<std::string, double> total;
+  bench::StageTimes times;
   ParameterizationResult r;
   for (auto _ : state) {
     r = parameterize(c.solution, c.mesh.V, c.mesh.F);
     if (!r.report.ok() || r.param.inverted || r.param.degenerate) throw std::runtime_error("bench map folds");
-    for (const auto& [step, ms] : r.time_ms) total[step] += ms;
+    times.add(r.time_ms);
   }
-  for (const auto& [step, ms] : total) state.counters[step + "_ms"] = ms / double(state.iterations());
+  times.report(state);
   state.counters["triangles"] = double(c.mesh.F.rows());
   state.counters["patches"] = c.mesh.patches;
   state.counters["split"] = r.param.split_vertices;

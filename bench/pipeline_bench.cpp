@@ -28,14 +28,13 @@ void BM_Solve(benchmark::State& state) {
   // A 45 x 45 pillar grid has arcs of about 1% of the diagonal: allow 0.1%.
   SolveOptions options;
   options.embedding.min_length = 1e-3;
-  std::map<std::string, double> total;
+  bench::StageTimes times;
   for (auto _ : state) {
     const Solution s = solve(m.V, m.F, m.seams, options);
     if (!s.ok() || !s.validity.valid) throw std::runtime_error("bench mesh did not solve");
-    for (const auto& [stage, ms] : s.time_ms) total[stage] += ms;
+    times.add(s.time_ms);
   }
-  for (const auto& [stage, ms] : total)
-    state.counters[stage + "_ms"] = ms / double(state.iterations());
+  times.report(state);
   state.counters["triangles"] = double(m.F.rows());
   state.counters["patches"] = m.patches;
 }

@@ -1,5 +1,6 @@
 // Layout proposal per step (orientation, labeling, repair, arcs) on deformed random polycubes
 // of 10K and 100K triangles. Target: 100K triangles under 10 s in all.
+#include "fixtures.h"
 #include "polycube/proposal.h"
 #include "polycube/random_polycube.h"
 
@@ -23,15 +24,14 @@ const RandomPolycube& mesh(int triangles) {
 
 void BM_Propose(benchmark::State& state) {
   const RandomPolycube& m = mesh(int(state.range(0)));
-  std::map<std::string, double> total;
+  bench::StageTimes times;
   for (auto _ : state) {
     const Proposal p = propose_layout(m.V, m.F);
     if (!p.valid) throw std::runtime_error("bench mesh gave no valid proposal");
-    for (const auto& [step, ms] : p.time_ms) total[step] += ms;
+    times.add(p.time_ms);
     state.counters["charts"] = p.charts;
   }
-  for (const auto& [step, ms] : total)
-    state.counters[step + "_ms"] = ms / double(state.iterations());
+  times.report(state);
   state.counters["triangles"] = double(m.F.rows());
 }
 

@@ -29,14 +29,14 @@ void BM_QuadMesh(benchmark::State& state) {
   QuadMeshOptions options;
   options.grid.size = state.range(1) / 1000.0;
   options.untangle.enabled = state.range(2) != 0;
-  std::map<std::string, double> total;
+  bench::StageTimes times;
   QuadMeshResult r;
   for (auto _ : state) {
     r = quad_mesh(c.solution, c.mesh.V, c.mesh.F, {}, options);
     if (!r.report.ok()) throw std::runtime_error(r.report.errors[0].message);
-    for (const auto& [stage, ms] : r.time_ms) total[stage] += ms, total["total"] += ms;
+    times.add(r.time_ms);
   }
-  for (const auto& [stage, ms] : total) state.counters[stage + "_ms"] = ms / double(state.iterations());
+  times.report(state);
   state.counters["triangles"] = double(c.mesh.F.rows());
   state.counters["quads"] = r.quality.faces;
   state.counters["inverted"] = r.quality.inverted;
