@@ -300,11 +300,19 @@ TEST(ProposalRepair, HandleIsCut) {
       has_handle = testing::has_code(g.report, ErrorCode::PatchWithHandle);
     }
   ASSERT_TRUE(has_handle);
+  const auto truth_area = [&] {  // area fraction labeled as in the generator
+    double out = 0;
+    for (size_t f = 0; f < b->labels.size(); ++f) out += (b->labels[f] == b->truth[f]) * b->ctx.area[f];
+    return out;
+  };
+  EXPECT_LT(truth_area(), 0.7);
   const auto r = repair(*b);
   EXPECT_GT(r.fired.count("handle_cut"), 0u);
-  // Known limitation: the repair does not end valid here. Both ends of the one-face strip land
-  // on the same chart, whose normal is the strip's long axis, so the strip's long arcs are
-  // forced to zero length and their merges cycle with new cuts until max_rounds.
+  // The chart's faces of other normal directions (the tunnel wall, the far side) take their own
+  // labels back, which cuts the handle; a strip across it left forced-zero arcs that never
+  // converged.
+  EXPECT_TRUE(r.valid) << testing::first_message(r.report);
+  EXPECT_GT(truth_area(), 0.8);
 }
 
 // ---------------------------------------------------------------------------------------------

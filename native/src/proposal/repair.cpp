@@ -4,7 +4,9 @@
 //   opposite_charts    two charts of one axis touch: a band of a third axis goes between them
 //   corner_split       four or more boundary edges at a vertex: one wedge of its fan joins a
 //                      neighbouring wedge, leaving corners of three charts
-//   handle_cut         a chart with a handle: a strip across the handle gets another label
+//   handle_cut         a chart with a handle: its faces whose normal fits another label take it
+//                      if that lowers its genus (and leaves no small chart), else a strip
+//                      across the handle gets another label
 //   corner_free_loop   a boundary loop without corners: the smaller chart joins the other
 //   degenerate_arc     an arc whose ends share their third chart (a loop of two corners), a
 //                      self-loop arc or a coloring conflict: the chart involved whose merge
@@ -274,6 +276,7 @@ struct Repairer {
           if (boundary_faces.empty() || boundary_faces.back() != f) boundary_faces.push_back(f);
         }
     if (boundary_faces.empty()) return false;
+    if (split_misfits(c)) return true;
     const std::vector<int> parent = face_tree(c, {boundary_faces[0]});
     const std::vector<int> nearest = face_tree(c, boundary_faces);
     std::vector<int> root(nv);
@@ -309,6 +312,74 @@ struct Repairer {
         return true;
       }
     return false;
+  }
+
+  // The faces of chart c whose normal fits another label best take their best label, if that
+  // lowers the chart's genus and leaves no chart below the minimum area: a handle often joins
+  // faces of several normal directions (the outside of a ring and its hole's wall).
+  bool split_misfits(int c) {
+    std::vector<int> strip;
+    for (int f : charts.faces[c])
+      if (best_data_label(f, -1) != charts.label[c]) strip.push_back(f);
+    if (strip.empty() || !absorb_pockets(c, strip) || !lowers_genus(c, strip)) return false;
+    Labels trial = labels;
+    for (int f : strip) trial[f] = best_data_label(f, charts.label[c]);
+    const Charts split = find_charts(ctx, trial);
+    for (int f : strip)
+      if (split.area[split.face_chart[f]] < params.min_chart_area) return false;
+    labels.swap(trial);
+    for (int f : strip) cut_face[f] = 1;
+    return true;
+  }
+
+  // The label of least data cost at face f other than `except`.
+  int best_data_label(int f, int except) const {
+    int best = -1;
+    for (int l = 0; l < 6; ++l)
+      if (l != except && (best < 0 || ctx.data(f, l) < ctx.data(f, best))) best = l;
+    return best;
+  }
+
+  // Whether chart c without `strip` has a lower genus than c.
+  bool lowers_genus(int c, const std::vector<int>& strip) const {
+    std::vector<char> cut(ctx.num_faces(), 0);
+    for (int f : strip) cut[f] = 1;
+    std::vector<int> rest;
+    for (int f : charts.faces[c])
+      if (!cut[f]) rest.push_back(f);
+    return genus(rest) < genus(charts.faces[c]);
+  }
+
+  // Genus of an edge-connected set of faces: 2 - 2g = chi + boundary loops, with a vertex
+  // where the set pinches counted once per fan (chi = interior vertices - interior edges + faces).
+  int genus(const std::vector<int>& faces) const {
+    std::vector<char> in(ctx.num_faces(), 0);
+    for (int f : faces) in[f] = 1;
+    const auto outside = [&](int h) { return ctx.topo.twin[h] < 0 || !in[ctx.topo.twin[h] / 3]; };
+    std::vector<char> on_boundary(ctx.topo.num_vertices, 0);
+    std::vector<int> boundary;
+    int interior_edges = 0;
+    for (int f : faces)
+      for (int h = 3 * f; h < 3 * f + 3; ++h)
+        if (outside(h)) boundary.push_back(h), on_boundary[ctx.topo.from(h)] = 1;
+        else interior_edges += h < ctx.topo.twin[h];
+    std::set<int> interior_vertices;
+    for (int f : faces)
+      for (int k = 0; k < 3; ++k)
+        if (!on_boundary[(*ctx.F)(f, k)]) interior_vertices.insert((*ctx.F)(f, k));
+    // Boundary loops: the next boundary half-edge turns around the end vertex inside the set.
+    std::set<int> visited;
+    int loops = 0;
+    for (int h0 : boundary) {
+      if (visited.count(h0)) continue;
+      ++loops;
+      for (int h = h0; visited.insert(h).second;) {
+        h = ctx.topo.next(h);
+        while (!outside(h)) h = ctx.topo.next(ctx.topo.twin[h]);
+      }
+    }
+    const int chi = int(interior_vertices.size()) - interior_edges + int(faces.size());
+    return (2 - chi - loops) / 2;
   }
 
   // Parent of each face of chart c in a breadth-first forest from `seeds` (-1 at seeds).
