@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -440,6 +441,68 @@ TEST(ProposalCgal, RetriesUntilTheLayoutGoesThrough) {
   EXPECT_TRUE(parameterize(s, cgal_V, cgal_F).report.ok());
   const bool listed_detail = std::abs(p.detail - 0.2) < 1e-12 || std::abs(p.detail - 0.7) < 1e-12;
   EXPECT_TRUE(listed_detail || (p.detail == 0.5 && !p.rotation.isApprox(first.rotation)));
+}
+
+// Genus of a connected set of faces with boundary: 2 - 2g = V - E + F + boundary loops.
+int face_set_genus(const RowMatrixX3i& F, const std::vector<int>& faces) {
+  std::map<std::pair<int, int>, int> edges;  // undirected edge -> faces of the set on it
+  std::set<int> verts;
+  for (int f : faces)
+    for (int k = 0; k < 3; ++k) {
+      const int a = F(f, k), b = F(f, (k + 1) % 3);
+      ++edges[{std::min(a, b), std::max(a, b)}];
+      verts.insert(a);
+    }
+  std::map<int, int> root;  // union-find over the vertices of boundary edges
+  const auto find = [&](int v) {
+    while (root[v] != v) v = root[v] = root[root[v]];
+    return v;
+  };
+  for (const auto& [e, n] : edges)
+    if (n == 1) root.emplace(e.first, e.first), root.emplace(e.second, e.second);
+  for (const auto& [e, n] : edges)
+    if (n == 1) root[find(e.first)] = find(e.second);
+  std::set<int> loops;
+  for (const auto& [v, r] : root) loops.insert(find(v));
+  const int chi = int(verts.size()) - int(edges.size()) + int(faces.size());
+  return (2 - chi - int(loops.size())) / 2;
+}
+
+// Femur's two handles are tunnels within a few dozen triangles, below 1e-3 of the area: no
+// labeling gives them the eight charts a polycube tunnel needs, and the invalid proposal says so
+// first, naming their faces (disjoint sets of genus 1). eight's handles are large: at the same
+// area bound none is named, without a bound both are.
+TEST(ProposalCgal, NamesHandlesTooSmallForATunnel) {
+  load_cgal("femur");
+  ProposalOptions once;
+  once.attempts.max_attempts = 1;
+  const Proposal p = propose_layout(cgal_V, cgal_F, once);
+  ASSERT_FALSE(p.valid);
+  ASSERT_FALSE(p.report.ok());
+  EXPECT_EQ(p.report.errors[0].code, ErrorCode::PatchWithHandle);
+  const Eigen::VectorXd area = triangle_area_vectors(cgal_V, cgal_F).rowwise().norm();
+  std::set<int> named;
+  int handles = 0;
+  for (const Error& e : p.report.errors) {
+    if (e.code != ErrorCode::PatchWithHandle || !e.patches.empty()) continue;
+    ++handles;
+    double a = 0;
+    for (int f : e.faces) {
+      a += area[f];
+      EXPECT_TRUE(named.insert(f).second) << "the handles' faces overlap";
+    }
+    EXPECT_LT(a / area.sum(), 2e-3);
+    EXPECT_EQ(face_set_genus(cgal_F, e.faces), 1);
+  }
+  EXPECT_EQ(handles, 2);
+
+  load_cgal("eight");
+  const proposal::Context ctx =
+      proposal::make_context(cgal_V, cgal_F, Eigen::Matrix3d::Identity(), RowMatrixX2i(0, 2), 0.2);
+  EXPECT_TRUE(proposal::small_handles(ctx, 2e-3).empty());
+  const std::vector<std::vector<int>> all = proposal::small_handles(ctx, 1.0);
+  ASSERT_EQ(all.size(), 2u);
+  for (const std::vector<int>& faces : all) EXPECT_EQ(face_set_genus(cgal_F, faces), 1);
 }
 
 // On triceratops' layout some arcs' ends are nearly level, and the directions read off the mesh

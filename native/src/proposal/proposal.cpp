@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace polycube {
 
@@ -20,6 +21,13 @@ using proposal::Context;
 // The boundary-length weight at detail 0 (lengths in units of sqrt(total area)); a chart of
 // relative size r survives the smoothness term roughly when r > 4 * weight / deviation cost.
 constexpr double kSmoothnessAtZeroDetail = 0.02;
+// Charts a handle needs at least: four walls around its tunnel and four around its bridge.
+constexpr int kHandleCharts = 8;
+
+// The minimum chart area at `detail` (see ProposalOptions::Repair::min_chart_area).
+double min_chart_area(const ProposalOptions& options, double detail) {
+  return options.repair.min_chart_area * 4.0 * (1.0 - detail) * (1.0 - detail);
+}
 
 // Mesh problems the proposal cannot work around. A mesh without seams is one patch, so the
 // graph-level errors (too few patches, a patch with handles) are expected here and dropped.
@@ -61,6 +69,28 @@ void check_map(const RowMatrixX3d& V, const RowMatrixX3i& F,
   p.maps = p.map_report.ok();
 }
 
+// Names the handles of the mesh too small for the charts a polycube tunnel needs at the
+// proposal's detail, ahead of the validator's errors: no relabeling lays them out, the mesh has
+// to lose them (femur's two).
+void report_small_handles(const RowMatrixX3d& V, const RowMatrixX3i& F,
+                          const ProposalOptions& options, Proposal& p) {
+  const Context ctx =
+      proposal::make_context(V, F, p.rotation, options.locked_seams, options.labeling.sigma);
+  Report report;
+  for (const std::vector<int>& faces :
+       proposal::small_handles(ctx, kHandleCharts * min_chart_area(options, p.detail))) {
+    double area = 0;
+    for (int f : faces) area += ctx.area[f];
+    char message[160];
+    std::snprintf(message, sizeof message,
+                  "a handle of the mesh lies within %zu triangles (%.1e of the area), too few for "
+                  "the %d charts of a polycube tunnel", faces.size(), area, kHandleCharts);
+    report.add({ErrorCode::PatchWithHandle, message, {}, {}, faces, {}, {}});
+  }
+  report.merge(p.report);
+  p.report = std::move(report);
+}
+
 int rank(const Proposal& p) { return int(p.valid) + int(p.embeds) + int(p.maps); }
 
 // One proposal in the frame R at one detail: labeling, repair, arcs, validation.
@@ -80,7 +110,7 @@ Proposal propose_once(const RowMatrixX3d& V, const RowMatrixX3i& F, const Propos
 
   proposal::RepairParams rp;
   rp.max_rounds = options.repair.max_rounds;
-  rp.min_chart_area = options.repair.min_chart_area * 4.0 * (1.0 - detail) * (1.0 - detail);
+  rp.min_chart_area = min_chart_area(options, detail);
   rp.max_embed_rounds = options.repair.max_embed_rounds;
   const proposal::RepairResult repaired = proposal::repair_labels(ctx, labels, rp);
   out.repairs = repaired.fired;
@@ -150,6 +180,11 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
     if (out.maps) break;
   }
   out.attempts = tried;
+  if (!out.valid) {
+    detail::StageTimer handle_timer(time_ms);
+    report_small_handles(V, F, options, out);
+    handle_timer.lap("handles");
+  }
   out.time_ms = time_ms;
   return out;
 }

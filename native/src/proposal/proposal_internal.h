@@ -94,6 +94,12 @@ Report embedding_problems(const Context& ctx, const std::vector<int>& labels,
 RepairResult repair_labels(const Context& ctx, std::vector<int>& labels,
                            const RepairParams& params);
 
+// Handles of the mesh that fit in a ball of whole vertex rings below `max_area` (fraction of
+// the total): for each, the faces of the smallest such ball, the balls disjoint. A polycube
+// tunnel needs a ring of four wall charts and another around its bridge; a handle within a
+// few dozen triangles (a defect of the mesh) leaves no room for them.
+std::vector<std::vector<int>> small_handles(const Context& ctx, double max_area);
+
 // ---- arcs.cpp ---------------------------------------------------------------------------
 // Replaces every arc of the valid layout `graph` (built from `labels`) by the shortest edge
 // path between its nodes within a corridor of its two charts, relabeling the corridor. Arcs

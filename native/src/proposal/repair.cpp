@@ -47,6 +47,41 @@ constexpr double kGrowMaxArea = 0.05;  // charts above this fraction of the area
 
 using Labels = std::vector<int>;
 
+// Genus of an edge-connected set of faces: 2 - 2g = chi + boundary loops, with a vertex where
+// the set pinches counted once per fan (chi = interior vertices - interior edges + faces).
+// Costs O(n log n) in the set's size n, whatever the mesh's.
+int face_set_genus(const Context& ctx, const std::vector<int>& faces) {
+  std::vector<int> in = faces;
+  std::sort(in.begin(), in.end());
+  const auto outside = [&](int h) {
+    return ctx.topo.twin[h] < 0 || !std::binary_search(in.begin(), in.end(), ctx.topo.twin[h] / 3);
+  };
+  std::set<int> on_boundary;
+  std::vector<int> boundary;
+  int interior_edges = 0;
+  for (int f : faces)
+    for (int h = 3 * f; h < 3 * f + 3; ++h)
+      if (outside(h)) boundary.push_back(h), on_boundary.insert(ctx.topo.from(h));
+      else interior_edges += h < ctx.topo.twin[h];
+  std::set<int> interior_vertices;
+  for (int f : faces)
+    for (int k = 0; k < 3; ++k)
+      if (!on_boundary.count((*ctx.F)(f, k))) interior_vertices.insert((*ctx.F)(f, k));
+  // Boundary loops: the next boundary half-edge turns around the end vertex inside the set.
+  std::set<int> visited;
+  int loops = 0;
+  for (int h0 : boundary) {
+    if (visited.count(h0)) continue;
+    ++loops;
+    for (int h = h0; visited.insert(h).second;) {
+      h = ctx.topo.next(h);
+      while (!outside(h)) h = ctx.topo.next(ctx.topo.twin[h]);
+    }
+  }
+  const int chi = int(interior_vertices.size()) - interior_edges + int(faces.size());
+  return (2 - chi - loops) / 2;
+}
+
 struct Repairer {
   const Context& ctx;
   Labels& labels;
@@ -347,39 +382,7 @@ struct Repairer {
     std::vector<int> rest;
     for (int f : charts.faces[c])
       if (!cut[f]) rest.push_back(f);
-    return genus(rest) < genus(charts.faces[c]);
-  }
-
-  // Genus of an edge-connected set of faces: 2 - 2g = chi + boundary loops, with a vertex
-  // where the set pinches counted once per fan (chi = interior vertices - interior edges + faces).
-  int genus(const std::vector<int>& faces) const {
-    std::vector<char> in(ctx.num_faces(), 0);
-    for (int f : faces) in[f] = 1;
-    const auto outside = [&](int h) { return ctx.topo.twin[h] < 0 || !in[ctx.topo.twin[h] / 3]; };
-    std::vector<char> on_boundary(ctx.topo.num_vertices, 0);
-    std::vector<int> boundary;
-    int interior_edges = 0;
-    for (int f : faces)
-      for (int h = 3 * f; h < 3 * f + 3; ++h)
-        if (outside(h)) boundary.push_back(h), on_boundary[ctx.topo.from(h)] = 1;
-        else interior_edges += h < ctx.topo.twin[h];
-    std::set<int> interior_vertices;
-    for (int f : faces)
-      for (int k = 0; k < 3; ++k)
-        if (!on_boundary[(*ctx.F)(f, k)]) interior_vertices.insert((*ctx.F)(f, k));
-    // Boundary loops: the next boundary half-edge turns around the end vertex inside the set.
-    std::set<int> visited;
-    int loops = 0;
-    for (int h0 : boundary) {
-      if (visited.count(h0)) continue;
-      ++loops;
-      for (int h = h0; visited.insert(h).second;) {
-        h = ctx.topo.next(h);
-        while (!outside(h)) h = ctx.topo.next(ctx.topo.twin[h]);
-      }
-    }
-    const int chi = int(interior_vertices.size()) - interior_edges + int(faces.size());
-    return (2 - chi - loops) / 2;
+    return face_set_genus(ctx, rest) < face_set_genus(ctx, charts.faces[c]);
   }
 
   // Parent of each face of chart c in a breadth-first forest from `seeds` (-1 at seeds).
@@ -713,6 +716,49 @@ RepairResult repair_labels(const Context& ctx, std::vector<int>& labels,
   if (rank(second, params) <= rank(first, params)) return first;
   labels.swap(second_labels);
   return second;
+}
+
+std::vector<std::vector<int>> small_handles(const Context& ctx, double max_area) {
+  const int nv = ctx.topo.num_vertices, nf = ctx.num_faces();
+  const int mesh_genus = (2 - (nv - 3 * nf / 2 + nf)) / 2;
+  std::vector<std::vector<int>> out;
+  std::vector<char> taken(nf, 0);
+  std::vector<int> vertex_ball(nv), face_ball(nf);
+  while (int(out.size()) < mesh_genus) {
+    std::vector<int> best;
+    double best_area = max_area;
+    std::fill(vertex_ball.begin(), vertex_ball.end(), -1);
+    std::fill(face_ball.begin(), face_ball.end(), -1);
+    for (int v = 0; v < nv; ++v) {
+      // Balls of whole vertex rings around v while below the best area so far.
+      std::vector<int> verts{v}, faces;
+      vertex_ball[v] = v;
+      double area = 0;
+      bool blocked = false;
+      for (size_t ring = 0; !blocked && area < best_area;) {
+        const size_t ring_end = verts.size();
+        for (; ring < ring_end; ++ring)
+          for (int f : vertex_fan(ctx, verts[ring])) {
+            if (face_ball[f] == v) continue;
+            face_ball[f] = v;
+            blocked = blocked || taken[f];
+            faces.push_back(f);
+            area += ctx.area[f];
+            for (int k = 0; k < 3; ++k) {
+              const int u = (*ctx.F)(f, k);
+              if (vertex_ball[u] != v) vertex_ball[u] = v, verts.push_back(u);
+            }
+          }
+        if (!blocked && area < best_area && face_set_genus(ctx, faces) > 0)
+          best = faces, best_area = area;
+        if (ring == verts.size()) break;  // the whole mesh
+      }
+    }
+    if (best.empty()) break;
+    for (int f : best) taken[f] = 1;
+    out.push_back(std::move(best));
+  }
+  return out;
 }
 
 }  // namespace polycube::proposal
