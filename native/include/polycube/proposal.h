@@ -73,7 +73,8 @@ struct Proposal {
   std::map<std::string, int> repairs;      // how often each repair rule fired
   std::map<std::string, double> time_ms;   // per step: orientation, labeling, repair, arcs
   bool valid = false;  // seams pass build_layout_graph, color_arcs and build_shape_space
-  Report report;       // the validator's errors when !valid (or bad input)
+  Report report;       // the validator's errors when !valid (or bad input), led by one
+                       // patch_with_handle per handle too small for a tunnel (its faces)
   bool embeds = false;      // valid, and solve() on the seams gives a valid polycube
   Report embedding_report;  // solve()'s errors or defects when valid but !embeds
   bool maps = false;        // embeds, and its parameterization is bijective (if checked)
