@@ -1,6 +1,7 @@
 # Propose Seams: an automatic layout graph marked as seams and validated; seams the user marked
 # are kept (locked) unless "Replace existing seams" is on; failures leave the seams alone.
 
+import json
 import os
 import subprocess
 
@@ -148,16 +149,20 @@ def test_operator_is_one_undo_step(fresh):
     assert {'REGISTER', 'UNDO'} <= set(ops.POLYCUBE_OT_propose_seams.bl_options)
 
 
-def test_layout_that_does_not_embed_is_marked_with_a_warning(fresh, pc, tmp_path):
-    # CGAL's elephant (genus 3): no attempt gives a layout that embeds, some give valid ones.
-    # The seams are marked (the graph is valid, a start for editing) and the status says so.
+def cgal_object(pc, tmp_path, name):
     archive = "/usr/share/doc/libcgal-demo/data.tar.gz"
     if not os.path.exists(archive):
         pytest.fail("libcgal-demo is not installed (.ci/setup installs it)")
-    subprocess.run(["tar", "xzf", archive, "-C", str(tmp_path), "data/meshes/elephant.off"], check=True)
-    m = pc.read_mesh(str(tmp_path / "data/meshes/elephant.off"))
-    V, F = m["V"], m["F"]
-    src = mesh_object("elephant", V, F)
+    member = "data/meshes/%s.off" % name
+    subprocess.run(["tar", "xzf", archive, "-C", str(tmp_path), member], check=True)
+    m = pc.read_mesh(str(tmp_path / member))
+    return mesh_object(name, m["V"], m["F"])
+
+
+def test_layout_that_does_not_embed_is_marked_with_a_warning(fresh, pc, tmp_path):
+    # CGAL's elephant (genus 3): no attempt gives a layout that embeds, some give valid ones.
+    # The seams are marked (the graph is valid, a start for editing) and the status says so.
+    src = cgal_object(pc, tmp_path, "elephant")
     res, msg = run(bpy.ops.polycube.propose_seams)
     assert res == {'FINISHED'}, msg
     s = src.polycube
@@ -169,3 +174,26 @@ def test_layout_that_does_not_embed_is_marked_with_a_warning(fresh, pc, tmp_path
     assert "2 attempts" in s.status and "9 attempts" not in s.status
     res, msg = run(bpy.ops.polycube.generate)
     assert res == {'CANCELLED'} or not s.valid
+
+
+def test_handles_too_small_for_a_tunnel_are_named_and_selectable(fresh, pc, tmp_path):
+    # CGAL's femur has two tunnels of a few dozen triangles (mesh defects): no layout exists at
+    # any detail. The failure names each handle with its faces, which Select picks, and the
+    # mesh keeps its (no) seams.
+    src = cgal_object(pc, tmp_path, "femur")
+    src.polycube.proposal_attempts = 1
+    res, msg = run(bpy.ops.polycube.propose_seams)
+    assert res == {'CANCELLED'}, msg
+    assert "seams left unchanged" in msg and "handle of the mesh" in msg
+    assert seam_flags(src).sum() == 0
+    problems = src.polycube.problems
+    handles = [i for i, p in enumerate(problems) if "handle of the mesh" in p.message]
+    assert len(handles) == 2 and all(problems[i].code == "patch_with_handle" for i in handles)
+    res, msg = run(bpy.ops.polycube.select_problem, index=handles[0])
+    assert res == {'FINISHED'}, msg
+    src.update_from_editmode()
+    selected = np.zeros(len(src.data.polygons), dtype=bool)
+    src.data.polygons.foreach_get("select", selected)
+    faces = json.loads(problems[handles[0]].elements)["faces"]
+    assert 0 < selected.sum() == len(faces) < 0.01 * len(src.data.polygons)
+    assert selected[faces].all()
