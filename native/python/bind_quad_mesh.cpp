@@ -17,6 +17,7 @@ py::dict quality_dict(const QuadQuality& q) {
   d["min_scaled_jacobian"] = q.min_scaled_jacobian;
   d["mean_scaled_jacobian"] = q.mean_scaled_jacobian;
   d["inverted"] = q.inverted;
+  d["turned_over"] = q.turned_over;
   d["hausdorff"] = q.hausdorff;
   d["euler"] = q.euler;
   return d;
@@ -111,6 +112,8 @@ void bind_quad_mesh(py::module_& m) {
   m.def("quad_quality", &quad_quality_py, py::arg("V"), py::arg("Q"), py::arg("V_ref"), py::arg("F_ref"),
         "Figures of any quad mesh V (p,3), Q (q,4) against the surface V_ref (n,3), F_ref (m,3): faces,\n"
         "vertices, irregular (valence != 4), min/mean scaled Jacobian (Verdict), inverted (<= 0),\n"
+        "turned_over (centre normal against V_ref's normal there: quads flipped whole, which the\n"
+        "scaled Jacobian scores positive), "
         "hausdorff (two-sided, sampled, relative to V_ref's bbox diagonal), euler.");
 }
 

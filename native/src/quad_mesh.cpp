@@ -304,6 +304,27 @@ double farthest(const std::vector<Eigen::Vector3d>& points, const detail::Triang
   return d.empty() ? 0 : std::sqrt(*std::max_element(d.begin(), d.end()));
 }
 
+// Quads whose centre normal points against the reference's: the mean of the unit normals of the
+// reference triangles closest to the quad's corners and centre. One sample alone, the centre's,
+// may lie across a sharp crease (at right angles to the quad) when the quad cuts the crease.
+int turned_over(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d& V_ref, const RowMatrixX3i& F_ref,
+                const detail::TriangleBvh& to_ref) {
+  std::vector<char> away(Q.rows(), 0);
+  tbb::parallel_for(0, int(Q.rows()), [&](int q) {
+    Eigen::Vector3d x[5];
+    corners_of(V, Q, q, x);
+    x[4] = (x[0] + x[1] + x[2] + x[3]) / 4;
+    Eigen::Vector3d reference = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : x) {
+      const int t = to_ref.closest(p).triangle;
+      const Eigen::Vector3d a = V_ref.row(F_ref(t, 0)), b = V_ref.row(F_ref(t, 1)), c = V_ref.row(F_ref(t, 2));
+      reference += (b - a).cross(c - a).normalized();
+    }
+    away[q] = centre_normal(x).dot(reference) < 0;
+  });
+  return int(std::count(away.begin(), away.end(), 1));
+}
+
 }  // namespace
 
 QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d& V_ref,
@@ -339,6 +360,7 @@ QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const Row
     T.row(2 * q + 1) << Q(q, 0), Q(q, 2), Q(q, 3);
   }
   const detail::TriangleBvh to_ref(V_ref, F_ref), to_quads(V, T);
+  out.turned_over = turned_over(V, Q, V_ref, F_ref, to_ref);
   const double diagonal = (V_ref.colwise().maxCoeff() - V_ref.colwise().minCoeff()).norm();
   out.hausdorff = std::max(farthest(samples(V, Q), to_ref), farthest(samples(V_ref, F_ref), to_quads)) / diagonal;
   return out;

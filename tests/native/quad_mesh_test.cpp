@@ -69,6 +69,7 @@ void expect_quad_mesh(const RandomPolycube& in, const Solution& s, const QuadMes
   EXPECT_LT(std::sqrt(worst), 1e-6 * diagonal(in.V));
   EXPECT_GT(r.quality.min_scaled_jacobian, 0);
   EXPECT_EQ(r.quality.inverted, 0);
+  EXPECT_EQ(r.quality.turned_over, 0);
   EXPECT_LT(r.quality.hausdorff, 0.05);
 
   // Irregular exactly at the corners.
@@ -243,6 +244,7 @@ TEST(QuadQuality, KnownAnswers) {
   EXPECT_DOUBLE_EQ(same.min_scaled_jacobian, 1);
   EXPECT_DOUBLE_EQ(same.mean_scaled_jacobian, 1);
   EXPECT_NEAR(same.hausdorff, 0, 1e-15);
+  EXPECT_EQ(same.turned_over, 0);
 
   RowMatrixX3d moved = V;
   moved.row(7) << 0.5, 0.5, 0.5;  // the corner at (1,1,1) to the centre
@@ -251,6 +253,39 @@ TEST(QuadQuality, KnownAnswers) {
   // At least the moved corner's depth 0.5, at most its distance sqrt(0.75) from where it was.
   EXPECT_GE(bent.hausdorff, 0.5 / std::sqrt(3.0) - 1e-12);
   EXPECT_LE(bent.hausdorff, std::sqrt(0.75) / std::sqrt(3.0) + 1e-12);
+}
+
+// Quads turned over whole (their corners reversed) score a perfect scaled Jacobian, so only the
+// reference's normal tells them: on the cube and on a quad mesh of a deformed polycube.
+TEST(QuadQuality, CountsQuadsTurnedOver) {
+  RowMatrixX3d V(8, 3);
+  for (int i = 0; i < 8; ++i) V.row(i) << (i & 1), (i >> 1) & 1, (i >> 2) & 1;
+  RowMatrixX4i Q(6, 4);
+  Q << 0, 2, 3, 1, 4, 5, 7, 6, 0, 1, 5, 4, 2, 6, 7, 3, 0, 4, 6, 2, 1, 3, 7, 5;
+  RowMatrixX3i T(12, 3);
+  for (int q = 0; q < 6; ++q) T.row(2 * q) << Q(q, 0), Q(q, 1), Q(q, 2), T.row(2 * q + 1) << Q(q, 0), Q(q, 2), Q(q, 3);
+  RowMatrixX4i flipped = Q;
+  for (int q : {1, 4}) flipped.row(q) = Q.row(q).reverse();
+  const QuadQuality cube = quad_quality(V, flipped, V, T);
+  EXPECT_EQ(cube.inverted, 0);
+  EXPECT_DOUBLE_EQ(cube.min_scaled_jacobian, 1);
+  EXPECT_EQ(cube.turned_over, 2);
+
+  const RandomPolycube in = deformed(3, 0);
+  const Solution s = solve(in.V, in.F, in.seams);
+  ASSERT_TRUE(s.ok() && s.validity.valid);
+  const QuadMeshResult r = quad_mesh(s, in.V, in.F);
+  ASSERT_TRUE(r.report.ok());
+  ASSERT_EQ(r.quality.turned_over, 0);
+  RowMatrixX4i turned = r.mesh.Q;
+  int patch0 = 0;
+  for (int q = 0; q < turned.rows(); ++q)
+    if (r.mesh.face_patch[q] == 0) turned.row(q) = r.mesh.Q.row(q).reverse(), ++patch0;
+  ASSERT_GT(patch0, 0);
+  const QuadQuality flipped_patch = quad_quality(r.mesh.V, turned, in.V, in.F);
+  EXPECT_EQ(flipped_patch.inverted, r.quality.inverted);
+  EXPECT_DOUBLE_EQ(flipped_patch.min_scaled_jacobian, r.quality.min_scaled_jacobian);
+  EXPECT_EQ(flipped_patch.turned_over, patch0);
 }
 
 TEST(QuadMesh, BadOptionsAndInvalidSolutionsAreReported) {

@@ -31,7 +31,7 @@ def test_quad_mesh_is_closed_quads_on_the_surface(genus):
     counts = edge_counts(Q)
     assert set(counts.values()) == {2}
     assert len(V) - len(counts) + len(Q) == 2 - 2 * genus == q["euler"]
-    assert q["min_scaled_jacobian"] > 0
+    assert q["min_scaled_jacobian"] > 0 and q["turned_over"] == 0
     assert q["hausdorff"] < 0.02
     # Irregular exactly at the corners: valence 3 or 5 there, 4 everywhere else.
     val = valences(Q, len(V))
@@ -61,6 +61,12 @@ def test_quad_quality_of_any_quad_mesh():
     d = polycube.quad_quality(V, Q, V, T)
     assert d["faces"] == 6 and d["irregular"] == 8 and d["euler"] == 2
     assert d["min_scaled_jacobian"] == pytest.approx(1) and d["hausdorff"] == pytest.approx(0, abs=1e-15)
+    assert d["turned_over"] == 0
+    # Two quads reversed: their scaled Jacobian stays 1, only turned_over sees them.
+    flipped = Q.copy()
+    flipped[[1, 4]] = flipped[[1, 4], ::-1]
+    f = polycube.quad_quality(V, flipped, V, T)
+    assert f["inverted"] == 0 and f["min_scaled_jacobian"] == pytest.approx(1) and f["turned_over"] == 2
     with pytest.raises(ValueError):
         polycube.quad_quality(V, Q + 8, V, T)
 

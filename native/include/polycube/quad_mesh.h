@@ -56,6 +56,11 @@ struct QuadQuality {
   // dotted with the quad's unit centre normal, minimum over the corners; min and mean over quads.
   double min_scaled_jacobian = 0, mean_scaled_jacobian = 0;
   int inverted = 0;  // quads with scaled Jacobian <= 0
+  // Quads facing away from the reference: Verdict's centre normal against the mean unit normal
+  // of the reference's triangles closest to the quad's corners and centre (F_ref's orientation,
+  // outward). A quad turned over whole keeps a positive scaled Jacobian (its corners all agree
+  // with its own centre normal), so `inverted` misses it; this counts it.
+  int turned_over = 0;
   // Two-sided Hausdorff distance between the quads (split into triangles) and the reference,
   // sampled at vertices, edge midpoints and face centres, relative to the reference's bbox
   // diagonal.
