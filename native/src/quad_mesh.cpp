@@ -552,6 +552,23 @@ struct QuadRegion {
   }
 };
 
+// The arc vertices (on: per vertex its patches) that share a quad edge with a corner of one of
+// the `seeds`.
+std::vector<char> next_to_corners(const QuadMesh& mesh, const std::vector<std::vector<int>>& on,
+                                  const std::vector<int>& seeds) {
+  std::vector<char> node(mesh.V.rows(), 0), corner(mesh.V.rows(), 0), out(mesh.V.rows(), 0);
+  for (int n = 0; n < mesh.node_vertex.size(); ++n) node[mesh.node_vertex[n]] = 1;
+  for (int q : seeds)
+    for (int k = 0; k < 4; ++k) corner[mesh.Q(q, k)] = node[mesh.Q(q, k)];
+  for (int q = 0; q < mesh.Q.rows(); ++q)
+    for (int k = 0; k < 4; ++k) {
+      const int a = mesh.Q(q, k), b = mesh.Q(q, (k + 1) % 4);
+      if (corner[a] && on[b].size() == 2) out[b] = 1;
+      if (corner[b] && on[a].size() == 2) out[a] = 1;
+    }
+  return out;
+}
+
 }  // namespace
 
 void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options) {
@@ -564,6 +581,7 @@ void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUnt
     if (scaled_jacobian(x) < options.below) region.add(q);
   }
   if (region.quads.empty()) return;
+  const std::vector<int> seeds = region.quads;
   for (int ring = 0; ring < options.rings; ++ring) region.add_ring();
   const int moving = int(region.quads.size());
   region.add_ring();
@@ -575,9 +593,9 @@ void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUnt
     patch[e] = mesh.face_patch[region.quads[e]];
   }
   // Their patches hold every patch and arc of the moving vertices.
-  const detail::SurfaceProjector surface(
-      param.V_mesh, param.F, param.face_patch,
-      detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex), distinct(patch));
+  std::vector<std::vector<int>> on = detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex);
+  const detail::SurfaceProjector surface(param.V_mesh, param.F, param.face_patch, on, distinct(patch),
+                                         options.leave_arcs ? next_to_corners(mesh, on, seeds) : std::vector<char>{});
   SurfaceJacobians quality(mesh.V, Q, patch, surface, param);
   detail::VertexSmoother s(mesh.V, detail::RowMatrixXi(Q), {{0, 1}, {1, 2}, {2, 3}, {3, 0}}, quality,
                            {int(mesh.V.rows()), &surface});

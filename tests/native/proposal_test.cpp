@@ -493,6 +493,32 @@ TEST(ProposalCgal, HolesStayInsideTheirFaces) {
   EXPECT_GT(faces_with_holes, 5);
 }
 
+// Where a patch's angle on the input exceeds 180 degrees at a corner, the quads there fold while
+// the corner's neighbours on the arcs must stay on them (homer has two such quads); let onto
+// either patch, they unfold, with the same quads about as close to the input.
+TEST(ProposalCgal, CornerNeighboursLeaveTheArcsToUnfoldQuads) {
+  load_cgal("homer");
+  const Proposal p = propose_layout(cgal_V, cgal_F);
+  ASSERT_TRUE(p.valid);
+  const Solution s = solve(cgal_V, cgal_F, p.seams);
+  ASSERT_TRUE(s.ok() && s.validity.valid);
+  QuadMeshOptions o;
+  o.untangle.leave_arcs = false;
+  const QuadMeshResult held = quad_mesh(s, cgal_V, cgal_F, {}, o);
+  ASSERT_TRUE(held.report.ok());
+  ASSERT_GT(held.quality.inverted, 0) << "homer's corners no longer fold: pick another mesh";
+  o.untangle.leave_arcs = true;
+  const QuadMeshResult freed = quad_mesh(s, cgal_V, cgal_F, {}, o);
+  ASSERT_TRUE(freed.report.ok());
+  EXPECT_EQ(freed.quality.inverted, 0);
+  EXPECT_GT(freed.quality.min_scaled_jacobian, 0);
+  EXPECT_LE(freed.quality.turned_over, held.quality.turned_over);
+  EXPECT_LE(freed.quality.hausdorff, 1.05 * held.quality.hausdorff);
+  EXPECT_EQ(freed.mesh.Q, held.mesh.Q);
+  for (int n = 0; n < freed.mesh.node_vertex.size(); ++n)
+    EXPECT_EQ(freed.mesh.V.row(freed.mesh.node_vertex[n]), held.mesh.V.row(held.mesh.node_vertex[n]));
+}
+
 // One row of the table: the proposal, and on a valid one the pipeline after it.
 struct CgalRow {
   Proposal proposal;

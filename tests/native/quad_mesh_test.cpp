@@ -140,7 +140,7 @@ double to_polyline(const RowMatrixX3d& V, const std::vector<int>& P, const Eigen
 }
 
 // Each vertex where it may be: a corner where the pull-back put it, a vertex on a polycube edge
-// on the arc between its two patches, any other on its patch.
+// on the arc between its two patches (next to a corner: on either patch), any other on its patch.
 void expect_on_own_place(const RandomPolycube& in, const Solution& s, const QuadMesh& before, const QuadMesh& m) {
   std::vector<std::set<int>> patches(m.V.rows());
   for (int q = 0; q < m.Q.rows(); ++q)
@@ -148,18 +148,24 @@ void expect_on_own_place(const RandomPolycube& in, const Solution& s, const Quad
   std::vector<std::unique_ptr<detail::TriangleBvh>> patch_bvh;
   for (const Patch& p : s.graph.patches) patch_bvh.push_back(std::make_unique<detail::TriangleBvh>(in.V, in.F, p.faces));
   const double tolerance = 1e-6 * diagonal(in.V);
-  std::vector<char> corner(m.V.rows(), 0);
+  std::vector<char> corner(m.V.rows(), 0), next_to_corner(m.V.rows(), 0);
   for (int n = 0; n < m.node_vertex.size(); ++n) {
     corner[m.node_vertex[n]] = 1;
     EXPECT_EQ(m.V.row(m.node_vertex[n]), before.V.row(m.node_vertex[n])) << "corner " << n;
   }
+  for (int q = 0; q < m.Q.rows(); ++q)
+    for (int k = 0; k < 4; ++k)
+      if (corner[m.Q(q, k)]) next_to_corner[m.Q(q, (k + 1) % 4)] = next_to_corner[m.Q(q, (k + 3) % 4)] = 1;
+  const auto off = [&](int patch, int v) {
+    return std::sqrt(patch_bvh[patch]->closest(m.V.row(v).transpose()).squared_distance) > tolerance;
+  };
   int off_patch = 0, off_arc = 0;
   for (int v = 0; v < m.V.rows(); ++v) {
     if (corner[v]) continue;
     const std::vector<int> p(patches[v].begin(), patches[v].end());
     ASSERT_LE(p.size(), 2u) << "vertex " << v << " is on more than two faces but no corner";
-    if (p.size() == 1) {
-      off_patch += std::sqrt(patch_bvh[p[0]]->closest(m.V.row(v).transpose()).squared_distance) > tolerance;
+    if (p.size() == 1 || next_to_corner[v]) {  // next to a corner it may leave its arc
+      off_patch += std::all_of(p.begin(), p.end(), [&](int patch) { return off(patch, v); });
       continue;
     }
     double d = std::numeric_limits<double>::infinity();

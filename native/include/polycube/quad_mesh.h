@@ -86,7 +86,8 @@ struct QuadMesh {
 // pulled-back quads fold. This pass moves vertices to raise the worst quad's scaled Jacobian,
 // locally: only around the quads below `below`, worst first (the max-min step of hex smoothing,
 // which never lowers the minimum), then a few smoothing sweeps there. Vertices slide on the
-// input: inside a face on its patch, on a polycube edge along the arc; corners stay. The scaled
+// input: inside a face on its patch, on a polycube edge along the arc (next to a corner of a
+// quad being raised, onto either patch: leave_arcs); corners stay. The scaled
 // Jacobian is Verdict's, made negative for a quad turned over (its centre normal against the
 // input's normals at its corners). No move takes a quad's edge midpoints or centre farther from
 // the input than the farthest of them was, nor an input vertex near the quads farther from them
@@ -97,6 +98,10 @@ struct QuadUntangleOptions {
   int rings = 2;        // rings of quads around them that may move as well
   int rounds = 30;      // worst-first max-min rounds, until one moves nothing
   int sweeps = 5;       // smoothing sweeps over the moving vertices after them
+  // The arc vertices next to a corner of a quad under `below` may leave the arc for either of
+  // its patches: where the input's angle of a patch at a corner exceeds 180 degrees, a quad with
+  // two edges along the arcs folds at the corner whatever its other vertices do.
+  bool leave_arcs = true;
 };
 
 // Moves the vertices of `mesh` (pulled back through `param`, whose V_mesh, F and face_patch are

@@ -26,8 +26,10 @@ std::vector<std::vector<int>> vertex_patches(int vertices, const RowMatrixX4i& Q
 }
 
 SurfaceProjector::SurfaceProjector(const RowMatrixX3d& V, const RowMatrixX3i& F, const Eigen::VectorXi& face_patch,
-                                   std::vector<std::vector<int>> patches, const std::vector<int>& only)
-    : V_(V), F_(F), patches_(std::move(patches)) {
+                                   std::vector<std::vector<int>> patches, const std::vector<int>& only,
+                                   std::vector<char> across)
+    : V_(V), F_(F), patches_(std::move(patches)), across_(std::move(across)) {
+  across_.resize(patches_.size(), 0);
   POLYCUBE_REQUIRE(face_patch.size() == F.rows(), "one patch per surface triangle");
   const int np = face_patch.size() ? face_patch.maxCoeff() + 1 : 0;
   std::vector<char> indexed(np, only.empty());
@@ -67,14 +69,20 @@ SurfaceProjector::SurfaceProjector(const RowMatrixX3d& V, const RowMatrixX3i& F,
 
 bool SurfaceProjector::movable(int v) const {
   const std::vector<int>& p = patches_[v];
-  if (p.size() == 1) return p[0] >= 0 && p[0] < int(bvh_.size()) && bvh_[p[0]];
+  const auto indexed = [&](int patch) { return patch >= 0 && patch < int(bvh_.size()) && bvh_[patch]; };
+  if (p.size() == 1) return indexed(p[0]);
+  if (p.size() == 2 && across_[v]) return indexed(p[0]) && indexed(p[1]);
   return p.size() == 2 && arcs_.count({std::min(p[0], p[1]), std::max(p[0], p[1])});
 }
 
 Eigen::RowVector3d SurfaceProjector::project(int v, const Eigen::RowVector3d& x) const {
   const std::vector<int>& p = patches_[v];
-  if (p.size() == 1) {
-    const ClosestPoint c = bvh_[p[0]]->closest(x.transpose());
+  if (p.size() == 1 || across_[v]) {
+    ClosestPoint c = bvh_[p[0]]->closest(x.transpose());
+    if (p.size() == 2) {
+      const ClosestPoint other = bvh_[p[1]]->closest(x.transpose());
+      if (other.squared_distance < c.squared_distance) c = other;
+    }
     Eigen::RowVector3d out = Eigen::RowVector3d::Zero();
     for (int i = 0; i < 3; ++i) out += c.barycentric[i] * V_.row(F_(c.triangle, i));
     return out;

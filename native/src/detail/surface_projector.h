@@ -24,14 +24,17 @@ class SurfaceProjector {
   // V #V by 3, F #F by 3 the surface (world units), face_patch #F the patch of each triangle;
   // referenced, not copied: they must outlive the projector. patches: per vertex of the moving
   // mesh the patches it lies on (as vertex_patches gives). only: the patches to index, and the
-  // arcs between them (all of them when empty).
+  // arcs between them (all of them when empty). across: per vertex (or empty), whether a vertex
+  // on an arc may leave it for either of its two patches rather than slide along it.
   SurfaceProjector(const RowMatrixX3d& V, const RowMatrixX3i& F, const Eigen::VectorXi& face_patch,
-                   std::vector<std::vector<int>> patches, const std::vector<int>& only = {});
+                   std::vector<std::vector<int>> patches, const std::vector<int>& only = {},
+                   std::vector<char> across = {});
 
   // Inside an indexed face or on an indexed arc: not a corner.
   bool movable(int v) const;
 
-  // The closest point to x of v's patch, or of its arc; v must be movable.
+  // The closest point to x of v's patch, or of its arc (of its two patches when it may leave the
+  // arc); v must be movable.
   Eigen::RowVector3d project(int v, const Eigen::RowVector3d& x) const;
 
   // The unit normal of the triangle of `patch` closest to x (outward when F is); the patch must
@@ -44,6 +47,7 @@ class SurfaceProjector {
   const RowMatrixX3d& V_;
   const RowMatrixX3i& F_;
   std::vector<std::vector<int>> patches_;
+  std::vector<char> across_;
   std::vector<std::unique_ptr<TriangleBvh>> bvh_;                        // per patch, null if not indexed
   std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> arcs_;  // patch pair -> mesh edges
 };
