@@ -220,6 +220,73 @@ ParameterizationResult parameterize_on_grid(const Solution& solution, const Inte
   return parameterize(on_grid, V, F, options);
 }
 
+namespace {
+
+// The point x of a face (in-plane coordinates u, v, cells) carried onto the same face of another
+// polycube by the mean value coordinates of the face's loops (Hormann & Floater 2006, signed
+// angles, so holes count): linear along each edge of the face, the corners onto the corners.
+// from, to: the loops' corners in both polycubes, loop after loop; sizes: corners per loop.
+Eigen::Vector2d mean_value_map(const Eigen::Vector2d& x, const std::vector<Eigen::Vector2d>& from,
+                               const std::vector<Eigen::Vector2d>& to, const std::vector<int>& sizes) {
+  const auto cross = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); };
+  // The edge (start i, end j) of each corner of each loop.
+  std::vector<std::pair<int, int>> edges;
+  for (int start = 0, l = 0; l < int(sizes.size()); start += sizes[l++])
+    for (int k = 0; k < sizes[l]; ++k) edges.emplace_back(start + k, start + (k + 1) % sizes[l]);
+  for (const auto& [i, j] : edges) {  // on the boundary: along the edge
+    const Eigen::Vector2d si = from[i] - x, sj = from[j] - x;
+    const double length = (from[j] - from[i]).norm();
+    if (si.norm() <= 1e-12 * length) return to[i];
+    if (std::abs(cross(si, sj)) <= 1e-12 * length * length && si.dot(sj) < 0)
+      return to[i] + (si.norm() / length) * (to[j] - to[i]);
+  }
+  // tan(alpha_i / 2) of the signed angle at x from corner i to corner j; 0 when they line up.
+  std::vector<double> half_tan(from.size());
+  for (const auto& [i, j] : edges) {
+    const Eigen::Vector2d si = from[i] - x, sj = from[j] - x;
+    const double c = cross(si, sj);
+    half_tan[i] = c == 0 ? 0 : (si.norm() * sj.norm() - si.dot(sj)) / c;
+  }
+  std::vector<int> previous(from.size());
+  for (const auto& [i, j] : edges) previous[j] = i;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  double weight = 0;
+  for (size_t i = 0; i < from.size(); ++i) {
+    const double w = (half_tan[previous[i]] + half_tan[i]) / (from[i] - x).norm();
+    sum += w * to[i], weight += w;
+  }
+  return sum / weight;
+}
+
+}  // namespace
+
+RowMatrixX3d onto_polycube(const QuadLayout& layout, const IntegerPolycube& cube, const Polycube& target) {
+  std::vector<int> face_of(layout.V.rows(), -1);
+  for (int q = 0; q < layout.Q.rows(); ++q)
+    for (int k = 0; k < 4; ++k) face_of[layout.Q(q, k)] = layout.face_patch[q];
+  RowMatrixX3d out(layout.V.rows(), 3);
+  tbb::parallel_for(0, int(cube.polycube.faces.size()), [&](int p) {
+    const PolycubeFace& f = cube.polycube.faces[p];
+    const int a = f.axis, u = (a + 1) % 3, v = (a + 2) % 3;
+    std::vector<Eigen::Vector2d> from, to;
+    std::vector<int> sizes;
+    for (const auto& loop : f.loops) {
+      sizes.push_back(int(loop.size()));
+      for (int n : loop) {
+        from.emplace_back(cube.nodes(n, u), cube.nodes(n, v));
+        to.emplace_back(target.nodes(n, u), target.nodes(n, v));
+      }
+    }
+    const double level = target.nodes(f.loops[0][0], a);
+    for (int i = 0; i < layout.V.rows(); ++i) {
+      if (face_of[i] != p) continue;
+      const Eigen::Vector2d x = mean_value_map(Eigen::Vector2d(layout.V(i, u), layout.V(i, v)) / cube.size, from, to, sizes);
+      out(i, a) = level, out(i, u) = x.x(), out(i, v) = x.y();
+    }
+  });
+  return out;
+}
+
 RowMatrixX3d pull_back(const QuadLayout& layout, const Parameterization& param) {
   const int np = param.face_patch.size() ? param.face_patch.maxCoeff() + 1 : 0;
   std::vector<std::vector<int>> triangles(np);
@@ -630,22 +697,31 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
   if (!result.report.ok()) return result;
 
   ParameterizationResult param = parameterize_on_grid(solution, result.cube, V, F, options.param);
-  timer.lap("param");
-  if (!param.report.ok()) {
-    result.report = std::move(param.report);
-    return result;
+  // Where rounding changed a face too much for a bijective map onto it with the input's arcs
+  // where they are (cow: a notch of a fifth of a cell made a whole one, an arc vertex 0.2 cells
+  // from it joined to one beyond it), the grid points go onto the solution's polycube instead.
+  const bool onto_solution = !param.report.ok();
+  if (onto_solution) {
+    ParameterizationResult own = parameterize(solution, V, F, options.param);
+    if (!own.report.ok()) {
+      result.report = std::move(param.report);
+      return result;
+    }
+    param = std::move(own);
   }
+  timer.lap("param");
 
   const QuadLayout coarse = quad_layout(result.cube);
   timer.lap("layout");
-  const QuadLayout fine = refine_layout(coarse, result.cube, options.refine);
+  QuadLayout fine = refine_layout(coarse, result.cube, options.refine);
   timer.lap("refine");
   QuadMesh& mesh = result.mesh;
+  mesh.V_polycube = fine.V;
+  if (onto_solution) fine.V = onto_polycube(fine, result.cube, solution.polycube);
   mesh.V = pull_back(fine, param.param);
   mesh.Q = fine.Q;
   mesh.face_patch = fine.face_patch;
   mesh.node_vertex = fine.node_vertex;
-  mesh.V_polycube = fine.V;
   mesh.coarse_faces = int(coarse.Q.rows());
   timer.lap("pull_back");
   if (options.untangle.enabled) untangle_quads(mesh, param.param, options.untangle);

@@ -587,10 +587,10 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
               tried, solved, tried, through, tried);
   ASSERT_GE(tried, 10);
   // Floors at what the pipeline reaches now; issue 6 asks for 90 % valid proposals (19 of 20)
-  // and the whole pipeline without an inverted triangle on every valid one (16 of 19 now).
+  // and the whole pipeline without an inverted triangle on every valid one (17 of 19 now).
   EXPECT_GE(valid, 0.9 * tried);
   EXPECT_GE(solved, 17);
-  EXPECT_GE(through, 16);
+  EXPECT_GE(through, 17);
 }
 
 }  // namespace

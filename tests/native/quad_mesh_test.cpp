@@ -235,6 +235,33 @@ TEST(QuadLayout, BoxCellsAreItsArea) {
   for (int n = 0; n < layout.node_vertex.size(); ++n) EXPECT_EQ(valence[layout.node_vertex[n]], 3);
 }
 
+// The layout carried onto the solution's polycube: onto the integer polycube itself it stays put
+// (mean value coordinates reproduce affine maps); onto the solution's, every vertex lies on the
+// planes of all its quads' faces (both faces of an edge agree) and the corners on its corners.
+TEST(QuadLayout, CarriedOntoTheSolutionsPolycube) {
+  const RandomPolycube in = deformed(5, 1);
+  const Solution s = solve(in.V, in.F, in.seams);
+  ASSERT_TRUE(s.ok() && s.validity.valid);
+  const IntegerPolycube cube = integer_polycube(s).cube;
+  RefineOptions ro;
+  ro.level = 2;
+  const QuadLayout layout = refine_layout(quad_layout(cube), cube, ro);
+  const RowMatrixX3d same = onto_polycube(layout, cube, cube.polycube);
+  EXPECT_LT((same - layout.V).cwiseAbs().maxCoeff(), 1e-9);
+  const RowMatrixX3d moved = onto_polycube(layout, cube, s.polycube);
+  ASSERT_TRUE(moved.allFinite());
+  EXPECT_GT((moved - layout.V).cwiseAbs().maxCoeff(), 0.1 * cube.size);  // the test means something
+  int off_plane = 0;
+  for (int q = 0; q < layout.Q.rows(); ++q) {
+    const PolycubeFace& f = s.polycube.faces[layout.face_patch[q]];
+    const double plane = s.polycube.nodes(f.loops[0][0], f.axis);
+    for (int k = 0; k < 4; ++k) off_plane += std::abs(moved(layout.Q(q, k), f.axis) - plane) > 1e-12;
+  }
+  EXPECT_EQ(off_plane, 0);
+  for (int n = 0; n < layout.node_vertex.size(); ++n)
+    EXPECT_LT((moved.row(layout.node_vertex[n]) - s.polycube.nodes.row(n)).norm(), 1e-12) << "corner " << n;
+}
+
 TEST(QuadQuality, KnownAnswers) {
   // The unit cube as 6 quads, against itself and against a copy with one corner pushed in.
   RowMatrixX3d V(8, 3);

@@ -45,6 +45,13 @@ ParameterizationResult parameterize_on_grid(const Solution& solution, const Inte
                                             const RowMatrixX3d& V, const RowMatrixX3i& F,
                                             const ParameterizationOptions& options = {});
 
+// The vertices of `layout` (on `cube`'s polycube) carried onto `target`, a polycube of the same
+// layout graph (the solution's), face by face by the mean value coordinates of the face's loops:
+// linear along every edge, so both faces of an edge agree, corners onto corners, and exact where
+// the two faces differ by an affine map. quad_mesh's way round a polycube mesh on the integer
+// polycube that folds. #V by 3, local frame.
+RowMatrixX3d onto_polycube(const QuadLayout& layout, const IntegerPolycube& cube, const Polycube& target);
+
 // Carries each vertex of `layout` (on the polycube of `param`, same frame) to the input mesh:
 // located in the triangles of its face by a BVH, interpolated on V_mesh. #V by 3, world units.
 RowMatrixX3d pull_back(const QuadLayout& layout, const Parameterization& param);
@@ -127,7 +134,10 @@ struct QuadMeshResult {
 
 // The whole Sec. 6.2 pipeline after solve(): integer polycube, polycube mesh on it (the mesh
 // parameterized again, onto the integer polycube), layout, refinement, pull-back, untangling,
-// quality.
+// quality. Where the polycube mesh on the integer polycube keeps folded triangles (rounding made
+// a face too different, e.g. a notch of a fifth of a cell a whole cell deep), the layout's points
+// go onto the solution's polycube (onto_polycube) and are pulled back through its own polycube
+// mesh; the report then stays ok, the quality tells how the quads came out.
 // solution  a successful, valid solve() of V, F;  constraints  the EmbeddingOptions given to it
 QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const RowMatrixX3i& F,
                          const EmbeddingOptions& constraints = {}, const QuadMeshOptions& options = {});
