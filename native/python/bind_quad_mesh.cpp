@@ -67,6 +67,7 @@ py::dict quad_mesh_py(py::module_ m, const py::object& V, const py::object& F, c
   d["offsets"] = r.cube.offsets;
   d["arc_cells"] = r.cube.arc_cells;
   d["moved"] = r.cube.moved;
+  d["onto_solution"] = r.onto_solution;
   d["solution"] = solution;
   d["time_ms"] = mesher_times(in.solve_ms, r.time_ms);
   return d;
@@ -108,7 +109,8 @@ void bind_quad_mesh(py::module_& m) {
       "per cell); scheme: 'bilinear' or 'catmark'; untangle: move the vertices on the surface where\n"
       "quads fold (off: as pulled back); other keywords go to solve(). Returns a dict:\n"
       "V (p,3), Q (q,4), face_patch (q,), node_vertex, V_polycube, the quad_quality figures,\n"
-      "coarse_faces, corners, size, time_ms (per stage and total).");
+      "coarse_faces, corners, size, onto_solution (the map onto the integer polycube folded, so the\n"
+      "layout went through the solution's polycube mesh), time_ms (per stage and total).");
   m.def("quad_quality", &quad_quality_py, py::arg("V"), py::arg("Q"), py::arg("V_ref"), py::arg("F_ref"),
         "Figures of any quad mesh V (p,3), Q (q,4) against the surface V_ref (n,3), F_ref (m,3): faces,\n"
         "vertices, irregular (valence != 4), min/mean scaled Jacobian (Verdict), inverted (<= 0),\n"

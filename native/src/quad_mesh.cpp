@@ -700,8 +700,8 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
   // Where rounding changed a face too much for a bijective map onto it with the input's arcs
   // where they are (cow: a notch of a fifth of a cell made a whole one, an arc vertex 0.2 cells
   // from it joined to one beyond it), the grid points go onto the solution's polycube instead.
-  const bool onto_solution = !param.report.ok();
-  if (onto_solution) {
+  result.onto_solution = !param.report.ok();
+  if (result.onto_solution) {
     ParameterizationResult own = parameterize(solution, V, F, options.param);
     if (!own.report.ok()) {
       result.report = std::move(param.report);
@@ -717,7 +717,7 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
   timer.lap("refine");
   QuadMesh& mesh = result.mesh;
   mesh.V_polycube = fine.V;
-  if (onto_solution) fine.V = onto_polycube(fine, result.cube, solution.polycube);
+  if (result.onto_solution) fine.V = onto_polycube(fine, result.cube, solution.polycube);
   mesh.V = pull_back(fine, param.param);
   mesh.Q = fine.Q;
   mesh.face_patch = fine.face_patch;

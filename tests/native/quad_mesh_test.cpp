@@ -53,6 +53,7 @@ void expect_on_faces(const QuadMeshResult& r) {
 
 void expect_quad_mesh(const RandomPolycube& in, const Solution& s, const QuadMeshResult& r, int level) {
   ASSERT_TRUE(r.report.ok()) << r.report.errors[0].message;
+  EXPECT_FALSE(r.onto_solution);
   const QuadMesh& m = r.mesh;
   EXPECT_EQ(m.coarse_faces, r.cube.cells);
   EXPECT_EQ(m.Q.rows(), (1LL << (2 * level)) * m.coarse_faces);

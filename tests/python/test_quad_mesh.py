@@ -31,7 +31,7 @@ def test_quad_mesh_is_closed_quads_on_the_surface(genus):
     counts = edge_counts(Q)
     assert set(counts.values()) == {2}
     assert len(V) - len(counts) + len(Q) == 2 - 2 * genus == q["euler"]
-    assert q["min_scaled_jacobian"] > 0 and q["turned_over"] == 0
+    assert q["min_scaled_jacobian"] > 0 and q["turned_over"] == 0 and not q["onto_solution"]
     assert q["hausdorff"] < 0.02
     # Irregular exactly at the corners: valence 3 or 5 there, 4 everywhere else.
     val = valences(Q, len(V))

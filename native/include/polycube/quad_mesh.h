@@ -129,6 +129,9 @@ struct QuadMeshResult {
   QuadMesh mesh;
   QuadQuality quality;
   Report report;  // the integer polycube's or the parameterization's errors
+  // The polycube mesh on the integer polycube folded, so the layout went onto the solution's
+  // polycube and through the solution's polycube mesh (see quad_mesh).
+  bool onto_solution = false;
   std::map<std::string, double> time_ms;  // integer, param, layout, refine, pull_back, untangle, quality
 };
 
