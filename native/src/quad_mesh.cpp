@@ -220,6 +220,73 @@ ParameterizationResult parameterize_on_grid(const Solution& solution, const Inte
   return parameterize(on_grid, V, F, options);
 }
 
+namespace {
+
+// The point x of a face (in-plane coordinates u, v, cells) carried onto the same face of another
+// polycube by the mean value coordinates of the face's loops (Hormann & Floater 2006, signed
+// angles, so holes count): linear along each edge of the face, the corners onto the corners.
+// from, to: the loops' corners in both polycubes, loop after loop; sizes: corners per loop.
+Eigen::Vector2d mean_value_map(const Eigen::Vector2d& x, const std::vector<Eigen::Vector2d>& from,
+                               const std::vector<Eigen::Vector2d>& to, const std::vector<int>& sizes) {
+  const auto cross = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); };
+  // The edge (start i, end j) of each corner of each loop.
+  std::vector<std::pair<int, int>> edges;
+  for (int start = 0, l = 0; l < int(sizes.size()); start += sizes[l++])
+    for (int k = 0; k < sizes[l]; ++k) edges.emplace_back(start + k, start + (k + 1) % sizes[l]);
+  for (const auto& [i, j] : edges) {  // on the boundary: along the edge
+    const Eigen::Vector2d si = from[i] - x, sj = from[j] - x;
+    const double length = (from[j] - from[i]).norm();
+    if (si.norm() <= 1e-12 * length) return to[i];
+    if (std::abs(cross(si, sj)) <= 1e-12 * length * length && si.dot(sj) < 0)
+      return to[i] + (si.norm() / length) * (to[j] - to[i]);
+  }
+  // tan(alpha_i / 2) of the signed angle at x from corner i to corner j; 0 when they line up.
+  std::vector<double> half_tan(from.size());
+  for (const auto& [i, j] : edges) {
+    const Eigen::Vector2d si = from[i] - x, sj = from[j] - x;
+    const double c = cross(si, sj);
+    half_tan[i] = c == 0 ? 0 : (si.norm() * sj.norm() - si.dot(sj)) / c;
+  }
+  std::vector<int> previous(from.size());
+  for (const auto& [i, j] : edges) previous[j] = i;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  double weight = 0;
+  for (size_t i = 0; i < from.size(); ++i) {
+    const double w = (half_tan[previous[i]] + half_tan[i]) / (from[i] - x).norm();
+    sum += w * to[i], weight += w;
+  }
+  return sum / weight;
+}
+
+}  // namespace
+
+RowMatrixX3d onto_polycube(const QuadLayout& layout, const IntegerPolycube& cube, const Polycube& target) {
+  std::vector<int> face_of(layout.V.rows(), -1);
+  for (int q = 0; q < layout.Q.rows(); ++q)
+    for (int k = 0; k < 4; ++k) face_of[layout.Q(q, k)] = layout.face_patch[q];
+  RowMatrixX3d out(layout.V.rows(), 3);
+  tbb::parallel_for(0, int(cube.polycube.faces.size()), [&](int p) {
+    const PolycubeFace& f = cube.polycube.faces[p];
+    const int a = f.axis, u = (a + 1) % 3, v = (a + 2) % 3;
+    std::vector<Eigen::Vector2d> from, to;
+    std::vector<int> sizes;
+    for (const auto& loop : f.loops) {
+      sizes.push_back(int(loop.size()));
+      for (int n : loop) {
+        from.emplace_back(cube.nodes(n, u), cube.nodes(n, v));
+        to.emplace_back(target.nodes(n, u), target.nodes(n, v));
+      }
+    }
+    const double level = target.nodes(f.loops[0][0], a);
+    for (int i = 0; i < layout.V.rows(); ++i) {
+      if (face_of[i] != p) continue;
+      const Eigen::Vector2d x = mean_value_map(Eigen::Vector2d(layout.V(i, u), layout.V(i, v)) / cube.size, from, to, sizes);
+      out(i, a) = level, out(i, u) = x.x(), out(i, v) = x.y();
+    }
+  });
+  return out;
+}
+
 RowMatrixX3d pull_back(const QuadLayout& layout, const Parameterization& param) {
   const int np = param.face_patch.size() ? param.face_patch.maxCoeff() + 1 : 0;
   std::vector<std::vector<int>> triangles(np);
@@ -304,6 +371,27 @@ double farthest(const std::vector<Eigen::Vector3d>& points, const detail::Triang
   return d.empty() ? 0 : std::sqrt(*std::max_element(d.begin(), d.end()));
 }
 
+// Quads whose centre normal points against the reference's: the mean of the unit normals of the
+// reference triangles closest to the quad's corners and centre. One sample alone, the centre's,
+// may lie across a sharp crease (at right angles to the quad) when the quad cuts the crease.
+int turned_over(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d& V_ref, const RowMatrixX3i& F_ref,
+                const detail::TriangleBvh& to_ref) {
+  std::vector<char> away(Q.rows(), 0);
+  tbb::parallel_for(0, int(Q.rows()), [&](int q) {
+    Eigen::Vector3d x[5];
+    corners_of(V, Q, q, x);
+    x[4] = (x[0] + x[1] + x[2] + x[3]) / 4;
+    Eigen::Vector3d reference = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : x) {
+      const int t = to_ref.closest(p).triangle;
+      const Eigen::Vector3d a = V_ref.row(F_ref(t, 0)), b = V_ref.row(F_ref(t, 1)), c = V_ref.row(F_ref(t, 2));
+      reference += (b - a).cross(c - a).normalized();
+    }
+    away[q] = centre_normal(x).dot(reference) < 0;
+  });
+  return int(std::count(away.begin(), away.end(), 1));
+}
+
 }  // namespace
 
 QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d& V_ref,
@@ -339,6 +427,7 @@ QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const Row
     T.row(2 * q + 1) << Q(q, 0), Q(q, 2), Q(q, 3);
   }
   const detail::TriangleBvh to_ref(V_ref, F_ref), to_quads(V, T);
+  out.turned_over = turned_over(V, Q, V_ref, F_ref, to_ref);
   const double diagonal = (V_ref.colwise().maxCoeff() - V_ref.colwise().minCoeff()).norm();
   out.hausdorff = std::max(farthest(samples(V, Q), to_ref), farthest(samples(V_ref, F_ref), to_quads)) / diagonal;
   return out;
@@ -530,6 +619,23 @@ struct QuadRegion {
   }
 };
 
+// The arc vertices (on: per vertex its patches) that share a quad edge with a corner of one of
+// the `seeds`.
+std::vector<char> next_to_corners(const QuadMesh& mesh, const std::vector<std::vector<int>>& on,
+                                  const std::vector<int>& seeds) {
+  std::vector<char> node(mesh.V.rows(), 0), corner(mesh.V.rows(), 0), out(mesh.V.rows(), 0);
+  for (int n = 0; n < mesh.node_vertex.size(); ++n) node[mesh.node_vertex[n]] = 1;
+  for (int q : seeds)
+    for (int k = 0; k < 4; ++k) corner[mesh.Q(q, k)] = node[mesh.Q(q, k)];
+  for (int q = 0; q < mesh.Q.rows(); ++q)
+    for (int k = 0; k < 4; ++k) {
+      const int a = mesh.Q(q, k), b = mesh.Q(q, (k + 1) % 4);
+      if (corner[a] && on[b].size() == 2) out[b] = 1;
+      if (corner[b] && on[a].size() == 2) out[a] = 1;
+    }
+  return out;
+}
+
 }  // namespace
 
 void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options) {
@@ -542,6 +648,7 @@ void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUnt
     if (scaled_jacobian(x) < options.below) region.add(q);
   }
   if (region.quads.empty()) return;
+  const std::vector<int> seeds = region.quads;
   for (int ring = 0; ring < options.rings; ++ring) region.add_ring();
   const int moving = int(region.quads.size());
   region.add_ring();
@@ -553,9 +660,9 @@ void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUnt
     patch[e] = mesh.face_patch[region.quads[e]];
   }
   // Their patches hold every patch and arc of the moving vertices.
-  const detail::SurfaceProjector surface(
-      param.V_mesh, param.F, param.face_patch,
-      detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex), distinct(patch));
+  std::vector<std::vector<int>> on = detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex);
+  const detail::SurfaceProjector surface(param.V_mesh, param.F, param.face_patch, on, distinct(patch),
+                                         options.leave_arcs ? next_to_corners(mesh, on, seeds) : std::vector<char>{});
   SurfaceJacobians quality(mesh.V, Q, patch, surface, param);
   detail::VertexSmoother s(mesh.V, detail::RowMatrixXi(Q), {{0, 1}, {1, 2}, {2, 3}, {3, 0}}, quality,
                            {int(mesh.V.rows()), &surface});
@@ -590,22 +697,31 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
   if (!result.report.ok()) return result;
 
   ParameterizationResult param = parameterize_on_grid(solution, result.cube, V, F, options.param);
-  timer.lap("param");
-  if (!param.report.ok()) {
-    result.report = std::move(param.report);
-    return result;
+  // Where rounding changed a face too much for a bijective map onto it with the input's arcs
+  // where they are (cow: a notch of a fifth of a cell made a whole one, an arc vertex 0.2 cells
+  // from it joined to one beyond it), the grid points go onto the solution's polycube instead.
+  result.onto_solution = !param.report.ok();
+  if (result.onto_solution) {
+    ParameterizationResult own = parameterize(solution, V, F, options.param);
+    if (!own.report.ok()) {
+      result.report = std::move(param.report);
+      return result;
+    }
+    param = std::move(own);
   }
+  timer.lap("param");
 
   const QuadLayout coarse = quad_layout(result.cube);
   timer.lap("layout");
-  const QuadLayout fine = refine_layout(coarse, result.cube, options.refine);
+  QuadLayout fine = refine_layout(coarse, result.cube, options.refine);
   timer.lap("refine");
   QuadMesh& mesh = result.mesh;
+  mesh.V_polycube = fine.V;
+  if (result.onto_solution) fine.V = onto_polycube(fine, result.cube, solution.polycube);
   mesh.V = pull_back(fine, param.param);
   mesh.Q = fine.Q;
   mesh.face_patch = fine.face_patch;
   mesh.node_vertex = fine.node_vertex;
-  mesh.V_polycube = fine.V;
   mesh.coarse_faces = int(coarse.Q.rows());
   timer.lap("pull_back");
   if (options.untangle.enabled) untangle_quads(mesh, param.param, options.untangle);

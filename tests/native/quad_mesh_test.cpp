@@ -53,6 +53,7 @@ void expect_on_faces(const QuadMeshResult& r) {
 
 void expect_quad_mesh(const RandomPolycube& in, const Solution& s, const QuadMeshResult& r, int level) {
   ASSERT_TRUE(r.report.ok()) << r.report.errors[0].message;
+  EXPECT_FALSE(r.onto_solution);
   const QuadMesh& m = r.mesh;
   EXPECT_EQ(m.coarse_faces, r.cube.cells);
   EXPECT_EQ(m.Q.rows(), (1LL << (2 * level)) * m.coarse_faces);
@@ -69,6 +70,7 @@ void expect_quad_mesh(const RandomPolycube& in, const Solution& s, const QuadMes
   EXPECT_LT(std::sqrt(worst), 1e-6 * diagonal(in.V));
   EXPECT_GT(r.quality.min_scaled_jacobian, 0);
   EXPECT_EQ(r.quality.inverted, 0);
+  EXPECT_EQ(r.quality.turned_over, 0);
   EXPECT_LT(r.quality.hausdorff, 0.05);
 
   // Irregular exactly at the corners.
@@ -139,7 +141,7 @@ double to_polyline(const RowMatrixX3d& V, const std::vector<int>& P, const Eigen
 }
 
 // Each vertex where it may be: a corner where the pull-back put it, a vertex on a polycube edge
-// on the arc between its two patches, any other on its patch.
+// on the arc between its two patches (next to a corner: on either patch), any other on its patch.
 void expect_on_own_place(const RandomPolycube& in, const Solution& s, const QuadMesh& before, const QuadMesh& m) {
   std::vector<std::set<int>> patches(m.V.rows());
   for (int q = 0; q < m.Q.rows(); ++q)
@@ -147,18 +149,24 @@ void expect_on_own_place(const RandomPolycube& in, const Solution& s, const Quad
   std::vector<std::unique_ptr<detail::TriangleBvh>> patch_bvh;
   for (const Patch& p : s.graph.patches) patch_bvh.push_back(std::make_unique<detail::TriangleBvh>(in.V, in.F, p.faces));
   const double tolerance = 1e-6 * diagonal(in.V);
-  std::vector<char> corner(m.V.rows(), 0);
+  std::vector<char> corner(m.V.rows(), 0), next_to_corner(m.V.rows(), 0);
   for (int n = 0; n < m.node_vertex.size(); ++n) {
     corner[m.node_vertex[n]] = 1;
     EXPECT_EQ(m.V.row(m.node_vertex[n]), before.V.row(m.node_vertex[n])) << "corner " << n;
   }
+  for (int q = 0; q < m.Q.rows(); ++q)
+    for (int k = 0; k < 4; ++k)
+      if (corner[m.Q(q, k)]) next_to_corner[m.Q(q, (k + 1) % 4)] = next_to_corner[m.Q(q, (k + 3) % 4)] = 1;
+  const auto off = [&](int patch, int v) {
+    return std::sqrt(patch_bvh[patch]->closest(m.V.row(v).transpose()).squared_distance) > tolerance;
+  };
   int off_patch = 0, off_arc = 0;
   for (int v = 0; v < m.V.rows(); ++v) {
     if (corner[v]) continue;
     const std::vector<int> p(patches[v].begin(), patches[v].end());
     ASSERT_LE(p.size(), 2u) << "vertex " << v << " is on more than two faces but no corner";
-    if (p.size() == 1) {
-      off_patch += std::sqrt(patch_bvh[p[0]]->closest(m.V.row(v).transpose()).squared_distance) > tolerance;
+    if (p.size() == 1 || next_to_corner[v]) {  // next to a corner it may leave its arc
+      off_patch += std::all_of(p.begin(), p.end(), [&](int patch) { return off(patch, v); });
       continue;
     }
     double d = std::numeric_limits<double>::infinity();
@@ -228,6 +236,33 @@ TEST(QuadLayout, BoxCellsAreItsArea) {
   for (int n = 0; n < layout.node_vertex.size(); ++n) EXPECT_EQ(valence[layout.node_vertex[n]], 3);
 }
 
+// The layout carried onto the solution's polycube: onto the integer polycube itself it stays put
+// (mean value coordinates reproduce affine maps); onto the solution's, every vertex lies on the
+// planes of all its quads' faces (both faces of an edge agree) and the corners on its corners.
+TEST(QuadLayout, CarriedOntoTheSolutionsPolycube) {
+  const RandomPolycube in = deformed(5, 1);
+  const Solution s = solve(in.V, in.F, in.seams);
+  ASSERT_TRUE(s.ok() && s.validity.valid);
+  const IntegerPolycube cube = integer_polycube(s).cube;
+  RefineOptions ro;
+  ro.level = 2;
+  const QuadLayout layout = refine_layout(quad_layout(cube), cube, ro);
+  const RowMatrixX3d same = onto_polycube(layout, cube, cube.polycube);
+  EXPECT_LT((same - layout.V).cwiseAbs().maxCoeff(), 1e-9);
+  const RowMatrixX3d moved = onto_polycube(layout, cube, s.polycube);
+  ASSERT_TRUE(moved.allFinite());
+  EXPECT_GT((moved - layout.V).cwiseAbs().maxCoeff(), 0.1 * cube.size);  // the test means something
+  int off_plane = 0;
+  for (int q = 0; q < layout.Q.rows(); ++q) {
+    const PolycubeFace& f = s.polycube.faces[layout.face_patch[q]];
+    const double plane = s.polycube.nodes(f.loops[0][0], f.axis);
+    for (int k = 0; k < 4; ++k) off_plane += std::abs(moved(layout.Q(q, k), f.axis) - plane) > 1e-12;
+  }
+  EXPECT_EQ(off_plane, 0);
+  for (int n = 0; n < layout.node_vertex.size(); ++n)
+    EXPECT_LT((moved.row(layout.node_vertex[n]) - s.polycube.nodes.row(n)).norm(), 1e-12) << "corner " << n;
+}
+
 TEST(QuadQuality, KnownAnswers) {
   // The unit cube as 6 quads, against itself and against a copy with one corner pushed in.
   RowMatrixX3d V(8, 3);
@@ -243,6 +278,7 @@ TEST(QuadQuality, KnownAnswers) {
   EXPECT_DOUBLE_EQ(same.min_scaled_jacobian, 1);
   EXPECT_DOUBLE_EQ(same.mean_scaled_jacobian, 1);
   EXPECT_NEAR(same.hausdorff, 0, 1e-15);
+  EXPECT_EQ(same.turned_over, 0);
 
   RowMatrixX3d moved = V;
   moved.row(7) << 0.5, 0.5, 0.5;  // the corner at (1,1,1) to the centre
@@ -251,6 +287,39 @@ TEST(QuadQuality, KnownAnswers) {
   // At least the moved corner's depth 0.5, at most its distance sqrt(0.75) from where it was.
   EXPECT_GE(bent.hausdorff, 0.5 / std::sqrt(3.0) - 1e-12);
   EXPECT_LE(bent.hausdorff, std::sqrt(0.75) / std::sqrt(3.0) + 1e-12);
+}
+
+// Quads turned over whole (their corners reversed) score a perfect scaled Jacobian, so only the
+// reference's normal tells them: on the cube and on a quad mesh of a deformed polycube.
+TEST(QuadQuality, CountsQuadsTurnedOver) {
+  RowMatrixX3d V(8, 3);
+  for (int i = 0; i < 8; ++i) V.row(i) << (i & 1), (i >> 1) & 1, (i >> 2) & 1;
+  RowMatrixX4i Q(6, 4);
+  Q << 0, 2, 3, 1, 4, 5, 7, 6, 0, 1, 5, 4, 2, 6, 7, 3, 0, 4, 6, 2, 1, 3, 7, 5;
+  RowMatrixX3i T(12, 3);
+  for (int q = 0; q < 6; ++q) T.row(2 * q) << Q(q, 0), Q(q, 1), Q(q, 2), T.row(2 * q + 1) << Q(q, 0), Q(q, 2), Q(q, 3);
+  RowMatrixX4i flipped = Q;
+  for (int q : {1, 4}) flipped.row(q) = Q.row(q).reverse();
+  const QuadQuality cube = quad_quality(V, flipped, V, T);
+  EXPECT_EQ(cube.inverted, 0);
+  EXPECT_DOUBLE_EQ(cube.min_scaled_jacobian, 1);
+  EXPECT_EQ(cube.turned_over, 2);
+
+  const RandomPolycube in = deformed(3, 0);
+  const Solution s = solve(in.V, in.F, in.seams);
+  ASSERT_TRUE(s.ok() && s.validity.valid);
+  const QuadMeshResult r = quad_mesh(s, in.V, in.F);
+  ASSERT_TRUE(r.report.ok());
+  ASSERT_EQ(r.quality.turned_over, 0);
+  RowMatrixX4i turned = r.mesh.Q;
+  int patch0 = 0;
+  for (int q = 0; q < turned.rows(); ++q)
+    if (r.mesh.face_patch[q] == 0) turned.row(q) = r.mesh.Q.row(q).reverse(), ++patch0;
+  ASSERT_GT(patch0, 0);
+  const QuadQuality flipped_patch = quad_quality(r.mesh.V, turned, in.V, in.F);
+  EXPECT_EQ(flipped_patch.inverted, r.quality.inverted);
+  EXPECT_DOUBLE_EQ(flipped_patch.min_scaled_jacobian, r.quality.min_scaled_jacobian);
+  EXPECT_EQ(flipped_patch.turned_over, patch0);
 }
 
 TEST(QuadMesh, BadOptionsAndInvalidSolutionsAreReported) {

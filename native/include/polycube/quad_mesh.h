@@ -45,6 +45,13 @@ ParameterizationResult parameterize_on_grid(const Solution& solution, const Inte
                                             const RowMatrixX3d& V, const RowMatrixX3i& F,
                                             const ParameterizationOptions& options = {});
 
+// The vertices of `layout` (on `cube`'s polycube) carried onto `target`, a polycube of the same
+// layout graph (the solution's), face by face by the mean value coordinates of the face's loops:
+// linear along every edge, so both faces of an edge agree, corners onto corners, and exact where
+// the two faces differ by an affine map. quad_mesh's way round a polycube mesh on the integer
+// polycube that folds. #V by 3, local frame.
+RowMatrixX3d onto_polycube(const QuadLayout& layout, const IntegerPolycube& cube, const Polycube& target);
+
 // Carries each vertex of `layout` (on the polycube of `param`, same frame) to the input mesh:
 // located in the triangles of its face by a BVH, interpolated on V_mesh. #V by 3, world units.
 RowMatrixX3d pull_back(const QuadLayout& layout, const Parameterization& param);
@@ -56,6 +63,11 @@ struct QuadQuality {
   // dotted with the quad's unit centre normal, minimum over the corners; min and mean over quads.
   double min_scaled_jacobian = 0, mean_scaled_jacobian = 0;
   int inverted = 0;  // quads with scaled Jacobian <= 0
+  // Quads facing away from the reference: Verdict's centre normal against the mean unit normal
+  // of the reference's triangles closest to the quad's corners and centre (F_ref's orientation,
+  // outward). A quad turned over whole keeps a positive scaled Jacobian (its corners all agree
+  // with its own centre normal), so `inverted` misses it; this counts it.
+  int turned_over = 0;
   // Two-sided Hausdorff distance between the quads (split into triangles) and the reference,
   // sampled at vertices, edge midpoints and face centres, relative to the reference's bbox
   // diagonal.
@@ -81,7 +93,8 @@ struct QuadMesh {
 // pulled-back quads fold. This pass moves vertices to raise the worst quad's scaled Jacobian,
 // locally: only around the quads below `below`, worst first (the max-min step of hex smoothing,
 // which never lowers the minimum), then a few smoothing sweeps there. Vertices slide on the
-// input: inside a face on its patch, on a polycube edge along the arc; corners stay. The scaled
+// input: inside a face on its patch, on a polycube edge along the arc (next to a corner of a
+// quad being raised, onto either patch: leave_arcs); corners stay. The scaled
 // Jacobian is Verdict's, made negative for a quad turned over (its centre normal against the
 // input's normals at its corners). No move takes a quad's edge midpoints or centre farther from
 // the input than the farthest of them was, nor an input vertex near the quads farther from them
@@ -92,6 +105,10 @@ struct QuadUntangleOptions {
   int rings = 2;        // rings of quads around them that may move as well
   int rounds = 30;      // worst-first max-min rounds, until one moves nothing
   int sweeps = 5;       // smoothing sweeps over the moving vertices after them
+  // The arc vertices next to a corner of a quad under `below` may leave the arc for either of
+  // its patches: where the input's angle of a patch at a corner exceeds 180 degrees, a quad with
+  // two edges along the arcs folds at the corner whatever its other vertices do.
+  bool leave_arcs = true;
 };
 
 // Moves the vertices of `mesh` (pulled back through `param`, whose V_mesh, F and face_patch are
@@ -112,12 +129,18 @@ struct QuadMeshResult {
   QuadMesh mesh;
   QuadQuality quality;
   Report report;  // the integer polycube's or the parameterization's errors
+  // The polycube mesh on the integer polycube folded, so the layout went onto the solution's
+  // polycube and through the solution's polycube mesh (see quad_mesh).
+  bool onto_solution = false;
   std::map<std::string, double> time_ms;  // integer, param, layout, refine, pull_back, untangle, quality
 };
 
 // The whole Sec. 6.2 pipeline after solve(): integer polycube, polycube mesh on it (the mesh
 // parameterized again, onto the integer polycube), layout, refinement, pull-back, untangling,
-// quality.
+// quality. Where the polycube mesh on the integer polycube keeps folded triangles (rounding made
+// a face too different, e.g. a notch of a fifth of a cell a whole cell deep), the layout's points
+// go onto the solution's polycube (onto_polycube) and are pulled back through its own polycube
+// mesh; the report then stays ok, the quality tells how the quads came out.
 // solution  a successful, valid solve() of V, F;  constraints  the EmbeddingOptions given to it
 QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const RowMatrixX3i& F,
                          const EmbeddingOptions& constraints = {}, const QuadMeshOptions& options = {});
