@@ -1187,6 +1187,7 @@ def store_quad_quality(settings, res):
     settings.quad_coarse_faces = int(res["coarse_faces"])
     settings.quad_irregular = int(res["irregular"])
     settings.quad_min_scaled_jacobian = float(res["min_scaled_jacobian"])
+    settings.quad_turned_over = int(res["turned_over"])
     settings.quad_mean_scaled_jacobian = float(res["mean_scaled_jacobian"])
     settings.quad_hausdorff = float(res["hausdorff"])
     settings.quad_cell = float(res["size"])
@@ -1259,6 +1260,11 @@ def coarse_cell_notes(settings, res):
     if settings.quad_min_scaled_jacobian <= 0:
         notes.append("some quads are folded (min scaled Jacobian %.3f)"
                      % settings.quad_min_scaled_jacobian)
+    if settings.quad_turned_over:
+        notes.append("%d quad(s) face away from the surface" % settings.quad_turned_over)
+    if res["onto_solution"]:
+        notes.append("the map onto the rounded polycube folded, so the quads went through the "
+                     "polycube's own map")
     if shortest > 0 and cell > shortest:
         notes.append("the cell (%.4g) is longer than the shortest polycube edge (%.4g), which "
                      "was stretched to one cell" % (cell, shortest))

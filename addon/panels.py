@@ -266,6 +266,8 @@ class POLYCUBE_PT_quads(_MeshPanel, bpy.types.Panel):
         col.label(text="Scaled Jacobian %.3f min, %.3f mean" % (s.quad_min_scaled_jacobian,
                                                                s.quad_mean_scaled_jacobian),
                   icon='CHECKMARK' if s.quad_min_scaled_jacobian > 0 else 'ERROR')
+        if s.quad_turned_over:
+            col.label(text="Turned over %d" % s.quad_turned_over, icon='ERROR')
         col.label(text="Hausdorff %.2e (of the diagonal)" % s.quad_hausdorff)
         col.label(text="Cell %.4g   Time %.0f ms" % (s.quad_cell, s.quad_time_ms))
 

@@ -164,6 +164,9 @@ class PolycubeSettings(bpy.types.PropertyGroup):
     quad_irregular: IntProperty(name="Irregular vertices", description="Vertices of valence "
                                 "other than 4 (the polycube's corners)", default=0)
     quad_min_scaled_jacobian: FloatProperty(name="Min scaled Jacobian", default=0.0)
+    quad_turned_over: IntProperty(name="Turned over", description="Quads facing away from the "
+                                  "source's surface (flipped whole: the scaled Jacobian misses "
+                                  "them)", default=0)
     quad_mean_scaled_jacobian: FloatProperty(name="Mean scaled Jacobian", default=0.0)
     quad_hausdorff: FloatProperty(name="Hausdorff", description="Two-sided Hausdorff distance "
                                   "to the source, relative to its bounding-box diagonal",

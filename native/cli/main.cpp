@@ -109,8 +109,9 @@ Json quad_stats(const QuadMeshResult& r) {
   Json j = {{"faces", q.faces}, {"vertices", q.vertices}, {"coarse_faces", r.mesh.coarse_faces},
             {"irregular", q.irregular}, {"corners", r.cube.nodes.rows()},
             {"min_scaled_jacobian", q.min_scaled_jacobian}, {"mean_scaled_jacobian", q.mean_scaled_jacobian},
-            {"inverted", q.inverted}, {"hausdorff", q.hausdorff}, {"euler", q.euler}, {"size", r.cube.size},
-            {"moved", r.cube.moved}};
+            {"inverted", q.inverted}, {"turned_over", q.turned_over}, {"hausdorff", q.hausdorff},
+            {"euler", q.euler}, {"size", r.cube.size}, {"moved", r.cube.moved},
+            {"onto_solution", r.onto_solution}};
   for (const auto& [step, ms] : r.time_ms) j["time_ms"][step] = ms;
   return j;
 }

@@ -1,8 +1,12 @@
 # Shared helpers of the Blender tests: building meshes from the seeded generator and driving
 # operators the way a user does.
 
+import os
+import subprocess
+
 import bpy
 import numpy as np
+import pytest
 
 
 def mesh_object(name, V, F, seams=(), location=None):
@@ -20,6 +24,17 @@ def mesh_object(name, V, F, seams=(), location=None):
     obj.select_set(True)
     set_seams(obj, seams)
     return obj
+
+
+def cgal_object(pc, tmp_path, name):
+    """A mesh object of data/meshes/<name>.off from Debian's libcgal-demo (real meshes)."""
+    archive = "/usr/share/doc/libcgal-demo/data.tar.gz"
+    if not os.path.exists(archive):
+        pytest.fail("libcgal-demo is not installed (.ci/setup installs it)")
+    member = "data/meshes/%s.off" % name
+    subprocess.run(["tar", "xzf", archive, "-C", str(tmp_path), member], check=True)
+    m = pc.read_mesh(str(tmp_path / member))
+    return mesh_object(name, m["V"], m["F"])
 
 
 def edge_index(me):

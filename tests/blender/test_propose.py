@@ -2,14 +2,12 @@
 # are kept (locked) unless "Replace existing seams" is on; failures leave the seams alone.
 
 import json
-import os
-import subprocess
 
 import bpy
 import numpy as np
 import pytest
 
-from helpers import edge_index, from_generator, mesh_object, run
+from helpers import cgal_object, edge_index, from_generator, mesh_object, run
 
 
 def seam_flags(obj):
@@ -147,16 +145,6 @@ def test_open_mesh_is_refused_and_seams_stay(fresh, pc):
 def test_operator_is_one_undo_step(fresh):
     import polycube_shape_space.operators as ops
     assert {'REGISTER', 'UNDO'} <= set(ops.POLYCUBE_OT_propose_seams.bl_options)
-
-
-def cgal_object(pc, tmp_path, name):
-    archive = "/usr/share/doc/libcgal-demo/data.tar.gz"
-    if not os.path.exists(archive):
-        pytest.fail("libcgal-demo is not installed (.ci/setup installs it)")
-    member = "data/meshes/%s.off" % name
-    subprocess.run(["tar", "xzf", archive, "-C", str(tmp_path), member], check=True)
-    m = pc.read_mesh(str(tmp_path / member))
-    return mesh_object(name, m["V"], m["F"])
 
 
 def test_layout_that_does_not_embed_is_marked_with_a_warning(fresh, pc, tmp_path):

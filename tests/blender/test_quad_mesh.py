@@ -10,7 +10,7 @@ from mathutils import Vector
 from mathutils.bvhtree import BVHTree
 
 from conftest import enable_addon
-from helpers import from_generator, int_attribute, positions, run, select_only, world_positions
+from helpers import cgal_object, from_generator, int_attribute, positions, run, select_only, world_positions
 from test_generate import diag
 from test_panels import draw_all
 
@@ -72,6 +72,7 @@ def check_quad_mesh(src, truth, qobj):
     assert s.quad_faces == len(me.polygons) and s.quad_vertices == len(me.vertices)
     assert s.quad_irregular == truth["nodes"]
     assert 0 < s.quad_min_scaled_jacobian <= s.quad_mean_scaled_jacobian <= 1 + 1e-9
+    assert s.quad_turned_over == 0 and "face away" not in s.status
     assert 0 <= s.quad_hausdorff < 0.05
     assert s.quad_coarse_faces > 0 and s.quad_cell > 0 and s.quad_time_ms > 0
     assert not s.quad_stale
@@ -413,3 +414,20 @@ def test_modifiers_use_the_base_mesh(fresh, pc):
     assert res == {'FINISHED'}, msg
     assert "base mesh" in src.polycube.status
     check_quad_mesh(src, truth, src.polycube.quad_object)
+
+
+def test_cells_too_coarse_for_the_rounded_polycube(fresh, pc, tmp_path):
+    # CGAL's cow at the default cell: rounding makes a notch at the neck a whole cell deep, so
+    # the map onto the integer polycube folds; the quads go through the polycube's own map
+    # instead, and the status says so. Whatever quads face away are counted and reported.
+    src = cgal_object(pc, tmp_path, "cow")
+    assert run(bpy.ops.polycube.propose_seams)[0] == {'FINISHED'}
+    assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
+    s = src.polycube
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'FINISHED'}, msg
+    assert "the polycube's own map" in s.status
+    me = s.quad_object.data
+    assert s.quad_faces == len(me.polygons) > 500
+    assert all(len(p.vertices) == 4 for p in me.polygons)
+    assert (s.quad_turned_over > 0) == ("face away" in s.status)

@@ -118,6 +118,7 @@ def test_cli_quads(cli, tmp_path):
     assert len(faces) == j["faces"] and all(len(f.split()) == 5 for f in faces)
     assert j["irregular"] == j["corners"] == r["nodes"] and j["euler"] == 0
     assert j["min_scaled_jacobian"] > 0 and j["inverted"] == 0 and "untangle" in j["time_ms"]
+    assert j["turned_over"] == 0 and j["onto_solution"] is False
 
 
 def test_cli_untangle_switch(cli, tmp_path):
