@@ -11,6 +11,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -383,19 +384,37 @@ double violation(const Candidate& c, const Eigen::VectorXd& targets) {
   return v;
 }
 
+// The repair rows added so far, in patch ids, with the round that added each.
+struct Repairs {
+  int round = 0;  // the current one
+  // A candidate already present in part from this round (not solved yet) counts as the fix, so
+  // that two defects with one cause (the two faces of one bump, say) take one repair, not the
+  // pending one and the next best, which the mesh contradicts more.
+  bool pending_fixes = false;
+  std::map<std::tuple<int, int>, int> used;
+};
+
 // Adds the candidate the mesh violates least among those keeping the constraints feasible.
-// Returns the rows added (empty if every candidate was already present or infeasible).
+// Returns the rows added (empty if every candidate was already present or infeasible, or
+// one is pending).
 Candidate choose_fix(std::vector<Candidate> candidates, const ShapeSpace& space, Problem& pb,
-                     std::set<std::tuple<int, int>>& used) {
+                     Repairs& repairs) {
   std::stable_sort(candidates.begin(), candidates.end(),
                    [&](const Candidate& x, const Candidate& y) {
                      return violation(x, pb.targets) < violation(y, pb.targets);
                    });
   for (const Candidate& c : candidates) {
     Candidate fresh;
-    for (const Difference& d : c)
-      if (!used.count({d.i, d.j})) fresh.push_back(d);
-    if (fresh.empty()) continue;
+    bool pending = false;
+    for (const Difference& d : c) {
+      const auto it = repairs.used.find({d.i, d.j});
+      if (it == repairs.used.end()) fresh.push_back(d);
+      else pending |= it->second == repairs.round;
+    }
+    if (fresh.empty()) {
+      if (pending && repairs.pending_fixes) return {};
+      continue;
+    }
     const int axis = space.patch_axis[fresh[0].i];
     const size_t before = pb.rows[axis].size();
     for (const Difference& d : fresh) add_row(pb, space, d.i, d.j, d.lower, false, -1);
@@ -403,7 +422,7 @@ Candidate choose_fix(std::vector<Candidate> candidates, const ShapeSpace& space,
       pb.rows[axis].resize(before);
       continue;
     }
-    for (const Difference& d : fresh) used.insert({d.i, d.j});
+    for (const Difference& d : fresh) repairs.used[{d.i, d.j}] = repairs.round;
     return fresh;
   }
   return {};
@@ -421,7 +440,8 @@ struct Setup {
 };
 
 EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const RowMatrixX3d& V,
-                            const RowMatrixX3i& F, const EmbeddingOptions& options) {
+                            const RowMatrixX3i& F, const EmbeddingOptions& options,
+                            bool pending_fixes) {
   EmbeddingResult result;
   Embedding& em = result.embedding;
   em.permutation = setup.permutation;
@@ -434,7 +454,8 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
   em.targets = pb.targets;
   em.weights = pb.weights;
   em.offsets = pb.targets;
-  std::set<std::tuple<int, int>> used;  // repair rows added so far, in patch ids
+  Repairs repairs;
+  repairs.pending_fixes = pending_fixes;
 
   ValidityOptions vo;
   vo.min_length = options.min_length;
@@ -459,8 +480,9 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
     check = detail::check_validity_detail(graph, space, em.offsets, vo);
     if (check.validity.valid || em.rounds >= options.max_rounds) break;
     bool added = false;
+    repairs.round = em.rounds;
     auto take = [&](const std::vector<Candidate>& candidates) {
-      for (const Difference& d : choose_fix(candidates, space, pb, used)) {
+      for (const Difference& d : choose_fix(candidates, space, pb, repairs)) {
         em.separations_added.push_back(d);
         added = true;
       }
@@ -582,7 +604,12 @@ EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const 
   EmbeddingResult best;
   bool have = false;
   for (const Setup& s : setups) {
-    EmbeddingResult r = solve_setup(graph, s, V, F, options);
+    EmbeddingResult r = solve_setup(graph, s, V, F, options, false);
+    // The plain greedy rounds first (what the proposal's repairs are tuned to), then the
+    // rounds that wait for pending fixes where those fail.
+    if (!r.report.ok())
+      if (EmbeddingResult w = solve_setup(graph, s, V, F, options, true); w.report.ok())
+        r = std::move(w);
     const bool better = !have || (r.report.ok() && !best.report.ok()) ||
                         (r.report.ok() == best.report.ok() &&
                          r.embedding.energy < best.embedding.energy);

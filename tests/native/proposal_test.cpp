@@ -368,17 +368,28 @@ TEST(ProposalCgal, DetailControlsChartCount) {
   EXPECT_LT(charts[0], charts[2]);
 }
 
-// The embedding rules on real meshes (one attempt each): rotor's valid layout has polycube
-// defects and triceratops' contradicting arc signs; the rules repair them (and charts the repairs
-// took away come back) until the layout embeds. Without them neither embeds.
+// The embedding rules on real meshes (one attempt each): rotor's valid layout (in its frame
+// turned by 25 degrees about y) has polycube defects and triceratops' contradicting arc signs;
+// the rules repair them (and charts the repairs took away come back) until the layout embeds.
+// Without them neither embeds.
 TEST(ProposalCgal, EmbeddingRulesRepairRealLayouts) {
-  for (const auto& [name, rule] : {std::pair{"rotor", "polycube_defect"},
-                                   std::pair{"triceratops", "infeasible_signs"}}) {
+  struct Case {
+    const char* name;
+    const char* rule;
+    double turn_degrees;  // about y, from the proposal's own frame
+  };
+  for (const Case& c : {Case{"rotor", "polycube_defect", 25.0},
+                        Case{"triceratops", "infeasible_signs", 0.0}}) {
+    const char* name = c.name;
     load_cgal(name);
     ProposalOptions o;
     o.attempts.max_attempts = 1;
+    if (c.turn_degrees != 0.0)
+      o.rotation = Eigen::AngleAxisd(c.turn_degrees * std::acos(-1.0) / 180.0,
+                                     Eigen::Vector3d::UnitY()) *
+                   propose_layout(cgal_V, cgal_F, o).rotation;
     const Proposal p = propose_layout(cgal_V, cgal_F, o);
-    EXPECT_GT(p.repairs.count(rule), 0u) << name;
+    EXPECT_GT(p.repairs.count(c.rule), 0u) << name;
     EXPECT_GT(p.repairs.count("restore_chart"), 0u) << name;
     EXPECT_TRUE(p.valid && p.embeds && p.maps) << name;
     o.repair.max_embed_rounds = 0;
@@ -493,6 +504,21 @@ TEST(ProposalCgal, HolesStayInsideTheirFaces) {
   EXPECT_GT(faces_with_holes, 5);
 }
 
+// elk: a bump on a thin plate pokes out of the plate's side (by the patch planes), so the side
+// face touches the bump's two top faces. One separation (the bump inside the plate) fixes
+// both; taking a second one for the other top face pushes the plate's top down below the bump
+// and the rounds run out. With the fix pending the layout embeds.
+TEST(ProposalCgal, OneSeparationServesDefectsOfOneCause) {
+  load_cgal("elk");
+  const Proposal p = propose_layout(cgal_V, cgal_F);
+  ASSERT_TRUE(p.valid);
+  const Solution s = solve(cgal_V, cgal_F, p.seams);
+  ASSERT_TRUE(s.ok()) << testing::first_message(s.report);
+  EXPECT_TRUE(s.validity.valid) << testing::first_message(s.validity.report);
+  // Near the mesh: no plane far from its patch's own least-squares plane.
+  EXPECT_LT((s.embedding.offsets - s.embedding.targets).cwiseAbs().maxCoeff(), 0.05);
+}
+
 // One row of the table: the proposal, and on a valid one the pipeline after it.
 struct CgalRow {
   Proposal proposal;
@@ -563,7 +589,7 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
   // Floors at what the pipeline reaches now; issue 6 asks for 90 % valid proposals (19 of 20)
   // and the whole pipeline without an inverted triangle on every valid one (16 of 19 now).
   EXPECT_GE(valid, 0.9 * tried);
-  EXPECT_GE(solved, 17);
+  EXPECT_GE(solved, 18);
   EXPECT_GE(through, 16);
 }
 
