@@ -175,8 +175,13 @@ void arc_rows(const LayoutGraph& graph, const ShapeSpace& space, const RowMatrix
     const int pu = space.node_patch(arc.u, axis), pv = space.node_patch(arc.v, axis);
     if (prescribed[a]) continue;
     const double mesh = local(graph.nodes[arc.v], axis) - local(graph.nodes[arc.u], axis);
-    if (mesh >= 0) add_row(pb, space, pv, pu, options.min_length, false, a);
-    else add_row(pb, space, pu, pv, options.min_length, false, a);
+    double along = 0.0;  // the arc's length on the mesh
+    for (size_t k = 0; k + 1 < arc.vertices.size(); ++k)
+      along += (local.row(arc.vertices[k + 1]) - local.row(arc.vertices[k])).norm();
+    const double floor = std::min(options.length_floor * along, std::abs(mesh));
+    const double lower = std::max(options.min_length, floor);
+    if (mesh >= 0) add_row(pb, space, pv, pu, lower, false, a);
+    else add_row(pb, space, pu, pv, lower, false, a);
   }
   for (const ArcLength& l : options.lengths) {
     const Arc& arc = graph.arcs[l.arc];
@@ -232,6 +237,19 @@ Error infeasible(const Problem& pb, int axis, const std::vector<int>& cycle) {
       << " contradict each other around a cycle of " << cycle.size() << " constraints";
   e.message = msg.str();
   return e;
+}
+
+// Lowers the arcs of a positive cycle that are above min_length by their length floor back to
+// min_length. False when the cycle has none.
+bool drop_floors(const std::vector<int>& cycle, double min_length,
+                 std::vector<DifferenceRow>& rows) {
+  bool dropped = false;
+  for (int r : cycle)
+    if (rows[r].tag >= 0 && !rows[r].equal && rows[r].lower > min_length) {
+      rows[r].lower = min_length;
+      dropped = true;
+    }
+  return dropped;
 }
 
 // Turns around the arc of a positive cycle whose mesh direction is least certain (its ends most
@@ -398,7 +416,7 @@ struct Repairs {
 // Returns the rows added (empty if every candidate was already present or infeasible, or
 // one is pending).
 Candidate choose_fix(std::vector<Candidate> candidates, const ShapeSpace& space, Problem& pb,
-                     Repairs& repairs) {
+                     Repairs& repairs, double min_length) {
   std::stable_sort(candidates.begin(), candidates.end(),
                    [&](const Candidate& x, const Candidate& y) {
                      return violation(x, pb.targets) < violation(y, pb.targets);
@@ -416,10 +434,14 @@ Candidate choose_fix(std::vector<Candidate> candidates, const ShapeSpace& space,
       continue;
     }
     const int axis = space.patch_axis[fresh[0].i];
-    const size_t before = pb.rows[axis].size();
+    const std::vector<DifferenceRow> before = pb.rows[axis];
     for (const Difference& d : fresh) add_row(pb, space, d.i, d.j, d.lower, false, -1);
-    if (!detail::positive_cycle(int(pb.patches[axis].size()), pb.rows[axis]).empty()) {
-      pb.rows[axis].resize(before);
+    std::vector<int> cycle;  // length floors give way to separations
+    while (!(cycle = detail::positive_cycle(int(pb.patches[axis].size()), pb.rows[axis])).empty() &&
+           drop_floors(cycle, min_length, pb.rows[axis])) {
+    }
+    if (!cycle.empty()) {
+      pb.rows[axis] = before;
       continue;
     }
     for (const Difference& d : fresh) repairs.used[{d.i, d.j}] = repairs.round;
@@ -465,7 +487,8 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
       const int n = int(pb.patches[axis].size());
       std::vector<int> cycle;
       while (!(cycle = detail::positive_cycle(n, pb.rows[axis])).empty() &&
-             turn_weakest_arc(graph, local, axis, cycle, options.sign_tolerance, em.arcs_turned, pb)) {
+             (drop_floors(cycle, options.min_length, pb.rows[axis]) ||
+              turn_weakest_arc(graph, local, axis, cycle, options.sign_tolerance, em.arcs_turned, pb))) {
       }
       if (!cycle.empty()) {
         result.report.add(infeasible(pb, axis, cycle));
@@ -482,7 +505,7 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
     bool added = false;
     repairs.round = em.rounds;
     auto take = [&](const std::vector<Candidate>& candidates) {
-      for (const Difference& d : choose_fix(candidates, space, pb, repairs)) {
+      for (const Difference& d : choose_fix(candidates, space, pb, repairs, options.min_length)) {
         em.separations_added.push_back(d);
         added = true;
       }
@@ -516,6 +539,7 @@ std::optional<Error> invalid_options(const LayoutGraph& graph, const Coloring& c
   };
   if (!(o.min_length > 0)) return bad("min_length must be positive");
   if (!(o.sign_tolerance >= 0)) return bad("sign_tolerance must be >= 0");
+  if (!(o.length_floor >= 0)) return bad("length_floor must be >= 0");
   for (const ArcLength& l : o.lengths)
     if (l.arc < 0 || l.arc >= graph.num_arcs() || !std::isfinite(l.length))
       return bad("prescribed length names no arc or is not finite: arc " + std::to_string(l.arc));

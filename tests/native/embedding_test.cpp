@@ -317,10 +317,40 @@ TEST(EmbeddingLengths, ContradictoryLengthsAreInfeasible) {
   EXPECT_EQ(err->patches.size(), 2u);
 }
 
+// Targets that would close an arc of a box: without the length floor it shrinks to
+// min_length, with it every arc keeps the floor's fraction of its length on the mesh (here
+// straight along its axis, so its length and extent agree).
+TEST(EmbeddingLengths, ArcsKeepAFloorOfTheirMeshLength) {
+  const RandomPolycube box = testing::box();
+  const Staged s = stage(box);
+  const Embedding first = embed(s.graph, s.coloring, box.V, box.F).embedding;
+  const Eigen::VectorXd L = first.space.arc_lengths(s.graph, first.offsets);
+  const int a = 0, axis = first.space.arc_axis[a];
+  const Arc& arc = s.graph.arcs[a];
+  EmbeddingOptions opt;
+  opt.frame = first.frame;
+  opt.permutation = first.permutation;
+  opt.target_offsets = first.offsets;
+  (*opt.target_offsets)[first.space.node_patch(arc.v, axis)] =
+      first.offsets[first.space.node_patch(arc.u, axis)];
+  ASSERT_GT(opt.length_floor * std::abs(L[a]), 2 * opt.min_length);
+  const EmbeddingResult e = embed(s.graph, s.coloring, box.V, box.F, opt);
+  ASSERT_TRUE(e.report.ok()) << e.report.errors[0].message;
+  const Eigen::VectorXd kept = e.embedding.space.arc_lengths(s.graph, e.embedding.offsets);
+  for (int b = 0; b < s.graph.num_arcs(); ++b)
+    EXPECT_GE(std::abs(kept[b]), opt.length_floor * std::abs(L[b]) - 1e-9) << "arc " << b;
+  EXPECT_NEAR(std::abs(kept[a]), opt.length_floor * std::abs(L[a]), 1e-9);  // the floor is active
+  opt.length_floor = 0;
+  const EmbeddingResult squeezed = embed(s.graph, s.coloring, box.V, box.F, opt);
+  ASSERT_TRUE(squeezed.report.ok());
+  EXPECT_NEAR(std::abs(squeezed.embedding.space.arc_lengths(s.graph, squeezed.embedding.offsets)[a]),
+              opt.min_length, 1e-9);
+}
+
 TEST(EmbeddingOptions, MalformedOptionsAreRejected) {
   const RandomPolycube box = testing::box();
   const Staged s = stage(box);
-  std::vector<EmbeddingOptions> bad(6);
+  std::vector<EmbeddingOptions> bad(7);
   bad[0].min_length = 0;
   bad[1].lengths = {{s.graph.num_arcs(), 1.0}};
   int other = 1;  // a patch of another axis than patch 0
@@ -329,6 +359,7 @@ TEST(EmbeddingOptions, MalformedOptionsAreRejected) {
   bad[3].target_offsets = Eigen::VectorXd::Zero(3);
   bad[4].permutation = std::array<int, 3>{0, 0, 1};
   bad[5].sign_tolerance = -1;
+  bad[6].length_floor = -1;
   for (const EmbeddingOptions& o : bad)
     EXPECT_TRUE(has_code(embed(s.graph, s.coloring, box.V, box.F, o).report,
                          ErrorCode::InvalidArgument));

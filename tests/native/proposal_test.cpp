@@ -519,6 +519,23 @@ TEST(ProposalCgal, OneSeparationServesDefectsOfOneCause) {
   EXPECT_LT((s.embedding.offsets - s.embedding.targets).cwiseAbs().maxCoeff(), 0.05);
 }
 
+// knot1: long curved arcs the patch planes squeeze far below their length on the mesh leave
+// patches the map must crush; the length floor keeps them and the mean distortion drops.
+TEST(ProposalCgal, LengthFloorLowersTheMapsDistortion) {
+  load_cgal("knot1");
+  const Proposal p = propose_layout(cgal_V, cgal_F);
+  ASSERT_TRUE(p.valid);
+  SolveOptions squeezed;
+  squeezed.embedding.length_floor = 0;
+  const Solution with = solve(cgal_V, cgal_F, p.seams);
+  const Solution without = solve(cgal_V, cgal_F, p.seams, squeezed);
+  ASSERT_TRUE(with.ok() && with.validity.valid && without.ok() && without.validity.valid);
+  const ParameterizationResult a = parameterize(with, cgal_V, cgal_F);
+  const ParameterizationResult b = parameterize(without, cgal_V, cgal_F);
+  ASSERT_TRUE(a.report.ok() && b.report.ok());
+  EXPECT_LT(a.param.dirichlet_mean, 0.75 * b.param.dirichlet_mean);
+}
+
 // One row of the table: the proposal, and on a valid one the pipeline after it.
 struct CgalRow {
   Proposal proposal;

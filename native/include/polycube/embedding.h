@@ -41,6 +41,12 @@ struct EmbeddingOptions {
   Energy energy = Energy::PatchPlanes;
   double min_length = 0.01;      // epsilon: smallest |L| and face separation, local units
                                  // (local = world / bbox diagonal, so 1% of the diagonal)
+  // Each arc at least this fraction of its length along the mesh (local units, so relative to
+  // the bbox diagonal), but not more than its ends' distance along its axis there, where the
+  // constraints allow: a floor in a contradicting cycle or in the way of a separation drops to
+  // min_length. A long curved arc squeezed to min_length leaves a patch the map must crush
+  // (man: mean Dirichlet 48.8 -> 24.3 at 0.3). 0: min_length only.
+  double length_floor = 0.3;
   bool fit_rotation = true;      // false: the polycube axes are the mesh's axes
   bool try_permutations = true;  // choose among the six colour permutations
   int max_rounds = 16;           // separation re-solves before giving up
