@@ -128,6 +128,7 @@ struct Problem {
   std::array<std::vector<int>, 3> patches;  // per axis, patch ids
   std::vector<int> slot;                    // #P index within its axis
   std::array<std::vector<DifferenceRow>, 3> rows;  // per axis, in slots; tag = arc or -1
+  std::vector<double> floors;  // #A lower bound of each arc's sign row (length_floor)
 };
 
 void fit_targets(const LayoutGraph& graph, const ShapeSpace& space, const RowMatrixX3d& local,
@@ -164,11 +165,13 @@ void add_row(Problem& pb, const ShapeSpace& space, int i, int j, double lower, b
   pb.rows[space.patch_axis[i]].push_back({pb.slot[i], pb.slot[j], lower, equal, tag});
 }
 
-// Each arc keeps the sign it has on the mesh, at least min_length long, unless prescribed.
+// Each arc keeps the sign it has on the mesh, at least min_length long, unless prescribed; its
+// length floor comes in once the signs agree (raise_floors).
 void arc_rows(const LayoutGraph& graph, const ShapeSpace& space, const RowMatrixX3d& local,
               const EmbeddingOptions& options, Problem& pb) {
   std::vector<char> prescribed(graph.num_arcs(), 0);
   for (const ArcLength& l : options.lengths) prescribed[l.arc] = 1;
+  pb.floors.assign(graph.num_arcs(), options.min_length);
   for (int a = 0; a < graph.num_arcs(); ++a) {
     const Arc& arc = graph.arcs[a];
     const int axis = space.arc_axis[a];
@@ -178,10 +181,10 @@ void arc_rows(const LayoutGraph& graph, const ShapeSpace& space, const RowMatrix
     double along = 0.0;  // the arc's length on the mesh
     for (size_t k = 0; k + 1 < arc.vertices.size(); ++k)
       along += (local.row(arc.vertices[k + 1]) - local.row(arc.vertices[k])).norm();
-    const double floor = std::min(options.length_floor * along, std::abs(mesh));
-    const double lower = std::max(options.min_length, floor);
-    if (mesh >= 0) add_row(pb, space, pv, pu, lower, false, a);
-    else add_row(pb, space, pu, pv, lower, false, a);
+    pb.floors[a] =
+        std::max(options.min_length, std::min(options.length_floor * along, std::abs(mesh)));
+    if (mesh >= 0) add_row(pb, space, pv, pu, options.min_length, false, a);
+    else add_row(pb, space, pu, pv, options.min_length, false, a);
   }
   for (const ArcLength& l : options.lengths) {
     const Arc& arc = graph.arcs[l.arc];
@@ -239,8 +242,8 @@ Error infeasible(const Problem& pb, int axis, const std::vector<int>& cycle) {
   return e;
 }
 
-// Lowers the arcs of a positive cycle that are above min_length by their length floor back to
-// min_length. False when the cycle has none.
+// Lowers the arc rows of a positive cycle that ask for more than min_length (their length
+// floor) back to min_length. False when the cycle has none.
 bool drop_floors(const std::vector<int>& cycle, double min_length,
                  std::vector<DifferenceRow>& rows) {
   bool dropped = false;
@@ -250,6 +253,20 @@ bool drop_floors(const std::vector<int>& cycle, double min_length,
       dropped = true;
     }
   return dropped;
+}
+
+// Once the signs agree, each arc's row (not turned) asks for its floor; floors that close a
+// positive cycle drop back (the rows at min_length are feasible, so each cycle has one).
+void raise_floors(Problem& pb, int axis, const std::vector<int>& turned, double min_length) {
+  std::vector<DifferenceRow>& rows = pb.rows[axis];
+  for (DifferenceRow& row : rows)
+    if (row.tag >= 0 && !row.equal &&
+        std::find(turned.begin(), turned.end(), row.tag) == turned.end())
+      row.lower = pb.floors[row.tag];
+  std::vector<int> cycle;
+  while (!(cycle = detail::positive_cycle(int(pb.patches[axis].size()), rows)).empty() &&
+         drop_floors(cycle, min_length, rows)) {
+  }
 }
 
 // Turns around the arc of a positive cycle whose mesh direction is least certain (its ends most
@@ -487,13 +504,13 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
       const int n = int(pb.patches[axis].size());
       std::vector<int> cycle;
       while (!(cycle = detail::positive_cycle(n, pb.rows[axis])).empty() &&
-             (drop_floors(cycle, options.min_length, pb.rows[axis]) ||
-              turn_weakest_arc(graph, local, axis, cycle, options.sign_tolerance, em.arcs_turned, pb))) {
+             turn_weakest_arc(graph, local, axis, cycle, options.sign_tolerance, em.arcs_turned, pb)) {
       }
       if (!cycle.empty()) {
         result.report.add(infeasible(pb, axis, cycle));
         return result;
       }
+      if (em.rounds == 1) raise_floors(pb, axis, em.arcs_turned, options.min_length);
       const detail::DifferenceQP qp = axis_qp(pb, axis);
       const auto t0 = std::chrono::steady_clock::now();
       const Eigen::VectorXd x = detail::solve_difference_qp(qp).x;
