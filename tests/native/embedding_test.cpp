@@ -229,6 +229,25 @@ TEST(EmbeddingDeformed, ResultsAreValid) {
     }
 }
 
+// Strongly bent random polycubes: where the plain greedy separation rounds fail (5 of these 72,
+// by taking for a second defect of one cause the next best candidate while the first's fix
+// was still pending), the rounds that wait for pending fixes embed them.
+TEST(EmbeddingDeformed, OneSeparationServesDefectsOfOneCause) {
+  for (int genus = 1; genus <= 3; ++genus)
+    for (std::uint64_t seed = 1; seed <= 24; ++seed) {
+      RandomPolycubeOptions o;
+      o.seed = seed;
+      o.genus = genus;
+      o.target_triangles = 3000;
+      o.smooth = 0.3;
+      o.bend = 0.6;
+      o.noise = 0.1;
+      const RandomPolycube r = random_polycube(o);
+      const Solution s = solve(r.V, r.F, r.seams);
+      EXPECT_TRUE(s.ok() && s.validity.valid) << "genus " << genus << " seed " << seed;
+    }
+}
+
 TEST(EmbeddingFrame, RotatingTheMeshGivesTheSamePolycube) {
   std::mt19937_64 rng(11);
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {

@@ -506,9 +506,10 @@ TEST(ProposalCgal, HolesStayInsideTheirFaces) {
 
 // elk: a bump on a thin plate pokes out of the plate's side (by the patch planes), so the side
 // face touches the bump's two top faces. One separation (the bump inside the plate) fixes
-// both; taking a second one for the other top face pushes the plate's top down below the bump
-// and the rounds run out. With the fix pending the layout embeds.
-TEST(ProposalCgal, OneSeparationServesDefectsOfOneCause) {
+// both; taking a second one for the other top face pushed the plate's top down below the bump
+// and every layout the proposal tried ended with defects. Now its layout embeds, near the mesh
+// (the pending fixes or, on the layouts the floors lead to, the length floors).
+TEST(ProposalCgal, ElkEmbedsNearItsMesh) {
   load_cgal("elk");
   const Proposal p = propose_layout(cgal_V, cgal_F);
   ASSERT_TRUE(p.valid);
