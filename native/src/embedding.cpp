@@ -11,6 +11,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -127,6 +128,7 @@ struct Problem {
   std::array<std::vector<int>, 3> patches;  // per axis, patch ids
   std::vector<int> slot;                    // #P index within its axis
   std::array<std::vector<DifferenceRow>, 3> rows;  // per axis, in slots; tag = arc or -1
+  std::vector<double> floors;  // #A lower bound of each arc's sign row (length_floor)
 };
 
 void fit_targets(const LayoutGraph& graph, const ShapeSpace& space, const RowMatrixX3d& local,
@@ -163,17 +165,24 @@ void add_row(Problem& pb, const ShapeSpace& space, int i, int j, double lower, b
   pb.rows[space.patch_axis[i]].push_back({pb.slot[i], pb.slot[j], lower, equal, tag});
 }
 
-// Each arc keeps the sign it has on the mesh, at least min_length long, unless prescribed.
+// Each arc keeps the sign it has on the mesh, at least min_length long, unless prescribed; its
+// length floor comes in once the signs agree (raise_floors).
 void arc_rows(const LayoutGraph& graph, const ShapeSpace& space, const RowMatrixX3d& local,
               const EmbeddingOptions& options, Problem& pb) {
   std::vector<char> prescribed(graph.num_arcs(), 0);
   for (const ArcLength& l : options.lengths) prescribed[l.arc] = 1;
+  pb.floors.assign(graph.num_arcs(), options.min_length);
   for (int a = 0; a < graph.num_arcs(); ++a) {
     const Arc& arc = graph.arcs[a];
     const int axis = space.arc_axis[a];
     const int pu = space.node_patch(arc.u, axis), pv = space.node_patch(arc.v, axis);
     if (prescribed[a]) continue;
     const double mesh = local(graph.nodes[arc.v], axis) - local(graph.nodes[arc.u], axis);
+    double along = 0.0;  // the arc's length on the mesh
+    for (size_t k = 0; k + 1 < arc.vertices.size(); ++k)
+      along += (local.row(arc.vertices[k + 1]) - local.row(arc.vertices[k])).norm();
+    pb.floors[a] =
+        std::max(options.min_length, std::min(options.length_floor * along, std::abs(mesh)));
     if (mesh >= 0) add_row(pb, space, pv, pu, options.min_length, false, a);
     else add_row(pb, space, pu, pv, options.min_length, false, a);
   }
@@ -231,6 +240,33 @@ Error infeasible(const Problem& pb, int axis, const std::vector<int>& cycle) {
       << " contradict each other around a cycle of " << cycle.size() << " constraints";
   e.message = msg.str();
   return e;
+}
+
+// Lowers the arc rows of a positive cycle that ask for more than min_length (their length
+// floor) back to min_length. False when the cycle has none.
+bool drop_floors(const std::vector<int>& cycle, double min_length,
+                 std::vector<DifferenceRow>& rows) {
+  bool dropped = false;
+  for (int r : cycle)
+    if (rows[r].tag >= 0 && !rows[r].equal && rows[r].lower > min_length) {
+      rows[r].lower = min_length;
+      dropped = true;
+    }
+  return dropped;
+}
+
+// Once the signs agree, each arc's row (not turned) asks for its floor; floors that close a
+// positive cycle drop back (the rows at min_length are feasible, so each cycle has one).
+void raise_floors(Problem& pb, int axis, const std::vector<int>& turned, double min_length) {
+  std::vector<DifferenceRow>& rows = pb.rows[axis];
+  for (DifferenceRow& row : rows)
+    if (row.tag >= 0 && !row.equal &&
+        std::find(turned.begin(), turned.end(), row.tag) == turned.end())
+      row.lower = pb.floors[row.tag];
+  std::vector<int> cycle;
+  while (!(cycle = detail::positive_cycle(int(pb.patches[axis].size()), rows)).empty() &&
+         drop_floors(cycle, min_length, rows)) {
+  }
 }
 
 // Turns around the arc of a positive cycle whose mesh direction is least certain (its ends most
@@ -383,27 +419,49 @@ double violation(const Candidate& c, const Eigen::VectorXd& targets) {
   return v;
 }
 
+// The repair rows added so far, in patch ids, with the round that added each.
+struct Repairs {
+  int round = 0;  // the current one
+  // A candidate already present in part from this round (not solved yet) counts as the fix, so
+  // that two defects with one cause (the two faces of one bump, say) take one repair, not the
+  // pending one and the next best, which the mesh contradicts more.
+  bool pending_fixes = false;
+  std::map<std::tuple<int, int>, int> used;
+};
+
 // Adds the candidate the mesh violates least among those keeping the constraints feasible.
-// Returns the rows added (empty if every candidate was already present or infeasible).
+// Returns the rows added (empty if every candidate was already present or infeasible, or
+// one is pending).
 Candidate choose_fix(std::vector<Candidate> candidates, const ShapeSpace& space, Problem& pb,
-                     std::set<std::tuple<int, int>>& used) {
+                     Repairs& repairs, double min_length) {
   std::stable_sort(candidates.begin(), candidates.end(),
                    [&](const Candidate& x, const Candidate& y) {
                      return violation(x, pb.targets) < violation(y, pb.targets);
                    });
   for (const Candidate& c : candidates) {
     Candidate fresh;
-    for (const Difference& d : c)
-      if (!used.count({d.i, d.j})) fresh.push_back(d);
-    if (fresh.empty()) continue;
-    const int axis = space.patch_axis[fresh[0].i];
-    const size_t before = pb.rows[axis].size();
-    for (const Difference& d : fresh) add_row(pb, space, d.i, d.j, d.lower, false, -1);
-    if (!detail::positive_cycle(int(pb.patches[axis].size()), pb.rows[axis]).empty()) {
-      pb.rows[axis].resize(before);
+    bool pending = false;
+    for (const Difference& d : c) {
+      const auto it = repairs.used.find({d.i, d.j});
+      if (it == repairs.used.end()) fresh.push_back(d);
+      else pending |= it->second == repairs.round;
+    }
+    if (fresh.empty()) {
+      if (pending && repairs.pending_fixes) return {};
       continue;
     }
-    for (const Difference& d : fresh) used.insert({d.i, d.j});
+    const int axis = space.patch_axis[fresh[0].i];
+    const std::vector<DifferenceRow> before = pb.rows[axis];
+    for (const Difference& d : fresh) add_row(pb, space, d.i, d.j, d.lower, false, -1);
+    std::vector<int> cycle;  // length floors give way to separations
+    while (!(cycle = detail::positive_cycle(int(pb.patches[axis].size()), pb.rows[axis])).empty() &&
+           drop_floors(cycle, min_length, pb.rows[axis])) {
+    }
+    if (!cycle.empty()) {
+      pb.rows[axis] = before;
+      continue;
+    }
+    for (const Difference& d : fresh) repairs.used[{d.i, d.j}] = repairs.round;
     return fresh;
   }
   return {};
@@ -421,7 +479,8 @@ struct Setup {
 };
 
 EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const RowMatrixX3d& V,
-                            const RowMatrixX3i& F, const EmbeddingOptions& options) {
+                            const RowMatrixX3i& F, const EmbeddingOptions& options,
+                            bool pending_fixes) {
   EmbeddingResult result;
   Embedding& em = result.embedding;
   em.permutation = setup.permutation;
@@ -434,7 +493,8 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
   em.targets = pb.targets;
   em.weights = pb.weights;
   em.offsets = pb.targets;
-  std::set<std::tuple<int, int>> used;  // repair rows added so far, in patch ids
+  Repairs repairs;
+  repairs.pending_fixes = pending_fixes;
 
   ValidityOptions vo;
   vo.min_length = options.min_length;
@@ -450,6 +510,7 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
         result.report.add(infeasible(pb, axis, cycle));
         return result;
       }
+      if (em.rounds == 1) raise_floors(pb, axis, em.arcs_turned, options.min_length);
       const detail::DifferenceQP qp = axis_qp(pb, axis);
       const auto t0 = std::chrono::steady_clock::now();
       const Eigen::VectorXd x = detail::solve_difference_qp(qp).x;
@@ -459,8 +520,9 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
     check = detail::check_validity_detail(graph, space, em.offsets, vo);
     if (check.validity.valid || em.rounds >= options.max_rounds) break;
     bool added = false;
+    repairs.round = em.rounds;
     auto take = [&](const std::vector<Candidate>& candidates) {
-      for (const Difference& d : choose_fix(candidates, space, pb, used)) {
+      for (const Difference& d : choose_fix(candidates, space, pb, repairs, options.min_length)) {
         em.separations_added.push_back(d);
         added = true;
       }
@@ -494,6 +556,7 @@ std::optional<Error> invalid_options(const LayoutGraph& graph, const Coloring& c
   };
   if (!(o.min_length > 0)) return bad("min_length must be positive");
   if (!(o.sign_tolerance >= 0)) return bad("sign_tolerance must be >= 0");
+  if (!(o.length_floor >= 0)) return bad("length_floor must be >= 0");
   for (const ArcLength& l : o.lengths)
     if (l.arc < 0 || l.arc >= graph.num_arcs() || !std::isfinite(l.length))
       return bad("prescribed length names no arc or is not finite: arc " + std::to_string(l.arc));
@@ -582,7 +645,12 @@ EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const 
   EmbeddingResult best;
   bool have = false;
   for (const Setup& s : setups) {
-    EmbeddingResult r = solve_setup(graph, s, V, F, options);
+    EmbeddingResult r = solve_setup(graph, s, V, F, options, false);
+    // The plain greedy rounds first (what the proposal's repairs are tuned to), then the
+    // rounds that wait for pending fixes where those fail.
+    if (!r.report.ok())
+      if (EmbeddingResult w = solve_setup(graph, s, V, F, options, true); w.report.ok())
+        r = std::move(w);
     const bool better = !have || (r.report.ok() && !best.report.ok()) ||
                         (r.report.ok() == best.report.ok() &&
                          r.embedding.energy < best.embedding.energy);

@@ -377,17 +377,28 @@ TEST(ProposalCgal, DetailControlsChartCount) {
   EXPECT_LT(charts[0], charts[2]);
 }
 
-// The embedding rules on real meshes (one attempt each): rotor's valid layout has polycube
-// defects and triceratops' contradicting arc signs; the rules repair them (and charts the repairs
-// took away come back) until the layout embeds. Without them neither embeds.
+// The embedding rules on real meshes (one attempt each): rotor's valid layout (in its frame
+// turned by 25 degrees about y) has polycube defects and triceratops' contradicting arc signs;
+// the rules repair them (and charts the repairs took away come back) until the layout embeds.
+// Without them neither embeds.
 TEST(ProposalCgal, EmbeddingRulesRepairRealLayouts) {
-  for (const auto& [name, rule] : {std::pair{"rotor", "polycube_defect"},
-                                   std::pair{"triceratops", "infeasible_signs"}}) {
+  struct Case {
+    const char* name;
+    const char* rule;
+    double turn_degrees;  // about y, from the proposal's own frame
+  };
+  for (const Case& c : {Case{"rotor", "polycube_defect", 25.0},
+                        Case{"triceratops", "infeasible_signs", 0.0}}) {
+    const char* name = c.name;
     load_cgal(name);
     ProposalOptions o;
     o.attempts.max_attempts = 1;
+    if (c.turn_degrees != 0.0)
+      o.rotation = Eigen::AngleAxisd(c.turn_degrees * std::acos(-1.0) / 180.0,
+                                     Eigen::Vector3d::UnitY()) *
+                   propose_layout(cgal_V, cgal_F, o).rotation;
     const Proposal p = propose_layout(cgal_V, cgal_F, o);
-    EXPECT_GT(p.repairs.count(rule), 0u) << name;
+    EXPECT_GT(p.repairs.count(c.rule), 0u) << name;
     EXPECT_GT(p.repairs.count("restore_chart"), 0u) << name;
     EXPECT_TRUE(p.valid && p.embeds && p.maps) << name;
     o.repair.max_embed_rounds = 0;
@@ -590,6 +601,39 @@ TEST(ProposalCgal, CornerNeighboursLeaveTheArcsToUnfoldQuads) {
     EXPECT_EQ(freed.mesh.V.row(freed.mesh.node_vertex[n]), held.mesh.V.row(held.mesh.node_vertex[n]));
 }
 
+// elk: a bump on a thin plate pokes out of the plate's side (by the patch planes), so the side
+// face touches the bump's two top faces. One separation (the bump inside the plate) fixes
+// both; taking a second one for the other top face pushed the plate's top down below the bump
+// and every layout the proposal tried ended with defects. Now its layout embeds, near the mesh
+// (the pending fixes or, on the layouts the floors lead to, the length floors).
+TEST(ProposalCgal, ElkEmbedsNearItsMesh) {
+  load_cgal("elk");
+  const Proposal p = propose_layout(cgal_V, cgal_F);
+  ASSERT_TRUE(p.valid);
+  const Solution s = solve(cgal_V, cgal_F, p.seams);
+  ASSERT_TRUE(s.ok()) << testing::first_message(s.report);
+  EXPECT_TRUE(s.validity.valid) << testing::first_message(s.validity.report);
+  // Near the mesh: no plane far from its patch's own least-squares plane.
+  EXPECT_LT((s.embedding.offsets - s.embedding.targets).cwiseAbs().maxCoeff(), 0.05);
+}
+
+// knot1: long curved arcs the patch planes squeeze far below their length on the mesh leave
+// patches the map must crush; the length floor keeps them and the mean distortion drops.
+TEST(ProposalCgal, LengthFloorLowersTheMapsDistortion) {
+  load_cgal("knot1");
+  const Proposal p = propose_layout(cgal_V, cgal_F);
+  ASSERT_TRUE(p.valid);
+  SolveOptions squeezed;
+  squeezed.embedding.length_floor = 0;
+  const Solution with = solve(cgal_V, cgal_F, p.seams);
+  const Solution without = solve(cgal_V, cgal_F, p.seams, squeezed);
+  ASSERT_TRUE(with.ok() && with.validity.valid && without.ok() && without.validity.valid);
+  const ParameterizationResult a = parameterize(with, cgal_V, cgal_F);
+  const ParameterizationResult b = parameterize(without, cgal_V, cgal_F);
+  ASSERT_TRUE(a.report.ok() && b.report.ok());
+  EXPECT_LT(a.param.dirichlet_mean, 0.75 * b.param.dirichlet_mean);
+}
+
 // One row of the table: the proposal, and on a valid one the pipeline after it.
 struct CgalRow {
   Proposal proposal;
@@ -660,7 +704,7 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
   // Floors at what the pipeline reaches now; issue 6 asks for 90 % valid proposals (19 of 20)
   // and the whole pipeline without an inverted triangle on every valid one (17 of 19 now).
   EXPECT_GE(valid, 0.9 * tried);
-  EXPECT_GE(solved, 17);
+  EXPECT_GE(solved, 18);
   EXPECT_GE(through, 17);
 }
 
