@@ -36,7 +36,8 @@ const char* kUsage =
     "  seams come from the OBJ's 'l' elements or from EDGES.txt (0-based 'i j' per line)\n"
     "  --propose (any command): propose seams first when the mesh has none; --detail 0..1,\n"
     "           --attempts N (settings tried until the layout embeds and maps, default 9)\n"
-    "  solve options: --energy planes|nodes  --min-length EPS (fraction of the diagonal)\n";
+    "  solve options: --energy planes|nodes  --min-length EPS (fraction of the diagonal)\n"
+    "                 --length-floor F (each arc keeps F of its mesh length, default 0.3; 0: off)\n";
 
 struct Args {
   std::string command, mesh, seams, out, json;
@@ -73,6 +74,7 @@ bool parse(int argc, char** argv, Args& a) {
     else if (k == "--scheme" && (v == "bilinear" || v == "catmark"))
       a.quads.refine.scheme = v == "catmark" ? RefineOptions::Scheme::CatmullClark : RefineOptions::Scheme::Bilinear;
     else if (k == "--min-length") a.options.embedding.min_length = std::stod(v);
+    else if (k == "--length-floor") a.options.embedding.length_floor = std::stod(v);
     else if (k == "--energy" && (v == "planes" || v == "nodes"))
       a.options.embedding.energy = v == "nodes" ? EmbeddingOptions::Energy::NodePositions
                                                 : EmbeddingOptions::Energy::PatchPlanes;

@@ -22,6 +22,9 @@ EmbeddingOptions embedding_options(const py::kwargs& kw) {
     } else if (k == "sign_tolerance") {
       o.sign_tolerance = value.cast<double>();
       if (!(o.sign_tolerance >= 0)) throw py::value_error("sign_tolerance must be >= 0");
+    } else if (k == "length_floor") {
+      o.length_floor = value.cast<double>();
+      if (!(o.length_floor >= 0)) throw py::value_error("length_floor must be >= 0");
     } else if (k == "lengths") {
       for (const auto& t : value.cast<std::vector<std::pair<int, double>>>()) o.lengths.push_back({t.first, t.second});
     } else if (k == "separations") {
@@ -206,7 +209,7 @@ void bind_solve(py::module_& m) {
   m.def("solve", &solve_py, py::arg("V"), py::arg("F"), py::arg("seams"),
         "solve(V, F, seams, *, energy='planes', min_length=0.01, lengths=[(arc, L)], "
         "separations=[(i, j, lower)], target_offsets=None, frame=None, permutation=None, "
-        "fit_rotation=True, try_permutations=True, max_rounds=16, sign_tolerance=0.02) -> Solution. "
+        "fit_rotation=True, try_permutations=True, max_rounds=16, sign_tolerance=0.02, length_floor=0.3) -> Solution. "
         "Raises "
         "PolycubeError for an invalid graph or infeasible constraints.");
 }

@@ -141,6 +141,24 @@ def test_sign_tolerance_option():
         polycube.solve(r["V"], r["F"], r["seams"], sign_tolerance=-1.0)
 
 
+def test_length_floor_option():
+    # The floor (each arc keeps a share of its mesh length; C++ tests show it acting) is a
+    # keyword of solve: 0.3 by default, 0 switches it off, a negative share is refused.
+    r = generated(seed=10)
+    default = polycube.solve(r["V"], r["F"], r["seams"])
+    explicit = polycube.solve(r["V"], r["F"], r["seams"], length_floor=0.3)
+    off = polycube.solve(r["V"], r["F"], r["seams"], length_floor=0.0)
+    assert default.valid and explicit.valid and off.valid
+    assert np.array_equal(np.asarray(default.arc_lengths), np.asarray(explicit.arc_lengths))
+    # A floor of the whole mesh length (capped by the ends' distance along the arc's axis)
+    # lifts the arcs the fit made shorter than that.
+    full = polycube.solve(r["V"], r["F"], r["seams"], length_floor=1.0)
+    assert full.valid
+    assert np.abs(full.arc_lengths).min() > np.abs(off.arc_lengths).min() + 1e-3
+    with pytest.raises(ValueError, match="length_floor"):
+        polycube.solve(r["V"], r["F"], r["seams"], length_floor=-0.5)
+
+
 def test_unknown_option_is_a_type_error():
     r = generated(seed=10, deform=False)
     with pytest.raises(TypeError, match="min_lenght"):
