@@ -666,9 +666,9 @@ CgalRow run_pipeline(const RowMatrixX3d& V, const RowMatrixX3i& F) {
 TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
   ASSERT_FALSE(cgal_archive().empty()) << "libcgal-demo is not installed (.ci/setup installs it)";
   int tried = 0, valid = 0, solved = 0, through = 0;
-  std::printf("%-14s %7s %5s %6s %7s %7s %5s %-22s %10s %10s %8s %7s %8s\n", "mesh", "tris",
-              "genus", "charts", "corners", "ms", "valid", "solve", "dirichlet", "area_ratio",
-              "inverted", "quads", "quad_SJ");
+  std::printf("%-14s %7s %5s %6s %7s %7s %5s %-22s %10s %10s %8s %7s %8s %6s %6s\n", "mesh",
+              "tris", "genus", "charts", "corners", "ms", "valid", "solve", "dirichlet",
+              "area_ratio", "inverted", "quads", "quad_SJ", "folded", "turned");
   for (const char* name : kCgalMeshes) {
     load_cgal(name);
     const RowMatrixX3d& V = cgal_V;
@@ -688,7 +688,9 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
       std::printf(" %10.3g %10.3g %8d", row.param->param.dirichlet_mean,
                   row.param->param.area_ratio_mean, row.param->param.inverted);
     if (row.quads && row.quads->report.ok())
-      std::printf(" %7d %8.3f", row.quads->quality.faces, row.quads->quality.min_scaled_jacobian);
+      std::printf(" %7d %8.3f %6d %6d", row.quads->quality.faces,
+                  row.quads->quality.min_scaled_jacobian, row.quads->quality.inverted,
+                  row.quads->quality.turned_over);
     else if (row.quads)
       std::printf(" %-16s", error_code_name(row.quads->report.errors[0].code));
     std::printf("\n");
