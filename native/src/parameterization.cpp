@@ -228,14 +228,17 @@ ParameterizationResult parameterize(const Solution& solution, const RowMatrixX3d
   place_boundary(solution, V, boundary, on_seam);
   timer.lap("boundary");
 
+  const int np = graph.num_patches();
+  RowMatrixX3d normals = RowMatrixX3d::Zero(np, 3);
+  for (int q = 0; q < np; ++q) normals(q, pc.faces[q].axis) = pc.faces[q].sign;
   detail::SplitMesh mesh = detail::split_chords(V, F, graph.face_patch, on_seam);
   on_seam.resize(mesh.V.rows(), 0);
+  detail::split_boxed_in_vertices(mesh, on_seam, boundary, normals);
   p.split_vertices = int(mesh.V.rows() - V.rows());
   p.V = RowMatrixX3d::Zero(mesh.V.rows(), 3);
   p.V.topRows(V.rows()) = boundary;
   timer.lap("split");
 
-  const int np = graph.num_patches();
   std::vector<FaceFrame> frames;
   std::vector<double> areas;
   for (int q = 0; q < np; ++q) {

@@ -617,6 +617,24 @@ TEST(ProposalCgal, ElkEmbedsNearItsMesh) {
   EXPECT_LT((s.embedding.offsets - s.embedding.targets).cwiseAbs().maxCoeff(), 0.05);
 }
 
+// elk: the plate's face has a notch one mesh triangle wide, 0.013 by 0.016 on the polycube,
+// whose two walls and bottom are neighbours of the same few vertices (a free vertex there had
+// to lie left of both walls at once). Splitting those vertices' edges leaves the untangler a
+// foldover-free map, which goes on through the quad mesh.
+TEST(ProposalCgal, ElkNotchMapsWithoutFolds) {
+  load_cgal("elk");
+  const Proposal p = propose_layout(cgal_V, cgal_F);
+  ASSERT_TRUE(p.valid);
+  const Solution s = solve(cgal_V, cgal_F, p.seams);
+  ASSERT_TRUE(s.ok() && s.validity.valid) << testing::first_message(s.validity.report);
+  const ParameterizationResult r = parameterize(s, cgal_V, cgal_F);
+  EXPECT_TRUE(r.report.ok()) << testing::first_message(r.report);
+  EXPECT_EQ(r.param.inverted, 0);
+  EXPECT_EQ(r.param.degenerate, 0);
+  const QuadMeshResult q = quad_mesh(s, cgal_V, cgal_F);
+  EXPECT_TRUE(q.report.ok()) << testing::first_message(q.report);
+}
+
 // knot1: long curved arcs the patch planes squeeze far below their length on the mesh leave
 // patches the map must crush; the length floor keeps them and the mean distortion drops.
 TEST(ProposalCgal, LengthFloorLowersTheMapsDistortion) {
@@ -702,10 +720,10 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
               tried, solved, tried, through, tried);
   ASSERT_GE(tried, 10);
   // Floors at what the pipeline reaches now; issue 6 asks for 90 % valid proposals (19 of 20)
-  // and the whole pipeline without an inverted triangle on every valid one (17 of 19 now).
+  // and the whole pipeline without an inverted triangle on every valid one (18 of 19 now).
   EXPECT_GE(valid, 0.9 * tried);
   EXPECT_GE(solved, 18);
-  EXPECT_GE(through, 17);
+  EXPECT_GE(through, 18);
 }
 
 }  // namespace

@@ -53,7 +53,8 @@ struct ParameterizationOptions {
 
 struct Parameterization {
   // The polycube mesh. Rows [0, #V) are the input's vertices at their input index; split
-  // vertices (the midpoints of chords, see split_vertices) are appended.
+  // vertices (midpoints of chords and of edges the face leaves no room, see split_vertices)
+  // are appended.
   RowMatrixX3d V;               // #V' by 3 positions on the polycube surface, local frame
   RowMatrixX3i F;               // #F' by 3 triangles, counter-clockwise seen from outside
   Eigen::VectorXi face_patch;   // #F' patch (= polycube face) of each triangle
