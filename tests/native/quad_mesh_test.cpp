@@ -263,14 +263,25 @@ TEST(QuadLayout, CarriedOntoTheSolutionsPolycube) {
     EXPECT_LT((moved.row(layout.node_vertex[n]) - s.polycube.nodes.row(n)).norm(), 1e-12) << "corner " << n;
 }
 
+// The unit cube as 6 outward quads V, Q and as their 12 triangles T.
+struct UnitCube {
+  RowMatrixX3d V = RowMatrixX3d(8, 3);
+  RowMatrixX4i Q = RowMatrixX4i(6, 4);
+  RowMatrixX3i T = RowMatrixX3i(12, 3);
+  UnitCube() {
+    for (int i = 0; i < 8; ++i) V.row(i) << (i & 1), (i >> 1) & 1, (i >> 2) & 1;
+    Q << 0, 2, 3, 1, 4, 5, 7, 6, 0, 1, 5, 4, 2, 6, 7, 3, 0, 4, 6, 2, 1, 3, 7, 5;
+    for (int q = 0; q < 6; ++q)
+      T.row(2 * q) << Q(q, 0), Q(q, 1), Q(q, 2), T.row(2 * q + 1) << Q(q, 0), Q(q, 2), Q(q, 3);
+  }
+};
+
 TEST(QuadQuality, KnownAnswers) {
   // The unit cube as 6 quads, against itself and against a copy with one corner pushed in.
-  RowMatrixX3d V(8, 3);
-  for (int i = 0; i < 8; ++i) V.row(i) << (i & 1), (i >> 1) & 1, (i >> 2) & 1;
-  RowMatrixX4i Q(6, 4);
-  Q << 0, 2, 3, 1, 4, 5, 7, 6, 0, 1, 5, 4, 2, 6, 7, 3, 0, 4, 6, 2, 1, 3, 7, 5;
-  RowMatrixX3i T(12, 3);
-  for (int q = 0; q < 6; ++q) T.row(2 * q) << Q(q, 0), Q(q, 1), Q(q, 2), T.row(2 * q + 1) << Q(q, 0), Q(q, 2), Q(q, 3);
+  const UnitCube cube;
+  const RowMatrixX3d& V = cube.V;
+  const RowMatrixX4i& Q = cube.Q;
+  const RowMatrixX3i& T = cube.T;
   const QuadQuality same = quad_quality(V, Q, V, T);
   EXPECT_EQ(same.faces, 6);
   EXPECT_EQ(same.irregular, 8);
@@ -292,15 +303,10 @@ TEST(QuadQuality, KnownAnswers) {
 // Quads turned over whole (their corners reversed) score a perfect scaled Jacobian, so only the
 // reference's normal tells them: on the cube and on a quad mesh of a deformed polycube.
 TEST(QuadQuality, CountsQuadsTurnedOver) {
-  RowMatrixX3d V(8, 3);
-  for (int i = 0; i < 8; ++i) V.row(i) << (i & 1), (i >> 1) & 1, (i >> 2) & 1;
-  RowMatrixX4i Q(6, 4);
-  Q << 0, 2, 3, 1, 4, 5, 7, 6, 0, 1, 5, 4, 2, 6, 7, 3, 0, 4, 6, 2, 1, 3, 7, 5;
-  RowMatrixX3i T(12, 3);
-  for (int q = 0; q < 6; ++q) T.row(2 * q) << Q(q, 0), Q(q, 1), Q(q, 2), T.row(2 * q + 1) << Q(q, 0), Q(q, 2), Q(q, 3);
-  RowMatrixX4i flipped = Q;
-  for (int q : {1, 4}) flipped.row(q) = Q.row(q).reverse();
-  const QuadQuality cube = quad_quality(V, flipped, V, T);
+  const UnitCube c;
+  RowMatrixX4i flipped = c.Q;
+  for (int q : {1, 4}) flipped.row(q) = c.Q.row(q).reverse();
+  const QuadQuality cube = quad_quality(c.V, flipped, c.V, c.T);
   EXPECT_EQ(cube.inverted, 0);
   EXPECT_DOUBLE_EQ(cube.min_scaled_jacobian, 1);
   EXPECT_EQ(cube.turned_over, 2);
