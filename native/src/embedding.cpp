@@ -255,6 +255,16 @@ bool drop_floors(const std::vector<int>& cycle, double min_length,
   return dropped;
 }
 
+// The positive cycle of `rows` (n patches) left once every positive cycle found has had its
+// length floors lowered; empty when the rows are feasible.
+std::vector<int> cycle_after_dropping_floors(int n, double min_length,
+                                             std::vector<DifferenceRow>& rows) {
+  std::vector<int> cycle;
+  while (!(cycle = detail::positive_cycle(n, rows)).empty() && drop_floors(cycle, min_length, rows)) {
+  }
+  return cycle;
+}
+
 // Once the signs agree, each arc's row (not turned) asks for its floor; floors that close a
 // positive cycle drop back (the rows at min_length are feasible, so each cycle has one).
 void raise_floors(Problem& pb, int axis, const std::vector<int>& turned, double min_length) {
@@ -263,10 +273,7 @@ void raise_floors(Problem& pb, int axis, const std::vector<int>& turned, double 
     if (row.tag >= 0 && !row.equal &&
         std::find(turned.begin(), turned.end(), row.tag) == turned.end())
       row.lower = pb.floors[row.tag];
-  std::vector<int> cycle;
-  while (!(cycle = detail::positive_cycle(int(pb.patches[axis].size()), rows)).empty() &&
-         drop_floors(cycle, min_length, rows)) {
-  }
+  cycle_after_dropping_floors(int(pb.patches[axis].size()), min_length, rows);
 }
 
 // Turns around the arc of a positive cycle whose mesh direction is least certain (its ends most
@@ -453,11 +460,8 @@ Candidate choose_fix(std::vector<Candidate> candidates, const ShapeSpace& space,
     const int axis = space.patch_axis[fresh[0].i];
     const std::vector<DifferenceRow> before = pb.rows[axis];
     for (const Difference& d : fresh) add_row(pb, space, d.i, d.j, d.lower, false, -1);
-    std::vector<int> cycle;  // length floors give way to separations
-    while (!(cycle = detail::positive_cycle(int(pb.patches[axis].size()), pb.rows[axis])).empty() &&
-           drop_floors(cycle, min_length, pb.rows[axis])) {
-    }
-    if (!cycle.empty()) {
+    // Length floors give way to separations.
+    if (!cycle_after_dropping_floors(int(pb.patches[axis].size()), min_length, pb.rows[axis]).empty()) {
       pb.rows[axis] = before;
       continue;
     }
