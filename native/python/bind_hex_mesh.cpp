@@ -101,11 +101,7 @@ void bind_hex_mesh(py::module_& m) {
       [](const std::string& path, const py::object& V, const py::object& H) {
         const auto v = to_matrix<RowMatrixX3d>(V, "V");
         const auto h = checked_hexes(H, v.rows());
-        try {
-          write_hex_mesh(path, v, h);
-        } catch (const std::runtime_error& e) {
-          throw py::value_error(e.what());
-        }
+        file_errors_as_value_error([&] { write_hex_mesh(path, v, h); });
       },
       py::arg("path"), py::arg("V"), py::arg("H"),
       "Write a hex mesh: MEDIT .mesh or legacy VTK .vtk (cell type 12), by the extension; H in "
@@ -113,12 +109,7 @@ void bind_hex_mesh(py::module_& m) {
   m.def(
       "read_hex_mesh",
       [](const std::string& path) {
-        HexMeshFile f;
-        try {
-          f = read_hex_mesh(path);
-        } catch (const std::runtime_error& e) {
-          throw py::value_error(e.what());
-        }
+        const HexMeshFile f = file_errors_as_value_error([&] { return read_hex_mesh(path); });
         return py::make_tuple(f.V, f.H);
       },
       py::arg("path"), "Read a .mesh / .vtk hex mesh written by write_hex_mesh: (V, H).");

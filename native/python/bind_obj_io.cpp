@@ -8,12 +8,7 @@ void bind_obj_io(py::module_& m) {
   m.def(
       "read_mesh",
       [](const std::string& path) {
-        ObjMesh mesh;
-        try {
-          mesh = read_mesh(path);
-        } catch (const std::runtime_error& e) {
-          throw py::value_error(e.what());
-        }
+        const ObjMesh mesh = file_errors_as_value_error([&] { return read_mesh(path); });
         py::dict d;
         d["V"] = py::cast(mesh.V);
         d["F"] = py::cast(mesh.F);

@@ -25,6 +25,17 @@ Matrix to_matrix(const py::handle& obj, const char* name) {
   return Eigen::Map<const Matrix>(arr.data(), rows, cols);
 }
 
+// f() with the core's file errors (std::runtime_error naming the file and line) raised as
+// ValueError.
+template <class F>
+auto file_errors_as_value_error(F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const std::runtime_error& e) {
+    throw py::value_error(e.what());
+  }
+}
+
 py::dict error_dict(const Error& e);
 py::list error_list(const Report& r);
 // The embedding keywords of solve() (energy, min_length, lengths, separations, frame, ...);
