@@ -1507,14 +1507,14 @@ class POLYCUBE_OT_propose_seams(_PolycubeOperator, bpy.types.Operator):
         before = set(int(e) for e in data["seam_edges"]) if not replace else set()
         mesh_io.set_seams(obj, ids, True)
         added = len(set(int(e) for e in ids) - before)
+        attempts = int(_field(res, "attempts", 1))
         prefix = ("Proposed %d graph edge(s) (%s), %d charts, %d corners, detail %.2f%s "
                   "(%.0f ms). " % (
                       len(ids), ("%d kept, %d added" % (kept, added)) if locked is not None
                       else ("replacing %d" % len(existing)) if len(existing) else "new",
                       int(_field(res, "charts", 0)), int(_field(res, "corners", 0)),
                       float(_field(res, "detail", settings.proposal_detail)),
-                      ", %d attempts" % int(_field(res, "attempts", 1))
-                      if int(_field(res, "attempts", 1)) > 1 else "", ms))
+                      ", %d attempts" % attempts if attempts > 1 else "", ms))
         if not bool(_field(res, "maps", True)):
             problems = (list(_field(res, "embedding_errors", None) or [])
                         + list(_field(res, "map_errors", None) or []))
