@@ -258,12 +258,22 @@ Eigen::Vector2d mean_value_map(const Eigen::Vector2d& x, const std::vector<Eigen
   return sum / weight;
 }
 
-}  // namespace
-
-RowMatrixX3d onto_polycube(const QuadLayout& layout, const IntegerPolycube& cube, const Polycube& target) {
+// The face of a quad holding each vertex of `layout`, #V (-1: none). A vertex on a polycube
+// edge lies on both faces; either serves.
+std::vector<int> vertex_faces(const QuadLayout& layout) {
   std::vector<int> face_of(layout.V.rows(), -1);
   for (int q = 0; q < layout.Q.rows(); ++q)
     for (int k = 0; k < 4; ++k) face_of[layout.Q(q, k)] = layout.face_patch[q];
+  return face_of;
+}
+
+}  // namespace
+
+RowMatrixX3d onto_polycube(const QuadLayout& layout, const IntegerPolycube& cube, const Polycube& target) {
+  std::vector<std::vector<int>> vertices(cube.polycube.faces.size());
+  const std::vector<int> face_of = vertex_faces(layout);
+  for (int i = 0; i < int(face_of.size()); ++i)
+    if (face_of[i] >= 0) vertices[face_of[i]].push_back(i);
   RowMatrixX3d out(layout.V.rows(), 3);
   tbb::parallel_for(0, int(cube.polycube.faces.size()), [&](int p) {
     const PolycubeFace& f = cube.polycube.faces[p];
@@ -278,8 +288,7 @@ RowMatrixX3d onto_polycube(const QuadLayout& layout, const IntegerPolycube& cube
       }
     }
     const double level = target.nodes(f.loops[0][0], a);
-    for (int i = 0; i < layout.V.rows(); ++i) {
-      if (face_of[i] != p) continue;
+    for (int i : vertices[p]) {
       const Eigen::Vector2d x = mean_value_map(Eigen::Vector2d(layout.V(i, u), layout.V(i, v)) / cube.size, from, to, sizes);
       out(i, a) = level, out(i, u) = x.x(), out(i, v) = x.y();
     }
@@ -296,10 +305,7 @@ RowMatrixX3d pull_back(const QuadLayout& layout, const Parameterization& param) 
     if (!triangles[p].empty())
       bvh[p] = std::make_unique<detail::TriangleBvh>(param.V, param.F, std::move(triangles[p]));
   });
-  // A vertex on a polycube edge lies on both faces; either one's triangles hold it.
-  std::vector<int> face_of(layout.V.rows(), -1);
-  for (int q = 0; q < layout.Q.rows(); ++q)
-    for (int k = 0; k < 4; ++k) face_of[layout.Q(q, k)] = layout.face_patch[q];
+  const std::vector<int> face_of = vertex_faces(layout);  // either face's triangles hold it
   RowMatrixX3d out(layout.V.rows(), 3);
   tbb::parallel_for(0, int(layout.V.rows()), [&](int v) {
     POLYCUBE_REQUIRE(face_of[v] >= 0 && face_of[v] < np && bvh[face_of[v]],
