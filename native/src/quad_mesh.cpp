@@ -352,6 +352,16 @@ void corners_of(const RowMatrixX3d& V, const RowMatrixX4i& Q, int q, Eigen::Vect
   for (int k = 0; k < 4; ++k) x[k] = V.row(Q(q, k)).transpose();
 }
 
+// Each quad q of Q as the triangles 2q (corners 0 1 2) and 2q + 1 (0 2 3).
+RowMatrixX3i quad_triangles(const RowMatrixX4i& Q) {
+  RowMatrixX3i T(2 * Q.rows(), 3);
+  for (int q = 0; q < Q.rows(); ++q) {
+    T.row(2 * q) << Q(q, 0), Q(q, 1), Q(q, 2);
+    T.row(2 * q + 1) << Q(q, 0), Q(q, 2), Q(q, 3);
+  }
+  return T;
+}
+
 // Corners, edge midpoints and the centre of every polygon (rows of P, `sides` ids each).
 template <class Faces>
 std::vector<Eigen::Vector3d> samples(const RowMatrixX3d& V, const Faces& P) {
@@ -427,11 +437,7 @@ QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const Row
   }
   out.mean_scaled_jacobian = Q.rows() ? sum / Q.rows() : 0;
 
-  RowMatrixX3i T(2 * Q.rows(), 3);
-  for (int q = 0; q < Q.rows(); ++q) {
-    T.row(2 * q) << Q(q, 0), Q(q, 1), Q(q, 2);
-    T.row(2 * q + 1) << Q(q, 0), Q(q, 2), Q(q, 3);
-  }
+  const RowMatrixX3i T = quad_triangles(Q);  // the tree references it
   const detail::TriangleBvh to_ref(V_ref, F_ref), to_quads(V, T);
   out.turned_over = turned_over(V, Q, V_ref, F_ref, to_ref);
   const double diagonal = (V_ref.colwise().maxCoeff() - V_ref.colwise().minCoeff()).norm();
@@ -534,9 +540,7 @@ class SurfaceJacobians : public detail::ElementQuality {
           const Eigen::Vector3d p = input.V_mesh.row(u).transpose();
           if (!taken[u] && box.contains(p)) taken[u] = 1, points_.push_back(p);
         }
-    RowMatrixX3i T(2 * Q_.rows(), 3);
-    for (int q = 0; q < Q_.rows(); ++q)
-      T.row(2 * q) << Q_(q, 0), Q_(q, 1), Q_(q, 2), T.row(2 * q + 1) << Q_(q, 0), Q_(q, 2), Q_(q, 3);
+    const RowMatrixX3i T = quad_triangles(Q_);  // the tree references it
     const detail::TriangleBvh quads(V_, T);
     std::unordered_map<int, std::vector<int>> at;  // vertex -> its measured quads
     for (int q = 0; q < Q_.rows(); ++q)
