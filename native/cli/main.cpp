@@ -36,6 +36,9 @@ const char* kUsage =
     "  seams come from the OBJ's 'l' elements or from EDGES.txt (0-based 'i j' per line)\n"
     "  --propose (any command): propose seams first when the mesh has none; --detail 0..1,\n"
     "           --attempts N (settings tried until the layout embeds and maps, default 9)\n"
+    "  --fill-handles (any command, a mesh without seams): first cut the handles too small for a\n"
+    "           polycube tunnel (scan defects the proposal names) and cap them; the JSON's\n"
+    "           filled_handles counts them, and -o of propose writes the filled mesh\n"
     "  solve options: --energy planes|nodes  --min-length EPS (fraction of the diagonal)\n"
     "                 --length-floor F (each arc keeps F of its mesh length, default 0.3; 0: off)\n";
 
@@ -43,6 +46,8 @@ struct Args {
   std::string command, mesh, seams, out, json;
   SolveOptions options;
   bool propose = false;
+  bool fill_handles = false;
+  int filled_handles = -1;  // set once filled
   ProposalOptions proposal;
   QuadMeshOptions quads;
   HexMeshOptions hex;
@@ -54,8 +59,8 @@ bool parse(int argc, char** argv, Args& a) {
   a.mesh = argv[2];
   for (int i = 3; i < argc; ++i) {
     const std::string k = argv[i];
-    if (k == "--propose") {
-      a.propose = true;
+    if (k == "--propose" || k == "--fill-handles") {
+      (k == "--propose" ? a.propose : a.fill_handles) = true;
       continue;
     }
     if (i + 1 >= argc) return false;
@@ -134,6 +139,7 @@ Json hex_stats(const HexMeshResult& r) {
 int finish(const Args& a, Json j, const Report& report, double total_ms) {
   j["errors"] = errors_json(report);
   j["errors_omitted"] = report.omitted;
+  if (a.filled_handles >= 0) j["filled_handles"] = a.filled_handles;
   j["time_ms"]["total"] = total_ms;
   for (const Error& e : report.errors) std::cerr << "error [" << error_code_name(e.code) << "] " << e.message << "\n";
   if (report.omitted) std::cerr << "... and " << report.omitted << " more\n";
@@ -163,6 +169,17 @@ int main(int argc, char** argv) {
   } catch (const std::exception& ex) {
     std::cerr << "polycube: " << ex.what() << "\n";
     return 1;
+  }
+  if (a.fill_handles) {
+    if (mesh.lines.rows() > 0) {
+      Report r;
+      r.add({ErrorCode::InvalidArgument, "--fill-handles needs a mesh without seams (it renumbers vertices)", {}, {}, {}, {}, {}});
+      return finish(a, Json::object(), r, elapsed());
+    }
+    FilledMesh m = fill_small_handles(mesh.V, mesh.F);
+    if (!m.report.ok()) return finish(a, Json::object(), m.report, elapsed());
+    mesh.V = std::move(m.V), mesh.F = std::move(m.F);
+    a.filled_handles = m.filled;
   }
   if (a.command == "propose" || (a.propose && mesh.lines.rows() == 0)) {
     a.proposal.locked_seams = mesh.lines;

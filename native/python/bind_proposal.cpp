@@ -51,6 +51,26 @@ py::dict propose(const py::object& V, const py::object& F, const py::object& loc
   return d;
 }
 
+py::dict fill_small_handles(const py::object& V, const py::object& F, double max_area) {
+  const auto v = to_matrix<RowMatrixX3d>(V, "V");
+  const auto f = to_matrix<RowMatrixX3i>(F, "F");
+  if (!(max_area > 0.0 && max_area <= 1.0)) throw py::value_error("max_area must be in (0, 1]");
+  FillHandlesOptions o;
+  o.max_area = max_area;
+  FilledMesh m;
+  {
+    py::gil_scoped_release release;
+    m = polycube::fill_small_handles(v, f, o);
+  }
+  py::dict d;
+  d["V"] = py::cast(m.V);
+  d["F"] = py::cast(m.F);
+  d["old_vertex"] = py::cast(m.old_vertex);
+  d["filled"] = m.filled;
+  d["errors"] = error_list(m.report);
+  return d;
+}
+
 }  // namespace
 
 void bind_proposal(py::module_& m) {
@@ -66,6 +86,12 @@ void bind_proposal(py::module_& m) {
         "2*axis + (normal along -axis), face_chart (m,), charts, corners, rotation (3, 3) used, "
         "detail used, attempts, repairs, time_ms, valid, errors, embeds, embedding_errors, "
         "maps, map_errors}; never raises for bad geometry (errors lists it).");
+  m.def("fill_small_handles", &fill_small_handles, py::arg("V"), py::arg("F"),
+        py::arg("max_area") = FillHandlesOptions().max_area,
+        "Mesh clean-up: cut each handle within a ball below max_area (fraction of the total "
+        "area) along its shortest loop and cap both sides. Returns {V, F, old_vertex (input id "
+        "per vertex, -1 for cap centres), filled (handles removed), errors (input not a closed "
+        "manifold mesh)}.");
 }
 
 }  // namespace polycube::python

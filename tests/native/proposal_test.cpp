@@ -516,6 +516,45 @@ TEST(ProposalCgal, NamesHandlesTooSmallForATunnel) {
   for (const std::vector<int>& faces : all) EXPECT_EQ(face_set_genus(cgal_F, faces), 1);
 }
 
+// The handles the proposal names are filled when the user asks: femur loses both (genus 2 ->
+// 0) with every kept vertex where it was and two caps per handle, and its layout goes through.
+TEST(ProposalCgal, FilledHandlesLetFemurGoThrough) {
+  load_cgal("femur");
+  const FilledMesh m = fill_small_handles(cgal_V, cgal_F);
+  ASSERT_TRUE(m.report.ok());
+  EXPECT_EQ(m.filled, 2);
+  const LayoutGraphResult check = build_layout_graph(m.V, m.F, RowMatrixX2i(0, 2));
+  for (const Error& e : check.report.errors)
+    EXPECT_EQ(e.code, ErrorCode::TooFewPatches) << error_code_name(e.code);  // closed manifold
+  EXPECT_EQ(check.graph.genus, 0);
+  int caps = 0;
+  for (int v = 0; v < m.V.rows(); ++v)
+    if (m.old_vertex[v] < 0) ++caps;
+    else EXPECT_EQ(m.V.row(v), cgal_V.row(m.old_vertex[v]));
+  EXPECT_EQ(caps, 2 * m.filled);
+  EXPECT_GT(triangle_area_vectors(m.V, m.F).rowwise().norm().minCoeff(), 0.0);
+  EXPECT_TRUE(propose_layout(m.V, m.F).maps);
+}
+
+// Handles of a tunnel's size stay, and the mesh comes back as it was; a mesh that is not closed
+// comes back with its error.
+TEST(FillHandles, LeavesTunnelsAndBadMeshesAlone) {
+  for (std::uint64_t seed : {1, 2, 3, 5, 6, 7}) {
+    const RandomPolycube r = generated(seed, true);
+    const FilledMesh m = fill_small_handles(r.V, r.F);
+    EXPECT_TRUE(m.report.ok());
+    EXPECT_EQ(m.filled, 0) << "seed " << seed << " genus " << r.genus;
+    EXPECT_EQ(m.V, r.V);
+    EXPECT_EQ(m.F, r.F);
+  }
+  RandomPolycube open = testing::box(500);
+  open.F.conservativeResize(open.F.rows() - 1, 3);
+  const FilledMesh m = fill_small_handles(open.V, open.F);
+  EXPECT_TRUE(testing::has_code(m.report, ErrorCode::OpenMesh));
+  EXPECT_EQ(m.filled, 0);
+  EXPECT_EQ(m.F, open.F);
+}
+
 // On triceratops' layout some arcs' ends are nearly level, and the directions read off the mesh
 // contradict: those arcs turn around (within sign_tolerance) and the layout embeds; with no
 // tolerance the signs are infeasible.

@@ -1,7 +1,10 @@
 """polycube.propose and `polycube propose` / `--propose`: the generator's graph is recovered,
-locked seams stay, bad input is reported, and the CLI writes the seams as `l` elements."""
+locked seams stay, bad input is reported, and the CLI writes the seams as `l` elements; the
+clean-up fill_small_handles / `--fill-handles`."""
 import json
+import os
 import subprocess
+import tarfile
 
 import numpy as np
 import pytest
@@ -104,3 +107,53 @@ def test_detail_reaches_the_solver():
     r = generated(seed=2, genus=0, bend=0.6, noise=0.4, smooth=0.6)
     charts = [polycube.propose(r["V"], r["F"], detail=d)["charts"] for d in (0.0, 0.5, 1.0)]
     assert charts[0] <= charts[1] <= charts[2] and charts[0] < charts[2], charts
+
+
+@pytest.fixture(scope="module")
+def femur_off(tmp_path_factory):
+    """data/meshes/femur.off of Debian's libcgal-demo: a scan with two handles too small for a
+    polycube tunnel."""
+    archive = "/usr/share/doc/libcgal-demo/data.tar.gz"
+    if not os.path.exists(archive):
+        pytest.fail("libcgal-demo is not installed (.ci/setup installs it)")
+    d = tmp_path_factory.mktemp("cgal")
+    with tarfile.open(archive) as tar:
+        tar.extract("data/meshes/femur.off", d)
+    return d / "data" / "meshes" / "femur.off"
+
+
+def genus(V, F):
+    return (2 - (len(V) - len(F) * 3 // 2 + len(F))) // 2
+
+
+def test_fill_small_handles(femur_off):
+    m = polycube.read_mesh(str(femur_off))
+    r = polycube.fill_small_handles(m["V"], m["F"])
+    assert r["filled"] == 2 and r["errors"] == []
+    assert genus(m["V"], m["F"]) == 2 and genus(r["V"], r["F"]) == 0
+    kept = r["old_vertex"] >= 0
+    assert np.array_equal(r["V"][kept], m["V"][r["old_vertex"][kept]])
+    assert (~kept).sum() == 4  # one cap centre per side of each cut
+    g = generated(seed=11, genus=2)
+    same = polycube.fill_small_handles(g["V"], g["F"])  # a polycube's tunnels stay
+    assert same["filled"] == 0 and np.array_equal(same["F"], g["F"])
+    assert polycube.fill_small_handles(g["V"], g["F"][:-1])["errors"][0]["code"] == "open_mesh"
+    with pytest.raises(ValueError):
+        polycube.fill_small_handles(m["V"], m["F"], max_area=0.0)
+
+
+def test_cli_fill_handles(cli, femur_off, tmp_path):
+    p = run(cli, "propose", femur_off, "--fill-handles", "--attempts", "1",
+            "-o", tmp_path / "filled.obj", "--json", tmp_path / "p.json")
+    assert p.returncode == 0, p.stderr
+    j = json.load(open(tmp_path / "p.json"))
+    assert j["filled_handles"] == 2 and j["valid"]
+    faces = sum(1 for l in open(tmp_path / "filled.obj") if l.startswith("f "))
+    m = polycube.read_mesh(str(femur_off))
+    assert faces == len(polycube.fill_small_handles(m["V"], m["F"])["F"])
+    # Seams would lose their vertex ids: refused with the error's code.
+    r = generated(seed=12, genus=0)
+    write_obj(tmp_path / "s.obj", r["V"], r["F"], r["seams"])
+    q = run(cli, "graph", tmp_path / "s.obj", "--fill-handles", "--json", tmp_path / "q.json")
+    assert q.returncode == 2
+    assert json.load(open(tmp_path / "q.json"))["errors"][0]["code"] == "invalid_argument"

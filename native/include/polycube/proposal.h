@@ -89,6 +89,29 @@ struct Proposal {
 Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
                         const ProposalOptions& options = {});
 
+struct FillHandlesOptions {
+  // Handles that fit in a ball of whole vertex rings below this fraction of the total area are
+  // filled: the size below which propose_layout, at the default detail, names a handle too
+  // small for the charts of a polycube tunnel (a defect of the scan, not a feature).
+  double max_area = 2e-3;
+};
+
+struct FilledMesh {
+  RowMatrixX3d V;              // #V' by 3: the kept vertices in their order, then the caps'
+  RowMatrixX3i F;              // #F' by 3
+  Eigen::VectorXi old_vertex;  // #V': the input id of each vertex, -1 for a cap's centre
+  int filled = 0;              // handles removed (the genus drops by as many)
+  Report report;               // the input's errors when it is no closed manifold mesh
+};
+
+// Mesh clean-up the user asks for; propose_layout never changes the mesh. Each small handle is
+// cut along the shortest non-contractible loop of triangles within its ball (through the hole
+// or round the bridge, whichever is shorter) and both sides are capped by a fan round their
+// centre. A handle whose cut would pinch the mesh stays. Unchanged input when none is filled.
+// V  #V by 3,  F  #F by 3 (closed, oriented, manifold)
+FilledMesh fill_small_handles(const RowMatrixX3d& V, const RowMatrixX3i& F,
+                              const FillHandlesOptions& options = {});
+
 // 2 * axis + (sign < 0): the label whose direction is the unit vector sign * e_axis.
 inline Eigen::Vector3d label_direction(int label) {
   Eigen::Vector3d d = Eigen::Vector3d::Zero();

@@ -11,6 +11,14 @@ namespace polycube::proposal {
 // Context
 // ---------------------------------------------------------------------------------------------
 
+Report check_closed_mesh(const RowMatrixX3d& V, const RowMatrixX3i& F) {
+  const LayoutGraphResult r = build_layout_graph(V, F, RowMatrixX2i(0, 2));
+  Report out;
+  for (const Error& e : r.report.errors)
+    if (e.code <= ErrorCode::MultipleComponents) out.add(e);
+  return out;
+}
+
 Context make_context(const RowMatrixX3d& V, const RowMatrixX3i& F, const Eigen::Matrix3d& R,
                      const RowMatrixX2i& locked, double sigma) {
   Context ctx;

@@ -29,16 +29,6 @@ double min_chart_area(const ProposalOptions& options, double detail) {
   return options.repair.min_chart_area * 4.0 * (1.0 - detail) * (1.0 - detail);
 }
 
-// Mesh problems the proposal cannot work around. A mesh without seams is one patch, so the
-// graph-level errors (too few patches, a patch with handles) are expected here and dropped.
-Report check_mesh(const RowMatrixX3d& V, const RowMatrixX3i& F) {
-  const LayoutGraphResult r = build_layout_graph(V, F, RowMatrixX2i(0, 2));
-  Report out;
-  for (const Error& e : r.report.errors)
-    if (e.code <= ErrorCode::MultipleComponents) out.add(e);
-  return out;
-}
-
 // Straightened arcs are kept only if the layout stays valid with the same counts, and still
 // embeds if it did.
 void straighten(const Context& ctx, const ProposalOptions& options, bool embeds,
@@ -160,7 +150,7 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
   std::map<std::string, double> time_ms;
   detail::StageTimer timer(time_ms);
   Proposal out;
-  out.report = check_mesh(V, F);
+  out.report = proposal::check_closed_mesh(V, F);
   timer.lap("check");
   if (!out.report.ok()) {
     out.time_ms = time_ms;

@@ -25,6 +25,11 @@ struct Context {
   int num_faces() const { return int(F->rows()); }
 };
 
+// Mesh problems no labeling works around (not closed, not manifold, several components). A mesh
+// without seams is one patch, so the graph-level errors (too few patches, a patch with handles)
+// are expected here and dropped.
+Report check_closed_mesh(const RowMatrixX3d& V, const RowMatrixX3i& F);
+
 // R: aligned = R * mesh. `locked` pairs that are no mesh edge are ignored (the validator of
 // the result reports them).
 Context make_context(const RowMatrixX3d& V, const RowMatrixX3i& F, const Eigen::Matrix3d& R,

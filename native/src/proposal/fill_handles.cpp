@@ -1,0 +1,174 @@
+// fill_small_handles: the mesh clean-up a user asks for when a proposal names handles too small
+// for a polycube tunnel (scanning defects). Each is cut along the shortest non-contractible loop
+// of faces within its ball, and both sides are capped by a fan.
+#include "proposal/proposal_internal.h"
+
+#include <algorithm>
+#include <numeric>
+
+namespace polycube {
+
+namespace {
+
+using proposal::Context;
+
+// A closed dual path: faces in order, each sharing an edge with the next (the last with the
+// first).
+using FaceLoop = std::vector<int>;
+
+// Whether cutting the ball along the loop splits its vertices: a separating loop leaves the two
+// ends of every edge it crosses on its two sides, a non-contractible one keeps them joined.
+bool separates_ball(const Context& ctx, const std::vector<char>& in_ball, const FaceLoop& loop) {
+  std::vector<char> crossed(3 * ctx.num_faces(), 0);
+  for (size_t i = 0; i < loop.size(); ++i)
+    for (int h = 3 * loop[i]; h < 3 * loop[i] + 3; ++h)
+      if (ctx.topo.twin[h] / 3 == loop[(i + 1) % loop.size()])
+        crossed[h] = crossed[ctx.topo.twin[h]] = 1;
+  std::vector<int> root(ctx.topo.num_vertices);
+  std::iota(root.begin(), root.end(), 0);
+  const auto find = [&](int v) {
+    while (root[v] != v) v = root[v] = root[root[v]];
+    return v;
+  };
+  for (int h = 0; h < 3 * ctx.num_faces(); ++h)
+    if (in_ball[h / 3] && !crossed[h]) root[find(ctx.topo.from(h))] = find(ctx.topo.to(h));
+  const int first = ctx.topo.from(3 * loop[0]);
+  for (int h = 0; h < 3 * ctx.num_faces(); ++h)
+    if (in_ball[h / 3] && find(ctx.topo.from(h)) != find(first)) return true;
+  return false;
+}
+
+// The sides of the strip of the loop's faces, as vertex cycles in the order of the faces kept;
+// empty unless both are simple and no face of the strip touches one removed before (`gone`).
+std::vector<std::vector<int>> strip_sides(const Context& ctx, const std::vector<char>& gone,
+                                          const FaceLoop& loop) {
+  std::vector<char> in_strip(ctx.num_faces(), 0);
+  for (int f : loop) in_strip[f] = 1;
+  std::vector<int> next_from(ctx.topo.num_vertices, -1);  // side half-edge leaving v
+  std::vector<int> sides;
+  for (int f : loop)
+    for (int h = 3 * f; h < 3 * f + 3; ++h) {
+      const int g = ctx.topo.twin[h], k = g / 3;
+      if (gone[k]) return {};
+      if (in_strip[k]) continue;
+      if (next_from[ctx.topo.from(g)] >= 0) return {};  // pinched: the strip touches itself
+      next_from[ctx.topo.from(g)] = g;
+      sides.push_back(g);
+    }
+  std::vector<std::vector<int>> out;
+  std::vector<char> seen(3 * ctx.num_faces(), 0);
+  for (int g0 : sides) {
+    if (seen[g0]) continue;
+    out.emplace_back();
+    for (int g = g0; g >= 0 && !seen[g]; g = next_from[ctx.topo.to(g)]) {
+      seen[g] = 1;
+      out.back().push_back(ctx.topo.from(g));
+    }
+  }
+  return out.size() == 2 ? out : std::vector<std::vector<int>>{};
+}
+
+// Removes the strip and caps both sides by a fan round a new vertex at their centre (ids from
+// #V on).
+void cut_and_cap(const Context& ctx, const FaceLoop& loop, std::vector<Eigen::Vector3d>& V,
+                 std::vector<Eigen::Vector3i>& F, std::vector<char>& gone) {
+  for (const std::vector<int>& side : strip_sides(ctx, gone, loop)) {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (int v : side) centre += ctx.V->row(v).transpose();
+    const int c = ctx.topo.num_vertices + int(V.size());
+    V.push_back(centre / double(side.size()));
+    for (size_t i = 0; i < side.size(); ++i)  // the kept faces run a -> b; the cap b -> a
+      F.emplace_back(side[(i + 1) % side.size()], side[i], c);
+  }
+  for (int f : loop) gone[f] = 1;
+}
+
+// The shortest non-contractible dual loop of the ball that `cuts` accepts: from each of its
+// faces a breadth-first tree, closed by each non-tree edge in order of length (Erickson and
+// Har-Peled's search for a shortest non-separating cycle). Empty if the ball has none.
+template <class Cuts>
+FaceLoop shortest_loop(const Context& ctx, const std::vector<int>& ball, const Cuts& cuts) {
+  const int nf = ctx.num_faces();
+  std::vector<char> in_ball(nf, 0);
+  for (int f : ball) in_ball[f] = 1;
+  std::vector<int> parent(nf, -1), depth(nf, -1);
+  FaceLoop best;
+  for (int root : ball) {
+    for (int f : ball) depth[f] = -1;
+    std::vector<int> queue{root};
+    depth[root] = 0, parent[root] = -1;
+    for (size_t i = 0; i < queue.size(); ++i)
+      for (int h = 3 * queue[i]; h < 3 * queue[i] + 3; ++h) {
+        const int g = ctx.topo.twin[h] / 3;
+        if (in_ball[g] && depth[g] < 0) depth[g] = depth[queue[i]] + 1, parent[g] = queue[i], queue.push_back(g);
+      }
+    std::vector<std::pair<int, int>> closing;  // (length, half-edge) of the non-tree edges
+    for (int f : queue)
+      for (int h = 3 * f; h < 3 * f + 3; ++h) {
+        const int g = ctx.topo.twin[h] / 3;
+        if (in_ball[g] && f < g && parent[g] != f && parent[f] != g)
+          closing.emplace_back(depth[f] + depth[g] + 1, h);
+      }
+    std::sort(closing.begin(), closing.end());
+    for (auto [length, h] : closing) {
+      if (!best.empty() && length >= int(best.size())) break;
+      FaceLoop up_f, up_g;  // tree paths to the root, cut at their common ancestor
+      for (int x = h / 3; x >= 0; x = parent[x]) up_f.push_back(x);
+      for (int x = ctx.topo.twin[h] / 3; x >= 0; x = parent[x]) up_g.push_back(x);
+      while (up_f.size() > 1 && up_g.size() > 1 && up_f[up_f.size() - 2] == up_g[up_g.size() - 2])
+        up_f.pop_back(), up_g.pop_back();
+      up_g.pop_back();
+      FaceLoop loop(up_f.rbegin(), up_f.rend());
+      loop.insert(loop.end(), up_g.begin(), up_g.end());
+      if (separates_ball(ctx, in_ball, loop) || !cuts(loop)) continue;
+      best = std::move(loop);
+      break;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+FilledMesh fill_small_handles(const RowMatrixX3d& V, const RowMatrixX3i& F,
+                              const FillHandlesOptions& options) {
+  FilledMesh out;
+  out.V = V, out.F = F;
+  out.old_vertex = Eigen::VectorXi::LinSpaced(V.rows(), 0, int(V.rows()) - 1);
+  out.report = proposal::check_closed_mesh(V, F);
+  if (!out.report.ok()) return out;
+  const Context ctx = proposal::make_context(V, F, Eigen::Matrix3d::Identity(), RowMatrixX2i(0, 2), 0.2);
+  std::vector<Eigen::Vector3d> caps_v;
+  std::vector<Eigen::Vector3i> caps_f;
+  std::vector<char> gone(F.rows(), 0);
+  for (const std::vector<int>& ball : proposal::small_handles(ctx, options.max_area)) {
+    const FaceLoop loop = shortest_loop(ctx, ball, [&](const FaceLoop& l) { return !strip_sides(ctx, gone, l).empty(); });
+    if (!loop.empty()) cut_and_cap(ctx, loop, caps_v, caps_f, gone), ++out.filled;
+  }
+  if (out.filled == 0) return out;
+  // Kept faces, then the caps; vertices no kept face uses are dropped, the rest keep their order.
+  const int nv = int(V.rows());
+  std::vector<Eigen::Vector3i> faces;
+  for (int f = 0; f < F.rows(); ++f)
+    if (!gone[f]) faces.push_back(F.row(f).transpose());
+  faces.insert(faces.end(), caps_f.begin(), caps_f.end());
+  std::vector<int> new_id(nv + int(caps_v.size()), -1);
+  for (const Eigen::Vector3i& f : faces)
+    for (int k = 0; k < 3; ++k) new_id[f[k]] = 0;
+  int count = 0;
+  for (int& id : new_id)
+    if (id == 0) id = count++;
+  out.V.resize(count, 3);
+  out.old_vertex.setConstant(count, -1);
+  for (int v = 0; v < nv + int(caps_v.size()); ++v) {
+    if (new_id[v] < 0) continue;
+    out.V.row(new_id[v]) = v < nv ? Eigen::RowVector3d(V.row(v)) : caps_v[v - nv].transpose();
+    if (v < nv) out.old_vertex[new_id[v]] = v;
+  }
+  out.F.resize(int(faces.size()), 3);
+  for (size_t i = 0; i < faces.size(); ++i)
+    for (int k = 0; k < 3; ++k) out.F(int(i), k) = new_id[faces[i][k]];
+  return out;
+}
+
+}  // namespace polycube
