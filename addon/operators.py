@@ -1461,6 +1461,46 @@ class POLYCUBE_OT_hex_mesh(_PolycubeOperator, bpy.types.Operator):
 # ---------------------------------------------------------------------------------------------
 # Automatic layout graph (Propose Seams)
 
+class POLYCUBE_OT_fill_small_handles(_PolycubeOperator, bpy.types.Operator):
+    """Cut the handles too small for a polycube tunnel (scan defects Propose Seams names) and
+    cap both sides. Changes the mesh: vertices are renumbered, UV maps and attributes dropped,
+    seams kept where their edges remain (Ctrl+Z restores it)"""
+    bl_idname = "polycube.fill_small_handles"
+    bl_label = "Fill Small Handles"
+
+    def run(self, context):
+        obj, data, warnings, failed = self.source_data(context)
+        if failed:
+            return failed
+        settings = obj.polycube
+        if obj.mode == 'EDIT':
+            return self.fail("Leave Edit Mode of '%s' before filling its handles" % obj.name,
+                             settings)
+        if data["num_polygons"] != len(data["F"]):
+            return self.fail("'%s' has polygons that are no triangles: triangulate it (Face > "
+                             "Triangulate Faces) first; mesh unchanged" % obj.name, settings)
+        res = native.module().fill_small_handles(data["V"], data["F"])
+        if res["errors"]:
+            store_problems(settings, list(res["errors"]), 0, data)
+            return self.fail("Cannot fill handles: %s; mesh unchanged"
+                             % res["errors"][0]["message"], settings)
+        if res["filled"] == 0:
+            return self.fail("'%s' has no handle too small for a polycube tunnel; mesh "
+                             "unchanged" % obj.name, settings)
+        old = np.asarray(res["old_vertex"])
+        new_of_old = np.full(len(data["V"]), -1, dtype=np.int64)
+        new_of_old[old[old >= 0]] = np.flatnonzero(old >= 0)
+        seams = new_of_old[np.asarray(data["seams"], dtype=np.int64).reshape(-1, 2)]
+        seams = seams[(seams >= 0).all(axis=1)]
+        mesh_io.build_polygon_mesh(obj.data, res["V"], list(res["F"]), flat=False)
+        ids = mesh_io.edge_ids_of_pairs(mesh_io.edge_pairs(obj.data), seams)
+        mesh_io.set_seams(obj, ids[ids >= 0], True)
+        settings.problems.clear()
+        settings.validated = False
+        return self.done(settings, "Filled %d small handle(s) of '%s': the genus drops by as "
+                         "many; propose seams again" % (int(res["filled"]), obj.name))
+
+
 class POLYCUBE_OT_propose_seams(_PolycubeOperator, bpy.types.Operator):
     """Propose a layout graph automatically and mark it as seams, then validate it. Seams
     already marked are kept and built around unless "Replace existing seams" is on"""
@@ -1534,7 +1574,8 @@ _classes = (POLYCUBE_OT_mark_graph, POLYCUBE_OT_clear_graph, POLYCUBE_OT_validat
             POLYCUBE_OT_select_problem, POLYCUBE_OT_generate, POLYCUBE_OT_reset_sliders,
             POLYCUBE_OT_make_valid, POLYCUBE_OT_constraint_length, POLYCUBE_OT_keep_apart,
             POLYCUBE_OT_constraint_clear, POLYCUBE_OT_parameterize,
-            POLYCUBE_OT_propose_seams, POLYCUBE_OT_quad_mesh, POLYCUBE_OT_hex_mesh)
+            POLYCUBE_OT_fill_small_handles, POLYCUBE_OT_propose_seams, POLYCUBE_OT_quad_mesh,
+            POLYCUBE_OT_hex_mesh)
 
 
 def register():

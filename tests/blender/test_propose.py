@@ -7,7 +7,7 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import cgal_object, edge_index, from_generator, mesh_object, run
+from helpers import cgal_object, edge_index, from_generator, mesh_object, positions, run
 
 
 def seam_flags(obj):
@@ -185,3 +185,28 @@ def test_handles_too_small_for_a_tunnel_are_named_and_selectable(fresh, pc, tmp_
     faces = json.loads(problems[handles[0]].elements)["faces"]
     assert 0 < selected.sum() == len(faces) < 0.01 * len(src.data.polygons)
     assert selected[faces].all()
+
+
+def test_small_handles_are_filled_on_request(fresh, pc, tmp_path):
+    # Femur's two handles too small for a tunnel are cut and capped (one undo step); a layout
+    # then goes through. A mesh without such handles is left as it was.
+    src = cgal_object(pc, tmp_path, "femur")
+    src.polycube.proposal_attempts = 1
+    assert run(bpy.ops.polycube.propose_seams)[0] == {'CANCELLED'}
+    nv = len(src.data.vertices)
+    res, msg = run(bpy.ops.polycube.fill_small_handles)
+    assert res == {'FINISHED'}, msg
+    assert "Filled 2 small handle(s)" in src.polycube.status and len(src.polycube.problems) == 0
+    me = src.data
+    euler = len(me.vertices) - len(me.edges) + len(me.polygons)
+    assert euler == 2 and len(me.vertices) <= nv + 4  # genus 0; two cap centres per handle
+    src.polycube.proposal_attempts = 9
+    res, msg = run(bpy.ops.polycube.propose_seams)
+    assert res == {'FINISHED'}, msg
+    assert "does not embed" not in msg and "folds" not in msg
+
+    other, _ = from_generator(pc, "box", seed=3, genus=1)
+    before = positions(other).copy()
+    res, msg = run(bpy.ops.polycube.fill_small_handles)
+    assert res == {'CANCELLED'} and "no handle too small" in msg
+    assert np.array_equal(positions(other), before)
