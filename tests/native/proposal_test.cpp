@@ -652,6 +652,25 @@ TEST(ProposalCgal, LengthFloorLowersTheMapsDistortion) {
   EXPECT_LT(a.param.dirichlet_mean, 0.75 * b.param.dirichlet_mean);
 }
 
+// Bull's first layout goes through with its arcs stretched; a later attempt with less stretch
+// maps with much lower distortion and no folded quads.
+TEST(ProposalCgal, StretchedLayoutGivesWayToALessStretchedOne) {
+  load_cgal("bull");
+  ProposalOptions first;
+  first.attempts.max_stretch = 0;
+  const Proposal a = propose_layout(cgal_V, cgal_F, first);
+  const Proposal b = propose_layout(cgal_V, cgal_F);
+  ASSERT_TRUE(a.maps && b.maps);
+  EXPECT_GT(b.attempts, a.attempts);
+  const Solution sa = solve(cgal_V, cgal_F, a.seams), sb = solve(cgal_V, cgal_F, b.seams);
+  const double da = parameterize(sa, cgal_V, cgal_F).param.dirichlet_mean;
+  const double db = parameterize(sb, cgal_V, cgal_F).param.dirichlet_mean;
+  EXPECT_LT(db, 0.6 * da);
+  const QuadMeshResult qa = quad_mesh(sa, cgal_V, cgal_F), qb = quad_mesh(sb, cgal_V, cgal_F);
+  ASSERT_TRUE(qa.report.ok() && qb.report.ok());
+  EXPECT_LT(qb.quality.inverted, qa.quality.inverted);
+}
+
 // One row of the table: the proposal, and on a valid one the pipeline after it.
 struct CgalRow {
   Proposal proposal;

@@ -57,6 +57,14 @@ struct ProposalOptions {
   // Each attempt costs about as much as the first.
   struct Attempts {
     int max_attempts = 9;  // in all, the first included; 1: no retries
+    // A layout that goes through with its arcs stretched by more than this (length-weighted
+    // mean |ln(polycube / mesh length)|, polycube scaled to the arcs' total) does not end the
+    // ladder: later attempts with less stretch are map-checked, and the least stretched that
+    // goes through wins. A stretched arc stretches the map of its patches (bull's first layout,
+    // 0.50, maps with Dirichlet 19.4; its last, 0.41, with 8.2). Below about 0.35 the stretch
+    // no longer ranks maps (man's 0.28 maps worse than its 0.33), and the first layouts of the
+    // other CGAL meshes stay there. 0: the first that goes through wins.
+    double max_stretch = 0.35;
     std::vector<double> detail_steps = {-0.3, 0.2};
     std::vector<double> turn_degrees = {25.0, -25.0};
     bool check_map = true;  // parameterize an embedding layout; false: embedding is enough

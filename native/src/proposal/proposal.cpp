@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace polycube {
 
@@ -93,6 +94,29 @@ void report_small_handles(const RowMatrixX3d& V, const RowMatrixX3i& F,
 
 int rank(const Proposal& p) { return int(p.valid) + int(p.embeds) + int(p.maps); }
 
+// How far the embedded polycube's outline is from the charts': the length-weighted mean of
+// |ln(polycube length / mesh length)| over the arcs, the polycube scaled to the arcs' total mesh
+// length. The map stretches a patch along each arc by that ratio, so a stretched layout maps
+// with high distortion. Infinite when the layout does not embed.
+double arc_stretch(const RowMatrixX3d& V, const RowMatrixX3i& F, const Proposal& p) {
+  if (!p.embeds) return std::numeric_limits<double>::infinity();
+  const Solution s = solve(V, F, p.seams);
+  std::vector<double> mesh(s.graph.arcs.size(), 0.0);
+  double mesh_total = 0, cube_total = 0;
+  for (size_t a = 0; a < mesh.size(); ++a) {
+    const std::vector<int>& chain = s.graph.arcs[a].vertices;
+    for (size_t k = 0; k + 1 < chain.size(); ++k)
+      mesh[a] += (V.row(chain[k + 1]) - V.row(chain[k])).norm();
+    mesh_total += mesh[a];
+    cube_total += std::abs(s.polycube.arc_lengths[Eigen::Index(a)]);
+  }
+  double sum = 0;
+  for (size_t a = 0; a < mesh.size(); ++a)
+    sum += mesh[a] * std::abs(std::log(std::abs(s.polycube.arc_lengths[Eigen::Index(a)]) *
+                                       mesh_total / (cube_total * mesh[a])));
+  return sum / mesh_total;
+}
+
 // One proposal in the frame R at one detail: labeling, repair, arcs, validation.
 Proposal propose_once(const RowMatrixX3d& V, const RowMatrixX3i& F, const ProposalOptions& options,
                       const Eigen::Matrix3d& R, double detail, std::map<std::string, double>& time_ms) {
@@ -170,14 +194,22 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
                                              : proposal::most_axis_aligned_rotation(triangle_area_vectors(V, F));
   timer.lap("orientation");
   int tried = 0;
+  double kept_stretch = 0;  // arc_stretch of `out`
   for (const auto& [detail, frame] : attempt_settings(options, std::clamp(options.detail, 0.0, 1.0), R)) {
     Proposal p = propose_once(V, F, options, frame, detail, time_ms);
-    detail::StageTimer map_timer(time_ms);
-    check_map(V, F, options.attempts, p);
-    map_timer.lap("map");
     ++tried;
-    if (tried == 1 || rank(p) > rank(out)) out = std::move(p);
-    if (out.maps) break;
+    detail::StageTimer map_timer(time_ms);
+    const double stretch = options.attempts.max_stretch > 0 ? arc_stretch(V, F, p) : 0.0;
+    // Past a layout that goes through, only one with less stretch is worth its map check.
+    const bool checked = !out.maps || stretch < kept_stretch;
+    if (checked) check_map(V, F, options.attempts, p);
+    map_timer.lap("map");
+    if (!checked) continue;
+    if (tried == 1 || rank(p) > rank(out) || (p.maps && out.maps)) {
+      out = std::move(p);
+      kept_stretch = stretch;
+    }
+    if (out.maps && !(kept_stretch > options.attempts.max_stretch)) break;
   }
   out.attempts = tried;
   if (!out.valid) {
