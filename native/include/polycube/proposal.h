@@ -53,8 +53,8 @@ struct ProposalOptions {
   // detail_steps[k] (clamped to [0, 1]), then the frame turned by turn_degrees[k] about x, y
   // and z (not when `rotation` is given). Charts of another size or a turned labeling often
   // avoid the contradicting arcs or defects of the first (a knot has no preferred frame). The
-  // first that goes through wins, else the best (embeds over valid over invalid, earliest).
-  // Each attempt costs about as much as the first.
+  // first that goes through wins (unless stretched, see max_stretch), else the best (embeds
+  // over valid over invalid, earliest). Each attempt costs about as much as the first.
   struct Attempts {
     int max_attempts = 9;  // in all, the first included; 1: no retries
     // A layout that goes through with its arcs stretched by more than this (length-weighted
@@ -62,8 +62,9 @@ struct ProposalOptions {
     // ladder: later attempts with less stretch are map-checked, and the least stretched that
     // goes through wins. A stretched arc stretches the map of its patches (bull's first layout,
     // 0.50, maps with Dirichlet 19.4; its last, 0.41, with 8.2). Below about 0.35 the stretch
-    // no longer ranks maps (man's 0.28 maps worse than its 0.33), and the first layouts of the
-    // other CGAL meshes stay there. 0: the first that goes through wins.
+    // no longer ranks maps (man's 0.28 maps worse than its 0.33); the layouts the other CGAL
+    // meshes keep stay below 0.33. Where it fires, the rest of the ladder runs (bull: 2.4 s ->
+    // 13 s). 0: the first that goes through wins.
     double max_stretch = 0.35;
     std::vector<double> detail_steps = {-0.3, 0.2};
     std::vector<double> turn_degrees = {25.0, -25.0};

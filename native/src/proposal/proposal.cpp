@@ -205,6 +205,7 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
     if (checked) check_map(V, F, options.attempts, p);
     map_timer.lap("map");
     if (!checked) continue;
+    // Both going through: p, checked, is the less stretched.
     if (tried == 1 || rank(p) > rank(out) || (p.maps && out.maps)) {
       out = std::move(p);
       kept_stretch = stretch;
