@@ -1,5 +1,5 @@
 // propose_layout: orientation -> graph-cut labeling -> topology repair -> straight arcs, again
-// at other settings while the layout does not go through.
+// at other settings while the layout does not go through, or goes through with stretched arcs.
 #include "proposal/proposal_internal.h"
 
 #include "detail/stage_timer.h"
