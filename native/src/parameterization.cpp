@@ -10,6 +10,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -81,11 +82,14 @@ struct PatchOutcome {
   int initial_folds = 0;
   int folds = 0;
   bool untangled = false;
+  bool stopped = false;  // left unfinished: another patch stayed folded first
 };
 
+// stop (with ParameterizationOptions::stop_at_first_fold): set by the first patch left folded.
 PatchOutcome map_patch(const detail::SplitMesh& mesh, const std::vector<int>& faces,
                        const std::vector<char>& on_seam, const FaceFrame& frame, double area,
-                       const ParameterizationOptions& options, RowMatrixX3d& out) {
+                       const ParameterizationOptions& options, std::atomic<bool>* stop,
+                       RowMatrixX3d& out) {
   std::vector<int> verts;
   verts.reserve(3 * faces.size());
   for (int f : faces)
@@ -115,9 +119,11 @@ PatchOutcome map_patch(const detail::SplitMesh& mesh, const std::vector<int>& fa
   const double mesh_area = 0.5 * triangle_area_vectors(P, F).rowwise().norm().sum();
   const detail::ReferenceTriangles ref = detail::reference_triangles(F, P, area / mesh_area);
   if (r.initial_folds > 0) {
-    r.folds = detail::untangle(F, ref, fixed, min_area, options.untangle, X);
+    r.folds = detail::untangle(F, ref, fixed, min_area, options.untangle, X, stop);
     r.untangled = true;
   }
+  if (stop && r.folds > 0) r.stopped = stop->exchange(true);
+  if (stop && *stop) return r;  // the map is not bijective: relaxing is wasted
   if (options.relax.enabled && r.folds == 0) detail::relax(F, ref, fixed, min_area, options.relax, X);
   for (int i = 0; i < n; ++i)
     if (!fixed[i]) out.row(verts[i]) = frame.lift(X.row(i).transpose());
@@ -252,9 +258,12 @@ ParameterizationResult parameterize(const Solution& solution, const RowMatrixX3d
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](int a, int b) { return faces[a].size() > faces[b].size(); });
   std::vector<PatchOutcome> outcome(np);
+  std::atomic<bool> folded{false};
+  std::atomic<bool>* stop = options.stop_at_first_fold ? &folded : nullptr;
   tbb::parallel_for(0, np, [&](int k) {
     const int q = order[k];
-    outcome[q] = map_patch(mesh, faces[q], on_seam, frames[q], areas[q], options, p.V);
+    if (folded) outcome[q].stopped = true;
+    else outcome[q] = map_patch(mesh, faces[q], on_seam, frames[q], areas[q], options, stop, p.V);
   });
   timer.lap("patches");
 
@@ -266,7 +275,7 @@ ParameterizationResult parameterize(const Solution& solution, const RowMatrixX3d
   for (int q = 0; q < np; ++q) {
     p.initial_folds[q] = outcome[q].initial_folds;
     p.untangled_patches += outcome[q].untangled;
-    if (outcome[q].folds == 0) continue;
+    if (outcome[q].folds == 0 || outcome[q].stopped) continue;
     std::ostringstream msg;
     msg << "patch " << q << ": " << outcome[q].folds << " triangle(s) stay folded on its face";
     Error e{ErrorCode::SelfIntersection, msg.str(), {}, {}, {}, {q}, {}};
@@ -275,6 +284,7 @@ ParameterizationResult parameterize(const Solution& solution, const RowMatrixX3d
     e.faces.erase(std::unique(e.faces.begin(), e.faces.end()), e.faces.end());
     result.report.add(std::move(e));
   }
+  if (folded) return result;
   make_uvs(frames, options.uv.margin, p);
   timer.lap("uv");
   count_folds(frames, areas, options.degenerate_area, p);

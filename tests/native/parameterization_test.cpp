@@ -6,11 +6,14 @@
 #include "polycube/parameterization.h"
 
 #include "detail/split_chords.h"
+#include "detail/untangle.h"
 #include "detail/uv_pack.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <set>
 
@@ -264,32 +267,40 @@ TEST(ParameterizationTutte, FoldsOnANonConvexFaceAreRemoved) {
   EXPECT_EQ(shown, 1);
 }
 
-// Offsets moved at random (kept valid): the polycube no longer looks like the mesh, holes sit
-// elsewhere on their faces, and the initial maps fold, on faces with and without holes.
+// The solution of a smoothed random polycube of this genus and seed with its offsets moved at
+// random (kept valid): the polycube no longer looks like the mesh.
+std::pair<Mesh, Solution> unlike_its_mesh(int genus, std::uint64_t seed) {
+  RandomPolycubeOptions o;
+  o.seed = seed;
+  o.genus = genus;
+  o.target_triangles = 3000;
+  o.smooth = 0.3;
+  const Mesh m = testing::from(random_polycube(o));
+  Solution s = solved(m);
+  const Eigen::VectorXd base = s.embedding.offsets;
+  const double extent = (s.polycube.nodes.colwise().maxCoeff() - s.polycube.nodes.colwise().minCoeff()).maxCoeff();
+  std::srand(unsigned(seed + 10 * genus));
+  bool valid = false;
+  for (int attempt = 0; attempt < 200 && !valid; ++attempt) {
+    const double amplitude = 0.3 * extent * (1.0 - attempt / 200.0);
+    s.embedding.offsets = base + amplitude * Eigen::VectorXd::Random(base.size());
+    s.validity = check_validity(s.graph, s.embedding.space, s.embedding.offsets);
+    valid = s.validity.valid;
+  }
+  EXPECT_TRUE(valid);
+  s.polycube = build_polycube(s.graph, s.embedding.space, s.embedding.offsets);
+  return {m, s};
+}
+
+// Offsets moved at random: holes sit elsewhere on their faces, and the initial maps fold, on
+// faces with and without holes.
 TEST(ParameterizationUntangle, PolycubesUnlikeTheirMesh) {
   int holed_folds = 0, plain_folds = 0;
   for (int genus = 0; genus <= 3; ++genus)
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-      RandomPolycubeOptions o;
-      o.seed = seed;
-      o.genus = genus;
-      o.target_triangles = 3000;
-      o.smooth = 0.3;
-      const Mesh m = testing::from(random_polycube(o));
-      Solution s = solved(m);
-      const Eigen::VectorXd base = s.embedding.offsets;
-      const double extent = (s.polycube.nodes.colwise().maxCoeff() - s.polycube.nodes.colwise().minCoeff()).maxCoeff();
-      std::srand(unsigned(seed + 10 * genus));
-      bool valid = false;
-      for (int attempt = 0; attempt < 200 && !valid; ++attempt) {
-        const double amplitude = 0.3 * extent * (1.0 - attempt / 200.0);
-        s.embedding.offsets = base + amplitude * Eigen::VectorXd::Random(base.size());
-        s.validity = check_validity(s.graph, s.embedding.space, s.embedding.offsets);
-        valid = s.validity.valid;
-      }
-      ASSERT_TRUE(valid);
-      s.polycube = build_polycube(s.graph, s.embedding.space, s.embedding.offsets);
       SCOPED_TRACE(::testing::Message() << "genus " << genus << " seed " << seed);
+      const auto [m, s] = unlike_its_mesh(genus, seed);
+      ASSERT_TRUE(s.validity.valid);
       for (auto w : {ParameterizationOptions::Weights::Cotangent, ParameterizationOptions::Weights::Uniform}) {
         ParameterizationOptions po;
         po.weights = w;
@@ -303,6 +314,45 @@ TEST(ParameterizationUntangle, PolycubesUnlikeTheirMesh) {
     }
   EXPECT_GT(holed_folds, 0);
   EXPECT_GT(plain_folds, 0);
+}
+
+// With untangling switched off (no epsilon updates) the folded patches of such a polycube stay
+// folded. Stopping at the first of them gives the same verdict and names that patch alone.
+TEST(ParameterizationUntangle, StopsAtTheFirstPatchLeftFolded) {
+  ParameterizationOptions all;
+  all.untangle.max_outer = 0;
+  ParameterizationOptions first = all;
+  first.stop_at_first_fold = true;
+  const auto [m, s] = unlike_its_mesh(1, 1);
+  ASSERT_TRUE(s.validity.valid);
+  const Report every = parameterize(s, m.V, m.F, all).report;
+  ASSERT_GE(every.errors.size(), 2u);
+  const Report one = parameterize(s, m.V, m.F, first).report;
+  ASSERT_EQ(one.errors.size(), 1u);
+  EXPECT_EQ(one.errors[0].code, ErrorCode::SelfIntersection);
+  EXPECT_TRUE(std::any_of(every.errors.begin(), every.errors.end(), [&](const Error& e) {
+    return e.patches == one.errors[0].patches && e.faces == one.errors[0].faces;
+  }));
+}
+
+// A set stop flag ends the untangling where it is: a square's centre pushed outside stays there.
+TEST(ParameterizationUntangle, GivesUpWhenStopped) {
+  RowMatrixX3d P(5, 3);
+  P << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0.5, 0.5, 0;
+  RowMatrixX3i F(4, 3);
+  F << 4, 0, 1, 4, 1, 2, 4, 2, 3, 4, 3, 0;
+  const std::vector<char> fixed{1, 1, 1, 1, 0};
+  detail::RowMatrixX2d start = P.leftCols(2);
+  start.row(4) << 2.0, 0.5;
+  const detail::ReferenceTriangles ref = detail::reference_triangles(F, P, 1.0);
+  const ParameterizationOptions::Untangle o;
+  for (bool stop : {true, false}) {
+    detail::RowMatrixX2d X = start;
+    const std::atomic<bool> flag{stop};
+    const int folds = detail::untangle(F, ref, fixed, 1e-12, o, X, &flag);
+    EXPECT_EQ(folds > 0, stop);
+    EXPECT_EQ(X == start, stop);
+  }
 }
 
 // A box whose top face carries a bump up to four times as tall as the box: Tutte maps the bump's

@@ -49,6 +49,11 @@ struct ParameterizationOptions {
   struct Uv {
     double margin = 0.004;  // gap around each island, in units of the unit square
   } uv;
+
+  // For a caller that needs only the verdict (propose_layout's map check): once one patch stays
+  // folded the map cannot be bijective, so the other patches stop where they are. The report
+  // then names that patch alone, and the map is left unfinished: no UVs, figures left at 0.
+  bool stop_at_first_fold = false;
 };
 
 struct Parameterization {

@@ -78,7 +78,7 @@ struct Proposal {
   bool embeds = false;      // valid, and solve() on the seams gives a valid polycube
   Report embedding_report;  // solve()'s errors or defects when valid but !embeds
   bool maps = false;        // embeds, and its parameterization is bijective (if checked)
-  Report map_report;        // parameterize()'s errors when embeds but !maps
+  Report map_report;        // when embeds but !maps: parameterize()'s first folded patch
   int attempts = 0;         // settings tried (see ProposalOptions::Attempts)
   double detail = 0.5;      // the detail of the layout returned
 };

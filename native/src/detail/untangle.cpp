@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -19,13 +20,17 @@ template <int d>
 using Mat = Eigen::Matrix<double, d, d>;
 
 // The regularized positive part of D: > 0 everywhere, -> max(D, 0) as eps -> 0. The two forms
-// are equal; each avoids cancellation on its side.
-double chi(double eps, double D) {
+// are equal; each avoids cancellation on its side. With its derivative, from one square root.
+struct Chi {
+  double value, deriv;
+};
+
+Chi chi_and_deriv(double eps, double D) {
   const double r = std::sqrt(eps * eps + D * D);
-  return D > 0 ? 0.5 * (D + r) : 0.5 * eps * eps / (r - D);
+  return {D > 0 ? 0.5 * (D + r) : 0.5 * eps * eps / (r - D), 0.5 + 0.5 * D / r};
 }
 
-double chi_deriv(double eps, double D) { return 0.5 + 0.5 * D / std::sqrt(eps * eps + D * D); }
+double chi(double eps, double D) { return chi_and_deriv(eps, D).value; }
 
 // d det J / d J: the cofactor matrix.
 Mat<2> cofactor(const Mat<2>& J) {
@@ -103,7 +108,8 @@ struct Energy {
       const Mat<d> J = jacobian(x, s);
       const double det = J.determinant();
       const Mat<d> K = cofactor(J);
-      const double c1 = chi(eps, det), c2 = chi_deriv(eps, det), cp = shape_power(c1, d);
+      const auto [c1, c2] = chi_and_deriv(eps, det);
+      const double cp = shape_power(c1, d);
       const double f = J.squaredNorm() / cp, h = (1 + det * det) / c1;
       E += ((1 - theta) * f + theta * h) * ref.measure[s];
       const Mat<d> dJ = ref.measure[s] * ((1 - theta) * (2 * J / cp - (2.0 / d) * f * c2 / c1 * K) +
@@ -138,21 +144,22 @@ template <class Energy>
 void lbfgs(const Energy& energy, Eigen::VectorXd& x, int max_iter, double first_step, double tolerance) {
   constexpr int kMemory = 7;
   std::deque<Eigen::VectorXd> S, Y;
+  std::deque<double> SY;  // S[i].dot(Y[i]), which both loops divide by
   Eigen::VectorXd g, gn;
   double fx = energy(x, g);
   for (int it = 0; it < max_iter; ++it) {
     Eigen::VectorXd d = -g;
     std::vector<double> alpha(S.size());
     for (int i = int(S.size()) - 1; i >= 0; --i) {
-      alpha[i] = S[i].dot(d) / S[i].dot(Y[i]);
+      alpha[i] = S[i].dot(d) / SY[i];
       d -= alpha[i] * Y[i];
     }
     d *= S.empty() ? first_step / std::max(g.lpNorm<Eigen::Infinity>(), 1e-300)
-                   : S.back().dot(Y.back()) / Y.back().squaredNorm();
-    for (size_t i = 0; i < S.size(); ++i) d += (alpha[i] - Y[i].dot(d) / S[i].dot(Y[i])) * S[i];
+                   : SY.back() / Y.back().squaredNorm();
+    for (size_t i = 0; i < S.size(); ++i) d += (alpha[i] - Y[i].dot(d) / SY[i]) * S[i];
     double slope = g.dot(d);
     if (!(slope < 0)) {  // lost descent: restart from steepest descent
-      S.clear(), Y.clear();
+      S.clear(), Y.clear(), SY.clear();
       d = -g * (first_step / std::max(g.lpNorm<Eigen::Infinity>(), 1e-300));
       slope = g.dot(d);
     }
@@ -166,9 +173,10 @@ void lbfgs(const Energy& energy, Eigen::VectorXd& x, int max_iter, double first_
       step *= 0.5;
     }
     Eigen::VectorXd s = xn - x, y = gn - g;
-    if (s.dot(y) > 1e-12 * s.norm() * y.norm()) {
-      S.push_back(std::move(s)), Y.push_back(std::move(y));
-      if (int(S.size()) > kMemory) S.pop_front(), Y.pop_front();
+    const double sy = s.dot(y);
+    if (sy > 1e-12 * s.norm() * y.norm()) {
+      S.push_back(std::move(s)), Y.push_back(std::move(y)), SY.push_back(sy);
+      if (int(S.size()) > kMemory) S.pop_front(), Y.pop_front(), SY.pop_front();
     }
     const double decrease = fx - fn;
     x = std::move(xn), g = gn, fx = fn;
@@ -203,11 +211,14 @@ double first_step(const ReferenceSimplices<d>& ref, const Region& region) {
   return 0.1 * std::pow(measure / double(region.simplices.size()), 1.0 / d);
 }
 
+bool stopped(const std::atomic<bool>* stop) { return stop && stop->load(std::memory_order_relaxed); }
+
 // The eps schedule of the paper: shrink eps with the relative energy decrease, down to
 // kEpsFloor once every det J clears it.
 template <int d>
 bool untangle_region(const Simplices<d>& S, const ReferenceSimplices<d>& ref, const Region& region,
-                     double min_measure, const ParameterizationOptions::Untangle& o, Points<d>& X) {
+                     double min_measure, const ParameterizationOptions::Untangle& o,
+                     const std::atomic<bool>* stop, Points<d>& X) {
   Energy<d> energy{S, ref, region, X, o.theta};
   Eigen::VectorXd x = gather<d>(region, X);
   const double step = first_step<d>(ref, region);
@@ -216,7 +227,7 @@ bool untangle_region(const Simplices<d>& S, const ReferenceSimplices<d>& ref, co
   energy.eps = std::sqrt(1e-12 + std::pow(std::min(det_min, 0.0), 2));
   Eigen::VectorXd g;
   bool ok = false;
-  for (int outer = 0; outer < o.max_outer; ++outer) {
+  for (int outer = 0; outer < o.max_outer && !stopped(stop); ++outer) {
     const double E_prev = energy(x, g);
     lbfgs(energy, x, o.max_inner, step, kStall);
     const double E = energy(x, g);
@@ -263,7 +274,8 @@ Region grow_region(const Simplices<d>& S, const std::vector<std::vector<int>>& v
 
 template <int d>
 int untangle_simplices(const Simplices<d>& S, const ReferenceSimplices<d>& ref, const std::vector<char>& fixed,
-                       double min_measure, const ParameterizationOptions::Untangle& options, Points<d>& X) {
+                       double min_measure, const ParameterizationOptions::Untangle& options,
+                       const std::atomic<bool>* stop, Points<d>& X) {
   std::vector<int> folds = folded<d>(S, X, min_measure);
   if (folds.empty()) return 0;
   std::vector<std::vector<int>> vertex_simplices(fixed.size());
@@ -273,9 +285,9 @@ int untangle_simplices(const Simplices<d>& S, const ReferenceSimplices<d>& ref, 
   for (long rings = options.rings;; rings *= 4) {
     const Region region = grow_region<d>(S, vertex_simplices, fixed, folds, int(std::min(rings, 1L << 30)));
     if (region.vars == 0) return int(folds.size());  // folds among held vertices only
-    untangle_region<d>(S, ref, region, min_measure, options, X);
+    untangle_region<d>(S, ref, region, min_measure, options, stop, X);
     folds = folded<d>(S, X, min_measure);
-    if (folds.empty() || region.vars == free_vertices) return int(folds.size());
+    if (folds.empty() || region.vars == free_vertices || stopped(stop)) return int(folds.size());
   }
 }
 
@@ -372,13 +384,14 @@ std::vector<int> folded_tets(const Simplices<3>& T, const RowMatrixX3d& X, doubl
 }
 
 int untangle(const RowMatrixX3i& F, const ReferenceTriangles& ref, const std::vector<char>& fixed,
-             double min_area, const ParameterizationOptions::Untangle& options, RowMatrixX2d& X) {
-  return untangle_simplices<2>(F, ref, fixed, min_area, options, X);
+             double min_area, const ParameterizationOptions::Untangle& options, RowMatrixX2d& X,
+             const std::atomic<bool>* stop) {
+  return untangle_simplices<2>(F, ref, fixed, min_area, options, stop, X);
 }
 
 int untangle(const Simplices<3>& T, const ReferenceTets& ref, const std::vector<char>& fixed,
              double min_volume, const ParameterizationOptions::Untangle& options, RowMatrixX3d& X) {
-  return untangle_simplices<3>(T, ref, fixed, min_volume, options, X);
+  return untangle_simplices<3>(T, ref, fixed, min_volume, options, nullptr, X);
 }
 
 int relax(const RowMatrixX3i& F, const ReferenceTriangles& ref, const std::vector<char>& fixed, double min_area,
@@ -389,7 +402,7 @@ int relax(const RowMatrixX3i& F, const ReferenceTriangles& ref, const std::vecto
 int relax(const Simplices<3>& T, const ReferenceTets& ref, const std::vector<char>& fixed, double min_volume,
           const ParameterizationOptions::Untangle& options, RowMatrixX3d& X) {
   const Region region = whole<3>(T, fixed);
-  if (region.vars > 0) untangle_region<3>(T, ref, region, min_volume, options, X);
+  if (region.vars > 0) untangle_region<3>(T, ref, region, min_volume, options, nullptr, X);
   return int(folded<3>(T, X, min_volume).size());
 }
 

@@ -9,6 +9,8 @@
 
 #include "detail/tutte.h"
 
+#include <atomic>
+
 namespace polycube::detail {
 
 // d + 1 vertex ids per row: RowMatrixX3i for triangles, 4 columns for tetrahedra.
@@ -47,9 +49,11 @@ std::vector<int> folded_triangles(const RowMatrixX3i& F, const RowMatrixX2d& X, 
 // Tetrahedra whose signed volume in X (#n by 3) is at most min_volume.
 std::vector<int> folded_tets(const Simplices<3>& T, const RowMatrixX3d& X, double min_volume);
 
-// Moves the free rows of X until no triangle is folded; returns how many still are.
+// Moves the free rows of X until no triangle is folded; returns how many still are. Gives up
+// where it got once *stop is set (looked at between epsilon updates), when stop is given.
 int untangle(const RowMatrixX3i& F, const ReferenceTriangles& ref, const std::vector<char>& fixed,
-             double min_area, const ParameterizationOptions::Untangle& options, RowMatrixX2d& X);
+             double min_area, const ParameterizationOptions::Untangle& options, RowMatrixX2d& X,
+             const std::atomic<bool>* stop = nullptr);
 // The same for tetrahedra in space.
 int untangle(const Simplices<3>& T, const ReferenceTets& ref, const std::vector<char>& fixed,
              double min_volume, const ParameterizationOptions::Untangle& options, RowMatrixX3d& X);

@@ -65,6 +65,7 @@ void check_map(const RowMatrixX3d& V, const RowMatrixX3i& F,
   }
   ParameterizationOptions po;
   po.relax.enabled = false;  // bijectivity is decided before the relaxation
+  po.stop_at_first_fold = true;  // only the verdict is used
   p.map_report = parameterize(solve(V, F, p.seams), V, F, po).report;
   p.maps = p.map_report.ok();
 }
