@@ -720,6 +720,22 @@ CgalRow run_pipeline(const RowMatrixX3d& V, const RowMatrixX3i& F) {
   return row;
 }
 
+void print_row(const std::string& name, long tris, int genus, const CgalRow& row) {
+  std::printf("%-14s %7ld %5d %6d %7d %7.0f %5s %-22s", name.c_str(), tris, genus,
+              row.proposal.charts, row.proposal.corners, row.ms, row.proposal.valid ? "yes" : "no",
+              row.state.c_str());
+  if (row.param)
+    std::printf(" %10.3g %10.3g %8d", row.param->param.dirichlet_mean,
+                row.param->param.area_ratio_mean, row.param->param.inverted);
+  if (row.quads && row.quads->report.ok())
+    std::printf(" %7d %8.3f %6d %6d", row.quads->quality.faces,
+                row.quads->quality.min_scaled_jacobian, row.quads->quality.inverted,
+                row.quads->quality.turned_over);
+  else if (row.quads)
+    std::printf(" %-16s", error_code_name(row.quads->report.errors[0].code));
+  std::printf("\n");
+}
+
 TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
   ASSERT_FALSE(cgal_archive().empty()) << "libcgal-demo is not installed (.ci/setup installs it)";
   int tried = 0, valid = 0, solved = 0, through = 0;
@@ -738,19 +754,14 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
     const CgalRow row = run_pipeline(V, F);
     valid += row.proposal.valid;
     solved += row.polycube;
-    std::printf("%-14s %7ld %5d %6d %7d %7.0f %5s %-22s", name, long(F.rows()),
-                mesh_check.graph.genus, row.proposal.charts, row.proposal.corners, row.ms,
-                row.proposal.valid ? "yes" : "no", row.state.c_str());
-    if (row.param)
-      std::printf(" %10.3g %10.3g %8d", row.param->param.dirichlet_mean,
-                  row.param->param.area_ratio_mean, row.param->param.inverted);
-    if (row.quads && row.quads->report.ok())
-      std::printf(" %7d %8.3f %6d %6d", row.quads->quality.faces,
-                  row.quads->quality.min_scaled_jacobian, row.quads->quality.inverted,
-                  row.quads->quality.turned_over);
-    else if (row.quads)
-      std::printf(" %-16s", error_code_name(row.quads->report.errors[0].code));
-    std::printf("\n");
+    print_row(name, F.rows(), mesh_check.graph.genus, row);
+    // With its small handles filled (the clean-up the user may ask for): shown, not counted.
+    if (!row.proposal.valid && row.proposal.report.errors[0].code == ErrorCode::PatchWithHandle) {
+      const FilledMesh m = fill_small_handles(V, F);
+      if (m.filled > 0)
+        print_row(std::string(name) + "+fill", m.F.rows(), mesh_check.graph.genus - m.filled,
+                  run_pipeline(m.V, m.F));
+    }
     if (!row.polycube) continue;
     // A folded map is never handed on silently: inverted triangles come with an error.
     const Parameterization& pm = row.param->param;
