@@ -18,23 +18,32 @@ using FaceLoop = std::vector<int>;
 
 // Whether cutting the ball along the loop splits its vertices: a separating loop leaves the two
 // ends of every edge it crosses on its two sides, a non-contractible one keeps them joined.
-bool separates_ball(const Context& ctx, const std::vector<char>& in_ball, const FaceLoop& loop) {
-  std::vector<char> crossed(3 * ctx.num_faces(), 0);
+// Costs O(n log n) in the ball's size n, whatever the mesh's.
+bool separates_ball(const Context& ctx, const std::vector<int>& ball, const FaceLoop& loop) {
+  std::vector<int> crossed;  // half-edges between consecutive faces of the loop, both ways
   for (size_t i = 0; i < loop.size(); ++i)
     for (int h = 3 * loop[i]; h < 3 * loop[i] + 3; ++h)
       if (ctx.topo.twin[h] / 3 == loop[(i + 1) % loop.size()])
-        crossed[h] = crossed[ctx.topo.twin[h]] = 1;
-  std::vector<int> root(ctx.topo.num_vertices);
+        crossed.push_back(h), crossed.push_back(ctx.topo.twin[h]);
+  std::sort(crossed.begin(), crossed.end());
+  std::vector<int> verts;
+  for (int f : ball)
+    for (int k = 0; k < 3; ++k) verts.push_back((*ctx.F)(f, k));
+  std::sort(verts.begin(), verts.end());
+  verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+  const auto local = [&](int v) { return int(std::lower_bound(verts.begin(), verts.end(), v) - verts.begin()); };
+  std::vector<int> root(verts.size());
   std::iota(root.begin(), root.end(), 0);
   const auto find = [&](int v) {
     while (root[v] != v) v = root[v] = root[root[v]];
     return v;
   };
-  for (int h = 0; h < 3 * ctx.num_faces(); ++h)
-    if (in_ball[h / 3] && !crossed[h]) root[find(ctx.topo.from(h))] = find(ctx.topo.to(h));
-  const int first = ctx.topo.from(3 * loop[0]);
-  for (int h = 0; h < 3 * ctx.num_faces(); ++h)
-    if (in_ball[h / 3] && find(ctx.topo.from(h)) != find(first)) return true;
+  for (int f : ball)
+    for (int h = 3 * f; h < 3 * f + 3; ++h)
+      if (!std::binary_search(crossed.begin(), crossed.end(), h))
+        root[find(local(ctx.topo.from(h)))] = find(local(ctx.topo.to(h)));
+  for (size_t v = 0; v < verts.size(); ++v)
+    if (find(int(v)) != find(0)) return true;
   return false;
 }
 
@@ -120,7 +129,7 @@ FaceLoop shortest_loop(const Context& ctx, const std::vector<int>& ball, const C
       up_g.pop_back();
       FaceLoop loop(up_f.rbegin(), up_f.rend());
       loop.insert(loop.end(), up_g.begin(), up_g.end());
-      if (separates_ball(ctx, in_ball, loop) || !cuts(loop)) continue;
+      if (separates_ball(ctx, ball, loop) || !cuts(loop)) continue;
       best = std::move(loop);
       break;
     }
