@@ -1,5 +1,7 @@
 // Layout proposal per step (orientation, labeling, repair, arcs) on deformed random polycubes
-// of 10K and 100K triangles. Target: 100K triangles under 10 s in all.
+// of 10K and 100K triangles. Target: 100K triangles under 10 s in all. And the search for handles
+// too small for a tunnel (fill_small_handles; the report of an invalid proposal runs it too),
+// up to 1M triangles: it must stay linear.
 #include "fixtures.h"
 #include "polycube/proposal.h"
 #include "polycube/random_polycube.h"
@@ -36,6 +38,17 @@ void BM_Propose(benchmark::State& state) {
 }
 
 BENCHMARK(BM_Propose)->Arg(10'000)->Arg(100'000)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+void BM_FillSmallHandles(benchmark::State& state) {
+  const RandomPolycube& m = mesh(int(state.range(0)));
+  for (auto _ : state) {
+    const FilledMesh f = fill_small_handles(m.V, m.F);
+    if (f.filled != 0) throw std::runtime_error("a tunnel of the bench mesh was filled");
+  }
+  state.counters["triangles"] = double(m.F.rows());
+}
+
+BENCHMARK(BM_FillSmallHandles)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 }  // namespace
 }  // namespace polycube

@@ -1,5 +1,6 @@
 // Internals of the layout proposal shared by its steps (one step per .cpp file):
-// orientation.cpp, labeling.cpp, charts.cpp, repair.cpp, arcs.cpp, proposal.cpp.
+// orientation.cpp, labeling.cpp, charts.cpp, repair.cpp, arcs.cpp, small_handles.cpp,
+// proposal.cpp.
 #pragma once
 
 #include "detail/mesh_topology.h"
@@ -99,6 +100,7 @@ Report embedding_problems(const Context& ctx, const std::vector<int>& labels,
 RepairResult repair_labels(const Context& ctx, std::vector<int>& labels,
                            const RepairParams& params);
 
+// ---- small_handles.cpp ------------------------------------------------------------------
 // Handles of the mesh that fit in a ball of whole vertex rings below `max_area` (fraction of
 // the total): for each, the faces of the smallest such ball, the balls disjoint. A polycube
 // tunnel needs a ring of four wall charts and another around its bridge; a handle within a

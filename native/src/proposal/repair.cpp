@@ -718,47 +718,4 @@ RepairResult repair_labels(const Context& ctx, std::vector<int>& labels,
   return second;
 }
 
-std::vector<std::vector<int>> small_handles(const Context& ctx, double max_area) {
-  const int nv = ctx.topo.num_vertices, nf = ctx.num_faces();
-  const int mesh_genus = (2 - (nv - 3 * nf / 2 + nf)) / 2;
-  std::vector<std::vector<int>> out;
-  std::vector<char> taken(nf, 0);
-  std::vector<int> vertex_ball(nv), face_ball(nf);
-  while (int(out.size()) < mesh_genus) {
-    std::vector<int> best;
-    double best_area = max_area;
-    std::fill(vertex_ball.begin(), vertex_ball.end(), -1);
-    std::fill(face_ball.begin(), face_ball.end(), -1);
-    for (int v = 0; v < nv; ++v) {
-      // Balls of whole vertex rings around v while below the best area so far.
-      std::vector<int> verts{v}, faces;
-      vertex_ball[v] = v;
-      double area = 0;
-      bool blocked = false;
-      for (size_t ring = 0; !blocked && area < best_area;) {
-        const size_t ring_end = verts.size();
-        for (; ring < ring_end; ++ring)
-          for (int f : vertex_fan(ctx, verts[ring])) {
-            if (face_ball[f] == v) continue;
-            face_ball[f] = v;
-            blocked = blocked || taken[f];
-            faces.push_back(f);
-            area += ctx.area[f];
-            for (int k = 0; k < 3; ++k) {
-              const int u = (*ctx.F)(f, k);
-              if (vertex_ball[u] != v) vertex_ball[u] = v, verts.push_back(u);
-            }
-          }
-        if (!blocked && area < best_area && face_set_genus(ctx, faces) > 0)
-          best = faces, best_area = area;
-        if (ring == verts.size()) break;  // the whole mesh
-      }
-    }
-    if (best.empty()) break;
-    for (int f : best) taken[f] = 1;
-    out.push_back(std::move(best));
-  }
-  return out;
-}
-
 }  // namespace polycube::proposal

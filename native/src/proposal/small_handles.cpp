@@ -1,12 +1,152 @@
-// fill_small_handles: the mesh clean-up a user asks for when a proposal names handles too small
-// for a polycube tunnel (scanning defects). Each is cut along the shortest non-contractible loop
-// of faces within its ball, and both sides are capped by a fan.
+// Handles too small for a polycube tunnel: small_handles finds them (for the proposal's report),
+// fill_small_handles removes them, the mesh clean-up a user asks for (scanning defects): each is
+// cut along the shortest non-contractible loop of faces within its ball, and both sides are
+// capped by a fan.
 #include "proposal/proposal_internal.h"
 
 #include <algorithm>
 #include <numeric>
 
 namespace polycube {
+
+namespace proposal {
+
+namespace {
+
+// A ball holds a handle this much larger than max_area at most, when grown from a seed of the
+// cover rather than from the handle's own centre (twice the radius).
+constexpr double kSeedBallArea = 4.0;
+
+// Balls of whole vertex rings round a vertex, grown a ring at a time, with the counts that give
+// a ball's genus kept as its faces join: a ring costs its own faces, plus a walk round the
+// ball's boundary where the Euler characteristic leaves room for a handle.
+class Balls {
+ public:
+  explicit Balls(const Context& ctx)
+      : ctx_(ctx), face_(ctx.num_faces(), -1), vertex_(ctx.topo.num_vertices, -1),
+        faces_in_(ctx.topo.num_vertices, 0), walked_(3 * ctx.num_faces(), -1) {}
+
+  // The first ball round v holding a handle, below max_area and free of `taken` faces (#F, or
+  // empty); empty if none.
+  std::vector<int> first_with_handle(int v, double max_area, const std::vector<char>& taken) {
+    start(v);
+    while (area_ < max_area) {
+      if (!add_ring(taken)) return {};
+      if (area_ < max_area && interior_v_ - interior_e_ + int(faces_.size()) <= 0 && genus() > 0)
+        return faces_;
+      if (next_ == verts_.size()) break;  // the whole mesh
+    }
+    return {};
+  }
+
+  // The vertices of the ball round v of whole rings up to max_area.
+  const std::vector<int>& vertices_within(int v, double max_area) {
+    start(v);
+    while (area_ < max_area && next_ < verts_.size()) add_ring({});
+    return verts_;
+  }
+
+ private:
+  void start(int v) {
+    ++id_;
+    faces_.clear(), verts_.assign(1, v);
+    vertex_[v] = id_, faces_in_[v] = 0;
+    next_ = 0, area_ = 0, interior_v_ = interior_e_ = 0;
+  }
+
+  // Adds the faces round the vertices of the last ring; false if one is taken.
+  bool add_ring(const std::vector<char>& taken) {
+    for (const size_t end = verts_.size(); next_ < end; ++next_)
+      for (int f : vertex_fan(ctx_, verts_[next_])) {
+        if (face_[f] == id_) continue;
+        if (!taken.empty() && taken[f]) return false;
+        face_[f] = id_;
+        faces_.push_back(f);
+        area_ += ctx_.area[f];
+        for (int h = 3 * f; h < 3 * f + 3; ++h) interior_e_ += face_[ctx_.topo.twin[h] / 3] == id_;
+        for (int k = 0; k < 3; ++k) {
+          const int u = (*ctx_.F)(f, k);
+          if (vertex_[u] != id_) vertex_[u] = id_, faces_in_[u] = 0, verts_.push_back(u);
+          interior_v_ += ++faces_in_[u] == ctx_.topo.out_start[u + 1] - ctx_.topo.out_start[u];
+        }
+      }
+    return true;
+  }
+
+  // 2 - 2g = chi + loops, chi from the interior vertices and edges (a vertex where the ball
+  // pinches is walked once per fan), as face_set_genus.
+  int genus() {
+    const auto outside = [&](int h) { return face_[ctx_.topo.twin[h] / 3] != id_; };
+    int loops = 0;
+    for (int f : faces_)
+      for (int h0 = 3 * f; h0 < 3 * f + 3; ++h0) {
+        if (!outside(h0) || walked_[h0] == id_) continue;
+        ++loops;
+        for (int h = h0; walked_[h] != id_;) {
+          walked_[h] = id_;
+          h = ctx_.topo.next(h);
+          while (!outside(h)) h = ctx_.topo.next(ctx_.topo.twin[h]);
+        }
+      }
+    return (2 - (interior_v_ - interior_e_ + int(faces_.size())) - loops) / 2;
+  }
+
+  const Context& ctx_;
+  std::vector<int> face_, vertex_, faces_in_, walked_;  // stamps (the ball's id), counts
+  std::vector<int> faces_, verts_;
+  size_t next_ = 0;  // first vertex of the ring not grown yet
+  double area_ = 0;
+  int interior_v_ = 0, interior_e_ = 0, id_ = 0;
+};
+
+// Vertices near a handle that fits below max_area: seeds cover the mesh with balls of half that
+// area, and a seed's ball of kSeedBallArea times it holding a handle gives its vertices. The
+// centre of every such handle's smallest ball is among them, at a cost linear in the mesh.
+std::vector<int> handle_candidates(const Context& ctx, Balls& balls, double max_area) {
+  std::vector<char> covered(ctx.topo.num_vertices, 0), candidate(ctx.topo.num_vertices, 0);
+  std::vector<int> seeds;
+  for (int v = 0; v < ctx.topo.num_vertices; ++v) {
+    if (covered[v]) continue;
+    seeds.push_back(v);
+    for (int u : balls.vertices_within(v, 0.5 * max_area)) covered[u] = 1;
+  }
+  for (int s : seeds)
+    for (int f : balls.first_with_handle(s, kSeedBallArea * max_area, {}))
+      for (int k = 0; k < 3; ++k) candidate[(*ctx.F)(f, k)] = 1;
+  std::vector<int> out;
+  for (int v = 0; v < ctx.topo.num_vertices; ++v)
+    if (candidate[v]) out.push_back(v);
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::vector<int>> small_handles(const Context& ctx, double max_area) {
+  const int nv = ctx.topo.num_vertices, nf = ctx.num_faces();
+  const int mesh_genus = (2 - (nv - 3 * nf / 2 + nf)) / 2;
+  std::vector<std::vector<int>> out;
+  if (mesh_genus <= 0) return out;
+  Balls balls(ctx);
+  const std::vector<int> candidates = handle_candidates(ctx, balls, max_area);
+  std::vector<char> taken(nf, 0);
+  while (int(out.size()) < mesh_genus) {
+    std::vector<int> best;
+    double best_area = max_area;
+    for (int v : candidates) {
+      std::vector<int> faces = balls.first_with_handle(v, best_area, taken);
+      if (faces.empty()) continue;
+      best_area = 0;
+      for (int f : faces) best_area += ctx.area[f];
+      best = std::move(faces);
+    }
+    if (best.empty()) break;
+    for (int f : best) taken[f] = 1;
+    out.push_back(std::move(best));
+  }
+  return out;
+}
+
+}  // namespace proposal
 
 namespace {
 
