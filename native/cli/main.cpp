@@ -189,6 +189,16 @@ int main(int argc, char** argv) {
                 {"valid", p.valid}, {"embeds", p.embeds}, {"maps", p.maps},
                 {"attempts", p.attempts}, {"detail", p.detail}, {"repairs", p.repairs}};
       for (const auto& [step, ms] : p.time_ms) j["time_ms"][step] = ms;
+      j["attempt_log"] = Json::array();
+      for (const ProposalAttempt& t : p.attempt_log) {
+        Json r = Json::array();
+        for (int i = 0; i < 3; ++i) r.push_back({t.rotation(i, 0), t.rotation(i, 1), t.rotation(i, 2)});
+        j["attempt_log"].push_back({{"detail", t.detail}, {"rotation", r}, {"charts", t.charts},
+                                    {"valid", t.valid}, {"embeds", t.embeds},
+                                    {"map_checked", t.map_checked}, {"maps", t.maps},
+                                    {"stretch", std::isfinite(t.stretch) ? Json(t.stretch) : Json()},
+                                    {"ms", t.ms}});
+      }
       if (p.valid && !a.out.empty()) {
         try {
           write_obj(a.out, mesh.V, mesh.F, p.seams);

@@ -47,6 +47,21 @@ py::dict propose(const py::object& V, const py::object& F, const py::object& loc
   d["maps"] = p.maps;
   d["map_errors"] = error_list(p.map_report);
   d["attempts"] = p.attempts;
+  py::list log;
+  for (const ProposalAttempt& t : p.attempt_log) {
+    py::dict a;
+    a["detail"] = t.detail;
+    a["rotation"] = py::cast(Eigen::Matrix3d(t.rotation));
+    a["charts"] = t.charts;
+    a["valid"] = t.valid;
+    a["embeds"] = t.embeds;
+    a["map_checked"] = t.map_checked;
+    a["maps"] = t.maps;
+    a["stretch"] = t.stretch;
+    a["ms"] = t.ms;
+    log.append(a);
+  }
+  d["attempt_log"] = log;
   d["detail"] = p.detail;
   return d;
 }
@@ -84,7 +99,8 @@ void bind_proposal(py::module_& m) {
         "tried until the layout goes through (other details, turned frames), check_map: "
         "parameterize to check that. Returns {seams (s, 2) int32, labels (m,) in 0..5 = "
         "2*axis + (normal along -axis), face_chart (m,), charts, corners, rotation (3, 3) used, "
-        "detail used, attempts, repairs, time_ms, valid, errors, embeds, embedding_errors, "
+        "detail used, attempts, attempt_log (per setting tried: detail, rotation, charts, valid, "
+        "embeds, map_checked, maps, stretch, ms), repairs, time_ms, valid, errors, embeds, embedding_errors, "
         "maps, map_errors}; never raises for bad geometry (errors lists it).");
   m.def("fill_small_handles", &fill_small_handles, py::arg("V"), py::arg("F"),
         py::arg("max_area") = FillHandlesOptions().max_area,

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -452,6 +453,21 @@ TEST(ProposalCgal, RetriesUntilTheLayoutGoesThrough) {
   EXPECT_TRUE(parameterize(s, cgal_V, cgal_F).report.ok());
   const bool listed_detail = std::abs(p.detail - 0.2) < 1e-12 || std::abs(p.detail - 0.7) < 1e-12;
   EXPECT_TRUE(listed_detail || (p.detail == 0.5 && !p.rotation.isApprox(first.rotation)));
+  // The log has every setting tried, in order: the first as the single attempt gave it, the one
+  // kept among those that went through.
+  ASSERT_EQ(int(p.attempt_log.size()), p.attempts);
+  const ProposalAttempt& a0 = p.attempt_log[0];
+  EXPECT_EQ(a0.detail, 0.5);
+  EXPECT_TRUE(a0.rotation.isApprox(first.rotation));
+  EXPECT_EQ(a0.charts, first.charts);
+  EXPECT_TRUE(a0.valid && a0.map_checked && !a0.maps);
+  int kept = 0;
+  for (const ProposalAttempt& a : p.attempt_log) {
+    EXPECT_GT(a.ms, 0.0);
+    EXPECT_EQ(std::isfinite(a.stretch), a.embeds);
+    kept += a.maps && a.detail == p.detail && a.rotation.isApprox(p.rotation) && a.charts == p.charts;
+  }
+  EXPECT_EQ(kept, 1);
 }
 
 // Genus of a connected set of faces with boundary: 2 - 2g = V - E + F + boundary loops.

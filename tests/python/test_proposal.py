@@ -45,6 +45,10 @@ def test_result_shapes_and_types():
     assert v["ok"] and v["patches"] == p["charts"]
     assert p["embeds"] and p["embedding_errors"] == []
     assert p["maps"] and p["map_errors"] == [] and p["attempts"] == 1 and p["detail"] == 0.5
+    (a,) = p["attempt_log"]
+    assert a["detail"] == 0.5 and np.allclose(a["rotation"], R) and a["charts"] == p["charts"]
+    assert a["valid"] and a["embeds"] and a["map_checked"] and a["maps"] and a["ms"] > 0
+    assert 0 <= a["stretch"] < 0.35
     assert polycube.solve(r["V"], r["F"], p["seams"]).valid
 
 
@@ -83,6 +87,8 @@ def test_cli_propose_writes_seams(cli, tmp_path):
     j = json.load(open(tmp_path / "p.json"))
     assert j["valid"] and j["charts"] == r["patches"] and j["corners"] == r["nodes"]
     assert j["embeds"] and j["maps"] and j["attempts"] == 1 and j["detail"] == 0.5
+    (a,) = j["attempt_log"]
+    assert a["maps"] and a["charts"] == j["charts"] and len(a["rotation"]) == 3
     lines = [l.split()[1:] for l in open(tmp_path / "seams.obj") if l.startswith("l ")]
     assert len(lines) == j["seams"]
     g = run(cli, "graph", tmp_path / "seams.obj", "--json", tmp_path / "g.json")

@@ -72,6 +72,19 @@ struct ProposalOptions {
   } attempts;
 };
 
+// One setting the proposal tried, in order (what a batch run logs to tell why a mesh failed).
+struct ProposalAttempt {
+  double detail = 0.5;
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // aligned = R * mesh
+  int charts = 0;
+  bool valid = false, embeds = false;
+  bool map_checked = false, maps = false;  // a more stretched layout than one that went through
+                                           // is not map-checked
+  double stretch = 0;  // mean |ln(polycube / mesh length)| of the arcs (infinite unless it
+                       // embeds; 0 with Attempts::max_stretch 0)
+  double ms = 0;       // this attempt's time, map check included
+};
+
 struct Proposal {
   RowMatrixX2i seams;          // #S by 2 vertex pairs, the chart boundaries (includes locked)
   Eigen::VectorXi labels;      // #F in 0..5: 2 * axis + (1 if the normal points to -axis)
@@ -89,6 +102,7 @@ struct Proposal {
   bool maps = false;        // embeds, and its parameterization is bijective (if checked)
   Report map_report;        // when embeds but !maps: parameterize()'s first folded patch
   int attempts = 0;         // settings tried (see ProposalOptions::Attempts)
+  std::vector<ProposalAttempt> attempt_log;  // #attempts: each setting tried and what it gave
   double detail = 0.5;      // the detail of the layout returned
 };
 

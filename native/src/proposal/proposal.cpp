@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -185,8 +186,10 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
                                              : proposal::most_axis_aligned_rotation(triangle_area_vectors(V, F));
   timer.lap("orientation");
   int tried = 0;
+  std::vector<ProposalAttempt> log;
   double kept_stretch = 0;  // arc_stretch of `out`
   for (const auto& [detail, frame] : attempt_settings(options, std::clamp(options.detail, 0.0, 1.0), R)) {
+    const auto t0 = std::chrono::steady_clock::now();
     Proposal p = propose_once(V, F, options, frame, detail, time_ms);
     ++tried;
     detail::StageTimer map_timer(time_ms);
@@ -195,6 +198,8 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
     const bool checked = !out.maps || stretch < kept_stretch;
     if (checked) check_map(V, F, options.attempts, p);
     map_timer.lap("map");
+    log.push_back({detail, frame, p.charts, p.valid, p.embeds, checked, p.maps, stretch,
+                   std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()});
     if (!checked) continue;
     // Both going through: p, checked, is the less stretched.
     if (tried == 1 || rank(p) > rank(out) || (p.maps && out.maps)) {
@@ -204,6 +209,7 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
     if (out.maps && !(kept_stretch > options.attempts.max_stretch)) break;
   }
   out.attempts = tried;
+  out.attempt_log = std::move(log);
   if (!out.valid) {
     detail::StageTimer handle_timer(time_ms);
     report_small_handles(V, F, options, out);
