@@ -49,8 +49,9 @@ void straighten(const Context& ctx, const ProposalOptions& options, bool embeds,
 
 // A layout goes through when it embeds as a valid polycube whose map is bijective (or, without
 // the map check, when it embeds).
+// s: solve() on p's seams (when p embeds).
 void check_map(const RowMatrixX3d& V, const RowMatrixX3i& F,
-               const ProposalOptions::Attempts& options, Proposal& p) {
+               const ProposalOptions::Attempts& options, const Solution& s, Proposal& p) {
   if (!p.embeds || !options.check_map) {
     p.maps = p.embeds;
     return;
@@ -58,7 +59,7 @@ void check_map(const RowMatrixX3d& V, const RowMatrixX3i& F,
   ParameterizationOptions po;
   po.relax.enabled = false;  // bijectivity is decided before the relaxation
   po.stop_at_first_fold = true;  // only the verdict is used
-  p.map_report = parameterize(solve(V, F, p.seams), V, F, po).report;
+  p.map_report = parameterize(s, V, F, po).report;
   p.maps = p.map_report.ok();
 }
 
@@ -89,10 +90,9 @@ int rank(const Proposal& p) { return int(p.valid) + int(p.embeds) + int(p.maps);
 // How far the embedded polycube's outline is from the charts': the length-weighted mean of
 // |ln(polycube length / mesh length)| over the arcs, the polycube scaled to the arcs' total mesh
 // length. The map stretches a patch along each arc by that ratio, so a stretched layout maps
-// with high distortion. Infinite when the layout does not embed.
-double arc_stretch(const RowMatrixX3d& V, const RowMatrixX3i& F, const Proposal& p) {
+// with high distortion. Infinite when the layout does not embed. s: solve() on its seams.
+double arc_stretch(const RowMatrixX3d& V, const Solution& s, const Proposal& p) {
   if (!p.embeds) return std::numeric_limits<double>::infinity();
-  const Solution s = solve(V, F, p.seams);
   std::vector<double> mesh(s.graph.arcs.size(), 0.0);
   double mesh_total = 0, cube_total = 0;
   for (size_t a = 0; a < mesh.size(); ++a) {
@@ -193,10 +193,11 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
     Proposal p = propose_once(V, F, options, frame, detail, time_ms);
     ++tried;
     detail::StageTimer map_timer(time_ms);
-    const double stretch = options.attempts.max_stretch > 0 ? arc_stretch(V, F, p) : 0.0;
+    const Solution s = p.embeds ? solve(V, F, p.seams) : Solution();
+    const double stretch = options.attempts.max_stretch > 0 ? arc_stretch(V, s, p) : 0.0;
     // Past a layout that goes through, only one with less stretch is worth its map check.
     const bool checked = !out.maps || stretch < kept_stretch;
-    if (checked) check_map(V, F, options.attempts, p);
+    if (checked) check_map(V, F, options.attempts, s, p);
     map_timer.lap("map");
     log.push_back({detail, frame, p.charts, p.valid, p.embeds, checked, p.maps, stretch,
                    std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()});
