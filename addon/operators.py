@@ -1519,14 +1519,19 @@ class POLYCUBE_OT_propose_seams(_PolycubeOperator, bpy.types.Operator):
         locked = None if replace or len(existing) == 0 else existing
         pc = native.module()
         t0 = time.perf_counter()
+        wm = context.window_manager
+        wm.progress_begin(0, int(settings.proposal_attempts))  # the cursor counts attempts
         try:
             res = pc.propose(data["V"], data["F"], locked_seams=locked,
                              detail=float(settings.proposal_detail),
-                             attempts=int(settings.proposal_attempts))
+                             attempts=int(settings.proposal_attempts),
+                             progress=lambda done, total: wm.progress_update(done))
         except (pc.PolycubeError, ValueError) as exc:
             store_problems(settings, list(getattr(exc, "errors", [])),
                            getattr(exc, "omitted", 0), data)
             return self.fail("Cannot propose seams: %s" % _message_of(exc), settings)
+        finally:
+            wm.progress_end()
         ms = (time.perf_counter() - t0) * 1e3
         if not bool(_field(res, "valid", False)):
             errors = list(_field(res, "errors", None) or [])

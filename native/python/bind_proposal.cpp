@@ -2,13 +2,15 @@
 
 #include "polycube/proposal.h"
 
+#include <optional>
+
 namespace polycube::python {
 
 namespace {
 
 py::dict propose(const py::object& V, const py::object& F, const py::object& locked_seams,
                  double detail, const py::object& rotation, bool straighten_arcs,
-                 int max_rounds, int attempts, bool check_map) {
+                 int max_rounds, int attempts, bool check_map, const py::object& progress) {
   const auto v = to_matrix<RowMatrixX3d>(V, "V");
   const auto f = to_matrix<RowMatrixX3i>(F, "F");
   ProposalOptions o;
@@ -26,11 +28,25 @@ py::dict propose(const py::object& V, const py::object& F, const py::object& loc
   o.detail = detail;
   o.arcs.straighten = straighten_arcs;
   o.repair.max_rounds = max_rounds;
+  // The callback runs with the GIL; what it raises is kept and raised once the proposal is
+  // done (the attempts do not stop for it).
+  std::optional<py::error_already_set> raised;
+  if (!progress.is_none())
+    o.attempts.progress = [&](int done, int total) {
+      py::gil_scoped_acquire gil;
+      if (raised) return;
+      try {
+        progress(done, total);
+      } catch (py::error_already_set& e) {
+        raised = std::move(e);
+      }
+    };
   Proposal p;
   {
     py::gil_scoped_release release;
     p = propose_layout(v, f, o);
   }
+  if (raised) throw std::move(*raised);
   py::dict d;
   d["seams"] = py::array_t<int>(py::cast(p.seams));
   d["labels"] = py::cast(p.labels);
@@ -93,15 +109,18 @@ void bind_proposal(py::module_& m) {
         py::arg("detail") = 0.5, py::arg("rotation") = py::none(),
         py::arg("straighten_arcs") = true, py::arg("max_rounds") = 200,
         py::arg("attempts") = ProposalOptions().attempts.max_attempts, py::arg("check_map") = true,
+        py::arg("progress") = py::none(),
         "Propose a polycube layout graph for a closed mesh. V (n, 3) float, F (m, 3) int, "
         "locked_seams (k, 2) vertex pairs that must stay seams, detail 0..1 (more charts), "
         "rotation (3, 3) to label in (default: the most axis-aligned one), attempts: settings "
         "tried until the layout goes through (other details, turned frames), check_map: "
-        "parameterize to check that. Returns {seams (s, 2) int32, labels (m,) in 0..5 = "
+        "parameterize to check that, progress: callable(done, total) after each attempt (what "
+        "it raises is raised at the end). Returns {seams (s, 2) int32, labels (m,) in 0..5 = "
         "2*axis + (normal along -axis), face_chart (m,), charts, corners, rotation (3, 3) used, "
-        "detail used, attempts, attempt_log (per setting tried: detail, rotation, charts, valid, "
-        "embeds, map_checked, maps, stretch, ms), repairs, time_ms, valid, errors, embeds, embedding_errors, "
-        "maps, map_errors}; never raises for bad geometry (errors lists it).");
+        "detail used, attempts, attempt_log (per setting tried: detail, rotation, charts, "
+        "valid, embeds, map_checked, maps, stretch, ms), repairs, time_ms, valid, errors, "
+        "embeds, embedding_errors, maps, map_errors}; never raises for bad geometry (errors "
+        "lists it).");
   m.def("fill_small_handles", &fill_small_handles, py::arg("V"), py::arg("F"),
         py::arg("max_area") = FillHandlesOptions().max_area,
         "Mesh clean-up: cut each handle within a ball below max_area (fraction of the total "

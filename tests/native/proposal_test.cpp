@@ -444,9 +444,14 @@ TEST(ProposalCgal, RetriesUntilTheLayoutGoesThrough) {
   EXPECT_EQ(first.attempts, 1);
   EXPECT_TRUE(first.valid);
   EXPECT_FALSE(first.maps);
-  const Proposal p = propose_layout(cgal_V, cgal_F);
+  ProposalOptions counted;
+  std::vector<std::pair<int, int>> calls;
+  counted.attempts.progress = [&](int done, int total) { calls.emplace_back(done, total); };
+  const Proposal p = propose_layout(cgal_V, cgal_F, counted);
   ASSERT_TRUE(p.maps) << testing::first_message(p.embedding_report) << testing::first_message(p.map_report);
   EXPECT_GT(p.attempts, 1);
+  ASSERT_EQ(int(calls.size()), p.attempts);  // progress after each attempt, of the 9 at most
+  for (size_t k = 0; k < calls.size(); ++k) EXPECT_EQ(calls[k], std::pair(int(k) + 1, 9));
   EXPECT_TRUE(p.embeds && p.valid);
   const Solution s = solve(cgal_V, cgal_F, p.seams);
   ASSERT_TRUE(s.ok() && s.validity.valid);

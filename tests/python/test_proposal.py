@@ -163,3 +163,15 @@ def test_cli_fill_handles(cli, femur_off, tmp_path):
     q = run(cli, "graph", tmp_path / "s.obj", "--fill-handles", "--json", tmp_path / "q.json")
     assert q.returncode == 2
     assert json.load(open(tmp_path / "q.json"))["errors"][0]["code"] == "invalid_argument"
+
+
+def test_progress_is_called_after_each_attempt():
+    r = generated(seed=13, genus=0)
+    calls = []
+    p = polycube.propose(r["V"], r["F"], progress=lambda done, total: calls.append((done, total)))
+    assert calls == [(k + 1, 9) for k in range(p["attempts"])] and p["valid"]
+
+    def fails(done, total):
+        raise RuntimeError("stop %d" % done)
+    with pytest.raises(RuntimeError, match="stop 1"):
+        polycube.propose(r["V"], r["F"], progress=fails)

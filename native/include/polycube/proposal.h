@@ -6,6 +6,7 @@
 
 #include "polycube/types.h"
 
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -69,6 +70,9 @@ struct ProposalOptions {
     std::vector<double> detail_steps = {-0.3, 0.2};
     std::vector<double> turn_degrees = {25.0, -25.0};
     bool check_map = true;  // parameterize an embedding layout; false: embedding is enough
+    // Called after each attempt with the attempts done and the most there can be (a progress
+    // display; Blender's cursor counter). Unset: none.
+    std::function<void(int done, int total)> progress;
   } attempts;
 };
 

@@ -188,7 +188,8 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
   int tried = 0;
   std::vector<ProposalAttempt> log;
   double kept_stretch = 0;  // arc_stretch of `out`
-  for (const auto& [detail, frame] : attempt_settings(options, std::clamp(options.detail, 0.0, 1.0), R)) {
+  const auto settings = attempt_settings(options, std::clamp(options.detail, 0.0, 1.0), R);
+  for (const auto& [detail, frame] : settings) {
     const auto t0 = std::chrono::steady_clock::now();
     Proposal p = propose_once(V, F, options, frame, detail, time_ms);
     ++tried;
@@ -201,6 +202,7 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
     map_timer.lap("map");
     log.push_back({detail, frame, p.charts, p.valid, p.embeds, checked, p.maps, stretch,
                    std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()});
+    if (options.attempts.progress) options.attempts.progress(tried, int(settings.size()));
     if (!checked) continue;
     // Both going through: p, checked, is the less stretched.
     if (tried == 1 || rank(p) > rank(out) || (p.maps && out.maps)) {
