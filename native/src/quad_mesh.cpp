@@ -3,6 +3,7 @@
 #include "detail/require.h"
 #include "detail/stage_timer.h"
 #include "detail/triangle_bvh.h"
+#include "detail/untangle.h"
 #include "detail/vertex_smoother.h"
 
 #include <opensubdiv/far/primvarRefiner.h>
@@ -648,17 +649,26 @@ std::vector<char> next_to_corners(const QuadMesh& mesh, const std::vector<std::v
 
 }  // namespace
 
-void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options) {
-  // Seeds by Verdict's measure, which needs no surface. The region around them moves; the ring
-  // beyond is measured too (it holds the other corners of the region's vertices).
-  QuadRegion region(mesh.Q, int(mesh.V.rows()));
+namespace {
+
+// The quads of `mesh` whose scaled Jacobian (Verdict's, which needs no surface) is under `bound`.
+std::vector<int> quads_under(const QuadMesh& mesh, double bound) {
+  std::vector<int> out;
   for (int q = 0; q < mesh.Q.rows(); ++q) {
     Eigen::Vector3d x[4];
     corners_of(mesh.V, mesh.Q, q, x);
-    if (scaled_jacobian(x) < options.below) region.add(q);
+    if (scaled_jacobian(x) < bound) out.push_back(q);
   }
-  if (region.quads.empty()) return;
-  const std::vector<int> seeds = region.quads;
+  return out;
+}
+
+// The max-min rounds and the sweeps of untangle_quads around the `seeds`. The region around them
+// moves; the ring beyond is measured too (it holds the other corners of the region's vertices).
+void raise_around(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options,
+                  const std::vector<int>& seeds) {
+  if (seeds.empty()) return;
+  QuadRegion region(mesh.Q, int(mesh.V.rows()));
+  for (int q : seeds) region.add(q);
   for (int ring = 0; ring < options.rings; ++ring) region.add_ring();
   const int moving = int(region.quads.size());
   region.add_ring();
@@ -682,6 +692,143 @@ void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUnt
   s.sweeps(distinct(std::vector<int>(Q.data(), Q.data() + 4 * moving)), options.sweeps);
 }
 
+// The quads of `quads` that share a vertex, grouped: one list per connected group.
+std::vector<std::vector<int>> components(const RowMatrixX4i& Q, int vertices, const std::vector<int>& quads) {
+  std::vector<std::vector<int>> at(vertices);
+  for (int q : quads)
+    for (int k = 0; k < 4; ++k) at[Q(q, k)].push_back(q);
+  std::unordered_map<int, char> seen;
+  std::vector<std::vector<int>> out;
+  for (int q0 : quads) {
+    if (!seen.emplace(q0, 1).second) continue;
+    std::vector<int> group{q0};
+    for (size_t i = 0; i < group.size(); ++i)
+      for (int k = 0; k < 4; ++k)
+        for (int r : at[Q(group[i], k)])
+          if (seen.emplace(r, 1).second) group.push_back(r);
+    out.push_back(std::move(group));
+  }
+  return out;
+}
+
+// Folded (Verdict's scaled Jacobian <= 0) and turned over (centre normal against the input's
+// at the centre) quads among `quads`, and the worst scaled Jacobian.
+struct Folds {
+  int folded = 0, turned = 0;
+  double worst = 1;
+  bool better_than(const Folds& o) const {
+    return turned <= o.turned && (folded < o.folded || (folded == o.folded && worst > o.worst));
+  }
+};
+
+Folds folds(const QuadMesh& mesh, const std::vector<int>& quads, const detail::SurfaceProjector& surface) {
+  Folds out;
+  for (int q : quads) {
+    Eigen::Vector3d x[4];
+    corners_of(mesh.V, mesh.Q, q, x);
+    const double j = scaled_jacobian(x);
+    out.folded += j <= 0, out.worst = std::min(out.worst, j);
+    out.turned += centre_normal(x).dot(surface.normal(mesh.face_patch[q], (x[0] + x[1] + x[2] + x[3]) / 4)) < 0;
+  }
+  return out;
+}
+
+// The corner triangles (k - 1, k, k + 1) of `quads` in local vertex ids, and their reference:
+// right-angled, legs `edge` long, the shape of a square's corner.
+std::pair<RowMatrixX3i, detail::ReferenceTriangles> corner_triangles(const RowMatrixX4i& Q, const std::vector<int>& quads,
+                                                                     const std::unordered_map<int, int>& local,
+                                                                     double edge) {
+  RowMatrixX3i F(4 * quads.size(), 3), own(F.rows(), 3);
+  RowMatrixX3d P(3 * F.rows(), 3);
+  for (size_t e = 0; e < quads.size(); ++e)
+    for (int k = 0; k < 4; ++k) {
+      const int t = int(4 * e + k);
+      for (int i = 0; i < 3; ++i) F(t, i) = local.at(Q(quads[e], (k + 3 + i) % 4));
+      own.row(t) << 3 * t, 3 * t + 1, 3 * t + 2;
+      P.row(3 * t) << 0, edge, 0;
+      P.row(3 * t + 1).setZero();
+      P.row(3 * t + 2) << edge, 0, 0;
+    }
+  return {F, detail::reference_triangles(own, P, 1.0)};
+}
+
+// One group of quads around folds, untangled at once in the plane of its input normals' mean:
+// laid on the plane, the corner triangles untangled there (Garanzha et al.'s barrier, every
+// vertex free but those on arcs, corners and the group's border), lifted back onto the patches
+// from the height each vertex had. Kept where fewer quads fold and none more is turned over.
+// A group whose normals spread too far for one plane (their mean under half a unit) stays.
+void untangle_group_in_plane(QuadMesh& mesh, const std::vector<int>& quads, const std::vector<char>& held,
+                             const detail::SurfaceProjector& surface) {
+  std::unordered_map<int, int> local;
+  std::vector<int> global;  // vertex per local id
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero(), origin = Eigen::Vector3d::Zero();
+  double edge = 0;
+  for (int q : quads) {
+    Eigen::Vector3d x[4];
+    corners_of(mesh.V, mesh.Q, q, x);
+    normal += surface.normal(mesh.face_patch[q], (x[0] + x[1] + x[2] + x[3]) / 4);
+    for (int k = 0; k < 4; ++k) {
+      edge += (x[(k + 1) % 4] - x[k]).norm() / double(4 * quads.size());
+      if (local.emplace(mesh.Q(q, k), int(global.size())).second) global.push_back(mesh.Q(q, k)), origin += x[k];
+    }
+  }
+  if (normal.norm() < 0.5 * double(quads.size())) return;
+  normal.normalize(), origin /= double(global.size());
+  const Eigen::Vector3d t1 = normal.unitOrthogonal(), t2 = normal.cross(t1);  // (t1, t2, normal) right-handed
+  const int n = int(global.size());
+  detail::RowMatrixX2d X(n, 2);
+  RowMatrixX3d before(n, 3);
+  std::vector<char> fixed(n);
+  for (int i = 0; i < n; ++i) {
+    before.row(i) = mesh.V.row(global[i]);
+    const Eigen::Vector3d d = before.row(i).transpose() - origin;
+    X.row(i) << d.dot(t1), d.dot(t2);
+    fixed[i] = held[global[i]];
+  }
+  const auto [F, reference] = corner_triangles(mesh.Q, quads, local, edge);
+  const Folds was = folds(mesh, quads, surface);
+  detail::untangle(F, reference, fixed, 0.0, ParameterizationOptions::Untangle{}, X);
+  for (int i = 0; i < n; ++i)
+    if (!fixed[i]) {
+      const double height = (before.row(i).transpose() - origin).dot(normal);
+      const Eigen::Vector3d x = origin + X(i, 0) * t1 + X(i, 1) * t2 + height * normal;
+      mesh.V.row(global[i]) = surface.project(global[i], x.transpose());
+    }
+  if (!folds(mesh, quads, surface).better_than(was))
+    for (int i = 0; i < n; ++i) mesh.V.row(global[i]) = before.row(i);
+}
+
+// The seeds and options.plane_rings rings of quads around them, group by group in a plane.
+void untangle_in_plane(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options,
+                       const std::vector<int>& seeds) {
+  QuadRegion region(mesh.Q, int(mesh.V.rows()));
+  for (int q : seeds) region.add(q);
+  for (int ring = 0; ring < options.plane_rings; ++ring) region.add_ring();
+  const std::vector<std::vector<int>> on =
+      detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex);
+  std::vector<int> patch;
+  for (int q : region.quads) patch.push_back(mesh.face_patch[q]);
+  const detail::SurfaceProjector surface(param.V_mesh, param.F, param.face_patch, on, distinct(patch));
+  std::vector<char> held(mesh.V.rows(), 0);  // on an arc or a corner, or on a quad outside
+  for (int v = 0; v < mesh.V.rows(); ++v) held[v] = on[v].size() != 1 || !surface.movable(v);
+  for (int q = 0; q < mesh.Q.rows(); ++q)
+    if (!region.in[q])
+      for (int k = 0; k < 4; ++k) held[mesh.Q(q, k)] = 1;
+  for (const std::vector<int>& group : components(mesh.Q, int(mesh.V.rows()), region.quads))
+    untangle_group_in_plane(mesh, group, held, surface);
+}
+
+}  // namespace
+
+void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options) {
+  raise_around(mesh, param, options, quads_under(mesh, options.below));
+  // Folded: a scaled Jacobian <= 0, as quad_quality counts them.
+  const std::vector<int> folded = quads_under(mesh, std::numeric_limits<double>::denorm_min());
+  if (options.plane_rings == 0 || folded.empty()) return;
+  untangle_in_plane(mesh, param, options, folded);
+  raise_around(mesh, param, options, quads_under(mesh, options.below));
+}
+
 // ============================================================================================
 // Pipeline
 // ============================================================================================
@@ -692,9 +839,9 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
   detail::StageTimer timer(result.time_ms);
   const QuadUntangleOptions& u = options.untangle;
   if (options.refine.level < 0 || options.refine.level > 8 || options.faces < 0 || u.rings < 0 || u.rounds < 0 ||
-      u.sweeps < 0) {
+      u.sweeps < 0 || u.plane_rings < 0) {
     result.report.add({ErrorCode::InvalidArgument, "level must be in 0..8, faces and the untangling's rings, "
-                       "rounds and sweeps >= 0", {}, {}, {}, {}, {}});
+                       "rounds, sweeps and plane rings >= 0", {}, {}, {}, {}, {}});
     return result;
   }
   IntegerPolycubeOptions grid = options.grid;

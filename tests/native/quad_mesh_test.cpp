@@ -218,6 +218,33 @@ TEST(QuadUntangle, UnfoldsWhatThePullBackFolds) {
   }
 }
 
+// Strongly bent, smoothed polycubes at fine cells fold bands of quads several wide, which the
+// single-vertex moves squeeze into quads collapsed onto a line and leave folded. Untangled at
+// once in a plane (plane_rings) they open, none turned over, with the vertices where they may
+// be and about as close to the input.
+TEST(QuadUntangle, FoldsSeveralQuadsWideOpenInAPlane) {
+  for (double bend : {1.0, 1.5}) {
+    SCOPED_TRACE(::testing::Message() << "bend " << bend);
+    RandomPolycubeOptions ro;
+    ro.seed = 1, ro.target_triangles = 3000, ro.smooth = 1.0, ro.bend = bend;
+    const RandomPolycube in = random_polycube(ro);
+    const Solution s = solve(in.V, in.F, in.seams);
+    ASSERT_TRUE(s.ok() && s.validity.valid);
+    QuadMeshOptions o;
+    o.grid.size = 0.05;
+    o.untangle.plane_rings = 0;
+    const QuadMeshResult held = quad_mesh(s, in.V, in.F, {}, o);
+    ASSERT_TRUE(held.report.ok());
+    ASSERT_GT(held.quality.inverted, 0) << "the case no longer folds without the plane: pick another";
+    o.untangle = {};
+    const QuadMeshResult freed = quad_mesh(s, in.V, in.F, {}, o);
+    expect_quad_mesh(in, s, freed, 1);
+    EXPECT_LE(freed.quality.hausdorff, 1.05 * held.quality.hausdorff);
+    EXPECT_EQ(freed.mesh.Q, held.mesh.Q);
+    expect_on_own_place(in, s, held.mesh, freed.mesh);
+  }
+}
+
 TEST(QuadLayout, BoxCellsAreItsArea) {
   // An unposed, undeformed box: a x b x c cells give 2(ab + bc + ca) quads, 8 valence-3 corners.
   const RandomPolycube in = testing::box(1500);
@@ -338,6 +365,9 @@ TEST(QuadMesh, BadOptionsAndInvalidSolutionsAreReported) {
   o.untangle.rings = -1;
   EXPECT_TRUE(has_code(quad_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
   o.untangle.rings = 2;
+  o.untangle.plane_rings = -1;
+  EXPECT_TRUE(has_code(quad_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
+  o.untangle.plane_rings = 4;
   o.grid.size = -1;
   EXPECT_TRUE(has_code(quad_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
 }
