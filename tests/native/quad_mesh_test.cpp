@@ -218,10 +218,9 @@ TEST(QuadUntangle, UnfoldsWhatThePullBackFolds) {
   }
 }
 
-// Strongly bent, smoothed polycubes at fine cells fold bands of quads several wide, which the
-// single-vertex moves squeeze into quads collapsed onto a line and leave folded. Untangled at
-// once in a plane (plane_rings) they open, none turned over, with the vertices where they may
-// be and about as close to the input.
+// Strongly bent, smoothed polycubes at fine cells fold quads in groups (6 and 11 here) that the
+// single-vertex moves leave folded. Untangled at once in a plane (plane_rings) they open, none
+// turned over, with the vertices where they may be and about as close to the input.
 TEST(QuadUntangle, FoldsSeveralQuadsWideOpenInAPlane) {
   for (double bend : {1.0, 1.5}) {
     SCOPED_TRACE(::testing::Message() << "bend " << bend);

@@ -109,11 +109,12 @@ struct QuadUntangleOptions {
   // its patches: where the input's angle of a patch at a corner exceeds 180 degrees, a quad with
   // two edges along the arcs folds at the corner whatever its other vertices do.
   bool leave_arcs = true;
-  // The quads folded after it (scaled Jacobian <= 0) and this many rings of quads around them
-  // are untangled at once, group by group, in the plane of the group's mean input normal, then
-  // raised as above once more: a fold of several quads needs several vertices to move together,
-  // which single-vertex moves never do (they squeeze the fold towards quads collapsed onto a
-  // line). Their arcs, corners and outer border stay. 0: off.
+  // The quads still folded after that (scaled Jacobian <= 0) and this many rings of quads around
+  // them are untangled at once, group by group, in the plane of the group's mean input normal,
+  // then raised as above once more: a fold of several quads needs several vertices to move
+  // together, which single-vertex moves never do (on couplingdown they squeezed such folds into
+  // quads collapsed onto a line). The arcs, corners and the groups' borders stay; a group too
+  // curved for one plane is left as it is. 0: off.
   int plane_rings = 4;
 };
 
