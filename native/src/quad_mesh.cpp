@@ -652,13 +652,18 @@ std::vector<char> next_to_corners(const QuadMesh& mesh, const std::vector<std::v
 namespace {
 
 // The quads of `mesh` whose scaled Jacobian (Verdict's, which needs no surface) is under `bound`.
-std::vector<int> quads_under(const QuadMesh& mesh, double bound) {
+// Quads whose scaled Jacobian is under `bound`; `min` (if given) receives the smallest of all.
+std::vector<int> quads_under(const QuadMesh& mesh, double bound, double* min = nullptr) {
   std::vector<int> out;
+  double lowest = 1;
   for (int q = 0; q < mesh.Q.rows(); ++q) {
     Eigen::Vector3d x[4];
     corners_of(mesh.V, mesh.Q, q, x);
-    if (scaled_jacobian(x) < bound) out.push_back(q);
+    const double j = scaled_jacobian(x);
+    lowest = std::min(lowest, j);
+    if (j < bound) out.push_back(q);
   }
+  if (min) *min = lowest;
   return out;
 }
 
@@ -820,13 +825,25 @@ void untangle_in_plane(QuadMesh& mesh, const Parameterization& param, const Quad
 
 }  // namespace
 
+// Max-min passes, each around the quads under `below` after the last, while one raises the
+// minimum (a pass leaves quads it pushed under `below` next to its region unseeded).
+void raise_passes(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options) {
+  double before = 0, after = 0;
+  std::vector<int> seeds = quads_under(mesh, options.below, &before);
+  for (int pass = 0; pass < options.passes && !seeds.empty(); ++pass, before = after) {
+    raise_around(mesh, param, options, seeds);
+    seeds = quads_under(mesh, options.below, &after);
+    if (!(after > before)) break;
+  }
+}
+
 void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options) {
-  raise_around(mesh, param, options, quads_under(mesh, options.below));
+  raise_passes(mesh, param, options);
   // Folded: a scaled Jacobian <= 0, as quad_quality counts them.
   const std::vector<int> folded = quads_under(mesh, std::numeric_limits<double>::denorm_min());
   if (options.plane_rings == 0 || folded.empty()) return;
   untangle_in_plane(mesh, param, options, folded);
-  raise_around(mesh, param, options, quads_under(mesh, options.below));
+  raise_passes(mesh, param, options);
 }
 
 // ============================================================================================
@@ -839,9 +856,9 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
   detail::StageTimer timer(result.time_ms);
   const QuadUntangleOptions& u = options.untangle;
   if (options.refine.level < 0 || options.refine.level > 8 || options.faces < 0 || u.rings < 0 || u.rounds < 0 ||
-      u.sweeps < 0 || u.plane_rings < 0) {
+      u.sweeps < 0 || u.plane_rings < 0 || u.passes < 0) {
     result.report.add({ErrorCode::InvalidArgument, "level must be in 0..8, faces and the untangling's rings, "
-                       "rounds, sweeps and plane rings >= 0", {}, {}, {}, {}, {}});
+                       "rounds, sweeps, passes and plane rings >= 0", {}, {}, {}, {}, {}});
     return result;
   }
   IntegerPolycubeOptions grid = options.grid;

@@ -661,6 +661,26 @@ TEST(ProposalCgal, CornerNeighboursLeaveTheArcsToUnfoldQuads) {
     EXPECT_EQ(freed.mesh.V.row(freed.mesh.node_vertex[n]), held.mesh.V.row(held.mesh.node_vertex[n]));
 }
 
+// rotor: a max-min pass leaves quads it pushed under the bound next to its region; another pass
+// from them raises the minimum scaled Jacobian further (0.016 after one pass), never lowering it.
+TEST(ProposalCgal, RepeatedUntanglePassesRaiseTheMinimum) {
+  load_cgal("rotor");
+  const Proposal p = propose_layout(cgal_V, cgal_F);
+  ASSERT_TRUE(p.valid);
+  const Solution s = solve(cgal_V, cgal_F, p.seams);
+  ASSERT_TRUE(s.ok() && s.validity.valid);
+  QuadMeshOptions o;
+  o.untangle.passes = 1;
+  const QuadMeshResult once = quad_mesh(s, cgal_V, cgal_F, {}, o);
+  o.untangle.passes = QuadUntangleOptions().passes;
+  const QuadMeshResult repeated = quad_mesh(s, cgal_V, cgal_F, {}, o);
+  ASSERT_TRUE(once.report.ok() && repeated.report.ok());
+  EXPECT_GT(repeated.quality.min_scaled_jacobian, once.quality.min_scaled_jacobian + 0.1);
+  EXPECT_EQ(repeated.quality.inverted, 0);
+  EXPECT_LE(repeated.quality.turned_over, once.quality.turned_over);
+  EXPECT_EQ(repeated.mesh.Q, once.mesh.Q);
+}
+
 // elk: a bump on a thin plate pokes out of the plate's side (by the patch planes), so the side
 // face touches the bump's two top faces. One separation (the bump inside the plate) fixes
 // both; taking a second one for the other top face pushed the plate's top down below the bump

@@ -367,6 +367,9 @@ TEST(QuadMesh, BadOptionsAndInvalidSolutionsAreReported) {
   o.untangle.plane_rings = -1;
   EXPECT_TRUE(has_code(quad_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
   o.untangle.plane_rings = 4;
+  o.untangle.passes = -1;
+  EXPECT_TRUE(has_code(quad_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
+  o.untangle.passes = 3;
   o.grid.size = -1;
   EXPECT_TRUE(has_code(quad_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
 }

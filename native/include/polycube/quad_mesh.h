@@ -105,6 +105,9 @@ struct QuadUntangleOptions {
   int rings = 2;        // rings of quads around them that may move as well
   int rounds = 30;      // worst-first max-min rounds, until one moves nothing
   int sweeps = 5;       // smoothing sweeps over the moving vertices after them
+  // Passes of the above at most, each from the quads under `below` after the last, while one
+  // raises the minimum scaled Jacobian (rotor: 0.016 after one, 0.244 after two).
+  int passes = 3;
   // The arc vertices next to a corner of a quad under `below` may leave the arc for either of
   // its patches: where the input's angle of a patch at a corner exceeds 180 degrees, a quad with
   // two edges along the arcs folds at the corner whatever its other vertices do.
