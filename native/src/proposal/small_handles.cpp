@@ -189,29 +189,35 @@ bool separates_ball(const Context& ctx, const std::vector<int>& ball, const Face
 
 // The sides of the strip of the loop's faces, as vertex cycles in the order of the faces kept;
 // empty unless both are simple and no face of the strip touches one removed before (`gone`).
+// Costs O(n log n) in the loop's length n: it runs on every candidate loop.
 std::vector<std::vector<int>> strip_sides(const Context& ctx, const std::vector<char>& gone,
                                           const FaceLoop& loop) {
-  std::vector<char> in_strip(ctx.num_faces(), 0);
-  for (int f : loop) in_strip[f] = 1;
-  std::vector<int> next_from(ctx.topo.num_vertices, -1);  // side half-edge leaving v
-  std::vector<int> sides;
+  FaceLoop strip = loop;
+  std::sort(strip.begin(), strip.end());
+  std::vector<int> sides;  // half-edges of the kept faces along the strip, in the loop's order
   for (int f : loop)
     for (int h = 3 * f; h < 3 * f + 3; ++h) {
-      const int g = ctx.topo.twin[h], k = g / 3;
-      if (gone[k]) return {};
-      if (in_strip[k]) continue;
-      if (next_from[ctx.topo.from(g)] >= 0) return {};  // pinched: the strip touches itself
-      next_from[ctx.topo.from(g)] = g;
-      sides.push_back(g);
+      const int g = ctx.topo.twin[h];
+      if (gone[g / 3]) return {};
+      if (!std::binary_search(strip.begin(), strip.end(), g / 3)) sides.push_back(g);
     }
+  std::vector<std::pair<int, int>> by_from;  // (from vertex, index in sides)
+  for (size_t i = 0; i < sides.size(); ++i) by_from.emplace_back(ctx.topo.from(sides[i]), int(i));
+  std::sort(by_from.begin(), by_from.end());
+  for (size_t i = 1; i < by_from.size(); ++i)
+    if (by_from[i].first == by_from[i - 1].first) return {};  // pinched: the strip touches itself
+  const auto leaving = [&](int v) {  // the side half-edge leaving v (its index), or -1
+    const auto it = std::lower_bound(by_from.begin(), by_from.end(), std::pair(v, -1));
+    return it != by_from.end() && it->first == v ? it->second : -1;
+  };
   std::vector<std::vector<int>> out;
-  std::vector<char> seen(3 * ctx.num_faces(), 0);
-  for (int g0 : sides) {
-    if (seen[g0]) continue;
+  std::vector<char> seen(sides.size(), 0);
+  for (size_t i0 = 0; i0 < sides.size(); ++i0) {
+    if (seen[i0]) continue;
     out.emplace_back();
-    for (int g = g0; g >= 0 && !seen[g]; g = next_from[ctx.topo.to(g)]) {
-      seen[g] = 1;
-      out.back().push_back(ctx.topo.from(g));
+    for (int i = int(i0); i >= 0 && !seen[i]; i = leaving(ctx.topo.to(sides[i]))) {
+      seen[i] = 1;
+      out.back().push_back(ctx.topo.from(sides[i]));
     }
   }
   return out.size() == 2 ? out : std::vector<std::vector<int>>{};
