@@ -651,8 +651,8 @@ std::vector<char> next_to_corners(const QuadMesh& mesh, const std::vector<std::v
 
 namespace {
 
-// The quads of `mesh` whose scaled Jacobian (Verdict's, which needs no surface) is under `bound`.
-// Quads whose scaled Jacobian is under `bound`; `min` (if given) receives the smallest of all.
+// The quads of `mesh` whose scaled Jacobian (Verdict's, which needs no surface) is under `bound`;
+// `min` (if given) receives the smallest of all.
 std::vector<int> quads_under(const QuadMesh& mesh, double bound, double* min = nullptr) {
   std::vector<int> out;
   double lowest = 1;
@@ -823,8 +823,6 @@ void untangle_in_plane(QuadMesh& mesh, const Parameterization& param, const Quad
     untangle_group_in_plane(mesh, group, held, surface);
 }
 
-}  // namespace
-
 // Max-min passes, each around the quads under `below` after the last, while one raises the
 // minimum (a pass leaves quads it pushed under `below` next to its region unseeded).
 void raise_passes(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options) {
@@ -836,6 +834,8 @@ void raise_passes(QuadMesh& mesh, const Parameterization& param, const QuadUntan
     if (!(after > before)) break;
   }
 }
+
+}  // namespace
 
 void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options) {
   raise_passes(mesh, param, options);
