@@ -194,7 +194,8 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
     Proposal p = propose_once(V, F, options, frame, detail, time_ms);
     ++tried;
     detail::StageTimer map_timer(time_ms);
-    const Solution s = p.embeds ? solve(V, F, p.seams) : Solution();
+    const bool measured = options.attempts.max_stretch > 0 || options.attempts.check_map;
+    const Solution s = p.embeds && measured ? solve(V, F, p.seams) : Solution();
     const double stretch = options.attempts.max_stretch > 0 ? arc_stretch(V, s, p) : 0.0;
     // Past a layout that goes through, only one with less stretch is worth its map check.
     const bool checked = !out.maps || stretch < kept_stretch;
