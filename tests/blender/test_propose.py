@@ -7,7 +7,7 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import cgal_object, edge_index, from_generator, mesh_object, positions, run
+from helpers import cgal_object, edge_index, from_generator, mesh_object, positions, quad_cube, run
 
 
 def seam_flags(obj):
@@ -210,3 +210,18 @@ def test_small_handles_are_filled_on_request(fresh, pc, tmp_path):
     res, msg = run(bpy.ops.polycube.fill_small_handles)
     assert res == {'CANCELLED'} and "no handle too small" in msg
     assert np.array_equal(positions(other), before)
+
+
+def test_fill_small_handles_refuses_quads_and_edit_mode(fresh, pc):
+    # It rebuilds the mesh from triangles, so polygons must be triangles, and Edit Mode would
+    # hold a stale copy: both are refused with the mesh unchanged.
+    cube = quad_cube()
+    nf = len(cube.data.polygons)
+    res, msg = run(bpy.ops.polycube.fill_small_handles)
+    assert res == {'CANCELLED'} and "triangulate" in msg
+    assert len(cube.data.polygons) == nf
+    tris, _ = from_generator(pc, "tris", seed=4, genus=1)
+    bpy.ops.object.mode_set(mode='EDIT')
+    res, msg = run(bpy.ops.polycube.fill_small_handles)
+    bpy.ops.object.mode_set(mode='OBJECT')
+    assert res == {'CANCELLED'} and "Leave Edit Mode" in msg
