@@ -10,7 +10,8 @@ namespace {
 
 py::dict propose(const py::object& V, const py::object& F, const py::object& locked_seams,
                  double detail, const py::object& rotation, bool straighten_arcs,
-                 int max_rounds, int attempts, bool check_map, const py::object& progress) {
+                 int max_rounds, int attempts, bool check_map, bool parallel,
+                 const py::object& progress) {
   const auto v = to_matrix<RowMatrixX3d>(V, "V");
   const auto f = to_matrix<RowMatrixX3i>(F, "F");
   ProposalOptions o;
@@ -20,6 +21,7 @@ py::dict propose(const py::object& V, const py::object& F, const py::object& loc
   if (attempts < 1) throw py::value_error("attempts must be >= 1");
   o.attempts.max_attempts = attempts;
   o.attempts.check_map = check_map;
+  o.attempts.parallel = parallel;
   if (!rotation.is_none()) {
     const auto R = to_matrix<RowMatrixX3d>(rotation, "rotation");
     if (R.rows() != 3) throw py::value_error("rotation must have shape (3, 3)");
@@ -109,12 +111,13 @@ void bind_proposal(py::module_& m) {
         py::arg("detail") = 0.5, py::arg("rotation") = py::none(),
         py::arg("straighten_arcs") = true, py::arg("max_rounds") = 200,
         py::arg("attempts") = ProposalOptions().attempts.max_attempts, py::arg("check_map") = true,
-        py::arg("progress") = py::none(),
+        py::arg("parallel") = true, py::arg("progress") = py::none(),
         "Propose a polycube layout graph for a closed mesh. V (n, 3) float, F (m, 3) int, "
         "locked_seams (k, 2) vertex pairs that must stay seams, detail 0..1 (more charts), "
         "rotation (3, 3) to label in (default: the most axis-aligned one), attempts: settings "
         "tried until the layout goes through (other details, turned frames), check_map: "
-        "parameterize to check that, progress: callable(done, total) after each attempt (what "
+        "parameterize to check that, parallel: build the later attempts' layouts several at once "
+        "(the same result as False, sooner), progress: callable(done, total) after each attempt (what "
         "it raises is raised at the end). Returns {seams (s, 2) int32, labels (m,) in 0..5 = "
         "2*axis + (normal along -axis), face_chart (m,), charts, corners, rotation (3, 3) used, "
         "detail used, attempts, attempt_log (per setting tried: detail, rotation, charts, "

@@ -475,6 +475,34 @@ TEST(ProposalCgal, RetriesUntilTheLayoutGoesThrough) {
   EXPECT_EQ(kept, 1);
 }
 
+// Layouts built ahead of their map checks end in the proposal and log of one at a time:
+// couplingdown goes through on its third attempt, built beside its second; bull's stretched
+// first layout gives way to its last.
+TEST(ProposalCgal, ParallelAttemptsGiveTheSequentialProposal) {
+  for (const char* name : {"couplingdown", "bull"}) {
+    load_cgal(name);
+    ProposalOptions one_at_a_time;
+    one_at_a_time.attempts.parallel = false;
+    const Proposal a = propose_layout(cgal_V, cgal_F, one_at_a_time);
+    const Proposal b = propose_layout(cgal_V, cgal_F);
+    ASSERT_TRUE(a.maps) << name;
+    EXPECT_GT(a.attempts, 2) << name;
+    EXPECT_EQ(a.attempts, b.attempts) << name;
+    EXPECT_EQ(a.seams, b.seams) << name;
+    EXPECT_EQ(a.labels, b.labels) << name;
+    EXPECT_EQ(a.detail, b.detail) << name;
+    EXPECT_TRUE(a.rotation.isApprox(b.rotation)) << name;
+    ASSERT_EQ(a.attempt_log.size(), b.attempt_log.size()) << name;
+    for (size_t k = 0; k < a.attempt_log.size(); ++k) {
+      const ProposalAttempt &x = a.attempt_log[k], &y = b.attempt_log[k];
+      EXPECT_EQ(x.charts, y.charts) << name << " attempt " << k;
+      EXPECT_EQ(x.map_checked, y.map_checked) << name << " attempt " << k;
+      EXPECT_EQ(x.maps, y.maps) << name << " attempt " << k;
+      EXPECT_EQ(x.stretch, y.stretch) << name << " attempt " << k;
+    }
+  }
+}
+
 // Genus of a connected set of faces with boundary: 2 - 2g = V - E + F + boundary loops.
 int face_set_genus(const RowMatrixX3i& F, const std::vector<int>& faces) {
   std::map<std::pair<int, int>, int> edges;  // undirected edge -> faces of the set on it

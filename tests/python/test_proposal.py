@@ -175,3 +175,18 @@ def test_progress_is_called_after_each_attempt():
         raise RuntimeError("stop %d" % done)
     with pytest.raises(RuntimeError, match="stop 1"):
         polycube.propose(r["V"], r["F"], progress=fails)
+
+
+def test_parallel_attempts_give_the_sequential_result():
+    # Without repair rounds no layout is checked to embed, so all nine attempts run; their
+    # layouts, built ahead in parallel, come back in order, as one at a time.
+    r = generated(seed=13, genus=1)
+    calls = []
+    a = polycube.propose(r["V"], r["F"], max_rounds=0, parallel=False)
+    b = polycube.propose(r["V"], r["F"], max_rounds=0, progress=lambda done, total: calls.append(done))
+    assert a["attempts"] == b["attempts"] == 9 and calls == list(range(1, 10))
+    assert len({x["valid"] for x in a["attempt_log"]}) == 2  # valid and invalid layouts
+    for x, y in zip(a["attempt_log"], b["attempt_log"]):
+        assert (x["detail"], x["charts"], x["valid"]) == (y["detail"], y["charts"], y["valid"])
+        assert np.allclose(x["rotation"], y["rotation"])
+    assert np.array_equal(a["seams"], b["seams"]) and np.array_equal(a["labels"], b["labels"])

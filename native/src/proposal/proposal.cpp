@@ -7,11 +7,14 @@
 #include "polycube/solve.h"
 
 #include <Eigen/Geometry>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
+#include <future>
 #include <limits>
 
 namespace polycube {
@@ -109,9 +112,11 @@ double arc_stretch(const RowMatrixX3d& V, const Solution& s, const Proposal& p) 
   return sum / mesh_total;
 }
 
-// One proposal in the frame R at one detail: labeling, repair, arcs, validation.
+// One proposal in the frame R at one detail: labeling, repair, arcs, validation. `cancel` (or
+// null) stops the repair, leaving a proposal nobody uses.
 Proposal propose_once(const RowMatrixX3d& V, const RowMatrixX3i& F, const ProposalOptions& options,
-                      const Eigen::Matrix3d& R, double detail, std::map<std::string, double>& time_ms) {
+                      const Eigen::Matrix3d& R, double detail, const std::atomic<bool>* cancel,
+                      std::map<std::string, double>& time_ms) {
   Proposal out;
   out.rotation = R;
   out.detail = detail;
@@ -128,6 +133,7 @@ Proposal propose_once(const RowMatrixX3d& V, const RowMatrixX3i& F, const Propos
   rp.max_rounds = options.repair.max_rounds;
   rp.min_chart_area = min_chart_area(options, detail);
   rp.max_embed_rounds = options.repair.max_embed_rounds;
+  rp.cancel = cancel;
   const proposal::RepairResult repaired = proposal::repair_labels(ctx, labels, rp);
   out.repairs = repaired.fired;
   out.embeds = repaired.embeds;
@@ -169,6 +175,32 @@ std::vector<std::pair<double, Eigen::Matrix3d>> attempt_settings(const ProposalO
   return out;
 }
 
+// One attempt's layout: the proposal at one setting, and its arcs' stretch measured on the
+// solution its map check takes.
+struct Attempt {
+  Proposal proposal;
+  Solution solution;  // solve() on the seams (when they embed and are measured)
+  double stretch = 0;
+  double ms = 0;
+  std::map<std::string, double> time_ms;
+};
+
+Attempt attempt(const RowMatrixX3d& V, const RowMatrixX3i& F, const ProposalOptions& options,
+                double detail, const Eigen::Matrix3d& frame, const std::atomic<bool>* cancel) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Attempt a;
+  Proposal& p = a.proposal;
+  p = propose_once(V, F, options, frame, detail, cancel, a.time_ms);
+  if (*cancel) return a;
+  detail::StageTimer map_timer(a.time_ms);
+  const bool measured = options.attempts.max_stretch > 0 || options.attempts.check_map;
+  if (p.embeds && measured) a.solution = solve(V, F, p.seams);
+  a.stretch = options.attempts.max_stretch > 0 ? arc_stretch(V, a.solution, p) : 0.0;
+  map_timer.lap("map");
+  a.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return a;
+}
+
 }  // namespace
 
 Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
@@ -185,33 +217,46 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
   const Eigen::Matrix3d R = options.rotation ? *options.rotation
                                              : proposal::most_axis_aligned_rotation(triangle_area_vectors(V, F));
   timer.lap("orientation");
+  const auto settings = attempt_settings(options, std::clamp(options.detail, 0.0, 1.0), R);
+  const size_t width = options.attempts.parallel ? size_t(std::max(1, tbb::this_task_arena::max_concurrency())) : 1;
+  // Layouts are built ahead of the map checks, which run one at a time in order (each runs its
+  // patches in parallel, and a layout that goes through makes the later ones needless): the
+  // first alone (it usually goes through, and others beside it would only slow it), then up to
+  // `width` at once.
+  std::atomic<bool> cancel{false};
+  std::deque<std::future<Attempt>> ahead;
+  size_t launched = 0;
   int tried = 0;
   std::vector<ProposalAttempt> log;
   double kept_stretch = 0;  // arc_stretch of `out`
-  const auto settings = attempt_settings(options, std::clamp(options.detail, 0.0, 1.0), R);
-  for (const auto& [detail, frame] : settings) {
-    const auto t0 = std::chrono::steady_clock::now();
-    Proposal p = propose_once(V, F, options, frame, detail, time_ms);
+  for (size_t k = 0; k < settings.size(); ++k) {
+    for (; launched < settings.size() && launched < k + (k == 0 ? 1 : width); ++launched)
+      ahead.push_back(std::async(std::launch::async, [&, setting = settings[launched]] {
+        return attempt(V, F, options, setting.first, setting.second, &cancel);
+      }));
+    Attempt a = ahead.front().get();
+    ahead.pop_front();
+    Proposal& p = a.proposal;
     ++tried;
-    detail::StageTimer map_timer(time_ms);
-    const bool measured = options.attempts.max_stretch > 0 || options.attempts.check_map;
-    const Solution s = p.embeds && measured ? solve(V, F, p.seams) : Solution();
-    const double stretch = options.attempts.max_stretch > 0 ? arc_stretch(V, s, p) : 0.0;
+    detail::StageTimer map_timer(a.time_ms);
+    const auto t0 = std::chrono::steady_clock::now();
     // Past a layout that goes through, only one with less stretch is worth its map check.
-    const bool checked = !out.maps || stretch < kept_stretch;
-    if (checked) check_map(V, F, options.attempts, s, p);
+    const bool checked = !out.maps || a.stretch < kept_stretch;
+    if (checked) check_map(V, F, options.attempts, a.solution, p);
     map_timer.lap("map");
-    log.push_back({detail, frame, p.charts, p.valid, p.embeds, checked, p.maps, stretch,
-                   std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()});
+    a.ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    for (const auto& [stage, ms] : a.time_ms) time_ms[stage] += ms;
+    log.push_back({p.detail, p.rotation, p.charts, p.valid, p.embeds, checked, p.maps, a.stretch, a.ms});
     if (options.attempts.progress) options.attempts.progress(tried, int(settings.size()));
-    if (!checked) continue;
     // Both going through: p, checked, is the less stretched.
-    if (tried == 1 || rank(p) > rank(out) || (p.maps && out.maps)) {
+    if (checked && (tried == 1 || rank(p) > rank(out) || (p.maps && out.maps))) {
       out = std::move(p);
-      kept_stretch = stretch;
+      kept_stretch = a.stretch;
     }
     if (out.maps && !(kept_stretch > options.attempts.max_stretch)) break;
   }
+  cancel = true;  // the layouts still being built are not needed
+  ahead.clear();  // waits for them to stop
   out.attempts = tried;
   out.attempt_log = std::move(log);
   if (!out.valid) {

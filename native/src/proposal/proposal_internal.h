@@ -7,6 +7,7 @@
 #include "polycube/layout_graph.h"
 #include "polycube/proposal.h"
 
+#include <atomic>
 #include <map>
 #include <string>
 #include <vector>
@@ -80,6 +81,8 @@ struct RepairParams {
   double min_chart_area = 2.5e-4;  // fraction of the total area
   int max_embed_rounds = 0;        // repairs of embedding problems; 0: topology only
   LayoutGraphOptions graph;
+  // Set by a caller that no longer needs the result: the rounds stop, the labels unfinished.
+  const std::atomic<bool>* cancel = nullptr;
 };
 struct RepairResult {
   bool valid = false;

@@ -620,6 +620,7 @@ struct Repairer {
     std::sort(order.rbegin(), order.rend());
     if (order.size() > size_t(kRestoreTries)) order.resize(kRestoreTries);
     for (auto [gain, c] : order) {
+      if (cancelled()) return;
       Labels kept = labels;
       relabel(before.faces[c], before.label[c]);
       if (validate_seams(ctx, chart_seams(ctx, labels), params.graph).ok() &&
@@ -633,10 +634,12 @@ struct Repairer {
   // Topology rounds until the layout is valid; then, while embedding rounds are left, an
   // embedding check whose problems restart the topology rounds. Ends on the last valid layout,
   // with the charts the embedding rounds took away restored where they can be.
+  bool cancelled() const { return params.cancel && params.cancel->load(std::memory_order_relaxed); }
+
   void run() {
     const Labels initial = labels;
     Labels last_valid;
-    for (int round = 0; round < params.max_rounds; ++round) {
+    for (int round = 0; round < params.max_rounds && !cancelled(); ++round) {
       find_charts_now();
       if (fix_small_charts() || fix_opposite_charts() || fix_corners()) continue;
       LayoutGraph g;
