@@ -68,6 +68,26 @@ inline bool separates(const Context& ctx, const std::vector<int>& labels, int h)
 Charts find_charts(const Context& ctx, const std::vector<int>& labels);
 // Number of chart boundary edges at vertex v (its seam valence).
 int boundary_valence(const Context& ctx, const std::vector<int>& labels, int v);
+// Boundary loops of a set of faces: outside(h) tells that half-edge h of the set has no twin in
+// it; from each such h not yet marked, the loop walks to the next one round its end vertex
+// inside the set. mark(h) marks h and tells whether it was unmarked. A vertex where the set
+// pinches is passed once per fan.
+template <class Outside, class Mark>
+int boundary_loops(const Context& ctx, const std::vector<int>& faces, const Outside& outside,
+                   const Mark& mark) {
+  int loops = 0;
+  for (int f : faces)
+    for (int h0 = 3 * f; h0 < 3 * f + 3; ++h0) {
+      if (!outside(h0) || !mark(h0)) continue;
+      ++loops;
+      for (int h = h0;;) {
+        h = ctx.topo.next(h);
+        while (!outside(h)) h = ctx.topo.next(ctx.topo.twin[h]);
+        if (!mark(h)) break;
+      }
+    }
+  return loops;
+}
 // Faces around v, counter-clockwise from outside.
 std::vector<int> vertex_fan(const Context& ctx, int v);
 // Chart boundary edges as vertex pairs (low, high), sorted.

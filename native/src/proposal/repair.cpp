@@ -57,27 +57,17 @@ int face_set_genus(const Context& ctx, const std::vector<int>& faces) {
     return ctx.topo.twin[h] < 0 || !std::binary_search(in.begin(), in.end(), ctx.topo.twin[h] / 3);
   };
   std::set<int> on_boundary;
-  std::vector<int> boundary;
   int interior_edges = 0;
   for (int f : faces)
     for (int h = 3 * f; h < 3 * f + 3; ++h)
-      if (outside(h)) boundary.push_back(h), on_boundary.insert(ctx.topo.from(h));
+      if (outside(h)) on_boundary.insert(ctx.topo.from(h));
       else interior_edges += h < ctx.topo.twin[h];
   std::set<int> interior_vertices;
   for (int f : faces)
     for (int k = 0; k < 3; ++k)
       if (!on_boundary.count((*ctx.F)(f, k))) interior_vertices.insert((*ctx.F)(f, k));
-  // Boundary loops: the next boundary half-edge turns around the end vertex inside the set.
   std::set<int> visited;
-  int loops = 0;
-  for (int h0 : boundary) {
-    if (visited.count(h0)) continue;
-    ++loops;
-    for (int h = h0; visited.insert(h).second;) {
-      h = ctx.topo.next(h);
-      while (!outside(h)) h = ctx.topo.next(ctx.topo.twin[h]);
-    }
-  }
+  const int loops = boundary_loops(ctx, faces, outside, [&](int h) { return visited.insert(h).second; });
   const int chi = int(interior_vertices.size()) - interior_edges + int(faces.size());
   return (2 - chi - loops) / 2;
 }

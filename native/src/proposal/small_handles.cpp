@@ -73,21 +73,12 @@ class Balls {
     return true;
   }
 
-  // 2 - 2g = chi + loops, chi from the interior vertices and edges (a vertex where the ball
-  // pinches is walked once per fan), as face_set_genus.
+  // 2 - 2g = chi + loops, chi from the interior vertices and edges, as face_set_genus.
   int genus() {
     const auto outside = [&](int h) { return face_[ctx_.topo.twin[h] / 3] != id_; };
-    int loops = 0;
-    for (int f : faces_)
-      for (int h0 = 3 * f; h0 < 3 * f + 3; ++h0) {
-        if (!outside(h0) || walked_[h0] == id_) continue;
-        ++loops;
-        for (int h = h0; walked_[h] != id_;) {
-          walked_[h] = id_;
-          h = ctx_.topo.next(h);
-          while (!outside(h)) h = ctx_.topo.next(ctx_.topo.twin[h]);
-        }
-      }
+    const int loops = boundary_loops(ctx_, faces_, outside, [&](int h) {
+      return walked_[h] != id_ && (walked_[h] = id_, true);
+    });
     return (2 - (interior_v_ - interior_e_ + int(faces_.size())) - loops) / 2;
   }
 
