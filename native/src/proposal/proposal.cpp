@@ -186,12 +186,12 @@ struct Attempt {
 };
 
 Attempt attempt(const RowMatrixX3d& V, const RowMatrixX3i& F, const ProposalOptions& options,
-                double detail, const Eigen::Matrix3d& frame, const std::atomic<bool>* cancel) {
+                double detail, const Eigen::Matrix3d& frame, const std::atomic<bool>& cancel) {
   const auto t0 = std::chrono::steady_clock::now();
   Attempt a;
   Proposal& p = a.proposal;
-  p = propose_once(V, F, options, frame, detail, cancel, a.time_ms);
-  if (*cancel) return a;
+  p = propose_once(V, F, options, frame, detail, &cancel, a.time_ms);
+  if (cancel) return a;
   detail::StageTimer map_timer(a.time_ms);
   const bool measured = options.attempts.max_stretch > 0 || options.attempts.check_map;
   if (p.embeds && measured) a.solution = solve(V, F, p.seams);
@@ -201,23 +201,12 @@ Attempt attempt(const RowMatrixX3d& V, const RowMatrixX3i& F, const ProposalOpti
   return a;
 }
 
-}  // namespace
-
-Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
-                        const ProposalOptions& options) {
-  std::map<std::string, double> time_ms;
-  detail::StageTimer timer(time_ms);
+// The attempts at `settings` in order until one goes through unstretched: the best proposal,
+// with its attempt count and log. See ProposalOptions::Attempts.
+Proposal run_attempts(const RowMatrixX3d& V, const RowMatrixX3i& F, const ProposalOptions& options,
+                      const std::vector<std::pair<double, Eigen::Matrix3d>>& settings,
+                      std::map<std::string, double>& time_ms) {
   Proposal out;
-  out.report = proposal::check_closed_mesh(V, F);
-  timer.lap("check");
-  if (!out.report.ok()) {
-    out.time_ms = time_ms;
-    return out;
-  }
-  const Eigen::Matrix3d R = options.rotation ? *options.rotation
-                                             : proposal::most_axis_aligned_rotation(triangle_area_vectors(V, F));
-  timer.lap("orientation");
-  const auto settings = attempt_settings(options, std::clamp(options.detail, 0.0, 1.0), R);
   const size_t width = options.attempts.parallel ? size_t(std::max(1, tbb::this_task_arena::max_concurrency())) : 1;
   // Layouts are built ahead of the map checks, which run one at a time in order (each runs its
   // patches in parallel, and a layout that goes through makes the later ones needless): the
@@ -225,6 +214,16 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
   // `width` at once.
   std::atomic<bool> cancel{false};
   std::deque<std::future<Attempt>> ahead;
+  // However the ladder ends (a layout that goes through, or an exception from `progress`), the
+  // layouts still being built stop and are waited for.
+  struct StopAhead {
+    std::atomic<bool>& cancel;
+    std::deque<std::future<Attempt>>& ahead;
+    ~StopAhead() {
+      cancel = true;
+      ahead.clear();
+    }
+  } stop_ahead{cancel, ahead};
   size_t launched = 0;
   int tried = 0;
   std::vector<ProposalAttempt> log;
@@ -232,7 +231,7 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
   for (size_t k = 0; k < settings.size(); ++k) {
     for (; launched < settings.size() && launched < k + (k == 0 ? 1 : width); ++launched)
       ahead.push_back(std::async(std::launch::async, [&, setting = settings[launched]] {
-        return attempt(V, F, options, setting.first, setting.second, &cancel);
+        return attempt(V, F, options, setting.first, setting.second, cancel);
       }));
     Attempt a = ahead.front().get();
     ahead.pop_front();
@@ -255,10 +254,30 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
     }
     if (out.maps && !(kept_stretch > options.attempts.max_stretch)) break;
   }
-  cancel = true;  // the layouts still being built are not needed
-  ahead.clear();  // waits for them to stop
   out.attempts = tried;
   out.attempt_log = std::move(log);
+  return out;
+}
+
+}  // namespace
+
+Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
+                        const ProposalOptions& options) {
+  std::map<std::string, double> time_ms;
+  detail::StageTimer timer(time_ms);
+  Report mesh = proposal::check_closed_mesh(V, F);
+  timer.lap("check");
+  if (!mesh.ok()) {
+    Proposal out;
+    out.report = std::move(mesh);
+    out.time_ms = time_ms;
+    return out;
+  }
+  const Eigen::Matrix3d R = options.rotation ? *options.rotation
+                                             : proposal::most_axis_aligned_rotation(triangle_area_vectors(V, F));
+  timer.lap("orientation");
+  const auto settings = attempt_settings(options, std::clamp(options.detail, 0.0, 1.0), R);
+  Proposal out = run_attempts(V, F, options, settings, time_ms);
   if (!out.valid) {
     detail::StageTimer handle_timer(time_ms);
     report_small_handles(V, F, options, out);
