@@ -21,7 +21,7 @@ py::dict propose(const py::object& V, const py::object& F, const py::object& loc
   if (attempts < 1) throw py::value_error("attempts must be >= 1");
   o.attempts.max_attempts = attempts;
   o.attempts.check_map = check_map;
-  o.attempts.parallel = parallel;
+  if (!parallel) o.attempts.parallel = 1;
   if (!rotation.is_none()) {
     const auto R = to_matrix<RowMatrixX3d>(rotation, "rotation");
     if (R.rows() != 3) throw py::value_error("rotation must have shape (3, 3)");

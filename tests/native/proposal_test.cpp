@@ -482,7 +482,7 @@ TEST(ProposalCgal, ParallelAttemptsGiveTheSequentialProposal) {
   for (const char* name : {"couplingdown", "bull"}) {
     load_cgal(name);
     ProposalOptions one_at_a_time;
-    one_at_a_time.attempts.parallel = false;
+    one_at_a_time.attempts.parallel = 1;
     const Proposal a = propose_layout(cgal_V, cgal_F, one_at_a_time);
     const Proposal b = propose_layout(cgal_V, cgal_F);
     ASSERT_TRUE(a.maps) << name;

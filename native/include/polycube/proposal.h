@@ -70,12 +70,13 @@ struct ProposalOptions {
     std::vector<double> detail_steps = {-0.3, 0.2};
     std::vector<double> turn_degrees = {25.0, -25.0};
     bool check_map = true;  // parameterize an embedding layout; false: embedding is enough
-    // The layouts of later attempts are built ahead, as many at once as TBB has threads, while
-    // the map checks (parallel inside) run one at a time in order; those not needed once one
-    // goes through stop. The proposal, its log and the progress calls are those of one at a
-    // time (false), only sooner. The first runs alone: it usually goes through, and others
-    // beside it would only slow it.
-    bool parallel = true;
+    // The layouts of later attempts are built ahead, this many at once at most and no more
+    // than TBB has threads, while the map checks (parallel inside) run one at a time in order;
+    // those not needed once one goes through stop. The proposal, its log and the progress
+    // calls are those of one at a time (1), only sooner. The first runs alone: it usually goes
+    // through, and others beside it would only slow it. Each layout in flight holds its own
+    // labeling state, about 0.5 KB a triangle (500 MB at 1M triangles).
+    int parallel = 4;
     // Called after each attempt with the attempts done and the most there can be (a progress
     // display; Blender's cursor counter). Unset: none.
     std::function<void(int done, int total)> progress;

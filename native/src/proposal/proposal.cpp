@@ -207,7 +207,8 @@ Proposal run_attempts(const RowMatrixX3d& V, const RowMatrixX3i& F, const Propos
                       const std::vector<std::pair<double, Eigen::Matrix3d>>& settings,
                       std::map<std::string, double>& time_ms) {
   Proposal out;
-  const size_t width = options.attempts.parallel ? size_t(std::max(1, tbb::this_task_arena::max_concurrency())) : 1;
+  const size_t width = size_t(std::min(std::max(1, options.attempts.parallel),
+                                       std::max(1, tbb::this_task_arena::max_concurrency())));
   // Layouts are built ahead of the map checks, which run one at a time in order (each runs its
   // patches in parallel, and a layout that goes through makes the later ones needless): the
   // first alone (it usually goes through, and others beside it would only slow it), then up to
