@@ -5,6 +5,7 @@
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/boykov_kolmogorov_max_flow.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 // GCC reports a false maybe-uninitialized inside Boost's edge iterators (boost/graph/detail).
@@ -31,23 +32,40 @@ struct EdgeProps {
 using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS, VertexProps,
                                     EdgeProps>;
 
+// The faces' s-t graph, built once: a node per face, both directed edges per mesh edge and a
+// t-link each way per node. Each expansion only sets capacities, so the graph's many small
+// allocations (half of an expansion's time at 300K triangles) are paid once per labeling.
 class CutGraph {
  public:
-  explicit CutGraph(int n) : g_(n + 2), s_(n), t_(n + 1), source_(n, 0.0), sink_(n, 0.0) {}
+  explicit CutGraph(const Context& ctx)
+      : g_(ctx.num_faces() + 2), s_(ctx.num_faces()), t_(ctx.num_faces() + 1),
+        pair_(3 * ctx.num_faces()), source_(ctx.num_faces()), sink_(ctx.num_faces()),
+        unary_source_(ctx.num_faces(), 0.0), unary_sink_(ctx.num_faces(), 0.0) {
+    for (int h = 0; h < 3 * ctx.num_faces(); ++h)
+      if (h < ctx.topo.twin[h]) pair_[h] = link(h / 3, ctx.topo.twin[h] / 3);
+    for (int i = 0; i < s_; ++i) source_[i] = link(s_, i), sink_[i] = link(i, t_);
+  }
+  // Every capacity back to 0, the flow undone.
+  void clear() {
+    for (auto [e, end] = boost::edges(g_); e != end; ++e) g_[*e].capacity = g_[*e].residual = 0;
+    std::fill(unary_source_.begin(), unary_source_.end(), 0.0);
+    std::fill(unary_sink_.begin(), unary_sink_.end(), 0.0);
+  }
   // Cost paid when node i ends on the sink side (ts) / on the source side (tt).
   void add_unary(int i, double if_sink_side, double if_source_side) {
-    source_[i] += if_sink_side;
-    sink_[i] += if_source_side;
+    unary_source_[i] += if_sink_side;
+    unary_sink_[i] += if_source_side;
   }
-  // Cost paid when i is on the source side and j on the sink side, and vice versa.
-  void add_pair(int i, int j, double ij, double ji) { link(i, j, ij, ji); }
+  // Across half-edge h (h < twin): cost paid when face h/3 is on the source side and its
+  // neighbour on the sink side.
+  void add_pair(int h, double cost) { g_[pair_[h]].capacity += cost; }
   // Solves; afterwards on_source_side(i) tells the side of node i.
   void solve() {
     for (int i = 0; i < s_; ++i) {
-      // Only the difference matters; one t-link per node keeps the graph small.
-      const double d = source_[i] - sink_[i];
-      if (d > 0) link(s_, i, d, 0.0);
-      if (d < 0) link(i, t_, -d, 0.0);
+      // Only the difference matters; one t-link per node keeps the flow small.
+      const double d = unary_source_[i] - unary_sink_[i];
+      if (d > 0) g_[source_[i]].capacity = d;
+      if (d < 0) g_[sink_[i]].capacity = -d;
     }
     boost::boykov_kolmogorov_max_flow(g_, get(&EdgeProps::capacity, g_),
                                       get(&EdgeProps::residual, g_),
@@ -59,17 +77,18 @@ class CutGraph {
   bool on_source_side(int i) const { return g_[i].color == boost::black_color; }
 
  private:
-  void link(int i, int j, double ij, double ji) {
+  Traits::edge_descriptor link(int i, int j) {
     const auto e = boost::add_edge(i, j, g_).first;
     const auto r = boost::add_edge(j, i, g_).first;
-    g_[e].capacity = ij;
-    g_[r].capacity = ji;
     g_[e].reverse = r;
     g_[r].reverse = e;
+    return e;
   }
   Graph g_;
   int s_, t_;
-  std::vector<double> source_, sink_;
+  std::vector<Traits::edge_descriptor> pair_;  // #3F: the edge face -> neighbour, for h < twin
+  std::vector<Traits::edge_descriptor> source_, sink_;  // #F t-links
+  std::vector<double> unary_source_, unary_sink_;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -102,41 +121,44 @@ double energy(const Context& ctx, const std::vector<double>& w, const std::vecto
   return e;
 }
 
-// One expansion move: every face may switch to alpha. Faces already labeled alpha stay (they
-// are not in the graph); x = sink side = keep the current label.
-bool expand(const Context& ctx, const std::vector<double>& w, int alpha, std::vector<int>& l) {
+// One expansion move: every face may switch to alpha; faces already labeled alpha are held on
+// the source side. Source side = alpha, sink side = keep the current label.
+bool expand(const Context& ctx, const std::vector<double>& w, int alpha, CutGraph& g,
+            std::vector<int>& l) {
   const int nf = ctx.num_faces();
-  std::vector<int> node(nf, -1);
-  int n = 0;
-  for (int f = 0; f < nf; ++f)
-    if (l[f] != alpha) node[f] = n++;
-  if (n == 0) return false;
-  CutGraph g(n);
+  if (std::count(l.begin(), l.end(), alpha) == nf) return false;
+  g.clear();
+  double total = 1;  // more than any cut: the hold on faces labeled alpha
+  for (double x : w) total += 2 * x;
+  for (int f = 0; f < nf; ++f) total += ctx.data.row(f).maxCoeff();
   for (int f = 0; f < nf; ++f) {
-    if (node[f] < 0) continue;
-    g.add_unary(node[f], ctx.data(f, l[f]), ctx.data(f, alpha));
+    if (l[f] == alpha) {
+      g.add_unary(f, total, 0.0);
+      continue;
+    }
+    g.add_unary(f, ctx.data(f, l[f]), ctx.data(f, alpha));
     for (int h = 3 * f; h < 3 * f + 3; ++h) {
       const int q = ctx.topo.twin[h] / 3;
       if (w[h] == 0) continue;
-      if (node[q] < 0) {  // neighbour fixed at alpha: pay when f keeps its label
-        g.add_unary(node[f], w[h] * label_distance(l[f], alpha), 0.0);
+      if (l[q] == alpha) {  // neighbour held at alpha: pay when f keeps its label
+        g.add_unary(f, w[h] * label_distance(l[f], alpha), 0.0);
         continue;
       }
-      if (q < f) continue;  // each pair once
       // E(x_f, x_q) with A = E(alpha, alpha) = 0, B = E(alpha, keep), C = E(keep, alpha),
       // D = E(keep, keep); submodular since the distance is a metric.
+      if (q < f) continue;  // each pair once
       const double B = w[h] * label_distance(alpha, l[q]);
       const double C = w[h] * label_distance(l[f], alpha);
       const double D = w[h] * label_distance(l[f], l[q]);
-      g.add_unary(node[f], C, 0.0);
-      g.add_unary(node[q], D - C, 0.0);
-      g.add_pair(node[f], node[q], B + C - D, 0.0);
+      g.add_unary(f, C, 0.0);
+      g.add_unary(q, D - C, 0.0);
+      g.add_pair(h, B + C - D);
     }
   }
   g.solve();
   bool changed = false;
   for (int f = 0; f < nf; ++f)
-    if (node[f] >= 0 && g.on_source_side(node[f])) l[f] = alpha, changed = true;
+    if (l[f] != alpha && g.on_source_side(f)) l[f] = alpha, changed = true;
   return changed;
 }
 
@@ -147,12 +169,13 @@ std::vector<int> graph_cut_labels(const Context& ctx, const LabelingParams& para
   std::vector<int> l(nf);
   for (int f = 0; f < nf; ++f) ctx.data.row(f).minCoeff(&l[f]);
   const std::vector<double> w = edge_weights(ctx, params);
+  CutGraph graph(ctx);
   double e = energy(ctx, w, l);
   for (int cycle = 0; cycle < params.max_cycles; ++cycle) {
     bool improved = false;
     for (int alpha = 0; alpha < 6; ++alpha) {
       std::vector<int> trial = l;
-      if (!expand(ctx, w, alpha, trial)) continue;
+      if (!expand(ctx, w, alpha, graph, trial)) continue;
       const double te = energy(ctx, w, trial);
       // Flow is computed in floating point; accept strict decreases only, so cycles end.
       if (te < e - 1e-12 * std::abs(e)) l.swap(trial), e = te, improved = true;
