@@ -104,7 +104,9 @@ struct Proposal {
   int corners = 0;             // number of nodes
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // the R used: aligned = R * mesh
   std::map<std::string, int> repairs;      // how often each repair rule fired
-  std::map<std::string, double> time_ms;   // per step: orientation, labeling, repair, arcs
+  // Per step (check, orientation, labeling, repair, arcs, validate, map, handles), summed over
+  // the attempts counted: with layouts built in parallel the sum exceeds the wall time.
+  std::map<std::string, double> time_ms;
   bool valid = false;  // seams pass build_layout_graph, color_arcs and build_shape_space
   Report report;       // the validator's errors when !valid (or bad input), led by one
                        // patch_with_handle per handle too small for a tunnel (its faces)
