@@ -844,8 +844,13 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
     solved += row.polycube;
     print_row(name, F.rows(), mesh_check.graph.genus, row);
     // With its small handles filled (the clean-up the user may ask for): shown, not counted.
-    if (!row.proposal.valid && row.proposal.report.errors[0].code == ErrorCode::PatchWithHandle) {
-      const FilledMesh m = fill_small_handles(V, F);
+    // Where the layout is valid and does not embed, handles of up to 5 % of the area are filled
+    // (elephant's tail and trunk, each touching a leg).
+    const bool defect = !row.proposal.valid && row.proposal.report.errors[0].code == ErrorCode::PatchWithHandle;
+    if (defect || (row.proposal.valid && !row.polycube && mesh_check.graph.genus > 0)) {
+      FillHandlesOptions fo;
+      if (!defect) fo.max_area = 0.05;
+      const FilledMesh m = fill_small_handles(V, F, fo);
       if (m.filled > 0)
         print_row(std::string(name) + "+fill", m.F.rows(), mesh_check.graph.genus - m.filled,
                   run_pipeline(m.V, m.F));
