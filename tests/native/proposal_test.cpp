@@ -845,7 +845,7 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
     print_row(name, F.rows(), mesh_check.graph.genus, row);
     // With its small handles filled (the clean-up the user may ask for): shown, not counted.
     // Where the layout is valid and does not embed, handles of up to 5 % of the area are filled
-    // (elephant's tail and trunk, each touching a leg).
+    // (elephant's two small ones, in balls of about 4 % of the area).
     const bool defect = !row.proposal.valid && row.proposal.report.errors[0].code == ErrorCode::PatchWithHandle;
     if (defect || (row.proposal.valid && !row.polycube && mesh_check.graph.genus > 0)) {
       FillHandlesOptions fo;
