@@ -846,7 +846,8 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
     // With its small handles filled (the clean-up the user may ask for): shown, not counted.
     // Where the layout is valid and does not embed, handles of up to 5 % of the area are filled
     // (elephant's two small ones, in balls of about 4 % of the area).
-    const bool defect = !row.proposal.valid && row.proposal.report.errors[0].code == ErrorCode::PatchWithHandle;
+    const bool defect =
+        !row.proposal.valid && row.proposal.report.errors[0].code == ErrorCode::PatchWithHandle;
     if (defect || (row.proposal.valid && !row.polycube && mesh_check.graph.genus > 0)) {
       FillHandlesOptions fo;
       if (!defect) fo.max_area = 0.05;

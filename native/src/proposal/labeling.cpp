@@ -123,17 +123,15 @@ double energy(const Context& ctx, const std::vector<double>& w, const std::vecto
 
 // One expansion move: every face may switch to alpha; faces already labeled alpha are held on
 // the source side. Source side = alpha, sink side = keep the current label.
-bool expand(const Context& ctx, const std::vector<double>& w, int alpha, CutGraph& g,
+// hold: more than any cut costs, what a face labeled alpha pays on the sink side.
+bool expand(const Context& ctx, const std::vector<double>& w, double hold, int alpha, CutGraph& g,
             std::vector<int>& l) {
   const int nf = ctx.num_faces();
   if (std::count(l.begin(), l.end(), alpha) == nf) return false;
   g.clear();
-  double total = 1;  // more than any cut: the hold on faces labeled alpha
-  for (double x : w) total += 2 * x;
-  for (int f = 0; f < nf; ++f) total += ctx.data.row(f).maxCoeff();
   for (int f = 0; f < nf; ++f) {
     if (l[f] == alpha) {
-      g.add_unary(f, total, 0.0);
+      g.add_unary(f, hold, 0.0);
       continue;
     }
     g.add_unary(f, ctx.data(f, l[f]), ctx.data(f, alpha));
@@ -170,12 +168,15 @@ std::vector<int> graph_cut_labels(const Context& ctx, const LabelingParams& para
   for (int f = 0; f < nf; ++f) ctx.data.row(f).minCoeff(&l[f]);
   const std::vector<double> w = edge_weights(ctx, params);
   CutGraph graph(ctx);
+  double hold = 1;  // above the whole energy's bound: every data term and twice every edge
+  for (double x : w) hold += 2 * x;
+  for (int f = 0; f < nf; ++f) hold += ctx.data.row(f).maxCoeff();
   double e = energy(ctx, w, l);
   for (int cycle = 0; cycle < params.max_cycles; ++cycle) {
     bool improved = false;
     for (int alpha = 0; alpha < 6; ++alpha) {
       std::vector<int> trial = l;
-      if (!expand(ctx, w, alpha, graph, trial)) continue;
+      if (!expand(ctx, w, hold, alpha, graph, trial)) continue;
       const double te = energy(ctx, w, trial);
       // Flow is computed in floating point; accept strict decreases only, so cycles end.
       if (te < e - 1e-12 * std::abs(e)) l.swap(trial), e = te, improved = true;
