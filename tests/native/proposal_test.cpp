@@ -604,6 +604,29 @@ TEST(FillHandles, LeavesTunnelsAndBadMeshesAlone) {
   EXPECT_EQ(m.F, open.F);
 }
 
+// Handles in balls of up to 30 % of the area: the same ones are filled at 3,000 triangles (every
+// candidate centre and loop root tried) and at 20,000 (centres spaced out, loop roots covering
+// the ball), and the fine mesh comes out closed, of the genus left, its kept vertices in place.
+TEST(FillHandles, FineMeshesLoseTheHandlesOfCoarseOnes) {
+  FillHandlesOptions o;
+  o.max_area = 0.3;
+  for (std::uint64_t seed : {2, 3, 5}) {
+    const RandomPolycube coarse = testing::deformed(seed, 3), fine = testing::deformed(seed, 3, 20000);
+    const FilledMesh a = fill_small_handles(coarse.V, coarse.F, o), b = fill_small_handles(fine.V, fine.F, o);
+    ASSERT_TRUE(b.report.ok());
+    EXPECT_GE(a.filled, 1) << "seed " << seed;
+    EXPECT_EQ(b.filled, a.filled) << "seed " << seed;
+    const LayoutGraphResult check = build_layout_graph(b.V, b.F, RowMatrixX2i(0, 2));
+    for (const Error& e : check.report.errors)  // a closed manifold, one patch
+      EXPECT_TRUE(e.code == ErrorCode::TooFewPatches || e.code == ErrorCode::PatchWithHandle)
+          << error_code_name(e.code);
+    EXPECT_EQ(check.graph.genus, fine.genus - b.filled);
+    for (int v = 0; v < b.V.rows(); ++v)
+      if (b.old_vertex[v] >= 0) EXPECT_EQ(b.V.row(v), fine.V.row(b.old_vertex[v]));
+    EXPECT_GT(triangle_area_vectors(b.V, b.F).rowwise().norm().minCoeff(), 0.0);
+  }
+}
+
 // On triceratops' layout some arcs' ends are nearly level, and the directions read off the mesh
 // contradict: those arcs turn around (within sign_tolerance) and the layout embeds; with no
 // tolerance the signs are infeasible.

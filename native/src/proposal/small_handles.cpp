@@ -5,7 +5,10 @@
 #include "proposal/proposal_internal.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <numeric>
+#include <unordered_map>
 
 namespace polycube {
 
@@ -16,6 +19,14 @@ namespace {
 // A ball holds a handle this much larger than max_area at most, when grown from a seed of the
 // cover rather than from the handle's own centre (twice the radius).
 constexpr double kSeedBallArea = 4.0;
+// Up to this many candidate centres are all tried. More (every candidate vertex took 22 s at 89K
+// triangles and 5 % of the area) are spaced out by balls of kCentreSpacing of max_area (radii an
+// eighth of the handle's ball), each standing for those near it: a ball round the nearest holds
+// the handle at most kCentreSlack times larger, and the smallest round the candidates inside the
+// ball found is the handle's. The search then stays linear in the mesh.
+constexpr size_t kAllCandidates = 4096;
+constexpr double kCentreSpacing = 1.0 / 64;
+constexpr double kCentreSlack = 1.6;
 
 // Balls of whole vertex rings round a vertex, grown a ring at a time, with the counts that give
 // a ball's genus kept as its faces join: a ring costs its own faces, plus a walk round the
@@ -110,6 +121,40 @@ std::vector<int> handle_candidates(const Context& ctx, Balls& balls, double max_
   return out;
 }
 
+// The candidates, thinned out: each kept one stands for those within a ball of `area` round it.
+std::vector<int> spaced_out(const Context& ctx, Balls& balls, const std::vector<int>& candidates,
+                            double area) {
+  std::vector<char> covered(ctx.topo.num_vertices, 0);
+  std::vector<int> out;
+  for (int v : candidates) {
+    if (covered[v]) continue;
+    out.push_back(v);
+    for (int u : balls.vertices_within(v, area)) covered[u] = 1;
+  }
+  return out;
+}
+
+double ball_area(const Context& ctx, const std::vector<int>& faces) {
+  double a = 0;
+  for (int f : faces) a += ctx.area[f];
+  return a;
+}
+
+// The smallest ball below max_area holding a handle round one of the centres, free of `taken`
+// faces; empty if none.
+std::vector<int> smallest_ball(const Context& ctx, Balls& balls, const std::vector<int>& centres,
+                               double max_area, const std::vector<char>& taken) {
+  std::vector<int> best;
+  double best_area = max_area;
+  for (int v : centres) {
+    std::vector<int> faces = balls.first_with_handle(v, best_area, taken);
+    if (faces.empty()) continue;
+    best_area = ball_area(ctx, faces);
+    best = std::move(faces);
+  }
+  return best;
+}
+
 }  // namespace
 
 std::vector<std::vector<int>> small_handles(const Context& ctx, double max_area) {
@@ -119,20 +164,26 @@ std::vector<std::vector<int>> small_handles(const Context& ctx, double max_area)
   if (mesh_genus <= 0) return out;
   Balls balls(ctx);
   const std::vector<int> candidates = handle_candidates(ctx, balls, max_area);
-  std::vector<char> taken(nf, 0);
-  while (int(out.size()) < mesh_genus) {
-    std::vector<int> best;
-    double best_area = max_area;
-    for (int v : candidates) {
-      std::vector<int> faces = balls.first_with_handle(v, best_area, taken);
-      if (faces.empty()) continue;
-      best_area = 0;
-      for (int f : faces) best_area += ctx.area[f];
-      best = std::move(faces);
-    }
+  const bool spaced = candidates.size() > kAllCandidates;
+  const std::vector<int> centres =
+      spaced ? spaced_out(ctx, balls, candidates, kCentreSpacing * max_area) : candidates;
+  std::vector<char> taken(nf, 0), in_best(nv, 0);
+  for (int round = 0; round < mesh_genus; ++round) {
+    std::vector<int> best =
+        smallest_ball(ctx, balls, centres, spaced ? kCentreSlack * max_area : max_area, taken);
     if (best.empty()) break;
+    if (spaced) {  // the centres the one found stood for
+      for (int f : best)
+        for (int k = 0; k < 3; ++k) in_best[(*ctx.F)(f, k)] = 1;
+      std::vector<int> near;
+      for (int v : candidates)
+        if (in_best[v]) near.push_back(v);
+      std::fill(in_best.begin(), in_best.end(), 0);
+      if (std::vector<int> b = smallest_ball(ctx, balls, near, max_area, taken); !b.empty())
+        best.swap(b);
+    }
     for (int f : best) taken[f] = 1;
-    out.push_back(std::move(best));
+    if (ball_area(ctx, best) < max_area) out.push_back(std::move(best));
   }
   return out;
 }
@@ -147,36 +198,110 @@ using proposal::Context;
 // first).
 using FaceLoop = std::vector<int>;
 
-// Whether cutting the ball along the loop splits its vertices: a separating loop leaves the two
-// ends of every edge it crosses on its two sides, a non-contractible one keeps them joined.
-// Costs O(n log n) in the ball's size n, whatever the mesh's.
-bool separates_ball(const Context& ctx, const std::vector<int>& ball, const FaceLoop& loop) {
-  std::vector<int> crossed;  // half-edges between consecutive faces of the loop, both ways
-  for (size_t i = 0; i < loop.size(); ++i)
-    for (int h = 3 * loop[i]; h < 3 * loop[i] + 3; ++h)
-      if (ctx.topo.twin[h] / 3 == loop[(i + 1) % loop.size()])
-        crossed.push_back(h), crossed.push_back(ctx.topo.twin[h]);
-  std::sort(crossed.begin(), crossed.end());
-  std::vector<int> verts;
-  for (int f : ball)
-    for (int k = 0; k < 3; ++k) verts.push_back((*ctx.F)(f, k));
-  std::sort(verts.begin(), verts.end());
-  verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
-  const auto local = [&](int v) { return int(std::lower_bound(verts.begin(), verts.end(), v) - verts.begin()); };
-  std::vector<int> root(verts.size());
-  std::iota(root.begin(), root.end(), 0);
-  const auto find = [&](int v) {
-    while (root[v] != v) v = root[v] = root[root[v]];
-    return v;
-  };
-  for (int f : ball)
-    for (int h = 3 * f; h < 3 * f + 3; ++h)
-      if (!std::binary_search(crossed.begin(), crossed.end(), h))
-        root[find(local(ctx.topo.from(h)))] = find(local(ctx.topo.to(h)));
-  for (size_t v = 0; v < verts.size(); ++v)
-    if (find(int(v)) != find(0)) return true;
-  return false;
-}
+// Which dual loops of a ball separate it, each told in O(its length): cutting the ball along
+// every candidate loop made the search for the shortest one quadratic (elephant at 5 % of the
+// area: 2.3 s; four times as many triangles: 264 s). A primal spanning tree T of the ball's
+// vertices, a dual spanning tree of its faces across the other interior edges, and the edges X
+// neither holds (Eppstein's tree-cotree; 2g + b of them for genus g and b boundary loops): the
+// fundamental cycles of X in T span the ball's first homology, so by Lefschetz duality a closed
+// dual loop separates the ball iff it crosses each of them an even number of times.
+class BallCycles {
+ public:
+  BallCycles(const Context& ctx, const std::vector<int>& ball) : ctx_(ctx) {
+    for (int f : ball)
+      for (int h = 3 * f; h < 3 * f + 3; ++h) edge_.emplace(edge(h), int(edge_.size()));
+    const std::vector<int> tree = primal_tree(ball);
+    const std::vector<int> leftover = cotree_leftover(ball, tree);
+    words_ = (leftover.size() + 63) / 64;
+    crossings_.assign(edge_.size() * words_, 0);
+    for (size_t i = 0; i < leftover.size(); ++i)
+      for (int e : fundamental_cycle(leftover[i])) crossings_[e * words_ + i / 64] ^= uint64_t(1) << (i % 64);
+  }
+
+  bool separates(const FaceLoop& loop) const {
+    std::vector<uint64_t> parity(words_, 0);
+    for (size_t i = 0; i < loop.size(); ++i)
+      for (int h = 3 * loop[i]; h < 3 * loop[i] + 3; ++h)
+        if (ctx_.topo.twin[h] / 3 == loop[(i + 1) % loop.size()]) {
+          const int e = edge_.at(edge(h));
+          for (size_t w = 0; w < words_; ++w) parity[w] ^= crossings_[e * words_ + w];
+        }
+    return std::all_of(parity.begin(), parity.end(), [](uint64_t p) { return p == 0; });
+  }
+
+ private:
+  int edge(int h) const { return std::min(h, ctx_.topo.twin[h]); }
+
+  // Breadth-first over the ball's vertices along its edges: T, with each vertex's parent and
+  // tree edge kept for the fundamental cycles. Returns #edges: 1 for the edges of T.
+  std::vector<int> primal_tree(const std::vector<int>& ball) {
+    std::unordered_map<int, std::vector<int>> out;  // vertex -> half-edges of the ball from it
+    for (int f : ball)
+      for (int h = 3 * f; h < 3 * f + 3; ++h) {
+        out[ctx_.topo.from(h)].push_back(h);
+        out[ctx_.topo.to(h)].push_back(h);
+      }
+    std::vector<int> in_tree(edge_.size(), 0);
+    const int root = ctx_.topo.from(3 * ball[0]);
+    up_[root] = {-1, -1};
+    std::vector<int> queue{root};
+    for (size_t i = 0; i < queue.size(); ++i)
+      for (int h : out[queue[i]]) {
+        const int v = ctx_.topo.from(h) == queue[i] ? ctx_.topo.to(h) : ctx_.topo.from(h);
+        if (up_.count(v)) continue;
+        const int e = edge_.at(edge(h));
+        up_[v] = {queue[i], e};
+        in_tree[e] = 1;
+        queue.push_back(v);
+      }
+    return in_tree;
+  }
+
+  // Edges of the ball in neither T nor a dual spanning forest of its faces across the
+  // interior edges outside T.
+  std::vector<int> cotree_leftover(const std::vector<int>& ball, const std::vector<int>& in_tree) {
+    std::unordered_map<int, int> face;  // ball face -> union-find slot
+    for (int f : ball) face.emplace(f, int(face.size()));
+    std::vector<int> root(ball.size());
+    std::iota(root.begin(), root.end(), 0);
+    const auto find = [&](int x) {
+      while (root[x] != x) x = root[x] = root[root[x]];
+      return x;
+    };
+    std::vector<int> leftover;
+    for (const auto& [key, e] : edge_) {
+      if (in_tree[e]) continue;
+      const auto g = face.find(ctx_.topo.twin[key] / 3), f = face.find(key / 3);
+      if (g != face.end() && f != face.end()) {
+        const int a = find(f->second), b = find(g->second);
+        if (a != b) {
+          root[a] = b;
+          continue;
+        }
+      }
+      leftover.push_back(key);
+    }
+    return leftover;
+  }
+
+  // Local edge ids of the cycle the edge of half-edge h closes in T: both ends' tree paths to
+  // the root, the part they share cancelling.
+  std::vector<int> fundamental_cycle(int h) const {
+    std::unordered_map<int, int> count;
+    for (int v : {ctx_.topo.from(h), ctx_.topo.to(h)})
+      for (auto up = up_.at(v); up.second >= 0; up = up_.at(up.first)) ++count[up.second];
+    std::vector<int> out{edge_.at(edge(h))};
+    for (const auto& [e, n] : count)
+      if (n % 2) out.push_back(e);
+    return out;
+  }
+
+  const Context& ctx_;
+  std::unordered_map<int, int> edge_;  // edge (its lower half-edge) -> local id
+  std::unordered_map<int, std::pair<int, int>> up_;  // vertex -> (parent in T, edge to it); -1 at the root
+  size_t words_ = 0;
+  std::vector<uint64_t> crossings_;    // #edges x words_: which fundamental cycles use the edge
+};
 
 // The sides of the strip of the loop's faces, as vertex cycles in the order of the faces kept;
 // empty unless both are simple and no face of the strip touches one removed before (`gone`).
@@ -229,6 +354,31 @@ void cut_and_cap(const Context& ctx, const FaceLoop& loop, std::vector<Eigen::Ve
   for (int f : loop) gone[f] = 1;
 }
 
+// Roots of the loop search: every face of a ball of up to kLoopRoots faces; in a larger one a
+// cover by dual balls of `rings` rings, about kLoopRoots of them (each root's tree costs the
+// whole ball: all 5,000 faces of one took 4 s). The loop found is then at most 2 * rings faces
+// longer than the shortest.
+constexpr int kLoopRoots = 1024;
+std::vector<int> loop_roots(const Context& ctx, const std::vector<int>& ball,
+                            const std::vector<char>& in_ball) {
+  const int rings = int(std::sqrt(double(ball.size()) / kLoopRoots));
+  if (rings == 0) return ball;
+  std::vector<int> roots, ring(ctx.num_faces(), -1);  // rings from the nearest root so far
+  for (int root : ball) {
+    if (ring[root] >= 0) continue;
+    roots.push_back(root);
+    std::vector<int> queue{root};
+    ring[root] = 0;
+    for (size_t i = 0; i < queue.size(); ++i)
+      for (int h = 3 * queue[i]; h < 3 * queue[i] + 3 && ring[queue[i]] < rings; ++h) {
+        const int g = ctx.topo.twin[h] / 3;
+        if (in_ball[g] && (ring[g] < 0 || ring[g] > ring[queue[i]] + 1))
+          ring[g] = ring[queue[i]] + 1, queue.push_back(g);
+      }
+  }
+  return roots;
+}
+
 // The shortest non-contractible dual loop of the ball that `cuts` accepts: from each of its
 // faces a breadth-first tree, closed by each non-tree edge in order of length (Erickson and
 // Har-Peled's search for a shortest non-separating cycle). Empty if the ball has none.
@@ -238,8 +388,9 @@ FaceLoop shortest_loop(const Context& ctx, const std::vector<int>& ball, const C
   std::vector<char> in_ball(nf, 0);
   for (int f : ball) in_ball[f] = 1;
   std::vector<int> parent(nf, -1), depth(nf, -1);
+  const BallCycles cycles(ctx, ball);
   FaceLoop best;
-  for (int root : ball) {
+  for (int root : loop_roots(ctx, ball, in_ball)) {
     for (int f : ball) depth[f] = -1;
     std::vector<int> queue{root};
     depth[root] = 0, parent[root] = -1;
@@ -266,7 +417,7 @@ FaceLoop shortest_loop(const Context& ctx, const std::vector<int>& ball, const C
       up_g.pop_back();
       FaceLoop loop(up_f.rbegin(), up_f.rend());
       loop.insert(loop.end(), up_g.begin(), up_g.end());
-      if (separates_ball(ctx, ball, loop) || !cuts(loop)) continue;
+      if (cycles.separates(loop) || !cuts(loop)) continue;
       best = std::move(loop);
       break;
     }
