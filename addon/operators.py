@@ -1462,9 +1462,9 @@ class POLYCUBE_OT_hex_mesh(_PolycubeOperator, bpy.types.Operator):
 # Automatic layout graph (Propose Seams)
 
 class POLYCUBE_OT_fill_small_handles(_PolycubeOperator, bpy.types.Operator):
-    """Cut the handles too small for a polycube tunnel (scan defects Propose Seams names) and
-    cap both sides. Changes the mesh: vertices are renumbered, UV maps and attributes dropped,
-    seams kept where their edges remain (Ctrl+Z restores it)"""
+    """Cut the handles within balls below Max Area of the surface (those Propose Seams names)
+    and cap both sides. Changes the mesh: vertices are renumbered, UV maps and attributes
+    dropped, seams kept where their edges remain (Ctrl+Z restores it)"""
     bl_idname = "polycube.fill_small_handles"
     bl_label = "Fill Small Handles"
 
@@ -1479,14 +1479,15 @@ class POLYCUBE_OT_fill_small_handles(_PolycubeOperator, bpy.types.Operator):
         if data["num_polygons"] != len(data["F"]):
             return self.fail("'%s' has polygons that are no triangles: triangulate it (Face > "
                              "Triangulate Faces) first; mesh unchanged" % obj.name, settings)
-        res = native.module().fill_small_handles(data["V"], data["F"])
+        res = native.module().fill_small_handles(data["V"], data["F"],
+                                                 max_area=float(settings.fill_max_area))
         if res["errors"]:
             store_problems(settings, list(res["errors"]), 0, data)
             return self.fail("Cannot fill handles: %s; mesh unchanged"
                              % res["errors"][0]["message"], settings)
         if res["filled"] == 0:
-            return self.fail("'%s' has no handle too small for a polycube tunnel; mesh "
-                             "unchanged" % obj.name, settings)
+            return self.fail("'%s' has no handle within %.3g of its area; mesh unchanged"
+                             % (obj.name, settings.fill_max_area), settings)
         old = np.asarray(res["old_vertex"])
         new_of_old = np.full(len(data["V"]), -1, dtype=np.int64)
         new_of_old[old[old >= 0]] = np.flatnonzero(old >= 0)
@@ -1533,6 +1534,8 @@ class POLYCUBE_OT_propose_seams(_PolycubeOperator, bpy.types.Operator):
         finally:
             wm.progress_end()
         ms = (time.perf_counter() - t0) * 1e3
+        if float(_field(res, "fill_area", 0.0)) > 0:  # the handles it names, for Fill Small Handles
+            settings.fill_max_area = float(_field(res, "fill_area"))
         if not bool(_field(res, "valid", False)):
             errors = list(_field(res, "errors", None) or [])
             store_problems(settings, errors, 0, data)
@@ -1560,9 +1563,11 @@ class POLYCUBE_OT_propose_seams(_PolycubeOperator, bpy.types.Operator):
                       int(_field(res, "charts", 0)), int(_field(res, "corners", 0)),
                       float(_field(res, "detail", settings.proposal_detail)),
                       ", %d attempts" % attempts if attempts > 1 else "", ms))
+        handles = []  # of a valid layout that does not go through: the handles that may be why
         if not bool(_field(res, "maps", True)):
             problems = (list(_field(res, "embedding_errors", None) or [])
                         + list(_field(res, "map_errors", None) or []))
+            handles = [e for e in problems if e.get("code") == "patch_with_handle"]
             warning = "The layout %s%s; edit the seams or try another detail." % (
                 "embeds but its map folds" if _field(res, "embeds", False)
                 else "does not embed as a valid polycube",
@@ -1572,7 +1577,10 @@ class POLYCUBE_OT_propose_seams(_PolycubeOperator, bpy.types.Operator):
         data, warnings, problem = read_source_checked(obj)
         if problem:
             return self.fail(problem, settings)
-        return validate_source(self, obj, data, warnings, prefix=prefix)
+        result = validate_source(self, obj, data, warnings, prefix=prefix)
+        if handles and settings.graph_ok:  # listed for Select and Fill Small Handles
+            store_problems(settings, handles, 0, data)
+        return result
 
 
 _classes = (POLYCUBE_OT_mark_graph, POLYCUBE_OT_clear_graph, POLYCUBE_OT_validate,

@@ -120,7 +120,9 @@ class POLYCUBE_PT_graph(_MeshPanel, bpy.types.Panel):
         row.prop(s, "proposal_replace")
         row.prop(s, "proposal_attempts")
         if any(p.code == "patch_with_handle" for p in s.problems):
-            box.operator("polycube.fill_small_handles", icon='MOD_REMESH')
+            row = box.row(align=True)
+            row.operator("polycube.fill_small_handles", icon='MOD_REMESH')
+            row.prop(s, "fill_max_area")
         layout.operator("polycube.validate", icon='CHECKMARK')
         if not s.validated:
             layout.label(text="Not validated yet")

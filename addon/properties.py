@@ -140,6 +140,10 @@ class PolycubeSettings(bpy.types.PropertyGroup):
     proposal_replace: BoolProperty(name="Replace existing seams", description="Discard the "
                                    "seams already marked; off: they are kept and the proposal "
                                    "builds around them", default=False)
+    fill_max_area: FloatProperty(name="Max Area", description="Fill Small Handles fills the "
+                                 "handles within balls below this fraction of the surface area "
+                                 "(Propose Seams sets it to what fills the handles it names)",
+                                 default=0.002, min=1e-5, max=1.0, precision=4, step=0.01)
 
     # Options of Quad Mesh.
     quad_sizing: EnumProperty(name="Sizing", items=QUAD_SIZINGS, default="SIZE")

@@ -39,16 +39,23 @@ void BM_Propose(benchmark::State& state) {
 
 BENCHMARK(BM_Propose)->Arg(10'000)->Arg(100'000)->Unit(benchmark::kMillisecond)->Iterations(2);
 
+// Args: triangles, max_area in units of 1e-4 (20: the default, the size of scan defects; 500:
+// 5 %, the proposal's hint when a valid layout does not go through). The bench mesh's tunnel
+// lies in neither.
 void BM_FillSmallHandles(benchmark::State& state) {
   const RandomPolycube& m = mesh(int(state.range(0)));
+  FillHandlesOptions o;
+  o.max_area = 1e-4 * double(state.range(1));
   for (auto _ : state) {
-    const FilledMesh f = fill_small_handles(m.V, m.F);
+    const FilledMesh f = fill_small_handles(m.V, m.F, o);
     if (f.filled != 0) throw std::runtime_error("a tunnel of the bench mesh was filled");
   }
   state.counters["triangles"] = double(m.F.rows());
 }
 
-BENCHMARK(BM_FillSmallHandles)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_FillSmallHandles)
+    ->Args({100'000, 20})->Args({1'000'000, 20})->Args({100'000, 500})->Args({1'000'000, 500})
+    ->Unit(benchmark::kMillisecond)->Iterations(2);
 
 }  // namespace
 }  // namespace polycube

@@ -36,9 +36,12 @@ const char* kUsage =
     "  seams come from the OBJ's 'l' elements or from EDGES.txt (0-based 'i j' per line)\n"
     "  --propose (any command): propose seams first when the mesh has none; --detail 0..1,\n"
     "           --attempts N (settings tried until the layout embeds and maps, default 9)\n"
-    "  --fill-handles (any command, a mesh without seams): first cut the handles too small for a\n"
-    "           polycube tunnel (scan defects the proposal names) and cap them; the JSON's\n"
-    "           filled_handles counts them, and -o of propose writes the filled mesh\n"
+    "  --fill-handles (any command, a mesh without seams): first cut the handles within balls\n"
+    "           below --handle-area A of the surface area (default 0.002: too small for a polycube\n"
+    "           tunnel) and cap them; the JSON's filled_handles counts them, and -o of propose\n"
+    "           writes the filled mesh. When a proposal does not go through, its JSON names the\n"
+    "           handles that may be why (small_handles: triangles of each) and the A that fills\n"
+    "           them (fill_area)\n"
     "  solve options: --energy planes|nodes  --min-length EPS (fraction of the diagonal)\n"
     "                 --length-floor F (each arc keeps F of its mesh length, default 0.3; 0: off)\n";
 
@@ -47,6 +50,7 @@ struct Args {
   SolveOptions options;
   bool propose = false;
   bool fill_handles = false;
+  FillHandlesOptions fill;
   int filled_handles = -1;  // set once filled
   ProposalOptions proposal;
   QuadMeshOptions quads;
@@ -70,6 +74,10 @@ bool parse(int argc, char** argv, Args& a) {
     else if (k == "--json") a.json = v;
     else if (k == "--detail") a.proposal.detail = std::stod(v);
     else if (k == "--attempts") a.proposal.attempts.max_attempts = std::stoi(v);
+    else if (k == "--handle-area") {
+      a.fill.max_area = std::stod(v);
+      if (!(a.fill.max_area > 0 && a.fill.max_area <= 1)) return false;
+    }
     else if (k == "--size") a.quads.grid.size = a.hex.grid.size = std::stod(v);
     else if (k == "--cells") a.hex.grid.cells = std::stoi(v);
     else if (k == "--padding" && (v == "on" || v == "off")) a.hex.layout.padding = v == "on";
@@ -176,7 +184,7 @@ int main(int argc, char** argv) {
       r.add({ErrorCode::InvalidArgument, "--fill-handles needs a mesh without seams (it renumbers vertices)", {}, {}, {}, {}, {}});
       return finish(a, Json::object(), r, elapsed());
     }
-    FilledMesh m = fill_small_handles(mesh.V, mesh.F);
+    FilledMesh m = fill_small_handles(mesh.V, mesh.F, a.fill);
     if (!m.report.ok()) return finish(a, Json::object(), m.report, elapsed());
     mesh.V = std::move(m.V), mesh.F = std::move(m.F);
     a.filled_handles = m.filled;
@@ -189,6 +197,9 @@ int main(int argc, char** argv) {
                 {"valid", p.valid}, {"embeds", p.embeds}, {"maps", p.maps},
                 {"attempts", p.attempts}, {"detail", p.detail}, {"repairs", p.repairs}};
       for (const auto& [step, ms] : p.time_ms) j["time_ms"][step] = ms;
+      j["small_handles"] = Json::array();
+      for (const std::vector<int>& faces : p.small_handles) j["small_handles"].push_back(int(faces.size()));
+      j["fill_area"] = p.fill_area;
       j["attempt_log"] = Json::array();
       for (const ProposalAttempt& t : p.attempt_log) {
         Json r = Json::array();

@@ -64,6 +64,10 @@ py::dict propose(const py::object& V, const py::object& F, const py::object& loc
   d["embedding_errors"] = error_list(p.embedding_report);
   d["maps"] = p.maps;
   d["map_errors"] = error_list(p.map_report);
+  py::list handles;
+  for (const std::vector<int>& faces : p.small_handles) handles.append(py::array_t<int>(py::cast(faces)));
+  d["small_handles"] = handles;
+  d["fill_area"] = p.fill_area;
   d["attempts"] = p.attempts;
   py::list log;
   for (const ProposalAttempt& t : p.attempt_log) {
@@ -122,8 +126,11 @@ void bind_proposal(py::module_& m) {
         "2*axis + (normal along -axis), face_chart (m,), charts, corners, rotation (3, 3) used, "
         "detail used, attempts, attempt_log (per setting tried: detail, rotation, charts, "
         "valid, embeds, map_checked, maps, stretch, ms), repairs, time_ms, valid, errors, "
-        "embeds, embedding_errors, maps, map_errors}; never raises for bad geometry (errors "
-        "lists it).");
+        "embeds, embedding_errors, maps, map_errors, small_handles (when it does not go "
+        "through: faces of each handle that may be why, also named by a patch_with_handle in "
+        "errors, embedding_errors or map_errors), fill_area (the max_area at which "
+        "fill_small_handles fills exactly those; 0: none)}; never raises for bad geometry "
+        "(errors lists it).");
   m.def("fill_small_handles", &fill_small_handles, py::arg("V"), py::arg("F"),
         py::arg("max_area") = FillHandlesOptions().max_area,
         "Mesh clean-up: cut each handle within a ball below max_area (fraction of the total "

@@ -208,8 +208,34 @@ def test_small_handles_are_filled_on_request(fresh, pc, tmp_path):
     other, _ = from_generator(pc, "box", seed=3, genus=1)
     before = positions(other).copy()
     res, msg = run(bpy.ops.polycube.fill_small_handles)
-    assert res == {'CANCELLED'} and "no handle too small" in msg
+    assert res == {'CANCELLED'} and "no handle within" in msg
     assert np.array_equal(positions(other), before)
+
+
+def test_handles_that_may_keep_a_valid_layout_from_going_through_are_named(fresh, pc, tmp_path):
+    # Elephant's valid layouts find no polycube round its curled tail and trunk, two handles
+    # within about 4 % of the area each. Propose Seams marks the layout, warns, lists both
+    # handles and sets Max Area to what fills them; filled on request (genus 3 -> 1), a layout
+    # goes through.
+    src = cgal_object(pc, tmp_path, "elephant")
+    s = src.polycube
+    res, msg = run(bpy.ops.polycube.propose_seams)
+    assert res == {'FINISHED'}, msg
+    assert "does not embed" in s.status and seam_flags(src).sum() > 0
+    assert s.graph_ok and [p.code for p in s.problems] == ["patch_with_handle"] * 2
+    for p in s.problems:
+        faces = json.loads(p.elements)["faces"]
+        assert 0.01 * len(src.data.polygons) < len(faces) < 0.1 * len(src.data.polygons)
+    assert s.fill_max_area == pytest.approx(0.05)
+    res, msg = run(bpy.ops.polycube.fill_small_handles)
+    assert res == {'FINISHED'}, msg
+    me = src.data
+    assert "Filled 2 small handle(s)" in s.status
+    assert len(me.vertices) - len(me.edges) + len(me.polygons) == 0  # genus 1
+    s.proposal_replace = True  # the seams of the layout that did not go through are kept
+    res, msg = run(bpy.ops.polycube.propose_seams)
+    assert res == {'FINISHED'}, msg
+    assert "does not embed" not in s.status and "folds" not in s.status and len(s.problems) == 0
 
 
 def test_fill_small_handles_refuses_quads_and_edit_mode(fresh, pc):

@@ -553,8 +553,13 @@ TEST(ProposalCgal, NamesHandlesTooSmallForATunnel) {
     }
     EXPECT_LT(a / area.sum(), 2e-3);
     EXPECT_EQ(face_set_genus(cgal_F, e.faces), 1);
+    EXPECT_EQ(e.faces, p.small_handles[handles - 1]);
   }
   EXPECT_EQ(handles, 2);
+  ASSERT_EQ(p.small_handles.size(), 2u);
+  FillHandlesOptions fill;
+  fill.max_area = p.fill_area;  // fills what was named
+  EXPECT_EQ(fill_small_handles(cgal_V, cgal_F, fill).filled, 2);
 
   load_cgal("eight");
   const proposal::Context ctx =
@@ -866,14 +871,12 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
     valid += row.proposal.valid;
     solved += row.polycube;
     print_row(name, F.rows(), mesh_check.graph.genus, row);
-    // With its small handles filled (the clean-up the user may ask for): shown, not counted.
-    // Where the layout is valid and does not embed, handles of up to 5 % of the area are filled
-    // (elephant's two small ones, in balls of about 4 % of the area).
-    const bool defect =
-        !row.proposal.valid && row.proposal.report.errors[0].code == ErrorCode::PatchWithHandle;
-    if (defect || (row.proposal.valid && !row.polycube && mesh_check.graph.genus > 0)) {
+    // With the small handles the proposal names filled (the clean-up the user may ask for):
+    // shown, not counted. Femur's are too small for a tunnel; elephant's valid layout embeds
+    // nowhere round its two within about 4 % of the area each.
+    if (!row.proposal.small_handles.empty()) {
       FillHandlesOptions fo;
-      if (!defect) fo.max_area = 0.05;
+      fo.max_area = row.proposal.fill_area;
       const FilledMesh m = fill_small_handles(V, F, fo);
       if (m.filled > 0)
         print_row(std::string(name) + "+fill", m.F.rows(), mesh_check.graph.genus - m.filled,

@@ -116,16 +116,23 @@ def test_detail_reaches_the_solver():
 
 
 @pytest.fixture(scope="module")
-def femur_off(tmp_path_factory):
-    """data/meshes/femur.off of Debian's libcgal-demo: a scan with two handles too small for a
-    polycube tunnel."""
+def cgal_off(tmp_path_factory):
+    """data/meshes/<name>.off of Debian's libcgal-demo, for femur (a scan with two handles too
+    small for a polycube tunnel) and elephant (a curled tail and trunk: handles within about 4 %
+    of the area each)."""
     archive = "/usr/share/doc/libcgal-demo/data.tar.gz"
     if not os.path.exists(archive):
         pytest.fail("libcgal-demo is not installed (.ci/setup installs it)")
     d = tmp_path_factory.mktemp("cgal")
     with tarfile.open(archive) as tar:
-        tar.extract("data/meshes/femur.off", d)
-    return d / "data" / "meshes" / "femur.off"
+        for name in ("femur", "elephant"):
+            tar.extract("data/meshes/%s.off" % name, d)
+    return lambda name: d / "data" / "meshes" / ("%s.off" % name)
+
+
+@pytest.fixture(scope="module")
+def femur_off(cgal_off):
+    return cgal_off("femur")
 
 
 def genus(V, F):
@@ -190,3 +197,34 @@ def test_parallel_attempts_give_the_sequential_result():
         assert (x["detail"], x["charts"], x["valid"]) == (y["detail"], y["charts"], y["valid"])
         assert np.allclose(x["rotation"], y["rotation"])
     assert np.array_equal(a["seams"], b["seams"]) and np.array_equal(a["labels"], b["labels"])
+
+
+def test_cli_names_handles_that_may_keep_a_layout_from_going_through(cli, cgal_off, tmp_path):
+    # Elephant's valid layout embeds nowhere round its curled tail and trunk: the JSON names both
+    # handles and the area that fills them; filled at that area, the quads come out unfolded.
+    elephant = cgal_off("elephant")
+    p = run(cli, "propose", elephant, "--json", tmp_path / "p.json")
+    assert p.returncode == 0, p.stderr
+    j = json.load(open(tmp_path / "p.json"))
+    assert j["valid"] and not j["maps"]
+    assert len(j["small_handles"]) == 2 and j["fill_area"] == pytest.approx(0.05)
+    q = run(cli, "quads", elephant, "--fill-handles", "--handle-area", str(j["fill_area"]),
+            "--propose", "--json", tmp_path / "q.json")
+    assert q.returncode == 0, q.stderr
+    k = json.load(open(tmp_path / "q.json"))
+    assert k["filled_handles"] == 2 and k["quads"]["inverted"] == 0
+    for bad in ("0", "1.5", "x"):  # outside (0, 1]: the usage, exit 2
+        b = run(cli, "propose", elephant, "--fill-handles", "--handle-area", bad)
+        assert b.returncode == 2 and "usage" in b.stderr
+
+
+def test_propose_names_small_handles_only_when_it_does_not_go_through(cgal_off):
+    m = polycube.read_mesh(str(cgal_off("elephant")))
+    p = polycube.propose(m["V"], m["F"], attempts=2)
+    assert p["valid"] and not p["maps"] and p["fill_area"] == pytest.approx(0.05)
+    named = [e for e in p["embedding_errors"] + p["map_errors"] if e["code"] == "patch_with_handle"]
+    assert [sorted(e["faces"]) for e in named] == [sorted(h) for h in p["small_handles"]]
+    assert polycube.fill_small_handles(m["V"], m["F"], max_area=p["fill_area"])["filled"] == 2
+    g = generated(seed=11, genus=2)
+    q = polycube.propose(g["V"], g["F"])
+    assert q["maps"] and q["small_handles"] == [] and q["fill_area"] == 0

@@ -44,6 +44,12 @@ struct ProposalOptions {
     int max_embed_rounds = 40;
   } repair;
 
+  // When no layout goes through and a valid one was found, the mesh's handles in balls below
+  // this fraction of the area are named (Proposal::small_handles): a valid layout round a small
+  // handle often finds no polycube (elephant's tail and trunk, about 4 % each; filled, it goes
+  // through). An invalid layout names those too small for a tunnel's charts instead. 0: none.
+  double handle_hint_area = 0.05;
+
   struct Arcs {
     bool straighten = true;  // replace each arc by the shortest edge path in a corridor
     int corridor_rings = 3;  // corridor: faces within this many vertex rings of the arc
@@ -109,11 +115,17 @@ struct Proposal {
   std::map<std::string, double> time_ms;
   bool valid = false;  // seams pass build_layout_graph, color_arcs and build_shape_space
   Report report;       // the validator's errors when !valid (or bad input), led by one
-                       // patch_with_handle per handle too small for a tunnel (its faces)
+                       // patch_with_handle per handle in small_handles
   bool embeds = false;      // valid, and solve() on the seams gives a valid polycube
   Report embedding_report;  // solve()'s errors or defects when valid but !embeds
   bool maps = false;        // embeds, and its parameterization is bijective (if checked)
   Report map_report;        // when embeds but !maps: parameterize()'s first folded patch
+  // When the layout does not go through, the mesh's handles that may be why (see
+  // handle_hint_area): each one's faces, also named by a patch_with_handle leading `report`
+  // (!valid), `embedding_report` (!embeds) or `map_report`. fill_small_handles with max_area
+  // fill_area fills exactly these (0 when none is named).
+  std::vector<std::vector<int>> small_handles;
+  double fill_area = 0;
   int attempts = 0;         // settings tried (see ProposalOptions::Attempts)
   std::vector<ProposalAttempt> attempt_log;  // #attempts: each setting tried and what it gave
   double detail = 0.5;      // the detail of the layout returned

@@ -66,26 +66,40 @@ void check_map(const RowMatrixX3d& V, const RowMatrixX3i& F,
   p.maps = p.map_report.ok();
 }
 
-// Names the handles of the mesh too small for the charts a polycube tunnel needs at the
-// proposal's detail, ahead of the validator's errors: no relabeling lays them out, the mesh has
-// to lose them (femur's two).
-void report_small_handles(const RowMatrixX3d& V, const RowMatrixX3i& F,
-                          const ProposalOptions& options, Proposal& p) {
+// Names the handles of a mesh whose layout does not go through, ahead of the errors. An invalid
+// layout: those too small for the charts a polycube tunnel needs at the proposal's detail (no
+// relabeling lays them out, the mesh has to lose them: femur's two). A valid one: those within
+// handle_hint_area, round which a valid layout often finds no polycube (elephant's tail and
+// trunk). fill_small_handles at p.fill_area fills exactly these (the same search).
+void name_small_handles(const RowMatrixX3d& V, const RowMatrixX3i& F,
+                        const ProposalOptions& options, Proposal& p) {
+  const double area = p.valid ? options.handle_hint_area
+                              : kHandleCharts * min_chart_area(options, p.detail);
+  if (!(area > 0)) return;
   const Context ctx =
       proposal::make_context(V, F, p.rotation, options.locked_seams, options.labeling.sigma);
+  p.small_handles = proposal::small_handles(ctx, area);
+  if (p.small_handles.empty()) return;
+  p.fill_area = area;
   Report report;
-  for (const std::vector<int>& faces :
-       proposal::small_handles(ctx, kHandleCharts * min_chart_area(options, p.detail))) {
-    double area = 0;
-    for (int f : faces) area += ctx.area[f];
-    char message[160];
-    std::snprintf(message, sizeof message,
-                  "a handle of the mesh lies within %zu triangles (%.1e of the area), too few for "
-                  "the %d charts of a polycube tunnel", faces.size(), area, kHandleCharts);
+  for (const std::vector<int>& faces : p.small_handles) {
+    double a = 0;
+    for (int f : faces) a += ctx.area[f];
+    char message[200];
+    if (p.valid)
+      std::snprintf(message, sizeof message,
+                    "a handle of the mesh lies within %zu triangles (%.1f %% of the area); "
+                    "filling the handles within %.3g %% may let the layout through",
+                    faces.size(), 100 * a, 100 * area);
+    else
+      std::snprintf(message, sizeof message,
+                    "a handle of the mesh lies within %zu triangles (%.1e of the area), too few "
+                    "for the %d charts of a polycube tunnel", faces.size(), a, kHandleCharts);
     report.add({ErrorCode::PatchWithHandle, message, {}, {}, faces, {}, {}});
   }
-  report.merge(p.report);
-  p.report = std::move(report);
+  Report& led = !p.valid ? p.report : !p.embeds ? p.embedding_report : p.map_report;
+  report.merge(led);
+  led = std::move(report);
 }
 
 int rank(const Proposal& p) { return int(p.valid) + int(p.embeds) + int(p.maps); }
@@ -279,9 +293,9 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
   timer.lap("orientation");
   const auto settings = attempt_settings(options, std::clamp(options.detail, 0.0, 1.0), R);
   Proposal out = run_attempts(V, F, options, settings, time_ms);
-  if (!out.valid) {
+  if (!out.maps) {
     detail::StageTimer handle_timer(time_ms);
-    report_small_handles(V, F, options, out);
+    name_small_handles(V, F, options, out);
     handle_timer.lap("handles");
   }
   out.time_ms = time_ms;

@@ -22,8 +22,8 @@ constexpr double kSeedBallArea = 4.0;
 // Up to this many candidate centres are all tried. More (every candidate vertex took 22 s at 89K
 // triangles and 5 % of the area) are spaced out by balls of kCentreSpacing of max_area (radii an
 // eighth of the handle's ball), each standing for those near it: a ball round the nearest holds
-// the handle at most kCentreSlack times larger, and the smallest round the candidates inside the
-// ball found is the handle's. The search then stays linear in the mesh.
+// the handle at most kCentreSlack times larger, and the smallest ball round the candidates the
+// best centre stands for is taken. The search then stays linear in the mesh.
 constexpr size_t kAllCandidates = 4096;
 constexpr double kCentreSpacing = 1.0 / 64;
 constexpr double kCentreSlack = 1.6;
@@ -121,15 +121,17 @@ std::vector<int> handle_candidates(const Context& ctx, Balls& balls, double max_
   return out;
 }
 
-// The candidates, thinned out: each kept one stands for those within a ball of `area` round it.
-std::vector<int> spaced_out(const Context& ctx, Balls& balls, const std::vector<int>& candidates,
-                            double area) {
-  std::vector<char> covered(ctx.topo.num_vertices, 0);
-  std::vector<int> out;
+// The candidates in groups: the first of each stands for those within a ball of `area` round it.
+std::vector<std::vector<int>> spaced_out(const Context& ctx, Balls& balls,
+                                         const std::vector<int>& candidates, double area) {
+  std::vector<char> free(ctx.topo.num_vertices, 0);
+  for (int v : candidates) free[v] = 1;
+  std::vector<std::vector<int>> out;
   for (int v : candidates) {
-    if (covered[v]) continue;
-    out.push_back(v);
-    for (int u : balls.vertices_within(v, area)) covered[u] = 1;
+    if (!free[v]) continue;
+    out.emplace_back();
+    for (int u : balls.vertices_within(v, area))
+      if (free[u]) free[u] = 0, out.back().push_back(u);
   }
   return out;
 }
@@ -140,17 +142,22 @@ double ball_area(const Context& ctx, const std::vector<int>& faces) {
   return a;
 }
 
+struct Ball {
+  std::vector<int> faces;  // empty: none found
+  int centre = -1;         // index of its centre
+};
+
 // The smallest ball below max_area holding a handle round one of the centres, free of `taken`
-// faces; empty if none.
-std::vector<int> smallest_ball(const Context& ctx, Balls& balls, const std::vector<int>& centres,
-                               double max_area, const std::vector<char>& taken) {
-  std::vector<int> best;
+// faces.
+Ball smallest_ball(const Context& ctx, Balls& balls, const std::vector<int>& centres,
+                   double max_area, const std::vector<char>& taken) {
+  Ball best;
   double best_area = max_area;
-  for (int v : centres) {
-    std::vector<int> faces = balls.first_with_handle(v, best_area, taken);
+  for (size_t k = 0; k < centres.size(); ++k) {
+    std::vector<int> faces = balls.first_with_handle(centres[k], best_area, taken);
     if (faces.empty()) continue;
     best_area = ball_area(ctx, faces);
-    best = std::move(faces);
+    best = {std::move(faces), int(k)};
   }
   return best;
 }
@@ -165,25 +172,19 @@ std::vector<std::vector<int>> small_handles(const Context& ctx, double max_area)
   Balls balls(ctx);
   const std::vector<int> candidates = handle_candidates(ctx, balls, max_area);
   const bool spaced = candidates.size() > kAllCandidates;
-  const std::vector<int> centres =
-      spaced ? spaced_out(ctx, balls, candidates, kCentreSpacing * max_area) : candidates;
-  std::vector<char> taken(nf, 0), in_best(nv, 0);
+  std::vector<std::vector<int>> groups;  // the first of each stands for the others
+  if (spaced) groups = spaced_out(ctx, balls, candidates, kCentreSpacing * max_area);
+  else for (int v : candidates) groups.push_back({v});
+  std::vector<int> centres;
+  for (const std::vector<int>& g : groups) centres.push_back(g[0]);
+  std::vector<char> taken(nf, 0);
   for (int round = 0; round < mesh_genus; ++round) {
-    std::vector<int> best =
-        smallest_ball(ctx, balls, centres, spaced ? kCentreSlack * max_area : max_area, taken);
-    if (best.empty()) break;
-    if (spaced) {  // the centres the one found stood for
-      for (int f : best)
-        for (int k = 0; k < 3; ++k) in_best[(*ctx.F)(f, k)] = 1;
-      std::vector<int> near;
-      for (int v : candidates)
-        if (in_best[v]) near.push_back(v);
-      std::fill(in_best.begin(), in_best.end(), 0);
-      if (std::vector<int> b = smallest_ball(ctx, balls, near, max_area, taken); !b.empty())
-        best.swap(b);
-    }
-    for (int f : best) taken[f] = 1;
-    if (ball_area(ctx, best) < max_area) out.push_back(std::move(best));
+    Ball best = smallest_ball(ctx, balls, centres, spaced ? kCentreSlack * max_area : max_area, taken);
+    if (best.faces.empty()) break;
+    if (const std::vector<int>& g = groups[best.centre]; g.size() > 1)
+      if (Ball b = smallest_ball(ctx, balls, g, max_area, taken); !b.faces.empty()) best = std::move(b);
+    for (int f : best.faces) taken[f] = 1;
+    if (ball_area(ctx, best.faces) < max_area) out.push_back(std::move(best.faces));
   }
   return out;
 }
