@@ -1540,8 +1540,10 @@ class POLYCUBE_OT_propose_seams(_PolycubeOperator, bpy.types.Operator):
             errors = list(_field(res, "errors", None) or [])
             store_problems(settings, errors, 0, data)
             settings.validated, settings.graph_ok = True, False
-            return self.fail("No valid layout graph found%s; seams left unchanged" % (
-                ": " + str(errors[0].get("message", "")) if errors else ""), settings)
+            return self.fail("No valid layout graph found%s; seams left unchanged%s" % (
+                ": " + str(errors[0].get("message", "")) if errors else "",
+                " (the proposal kept the %d marked; Replace existing seams discards them)"
+                % len(existing) if locked is not None else ""), settings)
         pairs = np.asarray(_field(res, "seams"), dtype=np.int64).reshape(-1, 2)
         ids = mesh_io.edge_ids_of_pairs(data["edges"], pairs)
         if (ids < 0).any():

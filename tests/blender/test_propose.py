@@ -232,7 +232,14 @@ def test_handles_that_may_keep_a_valid_layout_from_going_through_are_named(fresh
     me = src.data
     assert "Filled 2 small handle(s)" in s.status
     assert len(me.vertices) - len(me.edges) + len(me.polygons) == 0  # genus 1
-    s.proposal_replace = True  # the seams of the layout that did not go through are kept
+    # The seams of the layout that did not go through are kept where their edges remain; some
+    # now end on a cap, and the proposal says how to discard them.
+    kept = seam_flags(src).copy()
+    s.proposal_attempts = 1
+    res, msg = run(bpy.ops.polycube.propose_seams)
+    assert res == {'CANCELLED'} and "Replace existing seams discards them" in msg, msg
+    assert np.array_equal(seam_flags(src), kept)
+    s.proposal_attempts, s.proposal_replace = 9, True
     res, msg = run(bpy.ops.polycube.propose_seams)
     assert res == {'FINISHED'}, msg
     assert "does not embed" not in s.status and "folds" not in s.status and len(s.problems) == 0
