@@ -7,6 +7,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <vector>
 
 namespace polycube::detail {
 
@@ -80,62 +81,83 @@ struct Region {
 // ============================================================================================
 
 template <int d>
-struct Energy {
-  const Simplices<d>& S;
-  const ReferenceSimplices<d>& ref;
-  const Region& region;
-  const Points<d>& X;
-  double theta;
+class Energy {
+ public:
   double eps = 1.0;
 
-  Vec<d> position(const Eigen::VectorXd& x, int v) const {
-    const int k = region.var[v];
-    return k >= 0 ? Vec<d>(x.segment<d>(d * k)) : Vec<d>(X.row(v).transpose());
-  }
-
-  Vec<d> grad(int s, int i) const { return ref.grad.row(s).template segment<d>(d * i).transpose(); }
-
-  Mat<d> jacobian(const Eigen::VectorXd& x, int s) const {
-    Mat<d> J = Mat<d>::Zero();
-    for (int i = 0; i <= d; ++i) J += position(x, S(s, i)) * grad(s, i).transpose();
-    return J;
+  // The region's simplices copied out once (variable ids, held corners' positions, hat
+  // gradients, measure), so that each of the many evaluations reads them in order rather than
+  // through S, region.var and ref at scattered rows: the same arithmetic, less memory traffic.
+  Energy(const Simplices<d>& S, const ReferenceSimplices<d>& ref, const Region& region,
+         const Points<d>& X, double theta, double eps0 = 1.0)
+      : eps(eps0), theta_(theta) {
+    simplices_.reserve(region.simplices.size());
+    for (int s : region.simplices) {
+      Simplex p;
+      for (int i = 0; i <= d; ++i) {
+        p.var[i] = region.var[S(s, i)];
+        p.held[i] = X.row(S(s, i)).transpose();
+        p.grad[i] = ref.grad.row(s).template segment<d>(d * i).transpose();
+      }
+      p.measure = ref.measure[s];
+      simplices_.push_back(p);
+    }
   }
 
   double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& g) const {
     g.setZero(x.size());
     double E = 0;
-    for (int s : region.simplices) {
-      const Mat<d> J = jacobian(x, s);
+    for (const Simplex& p : simplices_) {
+      const Mat<d> J = jacobian(x, p);
       const double det = J.determinant();
       const Mat<d> K = cofactor(J);
       const auto [c1, c2] = chi_and_deriv(eps, det);
       const double cp = shape_power(c1, d);
       const double f = J.squaredNorm() / cp, h = (1 + det * det) / c1;
-      E += ((1 - theta) * f + theta * h) * ref.measure[s];
-      const Mat<d> dJ = ref.measure[s] * ((1 - theta) * (2 * J / cp - (2.0 / d) * f * c2 / c1 * K) +
-                                          theta * (2 * det - h * c2) / c1 * K);
-      for (int i = 0; i <= d; ++i) {
-        const int k = region.var[S(s, i)];
-        if (k >= 0) g.segment<d>(d * k) += dJ * grad(s, i);
-      }
+      E += ((1 - theta_) * f + theta_ * h) * p.measure;
+      const Mat<d> dJ = p.measure * ((1 - theta_) * (2 * J / cp - (2.0 / d) * f * c2 / c1 * K) +
+                                     theta_ * (2 * det - h * c2) / c1 * K);
+      for (int i = 0; i <= d; ++i)
+        if (p.var[i] >= 0) g.segment<d>(d * p.var[i]) += dJ * p.grad[i];
     }
     return E;
   }
 
   double min_det(const Eigen::VectorXd& x) const {
     double m = std::numeric_limits<double>::infinity();
-    for (int s : region.simplices) m = std::min(m, jacobian(x, s).determinant());
+    for (const Simplex& p : simplices_) m = std::min(m, jacobian(x, p).determinant());
     return m;
   }
 
   bool folded(const Eigen::VectorXd& x, double min_measure) const {
-    for (int s : region.simplices) {
-      Vec<d> p[d + 1];
-      for (int i = 0; i <= d; ++i) p[i] = position(x, S(s, i));
-      if (signed_measure<d>(p) <= min_measure) return true;
+    for (const Simplex& p : simplices_) {
+      Vec<d> q[d + 1];
+      for (int i = 0; i <= d; ++i) q[i] = position(x, p, i);
+      if (signed_measure<d>(q) <= min_measure) return true;
     }
     return false;
   }
+
+ private:
+  struct Simplex {
+    int var[d + 1];      // variable index of each corner, -1 when held
+    Vec<d> held[d + 1];  // the corner's position when held
+    Vec<d> grad[d + 1];  // hat-function gradients of the reference simplex
+    double measure;
+  };
+
+  static Vec<d> position(const Eigen::VectorXd& x, const Simplex& p, int i) {
+    return p.var[i] >= 0 ? Vec<d>(x.segment<d>(d * p.var[i])) : p.held[i];
+  }
+
+  static Mat<d> jacobian(const Eigen::VectorXd& x, const Simplex& p) {
+    Mat<d> J = Mat<d>::Zero();
+    for (int i = 0; i <= d; ++i) J += position(x, p, i) * p.grad[i].transpose();
+    return J;
+  }
+
+  double theta_;
+  std::vector<Simplex> simplices_;
 };
 
 // Limited-memory BFGS with Armijo backtracking; stops after max_iter or once a step lowers the
@@ -219,7 +241,7 @@ template <int d>
 bool untangle_region(const Simplices<d>& S, const ReferenceSimplices<d>& ref, const Region& region,
                      double min_measure, const ParameterizationOptions::Untangle& o,
                      const std::atomic<bool>* stop, Points<d>& X) {
-  Energy<d> energy{S, ref, region, X, o.theta};
+  Energy<d> energy(S, ref, region, X, o.theta);
   Eigen::VectorXd x = gather<d>(region, X);
   const double step = first_step<d>(ref, region);
 
@@ -309,7 +331,7 @@ template <int d>
 int relax_simplices(const Simplices<d>& S, const ReferenceSimplices<d>& ref, const std::vector<char>& fixed,
                     double min_measure, const ParameterizationOptions::Relax& o, Points<d>& X) {
   const Region region = whole<d>(S, fixed);
-  const Energy<d> energy{S, ref, region, X, o.theta, kEpsFloor};
+  const Energy<d> energy(S, ref, region, X, o.theta, kEpsFloor);
   Eigen::VectorXd x = gather<d>(region, X);
   if (region.vars > 0 && !energy.folded(x, min_measure)) {
     lbfgs(energy, x, o.iterations, first_step<d>(ref, region), o.tolerance);
