@@ -136,7 +136,8 @@ class PolycubeSettings(bpy.types.PropertyGroup):
     proposal_attempts: IntProperty(name="Attempts", description="Settings tried (other "
                                    "details, turned frames) until the layout embeds as a valid "
                                    "polycube with a bijective map; each costs about as much as "
-                                   "the first", default=9, min=1, max=30)
+                                   "the first. Past the 9th only when none went through and "
+                                   "one was valid", default=21, min=1, max=30)
     proposal_replace: BoolProperty(name="Replace existing seams", description="Discard the "
                                    "seams already marked; off: they are kept and the proposal "
                                    "builds around them", default=False)

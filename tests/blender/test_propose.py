@@ -148,9 +148,11 @@ def test_operator_is_one_undo_step(fresh):
 
 
 def test_layout_that_does_not_embed_is_marked_with_a_warning(fresh, pc, tmp_path):
-    # CGAL's elephant (genus 3): no attempt gives a layout that embeds, some give valid ones.
-    # The seams are marked (the graph is valid, a start for editing) and the status says so.
+    # CGAL's elephant (genus 3): none of the first 9 attempts gives a layout that embeds, some
+    # give valid ones. The seams are marked (the graph is valid, a start for editing) and the
+    # status says so.
     src = cgal_object(pc, tmp_path, "elephant")
+    src.polycube.proposal_attempts = 9
     res, msg = run(bpy.ops.polycube.propose_seams)
     assert res == {'FINISHED'}, msg
     s = src.polycube
@@ -213,12 +215,13 @@ def test_small_handles_are_filled_on_request(fresh, pc, tmp_path):
 
 
 def test_handles_that_may_keep_a_valid_layout_from_going_through_are_named(fresh, pc, tmp_path):
-    # Elephant's valid layouts find no polycube round its curled tail and trunk, two handles
-    # within about 4 % of the area each. Propose Seams marks the layout, warns, lists both
-    # handles and sets Max Area to what fills them; filled on request (genus 3 -> 1), a layout
-    # goes through.
+    # In its first 9 attempts elephant's valid layouts find no polycube round its curled tail
+    # and trunk, two handles within about 4 % of the area each. Propose Seams marks the layout,
+    # warns, lists both handles and sets Max Area to what fills them; filled on request
+    # (genus 3 -> 1), a layout goes through.
     src = cgal_object(pc, tmp_path, "elephant")
     s = src.polycube
+    s.proposal_attempts = 9
     res, msg = run(bpy.ops.polycube.propose_seams)
     assert res == {'FINISHED'}, msg
     assert "does not embed" in s.status and seam_flags(src).sum() > 0
@@ -239,7 +242,7 @@ def test_handles_that_may_keep_a_valid_layout_from_going_through_are_named(fresh
     res, msg = run(bpy.ops.polycube.propose_seams)
     assert res == {'CANCELLED'} and "Replace existing seams discards them" in msg, msg
     assert np.array_equal(seam_flags(src), kept)
-    s.proposal_attempts, s.proposal_replace = 9, True
+    s.proposal_attempts, s.proposal_replace = 21, True
     res, msg = run(bpy.ops.polycube.propose_seams)
     assert res == {'FINISHED'}, msg
     assert "does not embed" not in s.status and "folds" not in s.status and len(s.problems) == 0

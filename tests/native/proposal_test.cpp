@@ -528,6 +528,32 @@ int face_set_genus(const RowMatrixX3i& F, const std::vector<int>& faces) {
   return (2 - chi - int(loops.size())) / 2;
 }
 
+// Elephant's valid layouts round its curled tail and trunk find no polycube in the first
+// ladder's 9 settings: the proposal names those two handles (within 5 % of the area) and the area
+// that fills them. The second ladder (more detail, frames turned by 12 degrees) goes through.
+TEST(ProposalCgal, SecondLadderTakesElephantThrough) {
+  load_cgal("elephant");
+  ProposalOptions first_ladder;
+  first_ladder.attempts.max_attempts = 9;
+  const Proposal a = propose_layout(cgal_V, cgal_F, first_ladder);
+  EXPECT_TRUE(a.valid);
+  EXPECT_FALSE(a.maps);
+  EXPECT_EQ(a.attempts, 9);
+  ASSERT_EQ(a.small_handles.size(), 2u);
+  EXPECT_EQ(a.fill_area, first_ladder.handle_hint_area);
+  ASSERT_FALSE(a.embedding_report.ok());
+  EXPECT_EQ(a.embedding_report.errors[0].code, ErrorCode::PatchWithHandle);
+  EXPECT_EQ(a.embedding_report.errors[0].faces, a.small_handles[0]);
+
+  const Proposal b = propose_layout(cgal_V, cgal_F);
+  ASSERT_TRUE(b.maps);
+  EXPECT_GT(b.attempts, 9);
+  for (int k = 0; k < 9; ++k) EXPECT_FALSE(b.attempt_log[k].maps) << k;
+  EXPECT_TRUE(std::abs(b.detail - 0.7) < 1e-12 || std::abs(b.detail - 0.9) < 1e-12) << b.detail;
+  EXPECT_TRUE(b.small_handles.empty());
+  EXPECT_EQ(b.fill_area, 0.0);
+}
+
 // Femur's two handles are tunnels within a few dozen triangles, below 1e-3 of the area: no
 // labeling gives them the eight charts a polycube tunnel needs, and the invalid proposal says so
 // first, naming their faces (disjoint sets of genus 1). eight's handles are large: at the same
@@ -892,10 +918,10 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
               tried, solved, tried, through, tried);
   ASSERT_GE(tried, 10);
   // Floors at what the pipeline reaches now; issue 6 asks for 90 % valid proposals (19 of 20)
-  // and the whole pipeline without an inverted triangle on every valid one (18 of 19 now).
+  // and the whole pipeline without an inverted triangle on every valid one (19 of 19 now).
   EXPECT_GE(valid, 0.9 * tried);
-  EXPECT_GE(solved, 18);
-  EXPECT_GE(through, 18);
+  EXPECT_GE(solved, 19);
+  EXPECT_GE(through, 19);
 }
 
 }  // namespace

@@ -185,13 +185,16 @@ def test_progress_is_called_after_each_attempt():
 
 
 def test_parallel_attempts_give_the_sequential_result():
-    # Without repair rounds no layout is checked to embed, so all nine attempts run; their
-    # layouts, built ahead in parallel, come back in order, as one at a time.
+    # Without repair rounds no layout is checked to embed, so all 9 attempts of the first
+    # ladder run, and as some layouts are valid, the 12 of the second; their layouts, built
+    # ahead in parallel, come back in order, as one at a time. Progress counts to 9, then to 21.
     r = generated(seed=13, genus=1)
     calls = []
     a = polycube.propose(r["V"], r["F"], max_rounds=0, parallel=False)
-    b = polycube.propose(r["V"], r["F"], max_rounds=0, progress=lambda done, total: calls.append(done))
-    assert a["attempts"] == b["attempts"] == 9 and calls == list(range(1, 10))
+    b = polycube.propose(r["V"], r["F"], max_rounds=0, progress=lambda *c: calls.append(c))
+    assert a["attempts"] == b["attempts"] == 21
+    assert calls == [(k, 9) for k in range(1, 10)] + [(k, 21) for k in range(10, 22)]
+    assert [x["detail"] for x in a["attempt_log"][9:]] == [0.7] * 6 + [0.9] * 6
     assert len({x["valid"] for x in a["attempt_log"]}) == 2  # valid and invalid layouts
     for x, y in zip(a["attempt_log"], b["attempt_log"]):
         assert (x["detail"], x["charts"], x["valid"]) == (y["detail"], y["charts"], y["valid"])
@@ -200,10 +203,11 @@ def test_parallel_attempts_give_the_sequential_result():
 
 
 def test_cli_names_handles_that_may_keep_a_layout_from_going_through(cli, cgal_off, tmp_path):
-    # Elephant's valid layout embeds nowhere round its curled tail and trunk: the JSON names both
-    # handles and the area that fills them; filled at that area, the quads come out unfolded.
+    # In its first 9 attempts elephant's valid layout embeds nowhere round its curled tail and
+    # trunk: the JSON names both handles and the area that fills them; filled at that area, the
+    # quads come out unfolded.
     elephant = cgal_off("elephant")
-    p = run(cli, "propose", elephant, "--json", tmp_path / "p.json")
+    p = run(cli, "propose", elephant, "--attempts", "9", "--json", tmp_path / "p.json")
     assert p.returncode == 0, p.stderr
     j = json.load(open(tmp_path / "p.json"))
     assert j["valid"] and not j["maps"]

@@ -63,7 +63,7 @@ struct ProposalOptions {
   // first that goes through wins (unless stretched, see max_stretch), else the best (embeds
   // over valid over invalid, earliest). Each attempt costs about as much as the first.
   struct Attempts {
-    int max_attempts = 9;  // in all, the first included; 1: no retries
+    int max_attempts = 21;  // in all, the first included (9 above, 12 below); 1: no retries
     // A layout that goes through with its arcs stretched by more than this (length-weighted
     // mean |ln(polycube / mesh length)|, polycube scaled to the arcs' total) does not end the
     // ladder: later attempts with less stretch are map-checked, and the least stretched that
@@ -75,6 +75,12 @@ struct ProposalOptions {
     double max_stretch = 0.35;
     std::vector<double> detail_steps = {-0.3, 0.2};
     std::vector<double> turn_degrees = {25.0, -25.0};
+    // When none of those goes through but one gave a valid layout, a second ladder: for each of
+    // more_details (added to detail), the frame turned by each of more_turns about x, y and z.
+    // A valid layout round small handles is that sensitive to detail and frame: elephant goes
+    // through only there (detail 0.9, turned by -12 degrees about y; the 11th of these 12).
+    std::vector<double> more_details = {0.2, 0.4};
+    std::vector<double> more_turns = {12.0, -12.0};
     bool check_map = true;  // parameterize an embedding layout; false: embedding is enough
     // The layouts of later attempts are built ahead, this many at once at most and no more
     // than TBB has threads, while the map checks (parallel inside) run one at a time in order;

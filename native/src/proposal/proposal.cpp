@@ -172,20 +172,33 @@ Proposal propose_once(const RowMatrixX3d& V, const RowMatrixX3i& F, const Propos
 }
 
 // The settings of every attempt in order (see ProposalOptions::Attempts).
-std::vector<std::pair<double, Eigen::Matrix3d>> attempt_settings(const ProposalOptions& options,
-                                                                 double detail,
-                                                                 const Eigen::Matrix3d& R) {
+// The settings of the attempts in order: the first ladder, then the second (from `second` on),
+// at most max_attempts in all. See ProposalOptions::Attempts.
+struct Settings {
+  std::vector<std::pair<double, Eigen::Matrix3d>> list;  // (detail, frame)
+  size_t second = 0;
+};
+
+Settings attempt_settings(const ProposalOptions& options, double detail, const Eigen::Matrix3d& R) {
   const ProposalOptions::Attempts& a = options.attempts;
-  std::vector<std::pair<double, Eigen::Matrix3d>> out{{detail, R}};
+  const auto turned = [&](double degrees, int axis) -> Eigen::Matrix3d {
+    return Eigen::AngleAxisd(degrees * std::acos(-1.0) / 180.0, Eigen::Vector3d::Unit(axis)).toRotationMatrix() * R;
+  };
+  Settings out;
+  out.list.emplace_back(detail, R);
   for (size_t k = 0; k < std::max(a.detail_steps.size(), a.turn_degrees.size()); ++k) {
-    if (k < a.detail_steps.size()) out.emplace_back(std::clamp(detail + a.detail_steps[k], 0.0, 1.0), R);
+    if (k < a.detail_steps.size()) out.list.emplace_back(std::clamp(detail + a.detail_steps[k], 0.0, 1.0), R);
     if (k < a.turn_degrees.size() && !options.rotation)
-      for (int axis = 0; axis < 3; ++axis) {
-        const double angle = a.turn_degrees[k] * std::acos(-1.0) / 180.0;
-        out.emplace_back(detail, Eigen::AngleAxisd(angle, Eigen::Vector3d::Unit(axis)).toRotationMatrix() * R);
-      }
+      for (int axis = 0; axis < 3; ++axis) out.list.emplace_back(detail, turned(a.turn_degrees[k], axis));
   }
-  out.resize(std::min(out.size(), size_t(std::max(1, a.max_attempts))));
+  out.second = out.list.size();
+  if (!options.rotation)
+    for (double step : a.more_details)
+      for (double degrees : a.more_turns)
+        for (int axis = 0; axis < 3; ++axis)
+          out.list.emplace_back(std::clamp(detail + step, 0.0, 1.0), turned(degrees, axis));
+  out.list.resize(std::min(out.list.size(), size_t(std::max(1, a.max_attempts))));
+  out.second = std::min(out.second, out.list.size());
   return out;
 }
 
@@ -218,8 +231,8 @@ Attempt attempt(const RowMatrixX3d& V, const RowMatrixX3i& F, const ProposalOpti
 // The attempts at `settings` in order until one goes through unstretched: the best proposal,
 // with its attempt count and log. See ProposalOptions::Attempts.
 Proposal run_attempts(const RowMatrixX3d& V, const RowMatrixX3i& F, const ProposalOptions& options,
-                      const std::vector<std::pair<double, Eigen::Matrix3d>>& settings,
-                      std::map<std::string, double>& time_ms) {
+                      const Settings& ladders, std::map<std::string, double>& time_ms) {
+  const auto& settings = ladders.list;
   Proposal out;
   const size_t width = size_t(std::min(std::max(1, options.attempts.parallel),
                                        std::max(1, tbb::this_task_arena::max_concurrency())));
@@ -244,7 +257,11 @@ Proposal run_attempts(const RowMatrixX3d& V, const RowMatrixX3i& F, const Propos
   std::vector<ProposalAttempt> log;
   double kept_stretch = 0;  // arc_stretch of `out`
   for (size_t k = 0; k < settings.size(); ++k) {
-    for (; launched < settings.size() && launched < k + (k == 0 ? 1 : width); ++launched)
+    // The second ladder only when nothing went through and a layout was valid (none is built
+    // ahead before that is known).
+    if (k == ladders.second && (out.maps || !out.valid)) break;
+    const size_t ladder_end = k < ladders.second ? ladders.second : settings.size();
+    for (; launched < ladder_end && launched < k + (k == 0 ? 1 : width); ++launched)
       ahead.push_back(std::async(std::launch::async, [&, setting = settings[launched]] {
         return attempt(V, F, options, setting.first, setting.second, cancel);
       }));
@@ -261,7 +278,7 @@ Proposal run_attempts(const RowMatrixX3d& V, const RowMatrixX3i& F, const Propos
     a.ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     for (const auto& [stage, ms] : a.time_ms) time_ms[stage] += ms;
     log.push_back({p.detail, p.rotation, p.charts, p.valid, p.embeds, checked, p.maps, a.stretch, a.ms});
-    if (options.attempts.progress) options.attempts.progress(tried, int(settings.size()));
+    if (options.attempts.progress) options.attempts.progress(tried, int(ladder_end));
     // Both going through: p, checked, is the less stretched.
     if (checked && (tried == 1 || rank(p) > rank(out) || (p.maps && out.maps))) {
       out = std::move(p);
