@@ -128,6 +128,47 @@ TEST(Proposal, KeepsLockedSeams) {
   for (const auto& e : edge_set(o.locked_seams)) ASSERT_TRUE(got.count(e));
 }
 
+// A chain the user marked across the middle of a face (a box's top) ends inside a chart at
+// both ends: extended to the chart's boundary, it cuts the chart, one side takes another label,
+// and the chain stays a seam of a valid layout.
+TEST(Proposal, KeepsLockedChainsThatEndInsideAChart) {
+  const RandomPolycube r = testing::box(3000);
+  const double top = r.V.col(2).maxCoeff();
+  const Eigen::RowVector3d centre = 0.5 * (r.V.colwise().minCoeff() + r.V.colwise().maxCoeff());
+  std::vector<std::set<int>> adj(r.V.rows());
+  for (int f = 0; f < r.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) adj[r.F(f, k)].insert(r.F(f, (k + 1) % 3)), adj[r.F(f, (k + 1) % 3)].insert(r.F(f, k));
+  int v = -1;  // the top vertex nearest the top's centre, then six steps along +x on the top
+  for (int u = 0; u < r.V.rows(); ++u)
+    if (std::abs(r.V(u, 2) - top) < 1e-9 &&
+        (v < 0 || (r.V.row(u) - centre).head<2>().norm() < (r.V.row(v) - centre).head<2>().norm()))
+      v = u;
+  ProposalOptions o;
+  o.locked_seams.resize(6, 2);
+  for (int k = 0; k < 6; ++k) {
+    int next = -1;
+    for (int u : adj[v])
+      if (std::abs(r.V(u, 2) - top) < 1e-9 && (next < 0 || r.V(u, 0) > r.V(next, 0))) next = u;
+    o.locked_seams.row(k) << v, next;
+    v = next;
+  }
+  const Proposal p = propose_layout(r.V, r.F, o);
+  ASSERT_TRUE(p.valid) << testing::first_message(p.report);
+  EXPECT_GT(p.repairs.count("dangling_seam"), 0u);
+  const EdgeSet got = edge_set(p.seams);
+  for (const auto& e : edge_set(o.locked_seams)) EXPECT_TRUE(got.count(e));
+  // A boundary between charts of two labels, not a slit in one.
+  std::map<std::pair<int, int>, std::vector<int>> edge_faces;
+  for (int f = 0; f < r.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      edge_faces[std::minmax(r.F(f, k), r.F(f, (k + 1) % 3))].push_back(f);
+  for (int k = 0; k < o.locked_seams.rows(); ++k) {
+    const std::vector<int>& fs = edge_faces[std::minmax(o.locked_seams(k, 0), o.locked_seams(k, 1))];
+    ASSERT_EQ(fs.size(), 2u);
+    EXPECT_NE(p.labels[fs[0]], p.labels[fs[1]]) << "chain edge " << k;
+  }
+}
+
 TEST(Proposal, BadMeshComesBackAsErrors) {
   RandomPolycube r = testing::box(500);
   r.F.conservativeResize(r.F.rows() - 1, 3);

@@ -8,6 +8,9 @@
 //                      if that lowers its genus (and leaves no small chart), else a strip
 //                      across the handle gets another label
 //   corner_free_loop   a boundary loop without corners: the smaller chart joins the other
+//   dangling_seam      a locked seam ends inside a chart: extended to the chart's boundary by
+//                      shortest paths, it cuts the chart, and the smaller side takes another
+//                      axis's label
 //   degenerate_arc     an arc whose ends share their third chart (a loop of two corners), a
 //                      self-loop arc or a coloring conflict: the chart involved whose merge
 //                      costs least data merges (if that does not converge, a second run merges
@@ -29,6 +32,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <set>
 
@@ -462,13 +466,120 @@ struct Repairer {
     return true;
   }
 
+  // ---- dangling_seam ---------------------------------------------------------------------------
+
+  // The locked chain from its loose end v (seam valence 1): its vertices up to the first that
+  // is no plain chain vertex (another end, or where it meets other boundaries), in order.
+  std::vector<int> locked_chain(int v) const {
+    std::vector<int> chain{v};
+    for (int prev = -1, at = v;;) {
+      int next = -1, seams = 0;
+      for (int k = ctx.topo.out_start[at]; k < ctx.topo.out_start[at + 1]; ++k) {
+        const int h = ctx.topo.out_he[k];
+        if (!separates(ctx, labels, h)) continue;
+        ++seams;
+        if (ctx.locked[h] && ctx.topo.to(h) != prev) next = ctx.topo.to(h);
+      }
+      if ((at != v && seams != 2) || next < 0) return chain;
+      prev = at, at = next;
+      chain.push_back(at);
+      if (at == v) return chain;  // a closed chain
+    }
+  }
+
+  // Half-edges of the shortest edge path inside chart c from v to a vertex on a boundary other
+  // than the chain's (empty when there is none).
+  std::vector<int> path_to_boundary(int v, int c, const std::vector<int>& chain) const {
+    std::set<int> on_chain(chain.begin(), chain.end());
+    std::map<int, std::pair<double, int>> best;  // vertex -> (distance, half-edge arriving)
+    std::set<std::pair<double, int>> queue{{0.0, v}};
+    best[v] = {0.0, -1};
+    const RowMatrixX3d& V = *ctx.V;
+    while (!queue.empty()) {
+      const auto [d, u] = *queue.begin();
+      queue.erase(queue.begin());
+      if (u != v && boundary_valence(ctx, labels, u) > 0) {  // reached: walk back
+        std::vector<int> path;
+        for (int x = u; best[x].second >= 0; x = ctx.topo.from(best[x].second)) path.push_back(best[x].second);
+        return path;
+      }
+      for (int k = ctx.topo.out_start[u]; k < ctx.topo.out_start[u + 1]; ++k) {
+        const int h = ctx.topo.out_he[k], w = ctx.topo.to(h);
+        if (on_chain.count(w) || separates(ctx, labels, h) || charts.face_chart[h / 3] != c) continue;
+        const double dw = d + (V.row(w) - V.row(u)).norm();
+        const auto it = best.find(w);
+        if (it != best.end() && it->second.first <= dw) continue;
+        if (it != best.end()) queue.erase({it->second.first, w});
+        best[w] = {dw, h};
+        queue.insert({dw, w});
+      }
+    }
+    return {};
+  }
+
+  // A locked seam that ends inside a chart (a chain the user marked across a face): the chain,
+  // extended from each loose end by the shortest edge path to the chart's boundary, cuts the
+  // chart in two, and the smaller side takes its best label of another axis, so that the chain
+  // becomes a chart boundary. The side is held like a handle cut, so that no merge undoes it.
+  bool fix_dangling_seam(int v) {
+    const int c = charts.face_chart[vertex_fan(ctx, v)[0]];
+    if (chart_has_cut[c]) return false;
+    const std::vector<int> chain = locked_chain(v);
+    std::set<std::pair<int, int>> cut;  // vertex pairs (low, high) the side stops at
+    for (size_t k = 0; k + 1 < chain.size(); ++k)
+      cut.insert(std::minmax(chain[k], chain[k + 1]));
+    for (int end : {chain.front(), chain.back()}) {
+      if (boundary_valence(ctx, labels, end) != 1) continue;
+      const std::vector<int> path = path_to_boundary(end, c, chain);
+      if (path.empty()) return false;
+      for (int h : path) cut.insert(std::minmax(ctx.topo.from(h), ctx.topo.to(h)));
+    }
+    std::vector<int> side = smaller_side(c, cut);
+    if (side.empty()) return false;
+    std::vector<int> candidates;
+    for (int l = 0; l < 6; ++l)
+      if (l / 2 != charts.label[c] / 2) candidates.push_back(l);
+    relabel(side, best_label(side, neighbour_charts(side, c), candidates));
+    for (int f : side) cut_face[f] = 1;
+    return true;
+  }
+
+  // The faces of chart c in the smaller (by area) of the parts the `cut` edges leave; empty if
+  // the cut leaves the chart in one piece.
+  std::vector<int> smaller_side(int c, const std::set<std::pair<int, int>>& cut) const {
+    std::vector<int> part(ctx.num_faces(), -1);
+    std::vector<std::vector<int>> parts;
+    std::vector<double> area;
+    for (int f0 : charts.faces[c]) {
+      if (part[f0] >= 0) continue;
+      parts.emplace_back(1, f0);
+      area.push_back(0);
+      part[f0] = int(parts.size()) - 1;
+      for (size_t i = 0; i < parts.back().size(); ++i) {
+        const int f = parts.back()[i];
+        area.back() += ctx.area[f];
+        for (int h = 3 * f; h < 3 * f + 3; ++h) {
+          const int g = ctx.topo.twin[h] / 3;
+          if (part[g] >= 0 || charts.face_chart[g] != c || separates(ctx, labels, h) ||
+              cut.count(std::minmax(ctx.topo.from(h), ctx.topo.to(h))))
+            continue;
+          part[g] = part[f0];
+          parts.back().push_back(g);
+        }
+      }
+    }
+    if (parts.size() < 2) return {};
+    return parts[std::min_element(area.begin(), area.end()) - area.begin()];
+  }
+
   // ---- from the validator's errors -----------------------------------------------------------
 
   int chart_of_patch(const LayoutGraph& g, int p) const {
     return charts.face_chart[g.patches[p].faces.front()];
   }
 
-  // Charts named by an error: its patches, both sides of its arcs and of its first edge.
+  // Charts named by an error: its patches, both sides of its arcs and of its first edge (for a
+  // seam's loose ends, the charts round them).
   std::vector<int> charts_of(const Error& e, const LayoutGraph& g) const {
     std::set<int> out;
     for (int p : e.patches)
@@ -476,6 +587,10 @@ struct Repairer {
     for (int a : e.arcs)
       if (a >= 0 && a < g.num_arcs() && g.arcs[a].left >= 0)
         out.insert({chart_of_patch(g, g.arcs[a].left), chart_of_patch(g, g.arcs[a].right)});
+    if (e.code == ErrorCode::BadSeamValence)
+      for (int v : e.vertices)
+        if (v >= 0 && v < ctx.topo.num_vertices)
+          for (int f : vertex_fan(ctx, v)) out.insert(charts.face_chart[f]);
     if (!e.edges.empty()) {
       const int h = ctx.topo.find(e.edges[0].first, e.edges[0].second);
       if (h >= 0)
@@ -523,6 +638,11 @@ struct Repairer {
         case ErrorCode::PatchWithHandle:
           done = cut_handle(cs[0]);
           if (done) fire("handle_cut");
+          break;
+        case ErrorCode::BadSeamValence:  // loose ends of locked seams (the others are fixed above)
+          for (int v : e.vertices)
+            if (boundary_valence(ctx, labels, v) == 1 && fix_dangling_seam(v)) done = true;
+          if (done) fire("dangling_seam");
           break;
         case ErrorCode::SeamLoopWithoutNode:
           done = cs.size() == 2 && split_corner_free_loop(e, cs[0], cs[1]);
