@@ -78,7 +78,7 @@ struct ProposalOptions {
     // When none of those goes through but one gave a valid layout, a second ladder: for each of
     // more_details (added to detail), the frame turned by each of more_turns about x, y and z.
     // A valid layout round small handles is that sensitive to detail and frame: elephant goes
-    // through only there (detail 0.9, turned by -12 degrees about y; the 11th of these 12).
+    // through only there (detail 0.9, turned by +12 degrees about y; the 8th of these 12).
     std::vector<double> more_details = {0.2, 0.4};
     std::vector<double> more_turns = {12.0, -12.0};
     bool check_map = true;  // parameterize an embedding layout; false: embedding is enough

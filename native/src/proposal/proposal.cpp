@@ -171,7 +171,6 @@ Proposal propose_once(const RowMatrixX3d& V, const RowMatrixX3i& F, const Propos
   return out;
 }
 
-// The settings of every attempt in order (see ProposalOptions::Attempts).
 // The settings of the attempts in order: the first ladder, then the second (from `second` on),
 // at most max_attempts in all. See ProposalOptions::Attempts.
 struct Settings {

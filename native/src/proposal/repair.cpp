@@ -767,7 +767,7 @@ struct Repairer {
     }
     if (!last_valid.empty()) {
       labels.swap(last_valid);
-      if (result.embeds) restore_charts(initial);
+      if (result.embeds && embed_rounds > 0) restore_charts(initial);
       result.valid = true;
       result.report = {};
       return;
