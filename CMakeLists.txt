@@ -30,9 +30,6 @@ find_library(ALGLIB_LIBRARY alglib REQUIRED)
 # OpenSubdiv's CMake config on Debian 12 names static libraries the package does not ship.
 find_path(OPENSUBDIV_INCLUDE_DIR opensubdiv/far/topologyRefiner.h REQUIRED)
 find_library(OSDCPU_LIBRARY osdCPU REQUIRED)
-# TetGen (Debian libtet1.5-dev): tetgen.h and libtet, no CMake config; TETLIBRARY is defined in
-# the one source that includes it.
-find_library(TETGEN_LIBRARY tet REQUIRED)
 
 file(GLOB POLYCUBE_SOURCES CONFIGURE_DEPENDS native/src/*.cpp native/src/detail/*.cpp
      native/src/proposal/*.cpp)
@@ -43,7 +40,7 @@ target_include_directories(polycube_core
 target_link_libraries(polycube_core
   PUBLIC Eigen3::Eigen Threads::Threads TBB::tbb
   PRIVATE ${SPQR_LIBRARY} ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ${ALGLIB_LIBRARY})
-target_link_libraries(polycube_core PRIVATE ${OSDCPU_LIBRARY} ${TETGEN_LIBRARY})
+target_link_libraries(polycube_core PRIVATE ${OSDCPU_LIBRARY})
 target_compile_options(polycube_core PRIVATE -Wall -Wextra)
 
 add_executable(polycube native/cli/main.cpp)
@@ -72,6 +69,15 @@ if(POLYCUBE_BUILD_PYTHON)
   target_link_libraries(polycube_py PRIVATE polycube_core)
 endif()
 
+# Real test meshes: the closed models of Debian's libcgal-demo, extracted once at configure time
+# into build/cgal/data/meshes (C++ tests: POLYCUBE_CGAL_DIR; Python tests find them there).
+set(POLYCUBE_CGAL_ARCHIVE /usr/share/doc/libcgal-demo/data.tar.gz CACHE FILEPATH "libcgal-demo's data")
+set(POLYCUBE_CGAL_DIR ${CMAKE_BINARY_DIR}/cgal/data/meshes)
+if(EXISTS ${POLYCUBE_CGAL_ARCHIVE} AND NOT EXISTS ${POLYCUBE_CGAL_DIR}/fandisk.off)
+  file(ARCHIVE_EXTRACT INPUT ${POLYCUBE_CGAL_ARCHIVE} DESTINATION ${CMAKE_BINARY_DIR}/cgal
+       PATTERNS "data/meshes/*.off")
+endif()
+
 if(POLYCUBE_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()
@@ -79,6 +85,7 @@ if(POLYCUBE_BUILD_TESTS)
   add_executable(polycube_tests ${POLYCUBE_TESTS})
   target_include_directories(polycube_tests PRIVATE tests/native native/src)
   target_link_libraries(polycube_tests PRIVATE polycube_core GTest::gtest_main)
+  target_compile_definitions(polycube_tests PRIVATE POLYCUBE_CGAL_DIR="${POLYCUBE_CGAL_DIR}")
   include(GoogleTest)
   gtest_discover_tests(polycube_tests DISCOVERY_TIMEOUT 60)
 endif()

@@ -132,15 +132,14 @@ Json quad_stats(const QuadMeshResult& r) {
   return j;
 }
 
-// Figures of the hex mesh, its tet mesh and volume map, and the time of each step.
+// Figures of the hex mesh and the time of each step.
 Json hex_stats(const HexMeshResult& r) {
   const HexQuality& q = r.quality;
   Json j = {{"hexes", q.hexes}, {"vertices", q.vertices}, {"cells", r.mesh.cells}, {"padding", r.mesh.padding},
             {"min_scaled_jacobian", q.min_scaled_jacobian}, {"mean_scaled_jacobian", q.mean_scaled_jacobian},
             {"inverted", q.inverted}, {"histogram", q.histogram}, {"boundary_quads", q.boundary_quads},
             {"boundary_euler", q.boundary_euler}, {"hausdorff", q.hausdorff}, {"size", r.cube.size},
-            {"tets", r.tets.T.rows()}, {"tet_vertices", r.tets.V.rows()},
-            {"map_initial_inverted", r.map.initial_inverted}, {"map_inverted", r.map.inverted}};
+            {"initial_inverted", r.initial_inverted}, {"onto_solution", r.onto_solution}};
   for (const auto& [step, ms] : r.time_ms) j["time_ms"][step] = ms;
   return j;
 }

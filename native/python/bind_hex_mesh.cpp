@@ -1,5 +1,5 @@
-// hex_mesh(): solve, integer polycube, polycube mesh, TetGen, volume map, hex grid, pull-back,
-// smoothing, figures.
+// hex_mesh(): solve, then the boundary quads, hex grid, harmonic interior, untangling, smoothing,
+// figures.
 #include "common.h"
 
 #include "polycube/hex_io.h"
@@ -67,9 +67,8 @@ py::dict hex_mesh_py(py::module_ m, const py::object& V, const py::object& F, co
   d["boundary_quads"] = q.boundary_quads;
   d["boundary_euler"] = q.boundary_euler;
   d["hausdorff"] = q.hausdorff;
-  d["tets"] = r.tets.T.rows();
-  d["tet_volume"] = r.map.volume;
-  d["map_inverted"] = r.map.inverted;
+  d["initial_inverted"] = r.initial_inverted;
+  d["onto_solution"] = r.onto_solution;
   d["size"] = r.cube.size;
   d["surface_cells"] = r.cube.cells;
   d["solution"] = solution;
@@ -94,7 +93,8 @@ void bind_hex_mesh(py::module_& m) {
       "hexes along the surface; other keywords go to solve(). Returns a dict: V (p,3), H (h,8) in\n"
       "VTK order, V_polycube (p,3), surface (rows of V on the surface first), cells, padding (hex\n"
       "counts), hexes, vertices, min/mean_scaled_jacobian, inverted, histogram (20 bins over\n"
-      "[-1, 1]), boundary_quads, boundary_euler, hausdorff, tets, tet_volume, map_inverted, size,\n"
+      "[-1, 1]), boundary_quads, boundary_euler, hausdorff, initial_inverted (hexes the harmonic\n"
+      "start inverted), onto_solution, size,\n"
       "surface_cells, solution, time_ms (per stage and total), scaled_jacobian (h,) per hex.");
   m.def(
       "write_hex_mesh",

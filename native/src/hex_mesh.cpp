@@ -2,7 +2,10 @@
 
 #include "detail/require.h"
 #include "detail/stage_timer.h"
-#include "detail/tet_locator.h"
+#include "detail/untangle.h"
+#include "polycube/quad_mesh.h"
+
+#include <Eigen/CholmodSupport>
 #include "detail/vertex_smoother.h"
 
 #include <tbb/parallel_for.h>
@@ -265,20 +268,59 @@ void smooth_hexes(const RowMatrixX8i& H, int fixed, const HexSmoothOptions& opti
 
 namespace {
 
-// Interior grid vertices located in the mapped tetrahedra (local frame), interpolated on the
-// input's; surface vertices as the quads are pulled back.
-RowMatrixX3d pull_back_hexes(const HexGrid& grid, const QuadLayout& layout, const Parameterization& param,
-                             const TetMesh& tets, const VolumeMap& map) {
-  RowMatrixX3d out(grid.V.rows(), 3);
-  out.topRows(grid.surface) = pull_back(layout, param);
-  const detail::TetLocator locator(map.X, tets.T);
-  tbb::parallel_for(grid.surface, int(grid.V.rows()), [&](int v) {
-    const detail::TetLocation l = locator.locate(grid.V.row(v).transpose());
-    Eigen::RowVector3d x = Eigen::RowVector3d::Zero();
-    for (int i = 0; i < 4; ++i) x += l.barycentric[i] * tets.V.row(tets.T(l.tet, i));
-    out.row(v) = x;
-  });
-  return out;
+// The 8 corner tetrahedra of each hex: corner k and its three edge neighbours in Verdict's
+// order, so that a tetrahedron's volume has the sign of its corner's scaled Jacobian.
+detail::Simplices<3> corner_tets(const RowMatrixX8i& H) {
+  detail::Simplices<3> T(8 * H.rows(), 4);
+  for (int h = 0; h < H.rows(); ++h)
+    for (int k = 0; k < 8; ++k)
+      T.row(8 * h + k) << H(h, k), H(h, kNeighbours[k][0]), H(h, kNeighbours[k][1]), H(h, kNeighbours[k][2]);
+  return T;
+}
+
+// What each hex should be: a cube of edge `edge`, the padding hexes boxes `depth` cells deep
+// (their corners 4-7 on the surface). Per hex, not the grid's own positions: at a reflex corner
+// of the polycube the shrunk grid inverts the cell opposite it (depth > 1/3), and the padding
+// hexes round a convex edge are sheared, which the barrier would otherwise keep.
+detail::ReferenceTets ideal_corner_tets(const HexGrid& grid, double depth, double edge) {
+  const int nh = int(grid.H.rows());
+  RowMatrixX3d P(8 * nh, 3);
+  detail::Simplices<3> T(8 * nh, 4);
+  for (int h = 0; h < nh; ++h) {
+    const double dz = h < grid.cells ? 1.0 : depth;
+    for (int k = 0; k < 8; ++k) {
+      P.row(8 * h + k) << edge * kCorner[k][0], edge * kCorner[k][1], edge * dz * kCorner[k][2];
+      T.row(8 * h + k) << 8 * h + k, 8 * h + kNeighbours[k][0], 8 * h + kNeighbours[k][1], 8 * h + kNeighbours[k][2];
+    }
+  }
+  return detail::reference_tets(T, P, 1.0);
+}
+
+double total_volume(const detail::Simplices<3>& T, const RowMatrixX3d& X) {
+  double v = 0;
+  for (int t = 0; t < T.rows(); ++t) v += detail::tet_volume(X.row(T(t, 0)), X.row(T(t, 1)), X.row(T(t, 2)), X.row(T(t, 3)));
+  return v;
+}
+
+// Interior rows of X minimizing the Dirichlet energy of the piecewise-linear map from the
+// reference shapes over the corner tetrahedra, the surface rows held: a start for untangling.
+void harmonic_interior(const detail::Simplices<3>& T, const detail::ReferenceTets& ref, int surface, RowMatrixX3d& X) {
+  const int n = int(X.rows()), ni = n - surface;
+  if (ni == 0) return;
+  std::vector<Eigen::Triplet<double>> entries;
+  entries.reserve(16 * T.rows());
+  for (int t = 0; t < T.rows(); ++t)
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j)
+        entries.emplace_back(T(t, i), T(t, j),
+                             ref.measure[t] * ref.grad.row(t).segment<3>(3 * i).dot(ref.grad.row(t).segment<3>(3 * j)));
+  Eigen::SparseMatrix<double> L(n, n);
+  L.setFromTriplets(entries.begin(), entries.end());
+  const Eigen::SparseMatrix<double> L_II = L.bottomRightCorner(ni, ni), L_IB = L.bottomLeftCorner(ni, surface);
+  Eigen::CholmodDecomposition<Eigen::SparseMatrix<double>> solver(L_II);
+  POLYCUBE_REQUIRE(solver.info() == Eigen::Success, "hex harmonic map: Laplacian not positive definite");
+  const Eigen::MatrixXd rhs = -(L_IB * X.topRows(surface));
+  X.bottomRows(ni) = solver.solve(rhs);
 }
 
 }  // namespace
@@ -292,45 +334,52 @@ HexMeshResult hex_mesh(const Solution& solution, const RowMatrixX3d& V, const Ro
     result.report.add({ErrorCode::InvalidArgument, "padding_depth must be in (0, 1/2) and iterations >= 0", {}, {}, {}, {}, {}});
     return result;
   }
-  IntegerPolycubeResult integer = integer_polycube(solution, constraints, options.grid);
-  result.cube = std::move(integer.cube);
-  result.report = std::move(integer.report);
-  timer.lap("integer");
+  QuadMeshOptions quads;
+  quads.grid = options.grid;
+  quads.refine.level = 0;
+  quads.param = options.param;
+  quads.untangle = options.surface;
+  quads.measure = false;
+  QuadMeshResult surface = quad_mesh(solution, V, F, constraints, quads);
+  result.cube = std::move(surface.cube);
+  result.report = std::move(surface.report);
+  result.onto_solution = surface.onto_solution;
+  timer.lap("surface");
   if (!result.report.ok()) return result;
-  const ParameterizationResult param = parameterize_on_grid(solution, result.cube, V, F, options.param);
-  timer.lap("param");
-  if (!param.report.ok()) {
-    result.report = param.report;
-    return result;
-  }
 
-  TetMeshResult tets = tetrahedralize(param.param.V_mesh, param.param.F, options.tets);
-  result.tets = std::move(tets.mesh);
-  timer.lap("tets");
-  if (!tets.report.ok()) {
-    result.report = std::move(tets.report);
-    return result;
-  }
-  VolumeMapResult map = map_volume(result.tets, param.param.V, options.map);
-  result.map = std::move(map.map);
-  timer.lap("map");
-  for (const auto& [step, ms] : map.time_ms) result.time_ms[step] = ms;
-  if (!map.report.ok()) {
-    result.report = std::move(map.report);
-    return result;
-  }
-
+  // The boundary quads are the layout's, in its vertex order: the grid's surface rows.
   const QuadLayout layout = quad_layout(result.cube);
-  const HexGrid grid = hex_grid(result.cube, layout, options.layout);
-  timer.lap("grid");
+  const HexGrid grid = hex_grid(result.cube, layout, lo);
   HexMesh& mesh = result.mesh;
-  mesh.V = pull_back_hexes(grid, layout, param.param, result.tets, result.map);
   mesh.H = grid.H;
   mesh.V_polycube = grid.V;
   mesh.surface = grid.surface, mesh.cells = grid.cells, mesh.padding = grid.padding;
-  timer.lap("pull_back");
+  mesh.V = RowMatrixX3d::Zero(grid.V.rows(), 3);
+  mesh.V.topRows(grid.surface) = surface.mesh.V;
+  const detail::Simplices<3> T = corner_tets(mesh.H);
+  const double depth = lo.padding ? lo.padding_depth : 1.0;
+  const detail::ReferenceTets unit = ideal_corner_tets(grid, depth, 1.0);
+  timer.lap("grid");
+
+  harmonic_interior(T, unit, grid.surface, mesh.V);
+  timer.lap("harmonic");
+  // The reference cubes at the mesh's own mean cell volume, so that det J = 1 is the ideal.
+  const double volume = total_volume(T, mesh.V);
+  const detail::ReferenceTets ref = ideal_corner_tets(grid, depth, std::cbrt(volume / unit.measure.sum()));
+  const double min_volume = 1e-6 * volume / double(T.rows());
+  const std::vector<int> folded = detail::folded_tets(T, mesh.V, min_volume);
+  std::vector<int> folded_hexes(folded.size());
+  std::transform(folded.begin(), folded.end(), folded_hexes.begin(), [](int t) { return t / 8; });
+  result.initial_inverted = int(std::unique(folded_hexes.begin(), folded_hexes.end()) - folded_hexes.begin());
+  if (!folded.empty()) {
+    std::vector<char> fixed(mesh.V.rows(), 0);
+    std::fill(fixed.begin(), fixed.begin() + grid.surface, 1);
+    detail::untangle(T, ref, fixed, min_volume, options.untangle, mesh.V);
+  }
+  timer.lap("untangle");
   // The boundary vertices' patches: of their quads, all of a corner's (which stays put).
-  const HexBoundary boundary{&param.param.V_mesh, &param.param.F, &param.param.face_patch,
+  const Parameterization& param = surface.surface;
+  const HexBoundary boundary{&param.V_mesh, &param.F, &param.face_patch,
                              detail::vertex_patches(mesh.surface, layout.Q, layout.face_patch, layout.node_vertex)};
   smooth_hexes(mesh.H, mesh.surface, options.smooth, mesh.V, &boundary);
   timer.lap("smooth");

@@ -900,8 +900,11 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
   timer.lap("pull_back");
   if (options.untangle.enabled) untangle_quads(mesh, param.param, options.untangle);
   timer.lap("untangle");
-  result.quality = quad_quality(mesh.V, mesh.Q, V, F);
-  timer.lap("quality");
+  if (options.measure) {
+    result.quality = quad_quality(mesh.V, mesh.Q, V, F);
+    timer.lap("quality");
+  }
+  result.surface = std::move(param.param);
   return result;
 }
 

@@ -10,9 +10,13 @@
 #include <algorithm>
 #include <map>
 #include <set>
+#include <string>
 #include <vector>
 
 namespace polycube::testing {
+
+// data/meshes/<name>.off of Debian's libcgal-demo, extracted by CMake at configure time.
+inline std::string cgal_mesh(const std::string& name) { return std::string(POLYCUBE_CGAL_DIR) + "/" + name + ".off"; }
 
 struct Mesh {
   RowMatrixX3d V;

@@ -1,11 +1,13 @@
 // Hex meshing: on random deformed polycubes of genus 0..3 (with and without padding) every hex
-// has a scaled Jacobian of at least 0.3 (mean 0.9), the boundary is a closed, oriented quad surface of Euler
-// characteristic 2 - 2g on the input surface, and the hex count is the integer polycube's
-// volume in cells plus one padding hex per surface cell. The tet mesh keeps the input surface as
-// its boundary, and its map has no inverted tetrahedra and the polycube's volume. Files read back
-// as written; the figures are checked on hexes whose answers are known.
+// has a scaled Jacobian of at least 0.3 (mean 0.9), the boundary is a closed, oriented quad
+// surface of Euler characteristic 2 - 2g on the input surface, and the hex count is the integer
+// polycube's volume in cells plus one padding hex per surface cell. Where the harmonic start
+// folds (fandisk's curved underside) the untangler leaves no hex inverted. Files read back as
+// written; the figures are checked on hexes whose answers are known.
 #include "polycube/hex_io.h"
 #include "polycube/hex_mesh.h"
+#include "polycube/obj_io.h"
+#include "polycube/proposal.h"
 
 #include "detail/triangle_bvh.h"
 #include "detail/untangle.h"
@@ -49,46 +51,6 @@ long long volume_in_cells(const IntegerPolycube& cube) {
   return volume;
 }
 
-void expect_tet_mesh(const TetMesh& tets, const RowMatrixX3d& V, const RowMatrixX3i& F) {
-  ASSERT_EQ(tets.boundary, V.rows());
-  EXPECT_EQ(tets.V.topRows(tets.boundary), V);
-  // Boundary faces (in one tetrahedron) are exactly the input triangles, and outward.
-  std::map<std::array<int, 3>, std::pair<int, std::array<int, 3>>> faces;
-  int negative = 0;
-  for (int t = 0; t < tets.T.rows(); ++t) {
-    const Eigen::RowVector4i T = tets.T.row(t);
-    negative += detail::tet_volume(tets.V.row(T[0]), tets.V.row(T[1]), tets.V.row(T[2]), tets.V.row(T[3])) <= 0;
-    // Faces of a positive tetrahedron, counter-clockwise seen from outside.
-    const int fv[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
-    for (const auto& f : fv) {
-      std::array<int, 3> key{T[f[0]], T[f[1]], T[f[2]]};
-      const std::array<int, 3> face = key;
-      std::sort(key.begin(), key.end());
-      ++faces[key].first;
-      faces[key].second = face;
-    }
-  }
-  EXPECT_EQ(negative, 0);
-  std::set<std::array<int, 3>> input;
-  for (int f = 0; f < F.rows(); ++f) {
-    std::array<int, 3> rotated{F(f, 0), F(f, 1), F(f, 2)};
-    std::rotate(rotated.begin(), std::min_element(rotated.begin(), rotated.end()), rotated.end());
-    input.insert(rotated);
-  }
-  int boundary = 0, unmatched = 0, all_surface = 0;
-  for (const auto& [key, entry] : faces) {
-    all_surface += entry.first == 2 && key[2] < tets.boundary;  // interior face, surface vertices only
-    if (entry.first != 1) continue;
-    ++boundary;
-    std::array<int, 3> rotated = entry.second;
-    std::rotate(rotated.begin(), std::min_element(rotated.begin(), rotated.end()), rotated.end());
-    unmatched += !input.count(rotated);
-  }
-  EXPECT_EQ(boundary, F.rows());
-  EXPECT_EQ(unmatched, 0);
-  EXPECT_EQ(all_surface, 0);
-}
-
 void expect_hex_mesh(const RandomPolycube& in, const Solution& s, const HexMeshResult& r, bool padding,
                      double mean_floor = 0.9) {
   ASSERT_TRUE(r.report.ok()) << r.report.errors[0].message;
@@ -100,18 +62,9 @@ void expect_hex_mesh(const RandomPolycube& in, const Solution& s, const HexMeshR
   EXPECT_GE(m.H.minCoeff(), 0);
   EXPECT_LT(m.H.maxCoeff(), m.V.rows());
 
-  // The tet map: no inverted tetrahedron, volumes adding up to the polycube's.
-  EXPECT_EQ(r.map.inverted, 0);
-  double volume = 0;
-  int inverted = 0;
-  for (int t = 0; t < r.tets.T.rows(); ++t) {
-    const Eigen::RowVector4i T = r.tets.T.row(t);
-    const double v = detail::tet_volume(r.map.X.row(T[0]), r.map.X.row(T[1]), r.map.X.row(T[2]), r.map.X.row(T[3]));
-    volume += v, inverted += v <= 0;
-  }
-  EXPECT_EQ(inverted, 0);
-  const double polycube_volume = double(m.cells) * std::pow(r.cube.size, 3);
-  EXPECT_NEAR(volume, polycube_volume, 1e-9 * polycube_volume);
+  // Unpadded, the cells in the polycube are the integer polycube's unit cubes.
+  for (int h = 0; h < m.cells && !padding; ++h)
+    EXPECT_NEAR(hex_scaled_jacobian(m.V_polycube, m.H.row(h)), 1, 1e-12) << "cell " << h;
 
   // Every hex positive; the boundary a closed oriented quad surface of the right genus.
   int nonpositive = 0;
@@ -165,24 +118,31 @@ INSTANTIATE_TEST_SUITE_P(Padded, RandomHexMesh, ::testing::Combine(::testing::Ra
 INSTANTIATE_TEST_SUITE_P(Unpadded, RandomHexMesh,
                          ::testing::Combine(::testing::Range(0, 4), ::testing::Values(false)));
 
-TEST(TetMesh, KeepsTheSurfaceAndSplitsSurfaceOnlySimplices) {
-  const RandomPolycube in = deformed(11, 1);
-  TetMeshOptions o;
-  const TetMeshResult split = tetrahedralize(in.V, in.F, o);
-  ASSERT_TRUE(split.report.ok());
-  expect_tet_mesh(split.mesh, in.V, in.F);
-  EXPECT_GT(split.mesh.T.rows(), in.F.rows());
-  // Without the splits TetGen does leave such simplices, which is why they are split.
-  o.split_surface_simplices = false;
-  const TetMeshResult raw = tetrahedralize(in.V, in.F, o);
-  ASSERT_TRUE(raw.report.ok());
-  EXPECT_GT(split.mesh.split_edges + split.mesh.split_faces, 0);
-  EXPECT_EQ(raw.mesh.split_edges + raw.mesh.split_faces, 0);
-  EXPECT_LT(raw.mesh.V.rows(), split.mesh.V.rows());
+// The boundary is the quad mesh of the same integer polycube, unrefined: the same vertices in
+// the same order.
+TEST(HexMesh, BoundaryIsTheCoarseQuadMesh) {
+  const RandomPolycube in = deformed(8, 1);
+  const Solution s = solve(in.V, in.F, in.seams);
+  ASSERT_TRUE(s.ok());
+  HexMeshOptions o;
+  o.grid.size = 0.06;
+  const HexMeshResult h = hex_mesh(s, in.V, in.F, {}, o);
+  ASSERT_TRUE(h.report.ok());
+  QuadMeshOptions q;
+  q.grid.size = 0.06;
+  q.refine.level = 0;
+  const QuadMeshResult quads = quad_mesh(s, in.V, in.F, {}, q);
+  ASSERT_TRUE(quads.report.ok());
+  ASSERT_EQ(h.mesh.surface, quads.mesh.V.rows());
+  EXPECT_EQ(h.mesh.V_polycube.topRows(h.mesh.surface), quads.mesh.V_polycube);
+  // Smoothing slides them on the input, so only their places on the polycube agree exactly.
+  const detail::TriangleBvh bvh(in.V, in.F);
+  for (int v = 0; v < h.mesh.surface; ++v)
+    EXPECT_LT(std::sqrt(bvh.closest(h.mesh.V.row(v).transpose()).squared_distance), 1e-6 * diagonal(in.V));
 }
 
-TEST(VolumeMap, BoxOntoABoxIsNearlyAffine) {
-  // An unposed, undeformed box onto itself: nothing to untangle and the unit cells stay cubes.
+TEST(HexMesh, BoxIsCubes) {
+  // An unposed, undeformed box: nothing to untangle and the unit cells stay cubes.
   const RandomPolycube in = testing::box(1500);
   const Solution s = solve(in.V, in.F, in.seams);
   ASSERT_TRUE(s.ok());
@@ -193,8 +153,28 @@ TEST(VolumeMap, BoxOntoABoxIsNearlyAffine) {
   ASSERT_TRUE(r.report.ok());
   const Eigen::Vector3i extent = r.cube.nodes.colwise().maxCoeff() - r.cube.nodes.colwise().minCoeff();
   EXPECT_EQ(r.mesh.cells, extent.prod());
-  EXPECT_EQ(r.map.inverted, 0);
+  EXPECT_EQ(r.initial_inverted, 0);
   EXPECT_GT(r.quality.min_scaled_jacobian, 0.9);
+}
+
+// A real mesh whose harmonic start folds: fandisk's curved underside on a polycube of steps.
+// The untangler and the smoothing leave no hex inverted.
+TEST(HexMeshCgal, UntanglesTheFoldsOfTheHarmonicStart) {
+  const ObjMesh m = read_off(testing::cgal_mesh("fandisk"));
+  const Proposal p = propose_layout(m.V, m.F);
+  ASSERT_TRUE(p.maps);
+  const Solution s = solve(m.V, m.F, p.seams);
+  ASSERT_TRUE(s.ok() && s.validity.valid);
+  HexMeshOptions o;
+  o.grid.cells = 1000;
+  const HexMeshResult r = hex_mesh(s, m.V, m.F, {}, o);
+  ASSERT_TRUE(r.report.ok());
+  EXPECT_GT(r.initial_inverted, 10);
+  int inverted = 0;
+  for (int h = 0; h < r.mesh.H.rows(); ++h) inverted += hex_scaled_jacobian(r.mesh.V, r.mesh.H.row(h)) <= 0;
+  EXPECT_EQ(inverted, 0);
+  EXPECT_EQ(r.quality.inverted, 0);
+  expect_closed_oriented(boundary_quads(r.mesh.H));
 }
 
 TEST(HexQuality, KnownAnswers) {
@@ -261,11 +241,9 @@ TEST(HexMesh, BadOptionsAreReported) {
   o = {};
   o.grid.size = -1;
   EXPECT_TRUE(has_code(hex_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
-  TetMeshOptions t;
-  t.radius_edge = 0.5;
-  EXPECT_TRUE(has_code(tetrahedralize(in.V, in.F, t).report, ErrorCode::InvalidArgument));
-  TetMesh tets = tetrahedralize(in.V, in.F).mesh;
-  EXPECT_TRUE(has_code(map_volume(tets, in.V.topRows(3)).report, ErrorCode::InvalidArgument));
+  o = {};
+  o.smooth.iterations = -1;
+  EXPECT_TRUE(has_code(hex_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
 }
 
 }  // namespace

@@ -362,37 +362,11 @@ TEST(ProposalRepair, HandleIsCut) {
 // Real meshes nobody here made: Debian's libcgal-demo
 // ---------------------------------------------------------------------------------------------
 
-std::string cgal_archive() {
-  for (const char* p : {"/usr/share/doc/libcgal-demo/data.tar.gz",
-                        "/usr/share/doc/libcgal-dev/data.tar.gz",
-                        "/usr/share/doc/libcgal-demo/examples/data.tar.gz"})
-    if (std::filesystem::exists(p)) return p;
-  return "";
-}
-
-// Extracts data/meshes/<name>.off into a cache directory once; empty path if unavailable.
-std::string cgal_mesh(const std::string& name) {
-  const std::string archive = cgal_archive();
-  if (archive.empty()) return "";
-  const char* env = std::getenv("POLYCUBE_CACHE_DIR");
-  const std::filesystem::path dir =
-      std::filesystem::path(env ? env : std::filesystem::temp_directory_path().string()) /
-      "polycube_cgal";
-  const std::filesystem::path file = dir / "data" / "meshes" / (name + ".off");
-  if (!std::filesystem::exists(file)) {
-    std::filesystem::create_directories(dir);
-    const std::string cmd = "tar xzf '" + archive + "' -C '" + dir.string() +
-                            "' 'data/meshes/" + name + ".off' 2>/dev/null";
-    if (std::system(cmd.c_str()) != 0) return "";
-  }
-  return file.string();
-}
-
 RowMatrixX3d cgal_V;  // set by load_cgal
 RowMatrixX3i cgal_F;
 void load_cgal(const std::string& name) {
-  const std::string path = cgal_mesh(name);
-  ASSERT_FALSE(path.empty()) << "libcgal-demo is not installed (.ci/setup installs it)";
+  const std::string path = testing::cgal_mesh(name);
+  ASSERT_TRUE(std::filesystem::exists(path)) << path << ": libcgal-demo is not installed (.ci/setup installs it)";
   const ObjMesh m = read_off(path);
   cgal_V = m.V, cgal_F = m.F;
 }
@@ -920,7 +894,6 @@ void print_row(const std::string& name, long tris, int genus, const CgalRow& row
 }
 
 TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
-  ASSERT_FALSE(cgal_archive().empty()) << "libcgal-demo is not installed (.ci/setup installs it)";
   int tried = 0, valid = 0, solved = 0, through = 0;
   std::printf("%-14s %7s %5s %6s %7s %7s %5s %-22s %10s %10s %8s %7s %8s %6s %6s\n", "mesh",
               "tris", "genus", "charts", "corners", "ms", "valid", "solve", "dirichlet",

@@ -1,38 +1,31 @@
 """hex_mesh from Python and `polycube hex` on the command line."""
 import json
 import subprocess
-from collections import Counter
 
 import numpy as np
 import pytest
 
 import polycube
+import mesh_checks
 from conftest import diagonal, generated, write_obj
 
-# VTK order: faces counter-clockwise seen from outside; corners with their three edge neighbours.
-FACES = [(0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)]
-NEIGHBOURS = [(1, 3, 4), (2, 0, 5), (3, 1, 6), (0, 2, 7), (7, 5, 0), (4, 6, 1), (5, 7, 2), (6, 4, 3)]
+FACES = mesh_checks.HEX_FACES.tolist()
 
 
 def scaled_jacobians(V, H):
-    """Verdict's hex scaled Jacobian, recomputed here: min over corners of the unit triple product."""
-    out = np.full(len(H), np.inf)
-    for k, (a, b, c) in enumerate(NEIGHBOURS):
-        e = [V[H[:, n]] - V[H[:, k]] for n in (a, b, c)]
-        t = np.einsum("ij,ij->i", e[0], np.cross(e[1], e[2]))
-        out = np.minimum(out, t / np.prod([np.linalg.norm(x, axis=1) for x in e], axis=0))
-    return out
+    return mesh_checks.hex_corner_jacobians(np.asarray(V), np.asarray(H)).min(axis=1)
 
 
-def boundary(H):
-    faces = Counter()
-    oriented = {}
-    for h in H:
-        for f in FACES:
-            q = tuple(int(h[i]) for i in f)
-            faces[tuple(sorted(q))] += 1
-            oriented[tuple(sorted(q))] = q
-    return [oriented[k] for k, n in faces.items() if n == 1]
+def enclosed_volume(V, faces):
+    """Volume inside outward polygons (divergence theorem, each polygon fanned round its centre,
+    so that a face shared by two hexes cancels whatever vertex it starts at)."""
+    total = 0.0
+    for f in faces:
+        p = np.asarray(V)[list(f)]
+        c = p.mean(axis=0)
+        for k in range(len(f)):
+            total += np.dot(c, np.cross(p[k], p[(k + 1) % len(f)])) / 6
+    return total
 
 
 @pytest.mark.parametrize("genus", [0, 1, 3])
@@ -47,17 +40,21 @@ def test_hex_mesh_fills_the_input(genus):
     assert sj.min() == pytest.approx(h["min_scaled_jacobian"]) and sj.mean() == pytest.approx(h["mean_scaled_jacobian"])
     assert sum(h["histogram"]) == len(H)
     # The boundary: closed, oriented (every directed edge once, its reverse once), genus g.
-    B = boundary(H)
-    directed = Counter((q[k], q[(k + 1) % 4]) for q in B for k in range(4))
-    assert set(directed.values()) == {1} and all((b, a) in directed for a, b in directed)
-    verts = {v for q in B for v in q}
-    assert len(verts) - len(directed) // 2 + len(B) == 2 - 2 * genus == h["boundary_euler"]
+    B = mesh_checks.hex_boundary(H)
+    assert mesh_checks.closed_oriented(B)
+    verts = set(B.reshape(-1).tolist())
+    assert len(verts) - 2 * len(B) + len(B) == 2 - 2 * genus == h["boundary_euler"]
     assert verts == set(range(h["surface"]))
-    # The tet map's volumes add up to the polycube's: cells * size^3 in local units.
-    assert h["map_inverted"] == 0
-    assert h["tet_volume"] == pytest.approx(h["cells"] * h["size"] ** 3, rel=1e-9)
+    # The hexes fill what their boundary encloses, without overlap (all positive, volumes adding
+    # up), and that is the input's volume up to the boundary's approximation.
+    hexes = sum(enclosed_volume(V, [[int(h[i]) for i in f] for f in FACES]) for h in H)
+    assert hexes == pytest.approx(enclosed_volume(V, B), rel=1e-9)
+    assert enclosed_volume(V, B) == pytest.approx(enclosed_volume(r["V"], r["F"]), rel=0.03)
     assert h["hausdorff"] < 0.05
-    assert set(h["time_ms"]) >= {"solve", "integer", "param", "tets", "map", "grid", "pull_back", "smooth", "total"}
+    # Consecutive stages: the total is their sum, nothing counted twice.
+    steps = {"solve", "surface", "grid", "harmonic", "untangle", "smooth", "quality"}
+    assert set(h["time_ms"]) == steps | {"total"}
+    assert h["time_ms"]["total"] == pytest.approx(sum(h["time_ms"][k] for k in steps))
 
 
 def test_padding_off_and_cell_count():

@@ -1,24 +1,20 @@
-// All-hex meshing from the polycube (paper Sec. 6.3): the input's interior is tetrahedralized
-// (TetMesh), the tetrahedra are mapped onto the volume of the integer polycube (VolumeMap), the
-// polycube is cut into its unit cells plus a padding layer along the surface (HexGrid), and
-// every hex vertex is carried back to the input: surface vertices through the polycube mesh as
-// the quads are, interior ones located in the mapped tetrahedra and interpolated barycentrically
-// on the input's. A last pass smooths and untangles without lowering the worst hex, boundary
-// vertices sliding on the input (along its arcs on the polycube's edges), worst hexes last.
+// All-hex meshing from the polycube (paper Sec. 6.3): the integer polycube is cut into its unit
+// cells plus a padding layer along the surface (HexGrid). The boundary vertices are the quad
+// mesh's, carried onto the input through the polycube mesh; the interior ones follow by a map
+// from the cells onto the input's interior: harmonic with the boundary held, untangled where it
+// folds (a foldover-free barrier on the hexes' corners), then smoothed without lowering the
+// worst hex, boundary vertices sliding on the input (along its arcs on the polycube's edges).
+// No tetrahedra: the hexes' own corners are the elements, so the map is as fine as the cells
+// whatever the input's triangles.
 #pragma once
 
-#include "polycube/tet_mesh.h"
-#include "polycube/volume_map.h"
+#include "polycube/quad_mesh.h"
 
 #include <map>
 #include <string>
 #include <vector>
 
 namespace polycube {
-
-// 8 vertex ids per hex in VTK's order: bottom quad 0-1-2-3 counter-clockwise seen from the top
-// quad 4-5-6-7 (k + 4 above k), so that the Jacobian is positive.
-using RowMatrixX8i = Eigen::Matrix<int, Eigen::Dynamic, 8, Eigen::RowMajor>;
 
 struct HexGridOptions {
   // One layer of hexes between the surface quads and the cell grid shrunk inward by
@@ -99,13 +95,25 @@ RowMatrixX4i boundary_quads(const RowMatrixX8i& H);
 HexQuality hex_quality(const RowMatrixX3d& V, const RowMatrixX8i& H, const RowMatrixX3d& V_ref,
                        const RowMatrixX3i& F_ref);
 
+// The untangler's settings for hexes: the surface map's barrier with a few L-BFGS iterations per
+// epsilon, which in 3D untangles as well as many and several times sooner (fandisk at 2,000
+// cells: 200 -> 20 iterations, 42 -> 5 s).
+inline ParameterizationOptions::Untangle hex_untangle_defaults() {
+  ParameterizationOptions::Untangle u;
+  u.max_inner = 20;
+  return u;
+}
+
 struct HexMeshOptions {
   IntegerPolycubeOptions grid;    // cell size h (local units), or about `cells` surface cells
   HexGridOptions layout;
-  TetMeshOptions tets;
-  VolumeMapOptions map;
-  HexSmoothOptions smooth;
   ParameterizationOptions param;  // of the polycube mesh on the integer polycube
+  QuadUntangleOptions surface;    // the boundary quads, as quad_mesh untangles its quads
+  // The hexes a harmonic start inverts are untangled: the foldover-free barrier on the 8 corner
+  // tetrahedra of each hex (Garanzha et al. 2021), the boundary held, each hex's reference a
+  // cube (a box padding_depth deep for a padding hex).
+  ParameterizationOptions::Untangle untangle = hex_untangle_defaults();
+  HexSmoothOptions smooth;
 };
 
 struct HexMesh {
@@ -117,17 +125,22 @@ struct HexMesh {
 
 struct HexMeshResult {
   IntegerPolycube cube;
-  TetMesh tets;    // of the polycube mesh's copy of the input (split vertices included)
-  VolumeMap map;   // tets onto the integer polycube, local frame
   HexMesh mesh;
-  HexQuality quality;
-  Report report;   // the first failing stage's errors
-  // integer, param, tets, map (= harmonic + untangle + relax), grid, pull_back, smooth, quality
+  HexQuality quality;  // of the final mesh; its `inverted` counts what untangling left
+  // The boundary quads went onto the solution's polycube and through its polycube mesh (see
+  // quad_mesh's onto_solution).
+  bool onto_solution = false;
+  int initial_inverted = 0;  // hexes the harmonic start inverted (a corner <= 0)
+  Report report;             // the integer polycube's or the surface map's errors
+  // surface (integer polycube, its polycube mesh and the boundary quads), grid, harmonic,
+  // untangle, smooth, quality: consecutive, so they add up to the whole.
   std::map<std::string, double> time_ms;
 };
 
-// The whole Sec. 6.3 pipeline after solve(): integer polycube, polycube mesh on it, tet mesh of
-// the input, volume map, hex grid, pull-back, smoothing, quality.
+// The whole Sec. 6.3 pipeline after solve(): the boundary quads as quad_mesh makes them (integer
+// polycube, polycube mesh, pull-back, untangling), the cells of the integer polycube plus a
+// padding layer, the interior vertices by a harmonic map from the cells (each a unit cube) with
+// the boundary held, untangled where that folds, then smoothed.
 // solution  a successful, valid solve() of V, F;  constraints  the EmbeddingOptions given to it
 HexMeshResult hex_mesh(const Solution& solution, const RowMatrixX3d& V, const RowMatrixX3i& F,
                        const EmbeddingOptions& constraints = {}, const HexMeshOptions& options = {});

@@ -132,6 +132,7 @@ struct QuadMeshOptions {
   RefineOptions refine;
   ParameterizationOptions param;  // of the polycube mesh on the integer polycube
   QuadUntangleOptions untangle;   // on by default
+  bool measure = true;            // quad_quality at the end (off: QuadMeshResult::quality stays 0)
 };
 
 struct QuadMeshResult {
@@ -142,6 +143,9 @@ struct QuadMeshResult {
   // The polycube mesh on the integer polycube folded, so the layout went onto the solution's
   // polycube and through the solution's polycube mesh (see quad_mesh).
   bool onto_solution = false;
+  // The polycube mesh the quads were pulled back through (on the integer polycube, or the
+  // solution's when onto_solution): the surface its vertices slide on.
+  Parameterization surface;
   std::map<std::string, double> time_ms;  // integer, param, layout, refine, pull_back, untangle, quality
 };
 

@@ -13,6 +13,9 @@ using RowMatrixX3d = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 using RowMatrixX3i = Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>;
 using RowMatrixX2i = Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor>;
 using RowMatrixX4i = Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor>;
+// 8 vertex ids per hex in VTK's order: bottom quad 0-1-2-3 counter-clockwise seen from the top
+// quad 4-5-6-7 (k + 4 above k), so that the Jacobian is positive.
+using RowMatrixX8i = Eigen::Matrix<int, Eigen::Dynamic, 8, Eigen::RowMajor>;
 
 // Machine-readable codes. The string form (error_code_name) is what Python, the CLI JSON
 // and Blender see; keep names stable.

@@ -1,12 +1,15 @@
 #include "detail/untangle.h"
 
 #include <Eigen/Dense>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <numeric>
 #include <vector>
 
 namespace polycube::detail {
@@ -102,25 +105,49 @@ class Energy {
       p.measure = ref.measure[s];
       simplices_.push_back(p);
     }
+    // Each variable's (simplex, corner) slots in simplex order: the gradient sums them in that
+    // order, so that it is the same whatever the threads.
+    start_.assign(region.vars + 1, 0);
+    for (const Simplex& p : simplices_)
+      for (int i = 0; i <= d; ++i)
+        if (p.var[i] >= 0) ++start_[p.var[i] + 1];
+    for (int v = 0; v < region.vars; ++v) start_[v + 1] += start_[v];
+    slots_.resize(start_.back());
+    std::vector<int> next(start_.begin(), start_.end() - 1);
+    for (size_t k = 0; k < simplices_.size(); ++k)
+      for (int i = 0; i <= d; ++i)
+        if (simplices_[k].var[i] >= 0) slots_[next[simplices_[k].var[i]]++] = int((d + 1) * k + i);
+    energy_.resize(simplices_.size());
+    corner_grad_.resize(d * (d + 1) * simplices_.size());
   }
 
+  // The energy and its gradient g: per simplex in parallel, then per variable.
   double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& g) const {
-    g.setZero(x.size());
-    double E = 0;
-    for (const Simplex& p : simplices_) {
-      const Mat<d> J = jacobian(x, p);
-      const double det = J.determinant();
-      const Mat<d> K = cofactor(J);
-      const auto [c1, c2] = chi_and_deriv(eps, det);
-      const double cp = shape_power(c1, d);
-      const double f = J.squaredNorm() / cp, h = (1 + det * det) / c1;
-      E += ((1 - theta_) * f + theta_ * h) * p.measure;
-      const Mat<d> dJ = p.measure * ((1 - theta_) * (2 * J / cp - (2.0 / d) * f * c2 / c1 * K) +
-                                     theta_ * (2 * det - h * c2) / c1 * K);
-      for (int i = 0; i <= d; ++i)
-        if (p.var[i] >= 0) g.segment<d>(d * p.var[i]) += dJ * p.grad[i];
-    }
-    return E;
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, simplices_.size(), 512), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t k = r.begin(); k < r.end(); ++k) {
+        const Simplex& p = simplices_[k];
+        const Mat<d> J = jacobian(x, p);
+        const double det = J.determinant();
+        const Mat<d> K = cofactor(J);
+        const auto [c1, c2] = chi_and_deriv(eps, det);
+        const double cp = shape_power(c1, d);
+        const double f = J.squaredNorm() / cp, h = (1 + det * det) / c1;
+        energy_[k] = ((1 - theta_) * f + theta_ * h) * p.measure;
+        const Mat<d> dJ = p.measure * ((1 - theta_) * (2 * J / cp - (2.0 / d) * f * c2 / c1 * K) +
+                                       theta_ * (2 * det - h * c2) / c1 * K);
+        for (int i = 0; i <= d; ++i) corner_grad_.segment<d>(d * ((d + 1) * k + i)) = dJ * p.grad[i];
+      }
+    });
+    g.resize(x.size());
+    const int vars = int(start_.size()) - 1;
+    tbb::parallel_for(tbb::blocked_range<int>(0, vars, 1024), [&](const tbb::blocked_range<int>& r) {
+      for (int v = r.begin(); v < r.end(); ++v) {
+        Vec<d> sum = Vec<d>::Zero();
+        for (int k = start_[v]; k < start_[v + 1]; ++k) sum += corner_grad_.segment<d>(d * slots_[k]);
+        g.segment<d>(d * v) = sum;
+      }
+    });
+    return std::accumulate(energy_.begin(), energy_.end(), 0.0);
   }
 
   double min_det(const Eigen::VectorXd& x) const {
@@ -158,6 +185,9 @@ class Energy {
 
   double theta_;
   std::vector<Simplex> simplices_;
+  std::vector<int> start_, slots_;      // per variable its slots (d + 1) * simplex + corner
+  mutable std::vector<double> energy_;  // per simplex, of the last evaluation
+  mutable Eigen::VectorXd corner_grad_; // per slot, d coordinates
 };
 
 // Limited-memory BFGS with Armijo backtracking; stops after max_iter or once a step lowers the
@@ -419,13 +449,6 @@ int untangle(const Simplices<3>& T, const ReferenceTets& ref, const std::vector<
 int relax(const RowMatrixX3i& F, const ReferenceTriangles& ref, const std::vector<char>& fixed, double min_area,
           const ParameterizationOptions::Relax& options, RowMatrixX2d& X) {
   return relax_simplices<2>(F, ref, fixed, min_area, options, X);
-}
-
-int relax(const Simplices<3>& T, const ReferenceTets& ref, const std::vector<char>& fixed, double min_volume,
-          const ParameterizationOptions::Untangle& options, RowMatrixX3d& X) {
-  const Region region = whole<3>(T, fixed);
-  if (region.vars > 0) untangle_region<3>(T, ref, region, min_volume, options, nullptr, X);
-  return int(folded<3>(T, X, min_volume).size());
 }
 
 }  // namespace polycube::detail

@@ -4,7 +4,7 @@
 // chi(D, eps) = (D + sqrt(eps^2 + D^2)) / 2 by L-BFGS while eps shrinks, so inverted simplices
 // have finite energy at first and an infinite barrier at the end. The freed region grows from a
 // few rings around the folds to every free vertex. Internal to Parameterization (d = 2) and
-// VolumeMap (d = 3).
+// HexMesh (d = 3: the hexes' corner tetrahedra).
 #pragma once
 
 #include "detail/tutte.h"
@@ -59,12 +59,9 @@ int untangle(const Simplices<3>& T, const ReferenceTets& ref, const std::vector<
              double min_volume, const ParameterizationOptions::Untangle& options, RowMatrixX3d& X);
 
 // The barrier energy minimized over all free vertices of a foldover-free X (not only around
-// folds): lowers the distortion of a Tutte or harmonic start. Returns the folded count after.
-// In the plane: one L-BFGS run on the plain barrier, bounded by `options`; X stays as it was
-// if it is folded, before or after. In space: the untangler's eps schedule with its settings.
+// folds): lowers the distortion of a Tutte start. One L-BFGS run on the plain barrier, bounded
+// by `options`; X stays as it was if it is folded, before or after. Returns the folded count.
 int relax(const RowMatrixX3i& F, const ReferenceTriangles& ref, const std::vector<char>& fixed, double min_area,
           const ParameterizationOptions::Relax& options, RowMatrixX2d& X);
-int relax(const Simplices<3>& T, const ReferenceTets& ref, const std::vector<char>& fixed, double min_volume,
-          const ParameterizationOptions::Untangle& options, RowMatrixX3d& X);
 
 }  // namespace polycube::detail

@@ -1,0 +1,135 @@
+"""Independent checks of written quad and hex meshes: they read the files with meshio and
+recompute every figure from the vertices, without the product's own code or figures.
+
+- Hexes (VTK / MEDIT corner order): the scaled Jacobian at each of the 8 corners (Verdict's
+  triple product of the corner's three edges over their lengths); a hex is inverted when one
+  corner is <= 0. The boundary (faces in one hex only) must be a closed, oriented 2-manifold.
+- Quads: at each corner, the cross product of the edges into and out of it over their lengths,
+  dotted with the unit normal of the input triangle under that corner (the nearest triangle to
+  a point just inside the quad, so that a corner on a sharp edge takes the triangle on the
+  quad's side). A quad is folded when one corner is <= 0.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+# Verdict's corner neighbours of a hex in VTK order: positive triple product on the unit cube.
+HEX_NEIGHBOURS = np.array([[1, 3, 4], [2, 0, 5], [3, 1, 6], [0, 2, 7],
+                           [7, 5, 0], [4, 6, 1], [5, 7, 2], [6, 4, 3]])
+# Hex faces counter-clockwise seen from outside.
+HEX_FACES = np.array([[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4],
+                      [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]])
+
+
+def read_cells(path: str, kind: str):
+    """Points and the cells of one kind ("hexahedron", "quad", "triangle") of a mesh file."""
+    import meshio
+    m = meshio.read(path)
+    cells = [c.data for c in m.cells if c.type == kind]
+    if not cells:
+        raise ValueError(f"{path}: no {kind} cells")
+    return np.asarray(m.points, float)[:, :3], np.concatenate(cells).astype(np.int64)
+
+
+def hex_corner_jacobians(V: np.ndarray, H: np.ndarray) -> np.ndarray:
+    """#H by 8 scaled Jacobians (0 at a corner with a zero-length edge)."""
+    x = V[H]                                  # H, 8, 3
+    e = x[:, HEX_NEIGHBOURS] - x[:, :, None]  # H, 8, 3 edges, 3
+    det = np.einsum("hki,hki->hk", e[:, :, 0], np.cross(e[:, :, 1], e[:, :, 2]))
+    length = np.prod(np.linalg.norm(e, axis=3), axis=2)
+    out = np.zeros_like(det)
+    ok = length > 0
+    out[ok] = det[ok] / length[ok]
+    return out
+
+
+def _edge_counts(P: np.ndarray):
+    """Directed edges of polygons P (#P by k) and how often each undirected edge occurs."""
+    k = P.shape[1]
+    a, b = P.reshape(-1), np.roll(P, -1, axis=1).reshape(-1)
+    undirected = np.sort(np.stack([a, b], 1), axis=1)
+    _, inverse, counts = np.unique(undirected, axis=0, return_inverse=True, return_counts=True)
+    directed = np.unique(np.stack([a, b], 1), axis=0)
+    return counts, len(directed) == len(a)
+
+
+def closed_oriented(P: np.ndarray) -> bool:
+    """Every edge in exactly two polygons, traversed once each way."""
+    counts, distinct_directed = _edge_counts(P)
+    return bool(np.all(counts == 2) and distinct_directed)
+
+
+def hex_boundary(H: np.ndarray) -> np.ndarray:
+    """Faces in one hex only, counter-clockwise seen from outside (#B by 4)."""
+    faces = H[:, HEX_FACES].reshape(-1, 4)
+    key = np.sort(faces, axis=1)
+    _, inverse, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    return faces[counts[inverse.reshape(-1)] == 1]
+
+
+def check_hexes(path: str) -> dict:
+    V, H = read_cells(path, "hexahedron")
+    sj = hex_corner_jacobians(V, H).min(axis=1)
+    B = hex_boundary(H)
+    return {"hexes": len(H), "inverted": int((sj <= 0).sum()), "min_sj": float(sj.min()),
+            "mean_sj": float(sj.mean()), "boundary_quads": len(B), "closed": closed_oriented(B)}
+
+
+class Surface:
+    """A triangle mesh's nearest-triangle queries (exact among the k nearest centroids)."""
+
+    def __init__(self, V: np.ndarray, F: np.ndarray):
+        self.V, self.F = V, F
+        n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+        self.normals = n / np.linalg.norm(n, axis=1, keepdims=True)
+        self.tree = cKDTree(V[F].mean(axis=1))
+        self.diagonal = float(np.linalg.norm(V.max(0) - V.min(0)))
+
+    def nearest(self, p: np.ndarray, k: int = 24) -> np.ndarray:
+        """Index of the triangle nearest to each point of p (#p by 3)."""
+        _, cand = self.tree.query(p, k=min(k, len(self.F)))
+        tri = self.V[self.F[cand]]                        # p, k, 3 corners, 3
+        d = _point_triangle_distance(p[:, None, :], tri)  # p, k
+        return cand[np.arange(len(p)), d.argmin(axis=1)]
+
+
+def _point_triangle_distance(p, tri):
+    """Distance of points p (..., 3) to triangles tri (..., 3, 3), by projection and edges."""
+    a, b, c = tri[..., 0, :], tri[..., 1, :], tri[..., 2, :]
+    n = np.cross(b - a, c - a)
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    h = np.einsum("...i,...i->...", p - a, n)
+    q = p - h[..., None] * n
+    inside = np.ones(h.shape, bool)
+    for u, v in ((a, b), (b, c), (c, a)):
+        inside &= np.einsum("...i,...i->...", np.cross(v - u, q - u), n) >= 0
+    best = np.where(inside, np.abs(h), np.inf)
+    for u, v in ((a, b), (b, c), (c, a)):
+        e = v - u
+        t = np.clip(np.einsum("...i,...i->...", p - u, e) / np.einsum("...i,...i->...", e, e), 0, 1)
+        best = np.minimum(best, np.linalg.norm(p - (u + t[..., None] * e), axis=-1))
+    return best
+
+
+def quad_corner_jacobians(V: np.ndarray, Q: np.ndarray, surface: Surface) -> np.ndarray:
+    """#Q by 4 corner Jacobians signed by the input triangle under each corner."""
+    x = V[Q]                                                  # Q, 4, 3
+    e_in = x - np.roll(x, 1, axis=1)
+    e_out = np.roll(x, -1, axis=1) - x
+    cross = np.cross(e_in, e_out)
+    length = np.linalg.norm(e_in, axis=2) * np.linalg.norm(e_out, axis=2)
+    centre = x.mean(axis=1, keepdims=True)
+    probe = (x + 1e-3 * (centre - x)).reshape(-1, 3)
+    normal = surface.normals[surface.nearest(probe)].reshape(x.shape)
+    out = np.full(length.shape, -1.0)
+    ok = length > 0
+    out[ok] = np.einsum("qki,qki->qk", cross, normal)[ok] / length[ok]
+    return out
+
+
+def check_quads(path: str, V_in: np.ndarray, F_in: np.ndarray) -> dict:
+    V, Q = read_cells(path, "quad")
+    sj = quad_corner_jacobians(V, Q, Surface(V_in, F_in)).min(axis=1)
+    return {"quads": len(Q), "folded": int((sj <= 0).sum()), "min_sj": float(sj.min()),
+            "mean_sj": float(sj.mean()), "closed": closed_oriented(Q)}
