@@ -62,7 +62,7 @@ def part_row(cli: str, part: Path, out: Path, cells: int, faces: int) -> dict:
              "--json", str(out / f"{name}.hex.json")])
     row["hex_s"], row["hex_mib"] = r["s"], r["mib"]
     if r["rc"] == 0:
-        row.update({f"hex_{k}": v for k, v in mesh_checks.check_hexes(str(hexes)).items()})
+        row.update({f"hex_{k}": v for k, v in mesh_checks.check_hexes(str(hexes), V, F).items()})
     else:
         row["hex_error"] = r["stderr"].splitlines()[0] if r["stderr"] else f"exit {r['rc']}"
     quads = out / f"{name}.quads.obj"
@@ -77,8 +77,8 @@ def part_row(cli: str, part: Path, out: Path, cells: int, faces: int) -> dict:
 
 
 def markdown(rows: list[dict]) -> str:
-    head = ("| part | triangles | genus | charts | hexes | inverted | hex min SJ | hex mean SJ | hex s "
-            "| MiB | quads | folded | quad min SJ |\n|---|" + "---:|" * 12)
+    head = ("| part | triangles | genus | charts | hexes | inverted | hex min SJ | hex mean SJ "
+            "| boundary min SJ | hex s | MiB | quads | folded | quad min SJ |\n|---|" + "---:|" * 13)
     lines = [head]
     for r in rows:
         def f(k, fmt="{}"):
@@ -86,11 +86,11 @@ def markdown(rows: list[dict]) -> str:
         lines.append(
             f"| {r['part']} | {r['triangles']:,} | {r['genus']} | {f('charts')} | {f('hex_hexes', '{:,}')} "
             f"| {f('hex_inverted')} | {f('hex_min_sj', '{:.3f}')} | {f('hex_mean_sj', '{:.3f}')} "
-            f"| {f('hex_s', '{:.1f}')} | {f('hex_mib', '{:.0f}')} | {f('quad_quads', '{:,}')} "
+            f"| {f('hex_boundary_min_sj', '{:.3f}')} | {f('hex_s', '{:.1f}')} | {f('hex_mib', '{:.0f}')} | {f('quad_quads', '{:,}')} "
             f"| {f('quad_folded')} | {f('quad_min_sj', '{:.3f}')} |")
         for k in ("error", "hex_error", "quad_error"):
             if k in r:
-                lines.append(f"|  ↳ {k}: {r[k]} |" + " |" * 12)
+                lines.append(f"|  ↳ {k}: {r[k]} |" + " |" * 13)
     return "\n".join(lines)
 
 
@@ -108,7 +108,7 @@ def main() -> int:
     parts, out = Path(a.parts), Path(a.out)
     parts.mkdir(parents=True, exist_ok=True)
     out.mkdir(parents=True, exist_ok=True)
-    names = a.only or [n for n in make_parts.PARTS if not n.endswith("100k")]
+    names = a.only or [n for n, p in make_parts.PARTS.items() if not p.extra]
     paths = [Path(m) for m in a.meshes] if a.meshes else [parts / f"{n}.obj" for n in names]
     rows = []
     for path in paths:

@@ -27,9 +27,10 @@ const char* kUsage =
     "         frame), the JSON its figures; --size H (cell, fraction of the diagonal) or --faces N,\n"
     "         --level L (default 1), --scheme bilinear|catmark, --untangle on|off (default on:\n"
     "         vertices slide on the surface where quads fold)\n"
-    "  hex    all-hex mesh through the integer polycube (TetGen, volume map); -o writes HEX.mesh\n"
-    "         (MEDIT) or HEX.vtk, the JSON its figures; --size H or --cells N (surface cells),\n"
-    "         --padding on|off (default on)\n"
+    "  hex    all-hex mesh through the integer polycube (boundary: its coarse quads; interior:\n"
+    "         harmonic, untangled, smoothed); -o writes HEX.mesh (MEDIT) or HEX.vtk, the JSON its\n"
+    "         figures; --size H or --cells N (surface cells), --padding on|off (default on)\n"
+    "  quads and hex warn on stderr when cells with a corner Jacobian <= 0 remain\n"
     "  MESH is an OBJ (seams as 'l' elements) or an OFF file (no seams)\n"
     "  propose  propose seams (automatic layout); -o writes the mesh with them as 'l' elements;\n"
     "           seams already in the input are kept (locked)\n"
@@ -142,6 +143,13 @@ Json hex_stats(const HexMeshResult& r) {
             {"initial_inverted", r.initial_inverted}, {"onto_solution", r.onto_solution}};
   for (const auto& [step, ms] : r.time_ms) j["time_ms"][step] = ms;
   return j;
+}
+
+// The mesh is written all the same (exit 0): say so rather than let a folded cell pass unseen.
+void warn_inverted(const char* what, int inverted, double min_scaled_jacobian) {
+  if (inverted > 0)
+    std::cerr << "polycube: warning: " << inverted << " " << what
+              << " with a corner Jacobian <= 0 remain (min scaled Jacobian " << min_scaled_jacobian << ")\n";
 }
 
 int finish(const Args& a, Json j, const Report& report, double total_ms) {
@@ -259,6 +267,7 @@ int main(int argc, char** argv) {
     const QuadMeshResult r = quad_mesh(s, mesh.V, mesh.F, a.options.embedding, a.quads);
     j["quads"] = quad_stats(r);
     report.merge(r.report);
+    if (r.report.ok()) warn_inverted("quads", r.quality.inverted, r.quality.min_scaled_jacobian);
     if (r.report.ok() && !a.out.empty()) {
       std::vector<std::vector<int>> quads(r.mesh.Q.rows());
       for (int q = 0; q < r.mesh.Q.rows(); ++q) quads[q] = {r.mesh.Q(q, 0), r.mesh.Q(q, 1), r.mesh.Q(q, 2), r.mesh.Q(q, 3)};
@@ -275,6 +284,7 @@ int main(int argc, char** argv) {
     const HexMeshResult r = hex_mesh(s, mesh.V, mesh.F, a.options.embedding, a.hex);
     j["hex"] = hex_stats(r);
     report.merge(r.report);
+    if (r.report.ok()) warn_inverted("hexes", r.quality.inverted, r.quality.min_scaled_jacobian);
     if (r.report.ok() && !a.out.empty()) {
       try {
         write_hex_mesh(a.out, r.mesh.V, r.mesh.H);

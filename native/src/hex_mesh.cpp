@@ -1,11 +1,12 @@
 #include "polycube/hex_mesh.h"
 
+#include "detail/quad_corners.h"
 #include "detail/require.h"
 #include "detail/stage_timer.h"
 #include "detail/untangle.h"
 #include "polycube/quad_mesh.h"
 
-#include <Eigen/CholmodSupport>
+#include <Eigen/IterativeLinearSolvers>
 #include "detail/vertex_smoother.h"
 
 #include <tbb/parallel_for.h>
@@ -135,19 +136,38 @@ constexpr int kFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
 
 }  // namespace
 
-double hex_scaled_jacobian(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& hex) {
-  double worst = 1;
-  for (int k = 0; k < 8; ++k) {
-    Eigen::Vector3d e[3];
-    double length = 1;
-    for (int i = 0; i < 3; ++i) {
-      e[i] = (V.row(hex[kNeighbours[k][i]]) - V.row(hex[k])).transpose();
-      length *= e[i].norm();
-    }
-    if (length <= std::numeric_limits<double>::min()) return 0;
-    worst = std::min(worst, e[0].dot(e[1].cross(e[2])) / length);
+namespace {
+
+// The 12 edges of a hex (VTK order), and per corner its edges towards kNeighbours[k]: edge
+// index + 1, negative where the edge runs into the corner.
+constexpr int kEdges[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
+                               {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+constexpr int kCornerEdges[8][3] = {{1, -4, 9},  {2, -1, 10}, {3, -2, 11}, {4, -3, 12},
+                                    {-8, 5, -9}, {-5, 6, -10}, {-6, 7, -11}, {-7, 8, -12}};
+
+// The 8 corners' scaled Jacobians into out (each edge normalized once); false, out unset,
+// when an edge has zero length.
+bool corner_jacobians(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& hex, double out[8]) {
+  Eigen::Vector3d unit[12];
+  for (int e = 0; e < 12; ++e) {
+    unit[e] = (V.row(hex[kEdges[e][1]]) - V.row(hex[kEdges[e][0]])).transpose();
+    const double length = unit[e].norm();
+    if (length <= std::numeric_limits<double>::min()) return false;
+    unit[e] /= length;
   }
-  return worst;
+  const auto edge = [&](int signed_index) {
+    return signed_index > 0 ? unit[signed_index - 1] : Eigen::Vector3d(-unit[-signed_index - 1]);
+  };
+  for (int k = 0; k < 8; ++k)
+    out[k] = edge(kCornerEdges[k][0]).dot(edge(kCornerEdges[k][1]).cross(edge(kCornerEdges[k][2])));
+  return true;
+}
+
+}  // namespace
+
+double hex_scaled_jacobian(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& hex) {
+  double j[8];
+  return corner_jacobians(V, hex, j) ? std::min(1.0, *std::min_element(j, j + 8)) : 0;
 }
 
 RowMatrixX4i boundary_quads(const RowMatrixX8i& H) {
@@ -211,29 +231,83 @@ HexQuality hex_quality(const RowMatrixX3d& V, const RowMatrixX8i& H, const RowMa
 
 namespace {
 
-// The scaled Jacobian of corner k of a hex (-1 for a zero-length edge, as a penalty).
-double corner_jacobian(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& hex, int k) {
-  Eigen::Vector3d e[3];
-  double length = 1;
-  for (int i = 0; i < 3; ++i) {
-    e[i] = (V.row(hex[kNeighbours[k][i]]) - V.row(hex[k])).transpose();
-    length *= e[i].norm();
-  }
-  return length > std::numeric_limits<double>::min() ? e[0].dot(e[1].cross(e[2])) / length : -1;
-}
-
-// The hexes' scaled Jacobians, as the smoother measures them.
+// The hexes' scaled Jacobians, as the smoother measures them, with the corners of their
+// boundary faces against the input's normals under them (when a surface is given). Those
+// normals are looked up where the vertices stay and kept until they move.
 class HexJacobians : public detail::ElementQuality {
  public:
-  HexJacobians(const RowMatrixX8i& H, const RowMatrixX3d& V) : H_(H), V_(V) {}
-  double element(int h) const override { return hex_scaled_jacobian(V_, H_.row(h)); }
+  HexJacobians(const RowMatrixX8i& H, const RowMatrixX3d& V, const HexBoundary* boundary,
+               const detail::SurfaceProjector* surface)
+      : H_(H), V_(V), boundary_(boundary), surface_(surface), faces_(H.rows()) {
+    if (!boundary || !surface) return;
+    std::map<std::array<int, 4>, int> quad;  // sorted ids -> boundary quad
+    for (int b = 0; b < boundary->quads.rows(); ++b) {
+      std::array<int, 4> key{boundary->quads(b, 0), boundary->quads(b, 1), boundary->quads(b, 2), boundary->quads(b, 3)};
+      std::sort(key.begin(), key.end());
+      quad.emplace(key, b);
+    }
+    for (int h = 0; h < H.rows(); ++h)
+      for (const auto& f : kFaces) {
+        std::array<int, 4> key{H(h, f[0]), H(h, f[1]), H(h, f[2]), H(h, f[3])};
+        std::sort(key.begin(), key.end());
+        if (const auto it = quad.find(key); it != quad.end()) faces_[h].push_back(it->second);
+      }
+    at_.resize(4 * boundary->quads.rows());
+    normal_.resize(at_.size());
+    tbb::parallel_for(0, int(boundary->quads.rows()), [&](int b) {
+      for (int k = 0; k < 4; ++k) look_up(b, k);
+    });
+  }
+  double element(int h) const override {
+    thread_local std::vector<double> c;
+    c.clear();
+    corners(h, c);
+    return *std::min_element(c.begin(), c.end());
+  }
+  // The 8 corners (-1 each for a zero-length edge, as a penalty), then the boundary faces'.
   void corners(int h, std::vector<double>& out) const override {
-    for (int k = 0; k < 8; ++k) out.push_back(corner_jacobian(V_, H_.row(h), k));
+    double j[8];
+    if (!corner_jacobians(V_, H_.row(h), j)) std::fill(j, j + 8, -1.0);
+    out.insert(out.end(), j, j + 8);
+    for (int b : faces_[h]) {
+      Eigen::Vector3d x[4];
+      for (int k = 0; k < 4; ++k) x[k] = V_.row(boundary_->quads(b, k)).transpose();
+      const Eigen::Vector3d centre = detail::centre_normal(x);
+      for (int k = 0; k < 4; ++k) {
+        out.push_back(detail::corner_jacobian(x, k, centre));
+        out.push_back(detail::corner_jacobian(x, k, x[k] == at_[4 * b + k] ? normal_[4 * b + k] : trial_normal(b, k, x[k])));
+      }
+    }
+  }
+  void moved(int v, const std::vector<int>& hexes) override {
+    for (int h : hexes)
+      for (int b : faces_[h])
+        for (int k = 0; k < 4; ++k)
+          if (boundary_->quads(b, k) == v) look_up(b, k);
   }
 
  private:
+  void look_up(int b, int k) {
+    at_[4 * b + k] = V_.row(boundary_->quads(b, k)).transpose();
+    normal_[4 * b + k] = surface_->normal_under(boundary_->quads(b, k), boundary_->quad_patch[b], at_[4 * b + k]);
+  }
+  // At a trial position the quads of the moved vertex ask in turn: the last answer is kept.
+  Eigen::Vector3d trial_normal(int b, int k, const Eigen::Vector3d& x) const {
+    thread_local const HexJacobians* owner = nullptr;
+    thread_local int last_v = -1, last_patch = -1;
+    thread_local Eigen::Vector3d last_x, last_normal;
+    const int v = boundary_->quads(b, k), patch = boundary_->quad_patch[b];
+    if (owner != this || v != last_v || patch != last_patch || x != last_x)
+      owner = this, last_v = v, last_patch = patch, last_x = x, last_normal = surface_->normal_under(v, patch, x);
+    return last_normal;
+  }
+
   const RowMatrixX8i& H_;
   const RowMatrixX3d& V_;
+  const HexBoundary* boundary_;
+  const detail::SurfaceProjector* surface_;
+  std::vector<std::vector<int>> faces_;        // per hex: its boundary quads
+  std::vector<Eigen::Vector3d> at_, normal_;  // per boundary quad corner: where, and the normal there
 };
 
 }  // namespace
@@ -250,12 +324,18 @@ void smooth_hexes(const RowMatrixX8i& H, int fixed, const HexSmoothOptions& opti
   std::vector<std::pair<int, int>> edges;
   for (int k = 0; k < 8; ++k)
     for (int i = 0; i < 3; ++i) edges.emplace_back(k, kNeighbours[k][i]);
-  HexJacobians quality(H, V);
+  HexJacobians quality(H, V, boundary, projector.get());
   detail::VertexSmoother s(V, detail::RowMatrixXi(H), edges, quality, {fixed, projector.get()});
-  std::vector<int> movable, all(H.rows());
-  for (int v = 0; v < V.rows(); ++v)
-    if (s.movable(v)) movable.push_back(v);
+  std::vector<int> all(H.rows());
   std::iota(all.begin(), all.end(), 0);
+  std::vector<char> near_bad(V.rows(), 0);
+  tbb::parallel_for(0, int(H.rows()), [&](int h) {
+    if (quality.element(h) < options.sweep_below)
+      for (int k = 0; k < 8; ++k) near_bad[H(h, k)] = 1;  // the same value from any thread
+  });
+  std::vector<int> movable;
+  for (int v = 0; v < V.rows(); ++v)
+    if (near_bad[v] && s.movable(v)) movable.push_back(v);
   s.sweeps(movable, options.iterations);
   s.raise_worst(all, options.worst_below, options.worst_rounds);
   // The max-min steps trade some mean for the minimum: smooth again around what they lifted.
@@ -304,6 +384,8 @@ double total_volume(const detail::Simplices<3>& T, const RowMatrixX3d& X) {
 
 // Interior rows of X minimizing the Dirichlet energy of the piecewise-linear map from the
 // reference shapes over the corner tetrahedra, the surface rows held: a start for untangling.
+// Conjugate gradients with an incomplete Cholesky preconditioner: 32 iterations on a 20K-vertex
+// block, 4 times sooner than CHOLMOD's factorization of this 27-point stencil.
 void harmonic_interior(const detail::Simplices<3>& T, const detail::ReferenceTets& ref, int surface, RowMatrixX3d& X) {
   const int n = int(X.rows()), ni = n - surface;
   if (ni == 0) return;
@@ -317,7 +399,9 @@ void harmonic_interior(const detail::Simplices<3>& T, const detail::ReferenceTet
   Eigen::SparseMatrix<double> L(n, n);
   L.setFromTriplets(entries.begin(), entries.end());
   const Eigen::SparseMatrix<double> L_II = L.bottomRightCorner(ni, ni), L_IB = L.bottomLeftCorner(ni, surface);
-  Eigen::CholmodDecomposition<Eigen::SparseMatrix<double>> solver(L_II);
+  Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper, Eigen::IncompleteCholesky<double>> solver;
+  solver.setTolerance(1e-10);
+  solver.compute(L_II);
   POLYCUBE_REQUIRE(solver.info() == Eigen::Success, "hex harmonic map: Laplacian not positive definite");
   const Eigen::MatrixXd rhs = -(L_IB * X.topRows(surface));
   X.bottomRows(ni) = solver.solve(rhs);
@@ -380,7 +464,8 @@ HexMeshResult hex_mesh(const Solution& solution, const RowMatrixX3d& V, const Ro
   // The boundary vertices' patches: of their quads, all of a corner's (which stays put).
   const Parameterization& param = surface.surface;
   const HexBoundary boundary{&param.V_mesh, &param.F, &param.face_patch,
-                             detail::vertex_patches(mesh.surface, layout.Q, layout.face_patch, layout.node_vertex)};
+                             detail::vertex_patches(mesh.surface, layout.Q, layout.face_patch, layout.node_vertex),
+                             layout.Q, layout.face_patch};
   smooth_hexes(mesh.H, mesh.surface, options.smooth, mesh.V, &boundary);
   timer.lap("smooth");
   result.quality = hex_quality(mesh.V, mesh.H, V, F);

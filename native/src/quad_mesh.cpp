@@ -1,5 +1,6 @@
 #include "polycube/quad_mesh.h"
 
+#include "detail/quad_corners.h"
 #include "detail/require.h"
 #include "detail/stage_timer.h"
 #include "detail/triangle_bvh.h"
@@ -325,20 +326,9 @@ RowMatrixX3d pull_back(const QuadLayout& layout, const Parameterization& param) 
 
 namespace {
 
-// The unit normal of a quad through its diagonals (Verdict's centre normal); zero when they are
-// parallel.
-Eigen::Vector3d centre_normal(const Eigen::Vector3d x[4]) {
-  return ((x[1] - x[0]) - (x[3] - x[2])).cross((x[2] - x[1]) - (x[0] - x[3])).normalized();
-}
-
-// The scaled Jacobian of corner k of the quad x against the unit normal n: the cross product of
-// the edges into and out of the corner over their lengths, dotted with n; -1 for a zero-length
-// edge.
-double corner_jacobian(const Eigen::Vector3d x[4], int k, const Eigen::Vector3d& n) {
-  const Eigen::Vector3d in = x[k] - x[(k + 3) % 4], out = x[(k + 1) % 4] - x[k];
-  const double length = in.norm() * out.norm();
-  return length > std::numeric_limits<double>::min() ? n.dot(in.cross(out)) / length : -1;
-}
+using detail::centre_normal;
+using detail::corner_jacobian;
+using detail::surface_jacobian;
 
 double scaled_jacobian(const Eigen::Vector3d x[4]) {
   for (int k = 0; k < 4; ++k)
@@ -459,11 +449,10 @@ std::vector<int> distinct(std::vector<int> ids) {
 }
 
 // The quads' scaled Jacobians as the pass measures them, and how close to the input they must
-// stay. Verdict's centre normal turns over with a quad folded over the input, so a quad facing
-// away from the input (its centre normal against the mean of the input's normals at its
-// corners, on its patch) counts each corner as minus the size of Verdict's: turned over is
-// inverted. The input's normal at each corner in place of the centre normal would score a quad
-// bent over a crease inside its patch as folded, and hold the vertices around it.
+// stay. Each corner is judged twice: against the quad's centre normal (Verdict's) and against
+// the input's normal under it (on the quad's patch): a quad folded over a sharp edge of the
+// input, or turned over, is negative in the second although Verdict's measure, which sees the
+// quad alone, is not. Both count as corners, and no move turns either non-positive.
 // A move that takes the quads farther from the input is refused: a sample of theirs (edge
 // midpoints, centres) beyond the farthest one before the pass, or an input vertex near them
 // beyond that or beyond its own distance before, whichever is larger. Sliding vertices would
@@ -498,15 +487,12 @@ class SurfaceJacobians : public detail::ElementQuality {
   }
 
   void corners(int q, std::vector<double>& out) const override {
-    Eigen::Vector3d x[4], surface = Eigen::Vector3d::Zero();
+    Eigen::Vector3d x[4];
     corners_of(V_, Q_, q, x);
-    for (int k = 0; k < 4; ++k)  // the normals where the vertices stay, fresh at a trial position
-      surface += x[k] == at_[4 * q + k] ? normal_[4 * q + k] : trial_normal(patch_[q], x[k]);
     const Eigen::Vector3d centre = centre_normal(x);
-    const bool facing = centre.dot(surface) >= 0;
-    for (int k = 0; k < 4; ++k) {
-      const double j = corner_jacobian(x, k, centre);
-      out.push_back(facing ? j : -std::abs(j));
+    for (int k = 0; k < 4; ++k) {  // the normal where the vertex stays, fresh at a trial position
+      out.push_back(corner_jacobian(x, k, centre));
+      out.push_back(corner_jacobian(x, k, x[k] == at_[4 * q + k] ? normal_[4 * q + k] : trial_normal(Q_(q, k), patch_[q], x[k])));
     }
   }
 
@@ -559,14 +545,14 @@ class SurfaceJacobians : public detail::ElementQuality {
     }
   }
 
-  // The input's normal at a trial position of one vertex: its quads ask for it in turn, so the
-  // last answer is kept.
-  Eigen::Vector3d trial_normal(int patch, const Eigen::Vector3d& x) const {
+  // The input's normal at a trial position x of vertex v in a quad of `patch`: its quads ask for
+  // it in turn, so the last answer is kept.
+  Eigen::Vector3d trial_normal(int v, int patch, const Eigen::Vector3d& x) const {
     thread_local const SurfaceJacobians* owner = nullptr;
-    thread_local int last_patch = -1;
+    thread_local int last_v = -1, last_patch = -1;
     thread_local Eigen::Vector3d last_x, last_normal;
-    if (owner != this || patch != last_patch || x != last_x)
-      owner = this, last_patch = patch, last_x = x, last_normal = surface_.normal(patch, x);
+    if (owner != this || v != last_v || patch != last_patch || x != last_x)
+      owner = this, last_v = v, last_patch = patch, last_x = x, last_normal = surface_.normal_under(v, patch, x);
     return last_normal;
   }
 
@@ -598,7 +584,7 @@ class SurfaceJacobians : public detail::ElementQuality {
 
   void look_up(int q, int k) {
     at_[4 * q + k] = V_.row(Q_(q, k)).transpose();
-    normal_[4 * q + k] = surface_.normal(patch_[q], at_[4 * q + k]);
+    normal_[4 * q + k] = surface_.normal_under(Q_(q, k), patch_[q], at_[4 * q + k]);
   }
 
   const RowMatrixX3d& V_;
@@ -651,19 +637,25 @@ std::vector<char> next_to_corners(const QuadMesh& mesh, const std::vector<std::v
 
 namespace {
 
-// The quads of `mesh` whose scaled Jacobian (Verdict's, which needs no surface) is under `bound`;
-// `min` (if given) receives the smallest of all.
-std::vector<int> quads_under(const QuadMesh& mesh, double bound, double* min = nullptr) {
+// The least Jacobian of a quad's corners, each against the input's normal under it on the quad's
+// patch: the measure of SurfaceJacobians.
+double surface_jacobian(const QuadMesh& mesh, int q, const detail::SurfaceProjector& surface) {
+  Eigen::Vector3d x[4], n[4];
+  corners_of(mesh.V, mesh.Q, q, x);
+  for (int k = 0; k < 4; ++k) n[k] = surface.normal_under(mesh.Q(q, k), mesh.face_patch[q], x[k]);
+  return surface_jacobian(x, n);
+}
+
+// The quads of `mesh` whose surface Jacobian is under `bound`; `min` (if given) receives the
+// smallest of all.
+std::vector<int> quads_under(const QuadMesh& mesh, const detail::SurfaceProjector& surface, double bound,
+                             double* min = nullptr) {
+  std::vector<double> j(mesh.Q.rows());
+  tbb::parallel_for(0, int(mesh.Q.rows()), [&](int q) { j[q] = surface_jacobian(mesh, q, surface); });
   std::vector<int> out;
-  double lowest = 1;
-  for (int q = 0; q < mesh.Q.rows(); ++q) {
-    Eigen::Vector3d x[4];
-    corners_of(mesh.V, mesh.Q, q, x);
-    const double j = scaled_jacobian(x);
-    lowest = std::min(lowest, j);
-    if (j < bound) out.push_back(q);
-  }
-  if (min) *min = lowest;
+  for (int q = 0; q < mesh.Q.rows(); ++q)
+    if (j[q] < bound) out.push_back(q);
+  if (min) *min = j.empty() ? 1 : *std::min_element(j.begin(), j.end());
   return out;
 }
 
@@ -716,24 +708,18 @@ std::vector<std::vector<int>> components(const RowMatrixX4i& Q, int vertices, co
   return out;
 }
 
-// Folded (Verdict's scaled Jacobian <= 0) and turned over (centre normal against the input's
-// at the centre) quads among `quads`, and the worst scaled Jacobian.
+// Folded quads among `quads` (surface Jacobian <= 0), and the worst surface Jacobian.
 struct Folds {
-  int folded = 0, turned = 0;
+  int folded = 0;
   double worst = 1;
-  bool better_than(const Folds& o) const {
-    return turned <= o.turned && (folded < o.folded || (folded == o.folded && worst > o.worst));
-  }
+  bool better_than(const Folds& o) const { return folded < o.folded || (folded == o.folded && worst > o.worst); }
 };
 
 Folds folds(const QuadMesh& mesh, const std::vector<int>& quads, const detail::SurfaceProjector& surface) {
   Folds out;
   for (int q : quads) {
-    Eigen::Vector3d x[4];
-    corners_of(mesh.V, mesh.Q, q, x);
-    const double j = scaled_jacobian(x);
+    const double j = surface_jacobian(mesh, q, surface);
     out.folded += j <= 0, out.worst = std::min(out.worst, j);
-    out.turned += centre_normal(x).dot(surface.normal(mesh.face_patch[q], (x[0] + x[1] + x[2] + x[3]) / 4)) < 0;
   }
   return out;
 }
@@ -825,12 +811,13 @@ void untangle_in_plane(QuadMesh& mesh, const Parameterization& param, const Quad
 
 // Max-min passes, each around the quads under `below` after the last, while one raises the
 // minimum (a pass leaves quads it pushed under `below` next to its region unseeded).
-void raise_passes(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options) {
+void raise_passes(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options,
+                  const detail::SurfaceProjector& surface) {
   double before = 0, after = 0;
-  std::vector<int> seeds = quads_under(mesh, options.below, &before);
+  std::vector<int> seeds = quads_under(mesh, surface, options.below, &before);
   for (int pass = 0; pass < options.passes && !seeds.empty(); ++pass, before = after) {
     raise_around(mesh, param, options, seeds);
-    seeds = quads_under(mesh, options.below, &after);
+    seeds = quads_under(mesh, surface, options.below, &after);
     if (!(after > before)) break;
   }
 }
@@ -838,12 +825,15 @@ void raise_passes(QuadMesh& mesh, const Parameterization& param, const QuadUntan
 }  // namespace
 
 void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options) {
-  raise_passes(mesh, param, options);
-  // Folded: a scaled Jacobian <= 0, as quad_quality counts them.
-  const std::vector<int> folded = quads_under(mesh, std::numeric_limits<double>::denorm_min());
+  const detail::SurfaceProjector surface(
+      param.V_mesh, param.F, param.face_patch,
+      detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex));
+  raise_passes(mesh, param, options, surface);
+  // Folded: a corner <= 0 against the input's normal, as quad_quality counts them.
+  const std::vector<int> folded = quads_under(mesh, surface, std::numeric_limits<double>::denorm_min());
   if (options.plane_rings == 0 || folded.empty()) return;
   untangle_in_plane(mesh, param, options, folded);
-  raise_passes(mesh, param, options);
+  raise_passes(mesh, param, options, surface);
 }
 
 // ============================================================================================

@@ -60,3 +60,9 @@ def fresh():
     yield bpy.context
     if bpy.context.object is not None and bpy.context.object.mode != 'OBJECT':
         bpy.ops.object.mode_set(mode='OBJECT')
+
+
+def pytest_configure(config):
+    # Tiers: -m "not slow" is the fast loop; CI runs every tier.
+    config.addinivalue_line("markers", "real: real meshes (Debian's libcgal-demo, the gmsh CAD parts)")
+    config.addinivalue_line("markers", "slow: more than a few seconds")

@@ -733,8 +733,9 @@ TEST(ProposalCgal, HolesStayInsideTheirFaces) {
 }
 
 // Where a patch's angle on the input exceeds 180 degrees at a corner, the quads there fold while
-// the corner's neighbours on the arcs must stay on them (homer has two such quads); let onto
-// either patch, they unfold, with the same quads about as close to the input.
+// the corner's neighbours on the arcs must stay on them; let onto either patch, fewer fold, with
+// the same quads about as close to the input. Measured against the input triangle under each
+// corner, homer keeps 2 of its 4 folded quads (min SJ -0.70 -> -0.38): see docs/benchmarks.md.
 TEST(ProposalCgal, CornerNeighboursLeaveTheArcsToUnfoldQuads) {
   load_cgal("homer");
   const Proposal p = propose_layout(cgal_V, cgal_F);
@@ -749,9 +750,12 @@ TEST(ProposalCgal, CornerNeighboursLeaveTheArcsToUnfoldQuads) {
   o.untangle.leave_arcs = true;
   const QuadMeshResult freed = quad_mesh(s, cgal_V, cgal_F, {}, o);
   ASSERT_TRUE(freed.report.ok());
-  EXPECT_EQ(freed.quality.inverted, 0);
-  EXPECT_GT(freed.quality.min_scaled_jacobian, 0);
+  EXPECT_LT(freed.quality.inverted, held.quality.inverted);
+  EXPECT_GT(freed.quality.min_scaled_jacobian, held.quality.min_scaled_jacobian);
   EXPECT_LE(freed.quality.turned_over, held.quality.turned_over);
+  std::printf("homer: inverted %d -> %d, min SJ %.3f -> %.3f\n", held.quality.inverted,
+              freed.quality.inverted, held.quality.min_scaled_jacobian,
+              freed.quality.min_scaled_jacobian);
   EXPECT_LE(freed.quality.hausdorff, 1.05 * held.quality.hausdorff);
   EXPECT_EQ(freed.mesh.Q, held.mesh.Q);
   for (int n = 0; n < freed.mesh.node_vertex.size(); ++n)

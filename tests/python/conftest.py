@@ -40,3 +40,9 @@ def write_obj(path, V, F, seams):
             f.write("f %d %d %d\n" % tuple(t + 1))
         for s in seams:
             f.write("l %d %d\n" % tuple(s + 1))
+
+
+def pytest_configure(config):
+    # Tiers: -m "not slow" is the fast loop; CI runs every tier.
+    config.addinivalue_line("markers", "real: real meshes (Debian's libcgal-demo, the gmsh CAD parts)")
+    config.addinivalue_line("markers", "slow: more than a few seconds")

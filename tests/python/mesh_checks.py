@@ -68,12 +68,18 @@ def hex_boundary(H: np.ndarray) -> np.ndarray:
     return faces[counts[inverse.reshape(-1)] == 1]
 
 
-def check_hexes(path: str) -> dict:
+def check_hexes(path: str, V_in: np.ndarray | None = None, F_in: np.ndarray | None = None) -> dict:
+    """Per-corner scaled Jacobians and a closed boundary; with the input surface also the
+    boundary quads as check_quads judges them (boundary_folded, boundary_min_sj)."""
     V, H = read_cells(path, "hexahedron")
     sj = hex_corner_jacobians(V, H).min(axis=1)
     B = hex_boundary(H)
-    return {"hexes": len(H), "inverted": int((sj <= 0).sum()), "min_sj": float(sj.min()),
-            "mean_sj": float(sj.mean()), "boundary_quads": len(B), "closed": closed_oriented(B)}
+    out = {"hexes": len(H), "inverted": int((sj <= 0).sum()), "min_sj": float(sj.min()),
+           "mean_sj": float(sj.mean()), "boundary_quads": len(B), "closed": closed_oriented(B)}
+    if V_in is not None:
+        q = quad_corner_jacobians(V, B, Surface(V_in, F_in)).min(axis=1)
+        out.update(boundary_folded=int((q <= 0).sum()), boundary_min_sj=float(q.min()))
+    return out
 
 
 class Surface:

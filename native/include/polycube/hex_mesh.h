@@ -43,8 +43,12 @@ struct HexSmoothOptions {
   // Gauss-Seidel sweeps over the vertices: each moves towards the mean of its edge neighbours
   // (full, half or quarter way) or up the gradient of its hexes' corner sum, only where the
   // worst scaled Jacobian of its hexes does not drop and their mean rises: the mesh's minimum
-  // never drops. 0 turns the pass off.
-  int iterations = 10;
+  // never drops. 0 turns the pass off. After 5 the mean hardly rises (pipe: 0.839 after 3,
+  // 0.855 after 10) and each sweep costs as much as the first.
+  int iterations = 5;
+  // Only the vertices of hexes under this scaled Jacobian sweep: the others are near cubes
+  // already (most of a CAD part's cells), and moving them gains nothing.
+  double sweep_below = 0.9;
   // Then rounds of a local max-min step on the vertices of the hexes below `worst_below`,
   // worst hexes first: up the gradient of a soft minimum of their corners' scaled Jacobians,
   // kept only where the worst of the vertex's hexes rises. 0 turns it off.
@@ -65,6 +69,12 @@ struct HexBoundary {
   // Per boundary vertex (rows [0, surface) of the hex mesh): the patches it lies on, i.e. of
   // its boundary quads. One: slides on that patch; two: along their common arc; more: a corner.
   std::vector<std::vector<int>> patches;
+  // The boundary quads (#B by 4 of those rows, outward) and the patch of each (#B). A hex with
+  // one of them as a face is judged by its corners and by that quad's corners against the
+  // input's normals under them (quad_mesh's measure): sliding then lifts no hex by folding its
+  // boundary face over a sharp edge of the input.
+  RowMatrixX4i quads;
+  Eigen::VectorXi quad_patch;
 };
 
 // Moves rows [fixed, #V) of V (#V by 3) of the hexes H as above; with `boundary`, rows
@@ -97,10 +107,15 @@ HexQuality hex_quality(const RowMatrixX3d& V, const RowMatrixX8i& H, const RowMa
 
 // The untangler's settings for hexes: the surface map's barrier with a few L-BFGS iterations per
 // epsilon, which in 3D untangles as well as many and several times sooner (fandisk at 2,000
-// cells: 200 -> 20 iterations, 42 -> 5 s).
+// cells: 200 -> 20 iterations, 42 -> 5 s); a first epsilon of a fifth of the worst det J, as
+// Garanzha et al.'s code starts (fandisk at 4,000 cells: 26 -> 17 s); and an attempt that stops
+// raising the worst corner gives way to a larger region (a boundary that leaves no room held the
+// cow for 110 s).
 inline ParameterizationOptions::Untangle hex_untangle_defaults() {
   ParameterizationOptions::Untangle u;
   u.max_inner = 20;
+  u.stall = 10;
+  u.eps_scale = 0.2;
   return u;
 }
 

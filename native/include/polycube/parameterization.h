@@ -31,6 +31,9 @@ struct ParameterizationOptions {
     double energy_tolerance = 1e-4;  // stop once foldover-free and the energy changes less
     int rings = 3;                   // first attempt frees this many rings around the folds;
                                      // each failure quadruples it, up to the whole patch
+    int stall = 0;                   // an attempt ends once its smallest det J has not risen
+                                     // (by 1 %) for this many epsilon updates; 0: never
+    double eps_scale = 1;            // the first epsilon: this times the most negative det J
   } untangle;
 
   // Then, on every patch whose map is foldover-free, the same barrier energy minimized over all

@@ -53,6 +53,12 @@ struct ProposalOptions {
   struct Arcs {
     bool straighten = true;  // replace each arc by the shortest edge path in a corridor
     int corridor_rings = 3;  // corridor: faces within this many vertex rings of the arc
+    // A mesh edge on a sharp feature (its two normals more than feature_angle degrees apart)
+    // costs feature_cost times its length, so that an arc follows a sharp edge instead of
+    // cutting the chord of its curve (a filleted block's bottom rim): quads then meet at the
+    // feature rather than straddle it.
+    double feature_angle = 60;
+    double feature_cost = 0.25;
   } arcs;
 
   // A layout that does not go through (embed as a valid polycube whose map is bijective) is

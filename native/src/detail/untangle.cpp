@@ -276,10 +276,11 @@ bool untangle_region(const Simplices<d>& S, const ReferenceSimplices<d>& ref, co
   const double step = first_step<d>(ref, region);
 
   double det_min = energy.min_det(x);
-  energy.eps = std::sqrt(1e-12 + std::pow(std::min(det_min, 0.0), 2));
+  energy.eps = std::sqrt(1e-12 + std::pow(o.eps_scale * std::min(det_min, 0.0), 2));
   Eigen::VectorXd g;
   bool ok = false;
-  for (int outer = 0; outer < o.max_outer && !stopped(stop); ++outer) {
+  double best = det_min;
+  for (int outer = 0, risen = 0; outer < o.max_outer && !stopped(stop); ++outer) {
     const double E_prev = energy(x, g);
     lbfgs(energy, x, o.max_inner, step, kStall);
     const double E = energy(x, g);
@@ -289,6 +290,8 @@ bool untangle_region(const Simplices<d>& S, const ReferenceSimplices<d>& ref, co
     energy.eps = det_min < mu ? std::max(kEpsFloor, 2 * std::sqrt(mu * (mu - det_min))) : kEpsFloor;
     ok = det_min > 0 && !energy.folded(x, min_measure);
     if (ok && std::abs(E_prev - E) / E < o.energy_tolerance) break;
+    if (det_min > best + 0.01 * std::abs(best)) best = det_min, risen = outer;
+    if (o.stall > 0 && !ok && outer - risen >= o.stall) break;
   }
   scatter<d>(region, x, X);
   return ok;

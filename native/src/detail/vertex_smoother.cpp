@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 namespace polycube::detail {
 
@@ -32,10 +33,17 @@ Eigen::RowVector3d VertexSmoother::place(int v, const Eigen::RowVector3d& x) con
   return v < surface_.vertices ? surface_.projector->project(v, x) : x;
 }
 
-std::pair<double, double> VertexSmoother::local(int v) const {  // worst and mean of v's elements
+// Worst and mean of v's elements, their qualities into `each` (in elements_[v]'s order) and all
+// their corners into `corners`.
+std::pair<double, double> VertexSmoother::local(int v, std::vector<double>& each, std::vector<double>& corners) const {
   double worst = 1, sum = 0;
+  each.clear();
+  corners.clear();
   for (int e : elements_[v]) {
-    const double q = quality_.element(e);
+    const size_t first = corners.size();
+    quality_.corners(e, corners);
+    const double q = std::min(1.0, *std::min_element(corners.begin() + first, corners.end()));
+    each.push_back(q);
     worst = std::min(worst, q), sum += q;
   }
   return {worst, sum / double(elements_[v].size())};
@@ -115,24 +123,43 @@ std::vector<Eigen::RowVector3d> VertexSmoother::candidates(int v) {
   return out;
 }
 
-// Moves v to the candidate that `better` picks, scanning in order from v's (worst, mean) and
-// replacing the pick by each later one it prefers. A pick v's elements do not fit is refused and
-// the scan runs again without it: the fit is tested only on picks. False when v stays.
+namespace {
+
+// A candidate position of v: the worst and the mean of v's elements there, and all their
+// corners (in elements_[v]'s order).
+struct Score {
+  double worst = 1, mean = 0;
+  std::vector<double> elements, corners;
+};
+
+}  // namespace
+
+// Moves v to the candidate that `better` picks, scanning in order from v's score and replacing
+// the pick by each later one it prefers. A move that turns a corner non-positive that was not
+// is never taken: beside an element that stays inverted whatever v does, the worst alone would
+// let the others sink to its level. A pick v's elements do not fit is refused and the scan runs again without
+// it: the fit is tested only on picks. False when v stays.
 template <class Better>
 bool VertexSmoother::settle(int v, const std::vector<Eigen::RowVector3d>& moves, Better better) {
   const Eigen::RowVector3d old = V_.row(v);
-  const std::pair<double, double> now = local(v);
-  std::vector<std::pair<double, double>> score;  // worst and mean of v's elements per move
-  for (const Eigen::RowVector3d& c : moves) {
-    V_.row(v) = c;
-    score.push_back(local(v));
-  }
+  const auto score_here = [&] {
+    Score s;
+    std::tie(s.worst, s.mean) = local(v, s.elements, s.corners);
+    return s;
+  };
+  const Score now = score_here();
+  std::vector<Score> score(moves.size());
   std::vector<char> refused(moves.size(), 0);
+  for (size_t i = 0; i < moves.size(); ++i) {
+    V_.row(v) = moves[i];
+    score[i] = score_here();
+    for (size_t c = 0; c < now.corners.size(); ++c) refused[i] |= now.corners[c] > 0 && score[i].corners[c] <= 0;
+  }
   for (;;) {
     int pick = -1;
-    std::pair<double, double> best = now;
+    const Score* best = &now;
     for (size_t i = 0; i < moves.size(); ++i)
-      if (!refused[i] && better(score[i], best, now)) pick = int(i), best = score[i];
+      if (!refused[i] && better(score[i], *best, now)) pick = int(i), best = &score[i];
     if (pick < 0) return keep(v, old, old);
     V_.row(v) = moves[pick];
     if (quality_.fits(v, elements_[v])) return keep(v, old, moves[pick]);
@@ -143,9 +170,9 @@ bool VertexSmoother::settle(int v, const std::vector<Eigen::RowVector3d>& moves,
 // The candidate that keeps the worst of v's elements and raises their mean most (or raises the
 // worst); false when none does.
 bool VertexSmoother::improve(int v) {
-  return settle(v, candidates(v), [](auto s, auto best, auto now) {
-    const auto [w, a] = s;
-    return w >= now.first && (a > best.second + 1e-9 || (w > best.first + 1e-12 && a >= best.second));
+  return settle(v, candidates(v), [](const Score& s, const Score& best, const Score& now) {
+    return s.worst >= now.worst &&
+           (s.mean > best.mean + 1e-9 || (s.worst > best.worst + 1e-12 && s.mean >= best.mean));
   });
 }
 
@@ -159,7 +186,7 @@ bool VertexSmoother::raise(int v) {
   if (g.norm() > 0)
     for (double step : {0.3, 0.1, 0.03, 0.01, 0.003}) moves.push_back(place(v, old + step * edge * g));
   for (double step : {1.0, 0.5, 0.25}) moves.push_back(place(v, old + step * (mean - old)));
-  return settle(v, moves, [](auto s, auto best, auto) { return s.first > best.first + 1e-9; });
+  return settle(v, moves, [](const Score& s, const Score& best, const Score&) { return s.worst > best.worst + 1e-9; });
 }
 
 bool VertexSmoother::keep(int v, const Eigen::RowVector3d& old, const Eigen::RowVector3d& best) {

@@ -2,8 +2,8 @@
 // meshes: smoothing sweeps (towards the neighbours' mean, or up the sum of the corner
 // qualities) kept only where the local minimum stays and the local mean rises, and local
 // max-min steps (up a soft minimum of the corners) kept only where the local minimum rises;
-// both only where the elements still fit (ElementQuality::fits). Vertices on the surface
-// slide on it through a SurfaceProjector.
+// both only where the elements still fit (ElementQuality::fits) and no corner turns
+// non-positive. Vertices on the surface slide on it through a SurfaceProjector.
 #pragma once
 
 #include "detail/surface_projector.h"
@@ -57,7 +57,7 @@ class VertexSmoother {
 
  private:
   Eigen::RowVector3d place(int v, const Eigen::RowVector3d& x) const;
-  std::pair<double, double> local(int v) const;
+  std::pair<double, double> local(int v, std::vector<double>& each, std::vector<double>& corners) const;
   double corner_sum(int v) const;
   double soft_min(int v) const;
   std::pair<Eigen::RowVector3d, double> centre(int v) const;

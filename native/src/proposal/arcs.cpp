@@ -4,6 +4,7 @@
 #include "proposal/proposal_internal.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <map>
 #include <queue>
@@ -52,8 +53,11 @@ Corridor make_corridor(const Context& ctx, const std::vector<int>& face_patch, c
   return c;
 }
 
-// Dijkstra from the arc's first vertex to its last over corridor edges, through free vertices.
-std::vector<int> shortest_path(const Context& ctx, const Corridor& c, int from, int to) {
+// Dijkstra from the arc's first vertex to its last over corridor edges, through free vertices;
+// an edge on a sharp feature costs feature_cost times its length.
+std::vector<int> shortest_path(const Context& ctx, const Corridor& c, int from, int to,
+                               const ProposalOptions::Arcs& options) {
+  const double sharp_below = std::cos(options.feature_angle * M_PI / 180);  // n_f . n_g
   const RowMatrixX3d& V = *ctx.V;
   std::vector<double> dist(ctx.topo.num_vertices, std::numeric_limits<double>::infinity());
   std::vector<int> prev(ctx.topo.num_vertices, -1);
@@ -71,7 +75,8 @@ std::vector<int> shortest_path(const Context& ctx, const Corridor& c, int from, 
       const int h = ctx.topo.out_he[k], w = ctx.topo.to(h);
       if (!c.in[h / 3] || !c.in[ctx.topo.twin[h] / 3]) continue;
       if (w != to && !c.free_vertex[w]) continue;
-      const double nd = d + (V.row(w) - V.row(v)).norm();
+      const bool sharp = ctx.normals.row(h / 3).dot(ctx.normals.row(ctx.topo.twin[h] / 3)) < sharp_below;
+      const double nd = d + (sharp ? options.feature_cost : 1.0) * (V.row(w) - V.row(v)).norm();
       if (nd < dist[w]) dist[w] = nd, prev[w] = v, heap.emplace(nd, w);
     }
   }
@@ -133,7 +138,7 @@ std::vector<int> split_corridor(const Context& ctx, const Corridor& c,
 }  // namespace
 
 int straighten_arcs(const Context& ctx, const LayoutGraph& graph, std::vector<int>& labels,
-                    int corridor_rings) {
+                    const ProposalOptions::Arcs& options) {
   std::vector<int> face_patch(graph.face_patch.data(),
                               graph.face_patch.data() + graph.face_patch.size());
   std::vector<int> patch_label(graph.num_patches());
@@ -144,8 +149,8 @@ int straighten_arcs(const Context& ctx, const LayoutGraph& graph, std::vector<in
     for (size_t i = 0; i + 1 < arc.vertices.size(); ++i)
       locked |= bool(ctx.locked[ctx.topo.find(arc.vertices[i], arc.vertices[i + 1])]);
     if (locked) continue;
-    const Corridor c = make_corridor(ctx, face_patch, arc, corridor_rings);
-    const std::vector<int> path = shortest_path(ctx, c, arc.vertices.front(), arc.vertices.back());
+    const Corridor c = make_corridor(ctx, face_patch, arc, options.corridor_rings);
+    const std::vector<int> path = shortest_path(ctx, c, arc.vertices.front(), arc.vertices.back(), options);
     if (path.size() < 2 || path == arc.vertices) continue;
     const std::vector<int> patch = split_corridor(ctx, c, face_patch, path);
     if (patch.empty()) continue;

@@ -41,7 +41,7 @@ void straighten(const Context& ctx, const ProposalOptions& options, bool embeds,
   LayoutGraph before;
   if (!proposal::validate_seams(ctx, proposal::chart_seams(ctx, labels), {}, &before).ok()) return;
   std::vector<int> trial = labels;
-  if (proposal::straighten_arcs(ctx, before, trial, options.arcs.corridor_rings) == 0) return;
+  if (proposal::straighten_arcs(ctx, before, trial, options.arcs) == 0) return;
   LayoutGraph after;
   if (!proposal::validate_seams(ctx, proposal::chart_seams(ctx, trial), {}, &after).ok()) return;
   if (after.num_nodes() != before.num_nodes() || after.num_patches() != before.num_patches())

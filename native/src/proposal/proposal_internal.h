@@ -132,9 +132,10 @@ std::vector<std::vector<int>> small_handles(const Context& ctx, double max_area)
 
 // ---- arcs.cpp ---------------------------------------------------------------------------
 // Replaces every arc of the valid layout `graph` (built from `labels`) by the shortest edge
-// path between its nodes within a corridor of its two charts, relabeling the corridor. Arcs
-// touching locked seams keep their path. Returns the number of arcs changed.
+// path between its nodes within a corridor of its two charts (sharp edges cheaper, as the
+// options say), relabeling the corridor. Arcs touching locked seams keep their path. Returns
+// the number of arcs changed.
 int straighten_arcs(const Context& ctx, const LayoutGraph& graph, std::vector<int>& labels,
-                    int corridor_rings);
+                    const ProposalOptions::Arcs& options);
 
 }  // namespace polycube::proposal
