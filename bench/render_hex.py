@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
-"""Cut-away render of the example's hex mesh, faces coloured by scaled Jacobian (red 0, yellow
-0.5, green 1), headless with Workbench:
+"""Cut-away render of a hex mesh (the example's, or any mesh's with proposed seams), faces
+coloured by scaled Jacobian (red 0, yellow 0.5, green 1), headless with Workbench:
 
-    .venv/bin/python bench/render_hex.py [--size 0.03] [--out examples/images/hex.png]
+    .venv/bin/python bench/render_hex.py [--mesh PART.obj --cells 4000] [--size 0.03]
+                                         [--out examples/images/hex.png]
 """
 
 import argparse
@@ -24,7 +25,9 @@ def jacobian_colours(sj):
 
 def main():
     ap = argparse.ArgumentParser()
+    ap.add_argument("--mesh", help="OBJ or OFF; seams proposed when it has none (default: the example)")
     ap.add_argument("--size", type=float, default=0.03, help="cell size (fraction of the diagonal)")
+    ap.add_argument("--cells", type=int, help="surface cells instead of --size")
     ap.add_argument("--keep", type=float, default=0.55, help="fraction of the depth kept by the cut")
     ap.add_argument("--out", default=os.path.join(blender_env.ROOT, "examples", "images", "hex.png"))
     blender_env.add_build_dir_argument(ap)
@@ -36,8 +39,14 @@ def main():
     from polycube_shape_space import hex_io
 
     bpy.ops.wm.read_homefile(use_empty=True)
-    V, F, S = blender_env.read_obj(os.path.join(blender_env.ROOT, "examples", "example.obj"))
-    h = polycube.hex_mesh(V, F, S, size=args.size)
+    if args.mesh:
+        m = polycube.read_mesh(args.mesh)
+        V, F, S = m["V"], m["F"], m["seams"]
+        if len(S) == 0:
+            S = polycube.propose(V, F)["seams"]
+    else:
+        V, F, S = blender_env.read_obj(os.path.join(blender_env.ROOT, "examples", "example.obj"))
+    h = polycube.hex_mesh(V, F, S, **({"cells": args.cells} if args.cells else {"size": args.size}))
     X, H = h["V"], h["H"]
     view = np.array([0.55, -1.0, 0.65]) / np.linalg.norm([0.55, -1.0, 0.65])
     depth = X[H].mean(axis=1) @ view           # toward the camera is larger
@@ -62,7 +71,8 @@ def main():
     edges.data.materials.append(dark)
     bpy.context.scene.collection.objects.link(edges)
     wire = edges.modifiers.new("wire", 'WIREFRAME')
-    wire.thickness = 0.12 * args.size * float(np.linalg.norm(np.ptp(V, axis=0)))
+    cell = np.linalg.norm(X[H[:, 0]] - X[H[:, 1]], axis=1).mean()
+    wire.thickness = 0.12 * float(cell)
 
     scene = bpy.context.scene
     cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
