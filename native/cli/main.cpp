@@ -145,6 +145,8 @@ Json hex_stats(const HexMeshResult& r) {
 }
 
 int finish(const Args& a, Json j, const Report& report, double total_ms) {
+  if (j.value("reoriented", false))
+    std::cerr << "warning: the triangles all faced inward; they were reversed (the input file is unchanged)\n";
   j["errors"] = errors_json(report);
   j["errors_omitted"] = report.omitted;
   if (a.filled_handles >= 0) j["filled_handles"] = a.filled_handles;
@@ -178,6 +180,7 @@ int main(int argc, char** argv) {
     std::cerr << "polycube: " << ex.what() << "\n";
     return 1;
   }
+  if (!mesh.report.ok()) return finish(a, Json::object(), mesh.report, elapsed());
   if (a.fill_handles) {
     if (mesh.lines.rows() > 0) {
       Report r;
@@ -195,7 +198,8 @@ int main(int argc, char** argv) {
     if (a.command == "propose") {
       Json j = {{"charts", p.charts}, {"corners", p.corners}, {"seams", p.seams.rows()},
                 {"valid", p.valid}, {"embeds", p.embeds}, {"maps", p.maps},
-                {"attempts", p.attempts}, {"detail", p.detail}, {"repairs", p.repairs}};
+                {"attempts", p.attempts}, {"detail", p.detail}, {"repairs", p.repairs},
+                {"reoriented", p.reoriented}};
       for (const auto& [step, ms] : p.time_ms) j["time_ms"][step] = ms;
       j["small_handles"] = Json::array();
       for (const std::vector<int>& faces : p.small_handles) j["small_handles"].push_back(int(faces.size()));
@@ -212,7 +216,7 @@ int main(int argc, char** argv) {
       }
       if (p.valid && !a.out.empty()) {
         try {
-          write_obj(a.out, mesh.V, mesh.F, p.seams);
+          write_obj(a.out, mesh.V, outward_faces(mesh.V, mesh.F), p.seams);
         } catch (const std::exception& ex) {
           std::cerr << "polycube: " << ex.what() << "\n";
           return 1;

@@ -99,7 +99,7 @@ void bind_hex_mesh(py::module_& m) {
   m.def(
       "write_hex_mesh",
       [](const std::string& path, const py::object& V, const py::object& H) {
-        const auto v = to_matrix<RowMatrixX3d>(V, "V");
+        const auto v = to_vertices(V, "V");
         const auto h = checked_hexes(H, v.rows());
         file_errors_as_value_error([&] { write_hex_mesh(path, v, h); });
       },
@@ -116,7 +116,7 @@ void bind_hex_mesh(py::module_& m) {
   m.def(
       "hex_scaled_jacobians",
       [](const py::object& V, const py::object& H) {
-        const auto v = to_matrix<RowMatrixX3d>(V, "V");
+        const auto v = to_vertices(V, "V");
         return scaled_jacobians(v, checked_hexes(H, v.rows()));
       },
       py::arg("V"), py::arg("H"),

@@ -41,6 +41,7 @@ py::dict validate(const py::object& V, const py::object& F, const py::object& se
   d["patches"] = g.num_patches();
   d["genus"] = g.genus;
   d["inner_loops"] = g.inner_loops;
+  d["reoriented"] = g.reoriented;
   d["dimension"] = dimension;
   return d;
 }
@@ -51,7 +52,8 @@ void bind_layout_graph(py::module_& m) {
   m.def("validate", &validate, py::arg("V"), py::arg("F"), py::arg("seams"),
         py::arg("max_errors") = 50,
         "Validate mesh and seam graph. Returns {ok, errors, omitted, nodes, arcs, patches, "
-        "genus, inner_loops, dimension}; never raises for bad geometry.");
+        "genus, inner_loops, reoriented (the triangles all faced inward and were reversed), "
+        "dimension}; never raises for bad geometry.");
 }
 
 }  // namespace polycube::python

@@ -9,6 +9,7 @@ void bind_obj_io(py::module_& m) {
       "read_mesh",
       [](const std::string& path) {
         const ObjMesh mesh = file_errors_as_value_error([&] { return read_mesh(path); });
+        if (!mesh.report.ok()) raise(mesh.report);
         py::dict d;
         d["V"] = py::cast(mesh.V);
         d["F"] = py::cast(mesh.F);
@@ -18,7 +19,8 @@ void bind_obj_io(py::module_& m) {
       py::arg("path"),
       "Read a mesh the CLI reads: OBJ (polygons fanned, 'l' elements as seams) or OFF (by the "
       "'.off' suffix, no seams). Returns {V (n,3) float, F (m,3) int32, seams (k,2) int32}; "
-      "ValueError with the file and line on unreadable input.");
+      "ValueError with the file and line on unreadable input, PolycubeError "
+      "(non_finite_coordinate, naming the vertices) for a NaN or infinite coordinate.");
 }
 
 }  // namespace polycube::python

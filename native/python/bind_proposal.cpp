@@ -85,6 +85,7 @@ py::dict propose(const py::object& V, const py::object& F, const py::object& loc
   }
   d["attempt_log"] = log;
   d["detail"] = p.detail;
+  d["reoriented"] = p.reoriented;
   return d;
 }
 
@@ -129,7 +130,8 @@ void bind_proposal(py::module_& m) {
         "embeds, embedding_errors, maps, map_errors, small_handles (when it does not go "
         "through: faces of each handle that may be why, also named by a patch_with_handle in "
         "errors, embedding_errors or map_errors), fill_area (the max_area at which "
-        "fill_small_handles fills exactly those; 0: none)}; never raises for bad geometry "
+        "fill_small_handles fills exactly those; 0: none), reoriented (the triangles all faced "
+        "inward: the proposal is of their reversal)}; never raises for bad geometry "
         "(errors lists it).");
   m.def("fill_small_handles", &fill_small_handles, py::arg("V"), py::arg("F"),
         py::arg("max_area") = FillHandlesOptions().max_area,

@@ -75,9 +75,9 @@ py::dict quad_mesh_py(py::module_ m, const py::object& V, const py::object& F, c
 
 py::dict quad_quality_py(const py::object& V, const py::object& Q, const py::object& V_ref,
                          const py::object& F_ref) {
-  const auto v = to_matrix<RowMatrixX3d>(V, "V");
+  const auto v = to_vertices(V, "V");
   const auto q = to_matrix<RowMatrixX4i>(Q, "Q");
-  const auto vr = to_matrix<RowMatrixX3d>(V_ref, "V_ref");
+  const auto vr = to_vertices(V_ref, "V_ref");
   const auto fr = to_matrix<RowMatrixX3i>(F_ref, "F_ref");
   if (q.size() && (q.minCoeff() < 0 || q.maxCoeff() >= v.rows())) throw py::value_error("Q refers to missing vertices");
   if (fr.size() && (fr.minCoeff() < 0 || fr.maxCoeff() >= vr.rows()))

@@ -125,6 +125,8 @@ void bind_solve(py::module_& m) {
       .def_property_readonly("arcs", [](const S& s) { return s.graph.num_arcs(); })
       .def_property_readonly("patches", [](const S& s) { return s.graph.num_patches(); })
       .def_property_readonly("genus", [](const S& s) { return s.graph.genus; })
+      .def_property_readonly("reoriented", [](const S& s) { return s.graph.reoriented; },
+                             "The triangles all faced inward: everything is of their reversal.")
       .def_property_readonly("inner_loops", [](const S& s) { return s.graph.inner_loops; })
       .def_property_readonly("dimension", [](const S& s) { return s.embedding.space.dimension(); })
       .def_property_readonly("energy", [](const S& s) { return s.embedding.energy; })

@@ -25,6 +25,10 @@ Matrix to_matrix(const py::handle& obj, const char* name) {
   return Eigen::Map<const Matrix>(arr.data(), rows, cols);
 }
 
+// to_matrix for vertex positions, raising polycube.PolycubeError (non_finite_coordinate, naming
+// the vertices) for NaN or infinite coordinates. Call with the GIL held.
+RowMatrixX3d to_vertices(const py::handle& obj, const char* name);
+
 // f() with the core's file errors (std::runtime_error naming the file and line) raised as
 // ValueError.
 template <class F>

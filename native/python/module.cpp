@@ -45,6 +45,17 @@ void raise(const Report& r) {
   throw py::error_already_set();
 }
 
+RowMatrixX3d to_vertices(const py::handle& obj, const char* name) {
+  RowMatrixX3d V = to_matrix<RowMatrixX3d>(obj, name);
+  if (std::optional<Error> e = non_finite_vertices(V)) {
+    e->message = std::string(name) + ": " + e->message;
+    Report r;
+    r.add(std::move(*e));
+    raise(r);
+  }
+  return V;
+}
+
 }  // namespace polycube::python
 
 void bind_random_polycube(pybind11::module_& m);

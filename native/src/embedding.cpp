@@ -603,12 +603,13 @@ void closest_to_identity(std::vector<Setup>& setups) {
 
 Frame fit_frame(const LayoutGraph& graph, const Coloring& coloring, const RowMatrixX3d& V,
                 const RowMatrixX3i& F) {
-  const MeshSummary m = summarize(graph, V, F);
+  const MeshSummary m = summarize(graph, V, outward_faces(V, F));
   return similarity(V, m.centroid, fit_rotation(m.normals, m.area, coloring.patch_axis));
 }
 
 EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const RowMatrixX3d& V,
-                      const RowMatrixX3i& F, const EmbeddingOptions& options) {
+                      const RowMatrixX3i& input, const EmbeddingOptions& options) {
+  const RowMatrixX3i F = outward_faces(V, input);
   if (auto error = invalid_options(graph, coloring, options)) {
     EmbeddingResult result;
     result.report.add(*error);

@@ -68,14 +68,7 @@ bool check_arrays(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX
     report.add({ErrorCode::IndexOutOfRange,
                 cat(bad_seams.size(), " seam edge(s) use a vertex index outside 0..", nv - 1),
                 {}, bad_seams, {}, {}, {}});
-  std::vector<int> bad_vertices;
-  for (int v = 0; v < nv; ++v)
-    if (!V.row(v).allFinite()) bad_vertices.push_back(v);
-  if (!bad_vertices.empty())
-    report.add({ErrorCode::NonFiniteCoordinate,
-                cat(bad_vertices.size(), " vertex(es) have NaN or infinite coordinates: ",
-                    list_ids(bad_vertices)),
-                bad_vertices, {}, {}, {}, {}});
+  if (std::optional<Error> e = non_finite_vertices(V)) report.add(std::move(*e));
   return report.ok();
 }
 
@@ -95,10 +88,42 @@ void check_degenerate(const RowMatrixX3d& V, const RowMatrixX3i& F, double rel_a
                 faces, {}, {}});
 }
 
+// The faces wound against most of their part of the surface. Faces are joined across every
+// edge of two triangles, keeping the winding across an edge used both ways and switching it
+// across one used twice the same way; of each part, the side with fewer faces is named.
+std::vector<int> minority_winding(const MeshTopology& t) {
+  const int nf = int(t.F->rows());
+  std::vector<int> side(nf, -1), part, out;
+  for (int f0 = 0; f0 < nf; ++f0) {
+    if (side[f0] >= 0) continue;
+    side[f0] = 0;
+    part.assign(1, f0);
+    int switched = 0;
+    for (size_t k = 0; k < part.size(); ++k)
+      for (int i = 0; i < 3; ++i) {
+        const int h = 3 * part[k] + i, a = t.from(h), b = t.to(h);
+        const int ab = t.count(a, b);
+        if (ab + t.count(b, a) != 2) continue;
+        int g = t.find(b, a);
+        for (int j = t.out_start[a]; ab == 2 && j < t.out_start[a + 1]; ++j)
+          if (t.out_he[j] != h && t.to(t.out_he[j]) == b) g = t.out_he[j];
+        if (side[g / 3] >= 0) continue;
+        side[g / 3] = side[part[k]] ^ int(ab == 2);
+        switched += side[g / 3];
+        part.push_back(g / 3);
+      }
+    const int fewer = 2 * switched < int(part.size()) ? 1 : 0;
+    for (int f : part)
+      if (side[f] == fewer) out.push_back(f);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 // Boundary, non-manifold and inconsistently oriented edges, one error per kind.
 void check_edges(const MeshTopology& t, Report& report) {
   std::vector<std::pair<int, int>> open, nonmanifold, flipped;
-  std::vector<int> open_f, nonmanifold_f, flipped_f;
+  std::vector<int> open_f, nonmanifold_f;
   for (int h = 0; h < int(t.twin.size()); ++h) {
     if (t.twin[h] >= 0) continue;  // a manifold, consistently oriented edge
     const int a = t.from(h), b = t.to(h);
@@ -109,7 +134,7 @@ void check_edges(const MeshTopology& t, Report& report) {
     } else if (ab + ba > 2) {
       if (t.find(a, b) == h) nonmanifold.emplace_back(a, b), nonmanifold_f.push_back(h / 3);
     } else if (ab == 2) {
-      if (t.find(a, b) == h) flipped.emplace_back(a, b), flipped_f.push_back(h / 3);
+      if (t.find(a, b) == h) flipped.emplace_back(a, b);
     }
   }
   if (!open.empty())
@@ -121,11 +146,13 @@ void check_edges(const MeshTopology& t, Report& report) {
     report.add({ErrorCode::NonManifoldEdge,
                 cat(nonmanifold.size(), " edge(s) are shared by three or more triangles"), {},
                 nonmanifold, nonmanifold_f, {}, {}});
-  if (!flipped.empty())
-    report.add({ErrorCode::InconsistentOrientation,
-                cat(flipped.size(),
-                    " edge(s) join triangles of opposite orientation; recalculate normals"),
-                {}, flipped, flipped_f, {}, {}});
+  if (flipped.empty()) return;
+  const std::vector<int> faces = minority_winding(t);
+  report.add({ErrorCode::InconsistentOrientation,
+              cat(faces.size(), " triangle(s) are wound against their neighbours (", flipped.size(),
+                  " edge(s) run the same way in both triangles): triangles ", list_ids(faces),
+                  "; recalculate normals"),
+              {}, flipped, faces, {}, {}});
 }
 
 // A vertex whose triangles form more than one fan (two cones touching at a point).
@@ -187,13 +214,6 @@ void check_components(const MeshTopology& t, int nf, Report& report) {
               cat("the mesh has ", count, " separate parts; keep one closed surface (",
                   faces.size(), " triangles are outside the largest part)"),
               {}, {}, faces, {}, {}});
-}
-
-double signed_volume(const RowMatrixX3d& V, const RowMatrixX3i& F) {
-  double vol = 0;
-  for (int f = 0; f < F.rows(); ++f)
-    vol += V.row(F(f, 0)).dot(V.row(F(f, 1)).cross(V.row(F(f, 2))));
-  return vol / 6.0;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -474,6 +494,32 @@ bool LayoutGraph::euler_check() const {
   return num_arcs() == 3 * num_patches() - 3 * inner_loops - 6 + 6 * genus;
 }
 
+bool faces_inward(const RowMatrixX3d& V, const RowMatrixX3i& F) {
+  double volume = 0;  // six times the signed volume
+  for (int f = 0; f < F.rows(); ++f)
+    volume += V.row(F(f, 0)).dot(V.row(F(f, 1)).cross(V.row(F(f, 2))));
+  return volume < 0;
+}
+
+RowMatrixX3i outward_faces(const RowMatrixX3d& V, const RowMatrixX3i& F) {
+  if (!faces_inward(V, F)) return F;
+  RowMatrixX3i out = F;
+  out.col(1).swap(out.col(2));
+  return out;
+}
+
+std::optional<Error> non_finite_vertices(const RowMatrixX3d& V) {
+  std::vector<int> bad;
+  for (int v = 0; v < V.rows(); ++v)
+    if (!V.row(v).allFinite()) bad.push_back(v);
+  if (bad.empty()) return std::nullopt;
+  const auto p = V.row(bad[0]);
+  return Error{ErrorCode::NonFiniteCoordinate,
+               cat(bad.size(), " vertex(es) have NaN or infinite coordinates: ", list_ids(bad),
+                   " (vertex ", bad[0], " is at ", p(0), " ", p(1), " ", p(2), ")"),
+               bad, {}, {}, {}, {}};
+}
+
 RowMatrixX3d triangle_area_vectors(const RowMatrixX3d& V, const RowMatrixX3i& F) {
   RowMatrixX3d A(F.rows(), 3);
   for (int f = 0; f < F.rows(); ++f)
@@ -491,7 +537,7 @@ RowMatrixX3d patch_mean_normals(const LayoutGraph& graph, const RowMatrixX3d& ar
 
 RowMatrixX3d patch_mean_normals(const LayoutGraph& graph, const RowMatrixX3d& V,
                                 const RowMatrixX3i& F) {
-  return patch_mean_normals(graph, triangle_area_vectors(V, F));
+  return patch_mean_normals(graph, triangle_area_vectors(V, outward_faces(V, F)));
 }
 
 LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& F,
@@ -501,21 +547,21 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
   report.max_errors = options.max_errors;
   if (!check_arrays(V, F, S, report)) return result;
 
-  const MeshTopology t = detail::build_topology(F, int(V.rows()));
+  MeshTopology t = detail::build_topology(F, int(V.rows()));
   check_degenerate(V, F, options.degenerate_area, report);
   check_edges(t, report);
   if (!report.ok()) return result;  // fans and components need a closed oriented manifold
   check_vertex_fans(t, report);
   check_components(t, int(F.rows()), report);
   if (!report.ok()) return result;
-  if (signed_volume(V, F) < 0)
-    report.add({ErrorCode::InconsistentOrientation,
-                "the triangles face inward; recalculate normals to point outside", {}, {}, {},
-                {}, {}});
+  // An inward surface is no error: the graph is that of its reversal, as every later stage is.
+  LayoutGraph& g = result.graph;
+  g.reoriented = faces_inward(V, F);
+  const RowMatrixX3i outward = outward_faces(V, F);
+  if (g.reoriented) t = detail::build_topology(outward, int(V.rows()));
 
   const Seams seams = collect_seams(t, S, report);
   check_seam_valence(seams, report);
-  LayoutGraph& g = result.graph;
   std::vector<int> node_of(V.rows(), -1);
   for (int v = 0; v < V.rows(); ++v)
     if (seams.adj[v].size() == 3) node_of[v] = int(g.nodes.size()), g.nodes.push_back(v);
@@ -532,7 +578,7 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
   check_arc_sides(g, report);
   if (!report.ok()) return result;
   build_loops(g);
-  order_loops(V, patch_mean_normals(g, V, F), g);
+  order_loops(V, patch_mean_normals(g, V, outward), g);
   for (const Patch& p : g.patches) g.inner_loops += int(p.loops.size()) - 1;
   const long chi = long(V.rows()) - long(F.rows()) * 3 / 2 + long(F.rows());
   g.genus = int((2 - chi) / 2);

@@ -2,8 +2,11 @@
 
 #include <array>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <locale.h>
 #include <sstream>
 #include <stdexcept>
 
@@ -19,6 +22,33 @@ namespace {
 int parse_index(const std::string& token, long num_vertices) {
   const long i = std::stol(token.substr(0, token.find('/')));
   return int(i < 0 ? num_vertices + i : i - 1);
+}
+
+// strtod's reading in the C locale, whatever the process's: nan and inf are read, and so is
+// a number beyond double's range (as +-inf). False unless the whole token is a number.
+bool parse_coordinate(const std::string& token, double& x) {
+  static const locale_t c_locale = newlocale(LC_ALL_MASK, "C", locale_t(0));
+  char* end = nullptr;
+  x = strtod_l(token.c_str(), &end, c_locale);
+  return !token.empty() && end == token.c_str() + token.size();
+}
+
+// The coordinates of vertex v (0-based) on line ln; false unless there are three numbers. A
+// non-finite one is kept and reported, not thrown: the file is readable, the mesh invalid.
+bool read_point(std::istream& s, const std::string& path, long ln, int v, std::array<double, 3>& p,
+                Report& report) {
+  std::array<std::string, 3> text;
+  for (int c = 0; c < 3; ++c)
+    if (!(s >> text[c]) || !parse_coordinate(text[c], p[c])) return false;
+  for (int c = 0; c < 3; ++c)
+    if (!std::isfinite(p[c])) {
+      report.add({ErrorCode::NonFiniteCoordinate,
+                  path + ":" + std::to_string(ln) + ": vertex " + std::to_string(v) +
+                      " (0-based) has a non-finite coordinate '" + text[c] + "'",
+                  {v}, {}, {}, {}, {}});
+      break;
+    }
+  return true;
 }
 
 template <class Rows>
@@ -39,6 +69,7 @@ ObjMesh read_obj(const std::string& path) {
   std::vector<std::array<double, 3>> verts;
   std::vector<std::array<int, 3>> tris;
   std::vector<std::array<int, 2>> lines;
+  Report report;
   std::string text, tag;
   for (long ln = 1; std::getline(in, text); ++ln) {
     std::istringstream s(text);
@@ -46,7 +77,8 @@ ObjMesh read_obj(const std::string& path) {
     try {
       if (tag == "v") {
         std::array<double, 3> p;
-        if (!(s >> p[0] >> p[1] >> p[2])) fail(path, ln, "a vertex needs three coordinates");
+        if (!read_point(s, path, ln, int(verts.size()), p, report))
+          fail(path, ln, "a vertex needs three coordinates");
         verts.push_back(p);
       } else if (tag == "f" || tag == "l") {
         std::vector<int> ids;
@@ -65,7 +97,7 @@ ObjMesh read_obj(const std::string& path) {
       fail(path, ln, "number out of range in '" + text + "'");
     }
   }
-  return {to_matrix(verts), to_matrix(tris), to_matrix(lines)};
+  return {to_matrix(verts), to_matrix(tris), to_matrix(lines), std::move(report)};
 }
 
 namespace {
@@ -96,8 +128,9 @@ ObjMesh read_off(const std::string& path) {
   if (!(s >> nv) && !(content_line(in, ln, s) && s >> nv)) fail(path, ln, "missing counts");
   if (!(s >> nf) || nv < 0 || nf < 0) fail(path, ln, "bad vertex or face count");
   std::vector<std::array<double, 3>> verts(nv);
-  for (auto& p : verts)
-    if (!content_line(in, ln, s) || !(s >> p[0] >> p[1] >> p[2]))
+  Report report;
+  for (long v = 0; v < nv; ++v)
+    if (!content_line(in, ln, s) || !read_point(s, path, ln, int(v), verts[v], report))
       fail(path, ln, "a vertex needs three coordinates");
   std::vector<std::array<int, 3>> tris;
   for (long f = 0; f < nf; ++f) {
@@ -108,7 +141,7 @@ ObjMesh read_off(const std::string& path) {
       if (!(s >> i) || i < 0 || i >= nv) fail(path, ln, "vertex index missing or out of range");
     for (int j = 1; j + 1 < k; ++j) tris.push_back({ids[0], ids[j], ids[j + 1]});
   }
-  return {to_matrix(verts), to_matrix(tris), RowMatrixX2i(0, 2)};
+  return {to_matrix(verts), to_matrix(tris), RowMatrixX2i(0, 2), std::move(report)};
 }
 
 ObjMesh read_mesh(const std::string& path) {

@@ -214,16 +214,19 @@ Report check_input(const Solution& s, const RowMatrixX3d& V, const RowMatrixX3i&
                      V.rows() > *std::max_element(s.graph.nodes.begin(), s.graph.nodes.end());
   if (!sizes || F.size() == 0 || F.minCoeff() < 0 || F.maxCoeff() >= V.rows())
     r.add({ErrorCode::InvalidArgument, "V and F are not the mesh of this solution", {}, {}, {}, {}, {}});
+  else if (std::optional<Error> e = non_finite_vertices(V))
+    r.add(std::move(*e));
   return r;
 }
 
 }  // namespace
 
 ParameterizationResult parameterize(const Solution& solution, const RowMatrixX3d& V,
-                                    const RowMatrixX3i& F, const ParameterizationOptions& options) {
+                                    const RowMatrixX3i& input, const ParameterizationOptions& options) {
   ParameterizationResult result;
-  result.report = check_input(solution, V, F);
+  result.report = check_input(solution, V, input);
   if (!result.report.ok()) return result;
+  const RowMatrixX3i F = outward_faces(V, input);
   detail::StageTimer timer(result.time_ms);
   const LayoutGraph& graph = solution.graph;
   const Polycube& pc = solution.polycube;

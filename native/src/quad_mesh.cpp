@@ -901,7 +901,7 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
   if (options.untangle.enabled) untangle_quads(mesh, param.param, options.untangle);
   timer.lap("untangle");
   if (options.measure) {
-    result.quality = quad_quality(mesh.V, mesh.Q, V, F);
+    result.quality = quad_quality(mesh.V, mesh.Q, V, outward_faces(V, F));  // turned_over needs sides
     timer.lap("quality");
   }
   result.surface = std::move(param.param);

@@ -438,5 +438,21 @@ TEST(EmbeddingSolve, PipelineOnHoledFaces) {
   EXPECT_EQ(int(sol.polycube.faces.size()), sol.graph.num_patches());
 }
 
+TEST(EmbeddingSolve, InwardMeshGivesTheOutwardPolycube) {
+  const RandomPolycube r = testing::deformed(5, 1);
+  const Solution out = solve(r.V, r.F, r.seams);
+  const Solution in = solve(r.V, testing::reversed_winding(r.F), r.seams);
+  ASSERT_TRUE(out.ok() && in.ok()) << testing::first_message(in.report);
+  EXPECT_FALSE(out.graph.reoriented);
+  EXPECT_TRUE(in.graph.reoriented);
+  EXPECT_TRUE(in.validity.valid);
+  EXPECT_EQ(in.embedding.coloring.patch_axis, out.embedding.coloring.patch_axis);
+  EXPECT_EQ(in.embedding.offsets, out.embedding.offsets);
+  EXPECT_EQ(in.embedding.frame.rotation, out.embedding.frame.rotation);
+  EXPECT_EQ(in.polycube.nodes, out.polycube.nodes);
+  for (size_t p = 0; p < out.polycube.faces.size(); ++p)
+    EXPECT_EQ(in.polycube.faces[p].sign, out.polycube.faces[p].sign);
+}
+
 }  // namespace
 }  // namespace polycube

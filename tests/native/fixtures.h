@@ -50,6 +50,13 @@ inline RandomPolycube deformed(std::uint64_t seed, int genus, int target_triangl
   return random_polycube(o);
 }
 
+// F with every triangle's winding reversed: the same surface, facing inward.
+inline RowMatrixX3i reversed_winding(const RowMatrixX3i& F) {
+  RowMatrixX3i out = F;
+  out.col(1).swap(out.col(2));
+  return out;
+}
+
 inline double diagonal(const RowMatrixX3d& V) {
   return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
 }

@@ -157,6 +157,21 @@ TEST(HexMesh, BoxIsCubes) {
   EXPECT_GT(r.quality.min_scaled_jacobian, 0.9);
 }
 
+TEST(HexMesh, InwardBoxIsTheOutwardOnesCubes) {
+  const RandomPolycube out = testing::box(1500);
+  const RowMatrixX3i F = testing::reversed_winding(out.F);
+  const Solution s = solve(out.V, F, out.seams);
+  ASSERT_TRUE(s.ok() && s.graph.reoriented);
+  HexMeshOptions o;
+  o.grid.size = 0.1;
+  const HexMeshResult r = hex_mesh(s, out.V, F, {}, o);
+  ASSERT_TRUE(r.report.ok()) << testing::first_message(r.report);
+  const HexMeshResult expected = hex_mesh(solve(out.V, out.F, out.seams), out.V, out.F, {}, o);
+  EXPECT_EQ(r.quality.inverted, 0);
+  EXPECT_EQ(r.mesh.H, expected.mesh.H);
+  EXPECT_EQ(r.mesh.V, expected.mesh.V);
+}
+
 // A real mesh whose harmonic start folds: fandisk's curved underside on a polycube of steps.
 // The untangler and the smoothing leave no hex inverted.
 TEST(HexMeshCgal, UntanglesTheFoldsOfTheHarmonicStart) {

@@ -102,6 +102,36 @@ TEST(LayoutGraph, SeamOrderAndDirectionDoNotMatter) {
   EXPECT_EQ(a.face_patch, b.face_patch);
 }
 
+TEST(LayoutGraph, InwardSurfaceGetsTheOutwardGraph) {
+  const RandomPolycube r = deformed(13, 1);
+  const LayoutGraphResult out = build_layout_graph(r.V, r.F, r.seams);
+  const LayoutGraphResult in = build_layout_graph(r.V, reversed_winding(r.F), r.seams);
+  ASSERT_TRUE(out.report.ok()) << first_message(out.report);
+  ASSERT_TRUE(in.report.ok()) << first_message(in.report);
+  EXPECT_FALSE(out.graph.reoriented);
+  EXPECT_TRUE(in.graph.reoriented);
+  const LayoutGraph &a = out.graph, &b = in.graph;
+  EXPECT_EQ(b.nodes, a.nodes);
+  EXPECT_EQ(b.face_patch, a.face_patch);
+  EXPECT_EQ(b.node_arcs, a.node_arcs);  // counter-clockwise seen from outside, as before
+  EXPECT_EQ(b.node_patches, a.node_patches);
+  ASSERT_EQ(b.num_arcs(), a.num_arcs());
+  for (int i = 0; i < a.num_arcs(); ++i) {
+    EXPECT_EQ(b.arcs[i].vertices, a.arcs[i].vertices);
+    EXPECT_EQ(std::make_pair(b.arcs[i].left, b.arcs[i].right), std::make_pair(a.arcs[i].left, a.arcs[i].right));
+  }
+  ASSERT_EQ(b.num_patches(), a.num_patches());
+  for (int p = 0; p < a.num_patches(); ++p) {
+    ASSERT_EQ(b.patches[p].loops.size(), a.patches[p].loops.size());
+    for (size_t l = 0; l < a.patches[p].loops.size(); ++l) {
+      EXPECT_EQ(b.patches[p].loops[l].arcs, a.patches[p].loops[l].arcs);
+      EXPECT_EQ(b.patches[p].loops[l].dirs, a.patches[p].loops[l].dirs);
+    }
+  }
+  EXPECT_EQ(outward_faces(r.V, reversed_winding(r.F)), r.F);
+  EXPECT_EQ(outward_faces(r.V, r.F), r.F);  // idempotent
+}
+
 // ---- Negative tests: one per error code, checking the code and the offending elements ----
 
 TEST(LayoutGraphErrors, EmptyMesh) {
@@ -138,6 +168,8 @@ TEST(LayoutGraphErrors, NonFiniteCoordinate) {
   const Error* e = find_code(r, ErrorCode::NonFiniteCoordinate);
   ASSERT_TRUE(e);
   EXPECT_EQ(e->vertices, (std::vector<int>{7, 9}));
+  EXPECT_NE(e->message.find(": 7, 9 (vertex 7 is at "), std::string::npos) << e->message;
+  EXPECT_NE(e->message.find("nan)"), std::string::npos) << e->message;
 }
 
 TEST(LayoutGraphErrors, DegenerateTriangle) {
@@ -200,9 +232,29 @@ TEST(LayoutGraphErrors, NonManifoldVertexAndComponents) {
   const Error* e = find_code(r, ErrorCode::NonManifoldVertex);
   ASSERT_TRUE(e);
   EXPECT_EQ(e->vertices, std::vector<int>{glue});
+  EXPECT_NE(e->message.find(": " + std::to_string(glue)), std::string::npos) << e->message;
   const Error* c = find_code(r, ErrorCode::MultipleComponents);
   ASSERT_TRUE(c);
   EXPECT_EQ(c->faces.size(), size_t(nf));
+}
+
+TEST(LayoutGraphErrors, PinchedVertexOfOneSurface) {
+  // Two opposite corners of a box made one vertex: one connected surface, every edge in two
+  // triangles, but the merged vertex has two fans.
+  const RandomPolycube b = box(500);
+  Mesh m = from(b);
+  const int keep = b.corner_vertices[0];
+  int far = keep;
+  for (int c : b.corner_vertices)
+    if ((m.V.row(c) - m.V.row(keep)).norm() > (m.V.row(far) - m.V.row(keep)).norm()) far = c;
+  m.F = (m.F.array() == far).select(keep, m.F);
+  m.S.resize(0, 2);
+  const Report r = build_layout_graph(m.V, m.F, m.S).report;
+  ASSERT_FALSE(r.errors.empty());
+  EXPECT_EQ(r.errors[0].code, ErrorCode::NonManifoldVertex) << r.errors[0].message;
+  EXPECT_EQ(r.errors[0].vertices, std::vector<int>{keep});
+  EXPECT_FALSE(has_code(r, ErrorCode::MultipleComponents));
+  EXPECT_FALSE(has_code(r, ErrorCode::NonManifoldEdge));
 }
 
 TEST(LayoutGraphErrors, MultipleComponents) {
@@ -226,15 +278,24 @@ TEST(LayoutGraphErrors, InconsistentOrientation) {
   const Error* e = find_code(r, ErrorCode::InconsistentOrientation);
   ASSERT_TRUE(e);
   EXPECT_EQ(e->edges.size(), 3u);
-  EXPECT_NE(std::find(e->faces.begin(), e->faces.end(), 5), e->faces.end()) ;
+  EXPECT_EQ(e->faces, std::vector<int>{5});  // the flipped one, not its neighbours
+  EXPECT_NE(e->message.find("triangles 5;"), std::string::npos) << e->message;
 }
 
-TEST(LayoutGraphErrors, InwardNormals) {
+TEST(LayoutGraphErrors, InconsistentOrientationNamesAFlippedRegion) {
+  // A whole side of the box wound the other way (under half the triangles): its triangles
+  // are named, and the edges around it.
   Mesh m = from(box());
-  m.F.col(0).swap(m.F.col(1));
+  const LayoutGraph g = build_layout_graph(m.V, m.F, m.S).graph;
+  const std::vector<int>& side = g.patches[2].faces;
+  for (int f : side) std::swap(m.F(f, 1), m.F(f, 2));
   const Report r = build_layout_graph(m.V, m.F, m.S).report;
   ASSERT_EQ(r.errors.size(), 1u);
   EXPECT_EQ(r.errors[0].code, ErrorCode::InconsistentOrientation);
+  EXPECT_EQ(r.errors[0].faces, side);
+  size_t boundary = 0;
+  for (int a : g.patches[2].loops[0].arcs) boundary += g.arcs[a].vertices.size() - 1;
+  EXPECT_EQ(r.errors[0].edges.size(), boundary);
 }
 
 TEST(LayoutGraphErrors, SeamNotMeshEdge) {

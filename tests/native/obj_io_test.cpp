@@ -60,5 +60,33 @@ TEST(OffIo, MalformedFilesNameTheLine) {
   EXPECT_THROW(read_mesh("/nonexistent/mesh.off"), std::runtime_error);
 }
 
+TEST(ObjIo, NonFiniteCoordinatesNameTheVertexLineAndText) {
+  for (const std::string bad : {"nan", "NaN", "inf", "-inf", "1e400", "-1e400"}) {
+    SCOPED_TRACE(bad);
+    const std::string path = write_file("polycube_io_nan.obj", "# one bad vertex\nv 0 0 0\nv 1 " + bad +
+                                                                   " 2\nv 0 1 0\nf 1 2 3\n");
+    const ObjMesh m = read_obj(path);
+    ASSERT_EQ(m.V.rows(), 3);
+    ASSERT_EQ(m.report.errors.size(), 1u);
+    const Error& e = m.report.errors[0];
+    EXPECT_EQ(e.code, ErrorCode::NonFiniteCoordinate);
+    EXPECT_EQ(e.vertices, std::vector<int>{1});
+    EXPECT_NE(e.message.find(path + ":3: vertex 1 "), std::string::npos) << e.message;
+    EXPECT_NE(e.message.find("'" + bad + "'"), std::string::npos) << e.message;
+  }
+  const ObjMesh off = read_off(write_file("polycube_io_nan.off", "OFF\n3 1 0\n0 0 0\n0 0 0\n0 1e400 inf\n3 0 1 2\n"));
+  ASSERT_EQ(off.report.errors.size(), 1u);  // one error per vertex, naming its first bad number
+  EXPECT_EQ(off.report.errors[0].vertices, std::vector<int>{2});
+  EXPECT_NE(off.report.errors[0].message.find(":5: vertex 2 (0-based) has a non-finite coordinate '1e400'"),
+            std::string::npos) << off.report.errors[0].message;
+}
+
+TEST(ObjIo, FiniteNumbersReadAsBefore) {
+  const ObjMesh m = read_obj(write_file("polycube_io_ok.obj", "v +1 1e-400 -2.5E1 0.5\nv 0 0 0\nv 0 1 0\nf 1 2 3\n"));
+  EXPECT_TRUE(m.report.ok());
+  EXPECT_EQ(m.V.row(0), Eigen::RowVector3d(1, 0, -25));  // underflow is 0; a 4th (w) is ignored
+  EXPECT_THROW(read_obj(write_file("polycube_io_bad.obj", "v 1 2x 3\n")), std::runtime_error);
+}
+
 }  // namespace
 }  // namespace polycube

@@ -464,6 +464,37 @@ TEST(ParameterizationLarge, PatchOf100KTriangles) {
   expect_valid_map(m);
 }
 
+TEST(ParameterizationInput, InwardMeshMapsAsTheOutwardOne) {
+  // The solution of the inward mesh and that mesh again: the outward mesh's map exactly, its
+  // triangles (and so the corner order of the UVs) counter-clockwise from outside.
+  const RandomPolycube r = testing::deformed(3, 1);
+  const Mesh out = testing::from(r);
+  Mesh in = out;
+  in.F = testing::reversed_winding(out.F);
+  const Solution s = solved(in);
+  ASSERT_TRUE(s.graph.reoriented);
+  const ParameterizationResult a = parameterize(solved(out), out.V, out.F);
+  const ParameterizationResult b = parameterize(s, in.V, in.F);
+  ASSERT_TRUE(b.report.ok()) << testing::first_message(b.report);
+  expect_bijective(s, out, b.param);  // children cover the outward triangles
+  expect_uv_islands(s, b.param);
+  EXPECT_EQ(b.param.F, a.param.F);
+  EXPECT_EQ(b.param.V, a.param.V);
+  EXPECT_EQ(b.param.uv, a.param.uv);
+  EXPECT_EQ(b.param.parent_face, a.param.parent_face);
+}
+
+TEST(ParameterizationInput, NonFiniteVertexIsNamed) {
+  const Mesh m = cube(true);
+  const Solution s = solved(m);
+  RowMatrixX3d V = m.V;
+  V(4, 1) = INFINITY;
+  const Report r = parameterize(s, V, m.F).report;
+  ASSERT_EQ(r.errors.size(), 1u);
+  EXPECT_EQ(r.errors[0].code, ErrorCode::NonFiniteCoordinate);
+  EXPECT_EQ(r.errors[0].vertices, std::vector<int>{4});
+}
+
 TEST(ParameterizationInput, FailedOrInvalidSolutionsAreReported) {
   const Mesh m = cube(true);
   const Solution s = solved(m);

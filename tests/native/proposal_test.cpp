@@ -169,6 +169,19 @@ TEST(Proposal, KeepsLockedChainsThatEndInsideAChart) {
   }
 }
 
+TEST(Proposal, InwardMeshGetsTheOutwardProposal) {
+  const RandomPolycube r = generated(2, true);
+  const Proposal out = propose_layout(r.V, r.F);
+  const Proposal in = propose_layout(r.V, testing::reversed_winding(r.F));
+  ASSERT_TRUE(out.maps);
+  EXPECT_FALSE(out.reoriented);
+  EXPECT_TRUE(in.reoriented);
+  EXPECT_TRUE(in.maps);
+  EXPECT_EQ(in.labels, out.labels);  // labels are by outward normal
+  EXPECT_EQ(in.seams, out.seams);
+  EXPECT_EQ(in.rotation, out.rotation);
+}
+
 TEST(Proposal, BadMeshComesBackAsErrors) {
   RandomPolycube r = testing::box(500);
   r.F.conservativeResize(r.F.rows() - 1, 3);

@@ -101,6 +101,21 @@ TEST(QuadMesh, RandomPolycubesBilinear) {
     }
 }
 
+TEST(QuadMesh, InwardMeshGivesTheOutwardQuads) {
+  const RandomPolycube out = deformed(7, 1);
+  RandomPolycube in = out;
+  in.F = testing::reversed_winding(out.F);
+  const Solution s = solve(in.V, in.F, in.seams);
+  ASSERT_TRUE(s.ok() && s.validity.valid && s.graph.reoriented);
+  QuadMeshOptions o;
+  o.grid.size = 0.05;
+  const QuadMeshResult r = quad_mesh(s, in.V, in.F, {}, o);
+  expect_quad_mesh(out, s, r, 1);  // turned_over 0: measured against the outward triangles
+  const QuadMeshResult expected = quad_mesh(solve(out.V, out.F, out.seams), out.V, out.F, {}, o);
+  EXPECT_EQ(r.mesh.Q, expected.mesh.Q);
+  EXPECT_EQ(r.mesh.V, expected.mesh.V);
+}
+
 TEST(QuadMesh, CatmullClarkAndLevels) {
   const RandomPolycube in = deformed(3, 1);
   const Solution s = solve(in.V, in.F, in.seams);

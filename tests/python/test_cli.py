@@ -108,3 +108,77 @@ def test_off_meshes_are_read(cli, tmp_path):
     assert q.returncode == 1 and "bad.off:6" in q.stderr and "out of range" in q.stderr
     with pytest.raises(ValueError, match="out of range"):
         polycube.read_mesh(str(tmp_path / "bad.off"))
+
+
+def test_inward_mesh_is_reoriented_and_reported(cli, tmp_path):
+    r = generated(seed=25, genus=1)
+    write_obj(tmp_path / "out.obj", r["V"], r["F"], r["seams"])
+    write_obj(tmp_path / "in.obj", r["V"], r["F"][:, [0, 2, 1]], r["seams"])
+    before = (tmp_path / "in.obj").read_bytes()
+    runs = {}
+    for name in ("out", "in"):
+        p = run(cli, "param", tmp_path / f"{name}.obj", "-o", tmp_path / f"{name}_param.obj",
+                "--json", tmp_path / f"{name}.json")
+        assert p.returncode == 0, p.stderr
+        runs[name] = (p, json.load(open(tmp_path / f"{name}.json")))
+    (p_out, j_out), (p_in, j_in) = runs["out"], runs["in"]
+    assert j_in["reoriented"] is True and j_out["reoriented"] is False
+    assert "faced inward" in p_in.stderr and "faced inward" not in p_out.stderr
+    for key in ("nodes", "arcs", "patches", "rotation", "translation", "scale", "parameterization"):
+        if key == "parameterization":
+            j_in[key].pop("time_ms"), j_out[key].pop("time_ms")
+        assert j_in[key] == j_out[key], key
+    # The polycube mesh written has the outward triangles, as for the outward input.
+    a, b = (polycube.read_mesh(str(tmp_path / f"{name}_param.obj")) for name in ("in", "out"))
+    assert np.array_equal(a["F"], b["F"]) and np.array_equal(a["V"], b["V"])
+    assert (tmp_path / "in.obj").read_bytes() == before
+
+
+@pytest.mark.parametrize("text, suffix", [("nan", "obj"), ("inf", "obj"), ("1e400", "obj"),
+                                          ("-inf", "off"), ("1e400", "off")])
+def test_non_finite_coordinate_exits_2_naming_the_vertex(cli, tmp_path, text, suffix):
+    r = generated(seed=26)
+    path = tmp_path / f"m.{suffix}"
+    if suffix == "obj":
+        write_obj(path, r["V"], r["F"], r["seams"])
+    else:
+        write_off(path, r["V"], r["F"])
+    lines = path.read_text().split("\n")
+    first = 0 if suffix == "obj" else 3  # OFF: header, comment, counts
+    lines[first + 4] = ("v 1 %s 2" if suffix == "obj" else "1 %s 2") % text
+    path.write_text("\n".join(lines))
+    p = run(cli, "solve", path, "--json", tmp_path / "e.json")
+    assert p.returncode == 2, p.stderr
+    line = first + 5
+    assert f"m.{suffix}:{line}: vertex 4 " in p.stderr and f"'{text}'" in p.stderr
+    j = json.load(open(tmp_path / "e.json"))
+    assert [e["code"] for e in j["errors"]] == ["non_finite_coordinate"]
+    assert j["errors"][0]["vertices"] == [4]
+
+
+def test_mixed_orientation_names_the_flipped_faces(cli, tmp_path):
+    r = generated(seed=27)
+    F = r["F"].copy()
+    F[[7, 40]] = F[[7, 40]][:, [0, 2, 1]]
+    write_obj(tmp_path / "m.obj", r["V"], F, r["seams"])
+    p = run(cli, "graph", tmp_path / "m.obj", "--json", tmp_path / "e.json")
+    assert p.returncode == 2
+    assert "inconsistent_orientation" in p.stderr and "triangles 7, 40" in p.stderr
+    e = json.load(open(tmp_path / "e.json"))["errors"][0]
+    assert e["code"] == "inconsistent_orientation" and e["faces"] == [7, 40]
+    assert len(e["edges"]) == 6
+
+
+def test_two_volumes_touching_at_a_vertex_name_it(cli, tmp_path):
+    # A box and its point reflection through one of its corners share that vertex alone.
+    r = polycube.random_polycube(seed=3, boxes=0, face_with_hole=False, target_triangles=500)
+    V, F, glue = r["V"], r["F"], int(r["corner_vertices"][0])
+    n = len(V)
+    V2 = 2 * V[glue] - V
+    F2 = np.where(F == glue, glue - n, F)[:, ::-1] + n  # reflected: reverse the winding
+    write_obj(tmp_path / "m.obj", np.vstack([V, V2]), np.vstack([F, F2]), np.zeros((0, 2), int))
+    p = run(cli, "graph", tmp_path / "m.obj", "--json", tmp_path / "e.json")
+    assert p.returncode == 2
+    e = json.load(open(tmp_path / "e.json"))["errors"][0]
+    assert e["code"] == "non_manifold_vertex" and e["vertices"] == [glue]
+    assert f": {glue}" in e["message"] and "non_manifold_vertex" in p.stderr

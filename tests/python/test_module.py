@@ -181,3 +181,46 @@ def test_result_is_independent_of_mesh_rotation():
     b = polycube.solve(r["V"] @ q.T, r["F"], r["seams"])
     assert a.energy == pytest.approx(b.energy, rel=1e-6, abs=1e-12)
     assert np.allclose(np.sort(np.abs(a.arc_lengths)), np.sort(np.abs(b.arc_lengths)), atol=1e-7)
+
+
+def test_inward_mesh_is_reoriented():
+    r = generated(seed=6, genus=1)
+    F_in = r["F"][:, [0, 2, 1]]
+    out, inward = polycube.solve(r["V"], r["F"], r["seams"]), polycube.solve(r["V"], F_in, r["seams"])
+    assert inward.reoriented and not out.reoriented
+    assert inward.to_dict()["reoriented"] is True
+    assert np.array_equal(inward.node_positions, out.node_positions)
+    assert polycube.validate(r["V"], F_in, r["seams"])["reoriented"] is True
+    # The map's triangles are the outward ones, their UVs in that corner order.
+    a, b = out.parameterize(r["V"], r["F"]), inward.parameterize(r["V"], F_in)
+    assert np.array_equal(a["F"], b["F"]) and np.array_equal(a["uv"], b["uv"])
+
+
+@pytest.mark.parametrize("value", [np.nan, np.inf, -np.inf])
+def test_non_finite_vertices_are_named(value, tmp_path):
+    r = generated(seed=7)
+    V = r["V"].copy()
+    V[11, 2] = value
+
+    def raised(f, *args, **kw):
+        with pytest.raises(polycube.PolycubeError) as info:
+            f(*args, **kw)
+        assert info.value.code == "non_finite_coordinate"
+        assert info.value.errors[0]["vertices"] == [11]
+        return info.value.message
+
+    raised(polycube.solve, V, r["F"], r["seams"])
+    raised(polycube.quad_mesh, V, r["F"], r["seams"])
+    sol = polycube.solve(r["V"], r["F"], r["seams"])
+    raised(sol.parameterize, V, r["F"])
+    assert raised(polycube.quad_quality, r["V"], np.zeros((0, 4), np.int32), V, r["F"]).startswith("V_ref: ")
+    raised(polycube.hex_scaled_jacobians, V, np.zeros((0, 8), np.int32))
+    # The functions that never raise for bad geometry name it in their errors.
+    for res in (polycube.validate(V, r["F"], r["seams"]), polycube.propose(V, r["F"])):
+        assert res["errors"][0]["code"] == "non_finite_coordinate"
+        assert res["errors"][0]["vertices"] == [11]
+    # read_mesh: the file, line and text.
+    (tmp_path / "m.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 %s 0\nf 1 2 3\n" % value)
+    with pytest.raises(polycube.PolycubeError) as info:
+        polycube.read_mesh(str(tmp_path / "m.obj"))
+    assert info.value.errors[0]["vertices"] == [2] and "m.obj:3: vertex 2 " in info.value.message

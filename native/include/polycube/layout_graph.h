@@ -5,6 +5,7 @@
 #include "polycube/types.h"
 
 #include <array>
+#include <optional>
 #include <vector>
 
 namespace polycube {
@@ -42,6 +43,9 @@ struct LayoutGraph {
   std::vector<std::array<int, 3>> node_patches;
   int genus = 0;
   int inner_loops = 0;  // k: loops beyond the first, summed over patches
+  // The input's triangles all faced inward: the graph is that of outward_faces(V, F), their
+  // reversal. Set once the mesh checks pass, even when the graph's fail.
+  bool reoriented = false;
 
   int num_nodes() const { return int(nodes.size()); }
   int num_arcs() const { return int(arcs.size()); }
@@ -61,7 +65,7 @@ struct LayoutGraphResult {
 };
 
 // V  #V by 3 vertex positions
-// F  #F by 3 triangle vertex ids, consistently oriented (outward or inward)
+// F  #F by 3 triangle vertex ids, consistently oriented (outward, or all inward: reoriented)
 // S  #S by 2 seam edges as vertex pairs (either order, duplicates ignored)
 // Validates the mesh (closed, manifold, oriented, one component, finite, no degenerate
 // triangles) and the graph (Def. 3.1 and the conditions of issue 2), reporting every problem.
@@ -69,10 +73,25 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
                                      const RowMatrixX2i& S,
                                      const LayoutGraphOptions& options = {});
 
-// Area-weighted mean unit normal of each patch's triangles, #P by 3 (mesh frame).
+// Whether the triangles of a closed, consistently oriented surface all face inward (they
+// enclose a negative volume).
+bool faces_inward(const RowMatrixX3d& V, const RowMatrixX3i& F);
+// F with every triangle reversed (a, b, c -> a, c, b) when faces_inward, else F: the one place
+// the orientation is decided. Idempotent, so every stage that needs the triangles' sides
+// (normals, loops, maps, quality) reads the input's F through it, and an inward mesh gives
+// the outward one's results, its triangles reversed in every output.
+RowMatrixX3i outward_faces(const RowMatrixX3d& V, const RowMatrixX3i& F);
+
+// NonFiniteCoordinate naming every vertex of V (#V by 3) with a NaN or infinite coordinate,
+// and the first one's coordinates; nothing when all are finite.
+std::optional<Error> non_finite_vertices(const RowMatrixX3d& V);
+
+// Area-weighted mean unit normal of each patch's triangles, #P by 3 (mesh frame), outward
+// (F is read through outward_faces).
 RowMatrixX3d patch_mean_normals(const LayoutGraph& graph, const RowMatrixX3d& V,
                                 const RowMatrixX3i& F);
-// The same from triangle_area_vectors(V, F) (#F by 3) when the caller has them already.
+// The same from triangle_area_vectors(V, outward_faces(V, F)) (#F by 3) when the caller has
+// them already.
 RowMatrixX3d patch_mean_normals(const LayoutGraph& graph, const RowMatrixX3d& area_vectors);
 
 // Per-triangle area vector (unnormalized normal * 2), #F by 3. Counter-clockwise = outward.

@@ -12,6 +12,9 @@ struct ObjMesh {
   RowMatrixX3d V;       // #V by 3
   RowMatrixX3i F;       // #F by 3
   RowMatrixX2i lines;   // #L by 2 vertex pairs from `l` elements (polylines split)
+  // A non-finite coordinate (nan, inf, or beyond double's range) is read as such and reported
+  // here: NonFiniteCoordinate naming the vertex, with the file, line and text in the message.
+  Report report;
 };
 
 // Throws std::runtime_error with the file name and line on unreadable input.

@@ -135,10 +135,12 @@ struct Proposal {
   int attempts = 0;         // settings tried (see ProposalOptions::Attempts)
   std::vector<ProposalAttempt> attempt_log;  // #attempts: each setting tried and what it gave
   double detail = 0.5;      // the detail of the layout returned
+  bool reoriented = false;  // the input's triangles all faced inward: the proposal is of their
+                            // reversal (outward_faces)
 };
 
 // V  #V by 3 vertex positions
-// F  #F by 3 triangle vertex ids of a closed, oriented, manifold mesh
+// F  #F by 3 triangle vertex ids of a closed, oriented (outward or all inward), manifold mesh
 // Never throws on bad input: a mesh the layout graph stage rejects comes back with its errors.
 Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
                         const ProposalOptions& options = {});

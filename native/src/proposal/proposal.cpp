@@ -292,11 +292,11 @@ Proposal run_attempts(const RowMatrixX3d& V, const RowMatrixX3i& F, const Propos
 
 }  // namespace
 
-Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
+Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& input,
                         const ProposalOptions& options) {
   std::map<std::string, double> time_ms;
   detail::StageTimer timer(time_ms);
-  Report mesh = proposal::check_closed_mesh(V, F);
+  Report mesh = proposal::check_closed_mesh(V, input);
   timer.lap("check");
   if (!mesh.ok()) {
     Proposal out;
@@ -304,6 +304,7 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
     out.time_ms = time_ms;
     return out;
   }
+  const RowMatrixX3i F = outward_faces(V, input);
   const Eigen::Matrix3d R = options.rotation ? *options.rotation
                                              : proposal::most_axis_aligned_rotation(triangle_area_vectors(V, F));
   timer.lap("orientation");
@@ -315,6 +316,7 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& F,
     handle_timer.lap("handles");
   }
   out.time_ms = time_ms;
+  out.reoriented = faces_inward(V, input);
   return out;
 }
 
