@@ -5,6 +5,11 @@
 //   EmbeddingFit     embed() of the undeformed mesh with the default options (frame fit over six
 //                    permutations, plane targets, unconstrained fast path, validity check)
 //   CheckValidity    check_validity() of a valid embedding
+//   EmbeddingComb    embed() of an exact comb of 25, 62, 250 teeth (4 patches a tooth) whose
+//                    teeth and gaps are 1-2e-3 of the bar: /0 with the default feature
+//                    minimums (one round, nothing to separate), /1 with the old absolute
+//                    minimum (min_length_floor = min_length: every tooth grows to min_length,
+//                    and the rounds and separations of the degeneracy loop show its cost)
 #include "polycube/embedding.h"
 #include "polycube/polycube.h"
 #include "polycube/random_polycube.h"
@@ -101,10 +106,41 @@ void BM_CheckValidity(benchmark::State& state) {
   counters(state, c);
 }
 
+void BM_EmbeddingComb(benchmark::State& state) {
+  static std::map<int, std::unique_ptr<Case>> cache;
+  auto& slot = cache[int(state.range(0))];
+  if (!slot) {
+    slot = std::make_unique<Case>();
+    RandomPolycubeOptions o;
+    o.teeth = int(state.range(0));
+    o.tooth = 1e-3;
+    o.target_triangles = 2000 + 40 * o.teeth;
+    slot->mesh = random_polycube(o);
+    slot->graph = build_layout_graph(slot->mesh.V, slot->mesh.F, slot->mesh.seams).graph;
+    slot->coloring = color_arcs(slot->graph, slot->mesh.V, slot->mesh.F).coloring;
+  }
+  const Case& c = *slot;
+  EmbeddingOptions o;
+  if (state.range(1)) o.min_length_floor = o.min_length;
+  double qp_ms = 0;
+  Embedding last;
+  for (auto _ : state) {
+    EmbeddingResult r = embed(c.graph, c.coloring, c.mesh.V, c.mesh.F, o);
+    if (!r.report.ok()) state.SkipWithError("comb did not embed");
+    qp_ms += r.embedding.qp_ms;
+    last = std::move(r.embedding);
+  }
+  state.counters["qp_ms"] = qp_ms / double(state.iterations());
+  state.counters["rounds"] = last.rounds;
+  state.counters["separations"] = double(last.separations_added.size());
+  counters(state, c);
+}
+
 // 1, 4, 14, 45 pillars: 11, 86, 986, 10131 patches.
 BENCHMARK(BM_EmbeddingQP)->Arg(1)->Arg(4)->Arg(14)->Arg(45)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EmbeddingFit)->Arg(1)->Arg(4)->Arg(14)->Arg(45)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CheckValidity)->Arg(1)->Arg(4)->Arg(14)->Arg(45)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EmbeddingComb)->ArgsProduct({{25, 62, 250}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace polycube

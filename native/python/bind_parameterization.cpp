@@ -46,7 +46,8 @@ Solution at_coefficients(const Solution& s, const py::object& c) {
   Solution moved = s;
   moved.embedding.offsets = s.embedding.space.offsets(s.embedding.offsets, coefficients);
   moved.polycube = build_polycube(moved.graph, moved.embedding.space, moved.embedding.offsets);
-  moved.validity = check_validity(moved.graph, moved.embedding.space, moved.embedding.offsets);
+  moved.validity = check_validity(moved.graph, moved.embedding.space, moved.embedding.offsets,
+                                  moved.embedding.validity);
   return moved;
 }
 

@@ -199,7 +199,9 @@ void bind_solve(py::module_& m) {
       .def("check", [](const S& s, const Eigen::VectorXd& c, double min_length) {
         const ShapeSpace& sp = s.embedding.space;
         const Eigen::VectorXd o = sp.offsets(s.embedding.offsets, checked_coefficients(s, c));
-        return validity_dict(check_validity(s.graph, sp, o, {min_length}));
+        ValidityOptions vo = s.embedding.validity;  // its feature minimums, capped by min_length
+        vo.min_length = min_length;
+        return validity_dict(check_validity(s.graph, sp, o, vo));
       }, py::arg("coefficients"), py::arg("min_length") = 0.01,
          "Validity of the polycube at these coefficients: {valid, zero_arcs, touching_faces, bad_faces, errors}")
       .def("to_dict", [](const S& s) {

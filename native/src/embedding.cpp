@@ -11,6 +11,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -124,11 +125,13 @@ Eigen::Matrix3d fit_rotation(const RowMatrixX3d& normals, const Eigen::VectorXd&
 
 struct Problem {
   Eigen::VectorXd targets, weights;         // #P
+  Eigen::VectorXd spread;                   // #P RMS distance of each patch's samples to its plane
   double residual = 0;                      // energy of the best planes: E = residual + sum w (o-t)^2
   std::array<std::vector<int>, 3> patches;  // per axis, patch ids
   std::vector<int> slot;                    // #P index within its axis
   std::array<std::vector<DifferenceRow>, 3> rows;  // per axis, in slots; tag = arc or -1
   std::vector<double> floors;  // #A lower bound of each arc's sign row (length_floor)
+  ValidityOptions minimums;    // per arc and per patch (EmbeddingOptions::min_length_floor)
 };
 
 void fit_targets(const LayoutGraph& graph, const ShapeSpace& space, const RowMatrixX3d& local,
@@ -156,8 +159,56 @@ void fit_targets(const LayoutGraph& graph, const ShapeSpace& space, const RowMat
     pb.weights[p] += w;
   });
   pb.targets = pb.targets.cwiseQuotient(pb.weights);
-  pb.residual = 0;
-  each_sample([&](int p, double x, double w) { pb.residual += w * (x - pb.targets[p]) * (x - pb.targets[p]); });
+  Eigen::VectorXd residual = Eigen::VectorXd::Zero(P);
+  each_sample([&](int p, double x, double w) { residual[p] += w * (x - pb.targets[p]) * (x - pb.targets[p]); });
+  pb.residual = residual.sum();
+  pb.spread = residual.cwiseQuotient(pb.weights).cwiseSqrt();
+}
+
+// Each arc's length along the mesh path.
+Eigen::VectorXd arc_path_lengths(const LayoutGraph& graph, const RowMatrixX3d& local) {
+  Eigen::VectorXd along = Eigen::VectorXd::Zero(graph.num_arcs());
+  for (int a = 0; a < graph.num_arcs(); ++a) {
+    const std::vector<int>& path = graph.arcs[a].vertices;
+    for (size_t k = 0; k + 1 < path.size(); ++k)
+      along[a] += (local.row(path[k + 1]) - local.row(path[k])).norm();
+  }
+  return along;
+}
+
+// The rule of EmbeddingOptions::min_length_floor: features of the mesh (straight arcs, flat
+// patches) keep a minimum that follows their size, everything else min_length.
+ValidityOptions feature_minimums(const LayoutGraph& graph, const ShapeSpace& space,
+                                 const RowMatrixX3d& local, const Eigen::VectorXd& along,
+                                 const Problem& pb, const EmbeddingOptions& o) {
+  const auto feature = [&](double size) {
+    return std::clamp(o.feature_fraction * size, o.min_length_floor, o.min_length);
+  };
+  ValidityOptions m;
+  m.min_length = o.min_length;
+  m.arc_min_lengths.assign(graph.num_arcs(), o.min_length);
+  for (int a = 0; a < graph.num_arcs(); ++a) {
+    const int axis = space.arc_axis[a];
+    const Arc& arc = graph.arcs[a];
+    const double e = std::abs(local(graph.nodes[arc.v], axis) - local(graph.nodes[arc.u], axis));
+    if (e > 0 && along[a] - e <= o.feature_tolerance * along[a]) m.arc_min_lengths[a] = feature(e);
+  }
+  // Per axis the sorted mesh planes; a patch's nearest other plane beyond the floor.
+  std::array<std::vector<double>, 3> levels;
+  for (int p = 0; p < graph.num_patches(); ++p) levels[space.patch_axis[p]].push_back(pb.targets[p]);
+  for (auto& l : levels) std::sort(l.begin(), l.end());
+  m.patch_gaps.assign(graph.num_patches(), o.min_length);
+  for (int p = 0; p < graph.num_patches(); ++p) {
+    const std::vector<double>& l = levels[space.patch_axis[p]];
+    const double t = pb.targets[p];
+    double d = std::numeric_limits<double>::infinity();
+    if (auto up = std::upper_bound(l.begin(), l.end(), t + o.min_length_floor); up != l.end())
+      d = *up - t;
+    if (auto down = std::lower_bound(l.begin(), l.end(), t - o.min_length_floor); down != l.begin())
+      d = std::min(d, t - *std::prev(down));
+    if (std::isfinite(d) && pb.spread[p] <= o.feature_tolerance * d) m.patch_gaps[p] = feature(d);
+  }
+  return m;
 }
 
 void add_row(Problem& pb, const ShapeSpace& space, int i, int j, double lower, bool equal,
@@ -165,26 +216,23 @@ void add_row(Problem& pb, const ShapeSpace& space, int i, int j, double lower, b
   pb.rows[space.patch_axis[i]].push_back({pb.slot[i], pb.slot[j], lower, equal, tag});
 }
 
-// Each arc keeps the sign it has on the mesh, at least min_length long, unless prescribed; its
+// Each arc keeps the sign it has on the mesh, at least its minimum long, unless prescribed; its
 // length floor comes in once the signs agree (raise_floors).
 void arc_rows(const LayoutGraph& graph, const ShapeSpace& space, const RowMatrixX3d& local,
-              const EmbeddingOptions& options, Problem& pb) {
+              const Eigen::VectorXd& along, const EmbeddingOptions& options, Problem& pb) {
   std::vector<char> prescribed(graph.num_arcs(), 0);
   for (const ArcLength& l : options.lengths) prescribed[l.arc] = 1;
-  pb.floors.assign(graph.num_arcs(), options.min_length);
+  const std::vector<double>& minimum = pb.minimums.arc_min_lengths;
+  pb.floors = minimum;
   for (int a = 0; a < graph.num_arcs(); ++a) {
     const Arc& arc = graph.arcs[a];
     const int axis = space.arc_axis[a];
     const int pu = space.node_patch(arc.u, axis), pv = space.node_patch(arc.v, axis);
     if (prescribed[a]) continue;
     const double mesh = local(graph.nodes[arc.v], axis) - local(graph.nodes[arc.u], axis);
-    double along = 0.0;  // the arc's length on the mesh
-    for (size_t k = 0; k + 1 < arc.vertices.size(); ++k)
-      along += (local.row(arc.vertices[k + 1]) - local.row(arc.vertices[k])).norm();
-    pb.floors[a] =
-        std::max(options.min_length, std::min(options.length_floor * along, std::abs(mesh)));
-    if (mesh >= 0) add_row(pb, space, pv, pu, options.min_length, false, a);
-    else add_row(pb, space, pu, pv, options.min_length, false, a);
+    pb.floors[a] = std::max(minimum[a], std::min(options.length_floor * along[a], std::abs(mesh)));
+    if (mesh >= 0) add_row(pb, space, pv, pu, minimum[a], false, a);
+    else add_row(pb, space, pu, pv, minimum[a], false, a);
   }
   for (const ArcLength& l : options.lengths) {
     const Arc& arc = graph.arcs[l.arc];
@@ -206,8 +254,11 @@ Problem make_problem(const LayoutGraph& graph, const ShapeSpace& space, const Ro
     list.push_back(p);
   }
   fit_targets(graph, space, local, F, options.energy, pb);
+  const Eigen::VectorXd along = arc_path_lengths(graph, local);
+  // From the mesh's planes, also when fitting to target_offsets.
+  pb.minimums = feature_minimums(graph, space, local, along, pb, options);
   if (options.target_offsets) pb.targets = *options.target_offsets, pb.residual = 0;
-  arc_rows(graph, space, local, options, pb);
+  arc_rows(graph, space, local, along, options, pb);
   return pb;
 }
 
@@ -242,14 +293,14 @@ Error infeasible(const Problem& pb, int axis, const std::vector<int>& cycle) {
   return e;
 }
 
-// Lowers the arc rows of a positive cycle that ask for more than min_length (their length
-// floor) back to min_length. False when the cycle has none.
-bool drop_floors(const std::vector<int>& cycle, double min_length,
+// Lowers the arc rows of a positive cycle that ask for more than their arc's minimum (their
+// length floor) back to it. False when the cycle has none.
+bool drop_floors(const std::vector<int>& cycle, const std::vector<double>& minimum,
                  std::vector<DifferenceRow>& rows) {
   bool dropped = false;
   for (int r : cycle)
-    if (rows[r].tag >= 0 && !rows[r].equal && rows[r].lower > min_length) {
-      rows[r].lower = min_length;
+    if (rows[r].tag >= 0 && !rows[r].equal && rows[r].lower > minimum[rows[r].tag]) {
+      rows[r].lower = minimum[rows[r].tag];
       dropped = true;
     }
   return dropped;
@@ -257,23 +308,23 @@ bool drop_floors(const std::vector<int>& cycle, double min_length,
 
 // The positive cycle of `rows` (n patches) left once every positive cycle found has had its
 // length floors lowered; empty when the rows are feasible.
-std::vector<int> cycle_after_dropping_floors(int n, double min_length,
+std::vector<int> cycle_after_dropping_floors(int n, const std::vector<double>& minimum,
                                              std::vector<DifferenceRow>& rows) {
   std::vector<int> cycle;
-  while (!(cycle = detail::positive_cycle(n, rows)).empty() && drop_floors(cycle, min_length, rows)) {
+  while (!(cycle = detail::positive_cycle(n, rows)).empty() && drop_floors(cycle, minimum, rows)) {
   }
   return cycle;
 }
 
 // Once the signs agree, each arc's row (not turned) asks for its floor; floors that close a
-// positive cycle drop back (the rows at min_length are feasible, so each cycle has one).
-void raise_floors(Problem& pb, int axis, const std::vector<int>& turned, double min_length) {
+// positive cycle drop back (the rows at the minimums are feasible, so each cycle has one).
+void raise_floors(Problem& pb, int axis, const std::vector<int>& turned) {
   std::vector<DifferenceRow>& rows = pb.rows[axis];
   for (DifferenceRow& row : rows)
     if (row.tag >= 0 && !row.equal &&
         std::find(turned.begin(), turned.end(), row.tag) == turned.end())
       row.lower = pb.floors[row.tag];
-  cycle_after_dropping_floors(int(pb.patches[axis].size()), min_length, rows);
+  cycle_after_dropping_floors(int(pb.patches[axis].size()), pb.minimums.arc_min_lengths, rows);
 }
 
 // Turns around the arc of a positive cycle whose mesh direction is least certain (its ends most
@@ -306,12 +357,13 @@ bool turn_weakest_arc(const LayoutGraph& graph, const RowMatrixX3d& local, int a
 
 using Candidate = std::vector<Difference>;
 
-// Every patch of `above` at least eps beyond every patch of `below`.
-Candidate beyond(const std::vector<int>& below, const std::vector<int>& above, double eps) {
+// Every patch of `above` beyond every patch of `below`, by the smaller gap of the two (#P gaps).
+Candidate beyond(const std::vector<int>& below, const std::vector<int>& above,
+                 const std::vector<double>& gaps) {
   Candidate c;
   for (int b : below)
     for (int a : above)
-      if (a != b) c.push_back({a, b, eps});
+      if (a != b) c.push_back({a, b, std::min(gaps[a], gaps[b])});
   return c;
 }
 
@@ -326,20 +378,20 @@ std::vector<int> corner_patches(const LayoutGraph& graph, const ShapeSpace& spac
 
 // Penetrating perpendicular faces: one of them entirely on one side of the other's plane.
 std::vector<Candidate> perpendicular_fixes(const LayoutGraph& graph, const ShapeSpace& space,
-                                           int p, int q, double eps) {
+                                           int p, int q, const std::vector<double>& gaps) {
   std::vector<Candidate> out;
   for (auto [f, g] : {std::pair{p, q}, std::pair{q, p}}) {
     const std::vector<int> others = corner_patches(graph, space, g, space.patch_axis[f], f);
     if (others.empty()) continue;
-    out.push_back(beyond({f}, others, eps));
-    out.push_back(beyond(others, {f}, eps));
+    out.push_back(beyond({f}, others, gaps));
+    out.push_back(beyond(others, {f}, gaps));
   }
   return out;
 }
 
 // Two arcs of one face that meet: move one past the other's ends, or apart if collinear.
 std::vector<Candidate> arc_fixes(const LayoutGraph& graph, const ShapeSpace& space,
-                                 const detail::ArcContact& c, double eps) {
+                                 const detail::ArcContact& c, const std::vector<double>& gaps) {
   const Arc &a = graph.arcs[c.a], &b = graph.arcs[c.b];
   const int xa = space.arc_axis[c.a], xb = space.arc_axis[c.b];
   auto ends = [&](const Arc& arc, int axis) {
@@ -348,18 +400,18 @@ std::vector<Candidate> arc_fixes(const LayoutGraph& graph, const ShapeSpace& spa
   auto at = [&](const Arc& arc, int axis) { return space.node_patch(arc.u, axis); };
   std::vector<Candidate> out;
   if (xa != xb) {
-    out.push_back(beyond(ends(a, xa), {at(b, xa)}, eps));
-    out.push_back(beyond({at(b, xa)}, ends(a, xa), eps));
-    out.push_back(beyond(ends(b, xb), {at(a, xb)}, eps));
-    out.push_back(beyond({at(a, xb)}, ends(b, xb), eps));
+    out.push_back(beyond(ends(a, xa), {at(b, xa)}, gaps));
+    out.push_back(beyond({at(b, xa)}, ends(a, xa), gaps));
+    out.push_back(beyond(ends(b, xb), {at(a, xb)}, gaps));
+    out.push_back(beyond({at(a, xb)}, ends(b, xb), gaps));
   } else {
     const int across = 3 - xa - space.patch_axis[c.patch];
     if (at(a, across) != at(b, across)) {
-      out.push_back(beyond({at(a, across)}, {at(b, across)}, eps));
-      out.push_back(beyond({at(b, across)}, {at(a, across)}, eps));
+      out.push_back(beyond({at(a, across)}, {at(b, across)}, gaps));
+      out.push_back(beyond({at(b, across)}, {at(a, across)}, gaps));
     }
-    out.push_back(beyond(ends(a, xa), ends(b, xa), eps));
-    out.push_back(beyond(ends(b, xa), ends(a, xa), eps));
+    out.push_back(beyond(ends(a, xa), ends(b, xa), gaps));
+    out.push_back(beyond(ends(b, xa), ends(a, xa), gaps));
   }
   return out;
 }
@@ -377,7 +429,7 @@ std::vector<int> loop_patches(const ShapeSpace& space, const Loop& loop, int axi
 // one in-plane axis. Sufficient where the loops are rectangles, a push the right way otherwise.
 std::vector<std::vector<Candidate>> nesting_fixes(const LayoutGraph& graph, const ShapeSpace& space,
                                                   const Problem& pb, const Eigen::VectorXd& offsets,
-                                                  int face, double eps) {
+                                                  int face, const std::vector<double>& gaps) {
   const std::vector<Loop>& loops = graph.patches[face].loops;
   const int axis = space.patch_axis[face];
   const std::array<int, 2> plane{(axis + 1) % 3, (axis + 2) % 3};
@@ -397,8 +449,8 @@ std::vector<std::vector<Candidate>> nesting_fixes(const LayoutGraph& graph, cons
   for (size_t h = 1; h < loops.size(); ++h)
     for (int k = 0; k < 2; ++k) {
       const std::vector<int> hole = loop_patches(space, loops[h], plane[k]);
-      Candidate inside = beyond({outer[k].first}, hole, eps);
-      const Candidate below_top = beyond(hole, {outer[k].second}, eps);
+      Candidate inside = beyond({outer[k].first}, hole, gaps);
+      const Candidate below_top = beyond(hole, {outer[k].second}, gaps);
       inside.insert(inside.end(), below_top.begin(), below_top.end());
       out.push_back({inside});
     }
@@ -412,8 +464,8 @@ std::vector<std::vector<Candidate>> nesting_fixes(const LayoutGraph& graph, cons
         const auto [alo, ahi] = extent(a);
         const auto [blo, bhi] = extent(b);
         overlap = overlap && alo < bhi && blo < ahi;
-        apart.push_back(beyond(a, b, eps));
-        apart.push_back(beyond(b, a, eps));
+        apart.push_back(beyond(a, b, gaps));
+        apart.push_back(beyond(b, a, gaps));
       }
       if (overlap) out.push_back(apart);
     }
@@ -440,7 +492,7 @@ struct Repairs {
 // Returns the rows added (empty if every candidate was already present or infeasible, or
 // one is pending).
 Candidate choose_fix(std::vector<Candidate> candidates, const ShapeSpace& space, Problem& pb,
-                     Repairs& repairs, double min_length) {
+                     Repairs& repairs) {
   std::stable_sort(candidates.begin(), candidates.end(),
                    [&](const Candidate& x, const Candidate& y) {
                      return violation(x, pb.targets) < violation(y, pb.targets);
@@ -461,7 +513,8 @@ Candidate choose_fix(std::vector<Candidate> candidates, const ShapeSpace& space,
     const std::vector<DifferenceRow> before = pb.rows[axis];
     for (const Difference& d : fresh) add_row(pb, space, d.i, d.j, d.lower, false, -1);
     // Length floors give way to separations.
-    if (!cycle_after_dropping_floors(int(pb.patches[axis].size()), min_length, pb.rows[axis]).empty()) {
+    if (!cycle_after_dropping_floors(int(pb.patches[axis].size()), pb.minimums.arc_min_lengths,
+                                     pb.rows[axis]).empty()) {
       pb.rows[axis] = before;
       continue;
     }
@@ -500,8 +553,8 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
   Repairs repairs;
   repairs.pending_fixes = pending_fixes;
 
-  ValidityOptions vo;
-  vo.min_length = options.min_length;
+  em.validity = pb.minimums;
+  const std::vector<double>& gaps = pb.minimums.patch_gaps;
   detail::ValidityDetail check;
   for (em.rounds = 1;; ++em.rounds) {
     for (int axis = 0; axis < 3; ++axis) {
@@ -514,19 +567,19 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
         result.report.add(infeasible(pb, axis, cycle));
         return result;
       }
-      if (em.rounds == 1) raise_floors(pb, axis, em.arcs_turned, options.min_length);
+      if (em.rounds == 1) raise_floors(pb, axis, em.arcs_turned);
       const detail::DifferenceQP qp = axis_qp(pb, axis);
       const auto t0 = std::chrono::steady_clock::now();
       const Eigen::VectorXd x = detail::solve_difference_qp(qp).x;
       em.qp_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       for (size_t k = 0; k < pb.patches[axis].size(); ++k) em.offsets[pb.patches[axis][k]] = x[k];
     }
-    check = detail::check_validity_detail(graph, space, em.offsets, vo);
+    check = detail::check_validity_detail(graph, space, em.offsets, pb.minimums);
     if (check.validity.valid || em.rounds >= options.max_rounds) break;
     bool added = false;
     repairs.round = em.rounds;
     auto take = [&](const std::vector<Candidate>& candidates) {
-      for (const Difference& d : choose_fix(candidates, space, pb, repairs, options.min_length)) {
+      for (const Difference& d : choose_fix(candidates, space, pb, repairs)) {
         em.separations_added.push_back(d);
         added = true;
       }
@@ -535,16 +588,16 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
       if (space.patch_axis[p] == space.patch_axis[q]) {
         // Coplanar: the order of their mesh planes.
         const bool p_up = pb.targets[p] >= pb.targets[q];
-        take({beyond({p_up ? q : p}, {p_up ? p : q}, options.min_length)});
+        take({beyond({p_up ? q : p}, {p_up ? p : q}, gaps)});
       } else {
-        take(perpendicular_fixes(graph, space, p, q, options.min_length));
+        take(perpendicular_fixes(graph, space, p, q, gaps));
       }
     }
     for (const detail::ArcContact& c : check.arc_contacts)
-      take(arc_fixes(graph, space, c, options.min_length));
+      take(arc_fixes(graph, space, c, gaps));
     for (int f : check.unnested_faces)
       for (const std::vector<Candidate>& fixes :
-           nesting_fixes(graph, space, pb, em.offsets, f, options.min_length))
+           nesting_fixes(graph, space, pb, em.offsets, f, gaps))
         take(fixes);
     if (!added) break;
   }
@@ -561,6 +614,11 @@ std::optional<Error> invalid_options(const LayoutGraph& graph, const Coloring& c
   if (!(o.min_length > 0)) return bad("min_length must be positive");
   if (!(o.sign_tolerance >= 0)) return bad("sign_tolerance must be >= 0");
   if (!(o.length_floor >= 0)) return bad("length_floor must be >= 0");
+  if (!(o.min_length_floor > 0 && o.min_length_floor <= o.min_length))
+    return bad("min_length_floor must be in (0, min_length]");
+  if (!(o.feature_fraction > 0 && o.feature_fraction <= 1))
+    return bad("feature_fraction must be in (0, 1]");
+  if (!(o.feature_tolerance >= 0)) return bad("feature_tolerance must be >= 0");
   for (const ArcLength& l : o.lengths)
     if (l.arc < 0 || l.arc >= graph.num_arcs() || !std::isfinite(l.length))
       return bad("prescribed length names no arc or is not finite: arc " + std::to_string(l.arc));

@@ -444,22 +444,11 @@ BoxLayout sample_box_layout(Rng& rng, const RandomPolycubeOptions& o) {
   return layout;
 }
 
-// The boundary of the solid cells of the grid spanned by all box coordinates.
-std::vector<Rect> box_rects(const BoxLayout& layout, double h) {
-  std::array<std::vector<double>, 3> coarse;
-  auto add = [&](const Box& b) {
-    for (int k = 0; k < 3; ++k) {
-      coarse[k].push_back(b.lo[k]);
-      coarse[k].push_back(b.hi[k]);
-    }
-  };
-  add(layout.base);
-  for (const Box& b : layout.tunnels) add(b);
-  for (const Box& b : layout.boxes) add(b);
-  for (auto& c : coarse) {
-    std::sort(c.begin(), c.end());
-    c.erase(std::unique(c.begin(), c.end()), c.end());
-  }
+// The boundary of the solid cells of the grid spanned by the coarse coordinates (sorted,
+// distinct) per axis; solid(p) says whether the cell with centre p is inside.
+template <class Solid>
+std::vector<Rect> cell_rects(const std::array<std::vector<double>, 3>& coarse, const Solid& solid_at,
+                             double h) {
   const std::array<AxisSamples, 3> samples{AxisSamples(coarse[0], h, 0),
                                            AxisSamples(coarse[1], h, 100),
                                            AxisSamples(coarse[2], h, 200)};
@@ -469,7 +458,7 @@ std::vector<Rect> box_rects(const BoxLayout& layout, double h) {
       if (cell[k] < 0 || cell[k] + 1 >= static_cast<int>(coarse[k].size())) return false;
       center[k] = 0.5 * (coarse[k][cell[k]] + coarse[k][cell[k] + 1]);
     }
-    return layout.solid(center);
+    return solid_at(center);
   };
 
   std::vector<Rect> rects;
@@ -496,6 +485,63 @@ std::vector<Rect> box_rects(const BoxLayout& layout, double h) {
     }
   }
   return rects;
+}
+
+std::array<std::vector<double>, 3> sorted_distinct(std::array<std::vector<double>, 3> coarse) {
+  for (auto& c : coarse) {
+    std::sort(c.begin(), c.end());
+    c.erase(std::unique(c.begin(), c.end()), c.end());
+  }
+  return coarse;
+}
+
+std::vector<Rect> box_rects(const BoxLayout& layout, double h) {
+  std::array<std::vector<double>, 3> coarse;
+  auto add = [&](const Box& b) {
+    for (int k = 0; k < 3; ++k) {
+      coarse[k].push_back(b.lo[k]);
+      coarse[k].push_back(b.hi[k]);
+    }
+  };
+  add(layout.base);
+  for (const Box& b : layout.tunnels) add(b);
+  for (const Box& b : layout.boxes) add(b);
+  return cell_rects(sorted_distinct(std::move(coarse)),
+                    [&](const Point& p) { return layout.solid(p); }, h);
+}
+
+// ---- Comb: a bar 1 x 0.3 x 0.2 (longer if the teeth need it) with teeth on top ------------
+
+struct CombLayout {
+  std::vector<double> xs;       // breakpoints: 0, tooth 0 from, to, tooth 1 from, ..., length
+  std::vector<double> heights;  // above the bar, per tooth
+  double depth = 0.3, height = 0.2;
+
+  bool solid(const Point& p) const {
+    if (p[0] <= 0 || p[0] >= xs.back() || p[1] <= 0 || p[1] >= depth || p[2] <= 0) return false;
+    const size_t i = size_t(std::upper_bound(xs.begin(), xs.end(), p[0]) - xs.begin()) - 1;
+    return p[2] < height + (i % 2 == 1 ? heights[i / 2] : 0.0);
+  }
+};
+
+// Teeth, gaps and tooth heights each `tooth` * [1, 2], from x = 0.1 on.
+CombLayout sample_comb_layout(Rng& rng, int teeth, double tooth) {
+  CombLayout layout;
+  layout.xs = {0.0, 0.1};
+  for (int i = 0; i < teeth; ++i) {
+    layout.xs.push_back(layout.xs.back() + tooth * uniform(rng, 1, 2));
+    layout.heights.push_back(tooth * uniform(rng, 1, 2));
+    if (i + 1 < teeth) layout.xs.push_back(layout.xs.back() + tooth * uniform(rng, 1, 2));
+  }
+  layout.xs.push_back(std::max(1.0, layout.xs.back() + 0.1));
+  return layout;
+}
+
+std::vector<Rect> comb_rects(const CombLayout& layout, double h) {
+  std::array<std::vector<double>, 3> coarse{layout.xs, {0.0, layout.depth}, {0.0, layout.height}};
+  for (double t : layout.heights) coarse[2].push_back(layout.height + t);
+  return cell_rects(sorted_distinct(std::move(coarse)),
+                    [&](const Point& p) { return layout.solid(p); }, h);
 }
 
 // ---- Pillar grid: a plate with pillars x pillars pillars standing on it -------------------
@@ -689,6 +735,8 @@ void validate(const RandomPolycubeOptions& o) {
   require(o.genus >= 0 && o.genus <= 3, "genus must be in 0..3");
   require(o.boxes >= 0 && o.boxes <= 20, "boxes must be in 0..20");
   require(o.pillars >= 0 && o.pillars <= 100, "pillars must be in 0..100");
+  require(o.teeth >= 0 && o.teeth <= 10000, "teeth must be in 0..10,000");
+  require(o.tooth >= 1e-6 && o.tooth <= 0.1, "tooth must be in [1e-6, 0.1]");
   require(o.target_triangles >= 12 && o.target_triangles <= 20000000,
           "target_triangles must be in 12..20,000,000");
   require(o.smooth >= 0.0 && o.smooth <= 1.0, "smooth must be in [0, 1]");
@@ -713,7 +761,11 @@ BoxLayout sample_valid_box_layout(Rng& rng, const RandomPolycubeOptions& o) {
 // The exact polycube surface of the options' layout at the requested resolution.
 Mesh exact_surface(const RandomPolycubeOptions& o, Rng& rng) {
   std::vector<Rect> rects;
-  if (o.pillars > 0) {
+  if (o.teeth > 0) {
+    const CombLayout layout = sample_comb_layout(rng, o.teeth, o.tooth);
+    auto rects_at = [&layout](double h) { return comb_rects(layout, h); };
+    rects = rects_at(choose_spacing(rects_at, o.target_triangles));
+  } else if (o.pillars > 0) {
     const PillarLayout layout = sample_pillar_layout(rng, o.pillars);
     auto rects_at = [&layout](double h) { return pillar_rects(layout, h); };
     rects = rects_at(choose_spacing(rects_at, o.target_triangles));

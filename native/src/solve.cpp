@@ -41,7 +41,7 @@ Solution solve(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX2i&
   sol.polycube = build_polycube(sol.graph, sol.embedding.space, sol.embedding.offsets);
   timer.lap("polycube");
   sol.validity = check_validity(sol.graph, sol.embedding.space, sol.embedding.offsets,
-                                {options.embedding.min_length});
+                                sol.embedding.validity);
   timer.lap("validity");
   return sol;
 }

@@ -369,7 +369,7 @@ TEST(EmbeddingLengths, ArcsKeepAFloorOfTheirMeshLength) {
 TEST(EmbeddingOptions, MalformedOptionsAreRejected) {
   const RandomPolycube box = testing::box();
   const Staged s = stage(box);
-  std::vector<EmbeddingOptions> bad(7);
+  std::vector<EmbeddingOptions> bad(10);
   bad[0].min_length = 0;
   bad[1].lengths = {{s.graph.num_arcs(), 1.0}};
   int other = 1;  // a patch of another axis than patch 0
@@ -379,6 +379,9 @@ TEST(EmbeddingOptions, MalformedOptionsAreRejected) {
   bad[4].permutation = std::array<int, 3>{0, 0, 1};
   bad[5].sign_tolerance = -1;
   bad[6].length_floor = -1;
+  bad[7].min_length_floor = 2 * bad[7].min_length;
+  bad[8].feature_fraction = 0;
+  bad[9].feature_tolerance = -1;
   for (const EmbeddingOptions& o : bad)
     EXPECT_TRUE(has_code(embed(s.graph, s.coloring, box.V, box.F, o).report,
                          ErrorCode::InvalidArgument));
@@ -425,6 +428,96 @@ TEST(EmbeddingDegeneracy, TouchingFacesAreSeparatedOnTheMeshSide) {
       EXPECT_GE(e.embedding.offsets[q] - e.embedding.offsets[p], eps - 1e-12);
     }
   EXPECT_TRUE(found);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Features smaller than min_length (EmbeddingOptions::min_length_floor)
+// ---------------------------------------------------------------------------------------------
+
+RandomPolycubeOptions comb(std::uint64_t seed, int teeth, double tooth) {
+  RandomPolycubeOptions o;
+  o.seed = seed;
+  o.teeth = teeth;
+  o.tooth = tooth;
+  o.target_triangles = 3000;
+  return o;
+}
+
+// Diagonal of the bounding box of the embedded corners, in world units.
+double polycube_diagonal(const Embedding& em) {
+  return diagonal(em.frame.to_world(em.space.evaluate_offsets(em.offsets)));
+}
+
+// Combs whose teeth and gaps are 1e-4 .. 1e-1 of the diagonal come back exactly, not inflated,
+// and valid by the embedding's own minimums (by min_length alone their short arcs are zero).
+TEST(EmbeddingFeatures, SmallFeaturesOfExactPolycubesAreReproduced) {
+  for (double tooth : {1e-4, 1e-3, 1e-2, 1e-1})
+    for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+      SCOPED_TRACE(::testing::Message() << "tooth " << tooth << " seed " << seed);
+      const RandomPolycube r = random_polycube(comb(seed, tooth < 0.1 ? 12 : 3, tooth));
+      const Staged s = stage(r);
+      const EmbeddingResult e = embed(s.graph, s.coloring, r.V, r.F);
+      ASSERT_TRUE(e.report.ok()) << e.report.errors[0].message;
+      EXPECT_LT(corner_error(r, s.graph, e.embedding), 1e-9 * diagonal(r.V));
+      EXPECT_LT(polycube_diagonal(e.embedding), (1 + 1e-6) * diagonal(r.V));
+      EXPECT_EQ(e.embedding.rounds, 1);
+      EXPECT_TRUE(e.embedding.separations_added.empty());
+      EXPECT_TRUE(check_validity(s.graph, e.embedding.space, e.embedding.offsets, e.embedding.validity).valid);
+      if (tooth < 0.01)
+        EXPECT_FALSE(check_validity(s.graph, e.embedding.space, e.embedding.offsets).zero_arcs.empty());
+    }
+}
+
+// The regression: with the absolute minimum (floor = min_length) every tooth and gap grows to
+// min_length.
+TEST(EmbeddingFeatures, AnAbsoluteMinimumInflatesTheTeeth) {
+  const RandomPolycube r = random_polycube(comb(1, 12, 1e-3));
+  const Staged s = stage(r);
+  EmbeddingOptions o;
+  o.min_length_floor = o.min_length;
+  const EmbeddingResult e = embed(s.graph, s.coloring, r.V, r.F, o);
+  ASSERT_TRUE(e.report.ok()) << e.report.errors[0].message;
+  EXPECT_GT(corner_error(r, s.graph, e.embedding), 0.01 * diagonal(r.V));
+  const Eigen::VectorXd L = e.embedding.space.arc_lengths(s.graph, e.embedding.offsets);
+  EXPECT_GE(L.cwiseAbs().minCoeff(), o.min_length * (1 - 1e-9));
+}
+
+// A comb that is not a polycube (its bottom is wavy): the bottom takes min_length as before,
+// the teeth and gaps, straight and flat on the mesh, keep their sizes.
+TEST(EmbeddingFeatures, SmallFeaturesSurviveACurvedPatch) {
+  RandomPolycubeOptions o = comb(2, 12, 1e-3);
+  o.random_pose = false;
+  RandomPolycube r = random_polycube(o);
+  const double bottom = r.V.col(2).minCoeff();
+  std::vector<char> on_seam(r.V.rows(), 0);
+  for (int k = 0; k < r.seams.rows(); ++k) on_seam[r.seams(k, 0)] = on_seam[r.seams(k, 1)] = 1;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> wave(-1e-3, 1e-3);
+  const double d = diagonal(r.V);
+  int moved = 0;
+  for (int v = 0; v < r.V.rows(); ++v)
+    if (r.V(v, 2) == bottom && !on_seam[v]) r.V(v, 2) += wave(rng) * d, ++moved;
+  ASSERT_GT(moved, 10);
+  const Staged s = stage(r);
+  EmbeddingOptions opt;
+  opt.fit_rotation = false;  // the wavy bottom would tilt the fitted axes
+  const EmbeddingResult e = embed(s.graph, s.coloring, r.V, r.F, opt);
+  ASSERT_TRUE(e.report.ok()) << e.report.errors[0].message;
+  const Embedding& em = e.embedding;
+  EXPECT_TRUE(check_validity(s.graph, em.space, em.offsets, em.validity).valid);
+  const Eigen::VectorXd L = em.space.arc_lengths(s.graph, em.offsets);
+  const RowMatrixX3d local = em.frame.to_local(r.V);
+  int kept = 0;
+  for (int a = 0; a < s.graph.num_arcs(); ++a) {
+    const Arc& arc = s.graph.arcs[a];
+    const int axis = em.space.arc_axis[a];
+    if (axis == 2) continue;  // the vertical arcs end on the bottom or on a tooth
+    const double mesh = local(s.graph.nodes[arc.v], axis) - local(s.graph.nodes[arc.u], axis);
+    if (std::abs(mesh) > 0.01) continue;
+    EXPECT_NEAR(L[a], mesh, 1e-9) << "arc " << a;
+    ++kept;
+  }
+  EXPECT_GT(kept, 40);  // the teeth's and gaps' arcs
 }
 
 TEST(EmbeddingSolve, PipelineOnHoledFaces) {

@@ -3,6 +3,7 @@
 // offset[i] - offset[j] >= c; a global similarity fit makes it independent of the mesh's pose.
 #pragma once
 
+#include "polycube/polycube.h"
 #include "polycube/shape_space.h"
 
 #include <Eigen/Geometry>
@@ -41,6 +42,19 @@ struct EmbeddingOptions {
   Energy energy = Energy::PatchPlanes;
   double min_length = 0.01;      // epsilon: smallest |L| and face separation, local units
                                  // (local = world / bbox diagonal, so 1% of the diagonal)
+  // Features of the mesh smaller than min_length keep their size instead of growing to it.
+  // An arc is a feature when its mesh path runs straight along its axis: its length on the
+  // mesh exceeds its extent e along the axis by at most feature_tolerance of that length (a
+  // nearly level arc of a curved mesh, e ~ 0, is not). Its minimum |L| is then
+  // clamp(feature_fraction * e, min_length_floor, min_length). A patch is a feature when its
+  // triangles lie within feature_tolerance * d of its plane (RMS), d its plane's distance to
+  // the nearest other plane of its axis on the mesh (beyond min_length_floor); its faces are
+  // kept clamp(feature_fraction * d, ...) from coplanar faces (the pair takes the smaller of
+  // its two). Everything else keeps min_length: on a curved mesh nothing changes. An exact
+  // polycube is then reproduced exactly down to features of about min_length_floor.
+  double min_length_floor = 1e-6;
+  double feature_fraction = 0.5;
+  double feature_tolerance = 1e-4;
   // Each arc at least this fraction of its length along the mesh (local units, so relative to
   // the bbox diagonal), but not more than its ends' distance along its axis there, where the
   // constraints allow: a floor in a contradicting cycle or in the way of a separation drops to
@@ -76,6 +90,8 @@ struct Embedding {
   // the normal axes. It equals the best planes' own residual + sum_p w_p (o_p - t_p)^2; with
   // target_offsets only the second term.
   double energy = 0.0;
+  // Its per-arc and per-patch minimums (EmbeddingOptions::min_length_floor): check it with these.
+  ValidityOptions validity;
   std::vector<Difference> separations_added;  // by the degeneracy loop
   std::vector<int> arcs_turned;                // against their mesh direction (sign_tolerance)
   int rounds = 0;                              // QP solves done

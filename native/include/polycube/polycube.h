@@ -28,11 +28,16 @@ struct Polycube {
 
 struct ValidityOptions {
   double min_length = 0.01;  // |L| below this is a zero-length arc (local units)
+  // The embedding's own minimums (Embedding::validity, EmbeddingOptions::min_length_floor),
+  // each capped by min_length; empty: min_length everywhere. Arc a is zero below
+  // arc_min_lengths[a]; coplanar faces p, q touch closer than min(patch_gaps[p], patch_gaps[q]).
+  std::vector<double> arc_min_lengths;  // #A
+  std::vector<double> patch_gaps;       // #P
 };
 
 struct Validity {
   bool valid = true;
-  std::vector<int> zero_arcs;                        // arcs with |L| < min_length
+  std::vector<int> zero_arcs;                        // arcs below their minimum |L|
   std::vector<std::pair<int, int>> touching_faces;   // non-adjacent patches that touch or cross
   std::vector<int> bad_faces;                        // patches whose loops cross or misnest
   Report report;                                     // the same, as errors with codes

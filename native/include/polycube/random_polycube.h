@@ -18,6 +18,12 @@ struct RandomPolycubeOptions {
   // PillarGrid: a base plate with pillars x pillars standing on it (many patches, one face
   // with pillars^2 holes); for benchmarks with 10..10,000 patches. Ignores boxes/genus.
   int pillars = 0;
+  // Comb: a bar 1 x 0.3 x 0.2 with `teeth` teeth in a row on top, across its depth (4 patches
+  // a tooth), each tooth's width, height and the gap after it `tooth` * [1, 2]: features down
+  // to 1e-6 of the bar. The bar grows longer than 1 where the teeth need it. Ignores
+  // boxes/genus/pillars.
+  int teeth = 0;
+  double tooth = 0.01;
   int target_triangles = 4000;   // approximate triangle count of the triangulation
   // Deformation after triangulation (all zero: the exact polycube surface).
   double smooth = 0.0;           // Laplacian smoothing strength, 0..1 (few iterations)

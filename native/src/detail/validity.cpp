@@ -1,6 +1,7 @@
 #include "detail/validity.h"
 
 #include "detail/box_sweep.h"
+#include "detail/require.h"
 
 #include <algorithm>
 #include <cmath>
@@ -231,15 +232,25 @@ std::vector<int> mesh_faces(const LayoutGraph& graph, std::initializer_list<int>
   return faces;
 }
 
-void report_zero_arc(const LayoutGraph& graph, int a, double length, double min_length,
+void report_zero_arc(const LayoutGraph& graph, int a, double length, double minimum,
                      Report& report) {
   const Arc& arc = graph.arcs[a];
   std::ostringstream msg;
-  msg << "arc " << a << " has length " << length << ", below the minimum " << min_length;
+  msg << "arc " << a << " has length " << length << ", below its minimum " << minimum;
   Error e{ErrorCode::ZeroLengthArc, msg.str(), {}, {}, {}, {arc.left, arc.right}, {a}};
   for (size_t i = 0; i + 1 < arc.vertices.size(); ++i)
     e.edges.emplace_back(arc.vertices[i], arc.vertices[i + 1]);
   report.add(std::move(e));
+}
+
+// Arc a's minimum |L| and coplanar faces p, q's smallest distance (ValidityOptions).
+double arc_minimum(const ValidityOptions& o, int a) {
+  return o.arc_min_lengths.empty() ? o.min_length : std::min(o.min_length, o.arc_min_lengths[a]);
+}
+
+double face_gap(const ValidityOptions& o, int p, int q) {
+  return o.patch_gaps.empty() ? o.min_length
+                              : std::min({o.min_length, o.patch_gaps[p], o.patch_gaps[q]});
 }
 
 }  // namespace
@@ -286,13 +297,17 @@ ValidityDetail check_validity_detail(const LayoutGraph& graph, const ShapeSpace&
   Validity& v = out.validity;
   const RowMatrixX3d nodes = space.evaluate_offsets(offsets);
   const Eigen::VectorXd lengths = space.arc_lengths(graph, offsets);
-  // The embedding puts active constraints exactly at min_length; round-off must not make
+  POLYCUBE_REQUIRE(options.arc_min_lengths.empty() || int(options.arc_min_lengths.size()) == graph.num_arcs(),
+                   "arc_min_lengths needs one value per arc");
+  POLYCUBE_REQUIRE(options.patch_gaps.empty() || int(options.patch_gaps.size()) == graph.num_patches(),
+                   "patch_gaps needs one value per patch");
+  // The embedding puts active constraints exactly at their minimum; round-off must not make
   // them count as too short (nor coplanar faces at that distance as touching).
-  const double too_short = options.min_length * (1 - 1e-9);
+  const double tight = 1 - 1e-9;
   for (int a = 0; a < graph.num_arcs(); ++a)
-    if (std::abs(lengths[a]) < too_short) {
+    if (std::abs(lengths[a]) < tight * arc_minimum(options, a)) {
       v.zero_arcs.push_back(a);
-      report_zero_arc(graph, a, lengths[a], options.min_length, v.report);
+      report_zero_arc(graph, a, lengths[a], arc_minimum(options, a), v.report);
     }
 
   std::vector<FaceGeometry> faces;
@@ -328,7 +343,8 @@ ValidityDetail check_validity_detail(const LayoutGraph& graph, const ShapeSpace&
     const FaceGeometry &fp = faces[p], &fq = faces[q];
     const bool touch =
         fp.axis == fq.axis
-            ? std::abs(offsets[p] - offsets[q]) < too_short && parallel_touch(fp, fq)
+            ? std::abs(offsets[p] - offsets[q]) < tight * face_gap(options, p, q) &&
+                  parallel_touch(fp, fq)
             : perpendicular_touch(graph, nodes, fp, fq, offsets[p], offsets[q], sections);
     if (!touch) continue;
     v.touching_faces.emplace_back(p, q);
