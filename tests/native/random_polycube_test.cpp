@@ -385,6 +385,25 @@ TEST(RandomPolycube, PillarGridCounts) {
   EXPECT_EQ(random_polycube(two).patches, 26);
 }
 
+// ---- Comb ------------------------------------------------------------------------------------
+
+TEST(RandomPolycube, CombCounts) {
+  for (int n : {1, 3, 12}) {
+    RandomPolycubeOptions o = options(static_cast<std::uint64_t>(n), 2);  // genus is ignored
+    o.teeth = n;
+    o.tooth = 1e-4;
+    const RandomPolycube p = random_polycube(o);
+    SCOPED_TRACE(::testing::Message() << n << " teeth");
+    // A tooth: two sides, a top and the gap after it (n - 1 gaps); the bar: 5 faces and its
+    // top on either side of the teeth.
+    EXPECT_EQ(p.patches, 4 * n + 6);
+    EXPECT_EQ(p.nodes, 8 + 8 * n);
+    EXPECT_EQ(p.arcs, 12 + 12 * n);
+    EXPECT_EQ(p.inner_loops, 0);
+    EXPECT_EQ(p.genus, 0);
+  }
+}
+
 TEST(RandomPolycube, PillarGridScalesToTenThousandPatches) {
   RandomPolycubeOptions o = options(1, 0);
   o.pillars = 45;
@@ -407,6 +426,10 @@ TEST(RandomPolycube, RejectsInvalidOptions) {
   EXPECT_THROW(random_polycube(o), std::invalid_argument);
   o = RandomPolycubeOptions();
   o.noise = -0.1;
+  EXPECT_THROW(random_polycube(o), std::invalid_argument);
+  o = RandomPolycubeOptions();
+  o.teeth = 1;
+  o.tooth = 0.5;
   EXPECT_THROW(random_polycube(o), std::invalid_argument);
 }
 
