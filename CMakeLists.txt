@@ -87,7 +87,12 @@ if(POLYCUBE_BUILD_TESTS)
   target_link_libraries(polycube_tests PRIVATE polycube_core GTest::gtest_main)
   target_compile_definitions(polycube_tests PRIVATE POLYCUBE_CGAL_DIR="${POLYCUBE_CGAL_DIR}")
   include(GoogleTest)
-  gtest_discover_tests(polycube_tests DISCOVERY_TIMEOUT 60)
+  # Tiers: `ctest -L unit` is the fast loop (generated meshes); `real` runs the libcgal-demo
+  # meshes (suites named *Cgal). CI runs both.
+  gtest_discover_tests(polycube_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-*Cgal*.*"
+                       PROPERTIES LABELS unit)
+  gtest_discover_tests(polycube_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "*Cgal*.*"
+                       PROPERTIES LABELS real)
 endif()
 
 if(POLYCUBE_BUILD_BENCH)

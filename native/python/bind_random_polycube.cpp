@@ -37,14 +37,17 @@ py::dict to_dict(const polycube::RandomPolycube& p) {
 void bind_random_polycube(py::module_& m) {
   m.def(
       "random_polycube",
-      [](std::uint64_t seed, int genus, int boxes, bool face_with_hole, int pillars,
-         int target_triangles, double smooth, double bend, double noise, bool random_pose) {
+      [](std::uint64_t seed, int genus, int boxes, bool face_with_hole, int pillars, int teeth,
+         double tooth, int target_triangles, double smooth, double bend, double noise,
+         bool random_pose) {
         polycube::RandomPolycubeOptions o;
         o.seed = seed;
         o.genus = genus;
         o.boxes = boxes;
         o.face_with_hole = face_with_hole;
         o.pillars = pillars;
+        o.teeth = teeth;
+        o.tooth = tooth;
         o.target_triangles = target_triangles;
         o.smooth = smooth;
         o.bend = bend;
@@ -58,8 +61,8 @@ void bind_random_polycube(py::module_& m) {
         return to_dict(p);
       },
       py::arg("seed") = 1, py::arg("genus") = 0, py::arg("boxes") = 3,
-      py::arg("face_with_hole") = true, py::arg("pillars") = 0,
-      py::arg("target_triangles") = 4000, py::arg("smooth") = 0.0, py::arg("bend") = 0.0,
+      py::arg("face_with_hole") = true, py::arg("pillars") = 0, py::arg("teeth") = 0,
+      py::arg("tooth") = 0.01, py::arg("target_triangles") = 4000, py::arg("smooth") = 0.0, py::arg("bend") = 0.0,
       py::arg("noise") = 0.0, py::arg("random_pose") = true,
       R"doc(Seeded random polycube with known truth (the shared test fixture).
 
@@ -68,6 +71,7 @@ seen from outside), seams (#S x 2 int32, every mesh edge on a polycube edge), co
 (#N x 3 float64, posed but not deformed), corner_vertices (#N int32), the truth nodes, arcs,
 patches, genus, inner_loops, and the pose rotation (3 x 3), scale, translation (3,) with
 world = scale * rotation @ p + translation. pillars > 0 gives a plate with pillars x pillars
-pillars (6 + 5 * pillars**2 patches) and ignores genus and boxes. Raises ValueError for
+pillars (6 + 5 * pillars**2 patches) and ignores genus and boxes; teeth > 0 a comb: a bar with
+`teeth` teeth (4n + 6 patches) whose widths, heights and gaps are tooth * [1, 2]. Raises ValueError for
 options out of range; the same options always give bit-identical output.)doc");
 }

@@ -147,6 +147,7 @@ def test_operator_is_one_undo_step(fresh):
     assert {'REGISTER', 'UNDO'} <= set(ops.POLYCUBE_OT_propose_seams.bl_options)
 
 
+@pytest.mark.real
 def test_layout_that_does_not_embed_is_marked_with_a_warning(fresh, pc, tmp_path):
     # CGAL's elephant (genus 3): none of the first 9 attempts gives a layout that embeds, some
     # give valid ones. The seams are marked (the graph is valid, a start for editing) and the
@@ -166,6 +167,7 @@ def test_layout_that_does_not_embed_is_marked_with_a_warning(fresh, pc, tmp_path
     assert res == {'CANCELLED'} or not s.valid
 
 
+@pytest.mark.real
 def test_handles_too_small_for_a_tunnel_are_named_and_selectable(fresh, pc, tmp_path):
     # CGAL's femur has two tunnels of a few dozen triangles (mesh defects): no layout exists at
     # any detail. The failure names each handle with its faces, which Select picks, and the
@@ -189,6 +191,7 @@ def test_handles_too_small_for_a_tunnel_are_named_and_selectable(fresh, pc, tmp_
     assert selected[faces].all()
 
 
+@pytest.mark.real
 def test_small_handles_are_filled_on_request(fresh, pc, tmp_path):
     # Femur's two handles too small for a tunnel are cut and capped (one undo step); a layout
     # then goes through. A mesh without such handles is left as it was.
@@ -214,6 +217,7 @@ def test_small_handles_are_filled_on_request(fresh, pc, tmp_path):
     assert np.array_equal(positions(other), before)
 
 
+@pytest.mark.real
 def test_handles_that_may_keep_a_valid_layout_from_going_through_are_named(fresh, pc, tmp_path):
     # In its first 9 attempts elephant's valid layouts find no polycube round its curled tail
     # and trunk, two handles within about 4 % of the area each. Propose Seams marks the layout,

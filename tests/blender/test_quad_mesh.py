@@ -416,6 +416,7 @@ def test_modifiers_use_the_base_mesh(fresh, pc):
     check_quad_mesh(src, truth, src.polycube.quad_object)
 
 
+@pytest.mark.real
 def test_cells_too_coarse_for_the_rounded_polycube(fresh, pc, tmp_path):
     # CGAL's cow at the default cell: rounding makes a notch at the neck a whole cell deep, so
     # the map onto the integer polycube folds; the quads go through the polycube's own map

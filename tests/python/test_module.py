@@ -70,6 +70,18 @@ def test_exact_polycube_reproduces_corners(genus):
     assert err < 1e-9 * diagonal(r["V"])
 
 
+@pytest.mark.parametrize("tooth", [1e-4, 1e-3, 1e-2])
+def test_comb_of_thin_teeth_comes_back_exact(tooth):
+    # Teeth and gaps far below the default minimum length keep their size: no inflation.
+    r = polycube.random_polycube(seed=3, teeth=40, tooth=tooth, target_triangles=8000)
+    assert r["patches"] == 4 * 40 + 6
+    s = polycube.solve(r["V"], r["F"], r["seams"])
+    assert s.valid, s.errors
+    corner_of = {v: i for i, v in enumerate(r["corner_vertices"])}
+    expected = r["corners"][[corner_of[v] for v in s.node_vertices]]
+    assert np.abs(world_nodes(s) - expected).max() < 1e-9 * diagonal(r["V"])
+
+
 @pytest.mark.parametrize("genus", [0, 1, 2])
 def test_deformed_polycube_is_valid_and_axis_parallel(genus):
     r = generated(seed=60 + genus, genus=genus)

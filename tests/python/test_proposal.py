@@ -139,6 +139,7 @@ def genus(V, F):
     return (2 - (len(V) - len(F) * 3 // 2 + len(F))) // 2
 
 
+@pytest.mark.real
 def test_fill_small_handles(femur_off):
     m = polycube.read_mesh(str(femur_off))
     r = polycube.fill_small_handles(m["V"], m["F"])
@@ -155,6 +156,7 @@ def test_fill_small_handles(femur_off):
         polycube.fill_small_handles(m["V"], m["F"], max_area=0.0)
 
 
+@pytest.mark.real
 def test_cli_fill_handles(cli, femur_off, tmp_path):
     p = run(cli, "propose", femur_off, "--fill-handles", "--attempts", "1",
             "-o", tmp_path / "filled.obj", "--json", tmp_path / "p.json")
@@ -202,6 +204,7 @@ def test_parallel_attempts_give_the_sequential_result():
     assert np.array_equal(a["seams"], b["seams"]) and np.array_equal(a["labels"], b["labels"])
 
 
+@pytest.mark.real
 def test_cli_names_handles_that_may_keep_a_layout_from_going_through(cli, cgal_off, tmp_path):
     # In its first 9 attempts elephant's valid layout embeds nowhere round its curled tail and
     # trunk: the JSON names both handles and the area that fills them; filled at that area, the
@@ -223,6 +226,7 @@ def test_cli_names_handles_that_may_keep_a_layout_from_going_through(cli, cgal_o
         assert b.returncode == 2 and "usage" in b.stderr
 
 
+@pytest.mark.real
 def test_propose_names_small_handles_only_when_it_does_not_go_through(cgal_off):
     m = polycube.read_mesh(str(cgal_off("elephant")))
     p = polycube.propose(m["V"], m["F"], attempts=2)
