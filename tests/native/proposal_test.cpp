@@ -747,8 +747,9 @@ TEST(ProposalCgal, HolesStayInsideTheirFaces) {
 
 // Where a patch's angle on the input exceeds 180 degrees at a corner, the quads there fold while
 // the corner's neighbours on the arcs must stay on them; let onto either patch, fewer fold, with
-// the same quads about as close to the input. Measured against the input triangle under each
-// corner, homer keeps 2 of its 4 folded quads (min SJ -0.70 -> -0.38): see docs/benchmarks.md.
+// the same quads about as close to the input. homer keeps 2 of its 4 folded quads by Verdict's
+// measure (min SJ -0.70 -> -0.38), since the untangler also judges corners by the input's
+// normals: see docs/benchmarks.md.
 TEST(ProposalCgal, CornerNeighboursLeaveTheArcsToUnfoldQuads) {
   load_cgal("homer");
   const Proposal p = propose_layout(cgal_V, cgal_F);
