@@ -675,6 +675,9 @@ class POLYCUBE_OT_generate(_PolycubeOperator, bpy.types.Operator):
         except ValueError as exc:
             return self.fail("Cannot generate: %s" % exc, settings)
         ms = (time.perf_counter() - t0) * 1e3
+        if sol.reoriented:
+            notes.append("the mesh's faces point inward: solved as if reversed (Recalculate "
+                         "Outside fixes the mesh itself)")
         entry = _entry_of(sol, state["min_length"])
         _store_solution(obj, entry, state, data)
         settings.status = ("Polycube '%s': %d nodes, %d arcs, %d patches, dimension %d, "

@@ -7,7 +7,7 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import from_generator, int_attribute, positions, run, world_positions
+from helpers import from_generator, int_attribute, mesh_object, positions, run, world_positions
 
 
 def diag(V):
@@ -58,6 +58,25 @@ def test_generate_counts_and_object(fresh, pc, genus):
     me.polygons.foreach_get("material_index", mi)
     assert (mi == axis).all()
     assert [m.name for m in me.materials][:3] == ["Polycube X", "Polycube Y", "Polycube Z"]
+
+
+def test_generate_on_inward_faces_says_so_and_leaves_the_mesh(fresh, pc):
+    r = pc.random_polycube(genus=1, seed=22, target_triangles=3000)
+    src, _ = from_generator(pc, genus=1, seed=22, target_triangles=3000)
+    inward = mesh_object("inward", r["V"], r["F"][:, ::-1].copy(), r["seams"])
+    before = [tuple(p.vertices) for p in inward.data.polygons]
+    res, msg = run(bpy.ops.polycube.generate)  # the active object: the inward one
+    assert res == {'FINISHED'}, msg
+    s = inward.polycube
+    assert s.valid and "inward" in s.status
+    assert [tuple(p.vertices) for p in inward.data.polygons] == before
+    # The same polycube as from the outward mesh.
+    bpy.context.view_layer.objects.active = src
+    res, msg = run(bpy.ops.polycube.generate)
+    assert res == {'FINISHED'}, msg
+    assert "inward" not in src.polycube.status
+    a, b = addon_solution(src), addon_solution(inward)
+    assert np.allclose(np.asarray(a.node_positions), np.asarray(b.node_positions), atol=1e-9)
 
 
 @pytest.mark.parametrize("genus", [0, 1])
