@@ -4,10 +4,10 @@
 #include "detail/require.h"
 #include "detail/stage_timer.h"
 #include "detail/untangle.h"
+#include "detail/vertex_smoother.h"
 #include "polycube/quad_mesh.h"
 
 #include <Eigen/IterativeLinearSolvers>
-#include "detail/vertex_smoother.h"
 
 #include <tbb/parallel_for.h>
 
@@ -238,8 +238,11 @@ class HexJacobians : public detail::ElementQuality {
  public:
   HexJacobians(const RowMatrixX8i& H, const RowMatrixX3d& V, const HexBoundary* boundary,
                const detail::SurfaceProjector* surface)
-      : H_(H), V_(V), boundary_(boundary), surface_(surface), faces_(H.rows()) {
+      : H_(H), V_(V), faces_(H.rows()) {
     if (!boundary || !surface) return;
+    normals_ = std::make_unique<detail::QuadCornerNormals>(
+        V, boundary->quads, std::vector<int>(boundary->quad_patch.data(), boundary->quad_patch.data() + boundary->quad_patch.size()),
+        *surface);
     std::map<std::array<int, 4>, int> quad;  // sorted ids -> boundary quad
     for (int b = 0; b < boundary->quads.rows(); ++b) {
       std::array<int, 4> key{boundary->quads(b, 0), boundary->quads(b, 1), boundary->quads(b, 2), boundary->quads(b, 3)};
@@ -252,10 +255,8 @@ class HexJacobians : public detail::ElementQuality {
         std::sort(key.begin(), key.end());
         if (const auto it = quad.find(key); it != quad.end()) faces_[h].push_back(it->second);
       }
-    at_.resize(4 * boundary->quads.rows());
-    normal_.resize(at_.size());
     tbb::parallel_for(0, int(boundary->quads.rows()), [&](int b) {
-      for (int k = 0; k < 4; ++k) look_up(b, k);
+      for (int k = 0; k < 4; ++k) normals_->look_up(b, k);
     });
   }
   double element(int h) const override {
@@ -269,45 +270,20 @@ class HexJacobians : public detail::ElementQuality {
     double j[8];
     if (!corner_jacobians(V_, H_.row(h), j)) std::fill(j, j + 8, -1.0);
     out.insert(out.end(), j, j + 8);
-    for (int b : faces_[h]) {
-      Eigen::Vector3d x[4];
-      for (int k = 0; k < 4; ++k) x[k] = V_.row(boundary_->quads(b, k)).transpose();
-      const Eigen::Vector3d centre = detail::centre_normal(x);
-      for (int k = 0; k < 4; ++k) {
-        out.push_back(detail::corner_jacobian(x, k, centre));
-        out.push_back(detail::corner_jacobian(x, k, x[k] == at_[4 * b + k] ? normal_[4 * b + k] : trial_normal(b, k, x[k])));
-      }
-    }
+    for (int b : faces_[h]) normals_->corners(b, out);
   }
   void moved(int v, const std::vector<int>& hexes) override {
     for (int h : hexes)
       for (int b : faces_[h])
         for (int k = 0; k < 4; ++k)
-          if (boundary_->quads(b, k) == v) look_up(b, k);
+          if (normals_->vertex(b, k) == v) normals_->look_up(b, k);
   }
 
  private:
-  void look_up(int b, int k) {
-    at_[4 * b + k] = V_.row(boundary_->quads(b, k)).transpose();
-    normal_[4 * b + k] = surface_->normal_under(boundary_->quads(b, k), boundary_->quad_patch[b], at_[4 * b + k]);
-  }
-  // At a trial position the quads of the moved vertex ask in turn: the last answer is kept.
-  Eigen::Vector3d trial_normal(int b, int k, const Eigen::Vector3d& x) const {
-    thread_local const HexJacobians* owner = nullptr;
-    thread_local int last_v = -1, last_patch = -1;
-    thread_local Eigen::Vector3d last_x, last_normal;
-    const int v = boundary_->quads(b, k), patch = boundary_->quad_patch[b];
-    if (owner != this || v != last_v || patch != last_patch || x != last_x)
-      owner = this, last_v = v, last_patch = patch, last_x = x, last_normal = surface_->normal_under(v, patch, x);
-    return last_normal;
-  }
-
   const RowMatrixX8i& H_;
   const RowMatrixX3d& V_;
-  const HexBoundary* boundary_;
-  const detail::SurfaceProjector* surface_;
-  std::vector<std::vector<int>> faces_;        // per hex: its boundary quads
-  std::vector<Eigen::Vector3d> at_, normal_;  // per boundary quad corner: where, and the normal there
+  std::vector<std::vector<int>> faces_;                // per hex: its boundary quads
+  std::unique_ptr<detail::QuadCornerNormals> normals_;  // the input's normal under their corners
 };
 
 }  // namespace

@@ -463,17 +463,16 @@ class SurfaceJacobians : public detail::ElementQuality {
   // and face_patch the surface projector holds.
   SurfaceJacobians(const RowMatrixX3d& V, const RowMatrixX4i& Q, const std::vector<int>& patch,
                    const detail::SurfaceProjector& surface, const Parameterization& input)
-      : V_(V), Q_(Q), patch_(patch), surface_(surface), normal_(4 * Q.rows()), at_(4 * Q.rows()),
-        owned_(Q.rows()) {
+      : V_(V), Q_(Q), patch_(patch), surface_(surface), normals_(V, Q, patch, surface), owned_(Q.rows()) {
     std::vector<double> gap(Q.rows(), 0);
     tbb::parallel_for(0, int(Q.rows()), [&](int q) {
-      for (int k = 0; k < 4; ++k) look_up(q, k), gap[q] = std::max(gap[q], this->gap(q, k));
+      for (int k = 0; k < 4; ++k) normals_.look_up(q, k), gap[q] = std::max(gap[q], this->gap(q, k));
     });
     Eigen::AlignedBox3d box;
     double edge = 0;
     for (int q = 0; q < Q.rows(); ++q)
       for (int k = 0; k < 4; ++k)
-        box.extend(at_[4 * q + k]), edge = std::max(edge, (at_[4 * q + (k + 1) % 4] - at_[4 * q + k]).norm());
+        box.extend(normals_.at(q, k)), edge = std::max(edge, (normals_.at(q, (k + 1) % 4) - normals_.at(q, k)).norm());
     // Plus rounding, for the quads on a plane.
     bound_ = *std::max_element(gap.begin(), gap.end()) + 1e-9 * box.diagonal().norm();
     own_input_vertices(input, box, edge);
@@ -487,13 +486,7 @@ class SurfaceJacobians : public detail::ElementQuality {
   }
 
   void corners(int q, std::vector<double>& out) const override {
-    Eigen::Vector3d x[4];
-    corners_of(V_, Q_, q, x);
-    const Eigen::Vector3d centre = centre_normal(x);
-    for (int k = 0; k < 4; ++k) {  // the normal where the vertex stays, fresh at a trial position
-      out.push_back(corner_jacobian(x, k, centre));
-      out.push_back(corner_jacobian(x, k, x[k] == at_[4 * q + k] ? normal_[4 * q + k] : trial_normal(Q_(q, k), patch_[q], x[k])));
-    }
+    normals_.corners(q, out);
   }
 
   bool fits(int v, const std::vector<int>& quads) const override {
@@ -509,7 +502,7 @@ class SurfaceJacobians : public detail::ElementQuality {
   void moved(int v, const std::vector<int>& quads) override {
     for (int q : quads)
       for (int k = 0; k < 4; ++k)
-        if (Q_(q, k) == v) look_up(q, k);
+        if (Q_(q, k) == v) normals_.look_up(q, k);
   }
 
  private:
@@ -545,17 +538,6 @@ class SurfaceJacobians : public detail::ElementQuality {
     }
   }
 
-  // The input's normal at a trial position x of vertex v in a quad of `patch`: its quads ask for
-  // it in turn, so the last answer is kept.
-  Eigen::Vector3d trial_normal(int v, int patch, const Eigen::Vector3d& x) const {
-    thread_local const SurfaceJacobians* owner = nullptr;
-    thread_local int last_v = -1, last_patch = -1;
-    thread_local Eigen::Vector3d last_x, last_normal;
-    if (owner != this || v != last_v || patch != last_patch || x != last_x)
-      owner = this, last_v = v, last_patch = patch, last_x = x, last_normal = surface_.normal_under(v, patch, x);
-    return last_normal;
-  }
-
   // The farthest from the input of the midpoints of the two edges at corner k of quad q and of
   // its centre.
   double gap(int q, int k) const {
@@ -582,16 +564,11 @@ class SurfaceJacobians : public detail::ElementQuality {
     return d;
   }
 
-  void look_up(int q, int k) {
-    at_[4 * q + k] = V_.row(Q_(q, k)).transpose();
-    normal_[4 * q + k] = surface_.normal_under(Q_(q, k), patch_[q], at_[4 * q + k]);
-  }
-
   const RowMatrixX3d& V_;
   const RowMatrixX4i& Q_;
   const std::vector<int>& patch_;
   const detail::SurfaceProjector& surface_;
-  std::vector<Eigen::Vector3d> normal_, at_;  // per corner of each quad: the input's normal, and where
+  detail::QuadCornerNormals normals_;          // the input's normal under each quad corner
   double bound_ = 0;                           // the farthest quad sample before the pass
   std::vector<Eigen::Vector3d> points_;        // input vertices about the quads
   std::vector<std::vector<std::pair<int, double>>> owned_;  // per quad: its points, their limits
@@ -829,7 +806,8 @@ void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUnt
       param.V_mesh, param.F, param.face_patch,
       detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex));
   raise_passes(mesh, param, options, surface);
-  // Folded: a corner <= 0 against the input's normal, as quad_quality counts them.
+  // Folded: a corner <= 0 by Verdict's measure or against the input's normal under it (quad_quality
+  // counts Verdict's alone).
   const std::vector<int> folded = quads_under(mesh, surface, std::numeric_limits<double>::denorm_min());
   if (options.plane_rings == 0 || folded.empty()) return;
   untangle_in_plane(mesh, param, options, folded);

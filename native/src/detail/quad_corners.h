@@ -1,15 +1,18 @@
 // A quad's corner measures, shared by the quad mesh and the hex mesh's boundary: Verdict's
-// centre normal, the scaled Jacobian of one corner against a unit normal, and a corner judged
-// both ways: against the quad's centre normal (Verdict's; negative where the quad is not
+// centre normal, the scaled Jacobian of one corner against a unit normal, the input's normals
+// under a set of quads' corners, and a corner judged both ways: against the quad's centre normal (Verdict's; negative where the quad is not
 // convex) and against the input's normal under the corner (negative where the quad folds over
 // a sharp edge of the input, or is turned over, which Verdict's measure, seeing the quad alone,
 // misses).
 #pragma once
 
+#include "detail/surface_projector.h"
+
 #include <Eigen/Core>
 
 #include <algorithm>
 #include <limits>
+#include <vector>
 
 namespace polycube::detail {
 
@@ -38,5 +41,53 @@ inline double surface_jacobian(const Eigen::Vector3d x[4], const Eigen::Vector3d
   for (int k = 0; k < 4; ++k) worst = std::min(worst, surface_corner(x, k, c, n[k]));
   return std::max(-1.0, worst);
 }
+
+// The input's normal under each corner of quads Q (#B by 4 rows of V, the patch of each #B),
+// for the smoothers of the quad mesh and of the hexes' boundary faces: looked up where the
+// vertices stand and kept until they move (look_up); at a trial position looked up afresh, and
+// since the quads of the moved vertex ask in turn, the last answer is kept.
+class QuadCornerNormals {
+ public:
+  QuadCornerNormals(const RowMatrixX3d& V, const RowMatrixX4i& Q, std::vector<int> patch,
+                    const SurfaceProjector& surface)
+      : V_(V), Q_(Q), patch_(std::move(patch)), surface_(surface), at_(4 * Q.rows()), normal_(4 * Q.rows()) {}
+
+  // Corner k of quad b where its vertex stands now.
+  void look_up(int b, int k) {
+    at_[4 * b + k] = V_.row(Q_(b, k)).transpose();
+    normal_[4 * b + k] = surface_.normal_under(Q_(b, k), patch_[b], at_[4 * b + k]);
+  }
+  const Eigen::Vector3d& at(int b, int k) const { return at_[4 * b + k]; }
+  int vertex(int b, int k) const { return Q_(b, k); }
+
+  // Both measures of each corner of quad b as it stands in V: against its centre normal, then
+  // against the input's normal under it.
+  void corners(int b, std::vector<double>& out) const {
+    Eigen::Vector3d x[4];
+    for (int k = 0; k < 4; ++k) x[k] = V_.row(Q_(b, k)).transpose();
+    const Eigen::Vector3d centre = centre_normal(x);
+    for (int k = 0; k < 4; ++k) {
+      out.push_back(corner_jacobian(x, k, centre));
+      out.push_back(corner_jacobian(x, k, x[k] == at_[4 * b + k] ? normal_[4 * b + k] : trial_normal(b, k, x[k])));
+    }
+  }
+
+ private:
+  Eigen::Vector3d trial_normal(int b, int k, const Eigen::Vector3d& x) const {
+    thread_local const QuadCornerNormals* owner = nullptr;
+    thread_local int last_v = -1, last_patch = -1;
+    thread_local Eigen::Vector3d last_x, last_normal;
+    const int v = Q_(b, k), patch = patch_[b];
+    if (owner != this || v != last_v || patch != last_patch || x != last_x)
+      owner = this, last_v = v, last_patch = patch, last_x = x, last_normal = surface_.normal_under(v, patch, x);
+    return last_normal;
+  }
+
+  const RowMatrixX3d& V_;
+  const RowMatrixX4i& Q_;
+  const std::vector<int> patch_;
+  const SurfaceProjector& surface_;
+  std::vector<Eigen::Vector3d> at_, normal_;  // per corner of each quad: where, and the normal there
+};
 
 }  // namespace polycube::detail
