@@ -33,17 +33,14 @@ Eigen::RowVector3d VertexSmoother::place(int v, const Eigen::RowVector3d& x) con
   return v < surface_.vertices ? surface_.projector->project(v, x) : x;
 }
 
-// Worst and mean of v's elements, their qualities into `each` (in elements_[v]'s order) and all
-// their corners into `corners`.
-std::pair<double, double> VertexSmoother::local(int v, std::vector<double>& each, std::vector<double>& corners) const {
+// Worst and mean of v's elements, and all their corners into `corners` (in elements_[v]'s order).
+std::pair<double, double> VertexSmoother::local(int v, std::vector<double>& corners) const {
   double worst = 1, sum = 0;
-  each.clear();
   corners.clear();
   for (int e : elements_[v]) {
     const size_t first = corners.size();
     quality_.corners(e, corners);
     const double q = std::min(1.0, *std::min_element(corners.begin() + first, corners.end()));
-    each.push_back(q);
     worst = std::min(worst, q), sum += q;
   }
   return {worst, sum / double(elements_[v].size())};
@@ -129,7 +126,7 @@ namespace {
 // corners (in elements_[v]'s order).
 struct Score {
   double worst = 1, mean = 0;
-  std::vector<double> elements, corners;
+  std::vector<double> corners;
 };
 
 }  // namespace
@@ -137,14 +134,14 @@ struct Score {
 // Moves v to the candidate that `better` picks, scanning in order from v's score and replacing
 // the pick by each later one it prefers. A move that turns a corner non-positive that was not
 // is never taken: beside an element that stays inverted whatever v does, the worst alone would
-// let the others sink to its level. A pick v's elements do not fit is refused and the scan runs again without
-// it: the fit is tested only on picks. False when v stays.
+// let the others sink to its level. A pick v's elements do not fit is refused and the scan runs
+// again without it: the fit is tested only on picks. False when v stays.
 template <class Better>
 bool VertexSmoother::settle(int v, const std::vector<Eigen::RowVector3d>& moves, Better better) {
   const Eigen::RowVector3d old = V_.row(v);
   const auto score_here = [&] {
     Score s;
-    std::tie(s.worst, s.mean) = local(v, s.elements, s.corners);
+    std::tie(s.worst, s.mean) = local(v, s.corners);
     return s;
   };
   const Score now = score_here();

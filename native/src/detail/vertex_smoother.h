@@ -57,7 +57,7 @@ class VertexSmoother {
 
  private:
   Eigen::RowVector3d place(int v, const Eigen::RowVector3d& x) const;
-  std::pair<double, double> local(int v, std::vector<double>& each, std::vector<double>& corners) const;
+  std::pair<double, double> local(int v, std::vector<double>& corners) const;
   double corner_sum(int v) const;
   double soft_min(int v) const;
   std::pair<Eigen::RowVector3d, double> centre(int v) const;
