@@ -557,8 +557,9 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
   // An inward surface is no error: the graph is that of its reversal, as every later stage is.
   LayoutGraph& g = result.graph;
   g.reoriented = faces_inward(V, F);
-  const RowMatrixX3i outward = outward_faces(V, F);
-  if (g.reoriented) t = detail::build_topology(outward, int(V.rows()));
+  RowMatrixX3i reversed;  // only for an inward mesh: no copy of F on the common path
+  if (g.reoriented) reversed = outward_faces(V, F), t = detail::build_topology(reversed, int(V.rows()));
+  const RowMatrixX3i& outward = g.reoriented ? reversed : F;
 
   const Seams seams = collect_seams(t, S, report);
   check_seam_valence(seams, report);
@@ -578,7 +579,7 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
   check_arc_sides(g, report);
   if (!report.ok()) return result;
   build_loops(g);
-  order_loops(V, patch_mean_normals(g, V, outward), g);
+  order_loops(V, patch_mean_normals(g, triangle_area_vectors(V, outward)), g);
   for (const Patch& p : g.patches) g.inner_loops += int(p.loops.size()) - 1;
   const long chi = long(V.rows()) - long(F.rows()) * 3 / 2 + long(F.rows());
   g.genus = int((2 - chi) / 2);
