@@ -10,7 +10,10 @@
 #include "polycube/stats.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <limits>
+#include <sstream>
 #include <iostream>
 
 using namespace polycube;
@@ -47,6 +50,12 @@ const char* kUsage =
     "  solve options: --energy planes|nodes  --min-length EPS (fraction of the diagonal)\n"
     "                 --length-floor F (each arc keeps F of its mesh length, default 0.3; 0: off)\n";
 
+std::string fmt(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
 struct Args {
   std::string command, mesh, seams, out, json;
   SolveOptions options;
@@ -59,6 +68,34 @@ struct Args {
   HexMeshOptions hex;
 };
 
+// Option values are read whole: "--faces 1e9" is no integer (std::stoi read it as 1), and
+// "nan" no number of this range.
+double number(const std::string& key, const std::string& text, double lo, double hi) {
+  size_t used = 0;
+  double x = std::nan("");
+  try {
+    x = std::stod(text, &used);
+  } catch (const std::exception&) {
+  }
+  if (used != text.size() || !(x >= lo && x <= hi))
+    throw std::invalid_argument(key + " needs a number in [" + fmt(lo) + ", " + fmt(hi) + "], not '" + text + "'");
+  return x;
+}
+
+int integer(const std::string& key, const std::string& text, long long lo, long long hi) {
+  size_t used = 0;
+  long long i = lo - 1;
+  try {
+    i = std::stoll(text, &used);
+  } catch (const std::exception&) {
+  }
+  if (used != text.size() || i < lo || i > hi)
+    throw std::invalid_argument(key + " needs a whole number in " + std::to_string(lo) + ".." +
+                                std::to_string(hi) + ", not '" + text + "'");
+  return int(i);
+}
+
+// Throws std::invalid_argument naming a bad value; false for anything else malformed.
 bool parse(int argc, char** argv, Args& a) {
   if (argc < 3) return false;
   a.command = argv[1];
@@ -74,22 +111,19 @@ bool parse(int argc, char** argv, Args& a) {
     if (k == "--seams") a.seams = v;
     else if (k == "-o") a.out = v;
     else if (k == "--json") a.json = v;
-    else if (k == "--detail") a.proposal.detail = std::stod(v);
-    else if (k == "--attempts") a.proposal.attempts.max_attempts = std::stoi(v);
-    else if (k == "--handle-area") {
-      a.fill.max_area = std::stod(v);
-      if (!(a.fill.max_area > 0 && a.fill.max_area <= 1)) return false;
-    }
-    else if (k == "--size") a.quads.grid.size = a.hex.grid.size = std::stod(v);
-    else if (k == "--cells") a.hex.grid.cells = std::stoi(v);
+    else if (k == "--detail") a.proposal.detail = number(k, v, 0, 1);
+    else if (k == "--attempts") a.proposal.attempts.max_attempts = integer(k, v, 1, 1000);
+    else if (k == "--handle-area") a.fill.max_area = number(k, v, 1e-12, 1);
+    else if (k == "--size") a.quads.grid.size = a.hex.grid.size = number(k, v, 1e-6, 1);
+    else if (k == "--cells") a.hex.grid.cells = integer(k, v, 1, std::numeric_limits<int>::max());
     else if (k == "--padding" && (v == "on" || v == "off")) a.hex.layout.padding = v == "on";
-    else if (k == "--faces") a.quads.faces = std::stoi(v);
-    else if (k == "--level") a.quads.refine.level = std::stoi(v);
+    else if (k == "--faces") a.quads.faces = integer(k, v, 1, std::numeric_limits<int>::max());
+    else if (k == "--level") a.quads.refine.level = integer(k, v, 0, 8);
     else if (k == "--untangle" && (v == "on" || v == "off")) a.quads.untangle.enabled = v == "on";
     else if (k == "--scheme" && (v == "bilinear" || v == "catmark"))
       a.quads.refine.scheme = v == "catmark" ? RefineOptions::Scheme::CatmullClark : RefineOptions::Scheme::Bilinear;
-    else if (k == "--min-length") a.options.embedding.min_length = std::stod(v);
-    else if (k == "--length-floor") a.options.embedding.length_floor = std::stod(v);
+    else if (k == "--min-length") a.options.embedding.min_length = number(k, v, 1e-12, 1);
+    else if (k == "--length-floor") a.options.embedding.length_floor = number(k, v, 0, 1);
     else if (k == "--energy" && (v == "planes" || v == "nodes"))
       a.options.embedding.energy = v == "nodes" ? EmbeddingOptions::Energy::NodePositions
                                                 : EmbeddingOptions::Energy::PatchPlanes;
@@ -162,7 +196,9 @@ int finish(const Args& a, Json j, const Report& report, double total_ms) {
   for (const Error& e : report.errors) std::cerr << "error [" << error_code_name(e.code) << "] " << e.message << "\n";
   if (report.omitted) std::cerr << "... and " << report.omitted << " more\n";
   if (!a.json.empty()) {
-    std::ofstream(a.json) << j.dump(2) << "\n";
+    std::ofstream out(a.json);
+    out << j.dump(2) << "\n";
+    if (!out.flush()) return std::cerr << "polycube: " << a.json << ": cannot write\n", 1;
   } else if (report.ok()) {
     std::cout << j.dump(2) << "\n";
   }
@@ -171,13 +207,32 @@ int finish(const Args& a, Json j, const Report& report, double total_ms) {
 
 }  // namespace
 
+// An output that is one of the inputs (also through a link) or the other output would be
+// overwritten by the run: refused before anything is read.
+std::string clobbered(const Args& a) {
+  const std::pair<const std::string*, const char*> outs[] = {{&a.out, "-o"}, {&a.json, "--json"}};
+  const std::string* ins[] = {&a.mesh, &a.seams, &a.out};
+  for (const auto& [out, flag] : outs)
+    for (const std::string* in : ins) {
+      if (out->empty() || in->empty() || in == out) continue;
+      std::error_code ec;
+      if (*in == *out || std::filesystem::equivalent(*in, *out, ec))
+        return std::string(flag) + " " + *out + " would overwrite " + *in;
+    }
+  return "";
+}
+
 int main(int argc, char** argv) {
   Args a;
   try {
     if (!parse(argc, argv, a)) return std::cerr << kUsage, 2;
+  } catch (const std::invalid_argument& ex) {
+    return std::cerr << "polycube: " << ex.what() << "\n", 2;
   } catch (const std::exception&) {
     return std::cerr << kUsage, 2;
   }
+  if (const std::string why = clobbered(a); !why.empty())
+    return std::cerr << "polycube: " << why << "; choose another output\n", 1;
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
   ObjMesh mesh;

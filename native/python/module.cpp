@@ -47,7 +47,7 @@ void raise(const Report& r) {
 
 RowMatrixX3d to_vertices(const py::handle& obj, const char* name) {
   RowMatrixX3d V = to_matrix<RowMatrixX3d>(obj, name);
-  if (std::optional<Error> e = non_finite_vertices(V)) {
+  if (std::optional<Error> e = bad_vertices(V)) {
     e->message = std::string(name) + ": " + e->message;
     Report r;
     r.add(std::move(*e));

@@ -606,29 +606,38 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
   return result;
 }
 
+// Lengths, gaps and offsets beyond this many diagonals are refused: no shape is that far from
+// its mesh, and the QP's tolerances would lose the rest.
+constexpr double kMaxLocal = 1e3;
+
 std::optional<Error> invalid_options(const LayoutGraph& graph, const Coloring& coloring,
                                      const EmbeddingOptions& o) {
   auto bad = [](const std::string& what) {
     return Error{ErrorCode::InvalidArgument, what, {}, {}, {}, {}, {}};
   };
-  if (!(o.min_length > 0)) return bad("min_length must be positive");
-  if (!(o.sign_tolerance >= 0)) return bad("sign_tolerance must be >= 0");
-  if (!(o.length_floor >= 0)) return bad("length_floor must be >= 0");
+  // Local units: the diagonal is 1, so an arc or gap beyond it cannot be meant (and inf or
+  // 1e308 reach the QP solver as non-numbers).
+  if (!(o.min_length > 0 && o.min_length <= 1)) return bad("min_length must be in (0, 1]");
+  if (!(o.sign_tolerance >= 0 && o.sign_tolerance <= 1)) return bad("sign_tolerance must be in [0, 1]");
+  if (!(o.length_floor >= 0 && o.length_floor <= 1)) return bad("length_floor must be in [0, 1]");
   if (!(o.min_length_floor > 0 && o.min_length_floor <= o.min_length))
     return bad("min_length_floor must be in (0, min_length]");
   if (!(o.feature_fraction > 0 && o.feature_fraction <= 1))
     return bad("feature_fraction must be in (0, 1]");
   if (!(o.feature_tolerance >= 0)) return bad("feature_tolerance must be >= 0");
   for (const ArcLength& l : o.lengths)
-    if (l.arc < 0 || l.arc >= graph.num_arcs() || !std::isfinite(l.length))
-      return bad("prescribed length names no arc or is not finite: arc " + std::to_string(l.arc));
+    if (l.arc < 0 || l.arc >= graph.num_arcs() || !(std::abs(l.length) <= kMaxLocal))
+      return bad("prescribed length names no arc or is beyond " + std::to_string(kMaxLocal) +
+                 " diagonals: arc " + std::to_string(l.arc));
   for (const Difference& d : o.separations)
     if (d.i < 0 || d.j < 0 || d.i >= graph.num_patches() || d.j >= graph.num_patches() ||
-        coloring.patch_axis[d.i] != coloring.patch_axis[d.j] || !std::isfinite(d.lower))
+        coloring.patch_axis[d.i] != coloring.patch_axis[d.j] || !(std::abs(d.lower) <= kMaxLocal))
       return bad("separation needs two patches of one axis: " + std::to_string(d.i) + ", " +
                  std::to_string(d.j));
-  if (o.target_offsets && o.target_offsets->size() != graph.num_patches())
-    return bad("target_offsets needs one value per patch");
+  if (o.target_offsets && (o.target_offsets->size() != graph.num_patches() ||
+                           !(o.target_offsets->cwiseAbs().maxCoeff() <= kMaxLocal)))
+    return bad("target_offsets needs one finite value per patch, within " +
+               std::to_string(kMaxLocal) + " diagonals");
   if (o.permutation) {
     std::array<int, 3> sorted = *o.permutation;
     std::sort(sorted.begin(), sorted.end());

@@ -396,6 +396,8 @@ HexMeshResult hex_mesh(const Solution& solution, const RowMatrixX3d& V, const Ro
   }
   QuadMeshOptions quads;
   quads.grid = options.grid;
+  const double cube_side = std::cbrt(double(options.max_hexes));
+  quads.grid.max_cells = std::min(quads.grid.max_cells, std::llround(6 * cube_side * cube_side));
   quads.refine.level = 0;
   quads.param = options.param;
   quads.untangle = options.surface;

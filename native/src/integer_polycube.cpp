@@ -247,13 +247,29 @@ IntegerPolycubeResult at_size(const Solution& s, const EmbeddingOptions& constra
   return result;
 }
 
+// Surface area of the solution's polycube, local units.
+double surface_area(const Solution& s) {
+  double area = 0;
+  for (const PolycubeFace& f : s.polycube.faces) area += 0.5 * twice_face_area(f, s.polycube.nodes);
+  return area;
+}
+
 Report check_input(const Solution& s, const EmbeddingOptions& c, const IntegerPolycubeOptions& o) {
   if (!s.ok()) return s.report;
   if (!s.validity.valid) return s.validity.report;
   Report r;
   auto bad = [&](const std::string& what) { r.add({ErrorCode::InvalidArgument, what, {}, {}, {}, {}, {}}); };
-  if (!(o.size > 0) || !std::isfinite(o.size)) bad("size must be positive and finite");
+  if (!(o.size > 0 && o.size <= 1)) bad("size must be in (0, 1] (a fraction of the diagonal)");
   if (o.cells < 0) bad("cells must be >= 0");
+  const double estimate = o.cells > 0 ? o.cells : surface_area(s) / (o.size * o.size);
+  if (r.ok() && estimate > double(o.max_cells)) {
+    std::ostringstream msg;
+    msg << "about " << std::llround(estimate) << " cells on the surface (";
+    if (o.cells > 0) msg << "as asked";
+    else msg << "cell size " << o.size;
+    msg << ") is more than max_cells " << o.max_cells << ": ask for fewer or larger cells";
+    bad(msg.str());
+  }
   for (const ArcLength& l : c.lengths)
     if (l.arc < 0 || l.arc >= s.graph.num_arcs()) bad("prescribed length names no arc: " + std::to_string(l.arc));
   for (const Difference& d : c.separations)
@@ -277,9 +293,7 @@ IntegerPolycubeResult integer_polycube(const Solution& solution, const Embedding
 
   // Cells ~ area / h^2; rounding and the one-cell minimum shift the count, so correct h a few
   // times by the same law and keep the closest valid result.
-  double area = 0;
-  for (const PolycubeFace& f : solution.polycube.faces) area += 0.5 * twice_face_area(f, solution.polycube.nodes);
-  double h = std::sqrt(area / options.cells);
+  double h = std::sqrt(surface_area(solution) / options.cells);
   for (int attempt = 0; attempt < 4; ++attempt) {
     IntegerPolycubeResult r = at_size(solution, constraints, h, options.max_rounds);
     const auto miss = [&](const IntegerPolycubeResult& x) { return std::abs(double(x.cube.cells - options.cells)); };

@@ -41,6 +41,21 @@ std::string list_ids(const std::vector<int>& ids, size_t cap = 8) {
 // Mesh checks
 // ---------------------------------------------------------------------------------------------
 
+// Loose vertices would count in the genus (V - E + F) and in the extent that scales the solve.
+void check_unreferenced(const RowMatrixX3d& V, const RowMatrixX3i& F, Report& report) {
+  std::vector<char> used(V.rows(), 0);
+  for (int f = 0; f < F.rows(); ++f)
+    for (int i = 0; i < 3; ++i) used[F(f, i)] = 1;
+  std::vector<int> loose;
+  for (int v = 0; v < V.rows(); ++v)
+    if (!used[v]) loose.push_back(v);
+  if (!loose.empty())
+    report.add({ErrorCode::UnreferencedVertex,
+                cat(loose.size(), " vertex(es) are in no triangle: ", list_ids(loose),
+                    "; delete them (Blender: Mesh > Clean Up > Delete Loose)"),
+                loose, {}, {}, {}, {}});
+}
+
 // Structural checks that must pass before topology can be built at all.
 bool check_arrays(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX2i& S,
                   Report& report) {
@@ -68,7 +83,7 @@ bool check_arrays(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX
     report.add({ErrorCode::IndexOutOfRange,
                 cat(bad_seams.size(), " seam edge(s) use a vertex index outside 0..", nv - 1),
                 {}, bad_seams, {}, {}, {}});
-  if (std::optional<Error> e = non_finite_vertices(V)) report.add(std::move(*e));
+  if (std::optional<Error> e = bad_vertices(V)) report.add(std::move(*e));
   return report.ok();
 }
 
@@ -508,16 +523,38 @@ RowMatrixX3i outward_faces(const RowMatrixX3d& V, const RowMatrixX3i& F) {
   return out;
 }
 
-std::optional<Error> non_finite_vertices(const RowMatrixX3d& V) {
+std::optional<Error> bad_vertices(const RowMatrixX3d& V) {
   std::vector<int> bad;
   for (int v = 0; v < V.rows(); ++v)
     if (!V.row(v).allFinite()) bad.push_back(v);
-  if (bad.empty()) return std::nullopt;
-  const auto p = V.row(bad[0]);
-  return Error{ErrorCode::NonFiniteCoordinate,
-               cat(bad.size(), " vertex(es) have NaN or infinite coordinates: ", list_ids(bad),
-                   " (vertex ", bad[0], " is at ", p(0), " ", p(1), " ", p(2), ")"),
-               bad, {}, {}, {}, {}};
+  if (!bad.empty()) {
+    const auto p = V.row(bad[0]);
+    return Error{ErrorCode::NonFiniteCoordinate,
+                 cat(bad.size(), " vertex(es) have NaN or infinite coordinates: ", list_ids(bad),
+                     " (vertex ", bad[0], " is at ", p(0), " ", p(1), " ", p(2), ")"),
+                 bad, {}, {}, {}, {}};
+  }
+  if (V.rows() == 0) return std::nullopt;
+  for (int v = 0; v < V.rows(); ++v)
+    if (V.row(v).cwiseAbs().maxCoeff() > kMaxCoordinate) bad.push_back(v);
+  if (!bad.empty())
+    return Error{ErrorCode::CoordinateRange,
+                 cat(bad.size(), " vertex(es) lie beyond +-", kMaxCoordinate, ": ", list_ids(bad),
+                     " (vertex ", bad[0], " has ", V.row(bad[0]).cwiseAbs().maxCoeff(),
+                     "); scale the mesh down"),
+                 bad, {}, {}, {}, {}};
+  const double extent = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  const double reach = V.cwiseAbs().maxCoeff();
+  if (extent < kMinExtent)
+    return Error{ErrorCode::CoordinateRange,
+                 cat("the mesh's extent ", extent, " is below ", kMinExtent, "; scale it up"),
+                 {}, {}, {}, {}, {}};
+  if (extent < kMinRelativeExtent * reach)
+    return Error{ErrorCode::CoordinateRange,
+                 cat("the mesh's extent ", extent, " is below ", kMinRelativeExtent,
+                     " of its distance ", reach, " from the origin; move it to the origin"),
+                 {}, {}, {}, {}, {}};
+  return std::nullopt;
 }
 
 RowMatrixX3d triangle_area_vectors(const RowMatrixX3d& V, const RowMatrixX3i& F) {
@@ -550,9 +587,13 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
   MeshTopology t = detail::build_topology(F, int(V.rows()));
   check_degenerate(V, F, options.degenerate_area, report);
   check_edges(t, report);
-  if (!report.ok()) return result;  // fans and components need a closed oriented manifold
+  if (!report.ok()) {  // fans and components need a closed oriented manifold
+    check_unreferenced(V, F, report);
+    return result;
+  }
   check_vertex_fans(t, report);
   check_components(t, int(F.rows()), report);
+  check_unreferenced(V, F, report);
   if (!report.ok()) return result;
   // An inward surface is no error: the graph is that of its reversal, as every later stage is.
   LayoutGraph& g = result.graph;

@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 #include <locale.h>
 #include <sstream>
 #include <stdexcept>
@@ -18,10 +20,29 @@ namespace {
   throw std::runtime_error(path + ":" + std::to_string(line) + ": " + what);
 }
 
+// An opened input file; a directory opens as an empty stream on Linux, so it is refused here.
+std::ifstream open_input(const std::string& path) {
+  if (std::filesystem::is_directory(path)) throw std::runtime_error(path + ": is a directory");
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  return in;
+}
+
+// A 0-based vertex index from its text; an index beyond int's range is refused, not wrapped
+// (4294967297 would read as 1).
+int checked_index(long long i) {
+  if (i < std::numeric_limits<int>::min() || i > std::numeric_limits<int>::max())
+    throw std::out_of_range("vertex index");
+  return int(i);
+}
+
 // OBJ indices are 1-based, negative ones count back from the last vertex; "v/vt/vn" allowed.
 int parse_index(const std::string& token, long num_vertices) {
-  const long i = std::stol(token.substr(0, token.find('/')));
-  return int(i < 0 ? num_vertices + i : i - 1);
+  const std::string number = token.substr(0, token.find('/'));
+  size_t used = 0;
+  const long long i = std::stoll(number, &used);
+  if (used != number.size()) throw std::invalid_argument("vertex index");
+  return checked_index(i < 0 ? num_vertices + i : i - 1);
 }
 
 // strtod's reading in the C locale, whatever the process's: nan and inf are read, and so is
@@ -64,8 +85,7 @@ auto to_matrix(const std::vector<Rows>& rows) {
 }  // namespace
 
 ObjMesh read_obj(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::ifstream in = open_input(path);
   std::vector<std::array<double, 3>> verts;
   std::vector<std::array<int, 3>> tris;
   std::vector<std::array<int, 2>> lines;
@@ -118,8 +138,7 @@ bool content_line(std::istream& in, long& ln, std::istringstream& out) {
 }  // namespace
 
 ObjMesh read_off(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::ifstream in = open_input(path);
   long ln = 0;
   std::istringstream s;
   std::string head;
@@ -127,6 +146,13 @@ ObjMesh read_off(const std::string& path) {
   long nv = 0, nf = 0;
   if (!(s >> nv) && !(content_line(in, ln, s) && s >> nv)) fail(path, ln, "missing counts");
   if (!(s >> nf) || nv < 0 || nf < 0) fail(path, ln, "bad vertex or face count");
+  // A vertex line takes at least 6 bytes ("0 0 0\n"), a triangle 8: a header claiming more
+  // of either than the file could hold is refused before its arrays are allocated (a file cut
+  // short otherwise gets the line where it ends).
+  const double bytes = double(std::filesystem::file_size(path));
+  if (nv > std::numeric_limits<int>::max() || double(nv) * 6 > bytes || double(nf) * 8 > bytes)
+    fail(path, ln, "the header's " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
+                       " faces cannot fit in the file's " + std::to_string(std::llround(bytes)) + " bytes");
   std::vector<std::array<double, 3>> verts(nv);
   Report report;
   for (long v = 0; v < nv; ++v)
@@ -152,18 +178,21 @@ ObjMesh read_mesh(const std::string& path) {
 }
 
 RowMatrixX2i read_edge_pairs(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::ifstream in = open_input(path);
   std::vector<std::array<int, 2>> pairs;
   std::string text;
   for (long ln = 1; std::getline(in, text); ++ln) {
     text = text.substr(0, text.find('#'));
     std::istringstream s(text);
-    std::array<int, 2> e;
-    if (!(s >> e[0])) continue;
+    std::array<long long, 2> e;
     std::string rest;
-    if (!(s >> e[1]) || (s >> rest)) fail(path, ln, "expected two vertex indices 'i j'");
-    pairs.push_back(e);
+    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+    if (!(s >> e[0] >> e[1]) || (s >> rest)) fail(path, ln, "expected two vertex indices 'i j'");
+    try {
+      pairs.push_back({checked_index(e[0]), checked_index(e[1])});
+    } catch (const std::out_of_range&) {
+      fail(path, ln, "vertex index out of range in '" + text + "'");
+    }
   }
   return to_matrix(pairs);
 }

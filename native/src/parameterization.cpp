@@ -214,7 +214,7 @@ Report check_input(const Solution& s, const RowMatrixX3d& V, const RowMatrixX3i&
                      V.rows() > *std::max_element(s.graph.nodes.begin(), s.graph.nodes.end());
   if (!sizes || F.size() == 0 || F.minCoeff() < 0 || F.maxCoeff() >= V.rows())
     r.add({ErrorCode::InvalidArgument, "V and F are not the mesh of this solution", {}, {}, {}, {}, {}});
-  else if (std::optional<Error> e = non_finite_vertices(V))
+  else if (std::optional<Error> e = bad_vertices(V))
     r.add(std::move(*e));
   return r;
 }

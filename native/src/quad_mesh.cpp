@@ -829,6 +829,11 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
                        "rounds, sweeps, passes and plane rings >= 0", {}, {}, {}, {}, {}});
     return result;
   }
+  if (options.faces > options.max_faces) {
+    result.report.add({ErrorCode::InvalidArgument, "faces must be at most max_faces " +
+                       std::to_string(options.max_faces), {}, {}, {}, {}, {}});
+    return result;
+  }
   IntegerPolycubeOptions grid = options.grid;
   if (options.faces > 0)
     grid.cells = std::max(1, int(std::lround(options.faces / std::pow(4.0, options.refine.level))));
@@ -837,6 +842,14 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
   result.report = std::move(integer.report);
   timer.lap("integer");
   if (!result.report.ok()) return result;
+  const double fine_faces = double(result.cube.cells) * std::pow(4.0, options.refine.level);
+  if (fine_faces > double(options.max_faces)) {
+    result.report.add({ErrorCode::InvalidArgument, "level " + std::to_string(options.refine.level) +
+                       " would make " + std::to_string(std::llround(fine_faces)) +
+                       " quads, more than max_faces " + std::to_string(options.max_faces),
+                       {}, {}, {}, {}, {}});
+    return result;
+  }
 
   ParameterizationResult param = parameterize_on_grid(solution, result.cube, V, F, options.param);
   // Where rounding changed a face too much for a bijective map onto it with the input's arcs

@@ -369,7 +369,7 @@ TEST(EmbeddingLengths, ArcsKeepAFloorOfTheirMeshLength) {
 TEST(EmbeddingOptions, MalformedOptionsAreRejected) {
   const RandomPolycube box = testing::box();
   const Staged s = stage(box);
-  std::vector<EmbeddingOptions> bad(10);
+  std::vector<EmbeddingOptions> bad(16);
   bad[0].min_length = 0;
   bad[1].lengths = {{s.graph.num_arcs(), 1.0}};
   int other = 1;  // a patch of another axis than patch 0
@@ -382,6 +382,12 @@ TEST(EmbeddingOptions, MalformedOptionsAreRejected) {
   bad[7].min_length_floor = 2 * bad[7].min_length;
   bad[8].feature_fraction = 0;
   bad[9].feature_tolerance = -1;
+  bad[10].min_length = INFINITY;  // reached ALGLIB as a non-number
+  bad[11].min_length = 1e308;
+  bad[12].length_floor = 2;
+  bad[13].lengths = {{0, 1e300}};
+  bad[14].target_offsets = Eigen::VectorXd::Constant(s.graph.num_patches(), std::nan(""));
+  bad[15].separations = {{0, 0, INFINITY}};
   for (const EmbeddingOptions& o : bad)
     EXPECT_TRUE(has_code(embed(s.graph, s.coloring, box.V, box.F, o).report,
                          ErrorCode::InvalidArgument));

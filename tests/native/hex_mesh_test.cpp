@@ -259,6 +259,15 @@ TEST(HexMesh, BadOptionsAreReported) {
   o = {};
   o.smooth.iterations = -1;
   EXPECT_TRUE(has_code(hex_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
+  o = {};
+  o.grid.cells = 1'000'000'000;  // would be ~10^13 hexes: refused before any is built
+  EXPECT_TRUE(has_code(hex_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
+  o = {};
+  o.grid.cells = 600;
+  o.max_hexes = 1000;  // 6 * 1000^(2/3) = 600 surface cells may enclose up to 1000 hexes
+  EXPECT_TRUE(hex_mesh(s, in.V, in.F, {}, o).report.ok());
+  o.grid.cells = 700;
+  EXPECT_TRUE(has_code(hex_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
 }
 
 }  // namespace

@@ -172,6 +172,33 @@ TEST(LayoutGraphErrors, NonFiniteCoordinate) {
   EXPECT_NE(e->message.find("nan)"), std::string::npos) << e->message;
 }
 
+TEST(LayoutGraphErrors, CoordinateRange) {
+  Mesh m = from(box());
+  const Report ok = build_layout_graph(m.V * 1e12, m.F, m.S).report;  // large, but fine
+  EXPECT_TRUE(ok.ok()) << (ok.errors.empty() ? "" : ok.errors[0].message);
+  const Report big = build_layout_graph(m.V * 1e100, m.F, m.S).report;
+  const Error* e = find_code(big, ErrorCode::CoordinateRange);
+  ASSERT_TRUE(e);
+  EXPECT_FALSE(e->vertices.empty());
+  EXPECT_NE(e->message.find("scale the mesh down"), std::string::npos) << e->message;
+  // A tiny part far from the origin: its digits could not tell the vertices apart.
+  RowMatrixX3d far = m.V * 1e-6;
+  far.col(0).array() += 1e6;
+  EXPECT_TRUE(find_code(build_layout_graph(far, m.F, m.S).report, ErrorCode::CoordinateRange));
+  EXPECT_TRUE(build_layout_graph(RowMatrixX3d(m.V * 1e-20), m.F, m.S).report.ok());  // tiny at the origin: fine
+}
+
+TEST(LayoutGraphErrors, UnreferencedVertex) {
+  Mesh m = from(box());
+  const int nv = int(m.V.rows());
+  RowMatrixX3d V(nv + 2, 3);
+  V << m.V, 10, 10, 10, -5, 0, 0;
+  const Report r = build_layout_graph(V, m.F, m.S).report;
+  ASSERT_EQ(r.errors.size(), 1u);
+  EXPECT_EQ(r.errors[0].code, ErrorCode::UnreferencedVertex);
+  EXPECT_EQ(r.errors[0].vertices, (std::vector<int>{nv, nv + 1}));
+}
+
 TEST(LayoutGraphErrors, DegenerateTriangle) {
   Mesh m = from(box());
   const int f = 10;

@@ -60,6 +60,43 @@ TEST(OffIo, MalformedFilesNameTheLine) {
   EXPECT_THROW(read_mesh("/nonexistent/mesh.off"), std::runtime_error);
 }
 
+TEST(ObjIo, IndicesBeyondIntAreRefusedNotWrapped) {
+  const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  for (const std::string bad : {"f 1 2 4294967299\n", "f 1 2 3\nl 1 4294967298\n", "f 1 2 3x\n"}) {
+    SCOPED_TRACE(bad);
+    EXPECT_THROW(read_obj(write_file("polycube_io_wrap.obj", tri + bad)), std::runtime_error);
+  }
+  const std::string pairs = write_file("polycube_io_wrap.txt", "0 1\n1 4294967298\n");
+  try {
+    read_edge_pairs(pairs);
+    ADD_FAILURE() << "accepted an index beyond int";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(pairs + ":2:"), std::string::npos) << e.what();
+  }
+}
+
+TEST(OffIo, HeaderClaimingMoreThanTheFileHoldsIsRefusedAtOnce) {
+  const std::string path = write_file("polycube_io_huge.off", "OFF\n2000000000 1 0\n0 0 0\n");
+  try {
+    read_off(path);
+    ADD_FAILURE() << "accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot fit"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ObjIo, DirectoryIsNoMesh) {
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  for (const std::string& p : {dir, dir + "/."}) {
+    try {
+      read_mesh(p);
+      ADD_FAILURE() << "read a directory";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(ObjIo, NonFiniteCoordinatesNameTheVertexLineAndText) {
   for (const std::string bad : {"nan", "NaN", "inf", "-inf", "1e400", "-1e400"}) {
     SCOPED_TRACE(bad);

@@ -191,6 +191,34 @@ TEST(Proposal, BadMeshComesBackAsErrors) {
   EXPECT_EQ(p.seams.rows(), 0);
 }
 
+// Locked seams out of range or off the mesh's edges, and options out of range, are errors
+// before any labeling (an index of 2e9 was looked up in the topology and crashed).
+TEST(Proposal, BadLockedSeamsAndOptionsAreErrors) {
+  const RandomPolycube r = testing::box(500);
+  ProposalOptions o;
+  o.locked_seams.resize(1, 2);
+  o.locked_seams << 1, 2000000000;
+  EXPECT_TRUE(testing::has_code(propose_layout(r.V, r.F, o).report, ErrorCode::IndexOutOfRange));
+  o.locked_seams << -1, 2;
+  EXPECT_TRUE(testing::has_code(propose_layout(r.V, r.F, o).report, ErrorCode::IndexOutOfRange));
+  int a = 0, b = 1;  // a vertex pair that is no edge of the mesh
+  for (b = 1; b < r.V.rows(); ++b) {
+    bool edge = false;
+    for (int f = 0; f < r.F.rows() && !edge; ++f)
+      for (int i = 0; i < 3; ++i)
+        edge |= (r.F(f, i) == a && r.F(f, (i + 1) % 3) == b) || (r.F(f, i) == b && r.F(f, (i + 1) % 3) == a);
+    if (!edge) break;
+  }
+  o.locked_seams << a, b;
+  EXPECT_TRUE(testing::has_code(propose_layout(r.V, r.F, o).report, ErrorCode::SeamNotMeshEdge));
+  ProposalOptions d;
+  d.detail = std::nan("");
+  EXPECT_TRUE(testing::has_code(propose_layout(r.V, r.F, d).report, ErrorCode::InvalidArgument));
+  d.detail = 0.5;
+  d.attempts.max_attempts = 0;
+  EXPECT_TRUE(testing::has_code(propose_layout(r.V, r.F, d).report, ErrorCode::InvalidArgument));
+}
+
 // Arcs follow straight edge paths: on the exact polycube every arc of the proposal is the
 // shortest edge path between its nodes within its two patches (no staircase).
 TEST(Proposal, ArcsAreShortestEdgePaths) {

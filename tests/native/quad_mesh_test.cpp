@@ -389,5 +389,34 @@ TEST(QuadMesh, BadOptionsAndInvalidSolutionsAreReported) {
   EXPECT_TRUE(has_code(quad_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
 }
 
+// Sizes that would take all memory or hours are refused before any grid is built: a cell size
+// beyond the diagonal, a tiny one, a huge quad count, a deep refinement.
+TEST(QuadMesh, OversizedGridsAreRefusedAtOnce) {
+  const RandomPolycube in = deformed(6, 0);
+  const Solution s = solve(in.V, in.F, in.seams);
+  ASSERT_TRUE(s.ok() && s.validity.valid);
+  const auto refused = [&](const QuadMeshOptions& o, const std::string& what) {
+    const QuadMeshResult r = quad_mesh(s, in.V, in.F, {}, o);
+    EXPECT_EQ(r.mesh.Q.rows(), 0);
+    ASSERT_TRUE(has_code(r.report, ErrorCode::InvalidArgument));
+    EXPECT_NE(r.report.errors[0].message.find(what), std::string::npos) << r.report.errors[0].message;
+  };
+  QuadMeshOptions o;
+  o.grid.size = 1e308;
+  refused(o, "size must be in (0, 1]");
+  o.grid.size = 1e-9;
+  refused(o, "more than max_cells");
+  o = {};
+  o.faces = 1'000'000'000;
+  refused(o, "max_faces");
+  o = {};
+  o.refine.level = 8;
+  refused(o, "would make");
+  o = {};
+  o.grid.cells = 100;
+  o.grid.max_cells = 99;  // the cap is an option, not a constant
+  refused(o, "more than max_cells 99");
+}
+
 }  // namespace
 }  // namespace polycube

@@ -182,3 +182,79 @@ def test_two_volumes_touching_at_a_vertex_name_it(cli, tmp_path):
     e = json.load(open(tmp_path / "e.json"))["errors"][0]
     assert e["code"] == "non_manifold_vertex" and e["vertices"] == [glue]
     assert f": {glue}" in e["message"] and "non_manifold_vertex" in p.stderr
+
+
+def test_outputs_never_overwrite_inputs(cli, tmp_path):
+    r = generated(seed=31)
+    mesh = tmp_path / "m.obj"
+    write_obj(mesh, r["V"], r["F"], r["seams"])
+    np.savetxt(tmp_path / "s.txt", r["seams"], fmt="%d")
+    (tmp_path / "link.obj").symlink_to(mesh)
+    before = mesh.read_bytes(), (tmp_path / "s.txt").read_bytes()
+    for cmd in ("solve", "param", "quads", "propose"):
+        for args in (["-o", mesh], ["-o", tmp_path / "link.obj"], ["--json", mesh],
+                     ["--seams", tmp_path / "s.txt", "-o", tmp_path / "s.txt"],
+                     ["-o", tmp_path / "same", "--json", tmp_path / "same"]):
+            p = run(cli, cmd, mesh, *args)
+            assert p.returncode == 1 and "would overwrite" in p.stderr, (cmd, args, p.stderr)
+    assert (mesh.read_bytes(), (tmp_path / "s.txt").read_bytes()) == before
+    assert not (tmp_path / "same").exists()
+
+
+@pytest.mark.parametrize("option,value", [
+    ("--faces", "1e9"), ("--faces", "12abc"), ("--attempts", "0"), ("--detail", "nan"),
+    ("--detail", "1.5"), ("--size", "1e308"), ("--size", "-1"), ("--min-length", "inf"),
+    ("--min-length", "1e308"), ("--length-floor", "nan"), ("--level", "9"), ("--cells", "0")])
+def test_option_values_are_read_whole_and_in_range(cli, tmp_path, option, value):
+    r = generated(seed=32)
+    write_obj(tmp_path / "m.obj", r["V"], r["F"], r["seams"])
+    p = run(cli, "quads", tmp_path / "m.obj", option, value)
+    assert p.returncode == 2, p.stderr
+    assert option in p.stderr and value in p.stderr
+
+
+@pytest.mark.parametrize("cmd,args", [
+    ("quads", ["--size", "1e-5"]), ("quads", ["--faces", "1000000000"]),
+    ("quads", ["--level", "8"]), ("hex", ["--cells", "1000000000"])])
+def test_grids_too_large_are_refused_before_any_is_built(cli, tmp_path, cmd, args):
+    r = generated(seed=33)
+    write_obj(tmp_path / "m.obj", r["V"], r["F"], r["seams"])
+    p = run(cli, cmd, tmp_path / "m.obj", *args, "--json", tmp_path / "e.json")
+    assert p.returncode == 2, p.stderr
+    j = json.load(open(tmp_path / "e.json"))
+    assert j["errors"][0]["code"] == "invalid_argument"
+    assert "max_" in j["errors"][0]["message"]
+
+
+def test_coordinates_out_of_range_and_loose_vertices_are_named(cli, tmp_path):
+    r = generated(seed=34)
+    write_obj(tmp_path / "big.obj", r["V"] * 1e100, r["F"], r["seams"])
+    for cmd in ("graph", "solve", "quads", "hex", "propose"):
+        p = run(cli, cmd, tmp_path / "big.obj", "--json", tmp_path / "e.json")
+        assert p.returncode == 2, (cmd, p.stderr)
+        assert json.load(open(tmp_path / "e.json"))["errors"][0]["code"] == "coordinate_range"
+    V = np.vstack([r["V"], [[5.0, 5.0, 5.0]]])
+    write_obj(tmp_path / "loose.obj", V, r["F"], r["seams"])
+    p = run(cli, "hex", tmp_path / "loose.obj", "--json", tmp_path / "e.json")
+    assert p.returncode == 2
+    e = json.load(open(tmp_path / "e.json"))["errors"][0]
+    assert e["code"] == "unreferenced_vertex" and e["vertices"] == [len(V) - 1]
+
+
+def test_unwritable_json_and_directory_input_exit_1(cli, tmp_path):
+    r = generated(seed=35)
+    write_obj(tmp_path / "m.obj", r["V"], r["F"], r["seams"])
+    p = run(cli, "graph", tmp_path / "m.obj", "--json", tmp_path / "no" / "g.json")
+    assert p.returncode == 1 and "cannot write" in p.stderr
+    p = run(cli, "graph", tmp_path)
+    assert p.returncode == 1 and "is a directory" in p.stderr
+
+
+def test_indices_beyond_32_bits_are_refused_not_wrapped(cli, tmp_path):
+    r = generated(seed=36)
+    write_obj(tmp_path / "m.obj", r["V"], r["F"], np.zeros((0, 2), int))
+    seams = r["seams"].astype(np.int64)
+    seams[0, 1] += 2 ** 32
+    np.savetxt(tmp_path / "s.txt", seams, fmt="%d")
+    p = run(cli, "graph", tmp_path / "m.obj", "--seams", tmp_path / "s.txt")
+    assert p.returncode == 1 and "s.txt:1" in p.stderr

@@ -121,6 +121,10 @@ inline ParameterizationOptions::Untangle hex_untangle_defaults() {
 
 struct HexMeshOptions {
   IntegerPolycubeOptions grid;    // cell size h (local units), or about `cells` surface cells
+  // A grid that could hold more hexes is refused before any is built: its surface cells are
+  // capped at those of a cube of max_hexes cells (6 max_hexes^(2/3)): by Loomis-Whitney no
+  // polycube of that surface encloses more cells.
+  long long max_hexes = 8'000'000;
   HexGridOptions layout;
   ParameterizationOptions param;  // of the polycube mesh on the integer polycube
   QuadUntangleOptions surface;    // the boundary quads, as quad_mesh untangles its quads

@@ -9,9 +9,12 @@
 namespace polycube {
 
 struct IntegerPolycubeOptions {
-  double size = 0.05;  // h, cell size in local units (local = world / bbox diagonal)
+  double size = 0.05;  // h, cell size in local units (local = world / bbox diagonal), at most 1
   int cells = 0;       // > 0: choose h so that the surface has about this many unit cells
   int max_rounds = 8;  // validity repairs (order-keeping constraints added) before giving up
+  // Refused before any grid is built when the surface would get more cells (area / h^2): a
+  // tiny h would otherwise take all memory or hours.
+  long long max_cells = 4'000'000;
 };
 
 struct IntegerPolycube {

@@ -82,9 +82,16 @@ bool faces_inward(const RowMatrixX3d& V, const RowMatrixX3i& F);
 // the outward one's results, its triangles reversed in every output.
 RowMatrixX3i outward_faces(const RowMatrixX3d& V, const RowMatrixX3i& F);
 
-// NonFiniteCoordinate naming every vertex of V (#V by 3) with a NaN or infinite coordinate,
-// and the first one's coordinates; nothing when all are finite.
-std::optional<Error> non_finite_vertices(const RowMatrixX3d& V);
+// What makes V (#V by 3) unusable whatever the triangles: NonFiniteCoordinate naming every
+// vertex with a NaN or infinite coordinate (and the first one's coordinates), else
+// CoordinateRange when a coordinate's magnitude exceeds kMaxCoordinate (squared areas and
+// fourth powers of lengths would overflow), the extent (bounding box diagonal) is below
+// kMinExtent (they would underflow) or below kMinRelativeExtent of the largest coordinate (the
+// digits left could not tell vertices apart); nothing when V is fine.
+constexpr double kMaxCoordinate = 1e15;
+constexpr double kMinExtent = 1e-30;
+constexpr double kMinRelativeExtent = 1e-9;
+std::optional<Error> bad_vertices(const RowMatrixX3d& V);
 
 // Area-weighted mean unit normal of each patch's triangles, #P by 3 (mesh frame), outward
 // (F is read through outward_faces).

@@ -129,6 +129,8 @@ void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUnt
 struct QuadMeshOptions {
   IntegerPolycubeOptions grid;    // cell size h, or a cell count (see quad_mesh's faces)
   int faces = 0;                  // > 0: target quad count after refinement (overrides grid)
+  // Refused before refinement when more quads would come out (coarse cells * 4^level).
+  long long max_faces = 16'000'000;
   RefineOptions refine;
   ParameterizationOptions param;  // of the polycube mesh on the integer polycube
   QuadUntangleOptions untangle;   // on by default

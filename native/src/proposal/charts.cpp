@@ -11,11 +11,11 @@ namespace polycube::proposal {
 // Context
 // ---------------------------------------------------------------------------------------------
 
-Report check_closed_mesh(const RowMatrixX3d& V, const RowMatrixX3i& F) {
-  const LayoutGraphResult r = build_layout_graph(V, F, RowMatrixX2i(0, 2));
+Report check_closed_mesh(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX2i& locked) {
+  const LayoutGraphResult r = build_layout_graph(V, F, locked);
   Report out;
   for (const Error& e : r.report.errors)
-    if (e.code <= ErrorCode::MultipleComponents) out.add(e);
+    if (e.code <= ErrorCode::MultipleComponents || e.code == ErrorCode::SeamNotMeshEdge) out.add(e);
   return out;
 }
 

@@ -296,7 +296,9 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& input,
                         const ProposalOptions& options) {
   std::map<std::string, double> time_ms;
   detail::StageTimer timer(time_ms);
-  Report mesh = proposal::check_closed_mesh(V, input);
+  Report mesh = proposal::check_closed_mesh(V, input, options.locked_seams);
+  if (!(options.detail >= 0 && options.detail <= 1) || options.attempts.max_attempts < 1)
+    mesh.add({ErrorCode::InvalidArgument, "detail must be in [0, 1] and attempts >= 1", {}, {}, {}, {}, {}});
   timer.lap("check");
   if (!mesh.ok()) {
     Proposal out;
@@ -308,7 +310,7 @@ Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& input,
   const Eigen::Matrix3d R = options.rotation ? *options.rotation
                                              : proposal::most_axis_aligned_rotation(triangle_area_vectors(V, F));
   timer.lap("orientation");
-  const auto settings = attempt_settings(options, std::clamp(options.detail, 0.0, 1.0), R);
+  const auto settings = attempt_settings(options, options.detail, R);
   Proposal out = run_attempts(V, F, options, settings, time_ms);
   if (!out.maps) {
     detail::StageTimer handle_timer(time_ms);

@@ -27,10 +27,12 @@ struct Context {
   int num_faces() const { return int(F->rows()); }
 };
 
-// Mesh problems no labeling works around (not closed, not manifold, several components). A mesh
-// without seams is one patch, so the graph-level errors (too few patches, a patch with handles)
-// are expected here and dropped.
-Report check_closed_mesh(const RowMatrixX3d& V, const RowMatrixX3i& F);
+// Mesh problems no labeling works around (not closed, not manifold, several components), and
+// locked seams (#S by 2) that are no edges of it. A mesh without all its seams is one patch or
+// few, so the graph-level errors (too few patches, a patch with handles, loose seam ends) are
+// expected here and dropped.
+Report check_closed_mesh(const RowMatrixX3d& V, const RowMatrixX3i& F,
+                         const RowMatrixX2i& locked = RowMatrixX2i(0, 2));
 
 // R: aligned = R * mesh. `locked` pairs that are no mesh edge are ignored (the validator of
 // the result reports them).
