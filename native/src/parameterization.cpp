@@ -111,7 +111,8 @@ PatchOutcome map_patch(const detail::SplitMesh& mesh, const std::vector<int>& fa
     if (fixed[i]) X.row(i) = frame.project(out.row(verts[i])).transpose();
   }
 
-  detail::tutte_map(F, P, fixed, options, X);
+  const bool cotangent = options.weights == ParameterizationOptions::Weights::Cotangent;
+  detail::tutte_map(F, P, fixed, {cotangent, options.cotangent_floor}, X);
   const double min_area = options.degenerate_area * area;
   PatchOutcome r;
   r.initial_folds = int(detail::folded_triangles(F, X, min_area).size());

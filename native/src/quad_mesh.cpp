@@ -755,7 +755,7 @@ void untangle_group_in_plane(QuadMesh& mesh, const std::vector<int>& quads, cons
   }
   const auto [F, reference] = corner_triangles(mesh.Q, quads, local, edge);
   const Folds was = folds(mesh, quads, surface);
-  detail::untangle(F, reference, fixed, 0.0, ParameterizationOptions::Untangle{}, X);
+  detail::untangle(F, reference, fixed, 0.0, UntangleOptions{}, X);
   for (int i = 0; i < n; ++i)
     if (!fixed[i]) {
       const double height = (before.row(i).transpose() - origin).dot(normal);

@@ -1,6 +1,6 @@
 #include "polycube/shape_space.h"
 
-#include "detail/split_graph.h"
+#include "split_graph.h"
 
 #include <SuiteSparseQR.hpp>
 

@@ -345,7 +345,7 @@ TEST(ParameterizationUntangle, GivesUpWhenStopped) {
   detail::RowMatrixX2d start = P.leftCols(2);
   start.row(4) << 2.0, 0.5;
   const detail::ReferenceTriangles ref = detail::reference_triangles(F, P, 1.0);
-  const ParameterizationOptions::Untangle o;
+  const UntangleOptions o;
   for (bool stop : {true, false}) {
     detail::RowMatrixX2d X = start;
     const std::atomic<bool> flag{stop};

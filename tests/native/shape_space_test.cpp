@@ -2,7 +2,7 @@
 // standing on a face, a square frame) and on seeded random polycubes of genus 0..3 with holes.
 #include "polycube/shape_space.h"
 
-#include "detail/split_graph.h"
+#include "split_graph.h"
 #include "polycube/random_polycube.h"
 
 #include <gtest/gtest.h>

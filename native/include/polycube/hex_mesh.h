@@ -111,8 +111,8 @@ HexQuality hex_quality(const RowMatrixX3d& V, const RowMatrixX8i& H, const RowMa
 // Garanzha et al.'s code starts (fandisk at 4,000 cells: 26 -> 17 s); and an attempt that stops
 // raising the worst corner gives way to a larger region (a boundary that leaves no room held the
 // cow for 110 s).
-inline ParameterizationOptions::Untangle hex_untangle_defaults() {
-  ParameterizationOptions::Untangle u;
+inline UntangleOptions hex_untangle_defaults() {
+  UntangleOptions u;
   u.max_inner = 20;
   u.stall = 10;
   u.eps_scale = 0.2;
@@ -127,7 +127,7 @@ struct HexMeshOptions {
   // The hexes a harmonic start inverts are untangled: the foldover-free barrier on the 8 corner
   // tetrahedra of each hex (Garanzha et al. 2021), the boundary held, each hex's reference a
   // cube (a box padding_depth deep for a padding hex).
-  ParameterizationOptions::Untangle untangle = hex_untangle_defaults();
+  UntangleOptions untangle = hex_untangle_defaults();
   HexSmoothOptions smooth;
 };
 

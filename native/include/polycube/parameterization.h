@@ -22,32 +22,14 @@ struct ParameterizationOptions {
   double cotangent_floor = 1e-2;   // keeps every weight positive, so Floater's theorem applies
   double degenerate_area = 1e-12;  // a triangle with less than this * its face's area is degenerate
 
-  // Foldover-free untangling with the regularized barrier, run only on patches whose initial
-  // map has inverted or degenerate triangles, first on a few rings around them.
-  struct Untangle {
-    double theta = 1.0 / 128.0;      // energy (1 - theta) * shape + theta * area
-    int max_outer = 100;             // regularization (epsilon) updates per attempt
-    int max_inner = 200;             // L-BFGS iterations per epsilon
-    double energy_tolerance = 1e-4;  // stop once foldover-free and the energy changes less
-    int rings = 3;                   // first attempt frees this many rings around the folds;
-                                     // each failure quadruples it, up to the whole patch
-    int stall = 0;                   // an attempt ends once its smallest det J has not risen
-                                     // (by 1 %) for this many epsilon updates; 0: never
-    double eps_scale = 1;            // the first epsilon: this times the most negative det J
-  } untangle;
-
+  // Foldover-free untangling, run only on patches whose initial map has inverted or degenerate
+  // triangles, first on a few rings around them.
+  UntangleOptions untangle;
   // Then, on every patch whose map is foldover-free, the same barrier energy minimized over all
   // interior vertices, boundary fixed, from that map (so it stays foldover-free): Tutte squeezes
   // the interior wherever the face's outline differs from the patch's (triangles at 1e-6 of
   // their area on organic meshes); this spreads it out.
-  struct Relax {
-    bool enabled = true;
-    // Area weight (shape gets 1 - theta). Tutte's distortion is mostly in area: the untangler's
-    // 1/128 leaves much of it, 0.5 removes more but folds more quads pulled back through the map.
-    double theta = 0.1;
-    int iterations = 1000;    // L-BFGS iterations per patch at most: the bound on its cost
-    double tolerance = 1e-6;  // stop once an iteration lowers the energy by less, relatively
-  } relax;
+  RelaxOptions relax;
 
   struct Uv {
     double margin = 0.004;  // gap around each island, in units of the unit square

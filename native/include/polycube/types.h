@@ -17,6 +17,31 @@ using RowMatrixX4i = Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor>;
 // quad 4-5-6-7 (k + 4 above k), so that the Jacobian is positive.
 using RowMatrixX8i = Eigen::Matrix<int, Eigen::Dynamic, 8, Eigen::RowMajor>;
 
+// The foldover-free barrier of Garanzha et al. 2021 (detail/untangle.h), shared by the stages
+// that untangle a map (Parameterization's triangles, QuadMesh's quads, HexMesh's hexes); their
+// Options hold these.
+struct UntangleOptions {
+  double theta = 1.0 / 128.0;      // energy (1 - theta) * shape + theta * area
+  int max_outer = 100;             // regularization (epsilon) updates per attempt
+  int max_inner = 200;             // L-BFGS iterations per epsilon
+  double energy_tolerance = 1e-4;  // stop once foldover-free and the energy changes less
+  int rings = 3;                   // first attempt frees this many rings around the folds;
+                                   // each failure quadruples it, up to the whole patch
+  int stall = 0;                   // an attempt ends once its smallest det J has not risen
+                                   // (by 1 %) for this many epsilon updates; 0: never
+  double eps_scale = 1;            // the first epsilon: this times the most negative det J
+};
+
+// The same barrier minimized over every free vertex of a foldover-free map.
+struct RelaxOptions {
+  bool enabled = true;
+  // Area weight (shape gets 1 - theta). Tutte's distortion is mostly in area: the untangler's
+  // 1/128 leaves much of it, 0.5 removes more but folds more quads pulled back through the map.
+  double theta = 0.1;
+  int iterations = 1000;    // L-BFGS iterations per patch at most: the bound on its cost
+  double tolerance = 1e-6;  // stop once an iteration lowers the energy by less, relatively
+};
+
 // Machine-readable codes. The string form (error_code_name) is what Python, the CLI JSON
 // and Blender see; keep names stable.
 enum class ErrorCode {

@@ -1,6 +1,7 @@
 #include "detail/tutte.h"
 
 #include <Eigen/CholmodSupport>
+#include <Eigen/Geometry>
 #include <Eigen/SparseCore>
 
 #include <algorithm>
@@ -24,7 +25,7 @@ Eigen::Vector3d half_cotangents(const RowMatrixX3d& P, const Eigen::Vector3i& t)
 }  // namespace
 
 void tutte_map(const RowMatrixX3i& F, const RowMatrixX3d& P, const std::vector<char>& fixed,
-               const ParameterizationOptions& options, RowMatrixX2d& X) {
+               const TutteOptions& options, RowMatrixX2d& X) {
   const int n = int(fixed.size());
   std::vector<int> var(n, -1);
   int nfree = 0;
@@ -34,7 +35,7 @@ void tutte_map(const RowMatrixX3i& F, const RowMatrixX3d& P, const std::vector<c
 
   // Edge weights summed over both triangles first, then clamped: a clamped sum stays positive.
   // Every edge at a free vertex has two triangles, so uniform weights are all 2.
-  const bool cotangent = options.weights == ParameterizationOptions::Weights::Cotangent;
+  const bool cotangent = options.cotangent;
   std::vector<Eigen::Triplet<double>> edges;
   edges.reserve(3 * F.rows());
   for (int f = 0; f < F.rows(); ++f) {

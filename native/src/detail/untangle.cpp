@@ -269,7 +269,7 @@ bool stopped(const std::atomic<bool>* stop) { return stop && stop->load(std::mem
 // kEpsFloor once every det J clears it.
 template <int d>
 bool untangle_region(const Simplices<d>& S, const ReferenceSimplices<d>& ref, const Region& region,
-                     double min_measure, const ParameterizationOptions::Untangle& o,
+                     double min_measure, const UntangleOptions& o,
                      const std::atomic<bool>* stop, Points<d>& X) {
   Energy<d> energy(S, ref, region, X, o.theta);
   Eigen::VectorXd x = gather<d>(region, X);
@@ -329,7 +329,7 @@ Region grow_region(const Simplices<d>& S, const std::vector<std::vector<int>>& v
 
 template <int d>
 int untangle_simplices(const Simplices<d>& S, const ReferenceSimplices<d>& ref, const std::vector<char>& fixed,
-                       double min_measure, const ParameterizationOptions::Untangle& options,
+                       double min_measure, const UntangleOptions& options,
                        const std::atomic<bool>* stop, Points<d>& X) {
   std::vector<int> folds = folded<d>(S, X, min_measure);
   if (folds.empty()) return 0;
@@ -362,7 +362,7 @@ Region whole(const Simplices<d>& S, const std::vector<char>& fixed) {
 // has an energy far beyond the Armijo bound, so the line search never takes one.
 template <int d>
 int relax_simplices(const Simplices<d>& S, const ReferenceSimplices<d>& ref, const std::vector<char>& fixed,
-                    double min_measure, const ParameterizationOptions::Relax& o, Points<d>& X) {
+                    double min_measure, const RelaxOptions& o, Points<d>& X) {
   const Region region = whole<d>(S, fixed);
   const Energy<d> energy(S, ref, region, X, o.theta, kEpsFloor);
   Eigen::VectorXd x = gather<d>(region, X);
@@ -439,18 +439,18 @@ std::vector<int> folded_tets(const Simplices<3>& T, const RowMatrixX3d& X, doubl
 }
 
 int untangle(const RowMatrixX3i& F, const ReferenceTriangles& ref, const std::vector<char>& fixed,
-             double min_area, const ParameterizationOptions::Untangle& options, RowMatrixX2d& X,
+             double min_area, const UntangleOptions& options, RowMatrixX2d& X,
              const std::atomic<bool>* stop) {
   return untangle_simplices<2>(F, ref, fixed, min_area, options, stop, X);
 }
 
 int untangle(const Simplices<3>& T, const ReferenceTets& ref, const std::vector<char>& fixed,
-             double min_volume, const ParameterizationOptions::Untangle& options, RowMatrixX3d& X) {
+             double min_volume, const UntangleOptions& options, RowMatrixX3d& X) {
   return untangle_simplices<3>(T, ref, fixed, min_volume, options, nullptr, X);
 }
 
 int relax(const RowMatrixX3i& F, const ReferenceTriangles& ref, const std::vector<char>& fixed, double min_area,
-          const ParameterizationOptions::Relax& options, RowMatrixX2d& X) {
+          const RelaxOptions& options, RowMatrixX2d& X) {
   return relax_simplices<2>(F, ref, fixed, min_area, options, X);
 }
 

@@ -52,16 +52,16 @@ std::vector<int> folded_tets(const Simplices<3>& T, const RowMatrixX3d& X, doubl
 // Moves the free rows of X until no triangle is folded; returns how many still are. Gives up
 // where it got once *stop is set (looked at between epsilon updates), when stop is given.
 int untangle(const RowMatrixX3i& F, const ReferenceTriangles& ref, const std::vector<char>& fixed,
-             double min_area, const ParameterizationOptions::Untangle& options, RowMatrixX2d& X,
+             double min_area, const UntangleOptions& options, RowMatrixX2d& X,
              const std::atomic<bool>* stop = nullptr);
 // The same for tetrahedra in space.
 int untangle(const Simplices<3>& T, const ReferenceTets& ref, const std::vector<char>& fixed,
-             double min_volume, const ParameterizationOptions::Untangle& options, RowMatrixX3d& X);
+             double min_volume, const UntangleOptions& options, RowMatrixX3d& X);
 
 // The barrier energy minimized over all free vertices of a foldover-free X (not only around
 // folds): lowers the distortion of a Tutte start. One L-BFGS run on the plain barrier, bounded
 // by `options`; X stays as it was if it is folded, before or after. Returns the folded count.
 int relax(const RowMatrixX3i& F, const ReferenceTriangles& ref, const std::vector<char>& fixed, double min_area,
-          const ParameterizationOptions::Relax& options, RowMatrixX2d& X);
+          const RelaxOptions& options, RowMatrixX2d& X);
 
 }  // namespace polycube::detail

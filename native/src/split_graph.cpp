@@ -1,4 +1,4 @@
-#include "detail/split_graph.h"
+#include "split_graph.h"
 
 #include <algorithm>
 #include <numeric>

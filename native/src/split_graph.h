@@ -1,5 +1,6 @@
 // The graph G' of the paper's Alg. 2 (every patch cut into disks by virtual arcs) and its
-// homology loops by tree-cotree decomposition: the combinatorics behind build_w_system.
+// homology loops by tree-cotree decomposition: the combinatorics behind build_w_system. Internal
+// to ShapeSpace; it reads LayoutGraph and Coloring, so it stands beside the stage, not in detail/.
 #pragma once
 
 #include "polycube/coloring.h"
