@@ -1,9 +1,9 @@
-// A quad's corner measures, shared by the quad mesh and the hex mesh's boundary: Verdict's
-// centre normal, the scaled Jacobian of one corner against a unit normal, the input's normals
-// under a set of quads' corners, and a corner judged both ways: against the quad's centre normal (Verdict's; negative where the quad is not
-// convex) and against the input's normal under the corner (negative where the quad folds over
-// a sharp edge of the input, or is turned over, which Verdict's measure, seeing the quad alone,
-// misses).
+// A quad's corners and their measures, shared by the quad mesh and the hex mesh's boundary: the
+// corners and triangles of a quad, Verdict's centre normal, the scaled Jacobian of one corner
+// against a unit normal, the input's normals under a set of quads' corners, and a corner judged
+// both ways: against the quad's centre normal (Verdict's; negative where the quad is not convex)
+// and against the input's normal under the corner (negative where the quad folds over a sharp
+// edge of the input, or is turned over, which Verdict's measure, seeing the quad alone, misses).
 #pragma once
 
 #include "detail/surface_projector.h"
@@ -15,6 +15,21 @@
 #include <vector>
 
 namespace polycube::detail {
+
+// Corners x of quad q of Q (#Q by 4 rows of V).
+inline void corners_of(const RowMatrixX3d& V, const RowMatrixX4i& Q, int q, Eigen::Vector3d x[4]) {
+  for (int k = 0; k < 4; ++k) x[k] = V.row(Q(q, k)).transpose();
+}
+
+// Each quad q of Q as the triangles 2q (corners 0 1 2) and 2q + 1 (0 2 3). #2Q by 3.
+inline RowMatrixX3i quad_triangles(const RowMatrixX4i& Q) {
+  RowMatrixX3i T(2 * Q.rows(), 3);
+  for (int q = 0; q < Q.rows(); ++q) {
+    T.row(2 * q) << Q(q, 0), Q(q, 1), Q(q, 2);
+    T.row(2 * q + 1) << Q(q, 0), Q(q, 2), Q(q, 3);
+  }
+  return T;
+}
 
 // The unit normal of a quad through its diagonals; zero when they are parallel.
 inline Eigen::Vector3d centre_normal(const Eigen::Vector3d x[4]) {

@@ -1,0 +1,115 @@
+// The quad mesh's figures (Verdict's scaled Jacobian, turned-over quads, Hausdorff distance),
+// for any quad mesh: the stage's, the hex mesh's boundary, QuadriFlow's for the comparison.
+#include "polycube/quad_mesh.h"
+
+#include "detail/quad_corners.h"
+#include "detail/triangle_bvh.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace polycube {
+
+namespace {
+
+using detail::centre_normal;
+using detail::corner_jacobian;
+using detail::corners_of;
+using detail::quad_triangles;
+
+double scaled_jacobian(const Eigen::Vector3d x[4]) {
+  for (int k = 0; k < 4; ++k)
+    if ((x[(k + 1) % 4] - x[k]).norm() <= std::numeric_limits<double>::min()) return 0;
+  const Eigen::Vector3d centre = centre_normal(x);
+  double worst = 1;
+  for (int k = 0; k < 4; ++k) worst = std::min(worst, corner_jacobian(x, k, centre));
+  return std::max(-1.0, worst);
+}
+
+// Corners, edge midpoints and the centre of every polygon (rows of P, `sides` ids each).
+template <class Faces>
+std::vector<Eigen::Vector3d> samples(const RowMatrixX3d& V, const Faces& P) {
+  const int sides = int(P.cols());
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(P.rows() * (2 * sides + 1));
+  for (int f = 0; f < P.rows(); ++f) {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (int k = 0; k < sides; ++k) {
+      const Eigen::Vector3d a = V.row(P(f, k)), b = V.row(P(f, (k + 1) % sides));
+      out.push_back(a);
+      out.push_back(0.5 * (a + b));
+      centre += a / sides;
+    }
+    out.push_back(centre);
+  }
+  return out;
+}
+
+double farthest(const std::vector<Eigen::Vector3d>& points, const detail::TriangleBvh& bvh) {
+  std::vector<double> d(points.size());
+  tbb::parallel_for(std::size_t(0), points.size(), [&](std::size_t i) { d[i] = bvh.closest(points[i]).squared_distance; });
+  return d.empty() ? 0 : std::sqrt(*std::max_element(d.begin(), d.end()));
+}
+
+// Quads whose centre normal points against the reference's: the mean of the unit normals of the
+// reference triangles closest to the quad's corners and centre. One sample alone, the centre's,
+// may lie across a sharp crease (at right angles to the quad) when the quad cuts the crease.
+int turned_over(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d& V_ref, const RowMatrixX3i& F_ref,
+                const detail::TriangleBvh& to_ref) {
+  std::vector<char> away(Q.rows(), 0);
+  tbb::parallel_for(0, int(Q.rows()), [&](int q) {
+    Eigen::Vector3d x[5];
+    corners_of(V, Q, q, x);
+    x[4] = (x[0] + x[1] + x[2] + x[3]) / 4;
+    Eigen::Vector3d reference = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : x) {
+      const int t = to_ref.closest(p).triangle;
+      const Eigen::Vector3d a = V_ref.row(F_ref(t, 0)), b = V_ref.row(F_ref(t, 1)), c = V_ref.row(F_ref(t, 2));
+      reference += (b - a).cross(c - a).normalized();
+    }
+    away[q] = centre_normal(x).dot(reference) < 0;
+  });
+  return int(std::count(away.begin(), away.end(), 1));
+}
+
+}  // namespace
+
+QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d& V_ref,
+                         const RowMatrixX3i& F_ref) {
+  QuadQuality out;
+  out.faces = int(Q.rows());
+  out.vertices = int(V.rows());
+  std::vector<std::pair<int, int>> edges;
+  for (int q = 0; q < Q.rows(); ++q)
+    for (int k = 0; k < 4; ++k) edges.emplace_back(std::minmax(Q(q, k), Q(q, (k + 1) % 4)));
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  std::vector<int> valence(V.rows(), 0);
+  for (const auto& [a, b] : edges) ++valence[a], ++valence[b];
+  for (int v = 0; v < V.rows(); ++v) out.irregular += valence[v] != 4;
+  out.euler = int(V.rows()) - int(edges.size()) + int(Q.rows());
+
+  double sum = 0;
+  out.min_scaled_jacobian = Q.rows() ? 1 : 0;
+  for (int q = 0; q < Q.rows(); ++q) {
+    Eigen::Vector3d x[4];
+    corners_of(V, Q, q, x);
+    const double j = scaled_jacobian(x);
+    sum += j;
+    out.inverted += j <= 0;
+    out.min_scaled_jacobian = std::min(out.min_scaled_jacobian, j);
+  }
+  out.mean_scaled_jacobian = Q.rows() ? sum / Q.rows() : 0;
+
+  const RowMatrixX3i T = quad_triangles(Q);  // the tree references it
+  const detail::TriangleBvh to_ref(V_ref, F_ref), to_quads(V, T);
+  out.turned_over = turned_over(V, Q, V_ref, F_ref, to_ref);
+  const double diagonal = (V_ref.colwise().maxCoeff() - V_ref.colwise().minCoeff()).norm();
+  out.hausdorff = std::max(farthest(samples(V, Q), to_ref), farthest(samples(V_ref, F_ref), to_quads)) / diagonal;
+  return out;
+}
+
+}  // namespace polycube
