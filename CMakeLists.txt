@@ -46,6 +46,13 @@ target_compile_options(polycube_core PRIVATE -Wall -Wextra)
 add_executable(polycube native/cli/main.cpp)
 target_link_libraries(polycube PRIVATE polycube_core)
 
+# The seeded generator of random polycubes with their truth, for the tests, the benchmarks and
+# the Python module (the pytest and Blender tests generate through it); not in the CLI.
+add_library(polycube_testing STATIC native/testing/random_polycube.cpp)
+target_include_directories(polycube_testing PUBLIC native/testing/include PRIVATE native/src)
+target_link_libraries(polycube_testing PUBLIC polycube_core)
+target_compile_options(polycube_testing PRIVATE -Wall -Wextra)
+
 if(POLYCUBE_BUILD_PYTHON)
   if(POLYCUBE_PYTHON)
     set(Python_EXECUTABLE "${POLYCUBE_PYTHON}")
@@ -66,7 +73,7 @@ if(POLYCUBE_BUILD_PYTHON)
   pybind11_add_module(polycube_py MODULE ${POLYCUBE_BINDINGS})
   set_target_properties(polycube_py PROPERTIES OUTPUT_NAME polycube
     LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/python")
-  target_link_libraries(polycube_py PRIVATE polycube_core)
+  target_link_libraries(polycube_py PRIVATE polycube_core polycube_testing)
 endif()
 
 # Real test meshes: the closed models of Debian's libcgal-demo, extracted once at configure time
@@ -84,7 +91,7 @@ if(POLYCUBE_BUILD_TESTS)
   file(GLOB POLYCUBE_TESTS CONFIGURE_DEPENDS tests/native/*_test.cpp)
   add_executable(polycube_tests ${POLYCUBE_TESTS})
   target_include_directories(polycube_tests PRIVATE tests/native native/src)
-  target_link_libraries(polycube_tests PRIVATE polycube_core GTest::gtest_main)
+  target_link_libraries(polycube_tests PRIVATE polycube_core polycube_testing GTest::gtest_main)
   target_compile_definitions(polycube_tests PRIVATE POLYCUBE_CGAL_DIR="${POLYCUBE_CGAL_DIR}")
   include(GoogleTest)
   # Tiers: `ctest -L unit` is the fast loop (generated meshes); `real` runs the libcgal-demo
@@ -100,6 +107,6 @@ if(POLYCUBE_BUILD_BENCH)
   file(GLOB POLYCUBE_BENCH CONFIGURE_DEPENDS bench/*_bench.cpp)
   if(POLYCUBE_BENCH)
     add_executable(polycube_bench ${POLYCUBE_BENCH})
-    target_link_libraries(polycube_bench PRIVATE polycube_core benchmark::benchmark_main)
+    target_link_libraries(polycube_bench PRIVATE polycube_core polycube_testing benchmark::benchmark_main)
   endif()
 endif()
