@@ -10,6 +10,7 @@
 #include "polycube/stats.h"
 
 #include <cmath>
+#include <csignal>
 #include <fstream>
 #include <iostream>
 
@@ -169,15 +170,17 @@ int finish(const Args& a, Json j, const Report& report, double total_ms) {
   return report.ok() ? 0 : 2;
 }
 
-}  // namespace
+volatile std::sig_atomic_t interrupted = 0;
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   Args a;
   try {
     if (!parse(argc, argv, a)) return std::cerr << kUsage, 2;
   } catch (const std::exception&) {
     return std::cerr << kUsage, 2;
   }
+  // Ctrl-C stops the long stages at their next step (Cancelled, caught in main).
+  a.proposal.attempts.progress = a.quads.progress = a.hex.progress = [](int, int) { return !interrupted; };
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
   ObjMesh mesh;
@@ -308,4 +311,16 @@ int main(int argc, char** argv) {
     }
   }
   return finish(a, j, report, elapsed());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::signal(SIGINT, [](int) { interrupted = 1; });
+  try {
+    return run(argc, argv);
+  } catch (const Cancelled&) {
+    std::cerr << "polycube: interrupted\n";
+    return 130;
+  }
 }

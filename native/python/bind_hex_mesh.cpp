@@ -39,15 +39,16 @@ HexMeshOptions options(const py::object& size, const py::object& cells, bool pad
 }
 
 py::dict hex_mesh_py(py::module_ m, const py::object& V, const py::object& F, const py::object& seams,
-                     const py::object& size, const py::object& cells, bool padding, const py::kwargs& kw) {
+                     const py::object& size, const py::object& cells, bool padding, const py::object& progress,
+                     const py::kwargs& kw) {
   const HexMeshOptions o = options(size, cells, padding);
   const MesherInput in = mesher_input(m, V, F, seams, kw);
   const auto& solution = in.solution;
-  HexMeshResult r;
-  {
-    py::gil_scoped_release release;
-    r = hex_mesh(*solution, in.V, in.F, in.constraints, o);
-  }
+  const HexMeshResult r = with_progress(progress, [&](const Progress& watch) {
+    HexMeshOptions with = o;
+    with.progress = watch;
+    return hex_mesh(*solution, in.V, in.F, in.constraints, with);
+  });
   if (!r.report.ok()) raise(r.report);
   const HexQuality& q = r.quality;
   py::dict d;
@@ -82,15 +83,16 @@ void bind_hex_mesh(py::module_& m) {
   m.def(
       "hex_mesh",
       [m](const py::object& V, const py::object& F, const py::object& seams, const py::object& size,
-          const py::object& cells, bool padding, const py::kwargs& kw) {
-        return hex_mesh_py(m, V, F, seams, size, cells, padding, kw);
+          const py::object& cells, bool padding, const py::object& progress, const py::kwargs& kw) {
+        return hex_mesh_py(m, V, F, seams, size, cells, padding, progress, kw);
       },
       py::arg("V"), py::arg("F"), py::arg("seams"), py::kw_only(), py::arg("size") = py::none(),
-      py::arg("cells") = py::none(), py::arg("padding") = true,
+      py::arg("cells") = py::none(), py::arg("padding") = true, py::arg("progress") = py::none(),
       "All-hex mesh of the interior of (V (n,3), F (m,3)) with seams (k,2) through its polycube\n"
       "(paper Sec. 6.3). size: cell size of the integer polycube in units of the bbox diagonal\n"
       "(default 0.05), or cells: about this many unit cells on the surface; padding: one layer of\n"
-      "hexes along the surface; other keywords go to solve(). Returns a dict: V (p,3), H (h,8) in\n"
+      "hexes along the surface; progress: callable(done, total) after each stage, returning False\n"
+      "cancels (polycube.Cancelled); other keywords go to solve(). Returns a dict: V (p,3), H (h,8) in\n"
       "VTK order, V_polycube (p,3), surface (rows of V on the surface first), cells, padding (hex\n"
       "counts), hexes, vertices, min/mean_scaled_jacobian, inverted, histogram (20 bins over\n"
       "[-1, 1]), boundary_quads, boundary_euler, hausdorff, initial_inverted (hexes the harmonic\n"

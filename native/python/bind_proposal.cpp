@@ -2,8 +2,6 @@
 
 #include "polycube/proposal.h"
 
-#include <optional>
-
 namespace polycube::python {
 
 namespace {
@@ -30,25 +28,10 @@ py::dict propose(const py::object& V, const py::object& F, const py::object& loc
   o.detail = detail;
   o.arcs.straighten = straighten_arcs;
   o.repair.max_rounds = max_rounds;
-  // The callback runs with the GIL; what it raises is kept and raised once the proposal is
-  // done (the attempts do not stop for it).
-  std::optional<py::error_already_set> raised;
-  if (!progress.is_none())
-    o.attempts.progress = [&](int done, int total) {
-      py::gil_scoped_acquire gil;
-      if (raised) return;
-      try {
-        progress(done, total);
-      } catch (py::error_already_set& e) {
-        raised = std::move(e);
-      }
-    };
-  Proposal p;
-  {
-    py::gil_scoped_release release;
-    p = propose_layout(v, f, o);
-  }
-  if (raised) throw std::move(*raised);
+  const Proposal p = with_progress(progress, [&](const Progress& watch) {
+    o.attempts.progress = watch;
+    return propose_layout(v, f, o);
+  });
   py::dict d;
   d["seams"] = py::array_t<int>(py::cast(p.seams));
   d["labels"] = py::cast(p.labels);
@@ -122,8 +105,9 @@ void bind_proposal(py::module_& m) {
         "rotation (3, 3) to label in (default: the most axis-aligned one), attempts: settings "
         "tried until the layout goes through (other details, turned frames), check_map: "
         "parameterize to check that, parallel: build the later attempts' layouts several at once "
-        "(the same result as False, sooner), progress: callable(done, total) after each attempt (what "
-        "it raises is raised at the end). Returns {seams (s, 2) int32, labels (m,) in 0..5 = "
+        "(the same result as False, sooner), progress: callable(done, total) after each attempt and "
+        "every 0.1 s while one runs; returning False cancels (polycube.Cancelled), what it raises "
+        "cancels and is raised. Returns {seams (s, 2) int32, labels (m,) in 0..5 = "
         "2*axis + (normal along -axis), face_chart (m,), charts, corners, rotation (3, 3) used, "
         "detail used, attempts, attempt_log (per setting tried: detail, rotation, charts, "
         "valid, embeds, map_checked, maps, stretch, ms), repairs, time_ms, valid, errors, "

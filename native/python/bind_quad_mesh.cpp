@@ -45,15 +45,15 @@ QuadMeshOptions options(const py::object& size, const py::object& faces, int lev
 
 py::dict quad_mesh_py(py::module_ m, const py::object& V, const py::object& F, const py::object& seams,
                       const py::object& size, const py::object& faces, int level, const std::string& scheme,
-                      bool untangle, const py::kwargs& kw) {
+                      bool untangle, const py::object& progress, const py::kwargs& kw) {
   const QuadMeshOptions o = options(size, faces, level, scheme, untangle);
   const MesherInput in = mesher_input(m, V, F, seams, kw);
   const auto& solution = in.solution;
-  QuadMeshResult r;
-  {
-    py::gil_scoped_release release;
-    r = quad_mesh(*solution, in.V, in.F, in.constraints, o);
-  }
+  const QuadMeshResult r = with_progress(progress, [&](const Progress& watch) {
+    QuadMeshOptions with = o;
+    with.progress = watch;
+    return quad_mesh(*solution, in.V, in.F, in.constraints, with);
+  });
   if (!r.report.ok()) raise(r.report);
   py::dict d = quality_dict(r.quality);
   d["V"] = r.mesh.V;
@@ -97,17 +97,19 @@ void bind_quad_mesh(py::module_& m) {
   m.def(
       "quad_mesh",
       [m](const py::object& V, const py::object& F, const py::object& seams, const py::object& size,
-          const py::object& faces, int level, const std::string& scheme, bool untangle, const py::kwargs& kw) {
-        return quad_mesh_py(m, V, F, seams, size, faces, level, scheme, untangle, kw);
+          const py::object& faces, int level, const std::string& scheme, bool untangle, const py::object& progress,
+          const py::kwargs& kw) {
+        return quad_mesh_py(m, V, F, seams, size, faces, level, scheme, untangle, progress, kw);
       },
       py::arg("V"), py::arg("F"), py::arg("seams"), py::kw_only(), py::arg("size") = py::none(),
       py::arg("faces") = py::none(), py::arg("level") = 1, py::arg("scheme") = "bilinear",
-      py::arg("untangle") = true,
+      py::arg("untangle") = true, py::arg("progress") = py::none(),
       "Quad mesh of (V (n,3), F (m,3)) with seams (k,2) through its polycube (paper Sec. 6.2).\n"
       "size: cell size of the integer polycube in units of the bbox diagonal (default 0.05), or\n"
       "faces: target quad count after refinement; level: uniform OpenSubdiv levels (4^level quads\n"
       "per cell); scheme: 'bilinear' or 'catmark'; untangle: move the vertices on the surface where\n"
-      "quads fold (off: as pulled back); other keywords go to solve(). Returns a dict:\n"
+      "quads fold (off: as pulled back); progress: callable(done, total) after each stage, returning\n"
+      "False cancels (polycube.Cancelled); other keywords go to solve(). Returns a dict:\n"
       "V (p,3), Q (q,4), face_patch (q,), node_vertex, V_polycube, the quad_quality figures,\n"
       "coarse_faces, corners, size, onto_solution (the map onto the integer polycube folded, so the\n"
       "layout went through the solution's polycube mesh), time_ms (per stage and total).");

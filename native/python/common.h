@@ -1,12 +1,15 @@
 // Glue shared by the bind_*.cpp files: numpy conversion with shape checks, errors as dicts.
 #pragma once
 
+#include "polycube/progress.h"
 #include "polycube/solve.h"
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+
+#include <optional>
 
 namespace polycube::python {
 
@@ -61,5 +64,32 @@ MesherInput mesher_input(const py::module_& m, const py::object& V, const py::ob
 py::dict mesher_times(double solve_ms, const std::map<std::string, double>& steps);
 // Raises polycube.PolycubeError for the first error, carrying all of them.
 [[noreturn]] void raise(const Report& r);
+
+// f(progress) with the GIL released, `progress` the Python callable(done, total) (or None) as
+// the core's Progress: called with the GIL, returning False cancels (polycube.Cancelled), and
+// what it raises cancels too and is raised instead.
+template <class F>
+auto with_progress(const py::object& callback, F&& f) -> decltype(f(std::declval<const Progress&>())) {
+  std::optional<py::error_already_set> raised;
+  Progress progress;
+  if (!callback.is_none())
+    progress = [&](int done, int total) -> bool {
+      py::gil_scoped_acquire gil;
+      if (raised) return false;
+      try {
+        return callback(done, total).ptr() != Py_False;
+      } catch (py::error_already_set& e) {
+        raised = std::move(e);
+        return false;
+      }
+    };
+  try {
+    py::gil_scoped_release release;
+    return f(progress);
+  } catch (const Cancelled&) {
+    if (raised) throw std::move(*raised);
+    throw;
+  }
+}
 
 }  // namespace polycube::python

@@ -70,6 +70,8 @@ PYBIND11_MODULE(polycube, m) {
                                 "message, errors (list of dicts), omitted.",
                                 PyExc_ValueError, nullptr)));
   m.attr("PolycubeError") = *error_type;
+  py::register_exception<polycube::Cancelled>(m, "Cancelled", PyExc_RuntimeError)
+      .doc() = "A long call (propose, quad_mesh, hex_mesh) stopped by its progress callback.";
   bind_layout_graph(m);
   bind_solve(m);
   bind_proposal(m);

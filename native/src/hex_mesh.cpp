@@ -389,6 +389,12 @@ HexMeshResult hex_mesh(const Solution& solution, const RowMatrixX3d& V, const Ro
                        const EmbeddingOptions& constraints, const HexMeshOptions& options) {
   HexMeshResult result;
   detail::StageTimer timer(result.time_ms);
+  // The surface's 6 stages, then the 5 below.
+  int stage = 6;
+  const auto lap = [&](const char* name) {
+    timer.lap(name);
+    options.progress(++stage, 11);
+  };
   const HexGridOptions& lo = options.layout;
   if ((lo.padding && !(lo.padding_depth > 0 && lo.padding_depth < 0.5)) || options.smooth.iterations < 0) {
     result.report.add({ErrorCode::InvalidArgument, "padding_depth must be in (0, 1/2) and iterations >= 0", {}, {}, {}, {}, {}});
@@ -400,6 +406,7 @@ HexMeshResult hex_mesh(const Solution& solution, const RowMatrixX3d& V, const Ro
   quads.param = options.param;
   quads.untangle = options.surface;
   quads.measure = false;
+  quads.progress = [&](int done, int) { options.progress(done, 11); };
   QuadMeshResult surface = quad_mesh(solution, V, F, constraints, quads);
   result.cube = std::move(surface.cube);
   result.report = std::move(surface.report);
@@ -419,10 +426,10 @@ HexMeshResult hex_mesh(const Solution& solution, const RowMatrixX3d& V, const Ro
   const detail::Simplices<3> T = corner_tets(mesh.H);
   const double depth = lo.padding ? lo.padding_depth : 1.0;
   const detail::ReferenceTets unit = ideal_corner_tets(grid, depth, 1.0);
-  timer.lap("grid");
+  lap("grid");
 
   harmonic_interior(T, unit, grid.surface, mesh.V);
-  timer.lap("harmonic");
+  lap("harmonic");
   // The reference cubes at the mesh's own mean cell volume, so that det J = 1 is the ideal.
   const double volume = total_volume(T, mesh.V);
   const detail::ReferenceTets ref = ideal_corner_tets(grid, depth, std::cbrt(volume / unit.measure.sum()));
@@ -436,16 +443,16 @@ HexMeshResult hex_mesh(const Solution& solution, const RowMatrixX3d& V, const Ro
     std::fill(fixed.begin(), fixed.begin() + grid.surface, 1);
     detail::untangle(T, ref, fixed, min_volume, options.untangle, mesh.V);
   }
-  timer.lap("untangle");
+  lap("untangle");
   // The boundary vertices' patches: of their quads, all of a corner's (which stays put).
   const Parameterization& param = surface.surface;
   const HexBoundary boundary{&param.V_mesh, &param.F, &param.face_patch,
                              detail::vertex_patches(mesh.surface, layout.Q, layout.face_patch, layout.node_vertex),
                              layout.Q, layout.face_patch};
   smooth_hexes(mesh.H, mesh.surface, options.smooth, mesh.V, &boundary);
-  timer.lap("smooth");
+  lap("smooth");
   result.quality = hex_quality(mesh.V, mesh.H, V, F);
-  timer.lap("quality");
+  lap("quality");
   return result;
 }
 

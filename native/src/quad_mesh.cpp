@@ -822,6 +822,11 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
                          const EmbeddingOptions& constraints, const QuadMeshOptions& options) {
   QuadMeshResult result;
   detail::StageTimer timer(result.time_ms);
+  int stage = 0;
+  const auto lap = [&, stages = options.measure ? 7 : 6](const char* name) {
+    timer.lap(name);
+    options.progress(++stage, stages);
+  };
   const QuadUntangleOptions& u = options.untangle;
   if (options.refine.level < 0 || options.refine.level > 8 || options.faces < 0 || u.rings < 0 || u.rounds < 0 ||
       u.sweeps < 0 || u.plane_rings < 0 || u.passes < 0) {
@@ -835,7 +840,7 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
   IntegerPolycubeResult integer = integer_polycube(solution, constraints, grid);
   result.cube = std::move(integer.cube);
   result.report = std::move(integer.report);
-  timer.lap("integer");
+  lap("integer");
   if (!result.report.ok()) return result;
 
   ParameterizationResult param = parameterize_on_grid(solution, result.cube, V, F, options.param);
@@ -851,12 +856,12 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
     }
     param = std::move(own);
   }
-  timer.lap("param");
+  lap("param");
 
   const QuadLayout coarse = quad_layout(result.cube);
-  timer.lap("layout");
+  lap("layout");
   QuadLayout fine = refine_layout(coarse, result.cube, options.refine);
-  timer.lap("refine");
+  lap("refine");
   QuadMesh& mesh = result.mesh;
   mesh.V_polycube = fine.V;
   if (result.onto_solution) fine.V = onto_polycube(fine, result.cube, solution.polycube);
@@ -865,12 +870,12 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
   mesh.face_patch = fine.face_patch;
   mesh.node_vertex = fine.node_vertex;
   mesh.coarse_faces = int(coarse.Q.rows());
-  timer.lap("pull_back");
+  lap("pull_back");
   if (options.untangle.enabled) untangle_quads(mesh, param.param, options.untangle);
-  timer.lap("untangle");
+  lap("untangle");
   if (options.measure) {
     result.quality = quad_quality(mesh.V, mesh.Q, V, outward_faces(V, F));  // turned_over needs sides
-    timer.lap("quality");
+    lap("quality");
   }
   result.surface = std::move(param.param);
   return result;

@@ -174,11 +174,17 @@ def test_cli_fill_handles(cli, femur_off, tmp_path):
     assert json.load(open(tmp_path / "q.json"))["errors"][0]["code"] == "invalid_argument"
 
 
+def distinct(calls):
+    """The progress calls after each attempt: a callback that can cancel is also asked while
+    an attempt runs, with the counts of the last call (and (0, total) before the first)."""
+    return [c for i, c in enumerate(calls) if c[0] > 0 and (i == 0 or c != calls[i - 1])]
+
+
 def test_progress_is_called_after_each_attempt():
     r = generated(seed=13, genus=0)
     calls = []
     p = polycube.propose(r["V"], r["F"], progress=lambda done, total: calls.append((done, total)))
-    assert calls == [(k + 1, 9) for k in range(p["attempts"])] and p["valid"]
+    assert distinct(calls) == [(k + 1, 9) for k in range(p["attempts"])] and p["valid"]
 
     def fails(done, total):
         raise RuntimeError("stop %d" % done)
@@ -195,7 +201,7 @@ def test_parallel_attempts_give_the_sequential_result():
     a = polycube.propose(r["V"], r["F"], max_rounds=0, parallel=False)
     b = polycube.propose(r["V"], r["F"], max_rounds=0, progress=lambda *c: calls.append(c))
     assert a["attempts"] == b["attempts"] == 21
-    assert calls == [(k, 9) for k in range(1, 10)] + [(k, 21) for k in range(10, 22)]
+    assert distinct(calls) == [(k, 9) for k in range(1, 10)] + [(k, 21) for k in range(10, 22)]
     assert [x["detail"] for x in a["attempt_log"][9:]] == [0.7] * 6 + [0.9] * 6
     assert len({x["valid"] for x in a["attempt_log"]}) == 2  # valid and invalid layouts
     for x, y in zip(a["attempt_log"], b["attempt_log"]):

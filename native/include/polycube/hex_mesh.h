@@ -129,6 +129,8 @@ struct HexMeshOptions {
   // cube (a box padding_depth deep for a padding hex).
   ParameterizationOptions::Untangle untangle = hex_untangle_defaults();
   HexSmoothOptions smooth;
+  // After each stage of time_ms and of the surface's quad_mesh: (stages done, 11).
+  Progress progress;
 };
 
 struct HexMesh {

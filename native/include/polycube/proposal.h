@@ -4,6 +4,7 @@
 // graph, and straightened chart boundaries.
 #pragma once
 
+#include "polycube/progress.h"
 #include "polycube/types.h"
 
 #include <functional>
@@ -96,8 +97,9 @@ struct ProposalOptions {
     // labeling state, about 0.5 KB a triangle (500 MB at 1M triangles).
     int parallel = 4;
     // Called after each attempt with the attempts done and the most there can be (a progress
-    // display; Blender's cursor counter). Unset: none.
-    std::function<void(int done, int total)> progress;
+    // display; Blender's cursor counter). Unset: none. One that can cancel is also asked every
+    // 0.1 s while an attempt runs (with the counts of the last call): the first may take minutes.
+    Progress progress;
   } attempts;
 };
 

@@ -6,6 +6,7 @@
 
 #include "polycube/integer_polycube.h"
 #include "polycube/parameterization.h"
+#include "polycube/progress.h"
 
 #include <map>
 #include <string>
@@ -133,6 +134,8 @@ struct QuadMeshOptions {
   ParameterizationOptions param;  // of the polycube mesh on the integer polycube
   QuadUntangleOptions untangle;   // on by default
   bool measure = true;            // quad_quality at the end (off: QuadMeshResult::quality stays 0)
+  // After each stage of time_ms: (stages done, stages), 7 with `measure`, else 6.
+  Progress progress;
 };
 
 struct QuadMeshResult {

@@ -264,6 +264,9 @@ Proposal run_attempts(const RowMatrixX3d& V, const RowMatrixX3i& F, const Propos
       ahead.push_back(std::async(std::launch::async, [&, setting = settings[launched]] {
         return attempt(V, F, options, setting.first, setting.second, cancel);
       }));
+    if (options.attempts.progress.can_cancel())  // Cancelled: stop_ahead stops the attempts
+      while (ahead.front().wait_for(std::chrono::milliseconds(100)) != std::future_status::ready)
+        options.attempts.progress(tried, int(ladder_end));
     Attempt a = ahead.front().get();
     ahead.pop_front();
     Proposal& p = a.proposal;
