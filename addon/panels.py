@@ -2,16 +2,12 @@
 
 import bpy
 
-from . import native
-
-AXIS_NAMES = "XYZ"
+from . import native, state
+from .writers import AXIS_NAMES
 
 
 def _source(context):
-    obj = context.active_object
-    if obj is not None and obj.type == 'MESH' and obj.polycube.source_object is not None:
-        return obj.polycube.source_object
-    return obj
+    return state.source_of(context.active_object)
 
 
 class POLYCUBE_UL_problems(bpy.types.UIList):
@@ -110,20 +106,20 @@ class POLYCUBE_PT_graph(_MeshPanel, bpy.types.Panel):
         s = obj.polycube
         row = layout.row(align=True)
         if context.mode == 'EDIT_MESH':
-            row.operator("polycube.mark_graph", icon='EDGESEL')
-        row.operator("polycube.clear_graph", icon='X')
+            row.operator("polycube.mark_graph", text="Mark", icon='EDGESEL')
+        row.operator("polycube.clear_graph", text="Clear", icon='X')
         box = layout.box()
-        row = box.row(align=True)
-        row.prop(s, "proposal_detail", slider=True)
-        row.operator("polycube.propose_seams", icon='AUTO')
-        row = box.row(align=True)
-        row.prop(s, "proposal_replace")
-        row.prop(s, "proposal_attempts")
+        col = box.column(align=True)
+        col.prop(s.proposal, "detail", slider=True)
+        col.prop(s.proposal, "attempts")
+        col.prop(s.proposal, "replace")
+        box.operator("polycube.propose_seams", text="Propose Seams", icon='AUTO')
         if any(p.code == "patch_with_handle" for p in s.problems):
-            row = box.row(align=True)
-            row.operator("polycube.fill_small_handles", icon='MOD_REMESH')
-            row.prop(s, "fill_max_area")
-        layout.operator("polycube.validate", icon='CHECKMARK')
+            col = box.column(align=True)
+            col.prop(s.proposal, "fill_max_area")
+            col.operator("polycube.fill_small_handles", text="Fill Small Handles",
+                         icon='MOD_REMESH')
+        layout.operator("polycube.validate", text="Validate", icon='CHECKMARK')
         if not s.validated:
             layout.label(text="Not validated yet")
             return
@@ -150,9 +146,9 @@ class POLYCUBE_PT_generate(_MeshPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         s = _source(context).polycube
-        row = layout.row(align=True)
-        row.prop(s, "energy_kind", text="")
-        row.prop(s, "min_length")
+        col = layout.column(align=True)
+        col.prop(s.solve, "energy", text="")
+        col.prop(s.solve, "min_length")
         layout.operator("polycube.generate", icon='MESH_CUBE')
         if s.polycube_object is not None:
             col = layout.column(align=True)
@@ -177,10 +173,10 @@ class POLYCUBE_PT_shape_space(_MeshPanel, bpy.types.Panel):
         layout.template_list("POLYCUBE_UL_coefficients", "", s, "coefficients", s,
                              "active_coefficient", rows=6)
         row = layout.row(align=True)
-        row.operator("polycube.reset_sliders", icon='LOOP_BACK')
+        row.operator("polycube.reset_sliders", text="Reset", icon='LOOP_BACK')
         sub = row.row(align=True)
         sub.enabled = not s.slider_valid
-        sub.operator("polycube.make_valid", icon='CHECKMARK')
+        sub.operator("polycube.make_valid", text="Make Valid", icon='CHECKMARK')
         if s.slider_message:
             box = layout.box()
             box.alert = not s.slider_valid
@@ -201,7 +197,7 @@ class POLYCUBE_PT_constraints(_GeneratedPanel, bpy.types.Panel):
         op = row.operator("polycube.constraint_length", text="Flip")
         op.mode = 'FLIP'
         row.operator("polycube.constraint_clear", text="Clear").index = -1
-        layout.operator("polycube.keep_apart", icon='ARROW_LEFTRIGHT')
+        layout.operator("polycube.keep_apart", text="Keep Apart", icon='ARROW_LEFTRIGHT')
         if len(s.constraints):
             layout.template_list("POLYCUBE_UL_constraints", "", s, "constraints", s,
                                  "active_constraint", rows=3)
@@ -215,28 +211,28 @@ class POLYCUBE_PT_mesh(_GeneratedPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         s = _source(context).polycube
-        layout.operator("polycube.parameterize", icon='UV')
-        m = s.mesh_object
+        layout.operator("polycube.parameterize", text="Parameterize", icon='UV')
+        g = s.mesh
+        m = g.object
         if m is None or m.type != 'MESH':
             return
         col = layout.column(align=True)
-        col.prop(s, "mesh_object", text="Object")
+        col.prop(g, "object", text="Object")
         keys = m.data.shape_keys
         key = keys.key_blocks.get("Polycube") if keys is not None else None
         if key is not None:
             col.prop(key, "value", text="Source ↔ Polycube", slider=True)
-        if s.mesh_stale:
+        if g.stale:
             layout.label(text="The polycube changed: Parameterize again", icon='INFO')
-        ok = s.mesh_inverted == 0 and s.mesh_degenerate == 0
+        ok = g.inverted == 0 and g.degenerate == 0
         col = layout.column(align=True)
-        col.label(text="Inverted %d   Degenerate %d" % (s.mesh_inverted, s.mesh_degenerate),
+        col.label(text="Inverted %d   Degenerate %d" % (g.inverted, g.degenerate),
                   icon='CHECKMARK' if ok else 'ERROR')
-        if s.mesh_split_vertices:
-            col.label(text="%d split vertices (triangulated copy)" % s.mesh_split_vertices)
-        col.label(text="Dirichlet %.3f mean, %.3f max" % (s.mesh_dirichlet_mean,
-                                                          s.mesh_dirichlet_max))
-        col.label(text="Area ratio %.3f mean, %.3f max" % (s.mesh_area_ratio_mean,
-                                                           s.mesh_area_ratio_max))
+        if g.split_vertices:
+            col.label(text="%d split vertices (triangulated copy)" % g.split_vertices)
+        col.label(text="Dirichlet %.3f mean, %.3f max" % (g.dirichlet_mean, g.dirichlet_max))
+        col.label(text="Area ratio %.3f mean, %.3f max" % (g.area_ratio_mean,
+                                                           g.area_ratio_max))
 
 
 class POLYCUBE_PT_quads(_MeshPanel, bpy.types.Panel):
@@ -245,35 +241,30 @@ class POLYCUBE_PT_quads(_MeshPanel, bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
-        s = _source(context).polycube
-        layout.row().prop(s, "quad_sizing", expand=True)
+        q = _source(context).polycube.quads
+        layout.row().prop(q, "sizing", expand=True)
         col = layout.column(align=True)
-        if s.quad_sizing == 'FACES':
-            col.prop(s, "quad_target_faces")
-        else:
-            col.prop(s, "quad_cell_size")
-        col.prop(s, "quad_level")
-        col.prop(s, "quad_scheme", text="")
-        col.prop(s, "quad_untangle")
-        layout.operator("polycube.quad_mesh", icon='MESH_GRID')
-        q = s.quad_object
-        if q is None or q.type != 'MESH':
+        col.prop(q, "target_faces" if q.sizing == 'FACES' else "cell_size")
+        col.prop(q, "level")
+        col.prop(q, "scheme", text="")
+        col.prop(q, "untangle")
+        layout.operator("polycube.quad_mesh", text="Quad Mesh", icon='MESH_GRID')
+        if q.object is None or q.object.type != 'MESH':
             return
         col = layout.column(align=True)
-        col.prop(s, "quad_object", text="Object")
-        if s.quad_stale:
+        col.prop(q, "object", text="Object")
+        if q.stale:
             layout.label(text="The polycube changed: Quad Mesh again", icon='INFO')
         col = layout.column(align=True)
-        col.label(text="Faces %d (%d cells)   Vertices %d" % (s.quad_faces, s.quad_coarse_faces,
-                                                             s.quad_vertices))
-        col.label(text="Irregular vertices %d" % s.quad_irregular)
-        col.label(text="Scaled Jacobian %.3f min, %.3f mean" % (s.quad_min_scaled_jacobian,
-                                                               s.quad_mean_scaled_jacobian),
-                  icon='CHECKMARK' if s.quad_min_scaled_jacobian > 0 else 'ERROR')
-        if s.quad_turned_over:
-            col.label(text="Turned over %d" % s.quad_turned_over, icon='ERROR')
-        col.label(text="Hausdorff %.2e (of the diagonal)" % s.quad_hausdorff)
-        col.label(text="Cell %.4g   Time %.0f ms" % (s.quad_cell, s.quad_time_ms))
+        col.label(text="Faces %d (%d cells)" % (q.faces, q.coarse_faces))
+        col.label(text="Vertices %d   Irregular %d" % (q.vertices, q.irregular))
+        col.label(text="Scaled Jacobian %.3f min" % q.min_scaled_jacobian,
+                  icon='CHECKMARK' if q.min_scaled_jacobian > 0 else 'ERROR')
+        col.label(text="Scaled Jacobian %.3f mean" % q.mean_scaled_jacobian)
+        if q.turned_over:
+            col.label(text="Turned over %d" % q.turned_over, icon='ERROR')
+        col.label(text="Hausdorff %.2e (of the diagonal)" % q.hausdorff)
+        col.label(text="Cell %.4g   Time %.0f ms" % (q.cell, q.time_ms))
 
 
 class POLYCUBE_PT_hex(_MeshPanel, bpy.types.Panel):
@@ -282,33 +273,29 @@ class POLYCUBE_PT_hex(_MeshPanel, bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
-        s = _source(context).polycube
-        layout.row().prop(s, "hex_sizing", expand=True)
+        h = _source(context).polycube.hex
+        layout.row().prop(h, "sizing", expand=True)
         col = layout.column(align=True)
-        if s.hex_sizing == 'CELLS':
-            col.prop(s, "hex_target_cells")
-        else:
-            col.prop(s, "hex_cell_size")
-        col.prop(s, "hex_padding")
-        layout.prop(s, "hex_filepath")
-        layout.operator("polycube.hex_mesh", icon='MESH_CUBE')
-        h = s.hex_object
-        if h is None or h.type != 'MESH':
+        col.prop(h, "target_cells" if h.sizing == 'CELLS' else "cell_size")
+        col.prop(h, "padding")
+        layout.prop(h, "filepath")
+        layout.operator("polycube.hex_mesh", text="Hex Mesh", icon='MESH_CUBE')
+        if h.object is None or h.object.type != 'MESH':
             return
         col = layout.column(align=True)
-        col.prop(s, "hex_object", text="Object")
-        if s.hex_stale:
+        col.prop(h, "object", text="Object")
+        if h.stale:
             layout.label(text="The polycube changed: Hex Mesh again", icon='INFO')
         col = layout.column(align=True)
-        col.label(text="Hexes %d   Vertices %d" % (s.hex_hexes, s.hex_vertices))
-        col.label(text="Scaled Jacobian %.3f min, %.3f mean" % (s.hex_min_scaled_jacobian,
-                                                               s.hex_mean_scaled_jacobian),
-                  icon='CHECKMARK' if s.hex_inverted == 0 else 'ERROR')
-        col.label(text="Inverted %d" % s.hex_inverted)
-        col.label(text="Hausdorff %.2e (of the diagonal)" % s.hex_hausdorff)
-        col.label(text="Cell %.4g   Time %.0f ms" % (s.hex_cell, s.hex_time_ms))
-        if s.hex_written:
-            col.label(text="Written: %s" % s.hex_written, icon='FILE')
+        col.label(text="Hexes %d   Vertices %d" % (h.hexes, h.vertices))
+        col.label(text="Scaled Jacobian %.3f min" % h.min_scaled_jacobian,
+                  icon='CHECKMARK' if h.inverted == 0 else 'ERROR')
+        col.label(text="Scaled Jacobian %.3f mean" % h.mean_scaled_jacobian)
+        col.label(text="Inverted %d" % h.inverted)
+        col.label(text="Hausdorff %.2e (of the diagonal)" % h.hausdorff)
+        col.label(text="Cell %.4g   Time %.0f ms" % (h.cell, h.time_ms))
+        if h.written:
+            col.label(text="Written: %s" % h.written, icon='FILE')
 
 
 _classes = (POLYCUBE_UL_problems, POLYCUBE_UL_coefficients, POLYCUBE_UL_constraints,

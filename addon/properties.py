@@ -10,8 +10,8 @@ from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProp
 
 def _coefficient_changed(self, context):
     # self.id_data is the source object owning this coefficient; no global context is read.
-    from . import operators
-    operators.on_coefficient_changed(self.id_data)
+    from . import writers
+    writers.on_coefficient_changed(self.id_data)
 
 
 class PolycubeCoefficient(bpy.types.PropertyGroup):
@@ -73,6 +73,124 @@ QUAD_SCHEMES = [
 ]
 
 
+class PolycubeSolveSettings(bpy.types.PropertyGroup):
+    """Options of Generate (Object.polycube.solve)."""
+    energy: EnumProperty(name="Energy", items=ENERGIES, default="planes")
+    min_length: FloatProperty(name="Min length", description="Minimum arc length (local units,"
+                              " fraction of the bounding-box diagonal)", default=0.01,
+                              min=1e-6, soft_max=0.2, precision=4)
+
+
+class PolycubeProposalSettings(bpy.types.PropertyGroup):
+    """Options of Propose Seams and Fill Small Handles (Object.polycube.proposal)."""
+    detail: FloatProperty(name="Detail", description="More detail: more, smaller charts (0.5 "
+                          "suits CAD-like and organic models)", default=0.5, min=0.0, max=1.0,
+                          precision=2)
+    attempts: IntProperty(name="Attempts", description="Settings tried (other details, turned "
+                          "frames) until the layout embeds as a valid polycube with a bijective "
+                          "map; each costs about as much as the first. Past the 9th only when "
+                          "none went through and one was valid", default=21, min=1, max=30)
+    replace: BoolProperty(name="Replace Seams", description="Discard the seams already "
+                          "marked; off: they are kept and the proposal builds around them",
+                          default=False)
+    fill_max_area: FloatProperty(name="Max Area", description="Fill Small Handles fills the "
+                                 "handles within balls below this fraction of the surface area "
+                                 "(Propose Seams sets it to what fills the handles it names)",
+                                 default=0.002, min=1e-5, max=1.0, precision=4, step=0.01)
+
+
+class PolycubeMeshSettings(bpy.types.PropertyGroup):
+    """The polycube mesh of Parameterize (Object.polycube.mesh): quality of the last map; both
+    counts must be 0."""
+    object: PointerProperty(name="Polycube mesh", type=bpy.types.Object)
+    inverted: IntProperty(name="Inverted", description="Triangles of the polycube mesh "
+                          "flipped on their face (0 for a bijective map)", default=0)
+    degenerate: IntProperty(name="Degenerate", description="Triangles of (almost) zero area on "
+                            "their face (0 for a bijective map)", default=0)
+    split_vertices: IntProperty(name="Split vertices", description="Vertices added by "
+                                "splitting chords (then the copy is triangulated)", default=0)
+    dirichlet_mean: FloatProperty(name="Dirichlet mean", description="Area-weighted mean "
+                                  "symmetric Dirichlet energy (4 = isometric)", default=0.0)
+    dirichlet_max: FloatProperty(name="Dirichlet max", default=0.0)
+    area_ratio_mean: FloatProperty(name="Area ratio mean", description="Area-weighted mean of "
+                                   "max(a'/a, a/a') (1 = area kept)", default=0.0)
+    area_ratio_max: FloatProperty(name="Area ratio max", default=0.0)
+    stale: BoolProperty(name="Polycube mesh out of date", description="The polycube changed "
+                        "since the last Parameterize", default=False)
+
+
+class PolycubeQuadSettings(bpy.types.PropertyGroup):
+    """Options and figures of Quad Mesh (Object.polycube.quads)."""
+    sizing: EnumProperty(name="Sizing", items=QUAD_SIZINGS, default="SIZE")
+    cell_size: FloatProperty(name="Cell size", description="Unit cell of the integer polycube, "
+                             "as a fraction of the bounding-box diagonal; no larger than the "
+                             "shortest polycube edge", default=0.05, min=1e-4, soft_max=0.5,
+                             precision=4)
+    target_faces: IntProperty(name="Faces", description="Target number of quads after "
+                              "subdivision", default=4000, min=6, soft_max=200000)
+    level: IntProperty(name="Subdivisions", description="Uniform OpenSubdiv levels: 4^level "
+                       "quads per cell", default=1, min=0, max=8, soft_max=4)
+    scheme: EnumProperty(name="Scheme", items=QUAD_SCHEMES, default="bilinear")
+    untangle: BoolProperty(name="Untangle", description="Where the surface map folds quads, "
+                           "slide their vertices on the surface to raise the worst quad; off: "
+                           "the vertices as pulled back", default=True)
+
+    object: PointerProperty(name="Quad mesh", type=bpy.types.Object)
+    faces: IntProperty(name="Faces", default=0)
+    vertices: IntProperty(name="Vertices", default=0)
+    coarse_faces: IntProperty(name="Coarse faces", description="Unit cells (quads before "
+                              "subdivision)", default=0)
+    irregular: IntProperty(name="Irregular vertices", description="Vertices of valence other "
+                           "than 4 (the polycube's corners)", default=0)
+    min_scaled_jacobian: FloatProperty(name="Min scaled Jacobian", default=0.0)
+    turned_over: IntProperty(name="Turned over", description="Quads facing away from the "
+                             "source's surface (flipped whole: the scaled Jacobian misses "
+                             "them)", default=0)
+    mean_scaled_jacobian: FloatProperty(name="Mean scaled Jacobian", default=0.0)
+    hausdorff: FloatProperty(name="Hausdorff", description="Two-sided Hausdorff distance to "
+                             "the source, relative to its bounding-box diagonal", default=0.0,
+                             precision=5)
+    cell: FloatProperty(name="Cell", description="Cell size used (local units)", default=0.0,
+                        precision=5)
+    time_ms: FloatProperty(name="Time (ms)", default=0.0)
+    stale: BoolProperty(name="Quad mesh out of date", description="The polycube changed since "
+                        "the last Quad Mesh", default=False)
+
+
+class PolycubeHexSettings(bpy.types.PropertyGroup):
+    """Options and figures of Hex Mesh (Object.polycube.hex)."""
+    sizing: EnumProperty(name="Sizing", items=HEX_SIZINGS, default="SIZE")
+    cell_size: FloatProperty(name="Cell size", description="Unit cell of the integer polycube "
+                             "(the hexes' edge length), as a fraction of the bounding-box "
+                             "diagonal", default=0.05, min=1e-3, soft_max=0.5, precision=4)
+    target_cells: IntProperty(name="Surface cells", description="About this many unit cells "
+                              "on the surface", default=1500, min=6, soft_max=50000)
+    padding: BoolProperty(name="Padding", description="One layer of hexes along the surface, "
+                          "so that no hex has two faces on it", default=True)
+    filepath: StringProperty(name="File", description="Write the hex mesh here (.mesh MEDIT "
+                             "or .vtk legacy VTK, by extension); empty: no file", default="",
+                             subtype='FILE_PATH')
+
+    object: PointerProperty(name="Hex mesh", type=bpy.types.Object,
+                            description="The faces of the last Hex Mesh")
+    hexes: IntProperty(name="Hexes", default=0)
+    vertices: IntProperty(name="Vertices", default=0)
+    min_scaled_jacobian: FloatProperty(name="Min scaled Jacobian", default=0.0)
+    mean_scaled_jacobian: FloatProperty(name="Mean scaled Jacobian", default=0.0)
+    inverted: IntProperty(name="Inverted", description="Hexes with a scaled Jacobian <= 0",
+                          default=0)
+    hausdorff: FloatProperty(name="Hausdorff", description="Two-sided Hausdorff distance of "
+                             "the boundary quads to the source, relative to its bounding-box "
+                             "diagonal", default=0.0, precision=5)
+    cell: FloatProperty(name="Cell", description="Cell size used (local units)", default=0.0,
+                        precision=5)
+    time_ms: FloatProperty(name="Time (ms)", default=0.0)
+    written: StringProperty(name="Written", description="File written by the last Hex Mesh "
+                            "(empty: none)", default="")
+    stale: BoolProperty(name="Hex mesh out of date", description="The polycube changed since "
+                        "the last Hex Mesh", default=False)
+
+
 class PolycubeSettings(bpy.types.PropertyGroup):
     # Graph statistics (from Validate or Generate).
     nodes: IntProperty(name="Nodes", default=0)
@@ -92,127 +210,21 @@ class PolycubeSettings(bpy.types.PropertyGroup):
     problems_omitted: IntProperty(default=0)
     active_problem: IntProperty(default=0)
 
-    # Options of Generate.
-    energy_kind: EnumProperty(name="Energy", items=ENERGIES, default="planes")
-    min_length: FloatProperty(name="Min length", description="Minimum arc length (local units,"
-                              " fraction of the bounding-box diagonal)", default=0.01,
-                              min=1e-6, soft_max=0.2, precision=4)
+    # Options per stage, with the figures of the stage's last run.
+    solve: PointerProperty(type=PolycubeSolveSettings)
+    proposal: PointerProperty(type=PolycubeProposalSettings)
+    mesh: PointerProperty(type=PolycubeMeshSettings)
+    quads: PointerProperty(type=PolycubeQuadSettings)
+    hex: PointerProperty(type=PolycubeHexSettings)
 
-    # Results.
+    # The polycube and its shape space.
     polycube_object: PointerProperty(name="Polycube", type=bpy.types.Object)
     source_object: PointerProperty(name="Source", type=bpy.types.Object,
-                                   description="Set on a polycube object: the mesh it came from")
-    mesh_object: PointerProperty(name="Polycube mesh", type=bpy.types.Object)
-    quad_object: PointerProperty(name="Quad mesh", type=bpy.types.Object)
-    hex_object: PointerProperty(name="Hex mesh", type=bpy.types.Object,
-                                description="The faces of the last Hex Mesh")
+                                   description="Set on an object made from a mesh: that mesh")
     coefficients: CollectionProperty(type=PolycubeCoefficient)
     active_coefficient: IntProperty(default=0)
     constraints: CollectionProperty(type=PolycubeConstraint)
     active_constraint: IntProperty(default=0)
-
-    # Polycube mesh (Parameterize): quality of the last map; both counts must be 0.
-    mesh_inverted: IntProperty(name="Inverted", description="Triangles of the polycube mesh "
-                               "flipped on their face (0 for a bijective map)", default=0)
-    mesh_degenerate: IntProperty(name="Degenerate", description="Triangles of (almost) zero "
-                                 "area on their face (0 for a bijective map)", default=0)
-    mesh_split_vertices: IntProperty(name="Split vertices", description="Vertices added by "
-                                     "splitting chords (then the copy is triangulated)",
-                                     default=0)
-    mesh_dirichlet_mean: FloatProperty(name="Dirichlet mean", description="Area-weighted "
-                                       "mean symmetric Dirichlet energy (4 = isometric)",
-                                       default=0.0)
-    mesh_dirichlet_max: FloatProperty(name="Dirichlet max", default=0.0)
-    mesh_area_ratio_mean: FloatProperty(name="Area ratio mean", description="Area-weighted "
-                                        "mean of max(a'/a, a/a') (1 = area kept)", default=0.0)
-    mesh_area_ratio_max: FloatProperty(name="Area ratio max", default=0.0)
-    mesh_stale: BoolProperty(name="Polycube mesh out of date", description="The polycube "
-                             "changed since the last Parameterize", default=False)
-
-    # Options of Propose Seams.
-    proposal_detail: FloatProperty(name="Detail", description="More detail: more, smaller "
-                                   "charts (0.5 suits CAD-like and organic models)",
-                                   default=0.5, min=0.0, max=1.0, precision=2)
-    proposal_attempts: IntProperty(name="Attempts", description="Settings tried (other "
-                                   "details, turned frames) until the layout embeds as a valid "
-                                   "polycube with a bijective map; each costs about as much as "
-                                   "the first. Past the 9th only when none went through and "
-                                   "one was valid", default=21, min=1, max=30)
-    proposal_replace: BoolProperty(name="Replace existing seams", description="Discard the "
-                                   "seams already marked; off: they are kept and the proposal "
-                                   "builds around them", default=False)
-    fill_max_area: FloatProperty(name="Max Area", description="Fill Small Handles fills the "
-                                 "handles within balls below this fraction of the surface area "
-                                 "(Propose Seams sets it to what fills the handles it names)",
-                                 default=0.002, min=1e-5, max=1.0, precision=4, step=0.01)
-
-    # Options of Quad Mesh.
-    quad_sizing: EnumProperty(name="Sizing", items=QUAD_SIZINGS, default="SIZE")
-    quad_cell_size: FloatProperty(name="Cell size", description="Unit cell of the integer "
-                                  "polycube, as a fraction of the bounding-box diagonal; no "
-                                  "larger than the shortest polycube edge",
-                                  default=0.05, min=1e-4, soft_max=0.5, precision=4)
-    quad_target_faces: IntProperty(name="Faces", description="Target number of quads after "
-                                   "subdivision", default=4000, min=6, soft_max=200000)
-    quad_level: IntProperty(name="Subdivisions", description="Uniform OpenSubdiv levels: "
-                            "4^level quads per cell", default=1, min=0, max=8, soft_max=4)
-    quad_scheme: EnumProperty(name="Scheme", items=QUAD_SCHEMES, default="bilinear")
-    quad_untangle: BoolProperty(name="Untangle", description="Where the surface map folds "
-                                "quads, slide their vertices on the surface to raise the worst "
-                                "quad; off: the vertices as pulled back", default=True)
-
-    # Quad mesh: figures of the last Quad Mesh.
-    quad_faces: IntProperty(name="Faces", default=0)
-    quad_vertices: IntProperty(name="Vertices", default=0)
-    quad_coarse_faces: IntProperty(name="Coarse faces", description="Unit cells (quads "
-                                   "before subdivision)", default=0)
-    quad_irregular: IntProperty(name="Irregular vertices", description="Vertices of valence "
-                                "other than 4 (the polycube's corners)", default=0)
-    quad_min_scaled_jacobian: FloatProperty(name="Min scaled Jacobian", default=0.0)
-    quad_turned_over: IntProperty(name="Turned over", description="Quads facing away from the "
-                                  "source's surface (flipped whole: the scaled Jacobian misses "
-                                  "them)", default=0)
-    quad_mean_scaled_jacobian: FloatProperty(name="Mean scaled Jacobian", default=0.0)
-    quad_hausdorff: FloatProperty(name="Hausdorff", description="Two-sided Hausdorff distance "
-                                  "to the source, relative to its bounding-box diagonal",
-                                  default=0.0, precision=5)
-    quad_cell: FloatProperty(name="Cell", description="Cell size used (local units)",
-                             default=0.0, precision=5)
-    quad_time_ms: FloatProperty(name="Time (ms)", default=0.0)
-    quad_stale: BoolProperty(name="Quad mesh out of date", description="The polycube changed "
-                             "since the last Quad Mesh", default=False)
-
-    # Options of Hex Mesh.
-    hex_sizing: EnumProperty(name="Sizing", items=HEX_SIZINGS, default="SIZE")
-    hex_cell_size: FloatProperty(name="Cell size", description="Unit cell of the integer "
-                                 "polycube (the hexes' edge length), as a fraction of the "
-                                 "bounding-box diagonal", default=0.05, min=1e-3,
-                                 soft_max=0.5, precision=4)
-    hex_target_cells: IntProperty(name="Surface cells", description="About this many unit "
-                                  "cells on the surface", default=1500, min=6, soft_max=50000)
-    hex_padding: BoolProperty(name="Padding", description="One layer of hexes along the "
-                              "surface, so that no hex has two faces on it", default=True)
-    hex_filepath: StringProperty(name="File", description="Write the hex mesh here (.mesh "
-                                 "MEDIT or .vtk legacy VTK, by extension); empty: no file",
-                                 default="", subtype='FILE_PATH')
-
-    # Hex mesh: figures of the last Hex Mesh.
-    hex_hexes: IntProperty(name="Hexes", default=0)
-    hex_vertices: IntProperty(name="Vertices", default=0)
-    hex_min_scaled_jacobian: FloatProperty(name="Min scaled Jacobian", default=0.0)
-    hex_mean_scaled_jacobian: FloatProperty(name="Mean scaled Jacobian", default=0.0)
-    hex_inverted: IntProperty(name="Inverted", description="Hexes with a scaled Jacobian <= 0",
-                              default=0)
-    hex_hausdorff: FloatProperty(name="Hausdorff", description="Two-sided Hausdorff distance "
-                                 "of the boundary quads to the source, relative to its "
-                                 "bounding-box diagonal", default=0.0, precision=5)
-    hex_cell: FloatProperty(name="Cell", description="Cell size used (local units)",
-                            default=0.0, precision=5)
-    hex_time_ms: FloatProperty(name="Time (ms)", default=0.0)
-    hex_written: StringProperty(name="Written", description="File written by the last Hex "
-                                "Mesh (empty: none)", default="")
-    hex_stale: BoolProperty(name="Hex mesh out of date", description="The polycube changed "
-                            "since the last Hex Mesh", default=False)
 
     # Live slider state.
     slider_valid: BoolProperty(name="Sliders valid", default=True)
@@ -223,7 +235,9 @@ class PolycubeSettings(bpy.types.PropertyGroup):
     fingerprint: StringProperty(name="Fingerprint", default="")
 
 
-_classes = (PolycubeCoefficient, PolycubeConstraint, PolycubeProblem, PolycubeSettings)
+_classes = (PolycubeCoefficient, PolycubeConstraint, PolycubeProblem, PolycubeSolveSettings,
+            PolycubeProposalSettings, PolycubeMeshSettings, PolycubeQuadSettings,
+            PolycubeHexSettings, PolycubeSettings)
 
 
 def register():

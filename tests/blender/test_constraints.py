@@ -94,7 +94,7 @@ def test_keep_apart(generated):
     assert res == {'FINISHED'}, msg
     c = s.constraints[0]
     assert c.kind == 'SEPARATION' and (c.patch_a, c.patch_b) == (hi, lo)
-    assert abs(c.lower - s.min_length) < 1e-9
+    assert abs(c.lower - s.solve.min_length) < 1e-9
     res, msg = run(bpy.ops.polycube.generate)
     assert res == {'FINISHED'}, msg
     new = np.asarray(addon_solution(src).offsets)

@@ -16,8 +16,8 @@ def diag(V):
 
 
 def addon_solution(src):
-    import polycube_shape_space.operators as ops
-    entry, msg = ops.get_solution(src)
+    import polycube_shape_space.state as state
+    entry, msg = state.get_solution(src)
     assert entry is not None, msg
     return entry["solution"]
 

@@ -25,7 +25,7 @@ def hex_meshed(pc, genus=0, generate=True, **kw):
         assert res == {'FINISHED'}, msg
     res, msg = run(bpy.ops.polycube.hex_mesh)
     assert res == {'FINISHED'}, msg
-    return src, truth, src.polycube.hex_object
+    return src, truth, src.polycube.hex.object
 
 
 def float_attribute(me, name):
@@ -45,10 +45,10 @@ def check_hex_mesh(src, truth, hobj):
     assert np.allclose(np.array(hobj.matrix_world), np.array(src.matrix_world))
     Q = quads(me)
     assert len(np.unique(np.sort(Q, axis=1), axis=0)) == len(Q)     # shared faces merged
-    assert len(np.unique(Q)) == len(me.vertices) == s.hex_vertices
+    assert len(np.unique(Q)) == len(me.vertices) == s.hex.vertices
     count = int_attribute(me, "hex_count")
     assert set(count.tolist()) <= {1, 2}
-    assert count.sum() == 6 * s.hex_hexes                         # each hex has six faces
+    assert count.sum() == 6 * s.hex.hexes                         # each hex has six faces
     # The boundary (faces of one hex): closed, every edge in two of its faces, genus g.
     boundary = count == 1
     edge_of_loop = np.empty(len(me.loops), dtype=np.int64)
@@ -62,13 +62,13 @@ def check_hex_mesh(src, truth, hobj):
     # The scaled Jacobian per face: in (0, 1], its minimum the reported one.
     sj = float_attribute(me, "scaled_jacobian")
     assert len(sj) == len(Q) and (sj > 0).all() and (sj <= 1 + 1e-6).all()
-    assert sj.min() == pytest.approx(s.hex_min_scaled_jacobian, abs=1e-6)
+    assert sj.min() == pytest.approx(s.hex.min_scaled_jacobian, abs=1e-6)
     assert [m.name for m in me.materials] == ["Polycube scaled Jacobian"]
     # Figures on Object.polycube.
-    assert 0 < s.hex_min_scaled_jacobian <= s.hex_mean_scaled_jacobian <= 1 + 1e-9
-    assert s.hex_inverted == 0 and s.hex_hexes > 0
-    assert 0 <= s.hex_hausdorff < 0.05
-    assert s.hex_cell > 0 and s.hex_time_ms > 0 and not s.hex_stale
+    assert 0 < s.hex.min_scaled_jacobian <= s.hex.mean_scaled_jacobian <= 1 + 1e-9
+    assert s.hex.inverted == 0 and s.hex.hexes > 0
+    assert 0 <= s.hex.hausdorff < 0.05
+    assert s.hex.cell > 0 and s.hex.time_ms > 0 and not s.hex.stale
     assert s.nodes == truth["nodes"] and s.graph_ok and len(s.problems) == 0
     assert "Hex mesh '%s'" % hobj.name in s.status
     return Q, boundary
@@ -102,35 +102,35 @@ def test_file_is_written(fresh, pc, tmp_path, ext):
     src, truth = from_generator(pc, genus=1, seed=GOOD[1], boxes=2, target_triangles=2000)
     s = src.polycube
     path = str(tmp_path / ("out" + ext))
-    s.hex_filepath = path
+    s.hex.filepath = path
     res, msg = run(bpy.ops.polycube.hex_mesh)
     assert res == {'FINISHED'}, msg
-    assert os.path.getsize(path) > 0 and s.hex_written == path and path in s.status
+    assert os.path.getsize(path) > 0 and s.hex.written == path and path in s.status
     words = open(path).read().split()
     if ext == ".vtk":
         assert words[:2] == ["#", "vtk"]
         i = words.index("CELLS")
-        assert int(words[i + 1]) == s.hex_hexes and int(words[i + 2]) == 9 * s.hex_hexes
-        assert int(words[words.index("POINTS") + 1]) == s.hex_vertices
-        assert int(words[words.index("CELL_TYPES") + 1]) == s.hex_hexes
+        assert int(words[i + 1]) == s.hex.hexes and int(words[i + 2]) == 9 * s.hex.hexes
+        assert int(words[words.index("POINTS") + 1]) == s.hex.vertices
+        assert int(words[words.index("CELL_TYPES") + 1]) == s.hex.hexes
     else:
         assert words[:2] == ["MeshVersionFormatted", "2"]
-        assert int(words[words.index("Hexahedra") + 1]) == s.hex_hexes
-        assert int(words[words.index("Vertices") + 1]) == s.hex_vertices
-    check_hex_mesh(src, truth, s.hex_object)
+        assert int(words[words.index("Hexahedra") + 1]) == s.hex.hexes
+        assert int(words[words.index("Vertices") + 1]) == s.hex.vertices
+    check_hex_mesh(src, truth, s.hex.object)
     # Empty path: no file.
     os.remove(path)
-    s.hex_filepath = ""
+    s.hex.filepath = ""
     assert run(bpy.ops.polycube.hex_mesh)[0] == {'FINISHED'}
-    assert not os.path.exists(path) and s.hex_written == ""
+    assert not os.path.exists(path) and s.hex.written == ""
 
 
 def test_file_matches_the_object(fresh, pc, tmp_path):
     src, truth = from_generator(pc, genus=0, seed=GOOD[0], boxes=2, target_triangles=2000)
     s = src.polycube
-    s.hex_filepath = str(tmp_path / "out.mesh")
+    s.hex.filepath = str(tmp_path / "out.mesh")
     assert run(bpy.ops.polycube.hex_mesh)[0] == {'FINISHED'}
-    words = open(s.hex_filepath).read().split()
+    words = open(s.hex.filepath).read().split()
     i = words.index("Vertices")
     n = int(words[i + 1])
     V = np.array(words[i + 2:i + 2 + 4 * n], dtype=float).reshape(n, 4)[:, :3]
@@ -139,10 +139,10 @@ def test_file_matches_the_object(fresh, pc, tmp_path):
     H = np.array(words[i + 2:i + 2 + 9 * m], dtype=np.int64).reshape(m, 9)[:, :8] - 1
     from polycube_shape_space import hex_io
     Q, _ = hex_io.hex_faces(H)
-    assert np.allclose(V[Q], positions(s.hex_object)[quads(s.hex_object.data)], atol=1e-5)
+    assert np.allclose(V[Q], positions(s.hex.object)[quads(s.hex.object.data)], atol=1e-5)
     sj = pc.hex_scaled_jacobians(V, H)
-    assert sj.min() == pytest.approx(s.hex_min_scaled_jacobian, abs=1e-6)   # float32 props
-    assert sj.mean() == pytest.approx(s.hex_mean_scaled_jacobian, abs=1e-6)
+    assert sj.min() == pytest.approx(s.hex.min_scaled_jacobian, abs=1e-6)   # float32 props
+    assert sj.mean() == pytest.approx(s.hex.mean_scaled_jacobian, abs=1e-6)
 
 
 @pytest.mark.parametrize("name, problem", [
@@ -154,29 +154,29 @@ def test_file_not_writable(fresh, pc, tmp_path, name, problem):
     src, truth = from_generator(pc, genus=0, seed=GOOD[0], boxes=2, target_triangles=2000)
     if name == "folder.vtk":
         (tmp_path / name).mkdir()
-    src.polycube.hex_filepath = str(tmp_path / name)
+    src.polycube.hex.filepath = str(tmp_path / name)
     res, msg = run(bpy.ops.polycube.hex_mesh)
     assert res == {'CANCELLED'} and "Cannot write the hex mesh" in msg and problem in msg, msg
-    assert src.polycube.hex_object is None and bpy.data.objects.get(src.name + "_hex") is None
+    assert src.polycube.hex.object is None and bpy.data.objects.get(src.name + "_hex") is None
 
 
 def test_padding_and_cell_count(fresh, pc):
     src, truth, hobj = hex_meshed(pc)
     s = src.polycube
-    padded = s.hex_hexes
+    padded = s.hex.hexes
     boundary_faces = int((int_attribute(hobj.data, "hex_count") == 1).sum())
-    s.hex_padding = False
+    s.hex.padding = False
     assert run(bpy.ops.polycube.hex_mesh)[0] == {'FINISHED'}
-    assert s.hex_object == hobj
-    assert s.hex_hexes == padded - boundary_faces        # one padding hex per boundary quad
-    s.hex_padding = True
-    s.hex_sizing = 'CELLS'
+    assert s.hex.object == hobj
+    assert s.hex.hexes == padded - boundary_faces        # one padding hex per boundary quad
+    s.hex.padding = True
+    s.hex.sizing = 'CELLS'
     counts = []
     for cells in (300, 1200):
-        s.hex_target_cells = cells
+        s.hex.target_cells = cells
         res, msg = run(bpy.ops.polycube.hex_mesh)
         assert res == {'FINISHED'}, msg
-        counts.append(s.hex_hexes)
+        counts.append(s.hex.hexes)
         check_hex_mesh(src, truth, hobj)
     assert counts[0] < counts[1]
 
@@ -184,10 +184,10 @@ def test_padding_and_cell_count(fresh, pc):
 def test_again_replaces_without_orphans(fresh, pc):
     src, truth, hobj = hex_meshed(pc)
     for size in (0.07, 0.05):
-        src.polycube.hex_cell_size = size
+        src.polycube.hex.cell_size = size
         res, msg = run(bpy.ops.polycube.hex_mesh)
         assert res == {'FINISHED'}, msg
-        assert src.polycube.hex_object == hobj
+        assert src.polycube.hex.object == hobj
     assert hobj.data.name == src.name + "_hex"
     assert [o.name for o in bpy.data.objects if o.name.startswith(src.name + "_hex")] == \
         [hobj.name]
@@ -197,7 +197,7 @@ def test_again_replaces_without_orphans(fresh, pc):
     bpy.context.view_layer.objects.active = hobj
     res, msg = run(bpy.ops.polycube.hex_mesh)
     assert res == {'FINISHED'}, msg
-    assert src.polycube.hex_object == hobj
+    assert src.polycube.hex.object == hobj
     bpy.context.view_layer.objects.active = src
     bpy.ops.object.mode_set(mode='EDIT')
     res, msg = run(bpy.ops.polycube.hex_mesh)
@@ -208,7 +208,7 @@ def test_again_replaces_without_orphans(fresh, pc):
     bpy.data.objects.remove(hobj)
     res, msg = run(bpy.ops.polycube.hex_mesh)
     assert res == {'FINISHED'}, msg
-    check_hex_mesh(src, truth, src.polycube.hex_object)
+    check_hex_mesh(src, truth, src.polycube.hex.object)
 
 
 def test_moved_source_and_without_generate(fresh, pc):
@@ -218,7 +218,7 @@ def test_moved_source_and_without_generate(fresh, pc):
     bpy.context.view_layer.update()
     res, msg = run(bpy.ops.polycube.hex_mesh)
     assert res == {'FINISHED'}, msg
-    check_hex_mesh(src, truth, src.polycube.hex_object)
+    check_hex_mesh(src, truth, src.polycube.hex.object)
     assert src.polycube.polycube_object is None          # nothing else was created
 
 
@@ -226,56 +226,33 @@ def test_figures_in_the_panel(fresh, pc, tmp_path):
     src, truth = from_generator(pc, genus=0, seed=GOOD[0], boxes=2, target_triangles=2000)
     log = draw_all(bpy.context)
     assert ("operator", "polycube.hex_mesh") in log
-    for prop in ("hex_sizing", "hex_cell_size", "hex_padding", "hex_filepath"):
+    for prop in ("hex.sizing", "hex.cell_size", "hex.padding", "hex.filepath"):
         assert ("prop", prop) in log
-    assert ("prop", "hex_target_cells") not in log and ("prop", "hex_object") not in log
-    src.polycube.hex_sizing = 'CELLS'
-    assert ("prop", "hex_target_cells") in draw_all(bpy.context)
-    src.polycube.hex_sizing = 'SIZE'
-    src.polycube.hex_filepath = str(tmp_path / "panel.vtk")
+    assert ("prop", "hex.target_cells") not in log and ("prop", "hex.object") not in log
+    src.polycube.hex.sizing = 'CELLS'
+    assert ("prop", "hex.target_cells") in draw_all(bpy.context)
+    src.polycube.hex.sizing = 'SIZE'
+    src.polycube.hex.filepath = str(tmp_path / "panel.vtk")
     assert run(bpy.ops.polycube.hex_mesh)[0] == {'FINISHED'}
     s = src.polycube
-    for active in (src, s.hex_object):
+    for active in (src, s.hex.object):
         bpy.context.view_layer.objects.active = active
         labels = [t for k, t in draw_all(bpy.context) if k == "label"]
-        assert "Hexes %d   Vertices %d" % (s.hex_hexes, s.hex_vertices) in labels
-        assert "Scaled Jacobian %.3f min, %.3f mean" % (s.hex_min_scaled_jacobian,
-                                                        s.hex_mean_scaled_jacobian) in labels
+        assert "Hexes %d   Vertices %d" % (s.hex.hexes, s.hex.vertices) in labels
+        assert "Scaled Jacobian %.3f min, %.3f mean" % (s.hex.min_scaled_jacobian,
+                                                        s.hex.mean_scaled_jacobian) in labels
         assert "Inverted 0" in labels
         assert any(t.startswith("Hausdorff") for t in labels)
         assert any("ms" in t and t.startswith("Cell") for t in labels)
-        assert "Written: %s" % s.hex_filepath in labels
+        assert "Written: %s" % s.hex.filepath in labels
     bpy.context.view_layer.objects.active = src
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
-    assert s.hex_stale
+    assert s.hex.stale
     assert any("Hex Mesh again" in t for k, t in draw_all(bpy.context) if k == "label")
 
 
-def test_progress_with_a_window():
-    from polycube_shape_space.operators import Progress
-    calls = []
-
-    class Recorder:
-        def __getattr__(self, name):
-            return lambda *a: calls.append((name,) + a)
-
-    class Context:
-        window_manager = Recorder()
-        workspace = Recorder()
-
-    with Progress(Context(), 3, ui=True) as p:
-        p.step(1, "working")
-    assert calls[0] == ("progress_begin", 0, 3) and ("progress_update", 1) in calls
-    assert ("status_text_set", "working") in calls
-    assert calls[-2:] == [("progress_end",), ("status_text_set", None)]
-    calls.clear()
-    with Progress(Context(), 3) as p:       # background mode: no window, only the messages
-        p.step(1, "working")
-    assert calls == [] and p.messages == ["working"]
-
-
 def test_one_undo_step():
-    import polycube_shape_space.operators as ops
+    import polycube_shape_space.mesher_operators as ops
     assert {'REGISTER', 'UNDO'} <= ops.POLYCUBE_OT_hex_mesh.bl_options
 
 
@@ -306,7 +283,7 @@ def test_no_graph(fresh, pc):
     assert run(bpy.ops.polycube.clear_graph)[0] == {'FINISHED'}
     res, msg = run(bpy.ops.polycube.hex_mesh)
     assert res == {'CANCELLED'} and "No graph edges" in msg
-    assert src.polycube.hex_object is None
+    assert src.polycube.hex.object is None
 
 
 def test_invalid_graph(fresh, pc):
@@ -318,7 +295,7 @@ def test_invalid_graph(fresh, pc):
     assert res == {'CANCELLED'} and "invalid graph" in msg and "hex mesh" in msg
     s = src.polycube
     assert len(s.problems) > 0 and s.validated and not s.graph_ok
-    assert s.hex_object is None
+    assert s.hex.object is None
 
 
 def test_mesh_changed_and_sliders_invalid(fresh, pc):
@@ -326,7 +303,7 @@ def test_mesh_changed_and_sliders_invalid(fresh, pc):
     s = src.polycube
     P = positions(hobj).copy()
     s.coefficients[0].value = 0.5
-    assert not s.slider_valid and s.hex_stale
+    assert not s.slider_valid and s.hex.stale
     res, msg = run(bpy.ops.polycube.hex_mesh)
     assert res == {'CANCELLED'} and "not valid" in msg and "Make Valid" in msg
     assert run(bpy.ops.polycube.reset_sliders)[0] == {'FINISHED'}
@@ -340,7 +317,7 @@ def test_mesh_changed_and_sliders_invalid(fresh, pc):
 def test_too_many_hexes_is_refused(fresh, pc):
     src, truth, hobj = hex_meshed(pc)
     n = len(hobj.data.polygons)
-    src.polycube.hex_cell_size = 1e-3
+    src.polycube.hex.cell_size = 1e-3
     res, msg = run(bpy.ops.polycube.hex_mesh)
     assert res == {'CANCELLED'} and "hexes would be made" in msg and "larger cell" in msg
     assert len(hobj.data.polygons) == n

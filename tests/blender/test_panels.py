@@ -36,6 +36,10 @@ class Layout:
 
     def prop(self, data, prop, **k):
         assert prop in data.bl_rna.properties, prop
+        # A stage's settings (Object.polycube.quads, ...) are logged as "quads.cell_size".
+        path = data.path_from_id() if isinstance(data, bpy.types.PropertyGroup) else ""
+        if path.startswith("polycube.") and "[" not in path:
+            prop = path[len("polycube."):] + "." + prop
         self.log.append(("prop", prop))
 
     def operator(self, idname, **k):
@@ -99,18 +103,18 @@ def test_draw_proposal_and_polycube_mesh(fresh, pc):
     src, truth = from_generator(pc, genus=0, seed=92, target_triangles=1500)
     log = draw_all(bpy.context)
     assert ("operator", "polycube.propose_seams") in log
-    assert ("prop", "proposal_detail") in log and ("prop", "proposal_replace") in log
-    assert ("prop", "proposal_attempts") in log
+    assert ("prop", "proposal.detail") in log and ("prop", "proposal.replace") in log
+    assert ("prop", "proposal.attempts") in log
     assert ("operator", "polycube.parameterize") not in log    # no polycube yet
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
     log = draw_all(bpy.context)
     assert ("operator", "polycube.parameterize") in log
-    assert ("prop", "mesh_object") not in log
+    assert ("prop", "mesh.object") not in log
     assert run(bpy.ops.polycube.parameterize)[0] == {'FINISHED'}
-    for active in (src, src.polycube.mesh_object):
+    for active in (src, src.polycube.mesh.object):
         bpy.context.view_layer.objects.active = active
         log = draw_all(bpy.context)
-        assert ("prop", "mesh_object") in log and ("prop", "value") in log
+        assert ("prop", "mesh.object") in log and ("prop", "value") in log
         assert ("label", "Inverted 0   Degenerate 0") in log
     bpy.context.view_layer.objects.active = src
     src.polycube.coefficients[0].value = 0.001

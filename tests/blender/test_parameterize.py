@@ -19,7 +19,7 @@ def parameterized(pc, genus=1, seed=21, **kw):
     assert res == {'FINISHED'}, msg
     res, msg = run(bpy.ops.polycube.parameterize)
     assert res == {'FINISHED'}, msg
-    return src, truth, src.polycube.mesh_object
+    return src, truth, src.polycube.mesh.object
 
 
 def key(obj):
@@ -94,9 +94,9 @@ def test_polycube_mesh_shape_key_and_uv(fresh, pc, genus):
     assert mobj is not None and mobj.name == src.name + "_polycube_mesh"
     assert mobj.polycube.source_object == src
     assert set(mobj.users_collection) == set(src.users_collection)
-    assert s.mesh_inverted == 0 and s.mesh_degenerate == 0
-    assert len(mobj.data.vertices) == len(src.data.vertices) + s.mesh_split_vertices
-    if s.mesh_split_vertices:   # triangulated copy with appended vertices
+    assert s.mesh.inverted == 0 and s.mesh.degenerate == 0
+    assert len(mobj.data.vertices) == len(src.data.vertices) + s.mesh.split_vertices
+    if s.mesh.split_vertices:   # triangulated copy with appended vertices
         assert len(mobj.data.polygons) == len(mobj.data.loops) // 3
     else:
         assert len(mobj.data.polygons) == len(src.data.polygons)
@@ -114,10 +114,10 @@ def test_polycube_mesh_shape_key_and_uv(fresh, pc, genus):
     check_on_polycube(src, mobj, P1)
     check_uv(mobj)
     # Quality figures.
-    assert s.mesh_dirichlet_mean >= 4 - 1e-6 and s.mesh_dirichlet_max >= s.mesh_dirichlet_mean
-    assert s.mesh_area_ratio_mean >= 1 - 1e-6
-    assert s.mesh_area_ratio_max >= s.mesh_area_ratio_mean - 1e-9
-    assert not s.mesh_stale
+    assert s.mesh.dirichlet_mean >= 4 - 1e-6 and s.mesh.dirichlet_max >= s.mesh.dirichlet_mean
+    assert s.mesh.area_ratio_mean >= 1 - 1e-6
+    assert s.mesh.area_ratio_max >= s.mesh.area_ratio_mean - 1e-9
+    assert not s.mesh.stale
     assert "0 inverted, 0 degenerate" in s.status
 
 
@@ -132,7 +132,7 @@ def test_deformed_mesh_moved_source(fresh, pc):
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
     res, msg = run(bpy.ops.polycube.parameterize)
     assert res == {'FINISHED'}, msg
-    mobj = src.polycube.mesh_object
+    mobj = src.polycube.mesh.object
     n = len(src.data.vertices)
     Ws = world_positions(src)
     assert np.abs(world(mobj, at_value(mobj, 0.0))[:n] - Ws).max() < 1e-5 * diag(Ws)
@@ -148,8 +148,8 @@ def test_quad_mesh_keeps_its_polygons(fresh, pc):
     assert src.polycube.patches == 6
     res, msg = run(bpy.ops.polycube.parameterize)
     assert res == {'FINISHED'}, msg
-    mobj = src.polycube.mesh_object
-    assert src.polycube.mesh_split_vertices == 0
+    mobj = src.polycube.mesh.object
+    assert src.polycube.mesh.split_vertices == 0
     assert len(mobj.data.vertices) == len(src.data.vertices)
     assert len(mobj.data.polygons) == len(src.data.polygons)
     sizes = np.empty(len(mobj.data.polygons), dtype=np.int64)
@@ -176,7 +176,7 @@ def test_parameterize_again_replaces_the_copy(fresh, pc):
     key(mobj).value = 0.3
     res, msg = run(bpy.ops.polycube.parameterize)
     assert res == {'FINISHED'}, msg
-    assert src.polycube.mesh_object == mobj
+    assert src.polycube.mesh.object == mobj
     assert [k.name for k in mobj.data.shape_keys.key_blocks] == ["Basis", "Polycube"]
     assert list(mobj.data.uv_layers.keys()) == ["Polycube"]
     assert len([o for o in bpy.data.objects if o.name.startswith(src.name + "_polycube_mesh")]) \
@@ -189,10 +189,10 @@ def test_slider_values_are_followed_and_mark_stale(fresh, pc):
     s = src.polycube
     s.coefficients[0].value = 0.01
     assert s.slider_valid, s.slider_message
-    assert s.mesh_stale
+    assert s.mesh.stale
     res, msg = run(bpy.ops.polycube.parameterize)
     assert res == {'FINISHED'}, msg
-    assert not s.mesh_stale
+    assert not s.mesh.stale
     # The copy lies on the polycube as the sliders show it.
     check_on_polycube(src, mobj, at_value(mobj, 1.0))
     assert abs(s.coefficients[0].value - 0.01) < 1e-9   # sliders left alone
@@ -204,7 +204,7 @@ def test_from_the_polycube_objects_and_edit_mode(fresh, pc):
         bpy.context.view_layer.objects.active = active
         res, msg = run(bpy.ops.polycube.parameterize)
         assert res == {'FINISHED'}, msg
-        assert src.polycube.mesh_object == mobj
+        assert src.polycube.mesh.object == mobj
     # The source in Edit Mode is read through its edit-mesh.
     bpy.context.view_layer.objects.active = src
     bpy.ops.object.mode_set(mode='EDIT')
@@ -225,7 +225,7 @@ def test_save_reopen_keeps_copy_shape_key_and_uv(fresh, pc, tmp_path):
     uv = uv_map(mobj.data, "Polycube").copy()
     P1 = at_value(mobj, 1.0)
     key(mobj).value = 0.5
-    quality = (src.polycube.mesh_dirichlet_mean, src.polycube.mesh_area_ratio_max)
+    quality = (src.polycube.mesh.dirichlet_mean, src.polycube.mesh.area_ratio_max)
     name, mname = src.name, mobj.name
     path = str(tmp_path / "param.blend")
     bpy.ops.wm.save_as_mainfile(filepath=path)
@@ -234,13 +234,13 @@ def test_save_reopen_keeps_copy_shape_key_and_uv(fresh, pc, tmp_path):
     bpy.ops.wm.open_mainfile(filepath=path)
     enable_addon()
     src = bpy.data.objects[name]
-    mobj = src.polycube.mesh_object
+    mobj = src.polycube.mesh.object
     assert mobj is not None and mobj.name == mname and mobj.polycube.source_object == src
     assert abs(key(mobj).value - 0.5) < 1e-7
     assert np.allclose(uv_map(mobj.data, "Polycube"), uv, atol=1e-7)
     assert np.allclose(at_value(mobj, 1.0), P1, atol=1e-6)
-    assert (src.polycube.mesh_inverted, src.polycube.mesh_degenerate) == (0, 0)
-    assert (src.polycube.mesh_dirichlet_mean, src.polycube.mesh_area_ratio_max) == quality
+    assert (src.polycube.mesh.inverted, src.polycube.mesh.degenerate) == (0, 0)
+    assert (src.polycube.mesh.dirichlet_mean, src.polycube.mesh.area_ratio_max) == quality
     # And Parameterize works again after the reopen (Solution rebuilt).
     bpy.context.view_layer.objects.active = src
     res, msg = run(bpy.ops.polycube.parameterize)
@@ -254,7 +254,7 @@ def test_before_generate(fresh, pc):
     src, truth = from_generator(pc, genus=0, seed=1, target_triangles=1500)
     res, msg = run(bpy.ops.polycube.parameterize)
     assert res == {'CANCELLED'} and "Generate" in msg
-    assert src.polycube.mesh_object is None
+    assert src.polycube.mesh.object is None
 
 
 def test_sliders_outside_the_valid_region(fresh, pc):
@@ -266,7 +266,7 @@ def test_sliders_outside_the_valid_region(fresh, pc):
     res, msg = run(bpy.ops.polycube.parameterize)
     assert res == {'CANCELLED'} and "not valid" in msg and "valid region" in msg
     assert "Make Valid" in msg
-    assert s.mesh_object is None
+    assert s.mesh.object is None
     assert run(bpy.ops.polycube.reset_sliders)[0] == {'FINISHED'}
     res, msg = run(bpy.ops.polycube.parameterize)
     assert res == {'FINISHED'}, msg
@@ -281,7 +281,7 @@ def test_mesh_changed_since_generate(fresh, pc):
     assert res == {'CANCELLED'} and "changed since the last Generate" in msg
     assert np.array_equal(at_value(mobj, 1.0), P)     # the old copy is left alone
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
-    assert src.polycube.mesh_stale
+    assert src.polycube.mesh.stale
     res, msg = run(bpy.ops.polycube.parameterize)
     assert res == {'FINISHED'}, msg
 
@@ -302,5 +302,5 @@ def test_modifiers_use_the_base_mesh(fresh, pc):
     res, msg = run(bpy.ops.polycube.parameterize)
     assert res == {'FINISHED'}, msg
     assert "base mesh" in src.polycube.status
-    assert len(src.polycube.mesh_object.data.vertices) == \
-        len(src.data.vertices) + src.polycube.mesh_split_vertices
+    assert len(src.polycube.mesh.object.data.vertices) == \
+        len(src.data.vertices) + src.polycube.mesh.split_vertices

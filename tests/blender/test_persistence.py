@@ -13,8 +13,8 @@ from test_generate import addon_solution
 
 
 def _cache():
-    import polycube_shape_space.operators as ops
-    return ops._CACHE
+    import polycube_shape_space.state as state
+    return state._CACHE
 
 
 @pytest.mark.parametrize("drop_cache", [False, True])

@@ -47,14 +47,14 @@ def test_propose_on_bare_mesh_then_generate(fresh, pc, genus):
     assert s.valid
     res, msg = run(bpy.ops.polycube.parameterize)
     assert res == {'FINISHED'}, msg
-    assert (s.mesh_inverted, s.mesh_degenerate) == (0, 0)
+    assert (s.mesh.inverted, s.mesh.degenerate) == (0, 0)
 
 
 def test_marks_exactly_the_core_proposal(fresh, pc):
     src, truth = from_generator(pc, genus=1, seed=65, target_triangles=2500, smooth=0.3,
                                 noise=0.05)
     clear_seams(src)
-    src.polycube.proposal_detail = 0.7
+    src.polycube.proposal.detail = 0.7
     res, msg = run(bpy.ops.polycube.propose_seams)
     assert res == {'FINISHED'}, msg
     assert "detail 0.70" in src.polycube.status
@@ -69,7 +69,7 @@ def test_marks_exactly_the_core_proposal(fresh, pc):
 def test_existing_seams_are_kept_when_not_replacing(fresh, pc, genus):
     src, truth = from_generator(pc, genus=genus, seed=66 + genus, target_triangles=2500)
     before = seam_flags(src).copy()
-    assert before.sum() > 0 and not src.polycube.proposal_replace
+    assert before.sum() > 0 and not src.polycube.proposal.replace
     res, msg = run(bpy.ops.polycube.propose_seams)
     assert res == {'FINISHED'}, msg
     after = seam_flags(src)
@@ -82,8 +82,8 @@ def test_partial_seams_are_kept(fresh, pc):
     # The user marked one closed chain: the boundary loop around one patch of the truth.
     src, truth = from_generator(pc, genus=0, seed=68, target_triangles=2500)
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
-    import polycube_shape_space.operators as ops
-    sol = ops.get_solution(src)[0]["solution"]
+    import polycube_shape_space.state as state
+    sol = state.get_solution(src)[0]["solution"]
     patches = np.asarray(sol.arc_patches)
     p = int(np.bincount(patches.ravel()).argmin())         # a patch with few arcs
     chain = [np.asarray(vs) for a, vs in enumerate(sol.arc_vertices) if p in patches[a]]
@@ -106,11 +106,11 @@ def test_replace_existing_seams(fresh, pc):
     flags[:40] = True
     src.data.edges.foreach_set("use_seam", flags)
     src.data.update()
-    src.polycube.proposal_replace = True
+    src.polycube.proposal.replace = True
     res, msg = run(bpy.ops.polycube.propose_seams)
     assert res == {'FINISHED'}, msg
     p = pc.propose(np.asarray(truth["V"]), np.asarray(truth["F"]),
-                   detail=src.polycube.proposal_detail)
+                   detail=src.polycube.proposal.detail)
     idx = edge_index(src.data)
     expected = {idx[(int(min(a, b)), int(max(a, b)))] for a, b in np.asarray(p["seams"])}
     assert set(np.flatnonzero(seam_flags(src)).tolist()) == expected
@@ -143,7 +143,7 @@ def test_open_mesh_is_refused_and_seams_stay(fresh, pc):
 
 
 def test_operator_is_one_undo_step(fresh):
-    import polycube_shape_space.operators as ops
+    import polycube_shape_space.mesher_operators as ops
     assert {'REGISTER', 'UNDO'} <= set(ops.POLYCUBE_OT_propose_seams.bl_options)
 
 
@@ -153,14 +153,14 @@ def test_layout_that_does_not_embed_is_marked_with_a_warning(fresh, pc, tmp_path
     # give valid ones. The seams are marked (the graph is valid, a start for editing) and the
     # status says so.
     src = cgal_object(pc, tmp_path, "elephant")
-    src.polycube.proposal_attempts = 9
+    src.polycube.proposal.attempts = 9
     res, msg = run(bpy.ops.polycube.propose_seams)
     assert res == {'FINISHED'}, msg
     s = src.polycube
     assert s.graph_ok and seam_flags(src).sum() > 0
     assert "does not embed as a valid polycube" in s.status and "9 attempts" in s.status
     # The attempts setting reaches the solver.
-    s.proposal_attempts, s.proposal_replace = 2, True
+    s.proposal.attempts, s.proposal.replace = 2, True
     assert run(bpy.ops.polycube.propose_seams)[0] == {'FINISHED'}
     assert "2 attempts" in s.status and "9 attempts" not in s.status
     res, msg = run(bpy.ops.polycube.generate)
@@ -173,7 +173,7 @@ def test_handles_too_small_for_a_tunnel_are_named_and_selectable(fresh, pc, tmp_
     # any detail. The failure names each handle with its faces, which Select picks, and the
     # mesh keeps its (no) seams.
     src = cgal_object(pc, tmp_path, "femur")
-    src.polycube.proposal_attempts = 1
+    src.polycube.proposal.attempts = 1
     res, msg = run(bpy.ops.polycube.propose_seams)
     assert res == {'CANCELLED'}, msg
     assert "seams left unchanged" in msg and "handle of the mesh" in msg
@@ -196,7 +196,7 @@ def test_small_handles_are_filled_on_request(fresh, pc, tmp_path):
     # Femur's two handles too small for a tunnel are cut and capped (one undo step); a layout
     # then goes through. A mesh without such handles is left as it was.
     src = cgal_object(pc, tmp_path, "femur")
-    src.polycube.proposal_attempts = 1
+    src.polycube.proposal.attempts = 1
     assert run(bpy.ops.polycube.propose_seams)[0] == {'CANCELLED'}
     nv = len(src.data.vertices)
     res, msg = run(bpy.ops.polycube.fill_small_handles)
@@ -205,7 +205,7 @@ def test_small_handles_are_filled_on_request(fresh, pc, tmp_path):
     me = src.data
     euler = len(me.vertices) - len(me.edges) + len(me.polygons)
     assert euler == 2 and len(me.vertices) <= nv + 4  # genus 0; two cap centres per handle
-    src.polycube.proposal_attempts = 9
+    src.polycube.proposal.attempts = 9
     res, msg = run(bpy.ops.polycube.propose_seams)
     assert res == {'FINISHED'}, msg
     assert "does not embed" not in msg and "folds" not in msg
@@ -225,7 +225,7 @@ def test_handles_that_may_keep_a_valid_layout_from_going_through_are_named(fresh
     # (genus 3 -> 1), a layout goes through.
     src = cgal_object(pc, tmp_path, "elephant")
     s = src.polycube
-    s.proposal_attempts = 9
+    s.proposal.attempts = 9
     res, msg = run(bpy.ops.polycube.propose_seams)
     assert res == {'FINISHED'}, msg
     assert "does not embed" in s.status and seam_flags(src).sum() > 0
@@ -233,7 +233,7 @@ def test_handles_that_may_keep_a_valid_layout_from_going_through_are_named(fresh
     for p in s.problems:
         faces = json.loads(p.elements)["faces"]
         assert 0.01 * len(src.data.polygons) < len(faces) < 0.1 * len(src.data.polygons)
-    assert s.fill_max_area == pytest.approx(0.05)
+    assert s.proposal.fill_max_area == pytest.approx(0.05)
     res, msg = run(bpy.ops.polycube.fill_small_handles)
     assert res == {'FINISHED'}, msg
     me = src.data
@@ -242,11 +242,11 @@ def test_handles_that_may_keep_a_valid_layout_from_going_through_are_named(fresh
     # The seams of the layout that did not go through are kept where their edges remain; some
     # now end on a cap, and the proposal says how to discard them.
     kept = seam_flags(src).copy()
-    s.proposal_attempts = 1
+    s.proposal.attempts = 1
     res, msg = run(bpy.ops.polycube.propose_seams)
     assert res == {'CANCELLED'} and "Replace existing seams discards them" in msg, msg
     assert np.array_equal(seam_flags(src), kept)
-    s.proposal_attempts, s.proposal_replace = 21, True
+    s.proposal.attempts, s.proposal.replace = 21, True
     res, msg = run(bpy.ops.polycube.propose_seams)
     assert res == {'FINISHED'}, msg
     assert "does not embed" not in s.status and "folds" not in s.status and len(s.problems) == 0

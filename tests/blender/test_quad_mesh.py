@@ -23,7 +23,7 @@ def quad_meshed(pc, genus=1, seed=21, generate=True, **kw):
         assert res == {'FINISHED'}, msg
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'FINISHED'}, msg
-    return src, truth, src.polycube.quad_object
+    return src, truth, src.polycube.quads.object
 
 
 def quads(me):
@@ -69,13 +69,13 @@ def check_quad_mesh(src, truth, qobj):
     # Each face names its polycube face (patch).
     assert set(int_attribute(me, "patch").tolist()) == set(range(truth["patches"]))
     # Figures on Object.polycube.
-    assert s.quad_faces == len(me.polygons) and s.quad_vertices == len(me.vertices)
-    assert s.quad_irregular == truth["nodes"]
-    assert 0 < s.quad_min_scaled_jacobian <= s.quad_mean_scaled_jacobian <= 1 + 1e-9
-    assert s.quad_turned_over == 0 and "face away" not in s.status
-    assert 0 <= s.quad_hausdorff < 0.05
-    assert s.quad_coarse_faces > 0 and s.quad_cell > 0 and s.quad_time_ms > 0
-    assert not s.quad_stale
+    assert s.quads.faces == len(me.polygons) and s.quads.vertices == len(me.vertices)
+    assert s.quads.irregular == truth["nodes"]
+    assert 0 < s.quads.min_scaled_jacobian <= s.quads.mean_scaled_jacobian <= 1 + 1e-9
+    assert s.quads.turned_over == 0 and "face away" not in s.status
+    assert 0 <= s.quads.hausdorff < 0.05
+    assert s.quads.coarse_faces > 0 and s.quads.cell > 0 and s.quads.time_ms > 0
+    assert not s.quads.stale
     assert "Quad mesh '%s'" % qobj.name in s.status
     return Q
 
@@ -105,22 +105,22 @@ def test_quad_mesh_object(fresh, pc, genus):
     # The core's two-sided figure agrees (quads back to the source and vice versa).
     q = pc.quad_quality(positions(qobj), Q, positions(src), truth["F"])
     assert q["faces"] == len(Q) and q["irregular"] == truth["nodes"]
-    assert abs(q["hausdorff"] - src.polycube.quad_hausdorff) < 1e-6
+    assert abs(q["hausdorff"] - src.polycube.quads.hausdorff) < 1e-6
     assert q["euler"] == 2 - 2 * truth["genus"]
 
 
 def test_levels_multiply_faces_by_four(fresh, pc):
     src, truth, qobj = quad_meshed(pc, genus=1, seed=33)
     s = src.polycube
-    s.quad_cell_size = 0.08
+    s.quads.cell_size = 0.08
     counts = {}
     for level in (0, 1, 2):
-        s.quad_level = level
+        s.quads.level = level
         res, msg = run(bpy.ops.polycube.quad_mesh)
         assert res == {'FINISHED'}, msg
-        assert s.quad_object == qobj
+        assert s.quads.object == qobj
         check_quad_mesh(src, truth, qobj)
-        counts[level] = (s.quad_coarse_faces, len(qobj.data.polygons))
+        counts[level] = (s.quads.coarse_faces, len(qobj.data.polygons))
     coarse = counts[0][0]
     for level, (c, n) in counts.items():
         assert c == coarse and n == 4 ** level * coarse
@@ -132,17 +132,17 @@ def test_untangle_switch(fresh, pc):
     # do not, with the same quads.
     src, truth = from_generator(pc, genus=0, seed=4, target_triangles=3000, smooth=1.0)
     s = src.polycube
-    s.quad_cell_size = 0.1
-    s.quad_untangle = False
+    s.quads.cell_size = 0.1
+    s.quads.untangle = False
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'FINISHED'}, msg
-    assert s.quad_min_scaled_jacobian <= 0 and "folded" in s.status
-    qobj = s.quad_object
+    assert s.quads.min_scaled_jacobian <= 0 and "folded" in s.status
+    qobj = s.quads.object
     loops = quads(qobj.data).copy()
-    s.quad_untangle = True
+    s.quads.untangle = True
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'FINISHED'}, msg
-    assert s.quad_object == qobj and np.array_equal(quads(qobj.data), loops)
+    assert s.quads.object == qobj and np.array_equal(quads(qobj.data), loops)
     check_quad_mesh(src, truth, qobj)
     d, D = surface_distance(src, qobj)
     assert d < 1e-4 * D
@@ -156,13 +156,13 @@ def test_catmull_clark_and_moved_source(fresh, pc):
     src.scale = (1.5, 1.5, 1.5)
     bpy.context.view_layer.update()
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
-    src.polycube.quad_scheme = 'catmark'
-    src.polycube.quad_level = 2
+    src.polycube.quads.scheme = 'catmark'
+    src.polycube.quads.level = 2
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'FINISHED'}, msg
-    qobj = src.polycube.quad_object
+    qobj = src.polycube.quads.object
     check_quad_mesh(src, truth, qobj)
-    assert len(qobj.data.polygons) == 16 * src.polycube.quad_coarse_faces
+    assert len(qobj.data.polygons) == 16 * src.polycube.quads.coarse_faces
     d, D = surface_distance(src, qobj)
     assert d < 1e-4 * D
 
@@ -170,13 +170,13 @@ def test_catmull_clark_and_moved_source(fresh, pc):
 def test_face_count_sizing(fresh, pc):
     src, truth = from_generator(pc, genus=0, seed=35, target_triangles=3000)
     s = src.polycube
-    s.quad_sizing = 'FACES'
+    s.quads.sizing = 'FACES'
     for target in (1500, 6000):
-        s.quad_target_faces = target
+        s.quads.target_faces = target
         res, msg = run(bpy.ops.polycube.quad_mesh)
         assert res == {'FINISHED'}, msg
-        check_quad_mesh(src, truth, s.quad_object)
-        assert target / 2.5 < s.quad_faces < target * 2.5, (target, s.quad_faces)
+        check_quad_mesh(src, truth, s.quads.object)
+        assert target / 2.5 < s.quads.faces < target * 2.5, (target, s.quads.faces)
 
 
 def test_without_generate_fits_afresh(fresh, pc):
@@ -188,9 +188,9 @@ def test_without_generate_fits_afresh(fresh, pc):
 def test_constraints_of_generate_are_kept(fresh, pc):
     src, truth, qobj = quad_meshed(pc, genus=0, seed=37)
     s = src.polycube
-    s.quad_level = 0
+    s.quads.level = 0
     assert run(bpy.ops.polycube.quad_mesh)[0] == {'FINISHED'}
-    before = s.quad_coarse_faces
+    before = s.quads.coarse_faces
     pcobj = s.polycube_object
     arcs = int_attribute(pcobj.data, "arc")
     longest = int(np.argmax(np.abs(addon_arc_lengths(src))))
@@ -199,11 +199,11 @@ def test_constraints_of_generate_are_kept(fresh, pc):
     res, msg = run(bpy.ops.polycube.constraint_length, mode='SCALE', factor=2.0)
     assert res == {'FINISHED'}, msg
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
-    assert s.quad_stale
+    assert s.quads.stale
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'FINISHED'}, msg
     check_quad_mesh(src, truth, qobj)
-    assert s.quad_coarse_faces > before        # the longer polycube needs more cells
+    assert s.quads.coarse_faces > before        # the longer polycube needs more cells
 
 
 def addon_arc_lengths(src):
@@ -214,11 +214,11 @@ def addon_arc_lengths(src):
 def test_sliders_shape_the_quads_and_mark_stale(fresh, pc):
     src, truth, qobj = quad_meshed(pc, genus=1, seed=51, smooth=0.2)
     s = src.polycube
-    s.quad_level = 0
+    s.quads.level = 0
     assert run(bpy.ops.polycube.quad_mesh)[0] == {'FINISHED'}
     s.coefficients[0].value = 0.01
     assert s.slider_valid, s.slider_message
-    assert s.quad_stale
+    assert s.quads.stale
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'FINISHED'}, msg
     check_quad_mesh(src, truth, qobj)
@@ -232,10 +232,10 @@ def test_sliders_shape_the_quads_and_mark_stale(fresh, pc):
 def test_again_replaces_without_orphans(fresh, pc):
     src, truth, qobj = quad_meshed(pc, genus=0, seed=5)
     for level in (2, 1):
-        src.polycube.quad_level = level
+        src.polycube.quads.level = level
         res, msg = run(bpy.ops.polycube.quad_mesh)
         assert res == {'FINISHED'}, msg
-        assert src.polycube.quad_object == qobj
+        assert src.polycube.quads.object == qobj
     assert qobj.data.name == src.name + "_quads"
     assert [o.name for o in bpy.data.objects if o.name.startswith(src.name + "_quads")] == \
         [qobj.name]
@@ -244,7 +244,7 @@ def test_again_replaces_without_orphans(fresh, pc):
     bpy.context.view_layer.objects.active = qobj
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'FINISHED'}, msg
-    assert src.polycube.quad_object == qobj
+    assert src.polycube.quads.object == qobj
     bpy.context.view_layer.objects.active = src
     bpy.ops.object.mode_set(mode='EDIT')
     res, msg = run(bpy.ops.polycube.quad_mesh)
@@ -257,21 +257,21 @@ def test_figures_in_the_panel(fresh, pc):
     src, truth = from_generator(pc, genus=0, seed=92, target_triangles=1500)
     log = draw_all(bpy.context)
     assert ("operator", "polycube.quad_mesh") in log
-    assert ("prop", "quad_level") in log and ("prop", "quad_scheme") in log
-    assert ("prop", "quad_untangle") in log
-    assert ("prop", "quad_cell_size") in log and ("prop", "quad_target_faces") not in log
-    src.polycube.quad_sizing = 'FACES'
-    assert ("prop", "quad_target_faces") in draw_all(bpy.context)
-    assert ("prop", "quad_object") not in log
+    assert ("prop", "quads.level") in log and ("prop", "quads.scheme") in log
+    assert ("prop", "quads.untangle") in log
+    assert ("prop", "quads.cell_size") in log and ("prop", "quads.target_faces") not in log
+    src.polycube.quads.sizing = 'FACES'
+    assert ("prop", "quads.target_faces") in draw_all(bpy.context)
+    assert ("prop", "quads.object") not in log
     assert run(bpy.ops.polycube.quad_mesh)[0] == {'FINISHED'}
     s = src.polycube
-    for active in (src, s.quad_object):
+    for active in (src, s.quads.object):
         bpy.context.view_layer.objects.active = active
         labels = [t for k, t in draw_all(bpy.context) if k == "label"]
         assert ("Irregular vertices %d" % truth["nodes"]) in labels
-        assert any(t.startswith("Faces %d (%d cells)" % (s.quad_faces, s.quad_coarse_faces))
+        assert any(t.startswith("Faces %d (%d cells)" % (s.quads.faces, s.quads.coarse_faces))
                    for t in labels)
-        assert any(t.startswith("Scaled Jacobian %.3f min" % s.quad_min_scaled_jacobian)
+        assert any(t.startswith("Scaled Jacobian %.3f min" % s.quads.min_scaled_jacobian)
                    for t in labels)
         assert any(t.startswith("Hausdorff") for t in labels)
         assert any("ms" in t and t.startswith("Cell") for t in labels)
@@ -281,36 +281,36 @@ def test_figures_in_the_panel(fresh, pc):
 
 
 def test_save_reopen_keeps_the_quads(fresh, pc, tmp_path):
-    import polycube_shape_space.operators as ops
+    import polycube_shape_space.state as state
     src, truth, qobj = quad_meshed(pc, genus=1, seed=71)
     s = src.polycube
     P = positions(qobj).copy()
-    figures = (s.quad_faces, s.quad_irregular, s.quad_min_scaled_jacobian, s.quad_hausdorff)
+    figures = (s.quads.faces, s.quads.irregular, s.quads.min_scaled_jacobian, s.quads.hausdorff)
     name, qname = src.name, qobj.name
     path = str(tmp_path / "quads.blend")
     bpy.ops.wm.save_as_mainfile(filepath=path)
     bpy.ops.wm.read_homefile(use_empty=True)
     enable_addon()
-    ops._CACHE.clear()                      # a new session
+    state.clear_cache()                      # a new session
     bpy.ops.wm.open_mainfile(filepath=path)
     enable_addon()
     src = bpy.data.objects[name]
     s = src.polycube
-    qobj = s.quad_object
+    qobj = s.quads.object
     assert qobj is not None and qobj.name == qname and qobj.polycube.source_object == src
     assert np.allclose(positions(qobj), P)
-    assert (s.quad_faces, s.quad_irregular, s.quad_min_scaled_jacobian, s.quad_hausdorff) == \
+    assert (s.quads.faces, s.quads.irregular, s.quads.min_scaled_jacobian, s.quads.hausdorff) == \
         figures
     check_quad_mesh(src, truth, qobj)
     # Quad Mesh again after the reopen: the same mesh.
     bpy.context.view_layer.objects.active = src
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'FINISHED'}, msg
-    assert s.quad_object == qobj and np.allclose(positions(qobj), P, atol=1e-6)
+    assert s.quads.object == qobj and np.allclose(positions(qobj), P, atol=1e-6)
 
 
 def test_one_undo_step():
-    import polycube_shape_space.operators as ops
+    import polycube_shape_space.mesher_operators as ops
     assert {'REGISTER', 'UNDO'} <= ops.POLYCUBE_OT_quad_mesh.bl_options
 
 
@@ -322,7 +322,7 @@ def test_no_graph(fresh, pc):
     assert run(bpy.ops.polycube.clear_graph)[0] == {'FINISHED'}
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'CANCELLED'} and "No graph edges" in msg
-    assert src.polycube.quad_object is None
+    assert src.polycube.quads.object is None
 
 
 def test_invalid_graph(fresh, pc):
@@ -334,7 +334,7 @@ def test_invalid_graph(fresh, pc):
     assert res == {'CANCELLED'} and "invalid graph" in msg
     s = src.polycube
     assert len(s.problems) > 0 and s.validated and not s.graph_ok
-    assert s.quad_object is None
+    assert s.quads.object is None
     assert ("list", "problems") in draw_all(bpy.context)
 
 
@@ -344,20 +344,20 @@ def test_cell_larger_than_the_shortest_arc(fresh, pc):
     # that says what to change.
     src, truth, qobj = quad_meshed(pc, genus=1, seed=3)
     s = src.polycube
-    fine = s.quad_faces
-    s.quad_cell_size = 0.5
-    s.quad_level = 0
-    s.quad_untangle = False
+    fine = s.quads.faces
+    s.quads.cell_size = 0.5
+    s.quads.level = 0
+    s.quads.untangle = False
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'FINISHED'}, msg
     assert "longer than the shortest polycube edge" in s.status
     assert "use a smaller cell size or more faces" in s.status
-    assert s.quad_min_scaled_jacobian <= 0 and "folded" in s.status
-    assert len(quads(qobj.data)) == s.quad_faces < fine
-    s.quad_untangle = True
+    assert s.quads.min_scaled_jacobian <= 0 and "folded" in s.status
+    assert len(quads(qobj.data)) == s.quads.faces < fine
+    s.quads.untangle = True
     assert run(bpy.ops.polycube.quad_mesh)[0] == {'FINISHED'}
     assert "longer than the shortest polycube edge" in s.status and "folded" not in s.status
-    s.quad_cell_size = 0.05
+    s.quads.cell_size = 0.05
     assert run(bpy.ops.polycube.quad_mesh)[0] == {'FINISHED'}
     assert "shortest polycube edge" not in s.status and "folded" not in s.status
 
@@ -366,11 +366,11 @@ def test_too_many_quads_is_refused(fresh, pc):
     src, truth, qobj = quad_meshed(pc, genus=0, seed=4)
     P = positions(qobj).copy()
     s = src.polycube
-    s.quad_cell_size = 1e-4
+    s.quads.cell_size = 1e-4
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'CANCELLED'} and "quads would be made" in msg and "larger cell" in msg
-    s.quad_cell_size = 0.05
-    s.quad_level = 8
+    s.quads.cell_size = 0.05
+    s.quads.level = 8
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'CANCELLED'} and "fewer subdivisions" in msg
     assert np.array_equal(positions(qobj), P)      # the last quads are left alone
@@ -404,7 +404,7 @@ def test_quad_object_deleted_is_made_again(fresh, pc):
     bpy.context.view_layer.objects.active = src
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'FINISHED'}, msg
-    check_quad_mesh(src, truth, src.polycube.quad_object)
+    check_quad_mesh(src, truth, src.polycube.quads.object)
 
 
 def test_modifiers_use_the_base_mesh(fresh, pc):
@@ -413,7 +413,7 @@ def test_modifiers_use_the_base_mesh(fresh, pc):
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'FINISHED'}, msg
     assert "base mesh" in src.polycube.status
-    check_quad_mesh(src, truth, src.polycube.quad_object)
+    check_quad_mesh(src, truth, src.polycube.quads.object)
 
 
 @pytest.mark.real
@@ -428,7 +428,7 @@ def test_cells_too_coarse_for_the_rounded_polycube(fresh, pc, tmp_path):
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'FINISHED'}, msg
     assert "the polycube's own map" in s.status
-    me = s.quad_object.data
-    assert s.quad_faces == len(me.polygons) > 500
+    me = s.quads.object.data
+    assert s.quads.faces == len(me.polygons) > 500
     assert all(len(p.vertices) == 4 for p in me.polygons)
-    assert (s.quad_turned_over > 0) == ("face away" in s.status)
+    assert (s.quads.turned_over > 0) == ("face away" in s.status)

@@ -80,7 +80,7 @@ def test_edit_mode_validate_and_generate(fresh, pc):
 
 
 def test_mesh_changed_since_generate(fresh, pc):
-    import polycube_shape_space.operators as ops
+    import polycube_shape_space.state as state
     src, truth = from_generator(pc, genus=0, seed=83, target_triangles=2000)
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
     src.data.vertices[0].co.x += 0.01
@@ -89,7 +89,7 @@ def test_mesh_changed_since_generate(fresh, pc):
     assert res == {'FINISHED'}
     assert "changed since the last Generate" in src.polycube.status
     # After a new session the Solution cannot be rebuilt from a changed mesh: say so.
-    ops._CACHE.clear()
+    state.clear_cache()
     src.polycube.coefficients[0].value = 0.01
     assert "changed since the last Generate" in src.polycube.slider_message
     res, msg = run(bpy.ops.polycube.reset_sliders)

@@ -100,5 +100,5 @@ def test_zero_arc_flags_invalid_and_make_valid(generated):
     obj.data.polygons.foreach_get("material_index", mi)
     assert (mi < 3).all()
     new = addon_solution(src)
-    assert abs(np.asarray(new.arc_lengths)[arc]) >= s.min_length - 1e-9
+    assert abs(np.asarray(new.arc_lengths)[arc]) >= s.solve.min_length - 1e-9
 

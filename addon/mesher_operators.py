@@ -1,0 +1,371 @@
+# Operators of the long stages: Parameterize, Quad Mesh, Hex Mesh, Propose Seams (worker thread,
+# progress, cancel: operator_base.JobOperator) and Fill Small Handles. Each reads and checks on
+# the main thread, yields the native call as a jobs.Work and writes its result when it is back.
+
+import time
+
+import bpy
+import numpy as np
+
+from . import hex_io, mesh_io, native, state, writers
+from .jobs import Work
+from .operator_base import Failure, JobOperator, PolycubeOperator, validate_source
+
+MAX_QUADS = 2_000_000   # Quad Mesh refuses sizes that would make more
+MAX_HEXES = 1_000_000   # and Hex Mesh
+
+# Codes of the core that are not about the graph itself (the graph may be fine).
+_NON_GRAPH_CODES = {"infeasible_constraints", "zero_length_arc", "self_intersection",
+                    "invalid_argument"}
+
+
+def mesher_failure(src, exc, data, what, hint=""):
+    """The Failure of a PolycubeError / ValueError of a mesher: problems stored on the source
+    (graph errors also mark the graph invalid, for the Layout Graph panel). `hint` is added to
+    the message of a failure that is not about the graph."""
+    settings = src.polycube
+    code = getattr(exc, "code", "")
+    if not code:   # ValueError: a bad option, checked before the core runs
+        return Failure("Cannot build the %s: %s" % (what, exc), settings)
+    state.store_problems(settings, list(getattr(exc, "errors", [])), getattr(exc, "omitted", 0),
+                         data)
+    if code not in _NON_GRAPH_CODES:
+        settings.validated, settings.graph_ok = True, False
+        n = len(settings.problems) + settings.problems_omitted
+        return Failure("Cannot build the %s: invalid graph, %d problem(s), first: %s [%s]" % (
+            what, n, state.message_of(exc), code), settings)
+    if code == "infeasible_constraints":
+        hint = (" (a cell larger than the shortest polycube edge cannot keep the constraints: "
+                "use a smaller cell size or more faces)")
+    return Failure("Cannot build the %s: %s [%s]%s" % (what, state.message_of(exc), code, hint),
+                   settings)
+
+
+def surface_cells(obj, data, cell_size):
+    """About how many unit cells of `cell_size` (a fraction of the bounding-box diagonal)
+    cover the surface of `obj`."""
+    d = mesh_io.bbox_diagonal(data["V"])
+    return mesh_io.surface_area(obj.data) / max(d * d, 1e-300) / float(cell_size) ** 2
+
+
+# ---------------------------------------------------------------------------------------------
+# The polycube mesh (Parameterize)
+
+class POLYCUBE_OT_parameterize(JobOperator, bpy.types.Operator):
+    """Map the mesh bijectively onto its polycube: create or update <source>_polycube_mesh
+    with a shape key "Polycube" (0 = source shape, 1 = on the polycube) and a UV map"""
+    bl_idname = "polycube.parameterize"
+    bl_label = "Polycube: Parameterize"
+
+    @classmethod
+    def unavailable(cls, context):
+        problem = PolycubeOperator.unavailable(context)
+        if problem:
+            return problem
+        settings = state.source_of(context.active_object).polycube
+        if settings.polycube_object is None or not settings.state_json:
+            return "No polycube yet: click Generate Polycube first"
+        if not settings.slider_valid:
+            return ("The polycube is not valid (the sliders left the valid region): click "
+                    "Make Valid or Reset first")
+        return None
+
+    def run(self, context):
+        obj, data, warnings = self.source_data(context)
+        settings = obj.polycube
+        pcobj = settings.polycube_object
+        st = state.load_state(settings)
+        if pcobj is None or pcobj.type != 'MESH' or st is None:
+            raise Failure("No polycube yet: click Generate Polycube first", settings)
+        mobj = settings.mesh.object
+        if mobj is not None and mobj.mode == 'EDIT':
+            raise Failure("Leave Edit Mode of '%s' before parameterizing" % mobj.name, settings)
+        if mesh_io.fingerprint(data) != st.get("fingerprint"):
+            raise Failure("Mesh '%s' changed since the last Generate: click Generate Polycube "
+                          "first" % obj.name, settings)
+        entry, msg = state.get_solution(obj)
+        if entry is None:
+            raise Failure(msg, settings)
+        if not settings.slider_valid:
+            raise Failure("Cannot parameterize: the polycube is not valid (the sliders left "
+                          "the valid region). Click Make Valid or Reset first", settings)
+        pc = native.module()
+        c = state.coefficient_values(settings)
+        sol = entry["solution"]
+        t0 = time.perf_counter()
+        try:
+            # The core's parameterize has no progress hook: a cancel takes effect once it is done.
+            param = yield Work("Parameterizing '%s'" % obj.name, lambda progress: sol.parameterize(
+                data["V"], data["F"], coefficients=c if len(c) and np.any(c) else None))
+        except pc.PolycubeError as exc:
+            errors = list(getattr(exc, "errors", [])) or [
+                {"code": getattr(exc, "code", "Error"), "message": state.message_of(exc)}]
+            state.store_problems(settings, errors, 0, data)
+            raise Failure("Cannot parameterize: %s [%s]" % (
+                errors[0].get("message", "no result"), errors[0].get("code", "?")), settings)
+        ms = (time.perf_counter() - t0) * 1e3
+        state.store_figures(settings.mesh, param, state.MESH_FIGURES)
+        m = settings.mesh
+        if m.inverted or m.degenerate:
+            raise Failure("Parameterization is not bijective: %d inverted and %d degenerate "
+                          "triangle(s)" % (m.inverted, m.degenerate), settings)
+        mobj = writers.write_polycube_mesh(obj, pcobj, param, data, st["frame"],
+                                           entry["patch_axis"])
+        m.stale = False
+        settings.problems.clear()
+        return self.done(settings, (
+            "Polycube mesh '%s': %d vertices (%d split), %d inverted, %d degenerate, "
+            "Dirichlet %.3g mean / %.3g max, area ratio %.3g mean / %.3g max (%.0f ms)" % (
+                mobj.name, len(mobj.data.vertices), m.split_vertices, m.inverted, m.degenerate,
+                m.dirichlet_mean, m.dirichlet_max, m.area_ratio_mean, m.area_ratio_max, ms)),
+            warnings)
+
+
+# ---------------------------------------------------------------------------------------------
+# Quad Mesh
+
+def coarse_cell_notes(q, res):
+    """Warnings when the cells are too coarse for the polycube: every arc keeps at least one
+    cell, so arcs shorter than a cell are stretched, and the quads may fold."""
+    sol = res["solution"]
+    lengths = np.abs(np.asarray(sol.arc_lengths_for(np.zeros(int(sol.dimension))),
+                                dtype=np.float64))
+    shortest = float(lengths.min()) if len(lengths) else 0.0
+    cell = float(res["size"])
+    notes = []
+    if q.min_scaled_jacobian <= 0:
+        notes.append("some quads are folded (min scaled Jacobian %.3f)" % q.min_scaled_jacobian)
+    if q.turned_over:
+        notes.append("%d quad(s) face away from the surface" % q.turned_over)
+    if res["onto_solution"]:
+        notes.append("the map onto the rounded polycube folded, so the quads went through the "
+                     "polycube's own map")
+    if shortest > 0 and cell > shortest:
+        notes.append("the cell (%.4g) is longer than the shortest polycube edge (%.4g), which "
+                     "was stretched to one cell" % (cell, shortest))
+    if notes:
+        notes[-1] += ": use a smaller cell size or more faces"
+    return notes
+
+
+class POLYCUBE_OT_quad_mesh(JobOperator, bpy.types.Operator):
+    """Quad mesh of the source through its polycube (unit cells refined with OpenSubdiv and
+    pulled back onto the surface): create or update <source>_quads"""
+    bl_idname = "polycube.quad_mesh"
+    bl_label = "Polycube: Quad Mesh"
+
+    def run(self, context):
+        obj, data, kwargs, warnings = self.mesher_data(context, "quads", "quad meshing")
+        settings = obj.polycube
+        q = settings.quads
+        level = int(q.level)
+        if q.sizing == 'FACES':
+            kwargs["faces"] = int(q.target_faces)
+            estimate = float(q.target_faces)
+        else:
+            kwargs["size"] = float(q.cell_size)
+            estimate = surface_cells(obj, data, q.cell_size) * 4.0 ** level
+        if estimate > MAX_QUADS:
+            raise Failure("About %.3g quads would be made (at most %d): use a larger cell size, "
+                          "fewer faces or fewer subdivisions" % (estimate, MAX_QUADS), settings)
+        pc = native.module()
+        try:
+            res = yield Work("Quad meshing '%s'" % obj.name, lambda progress: pc.quad_mesh(
+                data["V"], data["F"], data["seams"], level=level, scheme=q.scheme,
+                untangle=bool(q.untangle), progress=progress, **kwargs))
+        except (pc.PolycubeError, ValueError) as exc:
+            raise mesher_failure(obj, exc, data, "quad mesh")
+        qobj = writers.write_quad_object(obj, res)
+        state.mesher_succeeded(settings, res)
+        state.store_mesher_figures(q, res, state.QUAD_FIGURES)
+        return self.done(settings, (
+            "Quad mesh '%s': %d quads (%d cells, level %d), %d irregular vertices, scaled "
+            "Jacobian %.3f min / %.3f mean, Hausdorff %.3g (%.0f ms)" % (
+                qobj.name, q.faces, q.coarse_faces, q.level, q.irregular,
+                q.min_scaled_jacobian, q.mean_scaled_jacobian, q.hausdorff, q.time_ms)),
+            list(warnings) + coarse_cell_notes(q, res))
+
+
+# ---------------------------------------------------------------------------------------------
+# Hex Mesh
+
+def hex_estimate(h, obj, data):
+    """About how many hexes the sizing makes: the surface cells (as Quad Mesh counts them), the
+    padding layer on them and the cells of a cube with that surface inside."""
+    surface = (float(h.target_cells) if h.sizing == 'CELLS'
+               else surface_cells(obj, data, h.cell_size))
+    return surface * float(h.padding) + (surface / 6.0) ** 1.5
+
+
+class POLYCUBE_OT_hex_mesh(JobOperator, bpy.types.Operator):
+    """All-hex mesh of the source's interior through its polycube (unit cells, padding layer,
+    volume map): create or update <source>_hex, coloured by scaled Jacobian, and write the
+    file when a path is set"""
+    bl_idname = "polycube.hex_mesh"
+    bl_label = "Polycube: Hex Mesh"
+
+    def run(self, context):
+        obj, data, kwargs, warnings = self.mesher_data(context, "hex", "hex meshing")
+        settings = obj.polycube
+        h = settings.hex
+        path = bpy.path.abspath(h.filepath) if h.filepath.strip() else ""
+        if path:
+            problem = hex_io.path_problem(path)
+            if problem:
+                raise Failure("Cannot write the hex mesh: %s" % problem, settings)
+        estimate = hex_estimate(h, obj, data)
+        if estimate > MAX_HEXES:
+            raise Failure("About %.3g hexes would be made (at most %d): use a larger cell size "
+                          "or fewer cells" % (estimate, MAX_HEXES), settings)
+        if h.sizing == 'CELLS':
+            kwargs["cells"] = int(h.target_cells)
+        else:
+            kwargs["size"] = float(h.cell_size)
+        pc = native.module()
+        try:
+            res = yield Work("Hex meshing '%s' (about %.3g hexes)" % (obj.name, estimate),
+                             lambda progress: pc.hex_mesh(
+                                 data["V"], data["F"], data["seams"], padding=bool(h.padding),
+                                 progress=progress, **kwargs))
+        except (pc.PolycubeError, ValueError) as exc:
+            raise mesher_failure(obj, exc, data, "hex mesh",
+                                 " (try another cell size or cell count)")
+        if path:
+            try:
+                pc.write_hex_mesh(path, np.asarray(res["V"], dtype=np.float64),
+                                  np.asarray(res["H"], dtype=np.int32))
+            except (OSError, ValueError, RuntimeError) as exc:
+                raise Failure("Cannot write the hex mesh to '%s': %s" % (path, exc), settings)
+        hobj = writers.write_hex_object(obj, res)
+        state.mesher_succeeded(settings, res)
+        state.store_mesher_figures(h, res, state.HEX_FIGURES)
+        h.written = path
+        notes = list(warnings)
+        if h.inverted:
+            notes.append("%d hexes are inverted (min scaled Jacobian %.3f): use a smaller cell "
+                         "size or more cells" % (h.inverted, h.min_scaled_jacobian))
+        return self.done(settings, (
+            "Hex mesh '%s': %d hexes, %d vertices, scaled Jacobian %.3f min / %.3f mean, "
+            "%d inverted, Hausdorff %.3g (%.0f ms)%s" % (
+                hobj.name, h.hexes, h.vertices, h.min_scaled_jacobian, h.mean_scaled_jacobian,
+                h.inverted, h.hausdorff, h.time_ms,
+                (", written to '%s'" % path) if path else "")), notes)
+
+
+# ---------------------------------------------------------------------------------------------
+# Automatic layout graph (Propose Seams)
+
+class POLYCUBE_OT_fill_small_handles(PolycubeOperator, bpy.types.Operator):
+    """Cut the handles within balls below Max Area of the surface (those Propose Seams names)
+    and cap both sides. Changes the mesh: vertices are renumbered, UV maps and attributes
+    dropped, seams kept where their edges remain (Ctrl+Z restores it)"""
+    bl_idname = "polycube.fill_small_handles"
+    bl_label = "Polycube: Fill Small Handles"
+
+    def run(self, context):
+        obj, data, warnings = self.source_data(context)
+        settings = obj.polycube
+        if obj.mode == 'EDIT':
+            raise Failure("Leave Edit Mode of '%s' before filling its handles" % obj.name,
+                          settings)
+        if data["num_polygons"] != len(data["F"]):
+            raise Failure("'%s' has polygons that are no triangles: triangulate it (Face > "
+                          "Triangulate Faces) first; mesh unchanged" % obj.name, settings)
+        max_area = float(settings.proposal.fill_max_area)
+        res = native.module().fill_small_handles(data["V"], data["F"], max_area=max_area)
+        if res["errors"]:
+            state.store_problems(settings, list(res["errors"]), 0, data)
+            raise Failure("Cannot fill handles: %s; mesh unchanged"
+                          % res["errors"][0]["message"], settings)
+        if res["filled"] == 0:
+            raise Failure("'%s' has no handle within %.3g of its area; mesh unchanged"
+                          % (obj.name, max_area), settings)
+        old = np.asarray(res["old_vertex"])
+        new_of_old = np.full(len(data["V"]), -1, dtype=np.int64)
+        new_of_old[old[old >= 0]] = np.flatnonzero(old >= 0)
+        seams = new_of_old[np.asarray(data["seams"], dtype=np.int64).reshape(-1, 2)]
+        seams = seams[(seams >= 0).all(axis=1)]
+        mesh_io.build_polygon_mesh(obj.data, res["V"], list(res["F"]), flat=False)
+        ids = mesh_io.edge_ids_of_pairs(mesh_io.edge_pairs(obj.data), seams)
+        mesh_io.set_seams(obj, ids[ids >= 0], True)
+        settings.problems.clear()
+        settings.validated = False
+        return self.done(settings, "Filled %d small handle(s) of '%s': the genus drops by as "
+                         "many; propose seams again" % (int(res["filled"]), obj.name))
+
+
+class POLYCUBE_OT_propose_seams(JobOperator, bpy.types.Operator):
+    """Propose a layout graph automatically and mark it as seams, then validate it. Seams
+    already marked are kept and built around unless "Replace Seams" is on"""
+    bl_idname = "polycube.propose_seams"
+    bl_label = "Polycube: Propose Seams"
+
+    def run(self, context):
+        obj, data, warnings = self.source_data(context)
+        settings = obj.polycube
+        prop = settings.proposal
+        replace = bool(prop.replace)
+        existing = data["seams"]
+        locked = None if replace or len(existing) == 0 else existing
+        pc = native.module()
+        t0 = time.perf_counter()
+        try:
+            res = yield Work("Proposing seams for '%s'" % obj.name, lambda progress: pc.propose(
+                data["V"], data["F"], locked_seams=locked, detail=float(prop.detail),
+                attempts=int(prop.attempts), progress=progress))
+        except (pc.PolycubeError, ValueError) as exc:
+            state.store_problems(settings, list(getattr(exc, "errors", [])),
+                                 getattr(exc, "omitted", 0), data)
+            raise Failure("Cannot propose seams: %s" % state.message_of(exc), settings)
+        ms = (time.perf_counter() - t0) * 1e3
+        if float(res["fill_area"]) > 0:  # the handles it names, for Fill Small Handles
+            prop.fill_max_area = float(res["fill_area"])
+        if not res["valid"]:
+            errors = list(res["errors"] or [])
+            state.store_problems(settings, errors, 0, data)
+            settings.validated, settings.graph_ok = True, False
+            raise Failure("No valid layout graph found%s; seams left unchanged%s" % (
+                ": " + str(errors[0].get("message", "")) if errors else "",
+                " (the proposal kept the %d marked; Replace Seams discards them)"
+                % len(existing) if locked is not None else ""), settings)
+        pairs = np.asarray(res["seams"], dtype=np.int64).reshape(-1, 2)
+        ids = mesh_io.edge_ids_of_pairs(data["edges"], pairs)
+        if (ids < 0).any():
+            raise Failure(
+                "%d proposed graph edge(s) are diagonals of polygons: triangulate '%s' "
+                "(Face > Triangulate Faces) and propose again; seams left unchanged"
+                % (int((ids < 0).sum()), obj.name), settings)
+        kept = len(existing) if locked is not None else 0
+        if replace:
+            mesh_io.set_seams(obj, None, False)
+        before = set(int(e) for e in data["seam_edges"]) if not replace else set()
+        mesh_io.set_seams(obj, ids, True)
+        added = len(set(int(e) for e in ids) - before)
+        attempts = int(res["attempts"])
+        prefix = ("Proposed %d graph edge(s) (%s), %d charts, %d corners, detail %.2f%s "
+                  "(%.0f ms). " % (
+                      len(ids), ("%d kept, %d added" % (kept, added)) if locked is not None
+                      else ("replacing %d" % len(existing)) if len(existing) else "new",
+                      int(res["charts"]), int(res["corners"]), float(res["detail"]),
+                      ", %d attempts" % attempts if attempts > 1 else "", ms))
+        handles = []  # of a valid layout that does not go through: the handles that may be why
+        if not res["maps"]:
+            problems = list(res["embedding_errors"] or []) + list(res["map_errors"] or [])
+            handles = [e for e in problems if e.get("code") == "patch_with_handle"]
+            warning = "The layout %s%s; edit the seams or try another detail." % (
+                "embeds but its map folds" if res["embeds"]
+                else "does not embed as a valid polycube",
+                " (" + str(problems[0].get("message", "")) + ")" if problems else "")
+            self.report({'WARNING'}, warning)
+            prefix += warning + " "
+        data, warnings, problem = state.read_source_checked(obj)
+        if problem:
+            raise Failure(problem, settings)
+        result = validate_source(self, obj, data, warnings, prefix=prefix)
+        if handles and settings.graph_ok:  # listed for Select and Fill Small Handles
+            state.store_problems(settings, handles, 0, data)
+        return result
+
+
+classes = (POLYCUBE_OT_parameterize, POLYCUBE_OT_fill_small_handles, POLYCUBE_OT_propose_seams,
+           POLYCUBE_OT_quad_mesh, POLYCUBE_OT_hex_mesh)

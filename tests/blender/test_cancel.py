@@ -1,0 +1,127 @@
+# The long operators run their native call in a worker thread (jobs.Runner) with progress and
+# cancel. Headless there is no event loop for the modal path, so these drive the same Runner
+# the modal operator uses, and the blocking execute() path with a real SIGINT.
+
+import os
+import signal
+import threading
+import time
+
+import bpy
+import numpy as np
+import pytest
+
+from helpers import from_generator, positions, run
+
+
+def _hex_source(pc):
+    src, truth = from_generator(pc, genus=1, seed=41, target_triangles=3000)
+    assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
+    src.polycube.hex.cell_size = 0.04
+    return src
+
+
+def _snapshot(src):
+    s = src.polycube
+    return (set(bpy.data.objects.keys()), set(bpy.data.meshes.keys()), s.status, s.hex.hexes,
+            s.hex.object, positions(src).copy())
+
+
+def _same(a, b):
+    return a[:5] == b[:5] and np.array_equal(a[5], b[5])
+
+
+def test_runner_cancel_leaves_nothing(fresh, pc):
+    from polycube_shape_space import jobs, mesh_io, state
+    from polycube_shape_space.jobs import Work
+    src = _hex_source(pc)
+    s = src.polycube
+    data = mesh_io.read_source(src)
+    kwargs, msg = state.mesher_inputs(src, data)
+    assert kwargs is not None, msg
+    after = []
+
+    def steps():
+        res = yield Work("hex", lambda progress: pc.hex_mesh(
+            data["V"], data["F"], data["seams"], size=0.04, progress=progress, **kwargs))
+        after.append(res)      # must not run once cancelled
+        return {'FINISHED'}
+
+    before = _snapshot(src)
+    runner = jobs.Runner(steps(), pc.Cancelled)
+    runner.start()
+    while runner.total == 0:           # the first stage reported: the worker is in the core
+        assert runner.poll(0.01) is None
+    assert 0 < runner.done < runner.total == 11
+    runner.cancel()
+    t0 = time.perf_counter()
+    while not runner.finished:
+        assert runner.poll(0.05) is None
+    assert runner.cancelled and after == [] and time.perf_counter() - t0 < 30
+    assert _same(_snapshot(src), before) and s.hex.object is None
+
+
+def test_runner_completes_with_the_result(fresh, pc):
+    from polycube_shape_space import jobs
+    from polycube_shape_space.jobs import Work
+    r = pc.random_polycube(genus=0, seed=3, target_triangles=1500)
+
+    def steps():
+        res = yield Work("quads", lambda progress: pc.quad_mesh(
+            r["V"], r["F"], r["seams"], size=0.1, progress=progress))
+        return res["faces"]
+
+    runner = jobs.Runner(steps(), pc.Cancelled)
+    faces = runner.run_here()
+    assert faces > 0 and (runner.done, runner.total) == (7, 7) and runner.finished
+
+
+def test_runner_hands_errors_to_the_operator_body(pc):
+    from polycube_shape_space import jobs
+    from polycube_shape_space.jobs import Work
+
+    def steps():
+        try:
+            yield Work("bad", lambda progress: pc.quad_mesh(
+                np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int32), np.zeros((0, 2)),
+                progress=progress))
+        except pc.PolycubeError as exc:
+            return exc.code
+        return "no error"
+
+    assert jobs.Runner(steps(), pc.Cancelled).run_here() == "empty_mesh"
+
+
+def test_sigint_cancels_the_hex_mesh_operator(fresh, pc):
+    # execute() blocks on the worker; Ctrl-C (SIGINT, as in `blender -b`) cancels it. The
+    # operator returns CANCELLED and nothing is written.
+    src = _hex_source(pc)
+    before = _snapshot(src)
+
+    def interrupt():
+        deadline = time.time() + 20
+        while time.time() < deadline:
+            if any(t.name.startswith("polycube: Hex meshing") for t in threading.enumerate()):
+                os.kill(os.getpid(), signal.SIGINT)
+                return
+            time.sleep(0.005)
+
+    helper = threading.Thread(target=interrupt)
+    helper.start()
+    res, msg = run(bpy.ops.polycube.hex_mesh)
+    helper.join()
+    assert res == {'CANCELLED'}, msg
+    assert _same(_snapshot(src), before)
+    assert src.polycube.hex.object is None and "_hex" not in " ".join(bpy.data.objects.keys())
+    # And it still works afterwards, uncancelled.
+    res, msg = run(bpy.ops.polycube.hex_mesh)
+    assert res == {'FINISHED'}, msg
+    assert src.polycube.hex.hexes > 0
+
+
+@pytest.mark.parametrize("name", ["hex_mesh", "quad_mesh", "propose_seams", "parameterize"])
+def test_long_operators_are_modal_jobs(name):
+    import polycube_shape_space.mesher_operators as ops
+    cls = getattr(ops, "POLYCUBE_OT_" + name)
+    assert {'REGISTER', 'UNDO'} <= cls.bl_options
+    assert hasattr(cls, "invoke") and hasattr(cls, "modal")
