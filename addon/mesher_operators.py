@@ -329,12 +329,16 @@ class POLYCUBE_OT_propose_seams(JobOperator, bpy.types.Operator):
                 " (the proposal kept the %d marked; Replace Seams discards them)"
                 % len(existing) if locked is not None else ""), settings)
         pairs = np.asarray(res["seams"], dtype=np.int64).reshape(-1, 2)
+        source_name = obj.name
+        if data["num_polygons"] != len(data["F"]):
+            # Seams may run along diagonals of the polygons: they go onto a triangulated copy
+            # (Blender's own triangles, the ones proposed on); the user's mesh stays as it is.
+            obj = writers.triangulated_copy(obj, data)
+            settings = obj.polycube
+            settings.proposal.fill_max_area = prop.fill_max_area
+            data, warnings, problem = state.read_source_checked(obj)
+            context.view_layer.objects.active = obj
         ids = mesh_io.edge_ids_of_pairs(data["edges"], pairs)
-        if (ids < 0).any():
-            raise Failure(
-                "%d proposed graph edge(s) are diagonals of polygons: triangulate '%s' "
-                "(Face > Triangulate Faces) and propose again; seams left unchanged"
-                % (int((ids < 0).sum()), obj.name), settings)
         kept = len(existing) if locked is not None else 0
         if replace:
             mesh_io.set_seams(obj, None, False)
@@ -358,6 +362,9 @@ class POLYCUBE_OT_propose_seams(JobOperator, bpy.types.Operator):
                 " (" + str(problems[0].get("message", "")) + ")" if problems else "")
             self.report({'WARNING'}, warning)
             prefix += warning + " "
+        if obj.name != source_name:
+            prefix += ("'%s' has polygons that are no triangles: the seams are on its "
+                       "triangulated copy '%s'. " % (source_name, obj.name))
         data, warnings, problem = state.read_source_checked(obj)
         if problem:
             raise Failure(problem, settings)
@@ -367,5 +374,46 @@ class POLYCUBE_OT_propose_seams(JobOperator, bpy.types.Operator):
         return result
 
 
-classes = (POLYCUBE_OT_parameterize, POLYCUBE_OT_fill_small_handles, POLYCUBE_OT_propose_seams,
+class POLYCUBE_OT_import_obj(bpy.types.Operator):
+    """Import a Wavefront OBJ with its seam graph: the 'l' elements (which File > Import >
+    Wavefront drops) become seams of the new mesh object"""
+    bl_idname = "polycube.import_obj"
+    bl_label = "Polycube OBJ (with seams)"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    filepath: bpy.props.StringProperty(subtype='FILE_PATH')
+    filter_glob: bpy.props.StringProperty(default="*.obj", options={'HIDDEN'})
+
+    @classmethod
+    def poll(cls, context):
+        if native.module() is None:
+            cls.poll_message_set(native.error() or "native module 'polycube' is not loaded")
+            return False
+        return True
+
+    def invoke(self, context, event):
+        context.window_manager.fileselect_add(self)
+        return {'RUNNING_MODAL'}
+
+    def execute(self, context):
+        pc = native.module()
+        try:
+            m = pc.read_mesh(bpy.path.abspath(self.filepath))
+        except (pc.PolycubeError, ValueError) as exc:
+            self.report({'ERROR'}, "Cannot import '%s': %s" % (self.filepath,
+                                                                state.message_of(exc)))
+            return {'CANCELLED'}
+        name = bpy.path.display_name_from_filepath(self.filepath)
+        obj = writers.mesh_object(context.collection, name, m["V"], m["F"], m["seams"])
+        for other in context.view_layer.objects:
+            other.select_set(False)
+        obj.select_set(True)
+        context.view_layer.objects.active = obj
+        obj.polycube.status = "Imported '%s': %d vertices, %d triangles, %d seam edges" % (
+            self.filepath, len(m["V"]), len(m["F"]), len(m["seams"]))
+        self.report({'INFO'}, obj.polycube.status)
+        return {'FINISHED'}
+
+
+classes = (POLYCUBE_OT_import_obj, POLYCUBE_OT_parameterize, POLYCUBE_OT_fill_small_handles, POLYCUBE_OT_propose_seams,
            POLYCUBE_OT_quad_mesh, POLYCUBE_OT_hex_mesh)

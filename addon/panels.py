@@ -1,5 +1,7 @@
 # The "Polycube" tab of the 3D View sidebar. Panels only draw stored properties.
 
+import textwrap
+
 import bpy
 
 from . import native, state
@@ -36,6 +38,15 @@ class POLYCUBE_UL_constraints(bpy.types.UIList):
             text = "Patch %d above patch %d by >= %g" % (item.patch_a, item.patch_b, item.lower)
         row.label(text=text)
         row.operator("polycube.constraint_clear", text="", icon='X').index = index
+
+
+def wrapped_label(layout, context, text, icon='NONE'):
+    """`text` as lines that fit the sidebar (a label is cut off at its width)."""
+    region = getattr(context, "region", None)
+    width = max(20, int((region.width if region is not None else 300) / 7))
+    col = layout.column(align=True)
+    for i, line in enumerate(textwrap.wrap(text, width) or [""]):
+        col.label(text=line, icon=icon if i == 0 else 'NONE')
 
 
 class _PolycubePanel:
@@ -93,7 +104,7 @@ class POLYCUBE_PT_main(_PolycubePanel, bpy.types.Panel):
         if len(obj.modifiers):
             layout.label(text="Modifiers are ignored (base mesh)", icon='MODIFIER')
         if s.status:
-            layout.label(text=s.status)
+            wrapped_label(layout, context, s.status)
 
 
 class POLYCUBE_PT_graph(_MeshPanel, bpy.types.Panel):
@@ -180,7 +191,8 @@ class POLYCUBE_PT_shape_space(_MeshPanel, bpy.types.Panel):
         if s.slider_message:
             box = layout.box()
             box.alert = not s.slider_valid
-            box.label(text=s.slider_message, icon='ERROR' if not s.slider_valid else 'INFO')
+            wrapped_label(box, context, s.slider_message,
+                          icon='ERROR' if not s.slider_valid else 'INFO')
 
 
 class POLYCUBE_PT_constraints(_GeneratedPanel, bpy.types.Panel):
@@ -298,7 +310,28 @@ class POLYCUBE_PT_hex(_MeshPanel, bpy.types.Panel):
             col.label(text="Written: %s" % h.written, icon='FILE')
 
 
-_classes = (POLYCUBE_UL_problems, POLYCUBE_UL_coefficients, POLYCUBE_UL_constraints,
+class POLYCUBE_MT_object(bpy.types.Menu):
+    """Object > Polycube: every operator, so that F3 and the menus find them."""
+    bl_idname = "POLYCUBE_MT_object"
+    bl_label = "Polycube"
+
+    def draw(self, context):
+        layout = self.layout
+        for idname in ("propose_seams", "validate", "clear_graph", "generate", "reset_sliders",
+                       "make_valid", "parameterize", "quad_mesh", "hex_mesh",
+                       "fill_small_handles"):
+            layout.operator("polycube." + idname)
+
+
+def _object_menu(self, context):
+    self.layout.menu(POLYCUBE_MT_object.bl_idname)
+
+
+def _import_menu(self, context):
+    self.layout.operator("polycube.import_obj", text="Polycube OBJ (with seams) (.obj)")
+
+
+_classes = (POLYCUBE_MT_object, POLYCUBE_UL_problems, POLYCUBE_UL_coefficients, POLYCUBE_UL_constraints,
             POLYCUBE_PT_main, POLYCUBE_PT_graph, POLYCUBE_PT_generate, POLYCUBE_PT_shape_space,
             POLYCUBE_PT_constraints, POLYCUBE_PT_mesh, POLYCUBE_PT_quads, POLYCUBE_PT_hex)
 
@@ -306,8 +339,12 @@ _classes = (POLYCUBE_UL_problems, POLYCUBE_UL_coefficients, POLYCUBE_UL_constrai
 def register():
     for c in _classes:
         bpy.utils.register_class(c)
+    bpy.types.VIEW3D_MT_object.append(_object_menu)
+    bpy.types.TOPBAR_MT_file_import.append(_import_menu)
 
 
 def unregister():
+    bpy.types.TOPBAR_MT_file_import.remove(_import_menu)
+    bpy.types.VIEW3D_MT_object.remove(_object_menu)
     for c in reversed(_classes):
         bpy.utils.unregister_class(c)

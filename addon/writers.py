@@ -334,3 +334,29 @@ def write_hex_object(src, res):
     obj = replace_mesh(src, output_object(settings.hex.object, name), name, mesh)
     settings.hex.object = obj
     return obj
+
+
+def mesh_object(collection, name, V, F, seams):
+    """A new mesh object in `collection` of triangles F over V with the vertex pairs `seams`
+    marked as seams."""
+    mesh = bpy.data.meshes.new(name)
+    F = np.asarray(F, dtype=np.int32).reshape(-1, 3)
+    mesh_io.build_loop_mesh(mesh, V, F.ravel(), np.full(len(F), 3, dtype=np.int32), flat=False)
+    ids = mesh_io.edge_ids_of_pairs(mesh_io.edge_pairs(mesh), seams)
+    flags = np.zeros(len(mesh.edges), dtype=bool)
+    flags[ids[ids >= 0]] = True
+    mesh_io.set_seam_flags(mesh, flags)
+    obj = bpy.data.objects.new(name, mesh)
+    collection.objects.link(obj)
+    return obj
+
+
+def triangulated_copy(src, data):
+    """A new object `<source>_triangulated`: the source's loop triangles (data
+    of mesh_io.read_source) with its seams, in the source's collections and place."""
+    obj = mesh_object(src.users_collection[0], "%s_triangulated" % src.name, data["V"],
+                      data["F"], data["seams"])
+    for coll in src.users_collection[1:]:
+        coll.objects.link(obj)
+    obj.matrix_world = src.matrix_world.copy()
+    return obj

@@ -1,0 +1,74 @@
+# Findable and forgiving: every operator in F3 search and the Object > Polycube menu, the OBJ
+# importer that keeps the seam graph, Propose Seams on a quad mesh.
+
+import bpy
+import numpy as np
+import pytest
+
+from helpers import from_generator, quad_cube, run
+
+
+def test_operators_are_labelled_described_and_in_the_menu():
+    import polycube_shape_space.operators as ops
+    import polycube_shape_space.panels as panels
+    for cls in ops._classes:
+        assert "Polycube" in cls.bl_label, cls.bl_label          # F3 finds them by the name
+        assert cls.__doc__ and len(cls.__doc__) > 20, cls.__name__   # the tooltip
+    assert panels._object_menu in bpy.types.VIEW3D_MT_object._dyn_ui_initialize()
+    assert panels._import_menu in bpy.types.TOPBAR_MT_file_import._dyn_ui_initialize()
+    from test_panels import Layout
+    log = []
+    panels.POLYCUBE_MT_object.draw(type("M", (), {"layout": Layout(log)})(), bpy.context)
+    assert {"polycube.generate", "polycube.hex_mesh", "polycube.propose_seams"} <= {
+        t for k, t in log if k == "operator"}
+
+
+def test_poll_says_why_an_operator_is_greyed_out(fresh):
+    res = run(bpy.ops.polycube.generate)
+    assert res[0] == {'CANCELLED'} and "No active object" in res[1]
+    assert not bpy.ops.polycube.parameterize.poll()
+
+
+def test_import_obj_with_seams(fresh, pc, tmp_path):
+    r = pc.random_polycube(genus=1, seed=12, target_triangles=2000)
+    path = tmp_path / "part.obj"
+    with open(path, "w") as f:
+        for v in r["V"]:
+            f.write("v %.17g %.17g %.17g\n" % tuple(v))
+        for t in np.asarray(r["F"]):
+            f.write("f %d %d %d\n" % tuple(t + 1))
+        for a, b in np.asarray(r["seams"]):
+            f.write("l %d %d\n" % (a + 1, b + 1))
+    res, msg = run(bpy.ops.polycube.import_obj, filepath=str(path))
+    assert res == {'FINISHED'}, msg
+    obj = bpy.context.active_object
+    assert obj.name == "part" and len(obj.data.vertices) == len(r["V"])
+    assert len(obj.data.polygons) == len(r["F"])
+    seam = np.zeros(len(obj.data.edges), dtype=bool)
+    obj.data.edges.foreach_get("use_seam", seam)
+    assert seam.sum() == len(r["seams"])
+    assert run(bpy.ops.polycube.validate)[0] == {'FINISHED'}
+    s = obj.polycube
+    assert (s.nodes, s.arcs, s.patches, s.genus) == (r["nodes"], r["arcs"], r["patches"], 1)
+    res, msg = run(bpy.ops.polycube.import_obj, filepath=str(tmp_path / "missing.obj"))
+    assert res == {'CANCELLED'} and "Cannot import" in msg
+
+
+def test_propose_on_a_quad_mesh_marks_a_triangulated_copy(fresh, pc):
+    cube = quad_cube(n=4)
+    name, nf = cube.name, len(cube.data.polygons)
+    seam0 = np.zeros(len(cube.data.edges), dtype=bool)
+    cube.data.edges.foreach_get("use_seam", seam0)
+    res, msg = run(bpy.ops.polycube.propose_seams)
+    assert res == {'FINISHED'}, msg
+    assert len(cube.data.polygons) == nf                 # the user's mesh is left as it was
+    seam = np.zeros(len(cube.data.edges), dtype=bool)
+    cube.data.edges.foreach_get("use_seam", seam)
+    assert np.array_equal(seam, seam0)
+    copy = bpy.data.objects[name + "_triangulated"]
+    assert bpy.context.active_object == copy
+    assert len(copy.data.polygons) == 2 * nf and all(p.loop_total == 3 for p in copy.data.polygons)
+    assert copy.polycube.graph_ok and copy.polycube.patches >= 6
+    assert "triangulated copy" in copy.polycube.status
+    assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
+    assert copy.polycube.valid
