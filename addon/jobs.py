@@ -71,7 +71,8 @@ class Runner:
             return None
         kind, value = self._outcome
         self.work = None
-        if kind == 'error' and (isinstance(value, self._cancelled_type) or self.cancelled):
+        # Cancelled: by the core, or after a call that cannot stop (its result is dropped).
+        if self.cancelled or (kind == 'error' and isinstance(value, self._cancelled_type)):
             self._cancel.set()
             self._steps.close()
             return None

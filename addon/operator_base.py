@@ -124,8 +124,7 @@ class PolycubeOperator:
 
 
 def _cancelled_type():
-    pc = native.module()
-    return getattr(pc, "Cancelled", KeyboardInterrupt)
+    return native.module().Cancelled
 
 
 class JobOperator(PolycubeOperator):

@@ -124,7 +124,7 @@ class PolycubeQuadSettings(bpy.types.PropertyGroup):
     sizing: EnumProperty(name="Sizing", items=QUAD_SIZINGS, default="SIZE")
     cell_size: FloatProperty(name="Cell size", description="Unit cell of the integer polycube, "
                              "as a fraction of the bounding-box diagonal; no larger than the "
-                             "shortest polycube edge", default=0.05, min=1e-4, soft_max=0.5,
+                             "shortest polycube edge", default=0.03, min=1e-4, soft_max=0.5,
                              precision=4)
     target_faces: IntProperty(name="Faces", description="Target number of quads after "
                               "subdivision", default=4000, min=6, soft_max=200000)

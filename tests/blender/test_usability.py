@@ -3,9 +3,8 @@
 
 import bpy
 import numpy as np
-import pytest
 
-from helpers import from_generator, quad_cube, run
+from helpers import quad_cube, run
 
 
 def test_operators_are_labelled_described_and_in_the_menu():
@@ -72,3 +71,19 @@ def test_propose_on_a_quad_mesh_marks_a_triangulated_copy(fresh, pc):
     assert "triangulated copy" in copy.polycube.status
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
     assert copy.polycube.valid
+
+
+def test_default_quad_cell_does_not_warn_on_the_example(fresh, pc):
+    # The bundled example's shortest polycube edge is 0.035 of its diagonal: the default cell
+    # must be no longer, or Quad Mesh warns that it stretched that edge.
+    import os
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    res, msg = run(bpy.ops.polycube.import_obj,
+                   filepath=os.path.join(root, "examples", "example.obj"))
+    assert res == {'FINISHED'}, msg
+    src = bpy.context.active_object
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'FINISHED'}, msg
+    s = src.polycube
+    assert s.quads.min_scaled_jacobian > 0 and s.quads.turned_over == 0
+    assert "longer than the shortest" not in s.status and "folded" not in s.status
