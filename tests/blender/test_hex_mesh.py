@@ -239,8 +239,8 @@ def test_figures_in_the_panel(fresh, pc, tmp_path):
         bpy.context.view_layer.objects.active = active
         labels = [t for k, t in draw_all(bpy.context) if k == "label"]
         assert "Hexes %d   Vertices %d" % (s.hex.hexes, s.hex.vertices) in labels
-        assert "Scaled Jacobian %.3f min, %.3f mean" % (s.hex.min_scaled_jacobian,
-                                                        s.hex.mean_scaled_jacobian) in labels
+        assert "Scaled Jacobian %.3f min" % s.hex.min_scaled_jacobian in labels
+        assert "Scaled Jacobian %.3f mean" % s.hex.mean_scaled_jacobian in labels
         assert "Inverted 0" in labels
         assert any(t.startswith("Hausdorff") for t in labels)
         assert any("ms" in t and t.startswith("Cell") for t in labels)

@@ -268,7 +268,7 @@ def test_figures_in_the_panel(fresh, pc):
     for active in (src, s.quads.object):
         bpy.context.view_layer.objects.active = active
         labels = [t for k, t in draw_all(bpy.context) if k == "label"]
-        assert ("Irregular vertices %d" % truth["nodes"]) in labels
+        assert ("Vertices %d   Irregular %d" % (s.quads.vertices, truth["nodes"])) in labels
         assert any(t.startswith("Faces %d (%d cells)" % (s.quads.faces, s.quads.coarse_faces))
                    for t in labels)
         assert any(t.startswith("Scaled Jacobian %.3f min" % s.quads.min_scaled_jacobian)

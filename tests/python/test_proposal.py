@@ -176,8 +176,8 @@ def test_cli_fill_handles(cli, femur_off, tmp_path):
 
 def distinct(calls):
     """The progress calls after each attempt: a callback that can cancel is also asked while
-    an attempt runs, with the counts of the last call (and (0, total) before the first)."""
-    return [c for i, c in enumerate(calls) if c[0] > 0 and (i == 0 or c != calls[i - 1])]
+    an attempt runs, with the attempts done so far (0 before the first)."""
+    return [c for i, c in enumerate(calls) if c[0] > 0 and (i == 0 or c[0] != calls[i - 1][0])]
 
 
 def test_progress_is_called_after_each_attempt():

@@ -98,7 +98,7 @@ struct ProposalOptions {
     int parallel = 4;
     // Called after each attempt with the attempts done and the most there can be (a progress
     // display; Blender's cursor counter). Unset: none. One that can cancel is also asked every
-    // 0.1 s while an attempt runs (with the counts of the last call): the first may take minutes.
+    // 0.1 s while an attempt runs (with the attempts done so far): the first may take minutes.
     Progress progress;
   } attempts;
 };
