@@ -20,7 +20,8 @@ import tomllib
 import zipfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-PACKAGE_FILES = ("__init__.py", "native.py", "properties.py", "operators.py", "panels.py",
+PACKAGE_FILES = ("__init__.py", "native.py", "properties.py", "state.py", "writers.py", "jobs.py",
+                 "operator_base.py", "operators.py", "mesher_operators.py", "panels.py",
                  "mesh_io.py", "hex_io.py")
 PY_TAG = "cp311"
 PLATFORM = "linux_x86_64"
