@@ -9,17 +9,47 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <limits>
 #include <optional>
+#include <type_traits>
 
 namespace polycube::python {
 
 namespace py = pybind11;
+
+// Indices: an integer array only (forcecast truncated 1.7 to 1) whose values fit in int (it
+// wrapped k + 2^32 to k); an empty array of any type is no rows.
+template <class Matrix>
+Matrix to_index_matrix(const py::handle& obj, const char* name) {
+  constexpr int cols = Matrix::ColsAtCompileTime;
+  py::array any = py::array::ensure(obj);
+  if (!any) throw py::value_error(std::string(name) + " must be an integer array");
+  if (any.size() == 0 && (any.ndim() == 1 || (any.ndim() == 2 && any.shape(1) == cols)))
+    return Matrix(0, cols);
+  const char kind = any.dtype().kind();
+  if (kind != 'i' && kind != 'u')
+    throw py::type_error(std::string(name) + " must be an integer array, not " +
+                         std::string(py::str(any.dtype())));
+  auto arr = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(any);
+  if (!(arr.ndim() == 2 && arr.shape(1) == cols))
+    throw py::value_error(std::string(name) + " must have shape (n, " + std::to_string(cols) + ")");
+  const long long* p = arr.data();
+  const Eigen::Index rows = arr.shape(0);
+  Matrix out(rows, cols);
+  for (Eigen::Index k = 0; k < rows * cols; ++k) {
+    if (p[k] < std::numeric_limits<int>::min() || p[k] > std::numeric_limits<int>::max())
+      throw py::value_error(std::string(name) + " holds an index beyond 32 bits: " + std::to_string(p[k]));
+    out.data()[k] = int(p[k]);
+  }
+  return out;
+}
 
 // Copies an (n, cols) numpy array after checking its shape; ValueError names the argument.
 template <class Matrix>
 Matrix to_matrix(const py::handle& obj, const char* name) {
   using Scalar = typename Matrix::Scalar;
   constexpr int cols = Matrix::ColsAtCompileTime;
+  if constexpr (std::is_integral_v<Scalar>) return to_index_matrix<Matrix>(obj, name);
   auto arr = py::array_t<Scalar, py::array::c_style | py::array::forcecast>::ensure(obj);
   if (!arr) throw py::value_error(std::string(name) + " must be a numeric array");
   if (!(arr.ndim() == 2 && arr.shape(1) == cols) && !(arr.ndim() == 1 && arr.shape(0) == 0))

@@ -236,3 +236,15 @@ def test_non_finite_vertices_are_named(value, tmp_path):
     with pytest.raises(polycube.PolycubeError) as info:
         polycube.read_mesh(str(tmp_path / "m.obj"))
     assert info.value.errors[0]["vertices"] == [2] and "m.obj:3: vertex 2 " in info.value.message
+
+
+def test_index_arrays_must_be_integers_within_32_bits():
+    r = polycube.random_polycube(seed=41, boxes=2, target_triangles=2000)
+    V, F, S = r["V"], r["F"], r["seams"]
+    with pytest.raises(TypeError, match="F must be an integer array"):
+        polycube.validate(V, F.astype(float) + 0.7, S)
+    wrapped = F.astype(np.int64)
+    wrapped[0, 0] += 2 ** 32
+    with pytest.raises(ValueError, match="beyond 32 bits"):
+        polycube.validate(V, wrapped, S)
+    assert polycube.validate(V, F.astype(np.uint32), np.zeros((0, 2)))["patches"] == 1
