@@ -318,13 +318,15 @@ std::vector<int> cycle_after_dropping_floors(int n, const std::vector<double>& m
 
 // Once the signs agree, each arc's row (not turned) asks for its floor; floors that close a
 // positive cycle drop back (the rows at the minimums are feasible, so each cycle has one).
-void raise_floors(Problem& pb, int axis, const std::vector<int>& turned) {
+// False if a positive cycle is left all the same.
+bool raise_floors(Problem& pb, int axis, const std::vector<int>& turned) {
   std::vector<DifferenceRow>& rows = pb.rows[axis];
   for (DifferenceRow& row : rows)
     if (row.tag >= 0 && !row.equal &&
         std::find(turned.begin(), turned.end(), row.tag) == turned.end())
       row.lower = pb.floors[row.tag];
-  cycle_after_dropping_floors(int(pb.patches[axis].size()), pb.minimums.arc_min_lengths, rows);
+  return cycle_after_dropping_floors(int(pb.patches[axis].size()), pb.minimums.arc_min_lengths,
+                                     rows).empty();
 }
 
 // Turns around the arc of a positive cycle whose mesh direction is least certain (its ends most
@@ -556,8 +558,12 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
   em.validity = pb.minimums;
   const std::vector<double>& gaps = pb.minimums.patch_gaps;
   detail::ValidityDetail check;
+  // Axes whose rows changed since their last solve. The three QPs are independent, so an axis
+  // no repair touched keeps the offsets it has (its rows were feasible when last checked).
+  std::array<bool, 3> changed{true, true, true};
   for (em.rounds = 1;; ++em.rounds) {
     for (int axis = 0; axis < 3; ++axis) {
+      if (!changed[axis]) continue;
       const int n = int(pb.patches[axis].size());
       std::vector<int> cycle;
       while (!(cycle = detail::positive_cycle(n, pb.rows[axis])).empty() &&
@@ -567,7 +573,8 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
         result.report.add(infeasible(pb, axis, cycle));
         return result;
       }
-      if (em.rounds == 1) raise_floors(pb, axis, em.arcs_turned);
+      // A cycle the floors left (none by raise_floors' argument) is checked again next round.
+      changed[axis] = em.rounds == 1 && !raise_floors(pb, axis, em.arcs_turned);
       const detail::DifferenceQP qp = axis_qp(pb, axis);
       const auto t0 = std::chrono::steady_clock::now();
       const Eigen::VectorXd x = detail::solve_difference_qp(qp).x;
@@ -581,6 +588,7 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
     auto take = [&](const std::vector<Candidate>& candidates) {
       for (const Difference& d : choose_fix(candidates, space, pb, repairs)) {
         em.separations_added.push_back(d);
+        changed[space.patch_axis[d.i]] = true;
         added = true;
       }
     };

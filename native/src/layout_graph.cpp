@@ -3,6 +3,7 @@
 #include "detail/mesh_topology.h"
 
 #include <Eigen/Geometry>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -72,11 +73,11 @@ bool check_arrays(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX
   return report.ok();
 }
 
-void check_degenerate(const RowMatrixX3d& V, const RowMatrixX3i& F, double rel_area,
-                      Report& report) {
+// A  #F by 3 triangle_area_vectors(V, F)
+void check_degenerate(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX3d& A,
+                      double rel_area, Report& report) {
   const double diag = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
   const double min_area2 = 2.0 * rel_area * diag * diag;
-  const RowMatrixX3d A = triangle_area_vectors(V, F);
   std::vector<int> faces;
   for (int f = 0; f < F.rows(); ++f) {
     const bool repeated = F(f, 0) == F(f, 1) || F(f, 1) == F(f, 2) || F(f, 0) == F(f, 2);
@@ -522,8 +523,9 @@ std::optional<Error> non_finite_vertices(const RowMatrixX3d& V) {
 
 RowMatrixX3d triangle_area_vectors(const RowMatrixX3d& V, const RowMatrixX3i& F) {
   RowMatrixX3d A(F.rows(), 3);
-  for (int f = 0; f < F.rows(); ++f)
+  tbb::parallel_for(0, int(F.rows()), [&](int f) {
     A.row(f) = (V.row(F(f, 1)) - V.row(F(f, 0))).cross(V.row(F(f, 2)) - V.row(F(f, 0)));
+  });
   return A;
 }
 
@@ -548,7 +550,8 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
   if (!check_arrays(V, F, S, report)) return result;
 
   MeshTopology t = detail::build_topology(F, int(V.rows()));
-  check_degenerate(V, F, options.degenerate_area, report);
+  const RowMatrixX3d area_vectors = triangle_area_vectors(V, F);  // the input's winding
+  check_degenerate(V, F, area_vectors, options.degenerate_area, report);
   check_edges(t, report);
   if (!report.ok()) return result;  // fans and components need a closed oriented manifold
   check_vertex_fans(t, report);
@@ -559,7 +562,6 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
   g.reoriented = faces_inward(V, F);
   RowMatrixX3i reversed;  // only for an inward mesh: no copy of F on the common path
   if (g.reoriented) reversed = outward_faces(V, F), t = detail::build_topology(reversed, int(V.rows()));
-  const RowMatrixX3i& outward = g.reoriented ? reversed : F;
 
   const Seams seams = collect_seams(t, S, report);
   check_seam_valence(seams, report);
@@ -579,7 +581,10 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
   check_arc_sides(g, report);
   if (!report.ok()) return result;
   build_loops(g);
-  order_loops(V, patch_mean_normals(g, triangle_area_vectors(V, outward)), g);
+  // Reversing a triangle negates its area vector exactly, and so the sums.
+  RowMatrixX3d normals = patch_mean_normals(g, area_vectors);
+  if (g.reoriented) normals = -normals;
+  order_loops(V, normals, g);
   for (const Patch& p : g.patches) g.inner_loops += int(p.loops.size()) - 1;
   const long chi = long(V.rows()) - long(F.rows()) * 3 / 2 + long(F.rows());
   g.genus = int((2 - chi) / 2);

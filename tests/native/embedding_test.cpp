@@ -430,6 +430,44 @@ TEST(EmbeddingDegeneracy, TouchingFacesAreSeparatedOnTheMeshSide) {
   EXPECT_TRUE(found);
 }
 
+// The loop over many rounds: targets that scatter the patches of an exact pillar grid by ten
+// times its shortest arc, so that faces cross everywhere and each round's separations move
+// others into new contacts (4 rounds, 132 separations). The result is valid, every arc keeps
+// the direction it has on the generator's polycube and every separation added holds.
+TEST(EmbeddingDegeneracy, ScatteredTargetsTakeManyRounds) {
+  RandomPolycubeOptions o;
+  o.seed = 1;
+  o.pillars = 3;
+  o.target_triangles = 3000;
+  const RandomPolycube r = random_polycube(o);
+  const Staged s = stage(r);
+  EmbeddingOptions opt;
+  opt.min_length = 1e-4;  // below the grid's shortest arcs
+  const Embedding exact = embed(s.graph, s.coloring, r.V, r.F, opt).embedding;
+  ASSERT_LT(corner_error(r, s.graph, exact), 1e-9 * diagonal(r.V));  // the generator's truth
+  const Eigen::VectorXd L0 = exact.space.arc_lengths(s.graph, exact.offsets);
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> noise(0.0, 10 * L0.cwiseAbs().minCoeff());
+  opt.target_offsets = exact.offsets.unaryExpr([&](double t) { return t + noise(rng); });
+  opt.frame = exact.frame;
+  opt.permutation = exact.permutation;
+  opt.max_rounds = 64;
+  const EmbeddingResult e = embed(s.graph, s.coloring, r.V, r.F, opt);
+  ASSERT_TRUE(e.report.ok()) << e.report.errors[0].message;
+  const Embedding& em = e.embedding;
+  EXPECT_GE(em.rounds, 4);
+  EXPECT_GE(em.separations_added.size(), 100u);
+  EXPECT_TRUE(em.arcs_turned.empty());
+  EXPECT_TRUE(check_validity(s.graph, em.space, em.offsets, em.validity).valid);
+  const Eigen::VectorXd L = em.space.arc_lengths(s.graph, em.offsets);
+  for (int a = 0; a < s.graph.num_arcs(); ++a) {
+    EXPECT_GT(L[a] * L0[a], 0) << "arc " << a;
+    EXPECT_GE(std::abs(L[a]), opt.min_length * (1 - 1e-9)) << "arc " << a;
+  }
+  for (const Difference& d : em.separations_added)
+    EXPECT_GE(em.offsets[d.i] - em.offsets[d.j], d.lower - 1e-12) << d.i << " " << d.j;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Features smaller than min_length (EmbeddingOptions::min_length_floor)
 // ---------------------------------------------------------------------------------------------
