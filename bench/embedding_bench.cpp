@@ -4,6 +4,9 @@
 //                    (one round: targets, constraints, 3 QPs, one validity check)
 //   EmbeddingFit     embed() of the undeformed mesh with the default options (frame fit over six
 //                    permutations, plane targets, unconstrained fast path, validity check)
+//   EmbeddingRounds  embed() with target offsets scattered by k/10 times the shortest arc (k the
+//                    second argument), so that the degeneracy loop takes several rounds: each round
+//                    re-solves only the axes given new separations, then checks validity
 //   CheckValidity    check_validity() of a valid embedding
 //   EmbeddingComb    embed() of an exact comb of 25, 62, 250 teeth (4 patches a tooth) whose
 //                    teeth and gaps are 1-2e-3 of the bar: /0 with the default feature
@@ -34,6 +37,16 @@ struct Case {
   Eigen::VectorXd perturbed;  // exact offsets + noise of half the shortest arc
 };
 
+// The exact offsets plus noise of `times` the shortest arc.
+Eigen::VectorXd scattered(const Case& c, double times) {
+  const double shortest = c.exact.space.arc_lengths(c.graph, c.exact.offsets).cwiseAbs().minCoeff();
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, times * shortest);
+  Eigen::VectorXd out = c.exact.offsets;
+  for (Eigen::Index p = 0; p < out.size(); ++p) out[p] += noise(rng);
+  return out;
+}
+
 // pillars -> patches: 5 per pillar plus the plate's 6.
 const Case& pillar_grid(int pillars) {
   static std::map<int, std::unique_ptr<Case>> cache;
@@ -51,11 +64,7 @@ const Case& pillar_grid(int pillars) {
   EmbeddingOptions eo;
   eo.min_length = kMinLength;
   c.exact = embed(c.graph, c.coloring, c.mesh.V, c.mesh.F, eo).embedding;
-  const double shortest = c.exact.space.arc_lengths(c.graph, c.exact.offsets).cwiseAbs().minCoeff();
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> noise(0.0, 0.5 * shortest);
-  c.perturbed = c.exact.offsets;
-  for (Eigen::Index p = 0; p < c.perturbed.size(); ++p) c.perturbed[p] += noise(rng);
+  c.perturbed = scattered(c, 0.5);
   return c;
 }
 
@@ -95,6 +104,27 @@ void BM_EmbeddingFit(benchmark::State& state) {
   state.counters["qp_ms"] = qp_ms / double(state.iterations());  // the three QPs alone
   counters(state, c);
   state.counters["triangles"] = double(c.mesh.F.rows());
+}
+
+void BM_EmbeddingRounds(benchmark::State& state) {
+  const Case& c = pillar_grid(int(state.range(0)));
+  EmbeddingOptions o;
+  o.min_length = kMinLength;
+  o.target_offsets = scattered(c, 0.1 * double(state.range(1)));
+  o.frame = c.exact.frame;
+  o.permutation = c.exact.permutation;
+  double qp_ms = 0;
+  Embedding last;
+  for (auto _ : state) {
+    EmbeddingResult r = embed(c.graph, c.coloring, c.mesh.V, c.mesh.F, o);
+    if (!r.report.ok()) state.SkipWithError("scattered targets did not embed");
+    qp_ms += r.embedding.qp_ms;
+    last = std::move(r.embedding);
+  }
+  state.counters["qp_ms"] = qp_ms / double(state.iterations());
+  state.counters["rounds"] = last.rounds;
+  state.counters["separations"] = double(last.separations_added.size());
+  counters(state, c);
 }
 
 void BM_CheckValidity(benchmark::State& state) {
@@ -139,6 +169,8 @@ void BM_EmbeddingComb(benchmark::State& state) {
 // 1, 4, 14, 45 pillars: 11, 86, 986, 10131 patches.
 BENCHMARK(BM_EmbeddingQP)->Arg(1)->Arg(4)->Arg(14)->Arg(45)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EmbeddingFit)->Arg(1)->Arg(4)->Arg(14)->Arg(45)->Unit(benchmark::kMillisecond);
+// 26 patches scattered by 3 shortest arcs (4 rounds), 986 by half of one (2 rounds).
+BENCHMARK(BM_EmbeddingRounds)->Args({2, 30})->Args({14, 5})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CheckValidity)->Arg(1)->Arg(4)->Arg(14)->Arg(45)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EmbeddingComb)->ArgsProduct({{25, 62, 250}, {0, 1}})->Unit(benchmark::kMillisecond);
 

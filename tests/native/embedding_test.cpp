@@ -448,7 +448,9 @@ TEST(EmbeddingDegeneracy, ScatteredTargetsTakeManyRounds) {
   const Eigen::VectorXd L0 = exact.space.arc_lengths(s.graph, exact.offsets);
   std::mt19937_64 rng(1);
   std::normal_distribution<double> noise(0.0, 10 * L0.cwiseAbs().minCoeff());
-  opt.target_offsets = exact.offsets.unaryExpr([&](double t) { return t + noise(rng); });
+  Eigen::VectorXd targets = exact.offsets;
+  for (Eigen::Index p = 0; p < targets.size(); ++p) targets[p] += noise(rng);
+  opt.target_offsets = targets;
   opt.frame = exact.frame;
   opt.permutation = exact.permutation;
   opt.max_rounds = 64;
