@@ -54,12 +54,10 @@ def write_polycube_object(src, entry, frame):
     """Create or update `<source>_polycube` from the solution (topology and positions)."""
     sol = entry["solution"]
     settings = src.polycube
-    obj = settings.polycube_object
-    if obj is None or obj.type != 'MESH':
+    obj = output_object(settings.polycube_object)
+    if obj is None:
         name = "%s_polycube" % src.name
-        obj = bpy.data.objects.get(name)
-        if obj is None or obj.type != 'MESH':
-            obj = bpy.data.objects.new(name, bpy.data.meshes.new(name))
+        obj = bpy.data.objects.new(name, bpy.data.meshes.new(name))
     mesh = obj.data
     mesh_io.build_polygon_mesh(mesh, sol.node_positions, list(sol.polygons))
     arc_of_edge = np.full(len(mesh.edges), -1, dtype=np.int32)
@@ -173,11 +171,7 @@ def write_polycube_mesh(src, pcobj, param, data, frame, patch_axis):
     same_topology = (len(V) == len(data["V"]) and Fp.shape == data["F"].shape
                      and np.array_equal(Fp, data["F"]))
     name = "%s_polycube_mesh" % src.name
-    obj = settings.mesh.object
-    if obj is None or obj.type != 'MESH':
-        obj = bpy.data.objects.get(name)
-        if obj is not None and obj.type != 'MESH':
-            obj = None
+    obj = output_object(settings.mesh.object)
     mesh = bpy.data.meshes.new(name)
     if same_topology:
         loops, sizes = mesh_io.read_polygons(src.data)
@@ -226,13 +220,11 @@ def write_polycube_mesh(src, pcobj, param, data, frame, patch_axis):
     return obj
 
 
-def output_object(current, name):
-    """The object to (re)use for a mesher output: `current` (the pointer on the source), else
-    an existing mesh object called `name`, else None (create one)."""
-    if current is not None and current.type == 'MESH':
-        return current
-    obj = bpy.data.objects.get(name)
-    return obj if obj is not None and obj.type == 'MESH' else None
+def output_object(current):
+    """The object to (re)use for an output: `current` (the pointer on the source) when it is a
+    mesh object, else None (create one). Never an object found by its name: a user's object
+    that happens to be called `<source>_quads` is theirs."""
+    return current if current is not None and current.type == 'MESH' else None
 
 
 def replace_mesh(src, obj, name, mesh):
@@ -279,7 +271,7 @@ def write_quad_object(src, res):
     for m in polycube_materials():
         mesh.materials.append(m)
     mesh_io.set_material_indices(mesh, axis)
-    obj = replace_mesh(src, output_object(settings.quads.object, name), name, mesh)
+    obj = replace_mesh(src, output_object(settings.quads.object), name, mesh)
     settings.quads.object = obj
     return obj
 
@@ -331,7 +323,7 @@ def write_hex_object(src, res):
                                 hex_io.face_minimum(per_hex, hexes))
     mesh_io.set_int_attribute(mesh, "hex_count", 'FACE', 1 + (hexes[:, 1] >= 0))
     mesh.materials.append(jacobian_material())
-    obj = replace_mesh(src, output_object(settings.hex.object, name), name, mesh)
+    obj = replace_mesh(src, output_object(settings.hex.object), name, mesh)
     settings.hex.object = obj
     return obj
 

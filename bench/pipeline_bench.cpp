@@ -47,5 +47,31 @@ void solve_sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_Solve)->Apply(solve_sizes)->Unit(benchmark::kMillisecond)->Iterations(3);
 
+// A double cone: two apexes of valence n, 2n triangles. The graph's half-edge look-ups were
+// linear in the valence, so the apexes cost n^2 (95 s at 100K triangles); 10x n should now
+// cost about 10x.
+void BM_LayoutGraphCone(benchmark::State& state) {
+  const int n = int(state.range(0));
+  RowMatrixX3d V(n + 2, 3);
+  RowMatrixX3i F(2 * n, 3);
+  V.row(0) << 0, 0, 1;
+  V.row(1) << 0, 0, -1;
+  for (int k = 0; k < n; ++k) {
+    V.row(2 + k) << std::cos(2 * M_PI * k / n), std::sin(2 * M_PI * k / n), 0;
+    const int a = 2 + k, b = 2 + (k + 1) % n;
+    F.row(2 * k) << 0, a, b;
+    F.row(2 * k + 1) << 1, b, a;
+  }
+  for (auto _ : state) {
+    const LayoutGraphResult r = build_layout_graph(V, F, RowMatrixX2i(0, 2));
+    // One patch: too few for a polycube, and nothing else wrong with the mesh.
+    if (r.report.errors.size() != 1 || r.report.errors[0].code != ErrorCode::TooFewPatches)
+      throw std::runtime_error("the cone is a valid closed mesh");
+  }
+  state.counters["triangles"] = double(F.rows());
+}
+
+BENCHMARK(BM_LayoutGraphCone)->Arg(5'000)->Arg(50'000)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace polycube

@@ -4,7 +4,6 @@
 
 import os
 import signal
-import threading
 import time
 
 import bpy
@@ -92,24 +91,27 @@ def test_runner_hands_errors_to_the_operator_body(pc):
     assert jobs.Runner(steps(), pc.Cancelled).run_here() == "empty_mesh"
 
 
-def test_sigint_cancels_the_hex_mesh_operator(fresh, pc):
+def test_sigint_cancels_the_hex_mesh_operator(fresh, pc, monkeypatch):
     # execute() blocks on the worker; Ctrl-C (SIGINT, as in `blender -b`) cancels it. The
-    # operator returns CANCELLED and nothing is written.
+    # operator returns CANCELLED and nothing is written. The worker's first progress report
+    # sends the signal and waits until the main thread has taken it, so the hex mesh cannot
+    # finish first on a busy machine.
+    from polycube_shape_space import jobs
     src = _hex_source(pc)
     before = _snapshot(src)
+    report = jobs.Runner._progress
 
-    def interrupt():
-        deadline = time.time() + 20
-        while time.time() < deadline:
-            if any(t.name.startswith("polycube: Hex meshing") for t in threading.enumerate()):
-                os.kill(os.getpid(), signal.SIGINT)
-                return
-            time.sleep(0.005)
+    def interrupted(self, done, total):
+        if not self.cancelled:
+            os.kill(os.getpid(), signal.SIGINT)
+            deadline = time.time() + 20
+            while not self.cancelled and time.time() < deadline:
+                time.sleep(0.005)
+        return report(self, done, total)
 
-    helper = threading.Thread(target=interrupt)
-    helper.start()
+    monkeypatch.setattr(jobs.Runner, "_progress", interrupted)
     res, msg = run(bpy.ops.polycube.hex_mesh)
-    helper.join()
+    monkeypatch.setattr(jobs.Runner, "_progress", report)
     assert res == {'CANCELLED'}, msg
     assert _same(_snapshot(src), before)
     assert src.polycube.hex.object is None and "_hex" not in " ".join(bpy.data.objects.keys())

@@ -155,3 +155,25 @@ def test_generate_invalid_graph_lists_problems(fresh, pc):
     assert res == {'CANCELLED'} and "Cannot generate" in msg
     assert len(src.polycube.problems) > 0
     assert src.polycube.polycube_object is None
+
+
+def test_user_objects_with_output_names_are_never_taken_over(fresh, pc):
+    """Objects the user made and happened to name like the outputs keep their geometry; the
+    outputs get fresh objects (Blender adds a suffix)."""
+    src, _ = from_generator(pc, genus=0, seed=27, target_triangles=1500)
+    mine = {}
+    for suffix in ("_polycube", "_polycube_mesh", "_quads"):
+        obj = mesh_object(src.name + suffix, [(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1, 2)])
+        mine[suffix] = (obj, obj.data, positions(obj).copy())
+        obj.select_set(False)
+    bpy.context.view_layer.objects.active = src
+    src.select_set(True)
+    for op in (bpy.ops.polycube.generate, bpy.ops.polycube.parameterize, bpy.ops.polycube.quad_mesh):
+        res, msg = run(op)
+        assert res == {'FINISHED'}, msg
+    s = src.polycube
+    outputs = {"_polycube": s.polycube_object, "_polycube_mesh": s.mesh.object,
+               "_quads": s.quads.object}
+    for suffix, (obj, me, V) in mine.items():
+        assert outputs[suffix] is not None and outputs[suffix] != obj, suffix
+        assert obj.data == me and np.array_equal(positions(obj), V), suffix

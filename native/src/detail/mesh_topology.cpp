@@ -6,16 +6,25 @@
 
 namespace polycube::detail {
 
+namespace {
+
+// Positions in t.sorted_to of the half-edges a -> b.
+std::pair<int, int> targets(const MeshTopology& t, int a, int b) {
+  const auto first = t.sorted_to.begin() + t.out_start[a], last = t.sorted_to.begin() + t.out_start[a + 1];
+  const auto [lo, hi] = std::equal_range(first, last, b);
+  return {int(lo - t.sorted_to.begin()), int(hi - t.sorted_to.begin())};
+}
+
+}  // namespace
+
 int MeshTopology::count(int a, int b) const {
-  int n = 0;
-  for (int k = out_start[a]; k < out_start[a + 1]; ++k) n += to(out_he[k]) == b;
-  return n;
+  const auto [lo, hi] = targets(*this, a, b);
+  return hi - lo;
 }
 
 int MeshTopology::find(int a, int b) const {
-  for (int k = out_start[a]; k < out_start[a + 1]; ++k)
-    if (to(out_he[k]) == b) return out_he[k];
-  return -1;
+  const auto [lo, hi] = targets(*this, a, b);
+  return lo < hi ? by_target[lo] : -1;
 }
 
 MeshTopology build_topology(const RowMatrixX3i& F, int num_vertices) {
@@ -29,22 +38,22 @@ MeshTopology build_topology(const RowMatrixX3i& F, int num_vertices) {
   t.out_he.resize(nh);
   std::vector<int> fill(t.out_start.begin(), t.out_start.end() - 1);
   for (int h = 0; h < nh; ++h) t.out_he[fill[t.from(h)]++] = h;
-  // The targets in the same order, so that matching scans contiguous ids instead of F.
-  std::vector<int> out_to(nh);
-  tbb::parallel_for(0, nh, [&](int k) { out_to[k] = t.to(t.out_he[k]); });
+  t.by_target = t.out_he;
+  t.sorted_to.resize(nh);
+  tbb::parallel_for(0, num_vertices, [&](int a) {
+    const auto first = t.by_target.begin() + t.out_start[a], last = t.by_target.begin() + t.out_start[a + 1];
+    std::sort(first, last, [&](int g, int h) { return std::pair(t.to(g), g) < std::pair(t.to(h), h); });
+    for (int k = t.out_start[a]; k < t.out_start[a + 1]; ++k) t.sorted_to[k] = t.to(t.by_target[k]);
+  });
   // A twin exists only for a manifold, consistently oriented edge: one a->b and one b->a.
   // Each half-edge decides its own twin, so the vertices are independent.
   t.twin.assign(nh, -1);
   tbb::parallel_for(0, num_vertices, [&](int a) {
-    const int* first = out_to.data() + t.out_start[a];
-    const int* last = out_to.data() + t.out_start[a + 1];
-    for (const int* k = first; k != last; ++k) {
-      const int b = *k;
-      if (std::count(first, last, b) != 1) continue;
-      int twin = -1, ba = 0;
-      for (int j = t.out_start[b]; j < t.out_start[b + 1]; ++j)
-        if (out_to[j] == a) twin = t.out_he[j], ++ba;
-      if (ba == 1) t.twin[t.out_he[k - out_to.data()]] = twin;
+    for (int k = t.out_start[a]; k < t.out_start[a + 1]; ++k) {
+      const int b = t.sorted_to[k];
+      if (t.count(a, b) != 1) continue;
+      const auto [lo, hi] = targets(t, b, a);
+      if (hi - lo == 1) t.twin[t.by_target[k]] = t.by_target[lo];
     }
   });
   return t;

@@ -12,7 +12,10 @@ struct MeshTopology {
   const RowMatrixX3i* F = nullptr;
   int num_vertices = 0;
   std::vector<int> out_start;  // #V+1
-  std::vector<int> out_he;     // outgoing half-edges grouped by source vertex
+  std::vector<int> out_he;     // outgoing half-edges grouped by source vertex, ascending h
+  // The same groups sorted by (target, h), with the targets beside them: count, find and the
+  // twins search them, so a vertex of valence n costs n log n, not n^2 (a cone's apex).
+  std::vector<int> by_target, sorted_to;
   std::vector<int> twin;       // #3F, -1 where the edge is not shared by exactly one opposite h
 
   int from(int h) const { return (*F)(h / 3, h % 3); }
@@ -24,7 +27,7 @@ struct MeshTopology {
   int rotate_ccw(int h) const { return twin[prev(h)]; }
   // Number of half-edges a -> b (0 if the edge does not exist in that direction).
   int count(int a, int b) const;
-  // Some half-edge a -> b, or -1.
+  // The half-edge a -> b of least index, or -1.
   int find(int a, int b) const;
 };
 
