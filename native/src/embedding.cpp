@@ -646,6 +646,15 @@ std::optional<Error> invalid_options(const LayoutGraph& graph, const Coloring& c
                            !(o.target_offsets->cwiseAbs().maxCoeff() <= kMaxLocal)))
     return bad("target_offsets needs one finite value per patch, within " +
                std::to_string(kMaxLocal) + " diagonals");
+  if (o.frame) {
+    const Frame& f = *o.frame;
+    const Eigen::Matrix3d& R = f.rotation;
+    const bool rotation = R.allFinite() && (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+                          R.determinant() > 0;
+    if (!rotation || !(f.scale > 0 && std::isfinite(f.scale)) || !f.translation.allFinite())
+      return bad("frame needs a rotation (orthonormal, determinant 1), a positive finite scale "
+                 "and a finite translation");
+  }
   if (o.permutation) {
     std::array<int, 3> sorted = *o.permutation;
     std::sort(sorted.begin(), sorted.end());

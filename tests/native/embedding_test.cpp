@@ -369,7 +369,7 @@ TEST(EmbeddingLengths, ArcsKeepAFloorOfTheirMeshLength) {
 TEST(EmbeddingOptions, MalformedOptionsAreRejected) {
   const RandomPolycube box = testing::box();
   const Staged s = stage(box);
-  std::vector<EmbeddingOptions> bad(16);
+  std::vector<EmbeddingOptions> bad(19);
   bad[0].min_length = 0;
   bad[1].lengths = {{s.graph.num_arcs(), 1.0}};
   int other = 1;  // a patch of another axis than patch 0
@@ -388,6 +388,12 @@ TEST(EmbeddingOptions, MalformedOptionsAreRejected) {
   bad[13].lengths = {{0, 1e300}};
   bad[14].target_offsets = Eigen::VectorXd::Constant(s.graph.num_patches(), std::nan(""));
   bad[15].separations = {{0, 0, INFINITY}};
+  bad[16].frame = Frame{};
+  bad[16].frame->scale = 0;
+  bad[17].frame = Frame{};
+  bad[17].frame->rotation(0, 0) = std::nan("");
+  bad[18].frame = Frame{};
+  bad[18].frame->rotation = -Eigen::Matrix3d::Identity();  // a reflection
   for (const EmbeddingOptions& o : bad)
     EXPECT_TRUE(has_code(embed(s.graph, s.coloring, box.V, box.F, o).report,
                          ErrorCode::InvalidArgument));
