@@ -190,6 +190,8 @@ void warn_inverted(const char* what, int inverted, double min_scaled_jacobian) {
 int finish(const Args& a, Json j, const Report& report, double total_ms) {
   if (j.value("reoriented", false))
     std::cerr << "warning: the triangles all faced inward; they were reversed (the input file is unchanged)\n";
+  if (j.value("unreferenced_vertices", 0) > 0)
+    std::cerr << "warning: " << j["unreferenced_vertices"] << " vertex(es) in no triangle were ignored\n";
   j["errors"] = errors_json(report);
   j["errors_omitted"] = report.omitted;
   if (a.filled_handles >= 0) j["filled_handles"] = a.filled_handles;

@@ -42,6 +42,7 @@ py::dict validate(const py::object& V, const py::object& F, const py::object& se
   d["genus"] = g.genus;
   d["inner_loops"] = g.inner_loops;
   d["reoriented"] = g.reoriented;
+  d["unreferenced"] = g.unreferenced;
   d["dimension"] = dimension;
   return d;
 }
@@ -53,6 +54,7 @@ void bind_layout_graph(py::module_& m) {
         py::arg("max_errors") = 50,
         "Validate mesh and seam graph. Returns {ok, errors, omitted, nodes, arcs, patches, "
         "genus, inner_loops, reoriented (the triangles all faced inward and were reversed), "
+        "unreferenced (vertices in no triangle: ignored), "
         "dimension}; never raises for bad geometry.");
 }
 

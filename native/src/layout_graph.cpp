@@ -42,21 +42,6 @@ std::string list_ids(const std::vector<int>& ids, size_t cap = 8) {
 // Mesh checks
 // ---------------------------------------------------------------------------------------------
 
-// Loose vertices would count in the genus (V - E + F) and in the extent that scales the solve.
-void check_unreferenced(const RowMatrixX3d& V, const RowMatrixX3i& F, Report& report) {
-  std::vector<char> used(V.rows(), 0);
-  for (int f = 0; f < F.rows(); ++f)
-    for (int i = 0; i < 3; ++i) used[F(f, i)] = 1;
-  std::vector<int> loose;
-  for (int v = 0; v < V.rows(); ++v)
-    if (!used[v]) loose.push_back(v);
-  if (!loose.empty())
-    report.add({ErrorCode::UnreferencedVertex,
-                cat(loose.size(), " vertex(es) are in no triangle: ", list_ids(loose),
-                    "; delete them (Blender: Mesh > Clean Up > Delete Loose)"),
-                loose, {}, {}, {}, {}});
-}
-
 // Structural checks that must pass before topology can be built at all.
 bool check_arrays(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX2i& S,
                   Report& report) {
@@ -91,7 +76,8 @@ bool check_arrays(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX
 // A  #F by 3 triangle_area_vectors(V, F)
 void check_degenerate(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX3d& A,
                       double rel_area, Report& report) {
-  const double diag = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  const auto [lo, hi] = surface_box(V, F);
+  const double diag = (hi - lo).norm();
   const double min_area2 = 2.0 * rel_area * diag * diag;
   std::vector<int> faces;
   for (int f = 0; f < F.rows(); ++f) {
@@ -524,6 +510,23 @@ RowMatrixX3i outward_faces(const RowMatrixX3d& V, const RowMatrixX3i& F) {
   return out;
 }
 
+std::vector<int> unreferenced_vertices(int num_vertices, const RowMatrixX3i& F) {
+  std::vector<char> used(num_vertices, 0);
+  for (int f = 0; f < F.rows(); ++f)
+    for (int i = 0; i < 3; ++i) used[F(f, i)] = 1;
+  std::vector<int> loose;
+  for (int v = 0; v < num_vertices; ++v)
+    if (!used[v]) loose.push_back(v);
+  return loose;
+}
+
+std::pair<Eigen::RowVector3d, Eigen::RowVector3d> surface_box(const RowMatrixX3d& V, const RowMatrixX3i& F) {
+  Eigen::RowVector3d lo = Eigen::RowVector3d::Constant(INFINITY), hi = -lo;
+  for (int f = 0; f < F.rows(); ++f)
+    for (int i = 0; i < 3; ++i) lo = lo.cwiseMin(V.row(F(f, i))), hi = hi.cwiseMax(V.row(F(f, i)));
+  return {lo, hi};
+}
+
 std::optional<Error> bad_vertices(const RowMatrixX3d& V) {
   std::vector<int> bad;
   for (int v = 0; v < V.rows(); ++v)
@@ -590,13 +593,9 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
   const RowMatrixX3d area_vectors = triangle_area_vectors(V, F);  // the input's winding
   check_degenerate(V, F, area_vectors, options.degenerate_area, report);
   check_edges(t, report);
-  if (!report.ok()) {  // fans and components need a closed oriented manifold
-    check_unreferenced(V, F, report);
-    return result;
-  }
+  if (!report.ok()) return result;  // fans and components need a closed oriented manifold
   check_vertex_fans(t, report);
   check_components(t, int(F.rows()), report);
-  check_unreferenced(V, F, report);
   if (!report.ok()) return result;
   // An inward surface is no error: the graph is that of its reversal, as every later stage is.
   LayoutGraph& g = result.graph;
@@ -627,7 +626,8 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
   if (g.reoriented) normals = -normals;
   order_loops(V, normals, g);
   for (const Patch& p : g.patches) g.inner_loops += int(p.loops.size()) - 1;
-  const long chi = long(V.rows()) - long(F.rows()) * 3 / 2 + long(F.rows());
+  g.unreferenced = unreferenced_vertices(int(V.rows()), F);
+  const long chi = long(V.rows() - g.unreferenced.size()) - long(F.rows()) * 3 / 2 + long(F.rows());
   g.genus = int((2 - chi) / 2);
 
   check_graph(g, report);

@@ -14,7 +14,7 @@ Json errors_json(const Report& report) {
 Json graph_stats(const LayoutGraph& g) {
   return {{"nodes", g.num_nodes()}, {"arcs", g.num_arcs()}, {"patches", g.num_patches()},
           {"genus", g.genus}, {"inner_loops", g.inner_loops}, {"euler_check", g.euler_check()},
-          {"reoriented", g.reoriented}};
+          {"reoriented", g.reoriented}, {"unreferenced_vertices", g.unreferenced.size()}};
 }
 
 Json solution_stats(const Solution& s) {

@@ -8,7 +8,6 @@ const char* error_code_name(ErrorCode code) {
     case ErrorCode::IndexOutOfRange: return "index_out_of_range";
     case ErrorCode::NonFiniteCoordinate: return "non_finite_coordinate";
     case ErrorCode::CoordinateRange: return "coordinate_range";
-    case ErrorCode::UnreferencedVertex: return "unreferenced_vertex";
     case ErrorCode::DegenerateTriangle: return "degenerate_triangle";
     case ErrorCode::OpenMesh: return "open_mesh";
     case ErrorCode::NonManifoldEdge: return "non_manifold_edge";

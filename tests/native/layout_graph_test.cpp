@@ -1,4 +1,5 @@
 #include "fixtures.h"
+#include "polycube/solve.h"
 
 #include <gtest/gtest.h>
 
@@ -188,15 +189,23 @@ TEST(LayoutGraphErrors, CoordinateRange) {
   EXPECT_TRUE(build_layout_graph(RowMatrixX3d(m.V * 1e-20), m.F, m.S).report.ok());  // tiny at the origin: fine
 }
 
-TEST(LayoutGraphErrors, UnreferencedVertex) {
-  Mesh m = from(box());
+// Loose vertices (far away, too) are ignored and named: the same genus, the same graph, the
+// same frame as without them.
+TEST(LayoutGraph, UnreferencedVerticesAreIgnoredAndNamed) {
+  Mesh m = from(random_polycube(RandomPolycubeOptions{}));
   const int nv = int(m.V.rows());
   RowMatrixX3d V(nv + 2, 3);
-  V << m.V, 10, 10, 10, -5, 0, 0;
-  const Report r = build_layout_graph(V, m.F, m.S).report;
-  ASSERT_EQ(r.errors.size(), 1u);
-  EXPECT_EQ(r.errors[0].code, ErrorCode::UnreferencedVertex);
-  EXPECT_EQ(r.errors[0].vertices, (std::vector<int>{nv, nv + 1}));
+  V << m.V, 1e3, 1e3, 1e3, -5, 0, 0;
+  const LayoutGraphResult with = build_layout_graph(V, m.F, m.S), without = build_layout_graph(m.V, m.F, m.S);
+  ASSERT_TRUE(with.report.ok()) << with.report.errors[0].message;
+  EXPECT_EQ(with.graph.unreferenced, (std::vector<int>{nv, nv + 1}));
+  EXPECT_TRUE(without.graph.unreferenced.empty());
+  EXPECT_EQ(with.graph.genus, without.graph.genus);
+  EXPECT_EQ(with.graph.num_patches(), without.graph.num_patches());
+  const Solution a = solve(V, m.F, m.S), b = solve(m.V, m.F, m.S);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a.embedding.frame.scale, b.embedding.frame.scale);
+  EXPECT_EQ(a.polycube.nodes, b.polycube.nodes);
 }
 
 TEST(LayoutGraphErrors, DegenerateTriangle) {

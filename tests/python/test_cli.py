@@ -226,19 +226,24 @@ def test_grids_too_large_are_refused_before_any_is_built(cli, tmp_path, cmd, arg
     assert "max_" in j["errors"][0]["message"]
 
 
-def test_coordinates_out_of_range_and_loose_vertices_are_named(cli, tmp_path):
+def test_coordinates_out_of_range_are_named_and_loose_vertices_ignored(cli, tmp_path):
     r = generated(seed=34)
     write_obj(tmp_path / "big.obj", r["V"] * 1e100, r["F"], r["seams"])
     for cmd in ("graph", "solve", "quads", "hex", "propose"):
         p = run(cli, cmd, tmp_path / "big.obj", "--json", tmp_path / "e.json")
         assert p.returncode == 2, (cmd, p.stderr)
         assert json.load(open(tmp_path / "e.json"))["errors"][0]["code"] == "coordinate_range"
-    V = np.vstack([r["V"], [[5.0, 5.0, 5.0]]])
-    write_obj(tmp_path / "loose.obj", V, r["F"], r["seams"])
-    p = run(cli, "hex", tmp_path / "loose.obj", "--json", tmp_path / "e.json")
-    assert p.returncode == 2
-    e = json.load(open(tmp_path / "e.json"))["errors"][0]
-    assert e["code"] == "unreferenced_vertex" and e["vertices"] == [len(V) - 1]
+    # Loose vertices are ignored and counted: the same quads as without them.
+    write_obj(tmp_path / "m.obj", r["V"], r["F"], r["seams"])
+    write_obj(tmp_path / "loose.obj", np.vstack([r["V"], [[50.0, 50.0, 50.0]]]), r["F"], r["seams"])
+    figures = []
+    for name in ("m", "loose"):
+        p = run(cli, "quads", tmp_path / (name + ".obj"), "--json", tmp_path / "q.json")
+        assert p.returncode == 0, p.stderr
+        j = json.load(open(tmp_path / "q.json"))
+        figures.append((j["unreferenced_vertices"], j["genus"], j["quads"]["faces"]))
+    assert figures[1] == (1,) + figures[0][1:] and figures[0][0] == 0
+    assert "1 vertex(es) in no triangle were ignored" in p.stderr
 
 
 def test_unwritable_json_and_directory_input_exit_1(cli, tmp_path):

@@ -46,6 +46,9 @@ struct LayoutGraph {
   // The input's triangles all faced inward: the graph is that of outward_faces(V, F), their
   // reversal. Set once the mesh checks pass, even when the graph's fail.
   bool reoriented = false;
+  // Vertices of V in no triangle, ascending: ignored (they count neither in the genus nor in
+  // the extent that scales the solve) and reported.
+  std::vector<int> unreferenced;
 
   int num_nodes() const { return int(nodes.size()); }
   int num_arcs() const { return int(arcs.size()); }
@@ -81,6 +84,12 @@ bool faces_inward(const RowMatrixX3d& V, const RowMatrixX3i& F);
 // (normals, loops, maps, quality) reads the input's F through it, and an inward mesh gives
 // the outward one's results, its triangles reversed in every output.
 RowMatrixX3i outward_faces(const RowMatrixX3d& V, const RowMatrixX3i& F);
+
+// Vertices in no triangle of F (#F by 3), ascending.
+std::vector<int> unreferenced_vertices(int num_vertices, const RowMatrixX3i& F);
+// Bounding-box corners (lo, hi) of the triangles' vertices: a vertex in no triangle must not
+// stretch the extent that scales the solve.
+std::pair<Eigen::RowVector3d, Eigen::RowVector3d> surface_box(const RowMatrixX3d& V, const RowMatrixX3i& F);
 
 // What makes V (#V by 3) unusable whatever the triangles: NonFiniteCoordinate naming every
 // vertex with a NaN or infinite coordinate (and the first one's coordinates), else

@@ -49,7 +49,6 @@ enum class ErrorCode {
   IndexOutOfRange,       // a triangle or seam refers to a vertex that does not exist
   NonFiniteCoordinate,   // NaN or inf in V
   CoordinateRange,       // coordinates too large, or an extent too small, for double precision
-  UnreferencedVertex,    // a vertex in no triangle (it would skew the genus and the extent)
   DegenerateTriangle,    // zero area, or a repeated vertex
   OpenMesh,              // boundary edges
   NonManifoldEdge,       // an edge in three or more triangles
