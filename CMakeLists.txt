@@ -1,5 +1,13 @@
 cmake_minimum_required(VERSION 3.18)
-project(polycube_shape_space VERSION 0.1.0 LANGUAGES CXX)
+# One version for the project, the wheel (pyproject.toml reads the same line) and the extension:
+# the add-on manifest's, which Blender needs in that file.
+file(STRINGS addon/blender_manifest.toml _manifest_version REGEX "^version *= *\"[0-9.]+\"$")
+string(REGEX MATCH "[0-9.]+" POLYCUBE_VERSION "${_manifest_version}")
+if(NOT POLYCUBE_VERSION)
+  message(FATAL_ERROR "No version = \"X.Y.Z\" line in addon/blender_manifest.toml")
+endif()
+project(polycube_shape_space VERSION ${POLYCUBE_VERSION} LANGUAGES CXX)
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
 # Build: native library, Python module (for the Python that runs Blender), CLI, tests, benchmarks.
 # -DPOLYCUBE_PYTHON=/path/to/venv/bin/python picks the interpreter; the module is refused for any
@@ -20,27 +28,22 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 find_package(TBB REQUIRED)
 
-# SuiteSparseQR (rank-revealing sparse QR) and ALGLIB (QP) ship no CMake config on Debian 12.
-find_path(SUITESPARSE_INCLUDE_DIR SuiteSparseQR.hpp PATH_SUFFIXES suitesparse REQUIRED)
-find_library(SPQR_LIBRARY spqr REQUIRED)
-find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
-find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
-find_path(ALGLIB_INCLUDE_DIR optimization.h PATH_SUFFIXES libalglib REQUIRED)
-find_library(ALGLIB_LIBRARY alglib REQUIRED)
-# OpenSubdiv's CMake config on Debian 12 names static libraries the package does not ship.
-find_path(OPENSUBDIV_INCLUDE_DIR opensubdiv/far/topologyRefiner.h REQUIRED)
-find_library(OSDCPU_LIBRARY osdCPU REQUIRED)
+# SuiteSparse, ALGLIB and OpenSubdiv by the modules in cmake/ (Debian 12 ships no usable config).
+find_package(SuiteSparse 5 REQUIRED)
+find_package(ALGLIB 3 REQUIRED)
+find_package(OpenSubdiv 3 REQUIRED)
+# Boost.Graph's max-flow is header-only: no compiled Boost library is linked.
+find_package(Boost 1.74 REQUIRED CONFIG)
+find_package(nlohmann_json 3 REQUIRED)
 
 file(GLOB POLYCUBE_SOURCES CONFIGURE_DEPENDS native/src/*.cpp native/src/detail/*.cpp
      native/src/proposal/*.cpp)
 add_library(polycube_core STATIC ${POLYCUBE_SOURCES})
-target_include_directories(polycube_core
-  PUBLIC native/include
-  PRIVATE native/src ${SUITESPARSE_INCLUDE_DIR} ${ALGLIB_INCLUDE_DIR} ${OPENSUBDIV_INCLUDE_DIR})
+target_include_directories(polycube_core PUBLIC native/include PRIVATE native/src)
+# nlohmann_json is public: polycube/stats.h includes it.
 target_link_libraries(polycube_core
-  PUBLIC Eigen3::Eigen Threads::Threads TBB::tbb
-  PRIVATE ${SPQR_LIBRARY} ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ${ALGLIB_LIBRARY})
-target_link_libraries(polycube_core PRIVATE ${OSDCPU_LIBRARY})
+  PUBLIC Eigen3::Eigen Threads::Threads TBB::tbb nlohmann_json::nlohmann_json
+  PRIVATE SuiteSparse::SPQR SuiteSparse::CHOLMOD ALGLIB::ALGLIB OpenSubdiv::osdCPU Boost::headers)
 target_compile_options(polycube_core PRIVATE -Wall -Wextra)
 
 add_executable(polycube native/cli/main.cpp)
@@ -74,6 +77,9 @@ if(POLYCUBE_BUILD_PYTHON)
   set_target_properties(polycube_py PROPERTIES OUTPUT_NAME polycube
     LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/python")
   target_link_libraries(polycube_py PRIVATE polycube_core polycube_testing)
+  # The wheel (pyproject.toml, scikit-build-core) installs this component only; a plain
+  # `cmake --install` skips it.
+  install(TARGETS polycube_py LIBRARY DESTINATION . COMPONENT python EXCLUDE_FROM_ALL)
 endif()
 
 # Real test meshes: the closed models of Debian's libcgal-demo, extracted once at configure time
