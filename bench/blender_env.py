@@ -1,6 +1,6 @@
 """What the headless-Blender benchmarks share: the add-on (as polycube_shape_space) and the
-native module on sys.path (from the CMake build dir or its python/ folder), the example's OBJ
-with its seams, and mesh objects from arrays."""
+native module on sys.path (from the CMake build dir or its python/ folder) and mesh objects
+from arrays."""
 
 import os
 import sys
@@ -22,24 +22,6 @@ def put_on_path(build_dir):
     d = tempfile.mkdtemp(prefix="polycube_bench_")
     os.symlink(os.path.join(ROOT, "addon"), os.path.join(d, "polycube_shape_space"))
     sys.path[:0] = [d, build_dir]
-
-
-def read_obj(path):
-    """V (n,3), F (m,3) fan-triangulated, seams (k,2) from `l` polylines; 0-based."""
-    V, F, S = [], [], []
-    for line in open(path):
-        t = line.split()
-        if not t:
-            continue
-        if t[0] == "v":
-            V.append([float(x) for x in t[1:4]])
-        elif t[0] in ("f", "l"):
-            ids = [int(x.split("/")[0]) - 1 for x in t[1:]]
-            if t[0] == "f":
-                F += [[ids[0], ids[k], ids[k + 1]] for k in range(1, len(ids) - 1)]
-            else:
-                S += [[ids[k], ids[k + 1]] for k in range(len(ids) - 1)]
-    return np.array(V), np.array(F, dtype=np.int32), np.array(S, dtype=np.int32).reshape(-1, 2)
 
 
 def mesh_object(bpy, name, V, faces):

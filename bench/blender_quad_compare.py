@@ -155,7 +155,8 @@ def main():
 
     bpy.ops.wm.read_homefile(use_empty=True)
     results = []
-    V, F, S = blender_env.read_obj(os.path.join(ROOT, "examples", "example.obj"))
+    m = polycube.read_mesh(os.path.join(ROOT, "examples", "example.obj"))
+    V, F, S = m["V"], m["F"], m["seams"]
     res, _, qobj = compare(bpy, polycube, "example.obj", V, F, S, args)
     results.append(res)
     bpy.data.objects.remove(qobj)

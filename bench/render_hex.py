@@ -39,13 +39,10 @@ def main():
     from polycube_shape_space import hex_io
 
     bpy.ops.wm.read_homefile(use_empty=True)
-    if args.mesh:
-        m = polycube.read_mesh(args.mesh)
-        V, F, S = m["V"], m["F"], m["seams"]
-        if len(S) == 0:
-            S = polycube.propose(V, F)["seams"]
-    else:
-        V, F, S = blender_env.read_obj(os.path.join(blender_env.ROOT, "examples", "example.obj"))
+    m = polycube.read_mesh(args.mesh or os.path.join(blender_env.ROOT, "examples", "example.obj"))
+    V, F, S = m["V"], m["F"], m["seams"]
+    if len(S) == 0:
+        S = polycube.propose(V, F)["seams"]
     h = polycube.hex_mesh(V, F, S, **({"cells": args.cells} if args.cells else {"size": args.size}))
     X, H = h["V"], h["H"]
     view = np.array([0.55, -1.0, 0.65]) / np.linalg.norm([0.55, -1.0, 0.65])

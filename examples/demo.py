@@ -21,26 +21,6 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
 
-def parse_obj(path):
-    """v / f / l records of an OBJ (1-based, negative indices allowed); faces fan-split."""
-    V, F, L = [], [], []
-    with open(path) as f:
-        for line in f:
-            t = line.split()
-            if not t:
-                continue
-            if t[0] == "v":
-                V.append(tuple(float(x) for x in t[1:4]))
-            elif t[0] in ("f", "l"):
-                ids = [int(x.split("/")[0]) for x in t[1:]]
-                ids = [i - 1 if i > 0 else len(V) + i for i in ids]
-                if t[0] == "f":
-                    F.append(ids)
-                else:
-                    L.extend(zip(ids[:-1], ids[1:]))
-    return V, F, L
-
-
 def setup_paths(build_dir):
     d = tempfile.mkdtemp(prefix="polycube_demo_")
     os.symlink(os.path.join(ROOT, "addon"), os.path.join(d, "polycube_shape_space"))
@@ -53,7 +33,7 @@ def setup_paths(build_dir):
 
 def make_source(bpy, np, name, V, F, L):
     me = bpy.data.meshes.new(name)
-    me.from_pydata(V, [], F)
+    me.from_pydata(V.tolist(), [], F.tolist())
     me.update()
     e = np.empty(len(me.edges) * 2, dtype=np.int64)
     me.edges.foreach_get("vertices", e)
@@ -126,7 +106,8 @@ def main():
         return 1
     import polycube_shape_space.operators as ops
 
-    V, F, L = parse_obj(args.example)
+    m = native.module().read_mesh(args.example)
+    V, F, L = m["V"], m["F"], m["seams"]
     src = make_source(bpy, np, "example", V, F, L)
     summary = {"example": os.path.relpath(args.example, ROOT), "vertices": len(V),
                "triangles": len(F), "seam_edges": len(L)}

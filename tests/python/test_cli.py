@@ -13,21 +13,6 @@ def run(cli, *args):
     return subprocess.run([cli, *map(str, args)], capture_output=True, text=True, timeout=120)
 
 
-def read_obj(path):
-    V, polys, lines = [], [], []
-    for line in open(path):
-        t = line.split()
-        if not t:
-            continue
-        if t[0] == "v":
-            V.append([float(x) for x in t[1:4]])
-        elif t[0] == "f":
-            polys.append([int(x) - 1 for x in t[1:]])
-        elif t[0] == "l":
-            lines.append([int(x) - 1 for x in t[1:]])
-    return np.array(V), polys, lines
-
-
 def test_graph_counts(cli, tmp_path):
     r = generated(seed=21, genus=2)
     write_obj(tmp_path / "m.obj", r["V"], r["F"], r["seams"])
@@ -53,7 +38,8 @@ def test_solve_writes_polycube_in_mesh_frame(cli, tmp_path):
     assert j["valid"]
     assert j["gauss_bonnet"] and j["curvature_sum_half_pi"] == 4 * (2 - 2 * r["genus"])
     assert j["predetermined_curvature_mismatches"] == 0
-    V, polys, lines = read_obj(tmp_path / "cube.obj")
+    cube = polycube.read_mesh(str(tmp_path / "cube.obj"))   # polygons fanned from their first corner
+    V, lines = cube["V"], cube["seams"]
     assert len(V) == r["nodes"] and len(lines) == r["arcs"]
     R, s, t = np.array(j["rotation"]), j["scale"], np.array(j["translation"])
     local = (V - t) @ R / s
@@ -61,10 +47,8 @@ def test_solve_writes_polycube_in_mesh_frame(cli, tmp_path):
     for u, v in lines:
         assert np.sum(np.abs(local[v] - local[u]) > 1e-9) == 1
     volume = 0.0
-    for poly in polys:
-        for k in range(1, len(poly) - 1):
-            a, b, c = local[poly[0]], local[poly[k]], local[poly[k + 1]]
-            volume += np.dot(a, np.cross(b, c)) / 6
+    for a, b, c in local[cube["F"]]:
+        volume += np.dot(a, np.cross(b, c)) / 6
     assert volume > 0
 
 

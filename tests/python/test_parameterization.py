@@ -92,9 +92,11 @@ def test_cli_param_writes_the_polycube_mesh_with_uvs(cli, tmp_path):
     assert res.returncode == 0, res.stderr
     j = json.load(open(tmp_path / "p.json"))["parameterization"]
     assert j["inverted"] == 0 and j["degenerate"] == 0
+    m = polycube.read_mesh(str(tmp_path / "p.obj"))
+    assert len(m["V"]) == len(r["V"]) + j["split_vertices"]
+    # The UVs are the file's alone: one `vt` per triangle corner, referenced as v/vt.
     lines = open(tmp_path / "p.obj").read().split("\n")
-    v = [l for l in lines if l.startswith("v ")]
     vt = [l for l in lines if l.startswith("vt ")]
     f = [l for l in lines if l.startswith("f ")]
-    assert len(v) == len(r["V"]) + j["split_vertices"]
+    assert len(f) == len(m["F"])
     assert len(vt) == 3 * len(f) and all("/" in t for t in f[0].split()[1:])

@@ -89,8 +89,7 @@ def test_cli_propose_writes_seams(cli, tmp_path):
     assert j["embeds"] and j["maps"] and j["attempts"] == 1 and j["detail"] == 0.5
     (a,) = j["attempt_log"]
     assert a["maps"] and a["charts"] == j["charts"] and len(a["rotation"]) == 3
-    lines = [l.split()[1:] for l in open(tmp_path / "seams.obj") if l.startswith("l ")]
-    assert len(lines) == j["seams"]
+    assert len(polycube.read_mesh(str(tmp_path / "seams.obj"))["seams"]) == j["seams"]
     g = run(cli, "graph", tmp_path / "seams.obj", "--json", tmp_path / "g.json")
     assert g.returncode == 0, g.stderr
     assert json.load(open(tmp_path / "g.json"))["patches"] == r["patches"]
@@ -163,7 +162,7 @@ def test_cli_fill_handles(cli, femur_off, tmp_path):
     assert p.returncode == 0, p.stderr
     j = json.load(open(tmp_path / "p.json"))
     assert j["filled_handles"] == 2 and j["valid"]
-    faces = sum(1 for l in open(tmp_path / "filled.obj") if l.startswith("f "))
+    faces = len(polycube.read_mesh(str(tmp_path / "filled.obj"))["F"])
     m = polycube.read_mesh(str(femur_off))
     assert faces == len(polycube.fill_small_handles(m["V"], m["F"])["F"])
     # Seams would lose their vertex ids: refused with the error's code.
