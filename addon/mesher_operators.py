@@ -96,7 +96,7 @@ class POLYCUBE_OT_parameterize(JobOperator, bpy.types.Operator):
         try:
             # The core's parameterize has no progress hook: a cancel takes effect once it is done.
             param = yield Work("Parameterizing '%s'" % obj.name, lambda progress: sol.parameterize(
-                data["V"], data["F"], coefficients=c if len(c) and np.any(c) else None))
+                coefficients=c if len(c) and np.any(c) else None))
         except pc.PolycubeError as exc:
             errors = list(getattr(exc, "errors", [])) or [
                 {"code": getattr(exc, "code", "Error"), "message": state.message_of(exc)}]
@@ -170,9 +170,9 @@ class POLYCUBE_OT_quad_mesh(JobOperator, bpy.types.Operator):
                           "fewer faces or fewer subdivisions" % (estimate, MAX_QUADS), settings)
         pc = native.module()
         try:
-            res = yield Work("Quad meshing '%s'" % obj.name, lambda progress: pc.quad_mesh(
-                data["V"], data["F"], data["seams"], level=level, scheme=q.scheme,
-                untangle=bool(q.untangle), progress=progress, **kwargs))
+            res = yield Work("Quad meshing '%s'" % obj.name, lambda progress: state.mesher_call(
+                "quad_mesh", data, kwargs, level=level, scheme=q.scheme,
+                untangle=bool(q.untangle), progress=progress))
         except (pc.PolycubeError, ValueError) as exc:
             raise mesher_failure(obj, exc, data, "quad mesh")
         qobj = writers.write_quad_object(obj, res)
@@ -224,9 +224,9 @@ class POLYCUBE_OT_hex_mesh(JobOperator, bpy.types.Operator):
         pc = native.module()
         try:
             res = yield Work("Hex meshing '%s' (about %.3g hexes)" % (obj.name, estimate),
-                             lambda progress: pc.hex_mesh(
-                                 data["V"], data["F"], data["seams"], padding=bool(h.padding),
-                                 progress=progress, **kwargs))
+                             lambda progress: state.mesher_call(
+                                 "hex_mesh", data, kwargs, padding=bool(h.padding),
+                                 progress=progress))
         except (pc.PolycubeError, ValueError) as exc:
             raise mesher_failure(obj, exc, data, "hex mesh",
                                  " (try another cell size or cell count)")

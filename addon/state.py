@@ -1,8 +1,9 @@
 # What the add-on knows about a source mesh: the per-object cache of native results (not saved)
 # and what goes into the .blend on Object.polycube (settings, figures, the rebuild state).
 #
-# The Solution of the core is not stored: `state_json` keeps what is needed to rebuild it
-# deterministically (frame, permutation, target offsets, the optimal offsets for a check).
+# The Solution of the core is not saved: `state_json` keeps what is needed to rebuild it
+# deterministically (frame, permutation, target offsets, the optimal offsets for a check). In
+# memory it is Generate's, and the meshers mesh it (it keeps its mesh and constraints).
 # Nothing here creates objects (writers.py) or reads the global bpy.context.
 
 import hashlib
@@ -161,9 +162,9 @@ def _solve_key(state):
 
 
 def solve_kwargs(state, target_offsets=None, refit=False):
-    """Keywords of polycube.solve (and of the meshers, which solve first) for the inputs in
-    `state`: energy, constraints, and the frame / permutation fixed unless refit. The
-    constraints also reach the meshers' integer polycube, so lengths stay whole cells."""
+    """Keywords of polycube.solve for the inputs in `state`: energy, constraints, and the
+    frame / permutation fixed unless refit. The Solution keeps the constraints for the
+    meshers' integer polycube, so lengths stay whole cells."""
     kwargs = dict(energy=state["energy"], min_length=state["min_length"],
                   lengths=[(int(a), float(l)) for a, l in state["lengths"]],
                   separations=[(int(i), int(j), float(lo)) for i, j, lo in state["separations"]])
@@ -316,10 +317,10 @@ def constraint_inputs(settings):
 
 
 def mesher_inputs(src, data):
-    """(solve keywords, message): the inputs Generate used, so that the meshers see the polycube
-    the user sees: frame, permutation and energy of the last Generate, and its offsets at the
-    slider values as targets. Without a Generate, the panel's settings (fitted afresh).
-    Keywords are None when the stored polycube cannot be used (message says why)."""
+    """(inputs, message): what the meshers start from, for mesher_call(), so that they see the
+    polycube the user sees: the Solution of the last Generate (which keeps its mesh, frame and
+    constraints), moved to the slider values. Without a Generate, the panel's settings (fitted
+    afresh). Inputs are None when the stored polycube cannot be used (message says why)."""
     settings = src.polycube
     state = load_state(settings)
     if state is None:
@@ -335,11 +336,18 @@ def mesher_inputs(src, data):
     if not settings.slider_valid:
         return None, ("The polycube is not valid (the sliders left the valid region): click "
                       "Make Valid or Reset first")
-    targets = state.get("target_offsets")
-    c = coefficient_values(settings)
-    if (len(c) and np.any(c)) or state["lengths"] or state["separations"]:
-        entry, msg = get_solution(src)
-        if entry is None:
-            return None, msg
-        targets = np.asarray(entry["solution"].offsets_for(c), dtype=np.float64)
-    return solve_kwargs(state, targets), ""
+    entry, msg = get_solution(src)
+    if entry is None:
+        return None, msg
+    sol, c = entry["solution"], coefficient_values(settings)
+    return {"solution": sol.at(c) if len(c) and np.any(c) else sol}, ""
+
+
+def mesher_call(mesher, data, inputs, **options):
+    """polycube's `mesher` ("quad_mesh" or "hex_mesh") on mesher_inputs()'s inputs (plus
+    mesher keywords): the Solution's own method, or without one the module's, solving `data`."""
+    kwargs = dict(inputs)
+    sol = kwargs.pop("solution", None)
+    if sol is not None:
+        return getattr(sol, mesher)(**kwargs, **options)
+    return getattr(native.module(), mesher)(data["V"], data["F"], data["seams"], **kwargs, **options)

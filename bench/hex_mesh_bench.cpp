@@ -17,17 +17,16 @@
 namespace polycube {
 namespace {
 
-void run(benchmark::State& state, const RowMatrixX3d& V, const RowMatrixX3i& F, const Solution& s,
-         const HexMeshOptions& options) {
+void run(benchmark::State& state, const Solution& s, const HexMeshOptions& options) {
   bench::StageTimes times;
   HexMeshResult r;
   for (auto _ : state) {
-    r = hex_mesh(s, V, F, {}, options);
+    r = hex_mesh(s, options);
     if (!r.report.ok()) throw std::runtime_error(r.report.errors[0].message);
     times.add(r.time_ms);
   }
   times.report(state);
-  state.counters["triangles"] = double(F.rows());
+  state.counters["triangles"] = double(s.input->F.rows());
   state.counters["hexes"] = double(r.mesh.H.rows());
   state.counters["inverted"] = r.quality.inverted;
   state.counters["min_sj"] = r.quality.min_scaled_jacobian;
@@ -45,7 +44,7 @@ void BM_HexMesh(benchmark::State& state) {
   const bench::Solved c = bench::solved(o);
   HexMeshOptions options;
   options.grid.size = state.range(1) / 1000.0;
-  run(state, c.mesh.V, c.mesh.F, c.solution, options);
+  run(state, c.solution, options);
 }
 
 // {input triangles, h in thousandths of the diagonal}
@@ -62,7 +61,7 @@ void BM_HexMeshCad(benchmark::State& state, const char* part) {
   const Solution s = solve(m.V, m.F, p.seams);
   HexMeshOptions options;
   options.grid.cells = 4000;
-  run(state, m.V, m.F, s, options);
+  run(state, s, options);
 }
 
 BENCHMARK_CAPTURE(BM_HexMeshCad, through_hole, "through_hole")->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -28,7 +28,7 @@ void BM_Parameterize(benchmark::State& state) {
   bench::StageTimes times;
   ParameterizationResult r;
   for (auto _ : state) {
-    r = parameterize(c.solution, c.mesh.V, c.mesh.F);
+    r = parameterize(c.solution);
     if (!r.report.ok() || r.param.inverted || r.param.degenerate) throw std::runtime_error("bench map folds");
     times.add(r.time_ms);
   }

@@ -32,7 +32,7 @@ void BM_QuadMesh(benchmark::State& state) {
   bench::StageTimes times;
   QuadMeshResult r;
   for (auto _ : state) {
-    r = quad_mesh(c.solution, c.mesh.V, c.mesh.F, {}, options);
+    r = quad_mesh(c.solution, options);
     if (!r.report.ok()) throw std::runtime_error(r.report.errors[0].message);
     times.add(r.time_ms);
   }

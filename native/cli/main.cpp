@@ -143,43 +143,6 @@ void write_polycube(const std::string& path, const Solution& s) {
   write_obj(path, s.embedding.frame.to_world(s.polycube.nodes), polys, lines);
 }
 
-// Quality figures of the polycube mesh and the time of each step.
-Json param_stats(const ParameterizationResult& r) {
-  const Parameterization& p = r.param;
-  Json j = {{"vertices", p.V.rows()}, {"triangles", p.F.rows()}, {"split_vertices", p.split_vertices},
-            {"inverted", p.inverted}, {"degenerate", p.degenerate},
-            {"initial_folds", p.initial_folds.sum()}, {"untangled_patches", p.untangled_patches},
-            {"dirichlet_mean", p.dirichlet_mean}, {"dirichlet_max", p.dirichlet_max},
-            {"area_ratio_mean", p.area_ratio_mean}, {"area_ratio_max", p.area_ratio_max}};
-  for (const auto& [step, ms] : r.time_ms) j["time_ms"][step] = ms;
-  return j;
-}
-
-// Figures of the quad mesh and its integer polycube, and the time of each step.
-Json quad_stats(const QuadMeshResult& r) {
-  const QuadQuality& q = r.quality;
-  Json j = {{"faces", q.faces}, {"vertices", q.vertices}, {"coarse_faces", r.mesh.coarse_faces},
-            {"irregular", q.irregular}, {"corners", r.cube.nodes.rows()},
-            {"min_scaled_jacobian", q.min_scaled_jacobian}, {"mean_scaled_jacobian", q.mean_scaled_jacobian},
-            {"inverted", q.inverted}, {"turned_over", q.turned_over}, {"hausdorff", q.hausdorff},
-            {"euler", q.euler}, {"size", r.cube.size}, {"moved", r.cube.moved},
-            {"onto_solution", r.onto_solution}};
-  for (const auto& [step, ms] : r.time_ms) j["time_ms"][step] = ms;
-  return j;
-}
-
-// Figures of the hex mesh and the time of each step.
-Json hex_stats(const HexMeshResult& r) {
-  const HexQuality& q = r.quality;
-  Json j = {{"hexes", q.hexes}, {"vertices", q.vertices}, {"cells", r.mesh.cells}, {"padding", r.mesh.padding},
-            {"min_scaled_jacobian", q.min_scaled_jacobian}, {"mean_scaled_jacobian", q.mean_scaled_jacobian},
-            {"inverted", q.inverted}, {"histogram", q.histogram}, {"boundary_quads", q.boundary_quads},
-            {"boundary_euler", q.boundary_euler}, {"hausdorff", q.hausdorff}, {"size", r.cube.size},
-            {"initial_inverted", r.initial_inverted}, {"onto_solution", r.onto_solution}};
-  for (const auto& [step, ms] : r.time_ms) j["time_ms"][step] = ms;
-  return j;
-}
-
 // The mesh is written all the same (exit 0): say so rather than let a folded cell pass unseen.
 void warn_inverted(const char* what, int inverted, double min_scaled_jacobian) {
   if (inverted > 0)
@@ -312,8 +275,8 @@ int run(int argc, char** argv) {
   Report report = s.report;
   if (s.ok() && !s.validity.valid) report.merge(s.validity.report);
   if (a.command == "param" && report.ok()) {
-    const ParameterizationResult r = parameterize(s, mesh.V, mesh.F);
-    j["parameterization"] = param_stats(r);
+    const ParameterizationResult r = parameterize(s);
+    j["parameterization"] = parameterization_stats(r);
     report.merge(r.report);
     if (r.report.ok() && !a.out.empty()) {
       try {
@@ -326,8 +289,8 @@ int run(int argc, char** argv) {
     return finish(a, j, report, elapsed());
   }
   if (a.command == "quads" && report.ok()) {
-    const QuadMeshResult r = quad_mesh(s, mesh.V, mesh.F, a.options.embedding, a.quads);
-    j["quads"] = quad_stats(r);
+    const QuadMeshResult r = quad_mesh(s, a.quads);
+    j["quads"] = quad_mesh_stats(r);
     report.merge(r.report);
     if (r.report.ok()) warn_inverted("quads", r.quality.inverted, r.quality.min_scaled_jacobian);
     if (r.report.ok() && !a.out.empty()) {
@@ -343,8 +306,8 @@ int run(int argc, char** argv) {
     return finish(a, j, report, elapsed());
   }
   if (a.command == "hex" && report.ok()) {
-    const HexMeshResult r = hex_mesh(s, mesh.V, mesh.F, a.options.embedding, a.hex);
-    j["hex"] = hex_stats(r);
+    const HexMeshResult r = hex_mesh(s, a.hex);
+    j["hex"] = hex_mesh_stats(r);
     report.merge(r.report);
     if (r.report.ok()) warn_inverted("hexes", r.quality.inverted, r.quality.min_scaled_jacobian);
     if (r.report.ok() && !a.out.empty()) {

@@ -1,5 +1,5 @@
-// hex_mesh(): solve, then the boundary quads, hex grid, harmonic interior, untangling, smoothing,
-// figures.
+// Solution.hex_mesh() and hex_mesh(): the boundary quads, hex grid, harmonic interior, untangling,
+// smoothing, figures.
 #include "common.h"
 
 #include "polycube/hex_io.h"
@@ -38,66 +38,64 @@ HexMeshOptions options(const py::object& size, const py::object& cells, bool pad
   return o;
 }
 
-py::dict hex_mesh_py(py::module_ m, const py::object& V, const py::object& F, const py::object& seams,
-                     const py::object& size, const py::object& cells, bool padding, const py::object& progress,
-                     const py::kwargs& kw) {
-  const HexMeshOptions o = options(size, cells, padding);
-  const MesherInput in = mesher_input(m, V, F, seams, kw);
-  const auto& solution = in.solution;
+// The Sec. 6.3 pipeline on what `solution` was solved from.
+py::dict hex_mesh_py(const std::shared_ptr<Solution>& solution, const HexMeshOptions& o, const py::object& progress,
+                     std::optional<double> solve_ms = {}) {
   const HexMeshResult r = with_progress(progress, [&](const Progress& watch) {
     HexMeshOptions with = o;
     with.progress = watch;
-    return hex_mesh(*solution, in.V, in.F, in.constraints, with);
+    return hex_mesh(*solution, with);
   });
   if (!r.report.ok()) raise(r.report);
-  const HexQuality& q = r.quality;
-  py::dict d;
+  py::dict d = json_dict(hex_mesh_stats(r));
   d["V"] = r.mesh.V;
   d["H"] = r.mesh.H;
   d["V_polycube"] = r.mesh.V_polycube;
   d["surface"] = r.mesh.surface;
-  d["cells"] = r.mesh.cells;
-  d["padding"] = r.mesh.padding;
   d["scaled_jacobian"] = scaled_jacobians(r.mesh.V, r.mesh.H);
-  d["hexes"] = q.hexes;
-  d["vertices"] = q.vertices;
-  d["min_scaled_jacobian"] = q.min_scaled_jacobian;
-  d["mean_scaled_jacobian"] = q.mean_scaled_jacobian;
-  d["inverted"] = q.inverted;
-  d["histogram"] = q.histogram;
-  d["boundary_quads"] = q.boundary_quads;
-  d["boundary_euler"] = q.boundary_euler;
-  d["hausdorff"] = q.hausdorff;
-  d["initial_inverted"] = r.initial_inverted;
-  d["onto_solution"] = r.onto_solution;
-  d["size"] = r.cube.size;
   d["surface_cells"] = r.cube.cells;
   d["solution"] = solution;
-  d["time_ms"] = mesher_times(in.solve_ms, r.time_ms);
+  d["time_ms"] = mesher_times(r.time_ms, solve_ms);
   return d;
 }
+
+const char* const kHexMeshResult =
+    "Returns a dict: V (p,3), H (h,8) in VTK order, V_polycube (p,3), surface (rows of V on the\n"
+    "surface first), scaled_jacobian (h,) per hex, surface_cells, solution, time_ms (per stage and\n"
+    "total), and the CLI JSON's figures: cells, padding (hex counts), hexes, vertices,\n"
+    "min/mean_scaled_jacobian, inverted, histogram (20 bins over [-1, 1]), boundary_quads,\n"
+    "boundary_euler, hausdorff, initial_inverted (hexes the harmonic start inverted), size,\n"
+    "onto_solution.";
 
 }  // namespace
 
 void bind_hex_mesh(py::module_& m) {
+  py::object solution = m.attr("Solution");
+  solution.attr("hex_mesh") = py::cpp_function(
+      [](const std::shared_ptr<Solution>& self, const py::object& size, const py::object& cells, bool padding,
+         const py::object& progress) { return hex_mesh_py(self, options(size, cells, padding), progress); },
+      py::name("hex_mesh"), py::is_method(solution), py::kw_only(), py::arg("size") = py::none(),
+      py::arg("cells") = py::none(), py::arg("padding") = true, py::arg("progress") = py::none(),
+      (std::string("All-hex mesh of the interior of the mesh this solution was solved from, through its\n"
+                   "polycube (paper Sec. 6.3), keeping the lengths and separations it was solved with.\n"
+                   "size: cell size of the integer polycube in units of the bbox diagonal (default\n"
+                   "0.05), or cells: about this many unit cells on the surface; padding: one layer of\n"
+                   "hexes along the surface; progress: callable(done, total) after each stage,\n"
+                   "returning False cancels (polycube.Cancelled). ") +
+       kHexMeshResult).c_str());
   m.def(
       "hex_mesh",
       [m](const py::object& V, const py::object& F, const py::object& seams, const py::object& size,
           const py::object& cells, bool padding, const py::object& progress, const py::kwargs& kw) {
-        return hex_mesh_py(m, V, F, seams, size, cells, padding, progress, kw);
+        const HexMeshOptions o = options(size, cells, padding);
+        const Solved in = solved(m, V, F, seams, kw);
+        return hex_mesh_py(in.solution, o, progress, in.solve_ms);
       },
       py::arg("V"), py::arg("F"), py::arg("seams"), py::kw_only(), py::arg("size") = py::none(),
       py::arg("cells") = py::none(), py::arg("padding") = true, py::arg("progress") = py::none(),
-      "All-hex mesh of the interior of (V (n,3), F (m,3)) with seams (k,2) through its polycube\n"
-      "(paper Sec. 6.3). size: cell size of the integer polycube in units of the bbox diagonal\n"
-      "(default 0.05), or cells: about this many unit cells on the surface; padding: one layer of\n"
-      "hexes along the surface; progress: callable(done, total) after each stage, returning False\n"
-      "cancels (polycube.Cancelled); other keywords go to solve(). Returns a dict: V (p,3), H (h,8) in\n"
-      "VTK order, V_polycube (p,3), surface (rows of V on the surface first), cells, padding (hex\n"
-      "counts), hexes, vertices, min/mean_scaled_jacobian, inverted, histogram (20 bins over\n"
-      "[-1, 1]), boundary_quads, boundary_euler, hausdorff, initial_inverted (hexes the harmonic\n"
-      "start inverted), onto_solution, size,\n"
-      "surface_cells, solution, time_ms (per stage and total), scaled_jacobian (h,) per hex.");
+      (std::string("hex_mesh(V (n,3), F (m,3), seams (k,2), *, size, cells, padding, progress, **solve\n"
+                   "keywords): solve(V, F, seams, **keywords).hex_mesh(...), once; time_ms adds solve. ") +
+       kHexMeshResult).c_str());
   m.def(
       "write_hex_mesh",
       [](const std::string& path, const py::object& V, const py::object& H) {

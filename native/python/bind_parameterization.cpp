@@ -37,53 +37,29 @@ ParameterizationOptions parameterization_options(const py::kwargs& kw) {
   return o;
 }
 
-// The solution moved along its shape space (the sliders), with the polycube and validity of
-// that point.
-Solution at_coefficients(const Solution& s, const py::object& c) {
-  const Eigen::VectorXd coefficients = c.cast<Eigen::VectorXd>();
-  if (coefficients.size() != s.embedding.space.dimension())
-    throw py::value_error("coefficients must have length " + std::to_string(s.embedding.space.dimension()));
-  Solution moved = s;
-  moved.embedding.offsets = s.embedding.space.offsets(s.embedding.offsets, coefficients);
-  moved.polycube = build_polycube(moved.graph, moved.embedding.space, moved.embedding.offsets);
-  moved.validity = check_validity(moved.graph, moved.embedding.space, moved.embedding.offsets,
-                                  moved.embedding.validity);
-  return moved;
-}
-
+// stats.h's figures, the arrays, and initial_folds per patch (the JSON has their sum).
 py::dict to_dict(const ParameterizationResult& r) {
   const Parameterization& p = r.param;
-  py::dict d;
+  py::dict d = json_dict(parameterization_stats(r));
   d["V"] = p.V;
   d["F"] = p.F;
   d["face_patch"] = p.face_patch;
   d["parent_face"] = p.parent_face;
   d["V_mesh"] = p.V_mesh;
   d["uv"] = p.uv;
-  d["inverted"] = p.inverted;
-  d["degenerate"] = p.degenerate;
-  d["split_vertices"] = p.split_vertices;
   d["initial_folds"] = p.initial_folds;
-  d["untangled_patches"] = p.untangled_patches;
-  d["dirichlet_mean"] = p.dirichlet_mean;
-  d["dirichlet_max"] = p.dirichlet_max;
-  d["area_ratio_mean"] = p.area_ratio_mean;
-  d["area_ratio_max"] = p.area_ratio_max;
   d["time_ms"] = r.time_ms;
   return d;
 }
 
-py::dict parameterize_py(const Solution& s, const py::object& V, const py::object& F,
-                         const py::kwargs& kw) {
-  const auto v = to_matrix<RowMatrixX3d>(V, "V");
-  const auto f = to_matrix<RowMatrixX3i>(F, "F");
+py::dict parameterize_py(const Solution& s, const py::kwargs& kw) {
   const ParameterizationOptions options = parameterization_options(kw);
   const bool moved = kw.contains("coefficients") && !kw["coefficients"].is_none();
-  const Solution at = moved ? at_coefficients(s, kw["coefficients"]) : Solution();
+  const std::shared_ptr<Solution> at = moved ? at_coefficients(s, kw["coefficients"].cast<Eigen::VectorXd>()) : nullptr;
   ParameterizationResult r;
   {
     py::gil_scoped_release release;
-    r = parameterize(moved ? at : s, v, f, options);
+    r = parameterize(moved ? *at : s, options);
   }
   if (!r.report.ok()) raise(r.report);
   return to_dict(r);
@@ -95,18 +71,19 @@ void bind_parameterization(py::module_& m) {
   py::object solution = m.attr("Solution");
   solution.attr("parameterize") = py::cpp_function(
       &parameterize_py, py::name("parameterize"), py::is_method(solution),
-      py::sibling(py::getattr(solution, "parameterize", py::none())), py::arg("V"), py::arg("F"),
-      "parameterize(V, F, *, weights='cotangent', cotangent_floor=0.01, uv_margin=0.004, "
-      "relax=True, relax_theta=0.1, relax_iterations=1000, coefficients=None) -> dict. The "
-      "polycube mesh of this solution for the mesh (V, F) it was solved on, or for the polycube "
-      "at shape-space `coefficients` (the sliders); `relax` lowers the distortion of the "
-      "bijective map, relax_theta is its energy's area weight:\n"
+      py::sibling(py::getattr(solution, "parameterize", py::none())),
+      "parameterize(*, weights='cotangent', cotangent_floor=0.01, uv_margin=0.004, relax=True, "
+      "relax_theta=0.1, relax_iterations=1000, coefficients=None) -> dict. The polycube mesh of "
+      "the mesh this solution was solved from, or of the polycube at shape-space `coefficients` "
+      "(the sliders, as at()); `relax` lowers the distortion of the bijective map, relax_theta is "
+      "its energy's area weight:\n"
       "  V (V',3) positions on the polycube, local frame (rows < len(V): the input's vertices)\n"
       "  F (F',3) triangles; face_patch (F',) and parent_face (F',) input triangle of each\n"
       "  V_mesh (V',3) the same vertices on the input mesh (split midpoints appended)\n"
       "  uv (3F',2) per-corner UVs, corner i of triangle f at row 3f+i, islands in [0,1]^2\n"
-      "  inverted, degenerate (0 on success), split_vertices, initial_folds (P,),\n"
-      "  untangled_patches, dirichlet_mean/max, area_ratio_mean/max, time_ms.\n"
+      "  initial_folds (P,) per patch, and the CLI JSON's figures: vertices, triangles, inverted,\n"
+      "  degenerate (0 on success), split_vertices, untangled_patches, dirichlet_mean/max,\n"
+      "  area_ratio_mean/max, time_ms.\n"
       "Raises PolycubeError when the polycube is invalid or a patch stays folded.");
 }
 

@@ -1,4 +1,5 @@
-// quad_mesh(): solve, integer polycube, polycube mesh, OpenSubdiv quads, pull-back, figures;
+// Solution.quad_mesh() and quad_mesh(): integer polycube, polycube mesh, OpenSubdiv quads,
+// pull-back, figures;
 // quad_quality(): the same figures for any quad mesh (QuadriFlow's, for the comparison).
 #include "common.h"
 
@@ -43,33 +44,25 @@ QuadMeshOptions options(const py::object& size, const py::object& faces, int lev
   return o;
 }
 
-py::dict quad_mesh_py(py::module_ m, const py::object& V, const py::object& F, const py::object& seams,
-                      const py::object& size, const py::object& faces, int level, const std::string& scheme,
-                      bool untangle, const py::object& progress, const py::kwargs& kw) {
-  const QuadMeshOptions o = options(size, faces, level, scheme, untangle);
-  const MesherInput in = mesher_input(m, V, F, seams, kw);
-  const auto& solution = in.solution;
+// The Sec. 6.2 pipeline on what `solution` was solved from.
+py::dict quad_mesh_py(const std::shared_ptr<Solution>& solution, const QuadMeshOptions& o, const py::object& progress,
+                      std::optional<double> solve_ms = {}) {
   const QuadMeshResult r = with_progress(progress, [&](const Progress& watch) {
     QuadMeshOptions with = o;
     with.progress = watch;
-    return quad_mesh(*solution, in.V, in.F, in.constraints, with);
+    return quad_mesh(*solution, with);
   });
   if (!r.report.ok()) raise(r.report);
-  py::dict d = quality_dict(r.quality);
+  py::dict d = json_dict(quad_mesh_stats(r));
   d["V"] = r.mesh.V;
   d["Q"] = r.mesh.Q;
   d["face_patch"] = r.mesh.face_patch;
   d["node_vertex"] = r.mesh.node_vertex;
   d["V_polycube"] = r.mesh.V_polycube;
-  d["coarse_faces"] = r.mesh.coarse_faces;
-  d["corners"] = solution->graph.num_nodes();
-  d["size"] = r.cube.size;
   d["offsets"] = r.cube.offsets;
   d["arc_cells"] = r.cube.arc_cells;
-  d["moved"] = r.cube.moved;
-  d["onto_solution"] = r.onto_solution;
   d["solution"] = solution;
-  d["time_ms"] = mesher_times(in.solve_ms, r.time_ms);
+  d["time_ms"] = mesher_times(r.time_ms, solve_ms);
   return d;
 }
 
@@ -91,28 +84,48 @@ py::dict quad_quality_py(const py::object& V, const py::object& Q, const py::obj
   return quality_dict(out);
 }
 
+const char* const kQuadMeshResult =
+    "Returns a dict: V (p,3), Q (q,4), face_patch (q,), node_vertex, V_polycube, offsets and\n"
+    "arc_cells (the integer polycube), solution, time_ms (per stage and total), and the CLI JSON's\n"
+    "figures: the quad_quality ones, coarse_faces, corners, size, moved, onto_solution (the map\n"
+    "onto the integer polycube folded, so the layout went through the solution's polycube mesh).";
+
 }  // namespace
 
 void bind_quad_mesh(py::module_& m) {
+  py::object solution = m.attr("Solution");
+  solution.attr("quad_mesh") = py::cpp_function(
+      [](const std::shared_ptr<Solution>& self, const py::object& size, const py::object& faces, int level,
+         const std::string& scheme, bool untangle, const py::object& progress) {
+        return quad_mesh_py(self, options(size, faces, level, scheme, untangle), progress);
+      },
+      py::name("quad_mesh"), py::is_method(solution), py::kw_only(), py::arg("size") = py::none(),
+      py::arg("faces") = py::none(), py::arg("level") = 1, py::arg("scheme") = "bilinear",
+      py::arg("untangle") = true, py::arg("progress") = py::none(),
+      (std::string("Quad mesh of the mesh this solution was solved from, through its polycube (paper\n"
+                   "Sec. 6.2), keeping the lengths and separations it was solved with. size: cell size\n"
+                   "of the integer polycube in units of the bbox diagonal (default 0.05), or faces:\n"
+                   "target quad count after refinement; level: uniform OpenSubdiv levels (4^level quads\n"
+                   "per cell); scheme: 'bilinear' or 'catmark'; untangle: move the vertices on the\n"
+                   "surface where quads fold (off: as pulled back); progress: callable(done, total)\n"
+                   "after each stage, returning False cancels (polycube.Cancelled). ") +
+       kQuadMeshResult).c_str());
   m.def(
       "quad_mesh",
       [m](const py::object& V, const py::object& F, const py::object& seams, const py::object& size,
           const py::object& faces, int level, const std::string& scheme, bool untangle, const py::object& progress,
           const py::kwargs& kw) {
-        return quad_mesh_py(m, V, F, seams, size, faces, level, scheme, untangle, progress, kw);
+        const QuadMeshOptions o = options(size, faces, level, scheme, untangle);
+        const Solved in = solved(m, V, F, seams, kw);
+        return quad_mesh_py(in.solution, o, progress, in.solve_ms);
       },
       py::arg("V"), py::arg("F"), py::arg("seams"), py::kw_only(), py::arg("size") = py::none(),
       py::arg("faces") = py::none(), py::arg("level") = 1, py::arg("scheme") = "bilinear",
       py::arg("untangle") = true, py::arg("progress") = py::none(),
-      "Quad mesh of (V (n,3), F (m,3)) with seams (k,2) through its polycube (paper Sec. 6.2).\n"
-      "size: cell size of the integer polycube in units of the bbox diagonal (default 0.05), or\n"
-      "faces: target quad count after refinement; level: uniform OpenSubdiv levels (4^level quads\n"
-      "per cell); scheme: 'bilinear' or 'catmark'; untangle: move the vertices on the surface where\n"
-      "quads fold (off: as pulled back); progress: callable(done, total) after each stage, returning\n"
-      "False cancels (polycube.Cancelled); other keywords go to solve(). Returns a dict:\n"
-      "V (p,3), Q (q,4), face_patch (q,), node_vertex, V_polycube, the quad_quality figures,\n"
-      "coarse_faces, corners, size, onto_solution (the map onto the integer polycube folded, so the\n"
-      "layout went through the solution's polycube mesh), time_ms (per stage and total).");
+      (std::string("quad_mesh(V (n,3), F (m,3), seams (k,2), *, size, faces, level, scheme, untangle,\n"
+                   "progress, **solve keywords): solve(V, F, seams, **keywords).quad_mesh(...), once;\n"
+                   "time_ms adds solve. ") +
+       kQuadMeshResult).c_str());
   m.def("quad_quality", &quad_quality_py, py::arg("V"), py::arg("Q"), py::arg("V_ref"), py::arg("F_ref"),
         "Figures of any quad mesh V (p,3), Q (q,4) against the surface V_ref (n,3), F_ref (m,3): faces,\n"
         "vertices, irregular (valence != 4), min/mean scaled Jacobian (Verdict), inverted (<= 0),\n"

@@ -55,27 +55,35 @@ EmbeddingOptions embedding_options(const py::kwargs& kw) {
   return o;
 }
 
-MesherInput mesher_input(const py::module_& m, const py::object& V, const py::object& F,
-                         const py::object& seams, const py::kwargs& kw) {
-  MesherInput in;
-  in.V = to_matrix<RowMatrixX3d>(V, "V");
-  in.F = to_matrix<RowMatrixX3i>(F, "F");
+py::dict json_dict(const Json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
+
+Solved solved(const py::module_& m, const py::object& V, const py::object& F, const py::object& seams,
+              const py::kwargs& kw) {
+  Solved out;
   const auto start = std::chrono::steady_clock::now();
-  // solve() parses and checks the embedding keywords and raises on a bad graph.
-  in.solution = m.attr("solve")(V, F, seams, **kw).cast<std::shared_ptr<Solution>>();
-  in.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  if (!in.solution->validity.valid) raise(in.solution->validity.report);
-  in.constraints = embedding_options(kw);
-  return in;
+  out.solution = m.attr("solve")(V, F, seams, **kw).cast<std::shared_ptr<Solution>>();
+  out.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return out;
 }
 
-py::dict mesher_times(double solve_ms, const std::map<std::string, double>& steps) {
+py::dict mesher_times(const std::map<std::string, double>& steps, std::optional<double> solve_ms) {
   py::dict time;
-  time["solve"] = solve_ms;
-  double total = solve_ms;
+  double total = 0;
+  if (solve_ms) time["solve"] = *solve_ms, total = *solve_ms;
   for (const auto& [step, ms] : steps) time[py::str(step)] = ms, total += ms;
   time["total"] = total;
   return time;
+}
+
+std::shared_ptr<Solution> at_coefficients(const Solution& s, const Eigen::VectorXd& coefficients) {
+  if (coefficients.size() != s.embedding.space.dimension())
+    throw py::value_error("coefficients must have length " + std::to_string(s.embedding.space.dimension()));
+  auto moved = std::make_shared<Solution>(s);
+  moved->embedding.offsets = s.embedding.space.offsets(s.embedding.offsets, coefficients);
+  moved->polycube = build_polycube(moved->graph, moved->embedding.space, moved->embedding.offsets);
+  moved->validity = check_validity(moved->graph, moved->embedding.space, moved->embedding.offsets,
+                                   moved->embedding.validity);
+  return moved;
 }
 
 namespace {
@@ -120,7 +128,10 @@ std::shared_ptr<Solution> solve_py(const py::object& V, const py::object& F,
 
 void bind_solve(py::module_& m) {
   using S = Solution;
-  py::class_<S, std::shared_ptr<S>>(m, "Solution", "The optimal polycube of a seam graph.")
+  py::class_<S, std::shared_ptr<S>>(m, "Solution",
+                                    "The optimal polycube of a seam graph. It keeps the mesh, seams and "
+                                    "options it was solved from: parameterize(), quad_mesh() and "
+                                    "hex_mesh() take only their own options.")
       .def_property_readonly("nodes", [](const S& s) { return s.graph.num_nodes(); })
       .def_property_readonly("arcs", [](const S& s) { return s.graph.num_arcs(); })
       .def_property_readonly("patches", [](const S& s) { return s.graph.num_patches(); })
@@ -206,9 +217,11 @@ void bind_solve(py::module_& m) {
         return validity_dict(check_validity(s.graph, sp, o, vo));
       }, py::arg("coefficients"), py::arg("min_length") = 0.01,
          "Validity of the polycube at these coefficients: {valid, zero_arcs, touching_faces, bad_faces, errors}")
-      .def("to_dict", [](const S& s) {
-        return py::module_::import("json").attr("loads")(solution_stats(s).dump());
-      });
+      .def("at", &at_coefficients, py::arg("coefficients"),
+           "The solution moved along its shape space to (D,) coefficients (the sliders): offsets, "
+           "polycube and validity there, the same mesh and constraints, for parameterize, "
+           "quad_mesh and hex_mesh.")
+      .def("to_dict", [](const S& s) { return json_dict(solution_stats(s)); });
 
   m.def("solve", &solve_py, py::arg("V"), py::arg("F"), py::arg("seams"),
         "solve(V, F, seams, *, energy='planes', min_length=0.01, lengths=[(arc, L)], "

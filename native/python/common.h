@@ -3,6 +3,7 @@
 
 #include "polycube/progress.h"
 #include "polycube/solve.h"
+#include "polycube/stats.h"
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
@@ -73,25 +74,26 @@ auto file_errors_as_value_error(F&& f) -> decltype(f()) {
   }
 }
 
+// The core's statistics (stats.h) as a dict: the CLI's JSON keys, for the result dicts.
+py::dict json_dict(const Json& j);
 py::dict error_dict(const Error& e);
 py::list error_list(const Report& r);
 // The embedding keywords of solve() (energy, min_length, lengths, separations, frame, ...);
 // TypeError for an unknown one. Call with the GIL held.
 EmbeddingOptions embedding_options(const py::kwargs& kw);
-// What every mesher binding (quad_mesh, hex_mesh) starts from: the mesh, solve() with the
-// keywords (raising on a bad graph or an invalid polycube) and the constraints the integer
-// polycube must keep. Call with the GIL held.
-struct MesherInput {
-  RowMatrixX3d V;
-  RowMatrixX3i F;
+// polycube.solve() with the keywords, for the module-level meshers (quad_mesh, hex_mesh), which
+// solve once and mesh that Solution; solve_ms its wall time. Call with the GIL held.
+struct Solved {
   std::shared_ptr<Solution> solution;
-  EmbeddingOptions constraints;
   double solve_ms = 0;
 };
-MesherInput mesher_input(const py::module_& m, const py::object& V, const py::object& F,
-                         const py::object& seams, const py::kwargs& kw);
-// {"solve": solve_ms, each step's ms, "total": their sum}
-py::dict mesher_times(double solve_ms, const std::map<std::string, double>& steps);
+Solved solved(const py::module_& m, const py::object& V, const py::object& F, const py::object& seams,
+              const py::kwargs& kw);
+// {each step's ms, "total": their sum}; with solve_ms, "solve" first and counted in the total.
+py::dict mesher_times(const std::map<std::string, double>& steps, std::optional<double> solve_ms = {});
+// The solution moved along its shape space to `coefficients` (the sliders): the offsets, polycube
+// and validity there, the same input. ValueError for the wrong number of coefficients.
+std::shared_ptr<Solution> at_coefficients(const Solution& s, const Eigen::VectorXd& coefficients);
 // Raises polycube.PolycubeError for the first error, carrying all of them.
 [[noreturn]] void raise(const Report& r);
 

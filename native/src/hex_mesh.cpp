@@ -385,8 +385,7 @@ void harmonic_interior(const detail::Simplices<3>& T, const detail::ReferenceTet
 
 }  // namespace
 
-HexMeshResult hex_mesh(const Solution& solution, const RowMatrixX3d& V, const RowMatrixX3i& F,
-                       const EmbeddingOptions& constraints, const HexMeshOptions& options) {
+HexMeshResult hex_mesh(const Solution& solution, const HexMeshOptions& options) {
   HexMeshResult result;
   detail::StageTimer timer(result.time_ms);
   // The surface's 6 stages, then the 5 below.
@@ -409,7 +408,7 @@ HexMeshResult hex_mesh(const Solution& solution, const RowMatrixX3d& V, const Ro
   quads.untangle = options.surface;
   quads.measure = false;
   quads.progress = [&](int done, int) { options.progress(done, 11); };
-  QuadMeshResult surface = quad_mesh(solution, V, F, constraints, quads);
+  QuadMeshResult surface = quad_mesh(solution, quads);
   result.cube = std::move(surface.cube);
   result.report = std::move(surface.report);
   result.onto_solution = surface.onto_solution;
@@ -453,7 +452,7 @@ HexMeshResult hex_mesh(const Solution& solution, const RowMatrixX3d& V, const Ro
                              layout.Q, layout.face_patch};
   smooth_hexes(mesh.H, mesh.surface, options.smooth, mesh.V, &boundary);
   lap("smooth");
-  result.quality = hex_quality(mesh.V, mesh.H, V, F);
+  result.quality = hex_quality(mesh.V, mesh.H, solution.input->V, solution.input->F);
   lap("quality");
   return result;
 }

@@ -254,10 +254,10 @@ double surface_area(const Solution& s) {
   return area;
 }
 
-Report check_input(const Solution& s, const EmbeddingOptions& c, const IntegerPolycubeOptions& o) {
-  if (!s.ok()) return s.report;
-  if (!s.validity.valid) return s.validity.report;
-  Report r;
+Report check_input(const Solution& s, const IntegerPolycubeOptions& o) {
+  Report r = check_solved(s);
+  if (!r.ok()) return r;
+  const EmbeddingOptions& c = s.input->options.embedding;
   auto bad = [&](const std::string& what) { r.add({ErrorCode::InvalidArgument, what, {}, {}, {}, {}, {}}); };
   if (!(o.size > 0 && o.size <= 1)) bad("size must be in (0, 1] (a fraction of the diagonal)");
   if (o.cells < 0) bad("cells must be >= 0");
@@ -284,11 +284,11 @@ Report check_input(const Solution& s, const EmbeddingOptions& c, const IntegerPo
 // Entry
 // ============================================================================================
 
-IntegerPolycubeResult integer_polycube(const Solution& solution, const EmbeddingOptions& constraints,
-                                       const IntegerPolycubeOptions& options) {
+IntegerPolycubeResult integer_polycube(const Solution& solution, const IntegerPolycubeOptions& options) {
   IntegerPolycubeResult result;
-  result.report = check_input(solution, constraints, options);
+  result.report = check_input(solution, options);
   if (!result.report.ok()) return result;
+  const EmbeddingOptions& constraints = solution.input->options.embedding;
   if (options.cells == 0) return at_size(solution, constraints, options.size, options.max_rounds);
 
   // Cells ~ area / h^2; rounding and the one-cell minimum shift the count, so correct h a few

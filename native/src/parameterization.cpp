@@ -207,27 +207,27 @@ void make_uvs(const std::vector<FaceFrame>& frames, double margin, Parameterizat
     }
 }
 
-Report check_input(const Solution& s, const RowMatrixX3d& V, const RowMatrixX3i& F) {
-  Report r;
-  if (!s.ok()) return s.report;
-  if (!s.validity.valid) return s.validity.report;
+Report check_input(const Solution& s) {
+  Report r = check_solved(s);
+  if (!r.ok()) return r;
+  // A Solution's fields are public: its graph may have been swapped for another mesh's.
+  const RowMatrixX3d& V = s.input->V;
+  const RowMatrixX3i& F = s.input->F;
   const bool sizes = s.graph.face_patch.size() == F.rows() &&
                      V.rows() > *std::max_element(s.graph.nodes.begin(), s.graph.nodes.end());
   if (!sizes || F.size() == 0 || F.minCoeff() < 0 || F.maxCoeff() >= V.rows())
-    r.add({ErrorCode::InvalidArgument, "V and F are not the mesh of this solution", {}, {}, {}, {}, {}});
-  else if (std::optional<Error> e = bad_vertices(V))
-    r.add(std::move(*e));
+    r.add({ErrorCode::InvalidArgument, "the solution's graph is not of its mesh", {}, {}, {}, {}, {}});
   return r;
 }
 
 }  // namespace
 
-ParameterizationResult parameterize(const Solution& solution, const RowMatrixX3d& V,
-                                    const RowMatrixX3i& input, const ParameterizationOptions& options) {
+ParameterizationResult parameterize(const Solution& solution, const ParameterizationOptions& options) {
   ParameterizationResult result;
-  result.report = check_input(solution, V, input);
+  result.report = check_input(solution);
   if (!result.report.ok()) return result;
-  const RowMatrixX3i F = outward_faces(V, input);
+  const RowMatrixX3d& V = solution.input->V;
+  const RowMatrixX3i F = outward_faces(V, solution.input->F);
   detail::StageTimer timer(result.time_ms);
   const LayoutGraph& graph = solution.graph;
   const Polycube& pc = solution.polycube;

@@ -15,13 +15,12 @@ namespace polycube {
 
 // Factored out of quad_mesh() for hex_mesh(), which needs the same polycube mesh.
 ParameterizationResult parameterize_on_grid(const Solution& solution, const IntegerPolycube& cube,
-                                            const RowMatrixX3d& V, const RowMatrixX3i& F,
                                             const ParameterizationOptions& options) {
   Solution on_grid = solution;
   on_grid.embedding.offsets = cube.size * cube.offsets.cast<double>();
   on_grid.polycube = cube.polycube;
   on_grid.validity = cube.validity;
-  return parameterize(on_grid, V, F, options);
+  return parameterize(on_grid, options);
 }
 
 namespace {

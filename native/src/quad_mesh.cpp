@@ -9,8 +9,7 @@
 
 namespace polycube {
 
-QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const RowMatrixX3i& F,
-                         const EmbeddingOptions& constraints, const QuadMeshOptions& options) {
+QuadMeshResult quad_mesh(const Solution& solution, const QuadMeshOptions& options) {
   QuadMeshResult result;
   detail::StageTimer timer(result.time_ms);
   int stage = 0;
@@ -33,7 +32,7 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
   IntegerPolycubeOptions grid = options.grid;
   if (options.faces > 0)
     grid.cells = std::max(1, int(std::lround(options.faces / std::pow(4.0, options.refine.level))));
-  IntegerPolycubeResult integer = integer_polycube(solution, constraints, grid);
+  IntegerPolycubeResult integer = integer_polycube(solution, grid);
   result.cube = std::move(integer.cube);
   result.report = std::move(integer.report);
   lap("integer");
@@ -47,13 +46,13 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
     return result;
   }
 
-  ParameterizationResult param = parameterize_on_grid(solution, result.cube, V, F, options.param);
+  ParameterizationResult param = parameterize_on_grid(solution, result.cube, options.param);
   // Where rounding changed a face too much for a bijective map onto it with the input's arcs
   // where they are (cow: a notch of a fifth of a cell made a whole one, an arc vertex 0.2 cells
   // from it joined to one beyond it), the grid points go onto the solution's polycube instead.
   result.onto_solution = !param.report.ok();
   if (result.onto_solution) {
-    ParameterizationResult own = parameterize(solution, V, F, options.param);
+    ParameterizationResult own = parameterize(solution, options.param);
     if (!own.report.ok()) {
       result.report = std::move(param.report);
       return result;
@@ -78,7 +77,8 @@ QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const 
   if (options.untangle.enabled) untangle_quads(mesh, param.param, options.untangle);
   lap("untangle");
   if (options.measure) {
-    result.quality = quad_quality(mesh.V, mesh.Q, V, outward_faces(V, F));  // turned_over needs sides
+    const SolveInput& in = *solution.input;  // integer_polycube refused a Solution without one
+    result.quality = quad_quality(mesh.V, mesh.Q, in.V, outward_faces(in.V, in.F));  // turned_over needs sides
     lap("quality");
   }
   result.surface = std::move(param.param);

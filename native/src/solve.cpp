@@ -19,6 +19,7 @@ bool is_fatal(const Report& report) {
 Solution solve(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX2i& S,
                const SolveOptions& options) {
   Solution sol;
+  sol.input = std::make_shared<const SolveInput>(SolveInput{V, F, S, options});
   detail::StageTimer timer(sol.time_ms);
   LayoutGraphResult graph = build_layout_graph(V, F, S, options.graph);
   timer.lap("layout_graph");
@@ -44,6 +45,17 @@ Solution solve(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX2i&
                                 sol.embedding.validity);
   timer.lap("validity");
   return sol;
+}
+
+Report check_solved(const Solution& solution) {
+  Report r;
+  if (!solution.input)
+    r.add({ErrorCode::InvalidArgument, "the solution is not from solve(): it holds no mesh", {}, {}, {}, {}, {}});
+  else if (!solution.ok())
+    r = solution.report;
+  else if (!solution.validity.valid)
+    r = solution.validity.report;
+  return r;
 }
 
 }  // namespace polycube

@@ -51,4 +51,38 @@ Json solution_stats(const Solution& s) {
   return j;
 }
 
+Json parameterization_stats(const ParameterizationResult& r) {
+  const Parameterization& p = r.param;
+  Json j = {{"vertices", p.V.rows()}, {"triangles", p.F.rows()}, {"split_vertices", p.split_vertices},
+            {"inverted", p.inverted}, {"degenerate", p.degenerate},
+            {"initial_folds", p.initial_folds.sum()}, {"untangled_patches", p.untangled_patches},
+            {"dirichlet_mean", p.dirichlet_mean}, {"dirichlet_max", p.dirichlet_max},
+            {"area_ratio_mean", p.area_ratio_mean}, {"area_ratio_max", p.area_ratio_max}};
+  for (const auto& [step, ms] : r.time_ms) j["time_ms"][step] = ms;
+  return j;
+}
+
+Json quad_mesh_stats(const QuadMeshResult& r) {
+  const QuadQuality& q = r.quality;
+  Json j = {{"faces", q.faces}, {"vertices", q.vertices}, {"coarse_faces", r.mesh.coarse_faces},
+            {"irregular", q.irregular}, {"corners", r.cube.nodes.rows()},
+            {"min_scaled_jacobian", q.min_scaled_jacobian}, {"mean_scaled_jacobian", q.mean_scaled_jacobian},
+            {"inverted", q.inverted}, {"turned_over", q.turned_over}, {"hausdorff", q.hausdorff},
+            {"euler", q.euler}, {"size", r.cube.size}, {"moved", r.cube.moved},
+            {"onto_solution", r.onto_solution}};
+  for (const auto& [step, ms] : r.time_ms) j["time_ms"][step] = ms;
+  return j;
+}
+
+Json hex_mesh_stats(const HexMeshResult& r) {
+  const HexQuality& q = r.quality;
+  Json j = {{"hexes", q.hexes}, {"vertices", q.vertices}, {"cells", r.mesh.cells}, {"padding", r.mesh.padding},
+            {"min_scaled_jacobian", q.min_scaled_jacobian}, {"mean_scaled_jacobian", q.mean_scaled_jacobian},
+            {"inverted", q.inverted}, {"histogram", q.histogram}, {"boundary_quads", q.boundary_quads},
+            {"boundary_euler", q.boundary_euler}, {"hausdorff", q.hausdorff}, {"size", r.cube.size},
+            {"initial_inverted", r.initial_inverted}, {"onto_solution", r.onto_solution}};
+  for (const auto& [step, ms] : r.time_ms) j["time_ms"][step] = ms;
+  return j;
+}
+
 }  // namespace polycube

@@ -42,8 +42,8 @@ def test_runner_cancel_leaves_nothing(fresh, pc):
     after = []
 
     def steps():
-        res = yield Work("hex", lambda progress: pc.hex_mesh(
-            data["V"], data["F"], data["seams"], size=0.04, progress=progress, **kwargs))
+        res = yield Work("hex", lambda progress: state.mesher_call(
+            "hex_mesh", data, kwargs, size=0.04, progress=progress))
         after.append(res)      # must not run once cancelled
         return {'FINISHED'}
 

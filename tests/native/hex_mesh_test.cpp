@@ -105,7 +105,7 @@ TEST_P(RandomHexMesh, ValidHexesFillingTheInput) {
   HexMeshOptions o;
   o.grid.size = 0.04;
   o.layout.padding = padding;
-  const HexMeshResult r = hex_mesh(s, in.V, in.F, {}, o);
+  const HexMeshResult r = hex_mesh(s, o);
   // Genus 3 padded at h = 0.04 reaches a mean of 0.895 (0.888 with the boundary fixed): at this
   // coarse grid a fifth of its hexes are padding hexes, sheared along the surface's curvature.
   // At h = 0.03 its mean is 0.933.
@@ -126,12 +126,12 @@ TEST(HexMesh, BoundaryIsTheCoarseQuadMesh) {
   ASSERT_TRUE(s.ok());
   HexMeshOptions o;
   o.grid.size = 0.06;
-  const HexMeshResult h = hex_mesh(s, in.V, in.F, {}, o);
+  const HexMeshResult h = hex_mesh(s, o);
   ASSERT_TRUE(h.report.ok());
   QuadMeshOptions q;
   q.grid.size = 0.06;
   q.refine.level = 0;
-  const QuadMeshResult quads = quad_mesh(s, in.V, in.F, {}, q);
+  const QuadMeshResult quads = quad_mesh(s, q);
   ASSERT_TRUE(quads.report.ok());
   ASSERT_EQ(h.mesh.surface, quads.mesh.V.rows());
   EXPECT_EQ(h.mesh.V_polycube.topRows(h.mesh.surface), quads.mesh.V_polycube);
@@ -149,7 +149,7 @@ TEST(HexMesh, BoxIsCubes) {
   HexMeshOptions o;
   o.grid.size = 0.1;
   o.layout.padding = false;
-  const HexMeshResult r = hex_mesh(s, in.V, in.F, {}, o);
+  const HexMeshResult r = hex_mesh(s, o);
   ASSERT_TRUE(r.report.ok());
   const Eigen::Vector3i extent = r.cube.nodes.colwise().maxCoeff() - r.cube.nodes.colwise().minCoeff();
   EXPECT_EQ(r.mesh.cells, extent.prod());
@@ -164,9 +164,9 @@ TEST(HexMesh, InwardBoxIsTheOutwardOnesCubes) {
   ASSERT_TRUE(s.ok() && s.graph.reoriented);
   HexMeshOptions o;
   o.grid.size = 0.1;
-  const HexMeshResult r = hex_mesh(s, out.V, F, {}, o);
+  const HexMeshResult r = hex_mesh(s, o);
   ASSERT_TRUE(r.report.ok()) << testing::first_message(r.report);
-  const HexMeshResult expected = hex_mesh(solve(out.V, out.F, out.seams), out.V, out.F, {}, o);
+  const HexMeshResult expected = hex_mesh(solve(out.V, out.F, out.seams), o);
   EXPECT_EQ(r.quality.inverted, 0);
   EXPECT_EQ(r.mesh.H, expected.mesh.H);
   EXPECT_EQ(r.mesh.V, expected.mesh.V);
@@ -182,7 +182,7 @@ TEST(HexMeshCgal, UntanglesTheFoldsOfTheHarmonicStart) {
   ASSERT_TRUE(s.ok() && s.validity.valid);
   HexMeshOptions o;
   o.grid.cells = 1000;
-  const HexMeshResult r = hex_mesh(s, m.V, m.F, {}, o);
+  const HexMeshResult r = hex_mesh(s, o);
   ASSERT_TRUE(r.report.ok());
   EXPECT_GT(r.initial_inverted, 10);
   int inverted = 0;
@@ -233,7 +233,7 @@ TEST(HexIo, MeshAndVtkReadBackAsWritten) {
   ASSERT_TRUE(s.ok());
   HexMeshOptions o;
   o.grid.size = 0.08;
-  const HexMeshResult r = hex_mesh(s, in.V, in.F, {}, o);
+  const HexMeshResult r = hex_mesh(s, o);
   ASSERT_TRUE(r.report.ok());
   for (const char* ext : {".mesh", ".vtk"}) {
     const std::string path = ::testing::TempDir() + "hex_io_test" + ext;
@@ -252,22 +252,60 @@ TEST(HexMesh, BadOptionsAreReported) {
   const Solution s = solve(in.V, in.F, in.seams);
   HexMeshOptions o;
   o.layout.padding_depth = 0.7;
-  EXPECT_TRUE(has_code(hex_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
+  EXPECT_TRUE(has_code(hex_mesh(s, o).report, ErrorCode::InvalidArgument));
   o = {};
   o.grid.size = -1;
-  EXPECT_TRUE(has_code(hex_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
+  EXPECT_TRUE(has_code(hex_mesh(s, o).report, ErrorCode::InvalidArgument));
   o = {};
   o.smooth.iterations = -1;
-  EXPECT_TRUE(has_code(hex_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
+  EXPECT_TRUE(has_code(hex_mesh(s, o).report, ErrorCode::InvalidArgument));
   o = {};
   o.grid.cells = 1'000'000'000;  // would be ~10^13 hexes: refused before any is built
-  EXPECT_TRUE(has_code(hex_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
+  EXPECT_TRUE(has_code(hex_mesh(s, o).report, ErrorCode::InvalidArgument));
   o = {};
   o.grid.cells = 600;
   o.max_hexes = 1000;  // 6 * 1000^(2/3) = 600 surface cells may enclose up to 1000 hexes
-  EXPECT_TRUE(hex_mesh(s, in.V, in.F, {}, o).report.ok());
+  EXPECT_TRUE(hex_mesh(s, o).report.ok());
   o.grid.cells = 700;
-  EXPECT_TRUE(has_code(hex_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
+  EXPECT_TRUE(has_code(hex_mesh(s, o).report, ErrorCode::InvalidArgument));
+}
+
+// A Solution carries what it was solved from: every stage after solve() runs on it alone (here
+// after the mesh is gone), with the constraints it was solved with, and its copies share that.
+TEST(SolutionInput, StagesNeedNoMesh) {
+  Solution s;
+  RowMatrixX3i F;
+  {
+    const RandomPolycube in = testing::box(1500);
+    F = testing::reversed_winding(in.F);
+    SolveOptions options;
+    options.embedding.min_length = 0.02;
+    s = solve(in.V, F, in.seams, options);
+    ASSERT_TRUE(s.ok() && s.validity.valid && s.graph.reoriented);
+    EXPECT_EQ(s.input->V, in.V);
+  }
+  EXPECT_EQ(s.input->F, F);  // as given, not reoriented
+  EXPECT_EQ(s.input->options.embedding.min_length, 0.02);
+  const Solution copy = s;
+  EXPECT_EQ(copy.input, s.input);
+  EXPECT_TRUE(parameterize(s).report.ok());
+  IntegerPolycubeOptions grid;
+  grid.size = 0.1;
+  EXPECT_TRUE(integer_polycube(s, grid).report.ok());
+  QuadMeshOptions q;
+  q.grid.size = 0.1;
+  EXPECT_TRUE(quad_mesh(s, q).report.ok());
+  HexMeshOptions h;
+  h.grid.size = 0.1;
+  EXPECT_TRUE(hex_mesh(copy, h).report.ok());
+}
+
+TEST(SolutionInput, SolutionNotFromSolveIsRefused) {
+  const Solution none;
+  EXPECT_TRUE(has_code(parameterize(none).report, ErrorCode::InvalidArgument));
+  EXPECT_TRUE(has_code(integer_polycube(none).report, ErrorCode::InvalidArgument));
+  EXPECT_TRUE(has_code(quad_mesh(none).report, ErrorCode::InvalidArgument));
+  EXPECT_TRUE(has_code(hex_mesh(none).report, ErrorCode::InvalidArgument));
 }
 
 }  // namespace

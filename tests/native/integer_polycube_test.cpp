@@ -57,7 +57,7 @@ TEST(IntegerPolycube, RandomPolycubesAtSeveralSizes) {
         SCOPED_TRACE(::testing::Message() << "genus " << genus << " seed " << seed << " size " << size);
         IntegerPolycubeOptions o;
         o.size = size;
-        const IntegerPolycubeResult res = integer_polycube(s, {}, o);
+        const IntegerPolycubeResult res = integer_polycube(s, o);
         ASSERT_TRUE(res.report.ok()) << res.report.errors[0].message;
         expect_constraints_hold(s, {}, res.cube);
         EXPECT_GT(res.cube.cells, 0);
@@ -73,7 +73,7 @@ TEST(IntegerPolycube, FeasibleRoundingIsKept) {
   const Solution s = solved(r);
   IntegerPolycubeOptions o;
   o.size = 0.005;  // far below every arc: rounding alone is feasible
-  const IntegerPolycubeResult res = integer_polycube(s, {}, o);
+  const IntegerPolycubeResult res = integer_polycube(s, o);
   ASSERT_TRUE(res.report.ok());
   EXPECT_EQ(res.cube.moved, 0);
   for (int p = 0; p < s.graph.num_patches(); ++p)
@@ -88,7 +88,7 @@ TEST(IntegerPolycube, CoarseCellsAreRepaired) {
     const Solution s = solved(r);
     IntegerPolycubeOptions o;
     o.size = 0.6 * s.polycube.arc_lengths.cwiseAbs().minCoeff() + 0.1;
-    const IntegerPolycubeResult res = integer_polycube(s, {}, o);
+    const IntegerPolycubeResult res = integer_polycube(s, o);
     ASSERT_TRUE(res.report.ok()) << res.report.errors[0].message;
     expect_constraints_hold(s, {}, res.cube);
     repaired += res.cube.moved > 0;
@@ -107,7 +107,7 @@ TEST(IntegerPolycube, PrescribedLengthsBecomeWholeCells) {
   const Solution s = solved(r, options);
   IntegerPolycubeOptions o;
   o.size = h;
-  const IntegerPolycubeResult res = integer_polycube(s, options.embedding, o);
+  const IntegerPolycubeResult res = integer_polycube(s, o);
   ASSERT_TRUE(res.report.ok());
   EXPECT_EQ(res.cube.arc_cells[arc], int(sign) * 6);
   expect_constraints_hold(s, options.embedding, res.cube);
@@ -133,7 +133,7 @@ TEST(IntegerPolycube, InfeasibleRoundingIsDetected) {
   ASSERT_TRUE(s.ok());
   IntegerPolycubeOptions o;
   o.size = h;
-  const IntegerPolycubeResult res = integer_polycube(s, options.embedding, o);
+  const IntegerPolycubeResult res = integer_polycube(s, o);
   ASSERT_TRUE(has_code(res.report, ErrorCode::InfeasibleConstraints));
   const Error& e = res.report.errors[0];
   EXPECT_NE(std::find(e.arcs.begin(), e.arcs.end(), arc), e.arcs.end());
@@ -141,7 +141,7 @@ TEST(IntegerPolycube, InfeasibleRoundingIsDetected) {
   EXPECT_NE(std::find(e.patches.begin(), e.patches.end(), pv), e.patches.end());
   // Half the cell size resolves it (2.8 cells -> 3 >= 3 = ceil(2.4)).
   o.size = h / 2;
-  EXPECT_TRUE(integer_polycube(s, options.embedding, o).report.ok());
+  EXPECT_TRUE(integer_polycube(s, o).report.ok());
 }
 
 TEST(IntegerPolycube, CellCountTarget) {
@@ -150,7 +150,7 @@ TEST(IntegerPolycube, CellCountTarget) {
   for (int target : {300, 2000, 20000}) {
     IntegerPolycubeOptions o;
     o.cells = target;
-    const IntegerPolycubeResult res = integer_polycube(s, {}, o);
+    const IntegerPolycubeResult res = integer_polycube(s, o);
     ASSERT_TRUE(res.report.ok());
     EXPECT_NEAR(double(res.cube.cells) / target, 1.0, 0.1) << target;
     expect_constraints_hold(s, {}, res.cube);
@@ -162,15 +162,19 @@ TEST(IntegerPolycube, BadInputIsReported) {
   const Solution s = solved(r);
   IntegerPolycubeOptions o;
   o.size = 0;
-  EXPECT_TRUE(has_code(integer_polycube(s, {}, o).report, ErrorCode::InvalidArgument));
+  EXPECT_TRUE(has_code(integer_polycube(s, o).report, ErrorCode::InvalidArgument));
   o.size = 0.05;
-  EmbeddingOptions c;
-  c.lengths = {{s.graph.num_arcs(), 1.0}};
-  EXPECT_TRUE(has_code(integer_polycube(s, c, o).report, ErrorCode::InvalidArgument));
+  // A constraint naming no arc, which solve() would refuse: only an input changed after it.
+  Solution renamed = s;
+  SolveInput in = *s.input;
+  in.options.embedding.lengths = {{s.graph.num_arcs(), 1.0}};
+  renamed.input = std::make_shared<const SolveInput>(in);
+  EXPECT_TRUE(has_code(integer_polycube(renamed, o).report, ErrorCode::InvalidArgument));
+  EXPECT_TRUE(has_code(integer_polycube(Solution(), o).report, ErrorCode::InvalidArgument));
   Solution broken = s;
   broken.validity.valid = false;
   broken.validity.report.add({ErrorCode::SelfIntersection, "x", {}, {}, {}, {}, {}});
-  EXPECT_TRUE(has_code(integer_polycube(broken, {}, o).report, ErrorCode::SelfIntersection));
+  EXPECT_TRUE(has_code(integer_polycube(broken, o).report, ErrorCode::SelfIntersection));
 }
 
 }  // namespace

@@ -99,7 +99,7 @@ void expect_uv_islands(const Solution& s, const Parameterization& p) {
 
 Parameterization expect_valid_map(const Mesh& m, const ParameterizationOptions& o = {}) {
   const Solution s = solved(m);
-  ParameterizationResult r = parameterize(s, m.V, m.F, o);
+  ParameterizationResult r = parameterize(s, o);
   if (!r.report.ok()) {
     ADD_FAILURE() << r.report.errors[0].message;
     return {};
@@ -252,7 +252,7 @@ TEST(ParameterizationTutte, FoldsOnANonConvexFaceAreRemoved) {
           s.polycube = build_polycube(s.graph, s.embedding.space, s.embedding.offsets);
           s.validity = check_validity(s.graph, s.embedding.space, s.embedding.offsets);
           if (!s.validity.valid) continue;
-          const ParameterizationResult r = parameterize(s, m.V, m.F, plain);
+          const ParameterizationResult r = parameterize(s, plain);
           if (r.param.initial_folds[q] == 0) continue;
           SCOPED_TRACE(::testing::Message() << "seed " << seed << " face " << q << " wall " << wall);
           EXPECT_TRUE(r.report.ok());
@@ -304,7 +304,7 @@ TEST(ParameterizationUntangle, PolycubesUnlikeTheirMesh) {
       for (auto w : {ParameterizationOptions::Weights::Cotangent, ParameterizationOptions::Weights::Uniform}) {
         ParameterizationOptions po;
         po.weights = w;
-        const ParameterizationResult r = parameterize(s, m.V, m.F, po);
+        const ParameterizationResult r = parameterize(s, po);
         ASSERT_TRUE(r.report.ok()) << r.report.errors[0].message;
         expect_bijective(s, m, r.param);
         expect_uv_islands(s, r.param);
@@ -325,9 +325,9 @@ TEST(ParameterizationUntangle, StopsAtTheFirstPatchLeftFolded) {
   first.stop_at_first_fold = true;
   const auto [m, s] = unlike_its_mesh(1, 1);
   ASSERT_TRUE(s.validity.valid);
-  const Report every = parameterize(s, m.V, m.F, all).report;
+  const Report every = parameterize(s, all).report;
   ASSERT_GE(every.errors.size(), 2u);
-  const Report one = parameterize(s, m.V, m.F, first).report;
+  const Report one = parameterize(s, first).report;
   ASSERT_EQ(one.errors.size(), 1u);
   EXPECT_EQ(one.errors[0].code, ErrorCode::SelfIntersection);
   EXPECT_TRUE(std::any_of(every.errors.begin(), every.errors.end(), [&](const Error& e) {
@@ -473,8 +473,8 @@ TEST(ParameterizationInput, InwardMeshMapsAsTheOutwardOne) {
   in.F = testing::reversed_winding(out.F);
   const Solution s = solved(in);
   ASSERT_TRUE(s.graph.reoriented);
-  const ParameterizationResult a = parameterize(solved(out), out.V, out.F);
-  const ParameterizationResult b = parameterize(s, in.V, in.F);
+  const ParameterizationResult a = parameterize(solved(out));
+  const ParameterizationResult b = parameterize(s);
   ASSERT_TRUE(b.report.ok()) << testing::first_message(b.report);
   expect_bijective(s, out, b.param);  // children cover the outward triangles
   expect_uv_islands(s, b.param);
@@ -485,11 +485,9 @@ TEST(ParameterizationInput, InwardMeshMapsAsTheOutwardOne) {
 }
 
 TEST(ParameterizationInput, NonFiniteVertexIsNamed) {
-  const Mesh m = cube(true);
-  const Solution s = solved(m);
-  RowMatrixX3d V = m.V;
-  V(4, 1) = INFINITY;
-  const Report r = parameterize(s, V, m.F).report;
+  Mesh m = cube(true);
+  m.V(4, 1) = INFINITY;
+  const Report r = parameterize(solve(m.V, m.F, m.S)).report;  // solve()'s error passed on
   ASSERT_EQ(r.errors.size(), 1u);
   EXPECT_EQ(r.errors[0].code, ErrorCode::NonFiniteCoordinate);
   EXPECT_EQ(r.errors[0].vertices, std::vector<int>{4});
@@ -498,9 +496,8 @@ TEST(ParameterizationInput, NonFiniteVertexIsNamed) {
 TEST(ParameterizationInput, FailedOrInvalidSolutionsAreReported) {
   const Mesh m = cube(true);
   const Solution s = solved(m);
-  // Another mesh than the solution's.
-  RowMatrixX3i F = m.F.topRows(10);
-  EXPECT_TRUE(testing::has_code(parameterize(s, m.V, F).report, ErrorCode::InvalidArgument));
+  // A Solution not from solve() holds no mesh.
+  EXPECT_TRUE(testing::has_code(parameterize(Solution()).report, ErrorCode::InvalidArgument));
   // A polycube with a face squashed to zero width.
   Solution flat = s;
   const int axis = flat.polycube.faces[0].axis;
@@ -508,13 +505,13 @@ TEST(ParameterizationInput, FailedOrInvalidSolutionsAreReported) {
     if (flat.polycube.faces[q].axis == axis) flat.embedding.offsets[q] = 0;
   flat.validity = check_validity(flat.graph, flat.embedding.space, flat.embedding.offsets);
   ASSERT_FALSE(flat.validity.valid);
-  EXPECT_FALSE(parameterize(flat, m.V, m.F).report.ok());
+  EXPECT_FALSE(parameterize(flat).report.ok());
   // A failed solve passes its errors on.
   Mesh open = m;
   open.F.conservativeResize(open.F.rows() - 1, 3);
   const Solution failed = solve(open.V, open.F, open.S);
   ASSERT_FALSE(failed.ok());
-  EXPECT_TRUE(testing::has_code(parameterize(failed, open.V, open.F).report, ErrorCode::OpenMesh));
+  EXPECT_TRUE(testing::has_code(parameterize(failed).report, ErrorCode::OpenMesh));
 }
 
 }  // namespace

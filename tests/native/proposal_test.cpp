@@ -511,7 +511,7 @@ TEST(ProposalCgal, RetriesUntilTheLayoutGoesThrough) {
   EXPECT_TRUE(p.embeds && p.valid);
   const Solution s = solve(cgal_V, cgal_F, p.seams);
   ASSERT_TRUE(s.ok() && s.validity.valid);
-  EXPECT_TRUE(parameterize(s, cgal_V, cgal_F).report.ok());
+  EXPECT_TRUE(parameterize(s).report.ok());
   const bool listed_detail = std::abs(p.detail - 0.2) < 1e-12 || std::abs(p.detail - 0.7) < 1e-12;
   EXPECT_TRUE(listed_detail || (p.detail == 0.5 && !p.rotation.isApprox(first.rotation)));
   // The log has every setting tried, in order: the first as the single attempt gave it, the one
@@ -786,11 +786,11 @@ TEST(ProposalCgal, CornerNeighboursLeaveTheArcsToUnfoldQuads) {
   ASSERT_TRUE(s.ok() && s.validity.valid);
   QuadMeshOptions o;
   o.untangle.leave_arcs = false;
-  const QuadMeshResult held = quad_mesh(s, cgal_V, cgal_F, {}, o);
+  const QuadMeshResult held = quad_mesh(s, o);
   ASSERT_TRUE(held.report.ok());
   ASSERT_GT(held.quality.inverted, 0) << "homer's corners no longer fold: pick another mesh";
   o.untangle.leave_arcs = true;
-  const QuadMeshResult freed = quad_mesh(s, cgal_V, cgal_F, {}, o);
+  const QuadMeshResult freed = quad_mesh(s, o);
   ASSERT_TRUE(freed.report.ok());
   EXPECT_LT(freed.quality.inverted, held.quality.inverted);
   EXPECT_GT(freed.quality.min_scaled_jacobian, held.quality.min_scaled_jacobian);
@@ -814,9 +814,9 @@ TEST(ProposalCgal, RepeatedUntanglePassesRaiseTheMinimum) {
   ASSERT_TRUE(s.ok() && s.validity.valid);
   QuadMeshOptions o;
   o.untangle.passes = 1;
-  const QuadMeshResult once = quad_mesh(s, cgal_V, cgal_F, {}, o);
+  const QuadMeshResult once = quad_mesh(s, o);
   o.untangle.passes = QuadUntangleOptions().passes;
-  const QuadMeshResult repeated = quad_mesh(s, cgal_V, cgal_F, {}, o);
+  const QuadMeshResult repeated = quad_mesh(s, o);
   ASSERT_TRUE(once.report.ok() && repeated.report.ok());
   EXPECT_GT(repeated.quality.min_scaled_jacobian, once.quality.min_scaled_jacobian + 0.1);
   EXPECT_EQ(repeated.quality.inverted, 0);
@@ -850,11 +850,11 @@ TEST(ProposalCgal, ElkNotchMapsWithoutFolds) {
   ASSERT_TRUE(p.valid);
   const Solution s = solve(cgal_V, cgal_F, p.seams);
   ASSERT_TRUE(s.ok() && s.validity.valid) << testing::first_message(s.validity.report);
-  const ParameterizationResult r = parameterize(s, cgal_V, cgal_F);
+  const ParameterizationResult r = parameterize(s);
   EXPECT_TRUE(r.report.ok()) << testing::first_message(r.report);
   EXPECT_EQ(r.param.inverted, 0);
   EXPECT_EQ(r.param.degenerate, 0);
-  const QuadMeshResult q = quad_mesh(s, cgal_V, cgal_F);
+  const QuadMeshResult q = quad_mesh(s);
   EXPECT_TRUE(q.report.ok()) << testing::first_message(q.report);
 }
 
@@ -869,8 +869,8 @@ TEST(ProposalCgal, LengthFloorLowersTheMapsDistortion) {
   const Solution with = solve(cgal_V, cgal_F, p.seams);
   const Solution without = solve(cgal_V, cgal_F, p.seams, squeezed);
   ASSERT_TRUE(with.ok() && with.validity.valid && without.ok() && without.validity.valid);
-  const ParameterizationResult a = parameterize(with, cgal_V, cgal_F);
-  const ParameterizationResult b = parameterize(without, cgal_V, cgal_F);
+  const ParameterizationResult a = parameterize(with);
+  const ParameterizationResult b = parameterize(without);
   ASSERT_TRUE(a.report.ok() && b.report.ok());
   EXPECT_LT(a.param.dirichlet_mean, 0.75 * b.param.dirichlet_mean);
 }
@@ -886,10 +886,10 @@ TEST(ProposalCgal, StretchedLayoutGivesWayToALessStretchedOne) {
   ASSERT_TRUE(a.maps && b.maps);
   EXPECT_GT(b.attempts, a.attempts);
   const Solution sa = solve(cgal_V, cgal_F, a.seams), sb = solve(cgal_V, cgal_F, b.seams);
-  const double da = parameterize(sa, cgal_V, cgal_F).param.dirichlet_mean;
-  const double db = parameterize(sb, cgal_V, cgal_F).param.dirichlet_mean;
+  const double da = parameterize(sa).param.dirichlet_mean;
+  const double db = parameterize(sb).param.dirichlet_mean;
   EXPECT_LT(db, 0.6 * da);
-  const QuadMeshResult qa = quad_mesh(sa, cgal_V, cgal_F), qb = quad_mesh(sb, cgal_V, cgal_F);
+  const QuadMeshResult qa = quad_mesh(sa), qb = quad_mesh(sb);
   ASSERT_TRUE(qa.report.ok() && qb.report.ok());
   EXPECT_LT(qb.quality.inverted, qa.quality.inverted);
 }
@@ -918,8 +918,8 @@ CgalRow run_pipeline(const RowMatrixX3d& V, const RowMatrixX3i& F) {
   row.state = !s.ok() ? std::string("fails: ") + error_code_name(s.report.errors[0].code)
               : row.polycube ? "valid polycube" : "polycube with defects";
   if (!row.polycube) return row;
-  row.param = parameterize(s, V, F);
-  row.quads = quad_mesh(s, V, F);
+  row.param = parameterize(s);
+  row.quads = quad_mesh(s);
   return row;
 }
 

@@ -97,7 +97,7 @@ TEST(QuadMesh, RandomPolycubesBilinear) {
       QuadMeshOptions o;
       o.grid.size = 0.03;
       o.refine.level = 1;
-      expect_quad_mesh(in, s, quad_mesh(s, in.V, in.F, {}, o), 1);
+      expect_quad_mesh(in, s, quad_mesh(s, o), 1);
     }
 }
 
@@ -109,9 +109,9 @@ TEST(QuadMesh, InwardMeshGivesTheOutwardQuads) {
   ASSERT_TRUE(s.ok() && s.validity.valid && s.graph.reoriented);
   QuadMeshOptions o;
   o.grid.size = 0.05;
-  const QuadMeshResult r = quad_mesh(s, in.V, in.F, {}, o);
+  const QuadMeshResult r = quad_mesh(s, o);
   expect_quad_mesh(out, s, r, 1);  // turned_over 0: measured against the outward triangles
-  const QuadMeshResult expected = quad_mesh(solve(out.V, out.F, out.seams), out.V, out.F, {}, o);
+  const QuadMeshResult expected = quad_mesh(solve(out.V, out.F, out.seams), o);
   EXPECT_EQ(r.mesh.Q, expected.mesh.Q);
   EXPECT_EQ(r.mesh.V, expected.mesh.V);
 }
@@ -128,7 +128,7 @@ TEST(QuadMesh, CatmullClarkAndLevels) {
       o.grid.size = 0.05;
       o.refine.scheme = scheme;
       o.refine.level = level;
-      expect_quad_mesh(in, s, quad_mesh(s, in.V, in.F, {}, o), level);
+      expect_quad_mesh(in, s, quad_mesh(s, o), level);
     }
 }
 
@@ -139,7 +139,7 @@ TEST(QuadMesh, FaceCountTarget) {
   QuadMeshOptions o;
   o.faces = 8000;
   o.refine.level = 2;
-  const QuadMeshResult r = quad_mesh(s, in.V, in.F, {}, o);
+  const QuadMeshResult r = quad_mesh(s, o);
   expect_quad_mesh(in, s, r, 2);
   EXPECT_NEAR(r.mesh.Q.rows() / 8000.0, 1.0, 0.1);
 }
@@ -213,11 +213,11 @@ TEST(QuadUntangle, UnfoldsWhatThePullBackFolds) {
     QuadMeshOptions o;
     o.grid.size = c.size;
     o.untangle.enabled = false;
-    const QuadMeshResult off = quad_mesh(s, in.V, in.F, {}, o);
+    const QuadMeshResult off = quad_mesh(s, o);
     ASSERT_TRUE(off.report.ok());
     ASSERT_GT(off.quality.inverted, 0) << "the case no longer folds: pick another";
     o.untangle = {};
-    const QuadMeshResult on = quad_mesh(s, in.V, in.F, {}, o);
+    const QuadMeshResult on = quad_mesh(s, o);
     expect_quad_mesh(in, s, on, 1);
     EXPECT_EQ(on.quality.inverted, 0);
     EXPECT_GE(on.quality.min_scaled_jacobian, off.quality.min_scaled_jacobian);
@@ -247,11 +247,11 @@ TEST(QuadUntangle, FoldsSeveralQuadsWideOpenInAPlane) {
     QuadMeshOptions o;
     o.grid.size = 0.05;
     o.untangle.plane_rings = 0;
-    const QuadMeshResult held = quad_mesh(s, in.V, in.F, {}, o);
+    const QuadMeshResult held = quad_mesh(s, o);
     ASSERT_TRUE(held.report.ok());
     ASSERT_GT(held.quality.inverted, 0) << "the case no longer folds without the plane: pick another";
     o.untangle = {};
-    const QuadMeshResult freed = quad_mesh(s, in.V, in.F, {}, o);
+    const QuadMeshResult freed = quad_mesh(s, o);
     expect_quad_mesh(in, s, freed, 1);
     EXPECT_LE(freed.quality.hausdorff, 1.05 * held.quality.hausdorff);
     EXPECT_EQ(freed.mesh.Q, held.mesh.Q);
@@ -266,7 +266,7 @@ TEST(QuadLayout, BoxCellsAreItsArea) {
   ASSERT_TRUE(s.ok());
   IntegerPolycubeOptions o;
   o.size = 0.04;
-  const IntegerPolycube cube = integer_polycube(s, {}, o).cube;
+  const IntegerPolycube cube = integer_polycube(s, o).cube;
   const QuadLayout layout = quad_layout(cube);
   const Eigen::Vector3i extent = cube.nodes.colwise().maxCoeff() - cube.nodes.colwise().minCoeff();
   const int a = extent.x(), b = extent.y(), c = extent.z();
@@ -355,7 +355,7 @@ TEST(QuadQuality, CountsQuadsTurnedOver) {
   const RandomPolycube in = deformed(3, 0);
   const Solution s = solve(in.V, in.F, in.seams);
   ASSERT_TRUE(s.ok() && s.validity.valid);
-  const QuadMeshResult r = quad_mesh(s, in.V, in.F);
+  const QuadMeshResult r = quad_mesh(s);
   ASSERT_TRUE(r.report.ok());
   ASSERT_EQ(r.quality.turned_over, 0);
   RowMatrixX4i turned = r.mesh.Q;
@@ -374,19 +374,19 @@ TEST(QuadMesh, BadOptionsAndInvalidSolutionsAreReported) {
   const Solution s = solve(in.V, in.F, in.seams);
   QuadMeshOptions o;
   o.refine.level = 9;
-  EXPECT_TRUE(has_code(quad_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
+  EXPECT_TRUE(has_code(quad_mesh(s, o).report, ErrorCode::InvalidArgument));
   o.refine.level = 1;
   o.untangle.rings = -1;
-  EXPECT_TRUE(has_code(quad_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
+  EXPECT_TRUE(has_code(quad_mesh(s, o).report, ErrorCode::InvalidArgument));
   o.untangle.rings = 2;
   o.untangle.plane_rings = -1;
-  EXPECT_TRUE(has_code(quad_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
+  EXPECT_TRUE(has_code(quad_mesh(s, o).report, ErrorCode::InvalidArgument));
   o.untangle.plane_rings = 4;
   o.untangle.passes = -1;
-  EXPECT_TRUE(has_code(quad_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
+  EXPECT_TRUE(has_code(quad_mesh(s, o).report, ErrorCode::InvalidArgument));
   o.untangle.passes = 3;
   o.grid.size = -1;
-  EXPECT_TRUE(has_code(quad_mesh(s, in.V, in.F, {}, o).report, ErrorCode::InvalidArgument));
+  EXPECT_TRUE(has_code(quad_mesh(s, o).report, ErrorCode::InvalidArgument));
 }
 
 // Sizes that would take all memory or hours are refused before any grid is built: a cell size
@@ -396,7 +396,7 @@ TEST(QuadMesh, OversizedGridsAreRefusedAtOnce) {
   const Solution s = solve(in.V, in.F, in.seams);
   ASSERT_TRUE(s.ok() && s.validity.valid);
   const auto refused = [&](const QuadMeshOptions& o, const std::string& what) {
-    const QuadMeshResult r = quad_mesh(s, in.V, in.F, {}, o);
+    const QuadMeshResult r = quad_mesh(s, o);
     EXPECT_EQ(r.mesh.Q.rows(), 0);
     ASSERT_TRUE(has_code(r.report, ErrorCode::InvalidArgument));
     EXPECT_NE(r.report.errors[0].message.find(what), std::string::npos) << r.report.errors[0].message;

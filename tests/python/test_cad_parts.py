@@ -46,17 +46,17 @@ def test_cad_part_goes_through(part_dir, name):
     assert p["valid"] and p["embeds"] and p["maps"], (p["errors"], p["embedding_errors"], p["map_errors"])
     s = polycube.solve(V, F, p["seams"])
     assert s.valid and s.genus == genus
-    m = s.parameterize(V, F)
+    m = s.parameterize()
     assert m["inverted"] == 0 and m["degenerate"] == 0
 
     surface = mesh_checks.Surface(V, F)
-    q = polycube.quad_mesh(V, F, p["seams"], faces=4000)
+    q = s.quad_mesh(faces=4000)
     quad_sj = mesh_checks.quad_corner_jacobians(q["V"], q["Q"], surface).min(axis=1)
     assert mesh_checks.closed_oriented(q["Q"])
     assert (quad_sj <= 0).sum() == 0, f"{(quad_sj <= 0).sum()} quads folded against the input"
 
     t0 = time.perf_counter()
-    h = polycube.hex_mesh(V, F, p["seams"], cells=4000)
+    h = s.hex_mesh(cells=4000)
     hex_s = time.perf_counter() - t0
     hex_sj = mesh_checks.hex_corner_jacobians(h["V"], h["H"]).min(axis=1)
     B = mesh_checks.hex_boundary(h["H"])

@@ -258,3 +258,23 @@ def test_indices_beyond_32_bits_are_refused_not_wrapped(cli, tmp_path):
     np.savetxt(tmp_path / "s.txt", seams, fmt="%d")
     p = run(cli, "graph", tmp_path / "m.obj", "--seams", tmp_path / "s.txt")
     assert p.returncode == 1 and "s.txt:1" in p.stderr
+
+
+def test_cli_json_and_python_dicts_name_the_same_figures(cli, tmp_path):
+    # One serialization in the core: each result's figures under the same keys, the same values.
+    r = generated(seed=78, genus=1)
+    path = tmp_path / "m.obj"
+    write_obj(path, r["V"], r["F"], r["seams"])
+    m = polycube.read_mesh(str(path))
+    s = polycube.solve(m["V"], m["F"], m["seams"])
+    for cmd, key, res in (("param", "parameterization", s.parameterize()),
+                          ("quads", "quads", s.quad_mesh()), ("hex", "hex", s.hex_mesh())):
+        out = tmp_path / (cmd + ".json")
+        assert run(cli, cmd, str(path), "--json", str(out)).returncode == 0
+        figures = json.loads(out.read_text())[key]
+        assert set(figures) <= set(res), set(figures) - set(res)
+        for k, v in figures.items():
+            if k == "initial_folds":                    # per patch in Python, their sum in JSON
+                assert int(np.sum(res[k])) == v
+            elif k != "time_ms":
+                assert res[k] == v, (cmd, k)

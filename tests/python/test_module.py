@@ -204,7 +204,7 @@ def test_inward_mesh_is_reoriented():
     assert np.array_equal(inward.node_positions, out.node_positions)
     assert polycube.validate(r["V"], F_in, r["seams"])["reoriented"] is True
     # The map's triangles are the outward ones, their UVs in that corner order.
-    a, b = out.parameterize(r["V"], r["F"]), inward.parameterize(r["V"], F_in)
+    a, b = out.parameterize(), inward.parameterize()
     assert np.array_equal(a["F"], b["F"]) and np.array_equal(a["uv"], b["uv"])
 
 

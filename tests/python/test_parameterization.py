@@ -3,6 +3,7 @@ code that makes it — every triangle in its face's plane, positive area with th
 orientation, and the areas of each face adding up to the face polygon's area."""
 import json
 import subprocess
+import time
 
 import numpy as np
 import pytest
@@ -41,7 +42,7 @@ def check_bijective(s, p):
 def test_polycube_mesh_is_bijective(genus):
     r = generated(seed=70 + genus, genus=genus)
     s = polycube.solve(r["V"], r["F"], r["seams"])
-    p = s.parameterize(r["V"], r["F"])
+    p = s.parameterize()
     assert p["inverted"] == 0 and p["degenerate"] == 0
     check_bijective(s, p)
     n = len(r["V"])
@@ -52,35 +53,58 @@ def test_polycube_mesh_is_bijective(genus):
     assert p["dirichlet_mean"] >= 4 - 1e-9 and p["area_ratio_mean"] >= 1 - 1e-9
 
 
+def test_solution_keeps_the_mesh_it_was_solved_from():
+    r = generated(seed=74, genus=1)
+    s = polycube.solve(r["V"], r["F"], r["seams"])
+    p = s.parameterize()
+    assert p["inverted"] == 0 and np.allclose(p["V_mesh"][:len(r["V"])], r["V"])
+    # The mesh cannot be passed again, so not in another triangle order either (that hung).
+    reordered = r["F"][::-1].copy()
+    t0 = time.perf_counter()
+    for call in (lambda: s.parameterize(r["V"], reordered),
+                 lambda: s.parameterize(V=r["V"], F=reordered),
+                 lambda: s.quad_mesh(r["V"], reordered),
+                 lambda: s.hex_mesh(r["V"], reordered)):
+        with pytest.raises(TypeError):
+            call()
+    assert time.perf_counter() - t0 < 0.5
+
+
 def test_parameterize_at_slider_values_follows_the_sliders():
     r = generated(seed=75, genus=1)
     s = polycube.solve(r["V"], r["F"], r["seams"])
     c = np.zeros(s.dimension)
     c[0] = 0.02
-    p = s.parameterize(r["V"], r["F"], coefficients=c)
+    p = s.parameterize(coefficients=c)
     moved = s.free_patches[0]
     on = p["face_patch"] == moved
     assert np.allclose(p["V"][p["F"][on], s.patch_axis[moved]], s.offsets_for(c)[moved])
+    # at(): the same point of the shape space as a Solution of its own
+    at = s.at(c)
+    assert np.array_equal(at.offsets, s.offsets_for(c)) and at.valid
+    assert np.array_equal(at.parameterize()["V"], p["V"])
+    with pytest.raises(ValueError):
+        s.at(np.zeros(s.dimension + 1))
 
 
 def test_relax_lowers_the_distortion_and_keeps_the_seams():
     r = generated(seed=77, genus=1, bend=0.6)
     s = polycube.solve(r["V"], r["F"], r["seams"])
-    tutte = s.parameterize(r["V"], r["F"], relax=False)
-    relaxed = s.parameterize(r["V"], r["F"])                # relax=True by default
+    tutte = s.parameterize(relax=False)
+    relaxed = s.parameterize()                              # relax=True by default
     for p in (tutte, relaxed):
         check_bijective(s, p)
     assert relaxed["dirichlet_mean"] < tutte["dirichlet_mean"]
     seam = np.unique(r["seams"])
     assert np.array_equal(relaxed["V"][seam], tutte["V"][seam])
-    none = s.parameterize(r["V"], r["F"], relax_iterations=0)
+    none = s.parameterize(relax_iterations=0)
     assert np.array_equal(none["V"], tutte["V"])
-    area_weighted = s.parameterize(r["V"], r["F"], relax_theta=0.5)
+    area_weighted = s.parameterize(relax_theta=0.5)
     check_bijective(s, area_weighted)
     assert area_weighted["area_ratio_mean"] < relaxed["area_ratio_mean"]
     for bad in (dict(relax_iterations=-1), dict(relax_theta=1.5)):
         with pytest.raises(ValueError):
-            s.parameterize(r["V"], r["F"], **bad)
+            s.parameterize(**bad)
 
 
 def test_cli_param_writes_the_polycube_mesh_with_uvs(cli, tmp_path):

@@ -147,3 +147,23 @@ def test_prescribed_length_is_kept_in_whole_cells():
                            separations=[])
     assert q["arc_cells"][a] == cells
     assert q["min_scaled_jacobian"] > 0
+
+
+def test_solution_meshes_with_its_own_mesh_and_constraints():
+    # Solution.quad_mesh / hex_mesh solve nothing: the module's functions are solve() and them.
+    r = generated(seed=44, genus=1)
+    s0 = polycube.solve(r["V"], r["F"], r["seams"])
+    a = int(np.argmax(np.abs(s0.arc_lengths)))
+    size = 0.04
+    cells = int(round(1.3 * s0.arc_lengths[a] / size))
+    kw = dict(lengths=[(a, cells * size)])
+    s = polycube.solve(r["V"], r["F"], r["seams"], **kw)
+    q = s.quad_mesh(size=size)
+    assert q["arc_cells"][a] == cells and q["solution"] is s
+    assert "solve" not in q["time_ms"]
+    via_module = polycube.quad_mesh(r["V"], r["F"], r["seams"], size=size, **kw)
+    assert "solve" in via_module["time_ms"]
+    for key in ("V", "Q", "V_polycube"):
+        assert np.array_equal(q[key], via_module[key])
+    h = s.hex_mesh(size=0.1)
+    assert np.array_equal(h["H"], polycube.hex_mesh(r["V"], r["F"], r["seams"], size=0.1, **kw)["H"])

@@ -162,8 +162,7 @@ struct HexMeshResult {
 // polycube, polycube mesh, pull-back, untangling), the cells of the integer polycube plus a
 // padding layer, the interior vertices by a harmonic map from the cells (each a unit cube) with
 // the boundary held, untangled where that folds, then smoothed.
-// solution  a successful, valid solve() of V, F;  constraints  the EmbeddingOptions given to it
-HexMeshResult hex_mesh(const Solution& solution, const RowMatrixX3d& V, const RowMatrixX3i& F,
-                       const EmbeddingOptions& constraints = {}, const HexMeshOptions& options = {});
+// solution  a successful, valid solve(): the mesh and the constraints it was solved with
+HexMeshResult hex_mesh(const Solution& solution, const HexMeshOptions& options = {});
 
 }  // namespace polycube

@@ -34,14 +34,12 @@ struct IntegerPolycubeResult {
   IntegerPolycube cube;
   // InfeasibleConstraints (patches, arcs of a positive cycle) when the rounded constraints
   // contradict each other; SelfIntersection / ZeroLengthArc when no valid grid polycube was
-  // found; InvalidArgument for a bad size or an unsolved solution.
+  // found; InvalidArgument for a bad size or a solution not from solve().
   Report report;
 };
 
-// solution     a successful, valid solve()
-// constraints  the EmbeddingOptions given to solve() (its lengths and separations)
-IntegerPolycubeResult integer_polycube(const Solution& solution,
-                                       const EmbeddingOptions& constraints = {},
-                                       const IntegerPolycubeOptions& options = {});
+// solution  a successful, valid solve(); the lengths and separations kept are those it was
+//           solved with (solution.input->options.embedding)
+IntegerPolycubeResult integer_polycube(const Solution& solution, const IntegerPolycubeOptions& options = {});
 
 }  // namespace polycube

@@ -68,16 +68,15 @@ struct Parameterization {
 
 struct ParameterizationResult {
   Parameterization param;
-  // The solution's errors, or an invalid polycube's (SelfIntersection, ZeroLengthArc); or
+  // InvalidArgument for a solution not from solve(); the solution's errors, or an invalid
+  // polycube's (SelfIntersection, ZeroLengthArc); or
   // SelfIntersection per patch left with folded triangles (with the patch and its triangles).
   Report report;
   std::map<std::string, double> time_ms;  // per step: split, boundary, patches, uv, quality
 };
 
-// solution  a successful solve() of this mesh whose polycube is valid
-// V  #V by 3 vertex positions (world units), F  #F by 3: the mesh given to solve()
-ParameterizationResult parameterize(const Solution& solution, const RowMatrixX3d& V,
-                                    const RowMatrixX3i& F,
-                                    const ParameterizationOptions& options = {});
+// solution  a successful solve() whose polycube is valid; the mesh is the one it was solved from
+// (solution.input: V #V by 3 world units, F #F by 3)
+ParameterizationResult parameterize(const Solution& solution, const ParameterizationOptions& options = {});
 
 }  // namespace polycube

@@ -41,9 +41,8 @@ QuadLayout refine_layout(const QuadLayout& coarse, const IntegerPolycube& cube,
 
 // The polycube mesh on the integer polycube: `solution` with its offsets and polycube replaced
 // by the cube's, parameterized again, so that the grid points are points of it. Shared by
-// quad_mesh and hex_mesh. V, F: the mesh given to solve().
+// quad_mesh and hex_mesh.
 ParameterizationResult parameterize_on_grid(const Solution& solution, const IntegerPolycube& cube,
-                                            const RowMatrixX3d& V, const RowMatrixX3i& F,
                                             const ParameterizationOptions& options = {});
 
 // The vertices of `layout` (on `cube`'s polycube) carried onto `target`, a polycube of the same
@@ -160,8 +159,7 @@ struct QuadMeshResult {
 // a face too different, e.g. a notch of a fifth of a cell a whole cell deep), the layout's points
 // go onto the solution's polycube (onto_polycube) and are pulled back through its own polycube
 // mesh; the report then stays ok, the quality tells how the quads came out.
-// solution  a successful, valid solve() of V, F;  constraints  the EmbeddingOptions given to it
-QuadMeshResult quad_mesh(const Solution& solution, const RowMatrixX3d& V, const RowMatrixX3i& F,
-                         const EmbeddingOptions& constraints = {}, const QuadMeshOptions& options = {});
+// solution  a successful, valid solve(): the mesh and the constraints it was solved with
+QuadMeshResult quad_mesh(const Solution& solution, const QuadMeshOptions& options = {});
 
 }  // namespace polycube

@@ -6,6 +6,7 @@
 #include "polycube/polycube.h"
 
 #include <map>
+#include <memory>
 #include <string>
 
 namespace polycube {
@@ -16,7 +17,19 @@ struct SolveOptions {
   EmbeddingOptions embedding;
 };
 
+// What solve() was given, as given (F not reoriented): the stages after it read the mesh and the
+// constraints from here, so nothing is passed twice.
+struct SolveInput {
+  RowMatrixX3d V;  // #V by 3
+  RowMatrixX3i F;  // #F by 3
+  RowMatrixX2i S;  // #S by 2 seam vertex pairs
+  SolveOptions options;  // options.embedding: the lengths and separations the integer polycube keeps
+};
+
 struct Solution {
+  // Shared, so that copies (a polycube moved along the shape space, the integer polycube's) stay
+  // cheap. Null in a Solution not from solve(): the stages after it refuse that (InvalidArgument).
+  std::shared_ptr<const SolveInput> input;
   LayoutGraph graph;
   Embedding embedding;  // holds the coloring and shape space actually used
   Polycube polycube;    // local frame; embedding.frame maps it onto the mesh
@@ -30,5 +43,9 @@ struct Solution {
 // carries the errors and the stages after the failing one are left empty.
 Solution solve(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX2i& S,
                const SolveOptions& options = {});
+
+// Why the stages after solve() cannot start from `solution`: InvalidArgument without its input,
+// else its errors, else its polycube's defects. Empty when they can.
+Report check_solved(const Solution& solution);
 
 }  // namespace polycube

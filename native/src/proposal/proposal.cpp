@@ -53,8 +53,7 @@ void straighten(const Context& ctx, const ProposalOptions& options, bool embeds,
 // A layout goes through when it embeds as a valid polycube whose map is bijective (or, without
 // the map check, when it embeds).
 // s: solve() on p's seams (when p embeds).
-void check_map(const RowMatrixX3d& V, const RowMatrixX3i& F,
-               const ProposalOptions::Attempts& options, const Solution& s, Proposal& p) {
+void check_map(const ProposalOptions::Attempts& options, const Solution& s, Proposal& p) {
   if (!p.embeds || !options.check_map) {
     p.maps = p.embeds;
     return;
@@ -62,7 +61,7 @@ void check_map(const RowMatrixX3d& V, const RowMatrixX3i& F,
   ParameterizationOptions po;
   po.relax.enabled = false;  // bijectivity is decided before the relaxation
   po.stop_at_first_fold = true;  // only the verdict is used
-  p.map_report = parameterize(s, V, F, po).report;
+  p.map_report = parameterize(s, po).report;
   p.maps = p.map_report.ok();
 }
 
@@ -275,7 +274,7 @@ Proposal run_attempts(const RowMatrixX3d& V, const RowMatrixX3i& F, const Propos
     const auto t0 = std::chrono::steady_clock::now();
     // Past a layout that goes through, only one with less stretch is worth its map check.
     const bool checked = !out.maps || a.stretch < kept_stretch;
-    if (checked) check_map(V, F, options.attempts, a.solution, p);
+    if (checked) check_map(options.attempts, a.solution, p);
     map_timer.lap("map");
     a.ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     for (const auto& [stage, ms] : a.time_ms) time_ms[stage] += ms;
