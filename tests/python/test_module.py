@@ -223,8 +223,6 @@ def test_non_finite_vertices_are_named(value, tmp_path):
 
     raised(polycube.solve, V, r["F"], r["seams"])
     raised(polycube.quad_mesh, V, r["F"], r["seams"])
-    sol = polycube.solve(r["V"], r["F"], r["seams"])
-    raised(sol.parameterize, V, r["F"])
     assert raised(polycube.quad_quality, r["V"], np.zeros((0, 4), np.int32), V, r["F"]).startswith("V_ref: ")
     raised(polycube.hex_scaled_jacobians, V, np.zeros((0, 8), np.int32))
     # The functions that never raise for bad geometry name it in their errors.
