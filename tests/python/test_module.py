@@ -204,7 +204,7 @@ def test_inward_mesh_is_reoriented():
     assert np.array_equal(inward.node_positions, out.node_positions)
     assert polycube.validate(r["V"], F_in, r["seams"])["reoriented"] is True
     # The map's triangles are the outward ones, their UVs in that corner order.
-    a, b = out.parameterize(r["V"], r["F"]), inward.parameterize(r["V"], F_in)
+    a, b = out.parameterize(), inward.parameterize()
     assert np.array_equal(a["F"], b["F"]) and np.array_equal(a["uv"], b["uv"])
 
 
@@ -223,8 +223,6 @@ def test_non_finite_vertices_are_named(value, tmp_path):
 
     raised(polycube.solve, V, r["F"], r["seams"])
     raised(polycube.quad_mesh, V, r["F"], r["seams"])
-    sol = polycube.solve(r["V"], r["F"], r["seams"])
-    raised(sol.parameterize, V, r["F"])
     assert raised(polycube.quad_quality, r["V"], np.zeros((0, 4), np.int32), V, r["F"]).startswith("V_ref: ")
     raised(polycube.hex_scaled_jacobians, V, np.zeros((0, 8), np.int32))
     # The functions that never raise for bad geometry name it in their errors.
