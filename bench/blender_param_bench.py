@@ -29,7 +29,7 @@ def main():
     for t in args.triangles:
         bpy.ops.wm.read_homefile(use_empty=True)
         addon_utils.enable("polycube_shape_space", default_set=True, handle_error=None)
-        import polycube_shape_space.operators as ops
+        from polycube_shape_space import state
         from polycube_shape_space import mesh_io
         r = polycube.random_polycube(seed=1, genus=args.genus, target_triangles=t, smooth=0.3)
         me = bpy.data.meshes.new("shape")
@@ -44,17 +44,16 @@ def main():
         t0 = time.perf_counter()
         assert bpy.ops.polycube.parameterize() == {'FINISHED'}
         op_ms = (time.perf_counter() - t0) * 1e3
-        data = mesh_io.read_source(obj)
-        sol = ops.get_solution(obj)[0]["solution"]
+        sol = state.get_solution(obj)[0]["solution"]
         t0 = time.perf_counter()
-        res = sol.parameterize(data["V"], data["F"])
+        res = sol.parameterize()
         core_ms = (time.perf_counter() - t0) * 1e3
         s = obj.polycube
         row = {"triangles": len(r["F"]), "patches": s.patches,
-               "split_vertices": s.mesh_split_vertices, "operator_ms": round(op_ms, 1),
+               "split_vertices": s.mesh.split_vertices, "operator_ms": round(op_ms, 1),
                "core_ms": round(core_ms, 1), "addon_ms": round(op_ms - core_ms, 1),
-               "dirichlet_mean": round(s.mesh_dirichlet_mean, 4),
-               "inverted": s.mesh_inverted, "degenerate": s.mesh_degenerate}
+               "dirichlet_mean": round(s.mesh.dirichlet_mean, 4),
+               "inverted": s.mesh.inverted, "degenerate": s.mesh.degenerate}
         rows.append(row)
         print(json.dumps(row), flush=True)
     if args.json:

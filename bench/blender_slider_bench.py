@@ -29,7 +29,7 @@ def main():
     for p in args.pillars:
         bpy.ops.wm.read_homefile(use_empty=True)
         addon_utils.enable("polycube_shape_space", default_set=True, handle_error=None)
-        import polycube_shape_space.operators as ops
+        from polycube_shape_space import state
         r = polycube.random_polycube(seed=1, pillars=p, target_triangles=max(4000, 60 * p * p))
         me = bpy.data.meshes.new("grid")
         me.from_pydata(r["V"].tolist(), [], r["F"].tolist())
@@ -54,7 +54,7 @@ def main():
             st.coefficients[k % len(st.coefficients)].value = 0.0005 * ((k % 7) - 3)
             times.append((time.perf_counter() - t) * 1e3)
         # The parts: core evaluate + check alone.
-        sol = ops.get_solution(obj)[0]["solution"]
+        sol = state.get_solution(obj)[0]["solution"]
         c = np.zeros(st.dimension)
         t = time.perf_counter()
         for _ in range(args.updates):

@@ -104,7 +104,7 @@ def main():
     if native.module() is None:
         print("demo: " + native.error(), file=sys.stderr)
         return 1
-    import polycube_shape_space.operators as ops
+    from polycube_shape_space import state
 
     m = native.module().read_mesh(args.example)
     V, F, L = m["V"], m["F"], m["seams"]
@@ -126,7 +126,7 @@ def main():
         print("demo: generate failed: %s" % s.status, file=sys.stderr)
         return 1
     pcobj = s.polycube_object
-    sol = ops.get_solution(src)[0]["solution"]
+    sol = state.get_solution(src)[0]["solution"]
 
     # Overlay error of the polycube corners against the node vertices (before moving it).
     bpy.context.view_layer.update()
@@ -162,11 +162,11 @@ def main():
             print("demo: %s failed: %s" % (name, s.status), file=sys.stderr)
             return 1
         summary[name + "_ms"] = (time.perf_counter() - t) * 1e3
-    summary["polycube_mesh"] = {k: getattr(s, "mesh_" + k) for k in (
+    summary["polycube_mesh"] = {k: getattr(s.mesh, k) for k in (
         "inverted", "degenerate", "split_vertices", "dirichlet_mean", "area_ratio_mean")}
-    summary["quads"] = {k: getattr(s, "quad_" + k) for k in (
+    summary["quads"] = {k: getattr(s.quads, k) for k in (
         "faces", "irregular", "min_scaled_jacobian")}
-    for obj in (s.mesh_object, s.quad_object):
+    for obj in (s.mesh.object, s.quads.object):
         obj.hide_render = True
 
     # ------------------------------------------------------------------ scene for the render
