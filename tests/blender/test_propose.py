@@ -244,7 +244,7 @@ def test_handles_that_may_keep_a_valid_layout_from_going_through_are_named(fresh
     kept = seam_flags(src).copy()
     s.proposal.attempts = 1
     res, msg = run(bpy.ops.polycube.propose_seams)
-    assert res == {'CANCELLED'} and "Replace existing seams discards them" in msg, msg
+    assert res == {'CANCELLED'} and "Replace Seams discards them" in msg, msg
     assert np.array_equal(seam_flags(src), kept)
     s.proposal.attempts, s.proposal.replace = 21, True
     res, msg = run(bpy.ops.polycube.propose_seams)

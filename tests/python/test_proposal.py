@@ -226,9 +226,9 @@ def test_cli_names_handles_that_may_keep_a_layout_from_going_through(cli, cgal_o
     k = json.load(open(tmp_path / "q.json"))
     assert k["filled_handles"] == 2 and k["quads"]["faces"] > 0
     assert (k["quads"]["inverted"] > 0) == ("warning" in q.stderr)
-    for bad in ("0", "1.5", "x"):  # outside (0, 1]: the usage, exit 2
+    for bad in ("0", "1.5", "x"):  # outside (0, 1]: one line naming the option, exit 2
         b = run(cli, "propose", elephant, "--fill-handles", "--handle-area", bad)
-        assert b.returncode == 2 and "usage" in b.stderr
+        assert b.returncode == 2 and "--handle-area" in b.stderr and repr(bad) in b.stderr
 
 
 @pytest.mark.real
