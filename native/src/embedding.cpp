@@ -65,13 +65,14 @@ MeshSummary summarize(const LayoutGraph& graph, const RowMatrixX3d& V, const Row
 
 // Translation = area-weighted centroid, scale = bbox diagonal of the triangles' vertices in the
 // rotated frame (so both follow the mesh when it moves).
-Frame similarity(const RowMatrixX3d& V, const RowMatrixX3i& F, const Eigen::Vector3d& centroid,
+// loose  LayoutGraph::unreferenced
+Frame similarity(const RowMatrixX3d& V, const std::vector<int>& loose, const Eigen::Vector3d& centroid,
                  const Eigen::Matrix3d& R) {
   Frame frame;
   frame.rotation = R;
   frame.translation = centroid;
   const RowMatrixX3d rotated = (V.rowwise() - centroid.transpose()) * R;
-  const auto [lo, hi] = surface_box(rotated, F);
+  const auto [lo, hi] = surface_box(rotated, loose);
   frame.scale = (hi - lo).norm();
   return frame;
 }
@@ -690,7 +691,7 @@ void closest_to_identity(std::vector<Setup>& setups) {
 Frame fit_frame(const LayoutGraph& graph, const Coloring& coloring, const RowMatrixX3d& V,
                 const RowMatrixX3i& F) {
   const MeshSummary m = summarize(graph, V, outward_faces(V, F));
-  return similarity(V, F, m.centroid, fit_rotation(m.normals, m.area, coloring.patch_axis));
+  return similarity(V, graph.unreferenced, m.centroid, fit_rotation(m.normals, m.area, coloring.patch_axis));
 }
 
 EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const RowMatrixX3d& V,
@@ -730,7 +731,7 @@ EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const 
     for (size_t k = 0; k < setups.size(); ++k)
       setups[k].frame = k > 0 && setups[k].frame.rotation == setups[k - 1].frame.rotation
                             ? setups[k - 1].frame
-                            : similarity(V, F, mesh.centroid, setups[k].frame.rotation);
+                            : similarity(V, graph.unreferenced, mesh.centroid, setups[k].frame.rotation);
 
   // Otherwise the paper's rule: the permutation of least energy.
   EmbeddingResult best;

@@ -73,10 +73,18 @@ bool check_arrays(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX
   return report.ok();
 }
 
-// A  #F by 3 triangle_area_vectors(V, F)
+// Vertices without an outgoing half-edge: in no triangle, ascending.
+std::vector<int> loose_vertices(const MeshTopology& t) {
+  std::vector<int> loose;
+  for (int v = 0; v < t.num_vertices; ++v)
+    if (t.out_start[v + 1] == t.out_start[v]) loose.push_back(v);
+  return loose;
+}
+
+// A  #F by 3 triangle_area_vectors(V, F);  loose  loose_vertices
 void check_degenerate(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX3d& A,
-                      double rel_area, Report& report) {
-  const auto [lo, hi] = surface_box(V, F);
+                      const std::vector<int>& loose, double rel_area, Report& report) {
+  const auto [lo, hi] = surface_box(V, loose);
   const double diag = (hi - lo).norm();
   const double min_area2 = 2.0 * rel_area * diag * diag;
   std::vector<int> faces;
@@ -510,20 +518,17 @@ RowMatrixX3i outward_faces(const RowMatrixX3d& V, const RowMatrixX3i& F) {
   return out;
 }
 
-std::vector<int> unreferenced_vertices(int num_vertices, const RowMatrixX3i& F) {
-  std::vector<char> used(num_vertices, 0);
-  for (int f = 0; f < F.rows(); ++f)
-    for (int i = 0; i < 3; ++i) used[F(f, i)] = 1;
-  std::vector<int> loose;
-  for (int v = 0; v < num_vertices; ++v)
-    if (!used[v]) loose.push_back(v);
-  return loose;
-}
-
-std::pair<Eigen::RowVector3d, Eigen::RowVector3d> surface_box(const RowMatrixX3d& V, const RowMatrixX3i& F) {
+std::pair<Eigen::RowVector3d, Eigen::RowVector3d> surface_box(const RowMatrixX3d& V,
+                                                              const std::vector<int>& loose) {
+  if (loose.empty()) return {V.colwise().minCoeff(), V.colwise().maxCoeff()};
   Eigen::RowVector3d lo = Eigen::RowVector3d::Constant(INFINITY), hi = -lo;
-  for (int f = 0; f < F.rows(); ++f)
-    for (int i = 0; i < 3; ++i) lo = lo.cwiseMin(V.row(F(f, i))), hi = hi.cwiseMax(V.row(F(f, i)));
+  for (int v = 0, k = 0; v < V.rows(); ++v) {
+    if (k < int(loose.size()) && loose[k] == v) {
+      ++k;
+      continue;
+    }
+    lo = lo.cwiseMin(V.row(v)), hi = hi.cwiseMax(V.row(v));
+  }
   return {lo, hi};
 }
 
@@ -590,8 +595,10 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
   if (!check_arrays(V, F, S, report)) return result;
 
   MeshTopology t = detail::build_topology(F, int(V.rows()));
+  std::vector<int>& loose = result.graph.unreferenced;
+  loose = loose_vertices(t);
   const RowMatrixX3d area_vectors = triangle_area_vectors(V, F);  // the input's winding
-  check_degenerate(V, F, area_vectors, options.degenerate_area, report);
+  check_degenerate(V, F, area_vectors, loose, options.degenerate_area, report);
   check_edges(t, report);
   if (!report.ok()) return result;  // fans and components need a closed oriented manifold
   check_vertex_fans(t, report);
@@ -626,7 +633,6 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
   if (g.reoriented) normals = -normals;
   order_loops(V, normals, g);
   for (const Patch& p : g.patches) g.inner_loops += int(p.loops.size()) - 1;
-  g.unreferenced = unreferenced_vertices(int(V.rows()), F);
   const long chi = long(V.rows() - g.unreferenced.size()) - long(F.rows()) * 3 / 2 + long(F.rows());
   g.genus = int((2 - chi) / 2);
 

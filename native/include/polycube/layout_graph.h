@@ -85,11 +85,11 @@ bool faces_inward(const RowMatrixX3d& V, const RowMatrixX3i& F);
 // the outward one's results, its triangles reversed in every output.
 RowMatrixX3i outward_faces(const RowMatrixX3d& V, const RowMatrixX3i& F);
 
-// Vertices in no triangle of F (#F by 3), ascending.
-std::vector<int> unreferenced_vertices(int num_vertices, const RowMatrixX3i& F);
-// Bounding-box corners (lo, hi) of the triangles' vertices: a vertex in no triangle must not
-// stretch the extent that scales the solve.
-std::pair<Eigen::RowVector3d, Eigen::RowVector3d> surface_box(const RowMatrixX3d& V, const RowMatrixX3i& F);
+// Bounding-box corners (lo, hi) of the rows of V (#V by 3) but `loose` (ascending, e.g.
+// LayoutGraph::unreferenced): a vertex in no triangle must not stretch the extent that scales
+// the solve.
+std::pair<Eigen::RowVector3d, Eigen::RowVector3d> surface_box(const RowMatrixX3d& V,
+                                                              const std::vector<int>& loose);
 
 // What makes V (#V by 3) unusable whatever the triangles: NonFiniteCoordinate naming every
 // vertex with a NaN or infinite coordinate (and the first one's coordinates), else
