@@ -106,18 +106,14 @@ void BM_EmbeddingFit(benchmark::State& state) {
   state.counters["triangles"] = double(c.mesh.F.rows());
 }
 
-void BM_EmbeddingRounds(benchmark::State& state) {
-  const Case& c = pillar_grid(int(state.range(0)));
-  EmbeddingOptions o;
-  o.min_length = kMinLength;
-  o.target_offsets = scattered(c, 0.1 * double(state.range(1)));
-  o.frame = c.exact.frame;
-  o.permutation = c.exact.permutation;
+// The timed embed() loop, with the QP time, the rounds and the separations of the last run.
+void embed_and_count(benchmark::State& state, const Case& c, const EmbeddingOptions& o,
+                     const char* failure) {
   double qp_ms = 0;
   Embedding last;
   for (auto _ : state) {
     EmbeddingResult r = embed(c.graph, c.coloring, c.mesh.V, c.mesh.F, o);
-    if (!r.report.ok()) state.SkipWithError("scattered targets did not embed");
+    if (!r.report.ok()) state.SkipWithError(failure);
     qp_ms += r.embedding.qp_ms;
     last = std::move(r.embedding);
   }
@@ -125,6 +121,16 @@ void BM_EmbeddingRounds(benchmark::State& state) {
   state.counters["rounds"] = last.rounds;
   state.counters["separations"] = double(last.separations_added.size());
   counters(state, c);
+}
+
+void BM_EmbeddingRounds(benchmark::State& state) {
+  const Case& c = pillar_grid(int(state.range(0)));
+  EmbeddingOptions o;
+  o.min_length = kMinLength;
+  o.target_offsets = scattered(c, 0.1 * double(state.range(1)));
+  o.frame = c.exact.frame;
+  o.permutation = c.exact.permutation;
+  embed_and_count(state, c, o, "scattered targets did not embed");
 }
 
 void BM_CheckValidity(benchmark::State& state) {
@@ -152,18 +158,7 @@ void BM_EmbeddingComb(benchmark::State& state) {
   const Case& c = *slot;
   EmbeddingOptions o;
   if (state.range(1)) o.min_length_floor = o.min_length;
-  double qp_ms = 0;
-  Embedding last;
-  for (auto _ : state) {
-    EmbeddingResult r = embed(c.graph, c.coloring, c.mesh.V, c.mesh.F, o);
-    if (!r.report.ok()) state.SkipWithError("comb did not embed");
-    qp_ms += r.embedding.qp_ms;
-    last = std::move(r.embedding);
-  }
-  state.counters["qp_ms"] = qp_ms / double(state.iterations());
-  state.counters["rounds"] = last.rounds;
-  state.counters["separations"] = double(last.separations_added.size());
-  counters(state, c);
+  embed_and_count(state, c, o, "comb did not embed");
 }
 
 // 1, 4, 14, 45 pillars: 11, 86, 986, 10131 patches.
