@@ -256,7 +256,7 @@ class HexJacobians : public detail::ElementQuality {
         if (const auto it = quad.find(key); it != quad.end()) faces_[h].push_back(it->second);
       }
     tbb::parallel_for(0, int(boundary->quads.rows()), [&](int b) {
-      for (int k = 0; k < 4; ++k) normals_->look_up(b, k);
+      normals_->look_up(b);
     });
   }
   double element(int h) const override {
@@ -276,7 +276,7 @@ class HexJacobians : public detail::ElementQuality {
     for (int h : hexes)
       for (int b : faces_[h])
         for (int k = 0; k < 4; ++k)
-          if (normals_->vertex(b, k) == v) normals_->look_up(b, k);
+          if (normals_->vertex(b, k) == v) normals_->look_up(b);
   }
 
  private:

@@ -48,7 +48,8 @@ class SurfaceJacobians : public detail::ElementQuality {
       : V_(V), Q_(Q), patch_(patch), surface_(surface), normals_(V, Q, patch, surface), owned_(Q.rows()) {
     std::vector<double> gap(Q.rows(), 0);
     tbb::parallel_for(0, int(Q.rows()), [&](int q) {
-      for (int k = 0; k < 4; ++k) normals_.look_up(q, k), gap[q] = std::max(gap[q], this->gap(q, k));
+      normals_.look_up(q);
+      for (int k = 0; k < 4; ++k) gap[q] = std::max(gap[q], this->gap(q, k));
     });
     Eigen::AlignedBox3d box;
     double edge = 0;
@@ -81,10 +82,8 @@ class SurfaceJacobians : public detail::ElementQuality {
     return true;
   }
 
-  void moved(int v, const std::vector<int>& quads) override {
-    for (int q : quads)
-      for (int k = 0; k < 4; ++k)
-        if (Q_(q, k) == v) normals_.look_up(q, k);
+  void moved(int, const std::vector<int>& quads) override {
+    for (int q : quads) normals_.look_up(q);
   }
 
  private:
@@ -196,12 +195,12 @@ std::vector<char> next_to_corners(const QuadMesh& mesh, const std::vector<std::v
 
 namespace {
 
-// The least Jacobian of a quad's corners, each against the input's normal under it on the quad's
-// patch: the measure of SurfaceJacobians.
+// The least Jacobian of a quad's corners, each against the input's normal under it: the measure
+// of SurfaceJacobians.
 double surface_jacobian(const QuadMesh& mesh, int q, const detail::SurfaceProjector& surface) {
   Eigen::Vector3d x[4], n[4];
   corners_of(mesh.V, mesh.Q, q, x);
-  for (int k = 0; k < 4; ++k) n[k] = surface.normal_under(mesh.Q(q, k), mesh.face_patch[q], x[k]);
+  for (int k = 0; k < 4; ++k) n[k] = surface.normal_under(mesh.Q(q, k), mesh.face_patch[q], detail::inside_corner(x, k));
   return surface_jacobian(x, n);
 }
 

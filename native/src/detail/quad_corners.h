@@ -49,6 +49,13 @@ inline double surface_corner(const Eigen::Vector3d x[4], int k, const Eigen::Vec
   return std::min(corner_jacobian(x, k, c), corner_jacobian(x, k, n));
 }
 
+// A point just inside quad x from corner k, a thousandth of the way to its centre: where the
+// input under the corner is looked up, so that a corner on an arc (or near a sharp edge) is judged
+// by the side of the input the quad lies over.
+inline Eigen::Vector3d inside_corner(const Eigen::Vector3d x[4], int k) {
+  return x[k] + 1e-3 * ((x[0] + x[1] + x[2] + x[3]) / 4 - x[k]);
+}
+
 // The least surface_corner of x, corner k against n[k].
 inline double surface_jacobian(const Eigen::Vector3d x[4], const Eigen::Vector3d n[4]) {
   const Eigen::Vector3d c = centre_normal(x);
@@ -58,19 +65,23 @@ inline double surface_jacobian(const Eigen::Vector3d x[4], const Eigen::Vector3d
 }
 
 // The input's normal under each corner of quads Q (#B by 4 rows of V, the patch of each #B),
-// for the smoothers of the quad mesh and of the hexes' boundary faces: looked up where the
-// vertices stand and kept until they move (look_up); at a trial position looked up afresh, and
-// since the quads of the moved vertex ask in turn, the last answer is kept.
+// for the smoothers of the quad mesh and of the hexes' boundary faces: looked up just inside each
+// corner where the vertices stand and kept until a vertex of the quad moves (look_up); at a
+// trial position looked up afresh, and the last answer kept for the element and its corners.
 class QuadCornerNormals {
  public:
   QuadCornerNormals(const RowMatrixX3d& V, const RowMatrixX4i& Q, std::vector<int> patch,
                     const SurfaceProjector& surface)
       : V_(V), Q_(Q), patch_(std::move(patch)), surface_(surface), at_(4 * Q.rows()), normal_(4 * Q.rows()) {}
 
-  // Corner k of quad b where its vertex stands now.
-  void look_up(int b, int k) {
-    at_[4 * b + k] = V_.row(Q_(b, k)).transpose();
-    normal_[4 * b + k] = surface_.normal_under(Q_(b, k), patch_[b], at_[4 * b + k]);
+  // The corners of quad b where its vertices stand now.
+  void look_up(int b) {
+    Eigen::Vector3d x[4];
+    corners_of(V_, Q_, b, x);
+    for (int k = 0; k < 4; ++k) {
+      at_[4 * b + k] = x[k];
+      normal_[4 * b + k] = surface_.normal_under(Q_(b, k), patch_[b], inside_corner(x, k));
+    }
   }
   const Eigen::Vector3d& at(int b, int k) const { return at_[4 * b + k]; }
   int vertex(int b, int k) const { return Q_(b, k); }
@@ -79,22 +90,22 @@ class QuadCornerNormals {
   // against the input's normal under it.
   void corners(int b, std::vector<double>& out) const {
     Eigen::Vector3d x[4];
-    for (int k = 0; k < 4; ++k) x[k] = V_.row(Q_(b, k)).transpose();
+    corners_of(V_, Q_, b, x);
     const Eigen::Vector3d centre = centre_normal(x);
     for (int k = 0; k < 4; ++k) {
       out.push_back(corner_jacobian(x, k, centre));
-      out.push_back(corner_jacobian(x, k, x[k] == at_[4 * b + k] ? normal_[4 * b + k] : trial_normal(b, k, x[k])));
+      out.push_back(corner_jacobian(x, k, x[k] == at_[4 * b + k] ? normal_[4 * b + k] : trial_normal(b, k, x)));
     }
   }
 
  private:
-  Eigen::Vector3d trial_normal(int b, int k, const Eigen::Vector3d& x) const {
+  Eigen::Vector3d trial_normal(int b, int k, const Eigen::Vector3d x[4]) const {
     thread_local const QuadCornerNormals* owner = nullptr;
-    thread_local int last_v = -1, last_patch = -1;
+    thread_local int last_b = -1, last_k = -1;
     thread_local Eigen::Vector3d last_x, last_normal;
-    const int v = Q_(b, k), patch = patch_[b];
-    if (owner != this || v != last_v || patch != last_patch || x != last_x)
-      owner = this, last_v = v, last_patch = patch, last_x = x, last_normal = surface_.normal_under(v, patch, x);
+    if (owner != this || b != last_b || k != last_k || x[k] != last_x)
+      owner = this, last_b = b, last_k = k, last_x = x[k],
+      last_normal = surface_.normal_under(Q_(b, k), patch_[b], inside_corner(x, k));
     return last_normal;
   }
 

@@ -31,7 +31,6 @@ SurfaceProjector::SurfaceProjector(const RowMatrixX3d& V, const RowMatrixX3i& F,
     : V_(V), F_(F), patches_(std::move(patches)), across_(std::move(across)) {
   across_.resize(patches_.size(), 0);
   POLYCUBE_REQUIRE(face_patch.size() == F.rows(), "one patch per surface triangle");
-  if (V.rows()) tolerance_ = 1e-12 * (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
   const int np = face_patch.size() ? face_patch.maxCoeff() + 1 : 0;
   std::vector<char> indexed(np, only.empty());
   for (int p : only)
@@ -110,16 +109,15 @@ double SurfaceProjector::distance(int patch, const Eigen::Vector3d& x) const {
   return std::sqrt(bvh_[patch]->closest(x).squared_distance);
 }
 
-Eigen::Vector3d SurfaceProjector::normal_under(int v, int patch, const Eigen::Vector3d& x) const {
+Eigen::Vector3d SurfaceProjector::normal_under(int v, int patch, const Eigen::Vector3d& probe) const {
   const std::vector<int>& p = patches_[v];
   if (p.size() == 2) {
     const int other = p[0] == patch ? p[1] : p[0];
-    if (other != patch && other >= 0 && other < int(bvh_.size()) && bvh_[other]) {
-      const double own = distance(patch, x);
-      if (own > tolerance_ && distance(other, x) < own) return normal(other, x);
-    }
+    if (other != patch && other >= 0 && other < int(bvh_.size()) && bvh_[other] &&
+        distance(other, probe) < distance(patch, probe))
+      return normal(other, probe);
   }
-  return normal(patch, x);
+  return normal(patch, probe);
 }
 
 }  // namespace polycube::detail

@@ -42,16 +42,17 @@ class SurfaceProjector {
   Eigen::Vector3d normal(int patch, const Eigen::Vector3d& x) const;
   // The distance from x to the triangles of `patch` (indexed as for normal).
   double distance(int patch, const Eigen::Vector3d& x) const;
-  // The input's normal under x, a corner of a quad of `patch` at vertex v: `patch`'s, unless v is
-  // on an arc and x lies on the arc's other patch (v left the arc: the quad folds over it there).
-  Eigen::Vector3d normal_under(int v, int patch, const Eigen::Vector3d& x) const;
+  // The input's normal under a corner of a quad of `patch` at vertex v, `probe` a point just
+  // inside the quad from the corner: that of the triangle closest to it on `patch`, or on the
+  // arc's other patch when v lies on an arc and that one is closer (the quad lies over the arc's
+  // other side there, or folds over it).
+  Eigen::Vector3d normal_under(int v, int patch, const Eigen::Vector3d& probe) const;
 
  private:
   const RowMatrixX3d& V_;
   const RowMatrixX3i& F_;
   std::vector<std::vector<int>> patches_;
   std::vector<char> across_;
-  double tolerance_ = 0;  // distances below this are on the surface (rounding), 1e-12 of the bbox
   std::vector<std::unique_ptr<TriangleBvh>> bvh_;                        // per patch, null if not indexed
   std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> arcs_;  // patch pair -> mesh edges
 };
