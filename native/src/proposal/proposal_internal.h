@@ -1,6 +1,6 @@
 // Internals of the layout proposal shared by its steps (one step per .cpp file):
-// orientation.cpp, labeling.cpp, charts.cpp, repair.cpp, arcs.cpp, small_handles.cpp,
-// proposal.cpp.
+// orientation.cpp, labeling.cpp, charts.cpp, repair.cpp (with embedding_feedback.cpp, both
+// members of the Repairer in repairer.h), arcs.cpp, small_handles.cpp, proposal.cpp.
 #pragma once
 
 #include "detail/mesh_topology.h"
@@ -97,7 +97,7 @@ RowMatrixX2i chart_seams(const Context& ctx, const std::vector<int>& labels);
 // Summed data cost of giving `faces` the label l.
 double data_cost(const Context& ctx, const std::vector<int>& faces, int l);
 
-// ---- repair.cpp -------------------------------------------------------------------------
+// ---- repair.cpp, embedding_feedback.cpp -------------------------------------------------
 struct RepairParams {
   int max_rounds = 200;
   double min_chart_area = 2.5e-4;  // fraction of the total area

@@ -16,15 +16,10 @@
 //                      costs least data merges (if that does not converge, a second run merges
 //                      the smallest)
 // Once the layout is valid (with RepairParams::max_embed_rounds > 0), solve() checks that it
-// embeds; the smallest chart named by its errors merges and the topology is repaired again:
-//   infeasible_signs   the arcs' sign constraints contradict around a cycle
-//   polycube_defect    faces touch or cross, or an arc has zero length, after separation
-// (the first rounds grow the chart by a ring instead, keeping the charts)
-//   restore_chart      once it embeds, a chart of the graph-cut labeling that the repairs took
-//                      away comes back if the layout stays valid and still embeds
+// embeds, and the embedding feedback (embedding_feedback.cpp) answers its errors.
 // Faces of a handle cut strip are never merged away nor taken by corner_split, so later rules
 // cannot close the handle again.
-#include "proposal/proposal_internal.h"
+#include "proposal/repairer.h"
 
 #include "polycube/coloring.h"
 #include "polycube/shape_space.h"
@@ -45,11 +40,6 @@ namespace {
 constexpr double kConflictCost = 1.0;
 constexpr int kHandleCutTries = 24;
 constexpr int kLoopBandRings = 3;  // width of the band that puts corners on a loop
-constexpr int kRestoreTries = 40;  // charts restore_charts tries to give back
-constexpr int kGrowRounds = 10;  // embedding rounds that grow a chart before merging one
-constexpr double kGrowMaxArea = 0.05;  // charts above this fraction of the area never grow
-
-using Labels = std::vector<int>;
 
 // Genus of an edge-connected set of faces: 2 - 2g = chi + boundary loops, with a vertex where
 // the set pinches counted once per fan (chi = interior vertices - interior edges + faces).
@@ -76,248 +66,218 @@ int face_set_genus(const Context& ctx, const std::vector<int>& faces) {
   return (2 - chi - loops) / 2;
 }
 
-struct Repairer {
-  const Context& ctx;
-  Labels& labels;
-  const RepairParams& params;
-  RepairResult& result;
-  Charts charts;
-  std::vector<char> cut_face;       // #F: on a handle cut strip
-  std::vector<char> chart_has_cut;  // #C
-  int embed_rounds = 0;             // embedding checks so far
-  bool merge_cheapest = true;       // degenerate arcs: merge the cheapest chart, or the smallest
+}  // namespace
 
-  void find_charts_now() {
-    charts = find_charts(ctx, labels);
-    chart_has_cut.assign(charts.count(), 0);
-    for (int f = 0; f < ctx.num_faces(); ++f)
-      if (cut_face[f]) chart_has_cut[charts.face_chart[f]] = 1;
-  }
+void Repairer::find_charts_now() {
+  charts = find_charts(ctx, labels);
+  chart_has_cut.assign(charts.count(), 0);
+  for (int f = 0; f < ctx.num_faces(); ++f)
+    if (cut_face[f]) chart_has_cut[charts.face_chart[f]] = 1;
+}
 
-  void fire(const char* rule) { ++result.fired[rule]; }
-
-  // Charts across an edge from `faces` (other than the faces' own chart).
-  std::set<int> neighbour_charts(const std::vector<int>& faces, int own) const {
-    std::set<int> out;
-    for (int f : faces)
-      for (int h = 3 * f; h < 3 * f + 3; ++h) {
-        const int c = charts.face_chart[ctx.topo.twin[h] / 3];
-        if (c != own && separates(ctx, labels, h)) out.insert(c);
-      }
-    return out;
-  }
-
-  // Data cost of giving `faces` label l, plus a penalty per neighbouring chart of l's axis.
-  double relabel_cost(const std::vector<int>& faces, const std::set<int>& nbrs, int l) const {
-    double cost = data_cost(ctx, faces, l);
-    for (int c : nbrs)
-      if (charts.label[c] / 2 == l / 2 && charts.label[c] != l) cost += kConflictCost;
-    return cost;
-  }
-
-  int best_label(const std::vector<int>& faces, const std::set<int>& nbrs,
-                 const std::vector<int>& candidates) const {
-    int best = -1;
-    double best_cost = std::numeric_limits<double>::infinity();
-    for (int l : candidates) {
-      const double c = relabel_cost(faces, nbrs, l);
-      if (c < best_cost) best_cost = c, best = l;
+std::set<int> Repairer::neighbour_charts(const std::vector<int>& faces, int own) const {
+  std::set<int> out;
+  for (int f : faces)
+    for (int h = 3 * f; h < 3 * f + 3; ++h) {
+      const int c = charts.face_chart[ctx.topo.twin[h] / 3];
+      if (c != own && separates(ctx, labels, h)) out.insert(c);
     }
-    return best;
-  }
+  return out;
+}
 
-  void relabel(const std::vector<int>& faces, int l) {
-    for (int f : faces) labels[f] = l;
-  }
+double Repairer::relabel_cost(const std::vector<int>& faces, const std::set<int>& nbrs, int l) const {
+  double cost = data_cost(ctx, faces, l);
+  for (int c : nbrs)
+    if (charts.label[c] / 2 == l / 2 && charts.label[c] != l) cost += kConflictCost;
+  return cost;
+}
 
-  // The chart takes the label of one of its neighbours (so it merges with it). With
-  // `allow_conflict` false, a chart whose every merge would make charts of one axis touch (a
-  // band between opposite charts) stays. Returns whether it changed.
-  bool merge_chart(int c, bool allow_conflict = true) {
-    if (chart_has_cut[c]) return false;
+int Repairer::best_label(const std::vector<int>& faces, const std::set<int>& nbrs,
+               const std::vector<int>& candidates) const {
+  int best = -1;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (int l : candidates) {
+    const double c = relabel_cost(faces, nbrs, l);
+    if (c < best_cost) best_cost = c, best = l;
+  }
+  return best;
+}
+
+void Repairer::relabel(const std::vector<int>& faces, int l) {
+  for (int f : faces) labels[f] = l;
+}
+
+bool Repairer::merge_chart(int c, bool allow_conflict) {
+  if (chart_has_cut[c]) return false;
+  const std::set<int> nbrs = neighbour_charts(charts.faces[c], c);
+  std::vector<int> candidates;
+  for (int n : nbrs)
+    if (charts.label[n] != charts.label[c]) candidates.push_back(charts.label[n]);
+  if (candidates.empty()) return false;
+  const int l = best_label(charts.faces[c], nbrs, candidates);
+  if (!allow_conflict && relabel_cost(charts.faces[c], nbrs, l) >= kConflictCost) return false;
+  relabel(charts.faces[c], l);
+  return true;
+}
+
+bool Repairer::fix_small_charts() {
+  std::vector<int> order;
+  for (int c = 0; c < charts.count(); ++c)
+    if (charts.area[c] < params.min_chart_area) order.push_back(c);
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return charts.area[a] < charts.area[b]; });
+  std::vector<char> touched(charts.count(), 0);
+  bool changed = false;
+  for (int c : order) {
     const std::set<int> nbrs = neighbour_charts(charts.faces[c], c);
-    std::vector<int> candidates;
-    for (int n : nbrs)
-      if (charts.label[n] != charts.label[c]) candidates.push_back(charts.label[n]);
-    if (candidates.empty()) return false;
-    const int l = best_label(charts.faces[c], nbrs, candidates);
-    if (!allow_conflict && relabel_cost(charts.faces[c], nbrs, l) >= kConflictCost) return false;
-    relabel(charts.faces[c], l);
-    return true;
+    if (touched[c] || std::any_of(nbrs.begin(), nbrs.end(), [&](int n) { return touched[n]; }))
+      continue;
+    if (!merge_chart(c, false)) continue;
+    touched[c] = 1;
+    for (int n : nbrs) touched[n] = 1;
+    fire("small_chart");
+    changed = true;
   }
+  return changed;
+}
 
-  // ---- small_chart ---------------------------------------------------------------------------
-
-  bool fix_small_charts() {
-    std::vector<int> order;
-    for (int c = 0; c < charts.count(); ++c)
-      if (charts.area[c] < params.min_chart_area) order.push_back(c);
-    std::sort(order.begin(), order.end(),
-              [&](int a, int b) { return charts.area[a] < charts.area[b]; });
-    std::vector<char> touched(charts.count(), 0);
-    bool changed = false;
-    for (int c : order) {
-      const std::set<int> nbrs = neighbour_charts(charts.faces[c], c);
-      if (touched[c] || std::any_of(nbrs.begin(), nbrs.end(), [&](int n) { return touched[n]; }))
-        continue;
-      if (!merge_chart(c, false)) continue;
-      touched[c] = 1;
-      for (int n : nbrs) touched[n] = 1;
-      fire("small_chart");
-      changed = true;
-    }
-    return changed;
+bool Repairer::fix_opposite_charts() {
+  std::set<std::pair<int, int>> pairs;
+  for (int h = 0; h < 3 * ctx.num_faces(); ++h) {
+    const int a = charts.face_chart[h / 3], b = charts.face_chart[ctx.topo.twin[h] / 3];
+    if (a < b && charts.label[a] / 2 == charts.label[b] / 2) pairs.emplace(a, b);
   }
-
-  // ---- opposite_charts -----------------------------------------------------------------------
-
-  bool fix_opposite_charts() {
-    std::set<std::pair<int, int>> pairs;
-    for (int h = 0; h < 3 * ctx.num_faces(); ++h) {
-      const int a = charts.face_chart[h / 3], b = charts.face_chart[ctx.topo.twin[h] / 3];
-      if (a < b && charts.label[a] / 2 == charts.label[b] / 2) pairs.emplace(a, b);
-    }
-    std::vector<char> touched(charts.count(), 0);
-    bool changed = false;
-    for (auto [a, b] : pairs) {
-      if (touched[a] || touched[b]) continue;
-      const int small = charts.area[a] <= charts.area[b] ? a : b, other = a + b - small;
-      // A band of the smaller chart along the shared boundary, one vertex ring wide, so that
-      // the two charts do not even share a vertex afterwards.
-      std::vector<char> on_boundary(ctx.topo.num_vertices, 0);
-      for (int f : charts.faces[small])
-        for (int h = 3 * f; h < 3 * f + 3; ++h)
-          if (charts.face_chart[ctx.topo.twin[h] / 3] == other)
-            on_boundary[ctx.topo.from(h)] = on_boundary[ctx.topo.to(h)] = 1;
-      std::vector<int> band;
-      for (int f : charts.faces[small])
-        if (on_boundary[(*ctx.F)(f, 0)] || on_boundary[(*ctx.F)(f, 1)] || on_boundary[(*ctx.F)(f, 2)])
-          band.push_back(f);
-      std::vector<int> candidates;
-      for (int l = 0; l < 6; ++l)
-        if (l / 2 != charts.label[small] / 2) candidates.push_back(l);
-      // A band over half the chart is the chart: relabel it whole.
-      if (2 * band.size() >= charts.faces[small].size()) band = charts.faces[small];
-      const std::set<int> nbrs = neighbour_charts(band, small);
-      relabel(band, best_label(band, nbrs, candidates));
-      touched[a] = touched[b] = 1;
-      fire("opposite_charts");
-      changed = true;
-    }
-    return changed;
-  }
-
-  // ---- corner_split --------------------------------------------------------------------------
-
-  // Problems near the faces: excess boundary valence at their vertices and touching charts of
-  // one axis across their edges.
-  int local_problems(const std::vector<int>& faces) const {
-    std::set<int> verts;
-    int p = 0;
-    for (int f : faces)
-      for (int i = 0; i < 3; ++i) {
-        verts.insert((*ctx.F)(f, i));
-        const int h = 3 * f + i, g = ctx.topo.twin[h] / 3;
-        p += labels[f] != labels[g] && labels[f] / 2 == labels[g] / 2;
-      }
-    for (int v : verts) p += std::max(0, boundary_valence(ctx, labels, v) - 3);
-    return p;
-  }
-
-  // Wedges of the fan at v: maximal runs of faces not separated from each other.
-  std::vector<std::vector<int>> wedges(int v) const {
-    std::vector<int> hs;  // outgoing half-edges of v, counter-clockwise
-    const int h0 = ctx.topo.out_he[ctx.topo.out_start[v]];
-    for (int h = h0;;) {
-      hs.push_back(h);
-      h = ctx.topo.rotate_ccw(h);
-      if (h == h0) break;
-    }
-    // Start right after a boundary edge so that no wedge wraps around the list's end.
-    const int k = int(hs.size());
-    int start = 0;
-    while (start < k && !separates(ctx, labels, hs[start])) ++start;
-    std::vector<std::vector<int>> out;
-    for (int i = 0; i < k; ++i) {
-      const int h = hs[(start + i) % k];
-      if (i == 0 || separates(ctx, labels, h)) out.emplace_back();
-      out.back().push_back(h / 3);
-    }
-    return out;
-  }
-
-  // Tries every wedge with every other label of the fan; keeps the relabeling that leaves the
-  // fewest local problems (then the lowest data cost). Wedges on a handle cut stay.
-  void split_corner(int v) {
-    const std::vector<std::vector<int>> ws = wedges(v);
-    std::set<int> fan_labels;
-    for (const auto& w : ws) fan_labels.insert(labels[w[0]]);
-    std::vector<int> best_faces;
-    int best_label = -1, best_problems = std::numeric_limits<int>::max();
-    double best_cost = 0;
-    for (const auto& w : ws) {
-      if (std::any_of(w.begin(), w.end(), [&](int f) { return cut_face[f]; })) continue;
-      const int own = labels[w[0]];
-      std::vector<int> area_faces = w;  // evaluate problems on the wedge and its edge neighbours
-      for (int f : w)
-        for (int h = 3 * f; h < 3 * f + 3; ++h) area_faces.push_back(ctx.topo.twin[h] / 3);
-      for (int l : fan_labels) {
-        if (l == own) continue;
-        relabel(w, l);
-        const int problems = local_problems(area_faces);
-        const double cost = data_cost(ctx, w, l) - data_cost(ctx, w, own);
-        relabel(w, own);
-        if (problems < best_problems || (problems == best_problems && cost < best_cost))
-          best_problems = problems, best_cost = cost, best_faces = w, best_label = l;
-      }
-    }
-    if (best_label >= 0) relabel(best_faces, best_label);
-  }
-
-  bool fix_corners() {
-    bool changed = false;
-    for (int v = 0; v < ctx.topo.num_vertices; ++v) {
-      if (boundary_valence(ctx, labels, v) < 4) continue;
-      split_corner(v);
-      fire("corner_split");
-      changed = true;
-    }
-    return changed;
-  }
-
-  // ---- handle_cut ----------------------------------------------------------------------------
-
-  // Tree-cotree on the chart: a breadth-first tree of its faces from one boundary face, and a
-  // spanning forest of the remaining interior edges with all boundary vertices as one vertex.
-  // An edge left over by both closes a dual loop that is not contractible. The strip cut is the
-  // edge's two faces joined to the nearest boundary (so both sides of the strip reach the
-  // boundary and get corners); the first strip whose removal leaves the chart connected crosses
-  // a handle.
-  bool cut_handle(int c) {
-    const std::vector<int>& faces = charts.faces[c];
-    const int nv = ctx.topo.num_vertices;
-    std::vector<int> boundary_faces;
-    std::vector<char> boundary_vertex(nv, 0);
-    for (int f : faces)
+  std::vector<char> touched(charts.count(), 0);
+  bool changed = false;
+  for (auto [a, b] : pairs) {
+    if (touched[a] || touched[b]) continue;
+    const int small = charts.area[a] <= charts.area[b] ? a : b, other = a + b - small;
+    // A band of the smaller chart along the shared boundary, one vertex ring wide, so that
+    // the two charts do not even share a vertex afterwards.
+    std::vector<char> on_boundary(ctx.topo.num_vertices, 0);
+    for (int f : charts.faces[small])
       for (int h = 3 * f; h < 3 * f + 3; ++h)
-        if (separates(ctx, labels, h)) {
-          boundary_vertex[ctx.topo.from(h)] = boundary_vertex[ctx.topo.to(h)] = 1;
-          if (boundary_faces.empty() || boundary_faces.back() != f) boundary_faces.push_back(f);
-        }
-    if (boundary_faces.empty()) return false;
-    if (split_misfits(c)) return true;
-    const std::vector<int> parent = face_tree(c, {boundary_faces[0]});
-    const std::vector<int> nearest = face_tree(c, boundary_faces);
-    std::vector<int> root(nv);
-    std::iota(root.begin(), root.end(), 0);
-    auto find = [&](int v) {
-      while (root[v] != v) v = root[v] = root[root[v]];
-      return boundary_vertex[v] ? -1 : v;  // all boundary vertices are one
-    };
+        if (charts.face_chart[ctx.topo.twin[h] / 3] == other)
+          on_boundary[ctx.topo.from(h)] = on_boundary[ctx.topo.to(h)] = 1;
+    std::vector<int> band;
+    for (int f : charts.faces[small])
+      if (on_boundary[(*ctx.F)(f, 0)] || on_boundary[(*ctx.F)(f, 1)] || on_boundary[(*ctx.F)(f, 2)])
+        band.push_back(f);
     std::vector<int> candidates;
     for (int l = 0; l < 6; ++l)
-      if (l / 2 != charts.label[c] / 2) candidates.push_back(l);
-    int tries = 0;
+      if (l / 2 != charts.label[small] / 2) candidates.push_back(l);
+    // A band over half the chart is the chart: relabel it whole.
+    if (2 * band.size() >= charts.faces[small].size()) band = charts.faces[small];
+    const std::set<int> nbrs = neighbour_charts(band, small);
+    relabel(band, best_label(band, nbrs, candidates));
+    touched[a] = touched[b] = 1;
+    fire("opposite_charts");
+    changed = true;
+  }
+  return changed;
+}
+
+int Repairer::local_problems(const std::vector<int>& faces) const {
+  std::set<int> verts;
+  int p = 0;
+  for (int f : faces)
+    for (int i = 0; i < 3; ++i) {
+      verts.insert((*ctx.F)(f, i));
+      const int h = 3 * f + i, g = ctx.topo.twin[h] / 3;
+      p += labels[f] != labels[g] && labels[f] / 2 == labels[g] / 2;
+    }
+  for (int v : verts) p += std::max(0, boundary_valence(ctx, labels, v) - 3);
+  return p;
+}
+
+std::vector<std::vector<int>> Repairer::wedges(int v) const {
+  std::vector<int> hs;  // outgoing half-edges of v, counter-clockwise
+  const int h0 = ctx.topo.out_he[ctx.topo.out_start[v]];
+  for (int h = h0;;) {
+    hs.push_back(h);
+    h = ctx.topo.rotate_ccw(h);
+    if (h == h0) break;
+  }
+  // Start right after a boundary edge so that no wedge wraps around the list's end.
+  const int k = int(hs.size());
+  int start = 0;
+  while (start < k && !separates(ctx, labels, hs[start])) ++start;
+  std::vector<std::vector<int>> out;
+  for (int i = 0; i < k; ++i) {
+    const int h = hs[(start + i) % k];
+    if (i == 0 || separates(ctx, labels, h)) out.emplace_back();
+    out.back().push_back(h / 3);
+  }
+  return out;
+}
+
+void Repairer::split_corner(int v) {
+  const std::vector<std::vector<int>> ws = wedges(v);
+  std::set<int> fan_labels;
+  for (const auto& w : ws) fan_labels.insert(labels[w[0]]);
+  std::vector<int> best_faces;
+  int best_label = -1, best_problems = std::numeric_limits<int>::max();
+  double best_cost = 0;
+  for (const auto& w : ws) {
+    if (std::any_of(w.begin(), w.end(), [&](int f) { return cut_face[f]; })) continue;
+    const int own = labels[w[0]];
+    std::vector<int> area_faces = w;  // evaluate problems on the wedge and its edge neighbours
+    for (int f : w)
+      for (int h = 3 * f; h < 3 * f + 3; ++h) area_faces.push_back(ctx.topo.twin[h] / 3);
+    for (int l : fan_labels) {
+      if (l == own) continue;
+      relabel(w, l);
+      const int problems = local_problems(area_faces);
+      const double cost = data_cost(ctx, w, l) - data_cost(ctx, w, own);
+      relabel(w, own);
+      if (problems < best_problems || (problems == best_problems && cost < best_cost))
+        best_problems = problems, best_cost = cost, best_faces = w, best_label = l;
+    }
+  }
+  if (best_label >= 0) relabel(best_faces, best_label);
+}
+
+bool Repairer::fix_corners() {
+  bool changed = false;
+  for (int v = 0; v < ctx.topo.num_vertices; ++v) {
+    if (boundary_valence(ctx, labels, v) < 4) continue;
+    split_corner(v);
+    fire("corner_split");
+    changed = true;
+  }
+  return changed;
+}
+
+bool Repairer::cut_handle(int c) {
+  const std::vector<int>& faces = charts.faces[c];
+  const int nv = ctx.topo.num_vertices;
+  std::vector<int> boundary_faces;
+  std::vector<char> boundary_vertex(nv, 0);
+  for (int f : faces)
+    for (int h = 3 * f; h < 3 * f + 3; ++h)
+      if (separates(ctx, labels, h)) {
+        boundary_vertex[ctx.topo.from(h)] = boundary_vertex[ctx.topo.to(h)] = 1;
+        if (boundary_faces.empty() || boundary_faces.back() != f) boundary_faces.push_back(f);
+      }
+  if (boundary_faces.empty()) return false;
+  if (split_misfits(c)) return true;
+  const std::vector<int> parent = face_tree(c, {boundary_faces[0]});
+  const std::vector<int> nearest = face_tree(c, boundary_faces);
+  std::vector<int> root(nv);
+  std::iota(root.begin(), root.end(), 0);
+  auto find = [&](int v) {
+    while (root[v] != v) v = root[v] = root[root[v]];
+    return boundary_vertex[v] ? -1 : v;  // all boundary vertices are one
+  };
+  std::vector<int> candidates;
+  for (int l = 0; l < 6; ++l)
+    if (l / 2 != charts.label[c] / 2) candidates.push_back(l);
+  // A strip whose two ends reach the same chart X has side arcs from X back to X, along X's
+  // axis (neither c's nor the strip's): of length 0 whatever the offsets. The first strip
+  // whose ends reach different charts is cut, else the first of all.
+  std::vector<int> fallback;
+  int tries = 0;
+  [&] {
     for (int f : faces)
       for (int h = 3 * f; h < 3 * f + 3; ++h) {
         const int g = ctx.topo.twin[h] / 3;
@@ -329,455 +289,355 @@ struct Repairer {
           else root[a] = b;
           continue;
         }
-        if (++tries > kHandleCutTries) return false;
+        if (++tries > kHandleCutTries) return;
         std::vector<int> strip;
-        for (int s : {f, g})
-          for (int x = s; x >= 0; x = nearest[x]) strip.push_back(x);
+        std::set<int> ends[2];  // the charts each end reaches
+        for (int i = 0; i < 2; ++i) {
+          int x = i ? g : f;
+          for (; nearest[x] >= 0; x = nearest[x]) strip.push_back(x);
+          strip.push_back(x);
+          ends[i] = neighbour_charts({x}, c);
+        }
         std::sort(strip.begin(), strip.end());
         strip.erase(std::unique(strip.begin(), strip.end()), strip.end());
         if (!absorb_pockets(c, strip)) continue;
-        relabel(strip, best_label(strip, neighbour_charts(strip, c), candidates));
-        for (int x : strip) cut_face[x] = 1;
-        return true;
+        const bool same_end = std::any_of(ends[0].begin(), ends[0].end(), [&](int e) { return ends[1].count(e) > 0; });
+        if (!same_end) return fallback.swap(strip);
+        if (fallback.empty()) fallback.swap(strip);
       }
-    return false;
-  }
+  }();
+  if (fallback.empty()) return false;
+  relabel(fallback, best_label(fallback, neighbour_charts(fallback, c), candidates));
+  for (int x : fallback) cut_face[x] = 1;
+  return true;
+}
 
-  // The faces of chart c whose normal fits another label best take their best label, if that
-  // lowers the chart's genus and leaves no chart below the minimum area: a handle often joins
-  // faces of several normal directions (the outside of a ring and its hole's wall).
-  bool split_misfits(int c) {
-    std::vector<int> strip;
-    for (int f : charts.faces[c])
-      if (best_data_label(f, -1) != charts.label[c]) strip.push_back(f);
-    if (strip.empty() || !absorb_pockets(c, strip) || !lowers_genus(c, strip)) return false;
-    Labels trial = labels;
-    for (int f : strip) trial[f] = best_data_label(f, charts.label[c]);
-    const Charts split = find_charts(ctx, trial);
-    for (int f : strip)
-      if (split.area[split.face_chart[f]] < params.min_chart_area) return false;
-    labels.swap(trial);
-    for (int f : strip) cut_face[f] = 1;
-    return true;
-  }
+bool Repairer::split_misfits(int c) {
+  std::vector<int> strip;
+  for (int f : charts.faces[c])
+    if (best_data_label(f, -1) != charts.label[c]) strip.push_back(f);
+  if (strip.empty() || !absorb_pockets(c, strip) || !lowers_genus(c, strip)) return false;
+  Labels trial = labels;
+  for (int f : strip) trial[f] = best_data_label(f, charts.label[c]);
+  const Charts split = find_charts(ctx, trial);
+  for (int f : strip)
+    if (split.area[split.face_chart[f]] < params.min_chart_area) return false;
+  labels.swap(trial);
+  for (int f : strip) cut_face[f] = 1;
+  return true;
+}
 
-  // The label of least data cost at face f other than `except`.
-  int best_data_label(int f, int except) const {
-    int best = -1;
-    for (int l = 0; l < 6; ++l)
-      if (l != except && (best < 0 || ctx.data(f, l) < ctx.data(f, best))) best = l;
-    return best;
-  }
+int Repairer::best_data_label(int f, int except) const {
+  int best = -1;
+  for (int l = 0; l < 6; ++l)
+    if (l != except && (best < 0 || ctx.data(f, l) < ctx.data(f, best))) best = l;
+  return best;
+}
 
-  // Whether chart c without `strip` has a lower genus than c.
-  bool lowers_genus(int c, const std::vector<int>& strip) const {
-    std::vector<char> cut(ctx.num_faces(), 0);
-    for (int f : strip) cut[f] = 1;
-    std::vector<int> rest;
-    for (int f : charts.faces[c])
-      if (!cut[f]) rest.push_back(f);
-    return face_set_genus(ctx, rest) < face_set_genus(ctx, charts.faces[c]);
-  }
+bool Repairer::lowers_genus(int c, const std::vector<int>& strip) const {
+  std::vector<char> cut(ctx.num_faces(), 0);
+  for (int f : strip) cut[f] = 1;
+  std::vector<int> rest;
+  for (int f : charts.faces[c])
+    if (!cut[f]) rest.push_back(f);
+  return face_set_genus(ctx, rest) < face_set_genus(ctx, charts.faces[c]);
+}
 
-  // Parent of each face of chart c in a breadth-first forest from `seeds` (-1 at seeds).
-  std::vector<int> face_tree(int c, const std::vector<int>& seeds) const {
-    std::vector<int> parent(ctx.num_faces(), -1), queue = seeds;
-    std::vector<char> reached(ctx.num_faces(), 0);
-    for (int f : seeds) reached[f] = 1;
-    for (size_t i = 0; i < queue.size(); ++i)
-      for (int h = 3 * queue[i]; h < 3 * queue[i] + 3; ++h) {
+std::vector<int> Repairer::face_tree(int c, const std::vector<int>& seeds) const {
+  std::vector<int> parent(ctx.num_faces(), -1), queue = seeds;
+  std::vector<char> reached(ctx.num_faces(), 0);
+  for (int f : seeds) reached[f] = 1;
+  for (size_t i = 0; i < queue.size(); ++i)
+    for (int h = 3 * queue[i]; h < 3 * queue[i] + 3; ++h) {
+      const int g = ctx.topo.twin[h] / 3;
+      if (separates(ctx, labels, h) || reached[g] || charts.face_chart[g] != c) continue;
+      reached[g] = 1, parent[g] = queue[i];
+      queue.push_back(g);
+    }
+  return parent;
+}
+
+bool Repairer::absorb_pockets(int c, std::vector<int>& strip) const {
+  std::vector<int> comp(ctx.num_faces(), -2);
+  for (int f : charts.faces[c]) comp[f] = -1;
+  for (int f : strip) comp[f] = -2;
+  std::vector<std::vector<int>> comps;
+  for (int f0 : charts.faces[c]) {
+    if (comp[f0] != -1) continue;
+    comps.emplace_back(1, f0);
+    std::vector<int>& cf = comps.back();
+    comp[f0] = int(comps.size()) - 1;
+    for (size_t i = 0; i < cf.size(); ++i)
+      for (int h = 3 * cf[i]; h < 3 * cf[i] + 3; ++h) {
         const int g = ctx.topo.twin[h] / 3;
-        if (separates(ctx, labels, h) || reached[g] || charts.face_chart[g] != c) continue;
-        reached[g] = 1, parent[g] = queue[i];
-        queue.push_back(g);
+        if (comp[g] != -1 || separates(ctx, labels, h)) continue;
+        comp[g] = comp[f0];
+        cf.push_back(g);
       }
-    return parent;
   }
+  if (comps.empty()) return false;
+  std::sort(comps.begin(), comps.end(), [](const auto& x, const auto& y) { return x.size() > y.size(); });
+  size_t pockets = 0;
+  for (size_t i = 1; i < comps.size(); ++i) pockets += comps[i].size();
+  if (pockets > strip.size()) return false;
+  for (size_t i = 1; i < comps.size(); ++i) strip.insert(strip.end(), comps[i].begin(), comps[i].end());
+  return true;
+}
 
-  // Removes `strip` from chart c. The rest must stay connected up to pockets no larger than
-  // the strip (faces a zig-zag strip encloses); those join the strip. False if it separates.
-  bool absorb_pockets(int c, std::vector<int>& strip) const {
-    std::vector<int> comp(ctx.num_faces(), -2);
-    for (int f : charts.faces[c]) comp[f] = -1;
-    for (int f : strip) comp[f] = -2;
-    std::vector<std::vector<int>> comps;
-    for (int f0 : charts.faces[c]) {
-      if (comp[f0] != -1) continue;
-      comps.emplace_back(1, f0);
-      std::vector<int>& cf = comps.back();
-      comp[f0] = int(comps.size()) - 1;
-      for (size_t i = 0; i < cf.size(); ++i)
-        for (int h = 3 * cf[i]; h < 3 * cf[i] + 3; ++h) {
-          const int g = ctx.topo.twin[h] / 3;
-          if (comp[g] != -1 || separates(ctx, labels, h)) continue;
-          comp[g] = comp[f0];
-          cf.push_back(g);
-        }
-    }
-    if (comps.empty()) return false;
-    std::sort(comps.begin(), comps.end(), [](const auto& x, const auto& y) { return x.size() > y.size(); });
-    size_t pockets = 0;
-    for (size_t i = 1; i < comps.size(); ++i) pockets += comps[i].size();
-    if (pockets > strip.size()) return false;
-    for (size_t i = 1; i < comps.size(); ++i) strip.insert(strip.end(), comps[i].begin(), comps[i].end());
-    return true;
+bool Repairer::split_corner_free_loop(const Error& e, int a, int b) {
+  const int small = charts.area[a] <= charts.area[b] ? a : b;
+  if (merge_chart(small, false)) return true;
+  std::vector<char> near(ctx.topo.num_vertices, 0);
+  for (const auto& [x, y] : e.edges) near[x] = near[y] = 1;
+  for (int ring = 1; ring < kLoopBandRings; ++ring) {
+    std::vector<char> grown = near;
+    for (int c : {a, b})
+      for (int f : charts.faces[c])
+        if (near[(*ctx.F)(f, 0)] || near[(*ctx.F)(f, 1)] || near[(*ctx.F)(f, 2)])
+          for (int k = 0; k < 3; ++k) grown[(*ctx.F)(f, k)] = 1;
+    near.swap(grown);
   }
-
-  // ---- corner_free_loop ----------------------------------------------------------------------
-
-  // An island joins the chart around it if that makes no charts of one axis touch. Otherwise
-  // one of the two charts wraps around (a tube labeled with one side): the faces of a band along
-  // the loop take their best label among the chart's own and the two axes that neither chart
-  // has, on the side where that gains most, which puts corners on the loop.
-  bool split_corner_free_loop(const Error& e, int a, int b) {
-    const int small = charts.area[a] <= charts.area[b] ? a : b;
-    if (merge_chart(small, false)) return true;
-    std::vector<char> near(ctx.topo.num_vertices, 0);
-    for (const auto& [x, y] : e.edges) near[x] = near[y] = 1;
-    for (int ring = 1; ring < kLoopBandRings; ++ring) {
-      std::vector<char> grown = near;
-      for (int c : {a, b})
-        for (int f : charts.faces[c])
-          if (near[(*ctx.F)(f, 0)] || near[(*ctx.F)(f, 1)] || near[(*ctx.F)(f, 2)])
-            for (int k = 0; k < 3; ++k) grown[(*ctx.F)(f, k)] = 1;
-      near.swap(grown);
+  double best_gain = 0;
+  std::vector<std::pair<int, int>> best_moves;
+  for (int c : {a, b}) {
+    const int other = a + b - c;
+    double gain = 0;
+    std::vector<std::pair<int, int>> moves;
+    for (int f : charts.faces[c]) {
+      if (!near[(*ctx.F)(f, 0)] && !near[(*ctx.F)(f, 1)] && !near[(*ctx.F)(f, 2)]) continue;
+      int best = charts.label[c];
+      for (int l = 0; l < 6; ++l)
+        if (l / 2 != charts.label[c] / 2 && l / 2 != charts.label[other] / 2 &&
+            ctx.data(f, l) < ctx.data(f, best))
+          best = l;
+      if (best == charts.label[c]) continue;
+      gain += ctx.data(f, charts.label[c]) - ctx.data(f, best);
+      moves.emplace_back(f, best);
     }
-    double best_gain = 0;
-    std::vector<std::pair<int, int>> best_moves;
-    for (int c : {a, b}) {
-      const int other = a + b - c;
-      double gain = 0;
-      std::vector<std::pair<int, int>> moves;
-      for (int f : charts.faces[c]) {
-        if (!near[(*ctx.F)(f, 0)] && !near[(*ctx.F)(f, 1)] && !near[(*ctx.F)(f, 2)]) continue;
-        int best = charts.label[c];
-        for (int l = 0; l < 6; ++l)
-          if (l / 2 != charts.label[c] / 2 && l / 2 != charts.label[other] / 2 &&
-              ctx.data(f, l) < ctx.data(f, best))
-            best = l;
-        if (best == charts.label[c]) continue;
-        gain += ctx.data(f, charts.label[c]) - ctx.data(f, best);
-        moves.emplace_back(f, best);
-      }
-      if (gain > best_gain) best_gain = gain, best_moves = moves;
-    }
-    if (best_moves.empty()) return merge_chart(small);
-    for (auto [f, l] : best_moves) labels[f] = l;
-    return true;
+    if (gain > best_gain) best_gain = gain, best_moves = moves;
   }
+  if (best_moves.empty()) return merge_chart(small);
+  for (auto [f, l] : best_moves) labels[f] = l;
+  return true;
+}
 
-  // ---- dangling_seam ---------------------------------------------------------------------------
+std::vector<int> Repairer::locked_chain(int v) const {
+  std::vector<int> chain{v};
+  for (int prev = -1, at = v;;) {
+    int next = -1, seams = 0;
+    for (int k = ctx.topo.out_start[at]; k < ctx.topo.out_start[at + 1]; ++k) {
+      const int h = ctx.topo.out_he[k];
+      if (!separates(ctx, labels, h)) continue;
+      ++seams;
+      if (ctx.locked[h] && ctx.topo.to(h) != prev) next = ctx.topo.to(h);
+    }
+    if ((at != v && seams != 2) || next < 0) return chain;
+    prev = at, at = next;
+    chain.push_back(at);
+    if (at == v) return chain;  // a closed chain
+  }
+}
 
-  // The locked chain from its loose end v (seam valence 1): its vertices up to the first that
-  // is no plain chain vertex (another end, or where it meets other boundaries), in order.
-  std::vector<int> locked_chain(int v) const {
-    std::vector<int> chain{v};
-    for (int prev = -1, at = v;;) {
-      int next = -1, seams = 0;
-      for (int k = ctx.topo.out_start[at]; k < ctx.topo.out_start[at + 1]; ++k) {
-        const int h = ctx.topo.out_he[k];
-        if (!separates(ctx, labels, h)) continue;
-        ++seams;
-        if (ctx.locked[h] && ctx.topo.to(h) != prev) next = ctx.topo.to(h);
-      }
-      if ((at != v && seams != 2) || next < 0) return chain;
-      prev = at, at = next;
-      chain.push_back(at);
-      if (at == v) return chain;  // a closed chain
+std::vector<int> Repairer::path_to_boundary(int v, int c, const std::vector<int>& chain) const {
+  std::set<int> on_chain(chain.begin(), chain.end());
+  std::map<int, std::pair<double, int>> best;  // vertex -> (distance, half-edge arriving)
+  std::set<std::pair<double, int>> queue{{0.0, v}};
+  best[v] = {0.0, -1};
+  const RowMatrixX3d& V = *ctx.V;
+  while (!queue.empty()) {
+    const auto [d, u] = *queue.begin();
+    queue.erase(queue.begin());
+    if (u != v && boundary_valence(ctx, labels, u) > 0) {  // reached: walk back
+      std::vector<int> path;
+      for (int x = u; best[x].second >= 0; x = ctx.topo.from(best[x].second)) path.push_back(best[x].second);
+      return path;
+    }
+    for (int k = ctx.topo.out_start[u]; k < ctx.topo.out_start[u + 1]; ++k) {
+      const int h = ctx.topo.out_he[k], w = ctx.topo.to(h);
+      if (on_chain.count(w) || separates(ctx, labels, h) || charts.face_chart[h / 3] != c) continue;
+      const double dw = d + (V.row(w) - V.row(u)).norm();
+      const auto it = best.find(w);
+      if (it != best.end() && it->second.first <= dw) continue;
+      if (it != best.end()) queue.erase({it->second.first, w});
+      best[w] = {dw, h};
+      queue.insert({dw, w});
     }
   }
+  return {};
+}
 
-  // Half-edges of the shortest edge path inside chart c from v to a vertex on a boundary other
-  // than the chain's (empty when there is none).
-  std::vector<int> path_to_boundary(int v, int c, const std::vector<int>& chain) const {
-    std::set<int> on_chain(chain.begin(), chain.end());
-    std::map<int, std::pair<double, int>> best;  // vertex -> (distance, half-edge arriving)
-    std::set<std::pair<double, int>> queue{{0.0, v}};
-    best[v] = {0.0, -1};
-    const RowMatrixX3d& V = *ctx.V;
-    while (!queue.empty()) {
-      const auto [d, u] = *queue.begin();
-      queue.erase(queue.begin());
-      if (u != v && boundary_valence(ctx, labels, u) > 0) {  // reached: walk back
-        std::vector<int> path;
-        for (int x = u; best[x].second >= 0; x = ctx.topo.from(best[x].second)) path.push_back(best[x].second);
-        return path;
-      }
-      for (int k = ctx.topo.out_start[u]; k < ctx.topo.out_start[u + 1]; ++k) {
-        const int h = ctx.topo.out_he[k], w = ctx.topo.to(h);
-        if (on_chain.count(w) || separates(ctx, labels, h) || charts.face_chart[h / 3] != c) continue;
-        const double dw = d + (V.row(w) - V.row(u)).norm();
-        const auto it = best.find(w);
-        if (it != best.end() && it->second.first <= dw) continue;
-        if (it != best.end()) queue.erase({it->second.first, w});
-        best[w] = {dw, h};
-        queue.insert({dw, w});
-      }
-    }
-    return {};
+bool Repairer::fix_dangling_seam(int v) {
+  const int c = charts.face_chart[vertex_fan(ctx, v)[0]];
+  if (chart_has_cut[c]) return false;
+  const std::vector<int> chain = locked_chain(v);
+  std::set<std::pair<int, int>> cut;  // vertex pairs (low, high) the side stops at
+  for (size_t k = 0; k + 1 < chain.size(); ++k)
+    cut.insert(std::minmax(chain[k], chain[k + 1]));
+  for (int end : {chain.front(), chain.back()}) {
+    if (boundary_valence(ctx, labels, end) != 1) continue;
+    const std::vector<int> path = path_to_boundary(end, c, chain);
+    if (path.empty()) return false;
+    for (int h : path) cut.insert(std::minmax(ctx.topo.from(h), ctx.topo.to(h)));
   }
+  std::vector<int> side = smaller_side(c, cut);
+  if (side.empty()) return false;
+  std::vector<int> candidates;
+  for (int l = 0; l < 6; ++l)
+    if (l / 2 != charts.label[c] / 2) candidates.push_back(l);
+  relabel(side, best_label(side, neighbour_charts(side, c), candidates));
+  for (int f : side) cut_face[f] = 1;
+  return true;
+}
 
-  // A locked seam that ends inside a chart (a chain the user marked across a face): the chain,
-  // extended from each loose end by the shortest edge path to the chart's boundary, cuts the
-  // chart in two, and the smaller side takes its best label of another axis, so that the chain
-  // becomes a chart boundary. The side is held like a handle cut, so that no merge undoes it.
-  bool fix_dangling_seam(int v) {
-    const int c = charts.face_chart[vertex_fan(ctx, v)[0]];
-    if (chart_has_cut[c]) return false;
-    const std::vector<int> chain = locked_chain(v);
-    std::set<std::pair<int, int>> cut;  // vertex pairs (low, high) the side stops at
-    for (size_t k = 0; k + 1 < chain.size(); ++k)
-      cut.insert(std::minmax(chain[k], chain[k + 1]));
-    for (int end : {chain.front(), chain.back()}) {
-      if (boundary_valence(ctx, labels, end) != 1) continue;
-      const std::vector<int> path = path_to_boundary(end, c, chain);
-      if (path.empty()) return false;
-      for (int h : path) cut.insert(std::minmax(ctx.topo.from(h), ctx.topo.to(h)));
-    }
-    std::vector<int> side = smaller_side(c, cut);
-    if (side.empty()) return false;
-    std::vector<int> candidates;
-    for (int l = 0; l < 6; ++l)
-      if (l / 2 != charts.label[c] / 2) candidates.push_back(l);
-    relabel(side, best_label(side, neighbour_charts(side, c), candidates));
-    for (int f : side) cut_face[f] = 1;
-    return true;
-  }
-
-  // The faces of chart c in the smaller (by area) of the parts the `cut` edges leave; empty if
-  // the cut leaves the chart in one piece.
-  std::vector<int> smaller_side(int c, const std::set<std::pair<int, int>>& cut) const {
-    std::vector<int> part(ctx.num_faces(), -1);
-    std::vector<std::vector<int>> parts;
-    std::vector<double> area;
-    for (int f0 : charts.faces[c]) {
-      if (part[f0] >= 0) continue;
-      parts.emplace_back(1, f0);
-      area.push_back(0);
-      part[f0] = int(parts.size()) - 1;
-      for (size_t i = 0; i < parts.back().size(); ++i) {
-        const int f = parts.back()[i];
-        area.back() += ctx.area[f];
-        for (int h = 3 * f; h < 3 * f + 3; ++h) {
-          const int g = ctx.topo.twin[h] / 3;
-          if (part[g] >= 0 || charts.face_chart[g] != c || separates(ctx, labels, h) ||
-              cut.count(std::minmax(ctx.topo.from(h), ctx.topo.to(h))))
-            continue;
-          part[g] = part[f0];
-          parts.back().push_back(g);
-        }
+std::vector<int> Repairer::smaller_side(int c, const std::set<std::pair<int, int>>& cut) const {
+  std::vector<int> part(ctx.num_faces(), -1);
+  std::vector<std::vector<int>> parts;
+  std::vector<double> area;
+  for (int f0 : charts.faces[c]) {
+    if (part[f0] >= 0) continue;
+    parts.emplace_back(1, f0);
+    area.push_back(0);
+    part[f0] = int(parts.size()) - 1;
+    for (size_t i = 0; i < parts.back().size(); ++i) {
+      const int f = parts.back()[i];
+      area.back() += ctx.area[f];
+      for (int h = 3 * f; h < 3 * f + 3; ++h) {
+        const int g = ctx.topo.twin[h] / 3;
+        if (part[g] >= 0 || charts.face_chart[g] != c || separates(ctx, labels, h) ||
+            cut.count(std::minmax(ctx.topo.from(h), ctx.topo.to(h))))
+          continue;
+        part[g] = part[f0];
+        parts.back().push_back(g);
       }
     }
-    if (parts.size() < 2) return {};
-    return parts[std::min_element(area.begin(), area.end()) - area.begin()];
   }
+  if (parts.size() < 2) return {};
+  return parts[std::min_element(area.begin(), area.end()) - area.begin()];
+}
 
-  // ---- from the validator's errors -----------------------------------------------------------
+int Repairer::chart_of_patch(const LayoutGraph& g, int p) const {
+  return charts.face_chart[g.patches[p].faces.front()];
+}
 
-  int chart_of_patch(const LayoutGraph& g, int p) const {
-    return charts.face_chart[g.patches[p].faces.front()];
+std::vector<int> Repairer::charts_of(const Error& e, const LayoutGraph& g) const {
+  std::set<int> out;
+  for (int p : e.patches)
+    if (p >= 0 && p < g.num_patches()) out.insert(chart_of_patch(g, p));
+  for (int a : e.arcs)
+    if (a >= 0 && a < g.num_arcs() && g.arcs[a].left >= 0)
+      out.insert({chart_of_patch(g, g.arcs[a].left), chart_of_patch(g, g.arcs[a].right)});
+  if (e.code == ErrorCode::BadSeamValence)
+    for (int v : e.vertices)
+      if (v >= 0 && v < ctx.topo.num_vertices)
+        for (int f : vertex_fan(ctx, v)) out.insert(charts.face_chart[f]);
+  if (!e.edges.empty()) {
+    const int h = ctx.topo.find(e.edges[0].first, e.edges[0].second);
+    if (h >= 0)
+      out.insert({charts.face_chart[h / 3], charts.face_chart[ctx.topo.twin[h] / 3]});
   }
+  return {out.begin(), out.end()};
+}
 
-  // Charts named by an error: its patches, both sides of its arcs and of its first edge (for a
-  // seam's loose ends, the charts round them).
-  std::vector<int> charts_of(const Error& e, const LayoutGraph& g) const {
-    std::set<int> out;
-    for (int p : e.patches)
-      if (p >= 0 && p < g.num_patches()) out.insert(chart_of_patch(g, p));
-    for (int a : e.arcs)
-      if (a >= 0 && a < g.num_arcs() && g.arcs[a].left >= 0)
-        out.insert({chart_of_patch(g, g.arcs[a].left), chart_of_patch(g, g.arcs[a].right)});
-    if (e.code == ErrorCode::BadSeamValence)
-      for (int v : e.vertices)
-        if (v >= 0 && v < ctx.topo.num_vertices)
-          for (int f : vertex_fan(ctx, v)) out.insert(charts.face_chart[f]);
-    if (!e.edges.empty()) {
-      const int h = ctx.topo.find(e.edges[0].first, e.edges[0].second);
-      if (h >= 0)
-        out.insert({charts.face_chart[h / 3], charts.face_chart[ctx.topo.twin[h] / 3]});
+int Repairer::smallest(const std::vector<int>& cs) const {
+  return *std::min_element(cs.begin(), cs.end(), [&](int a, int b) {
+    return std::pair(chart_has_cut[a], charts.area[a]) < std::pair(chart_has_cut[b], charts.area[b]);
+  });
+}
+
+double Repairer::merge_cost(int c) const {
+  const std::set<int> nbrs = neighbour_charts(charts.faces[c], c);
+  double best = std::numeric_limits<double>::infinity();
+  for (int n : nbrs)
+    if (charts.label[n] != charts.label[c])
+      best = std::min(best, relabel_cost(charts.faces[c], nbrs, charts.label[n]));
+  return best - data_cost(ctx, charts.faces[c], charts.label[c]);
+}
+
+int Repairer::cheapest(const std::vector<int>& cs) const {
+  return *std::min_element(cs.begin(), cs.end(), [&](int a, int b) {
+    return std::pair(chart_has_cut[a], merge_cost(a)) < std::pair(chart_has_cut[b], merge_cost(b));
+  });
+}
+
+int Repairer::degenerate_choice(std::vector<int> cs) const {
+  if (repeats == 0) return merge_cheapest ? cheapest(cs) : smallest(cs);
+  std::vector<std::pair<std::pair<char, double>, int>> order;
+  for (int c : cs) order.push_back({{chart_has_cut[c], merge_cheapest ? merge_cost(c) : charts.area[c]}, c});
+  std::sort(order.begin(), order.end());
+  return order[repeats % order.size()].second;
+}
+
+bool Repairer::fix_from_report(const Report& report, const LayoutGraph& g) {
+  std::vector<char> touched(charts.count(), 0);
+  bool changed = false;
+  for (const Error& e : report.errors) {
+    const std::vector<int> cs = charts_of(e, g);
+    if (cs.empty() || std::any_of(cs.begin(), cs.end(), [&](int c) { return touched[c]; }))
+      continue;
+    bool done = false;
+    switch (e.code) {
+      case ErrorCode::PatchWithHandle:
+        done = cut_handle(cs[0]);
+        if (done) fire("handle_cut");
+        break;
+      case ErrorCode::BadSeamValence:  // loose ends of locked seams (the others are fixed above)
+        for (int v : e.vertices)
+          if (boundary_valence(ctx, labels, v) == 1 && fix_dangling_seam(v)) done = true;
+        if (done) fire("dangling_seam");
+        break;
+      case ErrorCode::SeamLoopWithoutNode:
+        done = cs.size() == 2 && split_corner_free_loop(e, cs[0], cs[1]);
+        if (done) fire("corner_free_loop");
+        break;
+      case ErrorCode::ForcedZeroArc:
+      case ErrorCode::SelfLoopArc:
+      case ErrorCode::ColoringConflict:
+      case ErrorCode::OddPatchValence:
+        done = merge_chart(degenerate_choice(cs));
+        if (done) fire("degenerate_arc");
+        break;
+      default:
+        break;
     }
-    return {out.begin(), out.end()};
+    if (!done) continue;
+    for (int c : cs) touched[c] = 1;
+    changed = true;
   }
+  return changed;
+}
 
-  // The smallest chart that may merge (one holding no handle cut), or the smallest of all.
-  int smallest(const std::vector<int>& cs) const {
-    return *std::min_element(cs.begin(), cs.end(), [&](int a, int b) {
-      return std::pair(chart_has_cut[a], charts.area[a]) < std::pair(chart_has_cut[b], charts.area[b]);
-    });
-  }
-
-  // Data cost the chart's best merge adds (infinite if it cannot merge).
-  double merge_cost(int c) const {
-    const std::set<int> nbrs = neighbour_charts(charts.faces[c], c);
-    double best = std::numeric_limits<double>::infinity();
-    for (int n : nbrs)
-      if (charts.label[n] != charts.label[c])
-        best = std::min(best, relabel_cost(charts.faces[c], nbrs, charts.label[n]));
-    return best - data_cost(ctx, charts.faces[c], charts.label[c]);
-  }
-
-  // The chart whose merge costs least data (one holding no handle cut first): merging the
-  // smallest instead took large charts of another normal direction along (fandisk's dirichlet
-  // 9.8e3 -> 6.9).
-  int cheapest(const std::vector<int>& cs) const {
-    return *std::min_element(cs.begin(), cs.end(), [&](int a, int b) {
-      return std::pair(chart_has_cut[a], merge_cost(a)) < std::pair(chart_has_cut[b], merge_cost(b));
-    });
-  }
-
-  // Returns false when no error can be repaired by relabeling (bad mesh, too few charts).
-  bool fix_from_report(const Report& report, const LayoutGraph& g) {
-    std::vector<char> touched(charts.count(), 0);
-    bool changed = false;
-    for (const Error& e : report.errors) {
-      const std::vector<int> cs = charts_of(e, g);
-      if (cs.empty() || std::any_of(cs.begin(), cs.end(), [&](int c) { return touched[c]; }))
-        continue;
-      bool done = false;
-      switch (e.code) {
-        case ErrorCode::PatchWithHandle:
-          done = cut_handle(cs[0]);
-          if (done) fire("handle_cut");
-          break;
-        case ErrorCode::BadSeamValence:  // loose ends of locked seams (the others are fixed above)
-          for (int v : e.vertices)
-            if (boundary_valence(ctx, labels, v) == 1 && fix_dangling_seam(v)) done = true;
-          if (done) fire("dangling_seam");
-          break;
-        case ErrorCode::SeamLoopWithoutNode:
-          done = cs.size() == 2 && split_corner_free_loop(e, cs[0], cs[1]);
-          if (done) fire("corner_free_loop");
-          break;
-        case ErrorCode::ForcedZeroArc:
-        case ErrorCode::SelfLoopArc:
-        case ErrorCode::ColoringConflict:
-        case ErrorCode::OddPatchValence:
-          merge_chart(merge_cheapest ? cheapest(cs) : smallest(cs)), done = true;
-          fire("degenerate_arc");
-          break;
-        default:
-          break;
-      }
-      if (!done) continue;
-      for (int c : cs) touched[c] = 1;
-      changed = true;
+void Repairer::run() {
+  const Labels initial = labels;
+  Labels last_valid;
+  std::set<size_t> seen;
+  for (int round = 0; round < params.max_rounds && !cancelled(); ++round) {
+    find_charts_now();
+    if (!seen.insert(std::hash<std::string>()(std::string(labels.begin(), labels.end()))).second) ++repeats;
+    if (fix_small_charts() || fix_opposite_charts() || fix_corners()) continue;
+    LayoutGraph g;
+    result.report = validate_seams(ctx, chart_seams(ctx, labels), params.graph, &g);
+    if (!result.report.ok()) {
+      if (!fix_from_report(result.report, g)) break;
+      continue;
     }
-    return changed;
+    last_valid = labels;
+    if (params.max_embed_rounds == 0) break;
+    result.embedding_report = embedding_problems(ctx, labels, &g);
+    result.embeds = result.embedding_report.ok();
+    if (result.embeds || ++embed_rounds > params.max_embed_rounds) break;
+    if (!fix_embedding(result.embedding_report, g)) break;
   }
-
-  // ---- embedding ----------------------------------------------------------------------------
-
-  // Faces of other charts (none holding a handle cut) sharing a vertex with chart c take its
-  // label: its arcs get longer. Only small charts grow: a large one named round after round
-  // would swallow its neighbours, and their triangles would face away from its label (the cow
-  // had 27 % of its area labeled backwards). Returns whether any face changed.
-  bool grow_chart(int c) {
-    if (charts.area[c] > kGrowMaxArea) return false;
-    std::vector<char> rim(ctx.topo.num_vertices, 0);
-    for (int f : charts.faces[c])
-      for (int k = 0; k < 3; ++k) rim[(*ctx.F)(f, k)] = 1;
-    std::vector<int> grown;
-    for (int f = 0; f < ctx.num_faces(); ++f) {
-      const int d = charts.face_chart[f];
-      if (d != c && !chart_has_cut[d] &&
-          (rim[(*ctx.F)(f, 0)] || rim[(*ctx.F)(f, 1)] || rim[(*ctx.F)(f, 2)]))
-        grown.push_back(f);
-    }
-    relabel(grown, charts.label[c]);
-    return !grown.empty();
+  if (!last_valid.empty()) {
+    labels.swap(last_valid);
+    if (result.embeds && embed_rounds > 0) restore_charts(initial);
+    result.valid = true;
+    result.report = {};
+    return;
   }
+  result.report = validate_seams(ctx, chart_seams(ctx, labels), params.graph);
+  result.valid = result.report.ok();
+}
 
-  // One fix per round, on the smallest chart the errors name (fixes of several errors at once
-  // would take away more charts than needed). In the first kGrowRounds rounds the smallest
-  // grows by a ring, which lengthens its arcs and keeps the charts (a merged chart spanning
-  // several normal directions maps to its face with huge distortion); later, or when it cannot
-  // grow, a chart that can merge without making charts of one axis touch merges.
-  bool fix_embedding(const Report& report, const LayoutGraph& g) {
-    std::set<int> named;
-    for (const Error& e : report.errors)
-      for (int c : charts_of(e, g)) named.insert(c);
-    std::vector<int> cs(named.begin(), named.end());
-    if (cs.empty()) return false;
-    std::sort(cs.begin(), cs.end(), [&](int a, int b) { return charts.area[a] < charts.area[b]; });
-    const bool grow_first = embed_rounds <= kGrowRounds;
-    const auto merge_any = [&] {
-      return std::any_of(cs.begin(), cs.end(), [&](int c) { return merge_chart(c, false); });
-    };
-    if (grow_first ? !grow_chart(cs[0]) && !merge_any() : !merge_any() && !grow_chart(cs[0]))
-      return false;
-    fire(report.errors[0].code == ErrorCode::InfeasibleConstraints ? "infeasible_signs"
-                                                                   : "polycube_defect");
-    return true;
-  }
-
-  // ---- restore_chart --------------------------------------------------------------------------
-
-  // The repairs merge and grow charts until the layout embeds, often more than needed: the
-  // problem a merge fixed may be gone after later ones. Each chart of the graph-cut labeling
-  // (above the minimum area) whose faces lost its label takes it back if the layout stays valid
-  // and still embeds, the charts whose loss costs most data first (a chart spanning several
-  // normal directions maps to its face with huge distortion). The graph-cut charts gave rotor
-  // and man 8x and 17x lower distortion than those of the first valid layout.
-  void restore_charts(const Labels& initial) {
-    const Charts before = find_charts(ctx, initial);
-    std::vector<std::pair<double, int>> order;  // (data cost the chart's label saves, chart)
-    for (int c = 0; c < before.count(); ++c) {
-      if (before.area[c] < params.min_chart_area) continue;
-      double gain = 0;
-      for (int f : before.faces[c]) gain += ctx.data(f, labels[f]) - ctx.data(f, before.label[c]);
-      if (gain > 0) order.emplace_back(gain, c);
-    }
-    std::sort(order.rbegin(), order.rend());
-    if (order.size() > size_t(kRestoreTries)) order.resize(kRestoreTries);
-    for (auto [gain, c] : order) {
-      if (cancelled()) return;
-      Labels kept = labels;
-      relabel(before.faces[c], before.label[c]);
-      if (validate_seams(ctx, chart_seams(ctx, labels), params.graph).ok() &&
-          embedding_problems(ctx, labels).ok())
-        fire("restore_chart");
-      else
-        labels.swap(kept);
-    }
-  }
-
-  // Topology rounds until the layout is valid; then, while embedding rounds are left, an
-  // embedding check whose problems restart the topology rounds. Ends on the last valid layout,
-  // with the charts the embedding rounds took away restored where they can be.
-  bool cancelled() const { return params.cancel && params.cancel->load(std::memory_order_relaxed); }
-
-  void run() {
-    const Labels initial = labels;
-    Labels last_valid;
-    for (int round = 0; round < params.max_rounds && !cancelled(); ++round) {
-      find_charts_now();
-      if (fix_small_charts() || fix_opposite_charts() || fix_corners()) continue;
-      LayoutGraph g;
-      result.report = validate_seams(ctx, chart_seams(ctx, labels), params.graph, &g);
-      if (!result.report.ok()) {
-        if (!fix_from_report(result.report, g)) break;
-        continue;
-      }
-      last_valid = labels;
-      if (params.max_embed_rounds == 0) break;
-      result.embedding_report = embedding_problems(ctx, labels, &g);
-      result.embeds = result.embedding_report.ok();
-      if (result.embeds || ++embed_rounds > params.max_embed_rounds) break;
-      if (!fix_embedding(result.embedding_report, g)) break;
-    }
-    if (!last_valid.empty()) {
-      labels.swap(last_valid);
-      if (result.embeds && embed_rounds > 0) restore_charts(initial);
-      result.valid = true;
-      result.report = {};
-      return;
-    }
-    result.report = validate_seams(ctx, chart_seams(ctx, labels), params.graph);
-    result.valid = result.report.ok();
-  }
-};
-
-}  // namespace
 
 Report validate_seams(const Context& ctx, const RowMatrixX2i& seams,
                       const LayoutGraphOptions& options, LayoutGraph* graph) {
@@ -791,13 +651,6 @@ Report validate_seams(const Context& ctx, const RowMatrixX2i& seams,
   return r.report;
 }
 
-Report embedding_problems(const Context& ctx, const std::vector<int>& labels,
-                          LayoutGraph* graph) {
-  Solution s = solve(*ctx.V, *ctx.F, chart_seams(ctx, labels));
-  Report out = s.ok() ? s.validity.report : s.report;
-  if (graph) *graph = std::move(s.graph);
-  return out;
-}
 
 namespace {
 
