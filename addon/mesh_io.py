@@ -111,18 +111,6 @@ def read_polygons(mesh):
     return loops, sizes
 
 
-def surface_area(mesh):
-    """Sum of the polygon areas of `mesh` (local units of the object)."""
-    area = np.empty(len(mesh.polygons), dtype=np.float64)
-    mesh.polygons.foreach_get("area", area)
-    return float(area.sum())
-
-
-def bbox_diagonal(V):
-    V = np.asarray(V, dtype=np.float64).reshape(-1, 3)
-    return float(np.linalg.norm(V.max(0) - V.min(0))) if len(V) else 0.0
-
-
 def read_positions(mesh):
     co = np.empty(len(mesh.vertices) * 3, dtype=np.float64)
     mesh.vertices.foreach_get("co", co)

@@ -11,9 +11,6 @@ from . import hex_io, mesh_io, native, state, writers
 from .jobs import Work
 from .operator_base import Failure, JobOperator, PolycubeOperator, validate_source
 
-MAX_QUADS = 2_000_000   # Quad Mesh refuses sizes that would make more
-MAX_HEXES = 1_000_000   # and Hex Mesh
-
 # Codes of the core that are not about the graph itself (the graph may be fine).
 _NON_GRAPH_CODES = {"infeasible_constraints", "zero_length_arc", "self_intersection",
                     "invalid_argument"}
@@ -39,13 +36,6 @@ def mesher_failure(src, exc, data, what, hint=""):
                 "use a smaller cell size or more faces)")
     return Failure("Cannot build the %s: %s [%s]%s" % (what, state.message_of(exc), code, hint),
                    settings)
-
-
-def surface_cells(obj, data, cell_size):
-    """About how many unit cells of `cell_size` (a fraction of the bounding-box diagonal)
-    cover the surface of `obj`."""
-    d = mesh_io.bbox_diagonal(data["V"])
-    return mesh_io.surface_area(obj.data) / max(d * d, 1e-300) / float(cell_size) ** 2
 
 
 # ---------------------------------------------------------------------------------------------
@@ -109,8 +99,7 @@ class POLYCUBE_OT_parameterize(JobOperator, bpy.types.Operator):
         if m.inverted or m.degenerate:
             raise Failure("Parameterization is not bijective: %d inverted and %d degenerate "
                           "triangle(s)" % (m.inverted, m.degenerate), settings)
-        mobj = writers.write_polycube_mesh(obj, pcobj, param, data, st["frame"],
-                                           entry["patch_axis"])
+        mobj = writers.write_polycube_mesh(obj, sol, param, data)
         m.stale = False
         settings.problems.clear()
         return self.done(settings, (
@@ -159,15 +148,12 @@ class POLYCUBE_OT_quad_mesh(JobOperator, bpy.types.Operator):
         settings = obj.polycube
         q = settings.quads
         level = int(q.level)
+        # Sizes that would take all memory are the core's to refuse (QuadMeshOptions::max_faces,
+        # IntegerPolycubeOptions::max_cells): its message is the report.
         if q.sizing == 'FACES':
             kwargs["faces"] = int(q.target_faces)
-            estimate = float(q.target_faces)
         else:
             kwargs["size"] = float(q.cell_size)
-            estimate = surface_cells(obj, data, q.cell_size) * 4.0 ** level
-        if estimate > MAX_QUADS:
-            raise Failure("About %.3g quads would be made (at most %d): use a larger cell size, "
-                          "fewer faces or fewer subdivisions" % (estimate, MAX_QUADS), settings)
         pc = native.module()
         try:
             res = yield Work("Quad meshing '%s'" % obj.name, lambda progress: state.mesher_call(
@@ -189,14 +175,6 @@ class POLYCUBE_OT_quad_mesh(JobOperator, bpy.types.Operator):
 # ---------------------------------------------------------------------------------------------
 # Hex Mesh
 
-def hex_estimate(h, obj, data):
-    """About how many hexes the sizing makes: the surface cells (as Quad Mesh counts them), the
-    padding layer on them and the cells of a cube with that surface inside."""
-    surface = (float(h.target_cells) if h.sizing == 'CELLS'
-               else surface_cells(obj, data, h.cell_size))
-    return surface * float(h.padding) + (surface / 6.0) ** 1.5
-
-
 class POLYCUBE_OT_hex_mesh(JobOperator, bpy.types.Operator):
     """All-hex mesh of the source's interior through its polycube (unit cells, padding layer,
     volume map): create or update <source>_hex, coloured by scaled Jacobian, and write the
@@ -213,17 +191,15 @@ class POLYCUBE_OT_hex_mesh(JobOperator, bpy.types.Operator):
             problem = hex_io.path_problem(path)
             if problem:
                 raise Failure("Cannot write the hex mesh: %s" % problem, settings)
-        estimate = hex_estimate(h, obj, data)
-        if estimate > MAX_HEXES:
-            raise Failure("About %.3g hexes would be made (at most %d): use a larger cell size "
-                          "or fewer cells" % (estimate, MAX_HEXES), settings)
+        # Grids too large are the core's to refuse (HexMeshOptions::max_hexes): its message is
+        # the report.
         if h.sizing == 'CELLS':
             kwargs["cells"] = int(h.target_cells)
         else:
             kwargs["size"] = float(h.cell_size)
         pc = native.module()
         try:
-            res = yield Work("Hex meshing '%s' (about %.3g hexes)" % (obj.name, estimate),
+            res = yield Work("Hex meshing '%s'" % obj.name,
                              lambda progress: state.mesher_call(
                                  "hex_mesh", data, kwargs, padding=bool(h.padding),
                                  progress=progress))
@@ -255,12 +231,22 @@ class POLYCUBE_OT_hex_mesh(JobOperator, bpy.types.Operator):
 # ---------------------------------------------------------------------------------------------
 # Automatic layout graph (Propose Seams)
 
-class POLYCUBE_OT_fill_small_handles(PolycubeOperator, bpy.types.Operator):
+class POLYCUBE_OT_fill_small_handles(JobOperator, bpy.types.Operator):
     """Cut the handles within balls below Max Area of the surface (those Propose Seams names)
     and cap both sides. Changes the mesh: vertices are renumbered, UV maps and attributes
     dropped, seams kept where their edges remain (Ctrl+Z restores it)"""
     bl_idname = "polycube.fill_small_handles"
     bl_label = "Polycube: Fill Small Handles"
+
+    @classmethod
+    def unavailable(cls, context):
+        problem = PolycubeOperator.unavailable(context)
+        if problem:
+            return problem
+        obj = state.source_of(context.active_object)
+        if obj.mode == 'EDIT':
+            return "Leave Edit Mode of '%s' before filling its handles" % obj.name
+        return None
 
     def run(self, context):
         obj, data, warnings = self.source_data(context)
@@ -272,7 +258,11 @@ class POLYCUBE_OT_fill_small_handles(PolycubeOperator, bpy.types.Operator):
             raise Failure("'%s' has polygons that are no triangles: triangulate it (Face > "
                           "Triangulate Faces) first; mesh unchanged" % obj.name, settings)
         max_area = float(settings.proposal.fill_max_area)
-        res = native.module().fill_small_handles(data["V"], data["F"], max_area=max_area)
+        pc = native.module()
+        res = yield Work("Filling small handles of '%s'" % obj.name,
+                         lambda progress: pc.fill_small_handles(
+                             data["V"], data["F"], max_area=max_area, seams=data["seams"],
+                             progress=progress))
         if res["errors"]:
             state.store_problems(settings, list(res["errors"]), 0, data)
             raise Failure("Cannot fill handles: %s; mesh unchanged"
@@ -280,18 +270,13 @@ class POLYCUBE_OT_fill_small_handles(PolycubeOperator, bpy.types.Operator):
         if res["filled"] == 0:
             raise Failure("'%s' has no handle within %.3g of its area; mesh unchanged"
                           % (obj.name, max_area), settings)
-        old = np.asarray(res["old_vertex"])
-        new_of_old = np.full(len(data["V"]), -1, dtype=np.int64)
-        new_of_old[old[old >= 0]] = np.flatnonzero(old >= 0)
-        seams = new_of_old[np.asarray(data["seams"], dtype=np.int64).reshape(-1, 2)]
-        seams = seams[(seams >= 0).all(axis=1)]
         mesh_io.build_polygon_mesh(obj.data, res["V"], list(res["F"]), flat=False)
-        ids = mesh_io.edge_ids_of_pairs(mesh_io.edge_pairs(obj.data), seams)
+        ids = mesh_io.edge_ids_of_pairs(mesh_io.edge_pairs(obj.data), res["seams"])
         mesh_io.set_seams(obj, ids[ids >= 0], True)
         settings.problems.clear()
         settings.validated = False
         return self.done(settings, "Filled %d small handle(s) of '%s': the genus drops by as "
-                         "many; propose seams again" % (int(res["filled"]), obj.name))
+                         "many; propose seams again" % (int(res["filled"]), obj.name), warnings)
 
 
 class POLYCUBE_OT_propose_seams(JobOperator, bpy.types.Operator):
@@ -364,7 +349,8 @@ class POLYCUBE_OT_propose_seams(JobOperator, bpy.types.Operator):
             prefix += warning + " "
         if obj.name != source_name:
             prefix += ("'%s' has polygons that are no triangles: the seams are on its "
-                       "triangulated copy '%s'. " % (source_name, obj.name))
+                       "triangulated copy '%s', in its place ('%s' is hidden, unchanged). "
+                       % (source_name, obj.name, source_name))
         data, warnings, problem = state.read_source_checked(obj)
         if problem:
             raise Failure(problem, settings)
@@ -397,6 +383,8 @@ class POLYCUBE_OT_import_obj(bpy.types.Operator):
 
     def execute(self, context):
         pc = native.module()
+        if context.object is not None and context.object.mode != 'OBJECT':
+            bpy.ops.object.mode_set(mode='OBJECT')   # as Blender's importers do
         try:
             m = pc.read_mesh(bpy.path.abspath(self.filepath))
         except (pc.PolycubeError, ValueError) as exc:
@@ -415,5 +403,5 @@ class POLYCUBE_OT_import_obj(bpy.types.Operator):
         return {'FINISHED'}
 
 
-classes = (POLYCUBE_OT_import_obj, POLYCUBE_OT_parameterize, POLYCUBE_OT_fill_small_handles, POLYCUBE_OT_propose_seams,
-           POLYCUBE_OT_quad_mesh, POLYCUBE_OT_hex_mesh)
+classes = (POLYCUBE_OT_import_obj, POLYCUBE_OT_parameterize, POLYCUBE_OT_fill_small_handles,
+           POLYCUBE_OT_propose_seams, POLYCUBE_OT_quad_mesh, POLYCUBE_OT_hex_mesh)

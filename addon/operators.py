@@ -6,7 +6,8 @@ import time
 
 import bpy
 import numpy as np
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
+from bpy_extras.io_utils import ExportHelper
 
 from . import mesh_io, mesher_operators, native, state, writers
 from .operator_base import Failure, PolycubeOperator, validate_source
@@ -27,7 +28,7 @@ def _with_polycube(cls, context):
 def publish_solution(src, entry, st, data):
     """A fresh solution: stored on the source, its polycube object written at the sliders."""
     state.store_solution(src, entry, st, data)
-    writers.write_polycube_object(src, entry, st["frame"])
+    writers.write_polycube_object(src, entry)
     writers.apply_coefficients(src)
 
 
@@ -37,7 +38,7 @@ def publish_solution(src, entry, st, data):
 class POLYCUBE_OT_mark_graph(PolycubeOperator, bpy.types.Operator):
     """Mark the selected edges as graph edges (seams) of the polycube layout"""
     bl_idname = "polycube.mark_graph"
-    bl_label = "Polycube: Mark as Graph Edges"
+    bl_label = "Polycube: Mark Graph Edges"
 
     def run(self, context):
         obj = self.source(context)
@@ -50,18 +51,58 @@ class POLYCUBE_OT_mark_graph(PolycubeOperator, bpy.types.Operator):
 
 
 class POLYCUBE_OT_clear_graph(PolycubeOperator, bpy.types.Operator):
-    """Clear all graph edges (seams) of the mesh"""
+    """Clear graph edges (seams) of the mesh: the selected ones, or all of them"""
     bl_idname = "polycube.clear_graph"
-    bl_label = "Polycube: Clear Graph"
+    bl_label = "Polycube: Clear Graph Edges"
+
+    selected: BoolProperty(name="Selected Only", description="Clear only the selected edges "
+                           "(off: every graph edge of the mesh)", default=False)
 
     def run(self, context):
         obj = self.source(context)
-        mesh_io.set_seams(obj, None, False)
         settings = obj.polycube
+        if self.selected:
+            ids = mesh_io.selected_edge_ids(obj)
+            if len(ids) == 0:
+                raise Failure("No edges selected: select the graph edges to clear in Edit Mode",
+                              settings)
+            mesh_io.set_seams(obj, ids, False)
+            message = "Cleared %d selected edge(s)" % len(ids)
+        else:
+            mesh_io.set_seams(obj, None, False)
+            message = "Graph cleared: no graph edges left"
         settings.validated = False
         settings.graph_ok = False
         settings.problems.clear()
-        return self.done(settings, "Graph cleared")
+        return self.done(settings, message)
+
+
+class POLYCUBE_OT_export_obj(ExportHelper, PolycubeOperator, bpy.types.Operator):
+    """Export the mesh with its layout graph: Wavefront OBJ, the graph edges (seams) as 'l'
+    elements, in the object's own coordinates, as File > Import > Polycube OBJ and the command
+    line read it"""
+    bl_idname = "polycube.export_obj"
+    bl_label = "Polycube: Export OBJ with Layout Graph"
+
+    filename_ext = ".obj"
+    filter_glob: StringProperty(default="*.obj", options={'HIDDEN'})
+
+    def run(self, context):
+        obj, data, warnings = self.source_data(context)
+        settings = obj.polycube
+        loops, sizes = mesh_io.read_polygons(obj.data)
+        polygons = np.split(loops, np.cumsum(sizes)[:-1])
+        path = bpy.path.abspath(self.filepath)
+        try:
+            native.module().write_obj(path, data["V"], polygons, data["seams"])
+        except ValueError as exc:
+            raise Failure("Cannot export '%s': %s" % (obj.name, exc), settings)
+        notes = list(warnings)
+        if len(data["seams"]) == 0:
+            notes.append("'%s' has no graph edges: the file has no 'l' elements" % obj.name)
+        return self.done(settings, "Exported '%s' to '%s': %d vertices, %d faces, %d graph "
+                         "edges" % (obj.name, path, len(data["V"]), len(sizes),
+                                    len(data["seams"])), notes)
 
 
 class POLYCUBE_OT_validate(PolycubeOperator, bpy.types.Operator):
@@ -228,6 +269,10 @@ class POLYCUBE_OT_make_valid(PolycubeOperator, bpy.types.Operator):
     def run(self, context):
         obj = self.source(context)
         settings = obj.polycube
+        pcobj = settings.polycube_object
+        if pcobj.mode == 'EDIT':
+            raise Failure("Leave Edit Mode of '%s' before making it valid" % pcobj.name,
+                          settings)
         entry, msg = state.get_solution(obj)
         if entry is None:
             raise Failure(msg, settings)
@@ -396,10 +441,10 @@ class POLYCUBE_OT_constraint_clear(PolycubeOperator, bpy.types.Operator):
                          % n)
 
 
-_classes = (POLYCUBE_OT_mark_graph, POLYCUBE_OT_clear_graph, POLYCUBE_OT_validate,
-            POLYCUBE_OT_select_problem, POLYCUBE_OT_generate, POLYCUBE_OT_reset_sliders,
-            POLYCUBE_OT_make_valid, POLYCUBE_OT_constraint_length, POLYCUBE_OT_keep_apart,
-            POLYCUBE_OT_constraint_clear) + mesher_operators.classes
+_classes = (POLYCUBE_OT_mark_graph, POLYCUBE_OT_clear_graph, POLYCUBE_OT_export_obj,
+            POLYCUBE_OT_validate, POLYCUBE_OT_select_problem, POLYCUBE_OT_generate,
+            POLYCUBE_OT_reset_sliders, POLYCUBE_OT_make_valid, POLYCUBE_OT_constraint_length,
+            POLYCUBE_OT_keep_apart, POLYCUBE_OT_constraint_clear) + mesher_operators.classes
 
 
 def register():

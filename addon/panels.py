@@ -13,9 +13,11 @@ def _source(context):
 
 
 class POLYCUBE_UL_problems(bpy.types.UIList):
+    """One row per problem: its code (the message in full below the list) and Select."""
+
     def draw_item(self, context, layout, data, item, icon, active_data, active_prop, index):
         row = layout.row(align=True)
-        row.label(text="%s: %s" % (item.code, item.message), icon='ERROR')
+        row.label(text="%d. %s" % (index + 1, item.code), icon='ERROR')
         row.operator("polycube.select_problem", text="Select",
                      icon='RESTRICT_SELECT_OFF').index = index
 
@@ -40,12 +42,19 @@ class POLYCUBE_UL_constraints(bpy.types.UIList):
         row.operator("polycube.constraint_clear", text="", icon='X').index = index
 
 
+def wrap_width(context):
+    """Characters that fit on a line of the sidebar (about 7 pixels each at UI scale 1)."""
+    region = getattr(context, "region", None)
+    width = region.width if region is not None else 300
+    prefs = getattr(context, "preferences", None)
+    scale = (prefs.system.ui_scale if prefs is not None else 0.0) or 1.0   # 0 without a window
+    return max(20, int(width / (7 * scale)))
+
+
 def wrapped_label(layout, context, text, icon='NONE'):
     """`text` as lines that fit the sidebar (a label is cut off at its width)."""
-    region = getattr(context, "region", None)
-    width = max(20, int((region.width if region is not None else 300) / 7))
     col = layout.column(align=True)
-    for i, line in enumerate(textwrap.wrap(text, width) or [""]):
+    for i, line in enumerate(textwrap.wrap(text, wrap_width(context)) or [""]):
         col.label(text=line, icon=icon if i == 0 else 'NONE')
 
 
@@ -62,7 +71,7 @@ def _mesh_source(context):
 
 
 class _MeshPanel(_PolycubePanel):
-    """A sub-panel shown for a mesh source."""
+    """A sub-panel (a stage, collapsible) shown for a mesh source."""
     bl_parent_id = "POLYCUBE_PT_main"
 
     @classmethod
@@ -70,9 +79,13 @@ class _MeshPanel(_PolycubePanel):
         return _mesh_source(context) is not None
 
 
-class _GeneratedPanel(_PolycubePanel):
-    """A sub-panel shown once the source has a polycube."""
-    bl_parent_id = "POLYCUBE_PT_main"
+class _LaterPanel(_MeshPanel):
+    """A later stage: closed until the user opens it."""
+    bl_options = {'DEFAULT_CLOSED'}
+
+
+class _GeneratedPanel(_LaterPanel):
+    """A later stage shown once the source has a polycube."""
 
     @classmethod
     def poll(cls, context):
@@ -102,7 +115,9 @@ class POLYCUBE_PT_main(_PolycubePanel, bpy.types.Panel):
         s = obj.polycube
         layout.label(text=obj.name, icon='MESH_DATA')
         if len(obj.modifiers):
-            layout.label(text="Modifiers are ignored (base mesh)", icon='MODIFIER')
+            wrapped_label(layout, context, "Modifiers are ignored: the base mesh is used",
+                          icon='MODIFIER')
+        layout.prop(s, "placement", text="Outputs")
         if s.status:
             wrapped_label(layout, context, s.status)
 
@@ -115,22 +130,17 @@ class POLYCUBE_PT_graph(_MeshPanel, bpy.types.Panel):
         layout = self.layout
         obj = _source(context)
         s = obj.polycube
-        row = layout.row(align=True)
         if context.mode == 'EDIT_MESH':
-            row.operator("polycube.mark_graph", text="Mark", icon='EDGESEL')
-        row.operator("polycube.clear_graph", text="Clear", icon='X')
-        box = layout.box()
-        col = box.column(align=True)
-        col.prop(s.proposal, "detail", slider=True)
-        col.prop(s.proposal, "attempts")
-        col.prop(s.proposal, "replace")
-        box.operator("polycube.propose_seams", text="Propose Seams", icon='AUTO')
-        if any(p.code == "patch_with_handle" for p in s.problems):
-            col = box.column(align=True)
-            col.prop(s.proposal, "fill_max_area")
-            col.operator("polycube.fill_small_handles", text="Fill Small Handles",
-                         icon='MOD_REMESH')
-        layout.operator("polycube.validate", text="Validate", icon='CHECKMARK')
+            row = layout.row(align=True)
+            row.operator("polycube.mark_graph", text="Mark Selected", icon='EDGESEL')
+            row.operator("polycube.clear_graph", text="Clear Selected").selected = True
+        else:
+            wrapped_label(layout, context, "Mark graph edges in Edit Mode (Edge menu), or "
+                          "propose them below", icon='INFO')
+        layout.operator("polycube.clear_graph", text="Clear All Graph Edges",
+                        icon='X').selected = False
+        layout.operator("polycube.validate", text="Validate Graph", icon='CHECKMARK')
+        layout.operator("polycube.export_obj", text="Export OBJ with Graph", icon='EXPORT')
         if not s.validated:
             layout.label(text="Not validated yet")
             return
@@ -146,8 +156,33 @@ class POLYCUBE_PT_graph(_MeshPanel, bpy.types.Panel):
             box.label(text="%d problem(s)" % n, icon='ERROR')
             box.template_list("POLYCUBE_UL_problems", "", s, "problems", s, "active_problem",
                               rows=min(max(len(s.problems), 2), 8))
+            if 0 <= s.active_problem < len(s.problems):
+                wrapped_label(box, context, "%d. %s" % (
+                    s.active_problem + 1, s.problems[s.active_problem].message))
             if s.problems_omitted:
                 box.label(text="... and %d more" % s.problems_omitted)
+
+
+class POLYCUBE_PT_propose(_MeshPanel, bpy.types.Panel):
+    bl_idname = "POLYCUBE_PT_propose"
+    bl_label = "Propose Seams"
+
+    def draw(self, context):
+        layout = self.layout
+        s = _source(context).polycube
+        col = layout.column(align=True)
+        col.prop(s.proposal, "detail", slider=True)
+        col.prop(s.proposal, "attempts")
+        col.prop(s.proposal, "replace")
+        layout.operator("polycube.propose_seams", text="Propose Seams", icon='AUTO')
+        if any(p.code == "patch_with_handle" for p in s.problems):
+            box = layout.box()
+            wrapped_label(box, context, "Handles too small for a polycube tunnel: fill them, "
+                          "then propose again with Replace Seams", icon='INFO')
+            col = box.column(align=True)
+            col.prop(s.proposal, "fill_max_area")
+            col.operator("polycube.fill_small_handles", text="Fill Small Handles",
+                         icon='MOD_REMESH')
 
 
 class POLYCUBE_PT_generate(_MeshPanel, bpy.types.Panel):
@@ -160,7 +195,7 @@ class POLYCUBE_PT_generate(_MeshPanel, bpy.types.Panel):
         col = layout.column(align=True)
         col.prop(s.solve, "energy", text="")
         col.prop(s.solve, "min_length")
-        layout.operator("polycube.generate", icon='MESH_CUBE')
+        layout.operator("polycube.generate", text="Generate Polycube", icon='MESH_CUBE')
         if s.polycube_object is not None:
             col = layout.column(align=True)
             col.prop(s, "polycube_object", text="Object")
@@ -168,7 +203,7 @@ class POLYCUBE_PT_generate(_MeshPanel, bpy.types.Panel):
                       icon='CHECKMARK' if s.valid else 'ERROR')
 
 
-class POLYCUBE_PT_shape_space(_MeshPanel, bpy.types.Panel):
+class POLYCUBE_PT_shape_space(_LaterPanel, bpy.types.Panel):
     bl_idname = "POLYCUBE_PT_shape_space"
     bl_label = "Shape Space"
 
@@ -184,7 +219,7 @@ class POLYCUBE_PT_shape_space(_MeshPanel, bpy.types.Panel):
         layout.template_list("POLYCUBE_UL_coefficients", "", s, "coefficients", s,
                              "active_coefficient", rows=6)
         row = layout.row(align=True)
-        row.operator("polycube.reset_sliders", text="Reset", icon='LOOP_BACK')
+        row.operator("polycube.reset_sliders", text="Reset Sliders", icon='LOOP_BACK')
         sub = row.row(align=True)
         sub.enabled = not s.slider_valid
         sub.operator("polycube.make_valid", text="Make Valid", icon='CHECKMARK')
@@ -202,18 +237,20 @@ class POLYCUBE_PT_constraints(_GeneratedPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         s = _source(context).polycube
-        layout.label(text="Select edges / faces of the polycube object:")
+        wrapped_label(layout, context, "Select edges or faces of the polycube object in "
+                      "Edit Mode, then:", icon='INFO')
         row = layout.row(align=True)
-        op = row.operator("polycube.constraint_length", text="Scale Length")
+        op = row.operator("polycube.constraint_length", text="Scale Edge Length")
         op.mode = 'SCALE'
-        op = row.operator("polycube.constraint_length", text="Flip")
+        op = row.operator("polycube.constraint_length", text="Flip Edge")
         op.mode = 'FLIP'
-        row.operator("polycube.constraint_clear", text="Clear").index = -1
-        layout.operator("polycube.keep_apart", text="Keep Apart", icon='ARROW_LEFTRIGHT')
+        layout.operator("polycube.keep_apart", text="Keep Faces Apart", icon='ARROW_LEFTRIGHT')
+        layout.operator("polycube.constraint_clear", text="Clear Edge Constraints").index = -1
         if len(s.constraints):
             layout.template_list("POLYCUBE_UL_constraints", "", s, "constraints", s,
                                  "active_constraint", rows=3)
-            layout.operator("polycube.constraint_clear", text="Clear All").index = -2
+            layout.operator("polycube.constraint_clear", text="Clear All Constraints").index = -2
+            wrapped_label(layout, context, "Generate Polycube applies them")
 
 
 class POLYCUBE_PT_mesh(_GeneratedPanel, bpy.types.Panel):
@@ -223,7 +260,7 @@ class POLYCUBE_PT_mesh(_GeneratedPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         s = _source(context).polycube
-        layout.operator("polycube.parameterize", text="Parameterize", icon='UV')
+        layout.operator("polycube.parameterize", text="Map Mesh onto Polycube", icon='UV')
         g = s.mesh
         m = g.object
         if m is None or m.type != 'MESH':
@@ -235,7 +272,7 @@ class POLYCUBE_PT_mesh(_GeneratedPanel, bpy.types.Panel):
         if key is not None:
             col.prop(key, "value", text="Source ↔ Polycube", slider=True)
         if g.stale:
-            layout.label(text="The polycube changed: Parameterize again", icon='INFO')
+            wrapped_label(layout, context, "The polycube changed: Parameterize again", icon='INFO')
         ok = g.inverted == 0 and g.degenerate == 0
         col = layout.column(align=True)
         col.label(text="Inverted %d   Degenerate %d" % (g.inverted, g.degenerate),
@@ -247,7 +284,7 @@ class POLYCUBE_PT_mesh(_GeneratedPanel, bpy.types.Panel):
                                                            g.area_ratio_max))
 
 
-class POLYCUBE_PT_quads(_MeshPanel, bpy.types.Panel):
+class POLYCUBE_PT_quads(_LaterPanel, bpy.types.Panel):
     bl_idname = "POLYCUBE_PT_quads"
     bl_label = "Quad Mesh"
 
@@ -260,13 +297,13 @@ class POLYCUBE_PT_quads(_MeshPanel, bpy.types.Panel):
         col.prop(q, "level")
         col.prop(q, "scheme", text="")
         col.prop(q, "untangle")
-        layout.operator("polycube.quad_mesh", text="Quad Mesh", icon='MESH_GRID')
+        layout.operator("polycube.quad_mesh", text="Make Quad Mesh", icon='MESH_GRID')
         if q.object is None or q.object.type != 'MESH':
             return
         col = layout.column(align=True)
         col.prop(q, "object", text="Object")
         if q.stale:
-            layout.label(text="The polycube changed: Quad Mesh again", icon='INFO')
+            wrapped_label(layout, context, "The polycube changed: Quad Mesh again", icon='INFO')
         col = layout.column(align=True)
         col.label(text="Faces %d (%d cells)" % (q.faces, q.coarse_faces))
         col.label(text="Vertices %d   Irregular %d" % (q.vertices, q.irregular))
@@ -279,7 +316,7 @@ class POLYCUBE_PT_quads(_MeshPanel, bpy.types.Panel):
         col.label(text="Cell %.4g   Time %.0f ms" % (q.cell, q.time_ms))
 
 
-class POLYCUBE_PT_hex(_MeshPanel, bpy.types.Panel):
+class POLYCUBE_PT_hex(_LaterPanel, bpy.types.Panel):
     bl_idname = "POLYCUBE_PT_hex"
     bl_label = "Hex Mesh"
 
@@ -291,13 +328,13 @@ class POLYCUBE_PT_hex(_MeshPanel, bpy.types.Panel):
         col.prop(h, "target_cells" if h.sizing == 'CELLS' else "cell_size")
         col.prop(h, "padding")
         layout.prop(h, "filepath")
-        layout.operator("polycube.hex_mesh", text="Hex Mesh", icon='MESH_CUBE')
+        layout.operator("polycube.hex_mesh", text="Make Hex Mesh", icon='MESH_CUBE')
         if h.object is None or h.object.type != 'MESH':
             return
         col = layout.column(align=True)
         col.prop(h, "object", text="Object")
         if h.stale:
-            layout.label(text="The polycube changed: Hex Mesh again", icon='INFO')
+            wrapped_label(layout, context, "The polycube changed: Hex Mesh again", icon='INFO')
         col = layout.column(align=True)
         col.label(text="Hexes %d   Vertices %d" % (h.hexes, h.vertices))
         col.label(text="Scaled Jacobian %.3f min" % h.min_scaled_jacobian,
@@ -307,7 +344,17 @@ class POLYCUBE_PT_hex(_MeshPanel, bpy.types.Panel):
         col.label(text="Hausdorff %.2e (of the diagonal)" % h.hausdorff)
         col.label(text="Cell %.4g   Time %.0f ms" % (h.cell, h.time_ms))
         if h.written:
-            col.label(text="Written: %s" % h.written, icon='FILE')
+            wrapped_label(col, context, "Written: %s" % h.written, icon='FILE')
+
+
+# Object > Polycube, by stage: every operator but Select Problem (a button of each problem),
+# so that the menus and F3 find them.
+MENU_STAGES = (
+    ("propose_seams", "fill_small_handles", "validate", "clear_graph", "export_obj"),
+    ("generate", "reset_sliders", "make_valid"),
+    ("constraint_length", "keep_apart", "constraint_clear"),
+    ("parameterize", "quad_mesh", "hex_mesh"),
+)
 
 
 class POLYCUBE_MT_object(bpy.types.Menu):
@@ -317,34 +364,51 @@ class POLYCUBE_MT_object(bpy.types.Menu):
 
     def draw(self, context):
         layout = self.layout
-        for idname in ("propose_seams", "validate", "clear_graph", "generate", "reset_sliders",
-                       "make_valid", "parameterize", "quad_mesh", "hex_mesh",
-                       "fill_small_handles"):
-            layout.operator("polycube." + idname)
+        for i, stage in enumerate(MENU_STAGES):
+            if i:
+                layout.separator()
+            for idname in stage:
+                layout.operator("polycube." + idname)
 
 
 def _object_menu(self, context):
     self.layout.menu(POLYCUBE_MT_object.bl_idname)
 
 
+def _edge_menu(self, context):
+    """Edit Mode > Edge: the graph edges next to Blender's Mark Seam."""
+    layout = self.layout
+    layout.separator()
+    layout.operator("polycube.mark_graph", text="Mark Graph Edges")
+    layout.operator("polycube.clear_graph", text="Clear Graph Edges").selected = True
+
+
 def _import_menu(self, context):
     self.layout.operator("polycube.import_obj", text="Polycube OBJ (with seams) (.obj)")
 
 
-_classes = (POLYCUBE_MT_object, POLYCUBE_UL_problems, POLYCUBE_UL_coefficients, POLYCUBE_UL_constraints,
-            POLYCUBE_PT_main, POLYCUBE_PT_graph, POLYCUBE_PT_generate, POLYCUBE_PT_shape_space,
-            POLYCUBE_PT_constraints, POLYCUBE_PT_mesh, POLYCUBE_PT_quads, POLYCUBE_PT_hex)
+def _export_menu(self, context):
+    self.layout.operator("polycube.export_obj", text="Wavefront with Layout Graph (.obj)")
+
+
+_classes = (POLYCUBE_MT_object, POLYCUBE_UL_problems, POLYCUBE_UL_coefficients,
+            POLYCUBE_UL_constraints, POLYCUBE_PT_main, POLYCUBE_PT_graph, POLYCUBE_PT_propose,
+            POLYCUBE_PT_generate, POLYCUBE_PT_shape_space, POLYCUBE_PT_constraints,
+            POLYCUBE_PT_mesh, POLYCUBE_PT_quads, POLYCUBE_PT_hex)
+# (menu, function) pairs appended on register.
+_MENUS = (("VIEW3D_MT_object", _object_menu), ("VIEW3D_MT_edit_mesh_edges", _edge_menu),
+          ("TOPBAR_MT_file_import", _import_menu), ("TOPBAR_MT_file_export", _export_menu))
 
 
 def register():
     for c in _classes:
         bpy.utils.register_class(c)
-    bpy.types.VIEW3D_MT_object.append(_object_menu)
-    bpy.types.TOPBAR_MT_file_import.append(_import_menu)
+    for menu, fn in _MENUS:
+        getattr(bpy.types, menu).append(fn)
 
 
 def unregister():
-    bpy.types.TOPBAR_MT_file_import.remove(_import_menu)
-    bpy.types.VIEW3D_MT_object.remove(_object_menu)
+    for menu, fn in reversed(_MENUS):
+        getattr(bpy.types, menu).remove(fn)
     for c in reversed(_classes):
         bpy.utils.unregister_class(c)

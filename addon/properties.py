@@ -191,7 +191,19 @@ class PolycubeHexSettings(bpy.types.PropertyGroup):
                         "the last Hex Mesh", default=False)
 
 
+PLACEMENTS = [
+    ("BESIDE", "Beside the Source", "Each output in its own place along x, beside the source "
+     "(polycube, polycube mesh, quads, hexes in that order)"),
+    ("IN_PLACE", "On the Source", "Each output on the source, which is hidden (Alt+H shows it) "
+     "with the other outputs"),
+]
+
+
 class PolycubeSettings(bpy.types.PropertyGroup):
+    placement: EnumProperty(name="Place Outputs", items=PLACEMENTS, default="BESIDE",
+                            description="Where the outputs go in the collection \"Polycube\": "
+                            "beside the source or on it with the source hidden (the source "
+                            "itself is never moved)")
     # Graph statistics (from Validate or Generate).
     nodes: IntProperty(name="Nodes", default=0)
     arcs: IntProperty(name="Arcs", default=0)

@@ -43,14 +43,83 @@ def polycube_materials():
     return mats
 
 
-def polycube_matrix(src, frame):
-    R = Matrix([list(map(float, row)) for row in frame["rotation"]]).to_4x4()
-    T = Matrix.Translation([float(x) for x in frame["translation"]])
-    S = Matrix.Scale(float(frame["scale"]), 4)
-    return src.matrix_world @ T @ R @ S
+# ---------------------------------------------------------------------------------------------
+# Where the outputs go: the collection "Polycube", beside the source or on it (source hidden)
+
+# The slot of each output along x: the source at 0, then the polycube, its mesh, quads and hexes.
+SLOTS = {"polycube": 1, "mesh": 2, "quads": 3, "hex": 4}
+# Gap between neighbouring slots, as a fraction of the source's largest extent.
+MARGIN = 0.25
+_COLLECTION_MARK = "polycube_outputs"   # custom property of the add-on's collection
 
 
-def write_polycube_object(src, entry, frame):
+def outputs_collection(src):
+    """The add-on's collection "Polycube" (a user's collection of that name is left alone),
+    linked into every scene that shows `src`."""
+    coll = next((c for c in bpy.data.collections if c.get(_COLLECTION_MARK)), None)
+    if coll is None:
+        coll = bpy.data.collections.new("Polycube")
+        coll[_COLLECTION_MARK] = True
+    for scene in src.users_scene:
+        if coll not in scene.collection.children_recursive:
+            scene.collection.children.link(coll)
+    return coll
+
+
+def _slot_step(src):
+    """World distance from one slot to the next along x: the source's extent along x (its
+    bounding box in world space) plus the margin."""
+    V = mesh_io.read_positions(src.data)
+    if len(V) == 0:
+        return 1.0
+    lo, hi = V.min(0), V.max(0)
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                        for z in (lo[2], hi[2])])
+    M = np.array(src.matrix_world, dtype=np.float64)
+    world = corners @ M[:3, :3].T
+    extent = world.max(0) - world.min(0)
+    return float(extent[0] + MARGIN * extent.max()) or 1.0
+
+
+def _set_hidden(obj, hidden):
+    for scene in obj.users_scene:
+        for layer in scene.view_layers:
+            if obj.name in layer.objects:
+                obj.hide_set(hidden, view_layer=layer)
+
+
+def _output_objects(settings):
+    return [o for o in (settings.polycube_object, settings.mesh.object, settings.quads.object,
+                        settings.hex.object) if o is not None]
+
+
+def place_output(src, obj, slot, local=None):
+    """Put the output `obj` of `src` in the add-on's collection (when it is in no collection,
+    e.g. new) and at its place: beside the source, `slot` steps along world x (the default), or
+    on it with the source and its other outputs hidden (Object.polycube.placement). `local` is
+    the 4x4 from the output's coordinates to the source's (identity by default). The source
+    itself is never moved."""
+    if not obj.users_collection:
+        outputs_collection(src).objects.link(obj)
+    settings = src.polycube
+    beside = settings.placement == 'BESIDE'
+    shift = Matrix.Translation((slot * _slot_step(src) if beside else 0.0, 0.0, 0.0))
+    obj.matrix_world = shift @ src.matrix_world @ (local if local is not None else Matrix())
+    obj.polycube.source_object = src
+    if not beside:
+        _set_hidden(src, True)
+        for other in _output_objects(settings):
+            if other != obj:
+                _set_hidden(other, True)
+    _set_hidden(obj, False)
+
+
+def frame_matrix(solution):
+    """The solution's frame (local polycube -> source coordinates) as a Blender matrix."""
+    return Matrix(np.asarray(solution.frame_matrix, dtype=np.float64).tolist())
+
+
+def write_polycube_object(src, entry):
     """Create or update `<source>_polycube` from the solution (topology and positions)."""
     sol = entry["solution"]
     settings = src.polycube
@@ -75,12 +144,8 @@ def write_polycube_object(src, entry, frame):
         for m in polycube_materials():
             mesh.materials.append(m)
     mesh_io.set_material_indices(mesh, entry["polygon_axis"])
-    for coll in src.users_collection:
-        if obj.name not in coll.objects:
-            coll.objects.link(obj)
-    obj.matrix_world = polycube_matrix(src, frame)
-    obj.polycube.source_object = src
     settings.polycube_object = obj
+    place_output(src, obj, SLOTS["polycube"], frame_matrix(sol))
     return obj
 
 
@@ -151,23 +216,18 @@ def on_coefficient_changed(src):
         src.polycube.slider_message = "Internal error: %s: %s" % (type(exc).__name__, exc)
 
 
-def _frame_arrays(fr):
-    return (np.asarray(fr["rotation"], dtype=np.float64), float(fr["scale"]),
-            np.asarray(fr["translation"], dtype=np.float64))
-
-
-def write_polycube_mesh(src, pcobj, param, data, frame, patch_axis):
-    """Create or replace `<source>_polycube_mesh` from a Parameterization: the source's polygons
-    (or the split triangles), Basis = the source shape in the polycube's local frame, shape key
-    "Polycube" = the map, UV map "Polycube", patch attribute and axis materials."""
+def write_polycube_mesh(src, solution, param, data):
+    """Create or replace `<source>_polycube_mesh` from a Parameterization of `solution`: the
+    source's polygons (or the split triangles), Basis = the source shape in the polycube's local
+    frame, shape key "Polycube" = the map, UV map "Polycube", patch attribute and axis
+    materials."""
     settings = src.polycube
     V = np.asarray(state.field(param, "V"), dtype=np.float64).reshape(-1, 3)
     Fp = np.asarray(state.field(param, "F"), dtype=np.int64).reshape(-1, 3)
     V_mesh = np.asarray(state.field(param, "V_mesh"), dtype=np.float64).reshape(-1, 3)
     uv = np.asarray(state.field(param, "uv"), dtype=np.float64).reshape(-1, 2)
     face_patch = np.asarray(state.field(param, "face_patch"), dtype=np.int64).ravel()
-    R, scale, t = _frame_arrays(frame)
-    basis = ((V_mesh - t) @ R) / scale     # inverse of x -> t + R (scale x)
+    basis = solution.to_local(V_mesh)
     same_topology = (len(V) == len(data["V"]) and Fp.shape == data["F"].shape
                      and np.array_equal(Fp, data["F"]))
     name = "%s_polycube_mesh" % src.name
@@ -192,8 +252,8 @@ def write_polycube_mesh(src, pcobj, param, data, frame, patch_axis):
     mesh_io.set_seam_flags(mesh, flags, sharp=True)
     mesh_io.set_uv_map(mesh, "Polycube", loop_uv)
     mesh_io.set_int_attribute(mesh, "patch", 'FACE', polygon_patch)
-    axis = (np.asarray(patch_axis, dtype=np.int64)[polygon_patch] if len(polygon_patch)
-            else polygon_patch)
+    patch_axis = np.asarray(solution.patch_axis, dtype=np.int64)
+    axis = patch_axis[polygon_patch] if len(polygon_patch) else polygon_patch
     mesh_io.set_face_color_attribute(mesh, "axis_color",
                                      np.asarray(AXIS_COLORS, dtype=np.float32)[axis])
     for m in polycube_materials():
@@ -211,12 +271,8 @@ def write_polycube_mesh(src, pcobj, param, data, frame, patch_axis):
         bpy.data.meshes.remove(old)
     # Shown on the polycube; the key's value morphs back to the source shape.
     mesh_io.set_shape_keys(obj, basis, [("Polycube", V, 1.0)])
-    for coll in src.users_collection:
-        if obj.name not in coll.objects:
-            coll.objects.link(obj)
-    obj.matrix_world = pcobj.matrix_world.copy()
-    obj.polycube.source_object = src
     settings.mesh.object = obj
+    place_output(src, obj, SLOTS["mesh"], frame_matrix(solution))
     return obj
 
 
@@ -227,24 +283,19 @@ def output_object(current):
     return current if current is not None and current.type == 'MESH' else None
 
 
-def replace_mesh(src, obj, name, mesh):
-    """Give `mesh` to `obj` (created when None) in the source's space and collections; the old
-    mesh is removed when nothing else uses it."""
+def replace_mesh(obj, name, mesh):
+    """Give `mesh` to `obj` (created when None); the old mesh is removed when nothing else uses
+    it. The caller places it (place_output)."""
     old = None
     if obj is None:
         obj = bpy.data.objects.new(name, mesh)
-        obj.show_wire = True      # it lies on the source's surface: show its edges
+        obj.show_wire = True      # a mesh of cells: show its edges
     else:
         old = obj.data
         obj.data = mesh
     if old is not None and old.users == 0:
         bpy.data.meshes.remove(old)
         mesh.name = name
-    for coll in src.users_collection:
-        if obj.name not in coll.objects:
-            coll.objects.link(obj)
-    obj.matrix_world = src.matrix_world.copy()
-    obj.polycube.source_object = src
     return obj
 
 
@@ -271,8 +322,9 @@ def write_quad_object(src, res):
     for m in polycube_materials():
         mesh.materials.append(m)
     mesh_io.set_material_indices(mesh, axis)
-    obj = replace_mesh(src, output_object(settings.quads.object), name, mesh)
+    obj = replace_mesh(output_object(settings.quads.object), name, mesh)
     settings.quads.object = obj
+    place_output(src, obj, SLOTS["quads"])
     return obj
 
 
@@ -323,8 +375,9 @@ def write_hex_object(src, res):
                                 hex_io.face_minimum(per_hex, hexes))
     mesh_io.set_int_attribute(mesh, "hex_count", 'FACE', 1 + (hexes[:, 1] >= 0))
     mesh.materials.append(jacobian_material())
-    obj = replace_mesh(src, output_object(settings.hex.object), name, mesh)
+    obj = replace_mesh(output_object(settings.hex.object), name, mesh)
     settings.hex.object = obj
+    place_output(src, obj, SLOTS["hex"])
     return obj
 
 
@@ -344,11 +397,14 @@ def mesh_object(collection, name, V, F, seams):
 
 
 def triangulated_copy(src, data):
-    """A new object `<source>_triangulated`: the source's loop triangles (data
-    of mesh_io.read_source) with its seams, in the source's collections and place."""
+    """A new object `<source>_triangulated`: the source's loop triangles (data of
+    mesh_io.read_source) with its seams, in the source's collections and place. It takes the
+    source's place: the source is hidden (not changed), so that the two do not z-fight."""
     obj = mesh_object(src.users_collection[0], "%s_triangulated" % src.name, data["V"],
                       data["F"], data["seams"])
     for coll in src.users_collection[1:]:
         coll.objects.link(obj)
     obj.matrix_world = src.matrix_world.copy()
+    obj.polycube.placement = src.polycube.placement
+    _set_hidden(src, True)
     return obj

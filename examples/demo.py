@@ -3,15 +3,16 @@
 
     .venv/bin/python examples/demo.py --out out/
 
-Loads examples/example.obj (mesh + `l` seam elements), validates the graph, generates the
-polycube, moves a slider and resets it, makes the polycube mesh (bijective map with its UV map)
-and the quad mesh, saves out/demo.blend, renders out/demo.png (Workbench: the mesh coloured by patch
-axis with its seams drawn, the polycube beside it) and writes out/summary.json.
+Imports examples/example.obj with File > Import > Polycube OBJ (mesh + `l` seam elements),
+validates the graph, generates the polycube, moves a slider and resets it, makes the polycube
+mesh (bijective map with its UV map) and the quad mesh, saves out/demo.blend, renders
+out/demo.png (Workbench: the mesh coloured by patch axis with its seams drawn, the polycube
+beside it where the add-on places it, in its collection "Polycube") and writes
+out/summary.json.
 """
 
 import argparse
 import json
-import math
 import os
 import sys
 import tempfile
@@ -29,25 +30,6 @@ def setup_paths(build_dir):
     for d in (os.path.join(build_dir, "python"), build_dir):
         if os.path.isdir(d):
             sys.path.insert(0, d)
-
-
-def make_source(bpy, np, name, V, F, L):
-    me = bpy.data.meshes.new(name)
-    me.from_pydata(V.tolist(), [], F.tolist())
-    me.update()
-    e = np.empty(len(me.edges) * 2, dtype=np.int64)
-    me.edges.foreach_get("vertices", e)
-    e = e.reshape(-1, 2)
-    index = {(int(min(a, b)), int(max(a, b))): i for i, (a, b) in enumerate(e)}
-    seam = np.zeros(len(me.edges), dtype=bool)
-    for a, b in L:
-        seam[index[(min(a, b), max(a, b))]] = True
-    me.edges.foreach_set("use_seam", seam)
-    obj = bpy.data.objects.new(name, me)
-    bpy.context.scene.collection.objects.link(obj)
-    bpy.context.view_layer.objects.active = obj
-    obj.select_set(True)
-    return obj
 
 
 def material(bpy, name, color, roughness=0.5):
@@ -96,7 +78,7 @@ def main():
     import bpy
     import addon_utils
     import numpy as np
-    from mathutils import Matrix, Vector
+    from mathutils import Vector
 
     bpy.ops.wm.read_homefile(use_empty=True)
     addon_utils.enable("polycube_shape_space", default_set=True, handle_error=None)
@@ -106,11 +88,16 @@ def main():
         return 1
     from polycube_shape_space import state
 
-    m = native.module().read_mesh(args.example)
-    V, F, L = m["V"], m["F"], m["seams"]
-    src = make_source(bpy, np, "example", V, F, L)
+    if bpy.ops.polycube.import_obj(filepath=os.path.abspath(args.example)) != {'FINISHED'}:
+        print("demo: cannot import %s" % args.example, file=sys.stderr)
+        return 1
+    src = bpy.context.active_object
+    V = np.empty(len(src.data.vertices) * 3)
+    src.data.vertices.foreach_get("co", V)
+    V = V.reshape(-1, 3)
     summary = {"example": os.path.relpath(args.example, ROOT), "vertices": len(V),
-               "triangles": len(F), "seam_edges": len(L)}
+               "triangles": len(src.data.polygons),
+               "seam_edges": sum(e.use_seam for e in src.data.edges)}
 
     t = time.perf_counter()
     res = bpy.ops.polycube.validate()
@@ -128,15 +115,14 @@ def main():
     pcobj = s.polycube_object
     sol = state.get_solution(src)[0]["solution"]
 
-    # Overlay error of the polycube corners against the node vertices (before moving it).
-    bpy.context.view_layer.update()
-    Mp = np.array(pcobj.matrix_world)
-    Ms = np.array(src.matrix_world)
+    # Fit of the polycube corners to the node vertices, in the source's coordinates (the
+    # polycube object stands beside the source: its frame without the shift).
     P = np.empty(len(pcobj.data.vertices) * 3)
     pcobj.data.vertices.foreach_get("co", P)
-    P = P.reshape(-1, 3) @ Mp[:3, :3].T + Mp[:3, 3]
-    Vs = np.asarray(V)[np.asarray(sol.node_vertices)] @ Ms[:3, :3].T + Ms[:3, 3]
-    diag = float(np.linalg.norm(np.ptp(np.asarray(V), axis=0)))
+    Mf = np.asarray(sol.frame_matrix)
+    P = P.reshape(-1, 3) @ Mf[:3, :3].T + Mf[:3, 3]
+    Vs = V[np.asarray(sol.node_vertices)]
+    diag = float(np.linalg.norm(np.ptp(V, axis=0)))
     summary.update({k: getattr(s, k) for k in ("nodes", "arcs", "patches", "genus",
                                                "inner_loops", "dimension", "valid")})
     summary["energy"] = s.energy
@@ -187,15 +173,10 @@ def main():
     seams = seam_curves(bpy, np, src, radius=0.0035 * diag)
     seams.data.materials.append(material(bpy, "seams", (0.04, 0.04, 0.05, 1)))
 
-    # Side by side: the polycube shifted to the right of the mesh as the camera sees it.
+    # Side by side as the add-on placed them: the polycube beside the mesh along x.
     view = Vector((0.55, -1.0, 0.65)).normalized()
-    right = (-view).cross(Vector((0, 0, 1))).normalized()
     bpy.context.view_layer.update()
-    corners = [src.matrix_world @ Vector(c) for c in src.bound_box]
-    width = max(c.dot(right) for c in corners) - min(c.dot(right) for c in corners)
-    pcobj.matrix_world = Matrix.Translation(right * 1.2 * width) @ pcobj.matrix_world
-    bpy.context.view_layer.update()
-    pts = corners + [pcobj.matrix_world @ Vector(c) for c in pcobj.bound_box]
+    pts = [o.matrix_world @ Vector(c) for o in (display, pcobj) for c in o.bound_box]
     lo = Vector([min(p[i] for p in pts) for i in range(3)])
     hi = Vector([max(p[i] for p in pts) for i in range(3)])
     center = (lo + hi) / 2

@@ -122,6 +122,16 @@ void bind_hex_mesh(py::module_& m) {
       py::arg("V"), py::arg("H"),
       "(h,) scaled Jacobian of each hex (Verdict: the minimum over the 8 corners of the "
       "normalised triple product of the corner's edges), H in VTK order.");
+  m.def(
+      "hex_faces",
+      [](const py::object& H) {
+        const HexFaces f = hex_faces(to_matrix<RowMatrixX8i>(H, "H"));
+        return py::make_tuple(f.quads, f.hexes);
+      },
+      py::arg("H"),
+      "(Q (q,4), hexes (q,2)): every face of the hexes H (h,8, VTK order) once, counter-clockwise "
+      "seen from outside its first hex, and the hexes on either side (-1 on the boundary), in "
+      "order of first appearance. ValueError for a face of more than two hexes.");
 }
 
 }  // namespace polycube::python

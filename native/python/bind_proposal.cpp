@@ -72,21 +72,24 @@ py::dict propose(const py::object& V, const py::object& F, const py::object& loc
   return d;
 }
 
-py::dict fill_small_handles(const py::object& V, const py::object& F, double max_area) {
+py::dict fill_small_handles(const py::object& V, const py::object& F, double max_area, const py::object& seams,
+                            const py::object& progress) {
   const auto v = to_matrix<RowMatrixX3d>(V, "V");
   const auto f = to_matrix<RowMatrixX3i>(F, "F");
+  const auto s = seams.is_none() ? RowMatrixX2i(0, 2) : to_matrix<RowMatrixX2i>(seams, "seams");
   if (!(max_area > 0.0 && max_area <= 1.0)) throw py::value_error("max_area must be in (0, 1]");
+  if (s.size() && (s.minCoeff() < 0 || s.maxCoeff() >= v.rows())) throw py::value_error("seams refer to missing vertices");
   FillHandlesOptions o;
   o.max_area = max_area;
-  FilledMesh m;
-  {
-    py::gil_scoped_release release;
-    m = polycube::fill_small_handles(v, f, o);
-  }
+  const FilledMesh m = with_progress(progress, [&](const Progress& watch) {
+    o.progress = watch;
+    return polycube::fill_small_handles(v, f, o);
+  });
   py::dict d;
   d["V"] = py::cast(m.V);
   d["F"] = py::cast(m.F);
   d["old_vertex"] = py::cast(m.old_vertex);
+  d["seams"] = py::cast(kept_edges(m, s));
   d["filled"] = m.filled;
   d["errors"] = error_list(m.report);
   return d;
@@ -118,11 +121,14 @@ void bind_proposal(py::module_& m) {
         "inward: the proposal is of their reversal)}; never raises for bad geometry "
         "(errors lists it).");
   m.def("fill_small_handles", &fill_small_handles, py::arg("V"), py::arg("F"),
-        py::arg("max_area") = FillHandlesOptions().max_area,
+        py::arg("max_area") = FillHandlesOptions().max_area, py::kw_only(), py::arg("seams") = py::none(),
+        py::arg("progress") = py::none(),
         "Mesh clean-up: cut each handle within a ball below max_area (fraction of the total "
-        "area) along its shortest loop and cap both sides. Returns {V, F, old_vertex (input id "
-        "per vertex, -1 for cap centres), filled (handles removed), errors (input not a closed "
-        "manifold mesh)}.");
+        "area) along its shortest loop and cap both sides. seams (k,2): vertex pairs to carry "
+        "over; progress: callable(done, total) once the handles are found and after each cut, "
+        "returning False cancels (polycube.Cancelled). Returns {V, F, old_vertex (input id "
+        "per vertex, -1 for cap centres), seams (those of the given still edges, in the new ids), "
+        "filled (handles removed), errors (input not a closed manifold mesh)}.");
 }
 
 }  // namespace polycube::python

@@ -146,6 +146,10 @@ void bind_solve(py::module_& m) {
       .def_property_readonly("scale", [](const S& s) { return s.embedding.frame.scale; })
       .def_property_readonly("translation", [](const S& s) { return s.embedding.frame.translation; })
       .def_property_readonly("permutation", [](const S& s) { return s.embedding.permutation; })
+      .def_property_readonly("frame_matrix", [](const S& s) { return s.embedding.frame.matrix(); },
+                             "(4,4) the frame as a matrix on column vectors: local polycube -> mesh")
+      .def("to_local", [](const S& s, const py::object& V) { return s.embedding.frame.to_local(to_vertices(V, "V")); },
+           py::arg("V"), "(n,3) mesh positions -> (n,3) the polycube's local frame (the inverse of frame_matrix)")
       .def_property_readonly("node_positions", [](const S& s) { return s.polycube.nodes; })
       .def_property_readonly("node_patch", [](const S& s) { return s.embedding.space.node_patch; })
       .def_property_readonly("node_vertices", [](const S& s) { return to_vector(s.graph.nodes); })

@@ -34,6 +34,13 @@ RowMatrixX3d Frame::to_world(const RowMatrixX3d& local) const {
   return ((local * rotation.transpose()) * scale).rowwise() + translation.transpose();
 }
 
+Eigen::Matrix4d Frame::matrix() const {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m.topLeftCorner<3, 3>() = scale * rotation;
+  m.topRightCorner<3, 1>() = translation;
+  return m;
+}
+
 namespace {
 
 Eigen::VectorXd triangle_areas(const RowMatrixX3d& V, const RowMatrixX3i& F) {

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <memory>
 #include <numeric>
+#include <stdexcept>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -168,6 +169,35 @@ bool corner_jacobians(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& hex
 double hex_scaled_jacobian(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& hex) {
   double j[8];
   return corner_jacobians(V, hex, j) ? std::min(1.0, *std::min_element(j, j + 8)) : 0;
+}
+
+HexFaces hex_faces(const RowMatrixX8i& H) {
+  std::map<std::array<int, 4>, int> row;  // sorted ids -> face
+  std::vector<Eigen::Vector4i> quads;
+  std::vector<Eigen::Vector2i> hexes;
+  for (int h = 0; h < H.rows(); ++h)
+    for (const auto& f : kFaces) {
+      const Eigen::Vector4i q(H(h, f[0]), H(h, f[1]), H(h, f[2]), H(h, f[3]));
+      std::array<int, 4> key{q[0], q[1], q[2], q[3]};
+      std::sort(key.begin(), key.end());
+      const auto [it, fresh] = row.emplace(key, int(quads.size()));
+      if (fresh) {
+        quads.push_back(q);
+        hexes.emplace_back(h, -1);
+      } else if (hexes[it->second][1] < 0) {
+        hexes[it->second][1] = h;
+      } else {
+        throw std::invalid_argument("hex_faces: a face of more than two hexes");
+      }
+    }
+  HexFaces out;
+  out.quads.resize(Eigen::Index(quads.size()), 4);
+  out.hexes.resize(Eigen::Index(hexes.size()), 2);
+  for (size_t q = 0; q < quads.size(); ++q) {
+    out.quads.row(Eigen::Index(q)) = quads[q].transpose();
+    out.hexes.row(Eigen::Index(q)) = hexes[q].transpose();
+  }
+  return out;
 }
 
 RowMatrixX4i boundary_quads(const RowMatrixX8i& H) {

@@ -79,6 +79,30 @@ def world_positions(obj):
     return P @ M[:3, :3].T + M[:3, 3]
 
 
+def world_extent(obj):
+    """Extent of obj's vertices along world x, y, z."""
+    W = world_positions(obj)
+    return W.max(0) - W.min(0)
+
+
+def output_shift(src, obj, local=None):
+    """The world translation that takes `obj`, an output of `src` whose coordinates `local`
+    (4x4, default identity) maps to the source's, from the source's place to its own. Asserts
+    that it is only that: along +x, farther than the source is wide (never on the source), and
+    that obj is in the add-on's collection "Polycube" and nowhere else."""
+    M = np.array(obj.matrix_world, dtype=np.float64)
+    S = np.array(src.matrix_world, dtype=np.float64)
+    if local is not None:
+        S = S @ np.asarray(local, dtype=np.float64)
+    T = M @ np.linalg.inv(S)
+    scale = np.abs(S[:3, :3]).max()
+    assert np.allclose(T[:3, :3], np.eye(3), atol=1e-6), T
+    assert np.allclose(T[1:3, 3], 0, atol=1e-6 * scale), T
+    assert T[0, 3] > world_extent(src)[0], (T[0, 3], world_extent(src))
+    assert [c.get("polycube_outputs") for c in obj.users_collection] == [True]
+    return T[:3, 3]
+
+
 def int_attribute(me, name):
     a = me.attributes[name]
     out = np.empty(len(a.data), dtype=np.int64)

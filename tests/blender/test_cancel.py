@@ -4,6 +4,7 @@
 
 import os
 import signal
+import threading
 import time
 
 import bpy
@@ -100,9 +101,10 @@ def test_sigint_cancels_the_hex_mesh_operator(fresh, pc, monkeypatch):
     src = _hex_source(pc)
     before = _snapshot(src)
     report = jobs.Runner._progress
+    once = threading.Lock()   # one signal, even when the core reports from several threads
 
     def interrupted(self, done, total):
-        if not self.cancelled:
+        if once.acquire(blocking=False):
             os.kill(os.getpid(), signal.SIGINT)
             deadline = time.time() + 20
             while not self.cancelled and time.time() < deadline:
@@ -121,7 +123,69 @@ def test_sigint_cancels_the_hex_mesh_operator(fresh, pc, monkeypatch):
     assert src.polycube.hex.hexes > 0
 
 
-@pytest.mark.parametrize("name", ["hex_mesh", "quad_mesh", "propose_seams", "parameterize"])
+def _handle_source(pc):
+    """A genus-1 shape whose tunnel Fill Small Handles fills at Max Area 0.5."""
+    src, truth = from_generator(pc, genus=1, seed=4, target_triangles=2000)
+    src.polycube.proposal.fill_max_area = 0.5
+    return src, truth
+
+
+def test_fill_small_handles_runs_in_the_worker_and_keeps_the_seams(fresh, pc):
+    src, truth = _handle_source(pc)
+    me = src.data
+    V0 = positions(src).copy()
+    seams0 = {tuple(sorted(e.vertices)) for e in me.edges if e.use_seam}
+    seen = []
+    from polycube_shape_space import jobs
+    report = jobs.Runner._progress
+
+    def watched(self, done, total):
+        seen.append((done, total))
+        return report(self, done, total)
+
+    jobs.Runner._progress = watched
+    try:
+        res, msg = run(bpy.ops.polycube.fill_small_handles)
+    finally:
+        jobs.Runner._progress = report
+    assert res == {'FINISHED'}, msg
+    assert seen == [(0, 1), (1, 1)]                     # the core's progress reached the job
+    assert len(me.vertices) - len(me.edges) + len(me.polygons) == 2   # genus 0 now
+    # The seams left are the old ones whose edges remain, in the new numbering: each new
+    # vertex is an old one at the same place (or a cap's centre).
+    P = positions(src)
+    old_of = {}
+    for v, p in enumerate(P):
+        hit = np.flatnonzero(np.abs(V0 - p).max(axis=1) == 0)
+        if len(hit):
+            old_of[v] = int(hit[0])
+    edges = {tuple(sorted(e.vertices)) for e in me.edges}
+    kept = {e for e in edges if e[0] in old_of and e[1] in old_of and
+            tuple(sorted((old_of[e[0]], old_of[e[1]]))) in seams0}
+    assert {tuple(sorted(e.vertices)) for e in me.edges if e.use_seam} == kept
+    assert 0 < len(kept) < len(seams0)
+
+
+def test_fill_small_handles_cancelled_changes_nothing(fresh, pc, monkeypatch):
+    from polycube_shape_space import jobs
+    src, truth = _handle_source(pc)
+    before = _snapshot(src)
+    report = jobs.Runner._progress
+
+    def cancelled(self, done, total):
+        self.cancel()
+        return report(self, done, total)
+
+    monkeypatch.setattr(jobs.Runner, "_progress", cancelled)
+    res, msg = run(bpy.ops.polycube.fill_small_handles)
+    assert res == {'CANCELLED'}
+    assert len(src.data.vertices) == len(truth["V"]) and _same(_snapshot(src), before)
+    with pytest.raises(pc.Cancelled):
+        pc.fill_small_handles(truth["V"], truth["F"], 0.5, progress=lambda done, total: False)
+
+
+@pytest.mark.parametrize("name", ["hex_mesh", "quad_mesh", "propose_seams", "parameterize",
+                                  "fill_small_handles"])
 def test_long_operators_are_modal_jobs(name):
     import polycube_shape_space.mesher_operators as ops
     cls = getattr(ops, "POLYCUBE_OT_" + name)

@@ -1,7 +1,9 @@
 # The extension zip a user installs: Blender's own manifest validator, one version everywhere,
 # the native module as a self-contained manylinux wheel (auditwheel), the module from that wheel
 # solving the example in a clean process, and Blender's installer installing the zip into a
-# fresh user directory.
+# fresh user directory, where the whole workflow runs through the operators. The zip is built
+# here (addon/build_extension.py, from the configured build/): a missing build fails, never
+# skips.
 
 import base64
 import glob
@@ -189,11 +191,13 @@ def test_packaged_addon_loads_module_from_wheel(built, tmp_path):
 
 
 def test_blender_installs_the_extension_zip(built, tmp_path):
-    """Blender's own installer, in a fresh user directory: unpacks the zip, installs the wheel,
-    enables the add-on; then Validate on the example as a user would."""
+    """Blender's own installer, in a fresh user directory: unpacks the zip, installs the wheel
+    into the extensions' own site-packages, enables the add-on; then the whole workflow on the
+    example through the operators only, as a user clicks them: import, validate, generate,
+    parameterize, quad mesh, hex mesh (a coarse cell)."""
     user = tmp_path / "user"
     script = textwrap.dedent("""
-        import json, sys
+        import json, os, sys
         import bpy
         r = bpy.ops.extensions.package_install_files(filepath=%r, repo="user_default",
                                                      enable_on_install=True)
@@ -201,24 +205,43 @@ def test_blender_installs_the_extension_zip(built, tmp_path):
         m = sys.modules["bl_ext.user_default.polycube_shape_space"]
         pc = m.native.module()
         assert pc is not None, m.native.error()
-        assert pc.__file__.startswith(%r), pc.__file__
-        mesh = pc.read_mesh(%r)
-        me = bpy.data.meshes.new("example")
-        me.from_pydata(mesh["V"].tolist(), [], mesh["F"].tolist())
-        me.update()
-        seams = {tuple(sorted(map(int, e))) for e in mesh["seams"]}
-        me.edges.foreach_set("use_seam", [tuple(sorted(e.vertices)) in seams for e in me.edges])
-        obj = bpy.data.objects.new("example", me)
-        bpy.context.scene.collection.objects.link(obj)
-        bpy.context.view_layer.objects.active = obj
-        assert bpy.ops.polycube.validate() == {'FINISHED'}
-        p = obj.polycube
-        print("GRAPH", json.dumps({k: getattr(p, k) for k in %r}))
-    """ % (str(built["zip"]), str(user), EXAMPLE, sorted(EXAMPLE_GRAPH)))
+        site = os.path.join(bpy.utils.user_resource('EXTENSIONS'), ".local")
+        print("MODULE", json.dumps({"file": pc.__file__, "site": site}))
+        ops = bpy.ops.polycube
+        steps = [("import_obj", dict(filepath=%r)), ("validate", {}), ("generate", {}),
+                 ("parameterize", {}), ("quad_mesh", {}), ("hex_mesh", {})]
+        for name, kw in steps:
+            if name == "hex_mesh":
+                bpy.context.active_object.polycube.hex.cell_size = 0.08
+            assert getattr(ops, name)(**kw) == {'FINISHED'}, name
+            if name == "validate":
+                p = bpy.context.active_object.polycube
+                print("GRAPH", json.dumps({k: getattr(p, k) for k in %r}))
+        src = bpy.context.active_object
+        p = src.polycube
+        print("OUTPUTS", json.dumps({
+            "source": src.name, "valid": p.valid, "quads": p.quads.faces,
+            "quad_jacobian": p.quads.min_scaled_jacobian, "hexes": p.hex.hexes,
+            "mesh_inverted": p.mesh.inverted,
+            "objects": [o.name for o in (p.polycube_object, p.mesh.object, p.quads.object,
+                                         p.hex.object)]}))
+    """ % (str(built["zip"]), EXAMPLE, sorted(EXAMPLE_GRAPH)))
     env = dict(os.environ, BLENDER_USER_RESOURCES=str(user), HOME=str(tmp_path / "home"),
                POLYCUBE_BUILD_DIR=str(tmp_path / "none"), LD_LIBRARY_PATH="")
     res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                         env=env, timeout=300, cwd=str(tmp_path))
-    graph = [line for line in res.stdout.splitlines() if line.startswith("GRAPH ")]
-    assert graph, res.stdout + res.stderr
-    assert json.loads(graph[0][6:]) == EXAMPLE_GRAPH
+                         env=env, timeout=600, cwd=str(tmp_path))
+    lines = {line.split(" ", 1)[0]: json.loads(line.split(" ", 1)[1])
+             for line in res.stdout.splitlines() if line.split(" ", 1)[0] in
+             ("MODULE", "GRAPH", "OUTPUTS")}
+    assert set(lines) == {"MODULE", "GRAPH", "OUTPUTS"}, res.stdout + res.stderr
+    # The module of the extension's wheel, in the fresh user directory: not the build's.
+    module = lines["MODULE"]
+    assert module["site"].startswith(str(user)), module
+    assert module["file"].startswith(module["site"] + os.sep), module
+    assert not module["file"].startswith(os.path.dirname(BUILD_DIR)), module
+    assert lines["GRAPH"] == EXAMPLE_GRAPH
+    out = lines["OUTPUTS"]
+    assert out["source"] == "example" and out["valid"] and out["mesh_inverted"] == 0
+    assert out["quads"] > 0 and out["quad_jacobian"] > 0 and out["hexes"] > 0
+    assert out["objects"] == ["example_polycube", "example_polycube_mesh", "example_quads",
+                              "example_hex"]

@@ -1,5 +1,6 @@
 # Generate Polycube: counts, the polycube object (faces, attributes, colours, transform,
-# axis-aligned local coordinates), overlay on the source and the source left untouched.
+# axis-aligned local coordinates), its fit to the source (beside it) and the source left
+# untouched.
 
 import math
 
@@ -7,7 +8,8 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import from_generator, int_attribute, mesh_object, positions, run, world_positions
+from helpers import (from_generator, int_attribute, mesh_object, output_shift, positions, run,
+                     world_positions)
 
 
 def diag(V):
@@ -35,8 +37,8 @@ def test_generate_counts_and_object(fresh, pc, genus):
     obj = s.polycube_object
     assert obj is not None and obj.name == src.name + "_polycube"
     assert obj.polycube.source_object == src
-    assert set(obj.users_collection) == set(src.users_collection)
     sol = addon_solution(src)
+    output_shift(src, obj, sol.frame_matrix)     # beside the source, in the collection
     me = obj.data
     assert len(me.vertices) == truth["nodes"]
     assert len(me.polygons) == len(sol.polygons)
@@ -102,7 +104,7 @@ def test_local_edges_axis_aligned_and_faces_planar(fresh, pc, genus):
         assert np.ptp(c) < 1e-6 * d
 
 
-def test_overlay_matches_source_nodes(fresh, pc):
+def test_fit_matches_source_nodes(fresh, pc):
     src, truth = from_generator(pc, genus=1, seed=41, target_triangles=3000)
     src.location = (0.3, -1.2, 2.0)
     src.rotation_euler = (0.3, 0.2, -0.7)
@@ -114,7 +116,7 @@ def test_overlay_matches_source_nodes(fresh, pc):
     obj = src.polycube.polycube_object
     bpy.context.view_layer.update()
     node_vertex = int_attribute(obj.data, "node_vertex")
-    W = world_positions(obj)
+    W = world_positions(obj) - output_shift(src, obj, addon_solution(src).frame_matrix)
     Ws = world_positions(src)[node_vertex]
     err = np.linalg.norm(W - Ws, axis=1).max()
     assert err < 1e-6 * diag(world_positions(src)), err

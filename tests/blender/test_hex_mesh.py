@@ -9,7 +9,7 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import from_generator, int_attribute, positions, run
+from helpers import from_generator, int_attribute, output_shift, positions, run
 from test_panels import draw_all
 from test_quad_mesh import quads
 
@@ -41,8 +41,7 @@ def check_hex_mesh(src, truth, hobj):
     s = src.polycube
     me = hobj.data
     assert hobj.name == src.name + "_hex" and hobj.polycube.source_object == src
-    assert set(hobj.users_collection) == set(src.users_collection)
-    assert np.allclose(np.array(hobj.matrix_world), np.array(src.matrix_world))
+    output_shift(src, hobj)                                # beside the source, in the collection
     Q = quads(me)
     assert len(np.unique(np.sort(Q, axis=1), axis=0)) == len(Q)     # shared faces merged
     assert len(np.unique(Q)) == len(me.vertices) == s.hex.vertices
@@ -244,7 +243,9 @@ def test_figures_in_the_panel(fresh, pc, tmp_path):
         assert "Inverted 0" in labels
         assert any(t.startswith("Hausdorff") for t in labels)
         assert any("ms" in t and t.startswith("Cell") for t in labels)
-        assert "Written: %s" % s.hex.filepath in labels
+        # The path is wrapped over lines, not cut.
+        assert ("Written: %s" % s.hex.filepath).replace(" ", "") in "".join(labels).replace(
+            " ", "")
     bpy.context.view_layer.objects.active = src
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
     assert s.hex.stale
@@ -315,11 +316,14 @@ def test_mesh_changed_and_sliders_invalid(fresh, pc):
 
 
 def test_too_many_hexes_is_refused(fresh, pc):
+    # The core's guard (HexMeshOptions::max_hexes caps the surface cells) refuses it before any
+    # grid is built; its message, with its code, is the report.
     src, truth, hobj = hex_meshed(pc)
     n = len(hobj.data.polygons)
     src.polycube.hex.cell_size = 1e-3
     res, msg = run(bpy.ops.polycube.hex_mesh)
-    assert res == {'CANCELLED'} and "hexes would be made" in msg and "larger cell" in msg
+    assert res == {'CANCELLED'} and "cells on the surface (cell size 0.001)" in msg, msg
+    assert "more than max_cells" in msg and "[invalid_argument]" in msg
     assert len(hobj.data.polygons) == n
 
 

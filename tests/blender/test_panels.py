@@ -42,9 +42,17 @@ class Layout:
             prop = path[len("polycube."):] + "." + prop
         self.log.append(("prop", prop))
 
-    def operator(self, idname, **k):
+    def operator(self, idname, text=None, **k):
         self.log.append(("operator", idname))
+        if text is not None:
+            self.log.append(("button", text))
         return _OpProps(idname)
+
+    def menu(self, idname, **k):
+        self.log.append(("menu", idname))
+
+    def separator(self, **k):
+        pass
 
     def template_list(self, listtype, list_id, data, prop, active_data, active_prop, **k):
         assert hasattr(bpy.types, listtype), listtype
@@ -128,3 +136,57 @@ def test_draw_when_native_missing(fresh, monkeypatch):
     monkeypatch.setattr(native, "_error", "native module 'polycube' could not be loaded: x")
     log = draw_all(bpy.context)
     assert ("label", "Solver unavailable") in log
+
+
+def test_stages_are_collapsible_sub_panels(fresh):
+    import polycube_shape_space.panels as panels
+    subs = [c for c in panels._classes if issubclass(c, bpy.types.Panel)
+            and c.bl_idname != "POLYCUBE_PT_main"]
+    assert len(subs) == 8 and all(c.bl_parent_id == "POLYCUBE_PT_main" for c in subs)
+    closed = {c.bl_label for c in subs if 'DEFAULT_CLOSED' in getattr(c, "bl_options", ())}
+    assert closed == {"Shape Space", "Constraints", "Polycube Mesh", "Quad Mesh", "Hex Mesh"}
+
+
+def test_buttons_say_what_they_do(fresh, pc):
+    src, truth = from_generator(pc, genus=1, seed=91, target_triangles=2000)
+    assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
+    texts = [t for k, t in draw_all(bpy.context) if k == "button"]
+    bpy.ops.object.mode_set(mode='EDIT')
+    texts += [t for k, t in draw_all(bpy.context) if k == "button"]
+    bpy.ops.object.mode_set(mode='OBJECT')
+    assert "Mark Selected" in texts and "Clear All Graph Edges" in texts
+    # Every button names its action and its object; the one-word Select is a problem's row.
+    vague = [t for t in texts if len(t.split()) < 2 and t not in ("", "Select")]
+    assert not vague, vague
+
+
+def test_messages_are_wrapped_not_cut(fresh, pc):
+    import polycube_shape_space.panels as panels
+    src, truth = from_generator(pc, genus=1, seed=91, target_triangles=2000)
+    words = ("Polycube '%s': a status line long enough to need several lines in the sidebar, "
+             "with a path /a/very/long/path/to/some/file_that_does_not_fit_on_one_line.vtk "
+             "at its end" % src.name)
+    src.polycube.status = words
+    log = draw_all(bpy.context)
+    width = panels.wrap_width(bpy.context)
+    lines = [t for k, t in log if k == "label"]
+    start = next(i for i, t in enumerate(lines) if t.startswith("Polycube '%s'" % src.name))
+    shown = []
+    for t in lines[start:]:
+        assert len(t) <= width, t
+        shown.append(t)
+        if "".join(shown).replace(" ", "") == words.replace(" ", ""):
+            break
+    assert "".join(shown).replace(" ", "") == words.replace(" ", "")
+    assert len(shown) > 2
+    # A problem's message is shown whole below the list, not cut in its row.
+    me = src.data
+    k = next(e.index for e in me.edges if e.use_seam)
+    me.edges[k].use_seam = False
+    run(bpy.ops.polycube.validate)
+    message = src.polycube.problems[0].message
+    labels = [t for k, t in draw_all(bpy.context) if k == "label"]
+    first = next(i for i, t in enumerate(labels) if t.startswith("1. ") and t != "1. " +
+                 src.polycube.problems[0].code)
+    joined = " ".join(labels[first:first + 20])
+    assert ("1. " + message).split() == joined.split()[:len(("1. " + message).split())]

@@ -8,7 +8,8 @@ import pytest
 
 from conftest import enable_addon
 from helpers import (edge_index, evaluated_positions, from_generator, int_attribute,
-                     loop_triangles, positions, quad_cube, run, uv_map, world_positions)
+                     loop_triangles, output_shift, positions, quad_cube, run, uv_map,
+                     world_extent, world_positions)
 from test_generate import addon_solution, diag
 
 
@@ -93,7 +94,6 @@ def test_polycube_mesh_shape_key_and_uv(fresh, pc, genus):
     s = src.polycube
     assert mobj is not None and mobj.name == src.name + "_polycube_mesh"
     assert mobj.polycube.source_object == src
-    assert set(mobj.users_collection) == set(src.users_collection)
     assert s.mesh.inverted == 0 and s.mesh.degenerate == 0
     assert len(mobj.data.vertices) == len(src.data.vertices) + s.mesh.split_vertices
     if s.mesh.split_vertices:   # triangulated copy with appended vertices
@@ -101,11 +101,14 @@ def test_polycube_mesh_shape_key_and_uv(fresh, pc, genus):
     else:
         assert len(mobj.data.polygons) == len(src.data.polygons)
     assert [k.name for k in mobj.data.shape_keys.key_blocks] == ["Basis", "Polycube"]
-    assert np.allclose(np.array(mobj.matrix_world), np.array(s.polycube_object.matrix_world))
+    # Beside the polycube (the next place along x), in the polycube's frame.
+    frame = addon_solution(src).frame_matrix
+    shift = output_shift(src, mobj, frame)
+    assert shift[0] - output_shift(src, s.polycube_object, frame)[0] > world_extent(src)[0]
     # Value 0: the source shape (its first #V vertices are the source's, in world space).
     bpy.context.view_layer.update()
     P0 = at_value(mobj, 0.0)
-    W0 = world(mobj, P0)
+    W0 = world(mobj, P0) - shift
     Ws = world_positions(src)
     n = len(src.data.vertices)
     assert np.abs(W0[:n] - Ws).max() < 1e-5 * diag(Ws)
@@ -135,7 +138,8 @@ def test_deformed_mesh_moved_source(fresh, pc):
     mobj = src.polycube.mesh.object
     n = len(src.data.vertices)
     Ws = world_positions(src)
-    assert np.abs(world(mobj, at_value(mobj, 0.0))[:n] - Ws).max() < 1e-5 * diag(Ws)
+    shift = output_shift(src, mobj, addon_solution(src).frame_matrix)
+    assert np.abs(world(mobj, at_value(mobj, 0.0))[:n] - shift - Ws).max() < 1e-5 * diag(Ws)
     check_on_polycube(src, mobj, at_value(mobj, 1.0))
     check_uv(mobj)
     assert np.array_equal(positions(src), before)

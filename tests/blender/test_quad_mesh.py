@@ -10,7 +10,8 @@ from mathutils import Vector
 from mathutils.bvhtree import BVHTree
 
 from conftest import enable_addon
-from helpers import cgal_object, from_generator, int_attribute, positions, run, select_only, world_positions
+from helpers import (cgal_object, from_generator, int_attribute, output_shift, positions, run,
+                     select_only, world_positions)
 from test_generate import diag
 from test_panels import draw_all
 
@@ -54,8 +55,7 @@ def check_quad_mesh(src, truth, qobj):
     s = src.polycube
     me = qobj.data
     assert qobj.name == src.name + "_quads" and qobj.polycube.source_object == src
-    assert set(qobj.users_collection) == set(src.users_collection)
-    assert np.allclose(np.array(qobj.matrix_world), np.array(src.matrix_world))
+    output_shift(src, qobj)                                # beside the source, in the collection
     Q = quads(me)
     assert (edge_face_counts(me) == 2).all()              # closed and manifold
     assert len(me.vertices) - len(me.edges) + len(me.polygons) == 2 - 2 * truth["genus"]
@@ -81,15 +81,15 @@ def check_quad_mesh(src, truth, qobj):
 
 
 def surface_distance(src, qobj):
-    """Largest distance of a quad vertex to the source's triangles (world space), and the
-    source's bounding-box diagonal."""
+    """Largest distance of a quad vertex to the source's triangles (world space, the quads
+    brought back from beside the source), and the source's bounding-box diagonal."""
     W = world_positions(src)
     src.data.calc_loop_triangles()
     tris = np.empty(len(src.data.loop_triangles) * 3, dtype=np.int64)
     src.data.loop_triangles.foreach_get("vertices", tris)
     tree = BVHTree.FromPolygons(W.tolist(), tris.reshape(-1, 3).tolist())
     d = 0.0
-    for p in world_positions(qobj):
+    for p in world_positions(qobj) - output_shift(src, qobj):
         hit = tree.find_nearest(Vector(p))
         assert hit[0] is not None
         d = max(d, hit[3])
@@ -366,13 +366,20 @@ def test_too_many_quads_is_refused(fresh, pc):
     src, truth, qobj = quad_meshed(pc, genus=0, seed=4)
     P = positions(qobj).copy()
     s = src.polycube
+    # The core's guards (IntegerPolycubeOptions::max_cells, QuadMeshOptions::max_faces) refuse
+    # them before any grid is built; their messages, with the code, are the report.
     s.quads.cell_size = 1e-4
     res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'CANCELLED'} and "quads would be made" in msg and "larger cell" in msg
+    assert res == {'CANCELLED'} and "cells on the surface (cell size 0.0001)" in msg, msg
+    assert "more than max_cells" in msg and "[invalid_argument]" in msg
     s.quads.cell_size = 0.05
     s.quads.level = 8
     res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'CANCELLED'} and "fewer subdivisions" in msg
+    assert res == {'CANCELLED'} and "level 8 would make" in msg, msg
+    assert "more than max_faces" in msg and "[invalid_argument]" in msg
+    s.quads.level, s.quads.sizing, s.quads.target_faces = 1, 'FACES', 1_000_000_000
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'CANCELLED'} and "faces must be at most max_faces" in msg, msg
     assert np.array_equal(positions(qobj), P)      # the last quads are left alone
 
 

@@ -102,3 +102,27 @@ def test_zero_arc_flags_invalid_and_make_valid(generated):
     new = addon_solution(src)
     assert abs(np.asarray(new.arc_lengths)[arc]) >= s.solve.min_length - 1e-9
 
+
+
+def test_reset_after_a_failed_make_valid_reenables_the_meshers(generated):
+    # Far off the valid region the re-solve from the slider shape is still not valid: Make
+    # Valid says so and changes nothing; Reset returns to the valid optimal fit and the meshers
+    # work again.
+    src, obj = generated
+    s = src.polycube
+    P0 = positions(obj).copy()
+    s.coefficients[0].value = 0.5
+    assert not s.slider_valid
+    P = positions(obj).copy()
+    res, msg = run(bpy.ops.polycube.make_valid)
+    assert res == {'CANCELLED'} and "still NOT valid" in msg and "Reset" in msg
+    assert s.coefficients[0].value == 0.5 and np.array_equal(positions(obj), P)
+    assert not bpy.ops.polycube.parameterize.poll()
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'CANCELLED'} and "not valid" in msg
+    assert run(bpy.ops.polycube.reset_sliders)[0] == {'FINISHED'}
+    assert s.slider_valid and s.valid and np.allclose(positions(obj), P0, atol=1e-7)
+    assert bpy.ops.polycube.parameterize.poll()
+    res, msg = run(bpy.ops.polycube.quad_mesh)
+    assert res == {'FINISHED'}, msg
+    assert s.quads.faces > 0 and s.quads.min_scaled_jacobian > 0

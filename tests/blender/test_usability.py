@@ -7,19 +7,61 @@ import numpy as np
 from helpers import quad_cube, run
 
 
-def test_operators_are_labelled_described_and_in_the_menu():
+def menu_operators(menu_draw):
+    """The operators a menu's draw function (or a Menu class's draw) lists."""
+    from test_panels import Layout
+    log = []
+    menu_draw(type("M", (), {"layout": Layout(log)})(), bpy.context)
+    return {t for k, t in log if k == "operator"}
+
+
+def test_every_operator_is_labelled_described_and_in_a_menu():
     import polycube_shape_space.operators as ops
     import polycube_shape_space.panels as panels
     for cls in ops._classes:
         assert "Polycube" in cls.bl_label, cls.bl_label          # F3 finds them by the name
         assert cls.__doc__ and len(cls.__doc__) > 20, cls.__name__   # the tooltip
-    assert panels._object_menu in bpy.types.VIEW3D_MT_object._dyn_ui_initialize()
-    assert panels._import_menu in bpy.types.TOPBAR_MT_file_import._dyn_ui_initialize()
-    from test_panels import Layout
-    log = []
-    panels.POLYCUBE_MT_object.draw(type("M", (), {"layout": Layout(log)})(), bpy.context)
-    assert {"polycube.generate", "polycube.hex_mesh", "polycube.propose_seams"} <= {
-        t for k, t in log if k == "operator"}
+    menus = {"VIEW3D_MT_object": panels._object_menu,
+             "VIEW3D_MT_edit_mesh_edges": panels._edge_menu,
+             "TOPBAR_MT_file_import": panels._import_menu,
+             "TOPBAR_MT_file_export": panels._export_menu}
+    for menu, fn in menus.items():
+        assert fn in getattr(bpy.types, menu)._dyn_ui_initialize(), menu
+    listed = set().union(*(menu_operators(fn) for fn in menus.values() if fn is not
+                           panels._object_menu), menu_operators(panels.POLYCUBE_MT_object.draw))
+    everything = {cls.bl_idname for cls in ops._classes}
+    # Select Problem is the button of each problem in the Layout Graph panel.
+    assert listed == everything - {"polycube.select_problem"}, everything - listed
+    assert menu_operators(panels._edge_menu) == {"polycube.mark_graph", "polycube.clear_graph"}
+
+
+def test_edge_menu_marks_and_clears_the_selected_edges(fresh, pc):
+    from helpers import from_generator, select_only
+    src, truth = from_generator(pc, genus=0, seed=5, target_triangles=1500)
+    me = src.data
+    seam = np.zeros(len(me.edges), dtype=bool)
+    me.edges.foreach_get("use_seam", seam)
+    on, off = np.flatnonzero(seam)[:3], np.flatnonzero(~seam)[:2]
+    select_only(src, edges=np.concatenate([on, off]))
+    bpy.ops.object.mode_set(mode='EDIT')
+    src.update_from_editmode()
+    chosen = np.zeros(len(me.edges), dtype=bool)          # as Edit Mode flushed the selection
+    me.edges.foreach_get("select", chosen)
+    assert chosen[on].all() and chosen[off].all() and chosen.sum() < seam.sum()
+    res, msg = run(bpy.ops.polycube.clear_graph, selected=True)
+    assert res == {'FINISHED'}, msg
+    bpy.ops.object.mode_set(mode='OBJECT')
+    now = np.zeros(len(me.edges), dtype=bool)
+    me.edges.foreach_get("use_seam", now)
+    assert np.array_equal(now, seam & ~chosen)            # only the selected ones
+    bpy.ops.object.mode_set(mode='EDIT')
+    assert run(bpy.ops.polycube.mark_graph)[0] == {'FINISHED'}
+    bpy.ops.object.mode_set(mode='OBJECT')
+    me.edges.foreach_get("use_seam", now)
+    assert np.array_equal(now, seam | chosen)
+    assert run(bpy.ops.polycube.clear_graph)[0] == {'FINISHED'}   # the sidebar's: all of them
+    me.edges.foreach_get("use_seam", now)
+    assert not now.any()
 
 
 def test_poll_says_why_an_operator_is_greyed_out(fresh):

@@ -19,6 +19,8 @@ struct Frame {
 
   RowMatrixX3d to_local(const RowMatrixX3d& world) const;  // #V by 3 -> #V by 3
   RowMatrixX3d to_world(const RowMatrixX3d& local) const;
+  // to_world as a homogeneous 4 by 4 matrix on column vectors: [scale rotation | translation].
+  Eigen::Matrix4d matrix() const;
 };
 
 // offset[i] - offset[j] >= lower, for two patches i, j of the same normal axis.

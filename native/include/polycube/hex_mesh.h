@@ -98,6 +98,16 @@ struct HexQuality {
 
 double hex_scaled_jacobian(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& hex);
 
+// Every face of the hexes once, for display: a face two hexes share is kept as the first sees it.
+struct HexFaces {
+  RowMatrixX4i quads;  // #Q by 4, counter-clockwise seen from outside hexes(q, 0)
+  RowMatrixX2i hexes;  // #Q by 2: the first hex with the face, the other (-1 on the boundary)
+};
+
+// H #H by 8 (VTK order); the faces in order of first appearance. Throws std::invalid_argument
+// for a face of more than two hexes.
+HexFaces hex_faces(const RowMatrixX8i& H);
+
 // H's faces that belong to one hex only, counter-clockwise seen from outside. #B by 4.
 RowMatrixX4i boundary_quads(const RowMatrixX8i& H);
 

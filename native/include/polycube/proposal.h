@@ -158,6 +158,8 @@ struct FillHandlesOptions {
   // filled: the size below which propose_layout, at the default detail, names a handle too
   // small for the charts of a polycube tunnel (a defect of the scan, not a feature).
   double max_area = 2e-3;
+  // (0, n) once the n small handles are found, then (k, n) after the k-th is cut.
+  Progress progress;
 };
 
 struct FilledMesh {
@@ -175,6 +177,10 @@ struct FilledMesh {
 // V  #V by 3,  F  #F by 3 (closed, oriented, manifold)
 FilledMesh fill_small_handles(const RowMatrixX3d& V, const RowMatrixX3i& F,
                               const FillHandlesOptions& options = {});
+
+// The input's vertex pairs `edges` (#E by 2, e.g. its seams) that are still edges of the filled
+// mesh, in its vertex ids: #E' by 2, in their order.
+RowMatrixX2i kept_edges(const FilledMesh& filled, const RowMatrixX2i& edges);
 
 // 2 * axis + (sign < 0): the label whose direction is the unit vector sign * e_axis.
 inline Eigen::Vector3d label_direction(int label) {

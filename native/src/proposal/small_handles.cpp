@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <set>
 #include <unordered_map>
 
 namespace polycube {
@@ -439,9 +440,12 @@ FilledMesh fill_small_handles(const RowMatrixX3d& V, const RowMatrixX3i& F,
   std::vector<Eigen::Vector3d> caps_v;
   std::vector<Eigen::Vector3i> caps_f;
   std::vector<char> gone(F.rows(), 0);
-  for (const std::vector<int>& ball : proposal::small_handles(ctx, options.max_area)) {
-    const FaceLoop loop = shortest_loop(ctx, ball, [&](const FaceLoop& l) { return !strip_sides(ctx, gone, l).empty(); });
+  const std::vector<std::vector<int>> balls = proposal::small_handles(ctx, options.max_area);
+  options.progress(0, int(balls.size()));
+  for (size_t k = 0; k < balls.size(); ++k) {
+    const FaceLoop loop = shortest_loop(ctx, balls[k], [&](const FaceLoop& l) { return !strip_sides(ctx, gone, l).empty(); });
     if (!loop.empty()) cut_and_cap(ctx, loop, caps_v, caps_f, gone), ++out.filled;
+    options.progress(int(k) + 1, int(balls.size()));
   }
   if (out.filled == 0) return out;
   // Kept faces, then the caps; vertices no kept face uses are dropped, the rest keep their order.
@@ -466,6 +470,28 @@ FilledMesh fill_small_handles(const RowMatrixX3d& V, const RowMatrixX3i& F,
   out.F.resize(int(faces.size()), 3);
   for (size_t i = 0; i < faces.size(); ++i)
     for (int k = 0; k < 3; ++k) out.F(int(i), k) = new_id[faces[i][k]];
+  return out;
+}
+
+RowMatrixX2i kept_edges(const FilledMesh& filled, const RowMatrixX2i& edges) {
+  int n = filled.old_vertex.size() ? filled.old_vertex.maxCoeff() + 1 : 0;
+  if (edges.size()) n = std::max(n, edges.maxCoeff() + 1);
+  std::vector<int> new_id(n, -1);
+  for (int v = 0; v < filled.old_vertex.size(); ++v)
+    if (filled.old_vertex[v] >= 0) new_id[filled.old_vertex[v]] = v;
+  std::set<std::pair<int, int>> mesh_edges;
+  for (int f = 0; f < filled.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = filled.F(f, k), b = filled.F(f, (k + 1) % 3);
+      mesh_edges.emplace(std::min(a, b), std::max(a, b));
+    }
+  std::vector<std::pair<int, int>> kept;
+  for (int e = 0; e < edges.rows(); ++e) {
+    const int a = edges(e, 0) >= 0 ? new_id[edges(e, 0)] : -1, b = edges(e, 1) >= 0 ? new_id[edges(e, 1)] : -1;
+    if (a >= 0 && b >= 0 && mesh_edges.count({std::min(a, b), std::max(a, b)})) kept.emplace_back(a, b);
+  }
+  RowMatrixX2i out(Eigen::Index(kept.size()), 2);
+  for (size_t e = 0; e < kept.size(); ++e) out.row(Eigen::Index(e)) << kept[e].first, kept[e].second;
   return out;
 }
 
