@@ -173,8 +173,9 @@ def main():
     seams = seam_curves(bpy, np, src, radius=0.0035 * diag)
     seams.data.materials.append(material(bpy, "seams", (0.04, 0.04, 0.05, 1)))
 
-    # Side by side as the add-on placed them: the polycube beside the mesh along x.
-    view = Vector((0.55, -1.0, 0.65)).normalized()
+    # Side by side as the add-on placed them: the polycube beside the mesh along x, seen from
+    # the front (-y) so that x runs across the picture.
+    view = Vector((0.35, -1.0, 0.6)).normalized()
     bpy.context.view_layer.update()
     pts = [o.matrix_world @ Vector(c) for o in (display, pcobj) for c in o.bound_box]
     lo = Vector([min(p[i] for p in pts) for i in range(3)])

@@ -78,7 +78,8 @@ py::dict fill_small_handles(const py::object& V, const py::object& F, double max
   const auto f = to_matrix<RowMatrixX3i>(F, "F");
   const auto s = seams.is_none() ? RowMatrixX2i(0, 2) : to_matrix<RowMatrixX2i>(seams, "seams");
   if (!(max_area > 0.0 && max_area <= 1.0)) throw py::value_error("max_area must be in (0, 1]");
-  if (s.size() && (s.minCoeff() < 0 || s.maxCoeff() >= v.rows())) throw py::value_error("seams refer to missing vertices");
+  if (s.size() && (s.minCoeff() < 0 || s.maxCoeff() >= v.rows()))
+    throw py::value_error("seams refer to missing vertices");
   FillHandlesOptions o;
   o.max_area = max_area;
   const FilledMesh m = with_progress(progress, [&](const Progress& watch) {

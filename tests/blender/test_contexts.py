@@ -3,18 +3,31 @@
 # traceback or "Internal error". Operators that can run there (Generate in Edit Mode, the
 # meshers making their outputs again) run.
 
-import os
-
 import bpy
 import numpy as np
 import pytest
 
-from conftest import ROOT, enable_addon
+from conftest import enable_addon
 from helpers import from_generator, mesh_object
 
-EXAMPLE = os.path.join(ROOT, "examples", "example.obj")
+
+def _cube_obj(tmp):
+    """A small OBJ to import: a cube with its 12 edges as `l` seams."""
+    path = tmp / "cube.obj"
+    if not path.exists():
+        corners = [(x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]
+        quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4),
+                 (1, 5, 7, 3)]
+        with open(path, "w") as f:
+            f.writelines("v %d %d %d\n" % c for c in corners)
+            f.writelines("f %d %d %d %d\n" % tuple(i + 1 for i in q) for q in quads)
+            f.writelines("l %d %d\n" % (a + 1, b + 1) for a in range(8) for b in range(a)
+                         if sum(u != v for u, v in zip(corners[a], corners[b])) == 1)
+    return str(path)
+
+
 # What calls need besides the context (a file to read or write, a problem to select).
-ARGUMENTS = {"import_obj": lambda tmp: {"filepath": EXAMPLE},
+ARGUMENTS = {"import_obj": lambda tmp: {"filepath": _cube_obj(tmp)},
              "export_obj": lambda tmp: {"filepath": str(tmp / "out.obj")},
              "select_problem": lambda tmp: {"index": 0}}
 # The operators that run the solver at length where they can run.
@@ -27,7 +40,7 @@ def operator_names():
 
 
 def _small_source(pc):
-    src, truth = from_generator(pc, genus=1, seed=5, target_triangles=1200)
+    src, truth = from_generator(pc, genus=1, seed=5, target_triangles=800)
     s = src.polycube
     s.hex.cell_size, s.quads.cell_size, s.proposal.attempts = 0.1, 0.06, 1
     return src

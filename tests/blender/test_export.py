@@ -8,6 +8,7 @@ import subprocess
 
 import bpy
 import numpy as np
+import pytest
 
 from conftest import BUILD_DIR, ROOT, enable_addon
 from helpers import from_generator, positions, quad_cube, run, set_seams
@@ -137,3 +138,14 @@ def test_example_blend_has_the_example_with_its_seams(fresh, pc):
     assert run(bpy.ops.polycube.validate)[0] == {'FINISHED'}
     s = obj.polycube
     assert (s.nodes, s.arcs, s.patches, s.genus, s.inner_loops) == (36, 54, 21, 1, 3)
+
+
+def test_write_obj_refuses_bad_polygons(pc, tmp_path):
+    V = np.eye(3)
+    path = str(tmp_path / "bad.obj")
+    for polygons, lines, what in (([[0, 1]], np.zeros((0, 2), np.int32), "at least 3"),
+                                  ([[0, 1, 3]], np.zeros((0, 2), np.int32), "missing"),
+                                  ([[0, 1, 2]], np.array([[0, 5]], np.int32), "missing")):
+        with pytest.raises(ValueError, match=what):
+            pc.write_obj(path, V, polygons, lines)
+    assert not os.path.exists(path)

@@ -274,6 +274,8 @@ def test_hex_faces_and_jacobians_of_two_cubes(pc):
     assert np.allclose(hex_io.face_minimum(sj, hexes)[hexes[:, 1] >= 0], sj.min())
     W[1] = W[0]                                  # a zero-length edge: 0
     assert pc.hex_scaled_jacobians(W, H)[0] == 0
+    with pytest.raises(ValueError, match="more than two hexes"):   # the core's face table
+        hex_io.hex_faces(np.vstack([H, H[:1]]))
 
 
 # ---------------------------------------------------------------------------------------------

@@ -443,7 +443,8 @@ FilledMesh fill_small_handles(const RowMatrixX3d& V, const RowMatrixX3i& F,
   const std::vector<std::vector<int>> balls = proposal::small_handles(ctx, options.max_area);
   options.progress(0, int(balls.size()));
   for (size_t k = 0; k < balls.size(); ++k) {
-    const FaceLoop loop = shortest_loop(ctx, balls[k], [&](const FaceLoop& l) { return !strip_sides(ctx, gone, l).empty(); });
+    const FaceLoop loop =
+        shortest_loop(ctx, balls[k], [&](const FaceLoop& l) { return !strip_sides(ctx, gone, l).empty(); });
     if (!loop.empty()) cut_and_cap(ctx, loop, caps_v, caps_f, gone), ++out.filled;
     options.progress(int(k) + 1, int(balls.size()));
   }
