@@ -103,8 +103,7 @@ class POLYCUBE_PT_main(_PolycubePanel, bpy.types.Panel):
             box = layout.box()
             box.alert = True
             box.label(text="Solver unavailable", icon='ERROR')
-            for line in (native.error() or "unknown reason").split(": ", 1):
-                box.label(text=line)
+            wrapped_label(box, context, native.error() or "unknown reason")
         obj = _source(context)
         if obj is None:
             layout.label(text="No active object: select a mesh", icon='INFO')
@@ -132,8 +131,8 @@ class POLYCUBE_PT_graph(_MeshPanel, bpy.types.Panel):
         s = obj.polycube
         if context.mode == 'EDIT_MESH':
             row = layout.row(align=True)
-            row.operator("polycube.mark_graph", text="Mark Selected", icon='EDGESEL')
-            row.operator("polycube.clear_graph", text="Clear Selected").selected = True
+            row.operator("polycube.mark_graph", text="Mark Selected Edges", icon='EDGESEL')
+            row.operator("polycube.clear_graph", text="Clear Selected Edges").selected = True
         else:
             wrapped_label(layout, context, "Mark graph edges in Edit Mode (Edge menu), or "
                           "propose them below", icon='INFO')

@@ -154,7 +154,7 @@ def test_buttons_say_what_they_do(fresh, pc):
     bpy.ops.object.mode_set(mode='EDIT')
     texts += [t for k, t in draw_all(bpy.context) if k == "button"]
     bpy.ops.object.mode_set(mode='OBJECT')
-    assert "Mark Selected" in texts and "Clear All Graph Edges" in texts
+    assert "Mark Selected Edges" in texts and "Clear All Graph Edges" in texts
     # Every button names its action and its object; the one-word Select is a problem's row.
     vague = [t for t in texts if len(t.split()) < 2 and t not in ("", "Select")]
     assert not vague, vague

@@ -108,6 +108,9 @@ def test_propose_on_a_quad_mesh_marks_a_triangulated_copy(fresh, pc):
     assert np.array_equal(seam, seam0)
     copy = bpy.data.objects[name + "_triangulated"]
     assert bpy.context.active_object == copy
+    # The copy takes the mesh's place; the mesh is hidden (not changed), so they do not z-fight.
+    assert cube.hide_get() and not copy.hide_get()
+    assert np.array_equal(np.array(copy.matrix_world), np.array(cube.matrix_world))
     assert len(copy.data.polygons) == 2 * nf and all(p.loop_total == 3 for p in copy.data.polygons)
     assert copy.polycube.graph_ok and copy.polycube.patches >= 6
     assert "triangulated copy" in copy.polycube.status
