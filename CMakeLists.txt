@@ -46,7 +46,8 @@ target_link_libraries(polycube_core
   PRIVATE SuiteSparse::SPQR SuiteSparse::CHOLMOD ALGLIB::ALGLIB OpenSubdiv::osdCPU Boost::headers)
 target_compile_options(polycube_core PRIVATE -Wall -Wextra)
 
-add_executable(polycube native/cli/main.cpp)
+# The CLI; `polycube batch` execs the Python batch runner (native/cli/batch.cpp).
+add_executable(polycube native/cli/main.cpp native/cli/batch.cpp)
 target_link_libraries(polycube PRIVATE polycube_core)
 
 # The seeded generator of random polycubes with their truth, for the tests, the benchmarks and
@@ -73,13 +74,34 @@ if(POLYCUBE_BUILD_PYTHON)
   endif()
   find_package(pybind11 CONFIG REQUIRED)
   file(GLOB POLYCUBE_BINDINGS CONFIGURE_DEPENDS native/python/*.cpp)
+  # The package `polycube`: the native core `polycube._core` and the Python of python/polycube
+  # (__init__ re-exporting the core, batch/). build/python/polycube holds the core and links to
+  # those sources, so build/python on sys.path imports it as the wheel does.
   pybind11_add_module(polycube_py MODULE ${POLYCUBE_BINDINGS})
-  set_target_properties(polycube_py PROPERTIES OUTPUT_NAME polycube
-    LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/python")
+  set_target_properties(polycube_py PROPERTIES OUTPUT_NAME _core
+    LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/python/polycube")
   target_link_libraries(polycube_py PRIVATE polycube_core polycube_testing)
+  # The module of the tree before the package; left beside it, it would shadow nothing but
+  # confuse whoever looks.
+  file(GLOB _old_module "${CMAKE_BINARY_DIR}/python/polycube.cpython-*.so")
+  if(_old_module)
+    file(REMOVE ${_old_module})
+  endif()
+  file(GLOB_RECURSE POLYCUBE_PY CONFIGURE_DEPENDS RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}/python"
+       "${CMAKE_CURRENT_SOURCE_DIR}/python/polycube/*.py")
+  foreach(_py ${POLYCUBE_PY})
+    get_filename_component(_dir "${CMAKE_BINARY_DIR}/python/${_py}" DIRECTORY)
+    file(MAKE_DIRECTORY "${_dir}")
+    file(CREATE_LINK "${CMAKE_CURRENT_SOURCE_DIR}/python/${_py}" "${CMAKE_BINARY_DIR}/python/${_py}"
+         SYMBOLIC)
+  endforeach()
+  # `polycube batch` runs polycube.batch with this Python unless POLYCUBE_PYTHON says otherwise.
+  target_compile_definitions(polycube PRIVATE POLYCUBE_BATCH_PYTHON="${Python_EXECUTABLE}")
   # The wheel (pyproject.toml, scikit-build-core) installs this component only; a plain
   # `cmake --install` skips it.
-  install(TARGETS polycube_py LIBRARY DESTINATION . COMPONENT python EXCLUDE_FROM_ALL)
+  install(TARGETS polycube_py LIBRARY DESTINATION polycube COMPONENT python EXCLUDE_FROM_ALL)
+  install(DIRECTORY python/polycube/ DESTINATION polycube COMPONENT python EXCLUDE_FROM_ALL
+          FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
 endif()
 
 # Real test meshes: the closed models of Debian's libcgal-demo, extracted once at configure time

@@ -9,6 +9,8 @@
 
 #include "polycube/stats.h"
 
+#include "batch.h"
+
 #include <cmath>
 #include <csignal>
 #include <filesystem>
@@ -49,7 +51,8 @@ const char* kUsage =
     "           handles that may be why (small_handles: triangles of each) and the A that fills\n"
     "           them (fill_area)\n"
     "  solve options: --energy planes|nodes  --min-length EPS (fraction of the diagonal)\n"
-    "                 --length-floor F (each arc keeps F of its mesh length, default 0.3; 0: off)\n";
+    "                 --length-floor F (each arc keeps F of its mesh length, default 0.3; 0: off)\n"
+    "  batch INPUTS... --out DIR: many meshes on Dask (polycube batch --help)\n";
 
 std::string fmt(double x) {
   std::ostringstream s;
@@ -336,6 +339,8 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // `polycube batch` is the Python batch runner (batch.cpp), not a command of this file.
+  if (argc >= 2 && std::string(argv[1]) == "batch") return exec_batch(argc, argv);
   std::signal(SIGINT, [](int) { interrupted = 1; });
   try {
     return run(argc, argv);

@@ -60,8 +60,14 @@ RowMatrixX3d to_vertices(const py::handle& obj, const char* name) {
 
 void bind_random_polycube(pybind11::module_& m);
 
-PYBIND11_MODULE(polycube, m) {
+// polycube._core, re-exported by the package polycube (python/polycube/__init__.py). Its
+// functions and types are bound under the name `polycube`, so what users see (reprs,
+// tracebacks, signatures: polycube.Solution, polycube.Cancelled) stays as it was before the
+// package.
+PYBIND11_MODULE(_core, m) {
   using namespace polycube::python;
+  const py::object own_name = m.attr("__name__");
+  m.attr("__name__") = "polycube";
   m.doc() = "Polycube Shape Space: layout graph, coloring, shape space, embedding";
   m.attr("__version__") = "0.1.0";
   error_type = new py::object(py::reinterpret_steal<py::object>(
@@ -80,4 +86,5 @@ PYBIND11_MODULE(polycube, m) {
   bind_hex_mesh(m);
   bind_obj_io(m);
   bind_random_polycube(m);
+  m.attr("__name__") = own_name;
 }
