@@ -10,7 +10,7 @@ _error = ""
 
 def _candidate_dirs():
     env = os.environ.get("POLYCUBE_BUILD_DIR")
-    if env:   # the dir holding polycube*.so, or the CMake build dir (module in python/)
+    if env:   # the dir holding the package polycube, or the CMake build dir (it in python/)
         yield env
         yield os.path.join(env, "python")
     here = os.path.dirname(os.path.realpath(__file__))

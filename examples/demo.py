@@ -25,7 +25,7 @@ def setup_paths(build_dir):
     d = tempfile.mkdtemp(prefix="polycube_demo_")
     os.symlink(os.path.join(ROOT, "addon"), os.path.join(d, "polycube_shape_space"))
     sys.path.insert(0, d)
-    # POLYCUBE_BUILD_DIR / --build-dir: the dir holding polycube*.so or the CMake build dir.
+    # POLYCUBE_BUILD_DIR / --build-dir: the dir holding the package polycube or the CMake build dir.
     for d in (os.path.join(build_dir, "python"), build_dir):
         if os.path.isdir(d):
             sys.path.insert(0, d)

@@ -37,7 +37,7 @@ def source_version():
 
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
-    assert glob.glob(os.path.join(BUILD_DIR, "polycube*.so")), "native module not built in " + BUILD_DIR
+    assert glob.glob(os.path.join(BUILD_DIR, "polycube", "_core*.so")), "native module not built in " + BUILD_DIR
     out = tmp_path_factory.mktemp("dist")
     res = subprocess.run([sys.executable, os.path.join(ROOT, "addon", "build_extension.py"),
                           "--build-dir", os.path.dirname(BUILD_DIR), "--out", str(out)],
@@ -90,6 +90,20 @@ def test_one_version_everywhere(built):
     assert re.search(r"(?m)^Version: %s$" % re.escape(version), meta)
     init = open(os.path.join(ROOT, "addon", "__init__.py")).read()
     assert "bl_info" not in init   # Blender 4.2+ reads the manifest; a second copy would drift
+
+
+def test_wheel_is_the_package_and_needs_only_numpy(built):
+    """The package polycube (its native core and the Python beside it); the batch's Dask,
+    pyarrow and meshio are an extra, never what Blender's wheel needs."""
+    with zipfile.ZipFile(built["wheel"]) as w:
+        names = w.namelist()
+        meta = next(w.read(n).decode() for n in names if n.endswith(".dist-info/METADATA"))
+    assert any(re.fullmatch(r"polycube/_core\.cpython-311-[^/]+\.so", n) for n in names), names
+    sources = {os.path.relpath(p, os.path.join(ROOT, "python")).replace(os.sep, "/")
+               for p in glob.glob(os.path.join(ROOT, "python", "polycube", "**", "*.py"), recursive=True)}
+    assert "polycube/batch/task.py" in sources and sources <= set(names)
+    requires = re.findall(r"(?m)^Requires-Dist: (.*)$", meta)
+    assert [r for r in requires if "extra ==" not in r] == ["numpy"], requires
 
 
 def test_wheel_is_manylinux_and_carries_its_libraries(built):

@@ -1,8 +1,9 @@
 # polycube batch on a LocalCluster of 2 worker processes (one cluster for the module): six
 # small meshes in OBJ, OFF, PLY and STL through every step, an open one (failed, the batch goes
 # on), one with a 1 s timeout (timed out), one whose worker is killed mid-task (retried, then
-# done); the outputs against the single-mesh CLI's; --resume after an interrupted run; the
-# tables and the report.
+# done), and two more: one whose step crashes twice, one over its memory limit (both failed);
+# the outputs against the single-mesh CLI's; --resume after an interrupted run; the tables and
+# the report.
 
 import json
 import os
@@ -58,14 +59,16 @@ def meshes(tmp_path_factory):
     write_obj(d / "open.obj", g["V"], g["F"][3:], np.zeros((0, 2), int))   # three triangles gone
     g = generated(seed=34, target_triangles=3000)
     write_off(d / "slow.off", g["V"], g["F"])
-    g = generated(seed=35, genus=1, boxes=3, target_triangles=30000)
+    g = generated(seed=35, genus=1, boxes=3, target_triangles=15000)
     write_off(d / "big.off", g["V"], g["F"])
     (d / "manifest.txt").write_text(
         "# the example carries its seams\n"
         "example.obj --steps solve,param,quads,hex\n"
         "ply_part.ply\nstl_part.stl\nopen.obj\n"
         "slow.off --timeout 1\n"
-        "big.off --steps propose,solve   # its worker is killed\n")
+        "big.off --steps propose,solve   # its worker is killed\n"
+        "big.off --name crash --steps propose   # its CLI dies of SIGSEGV, twice\n"
+        "slow.off --name memory --memory-limit 0.1\n")
     return d
 
 
@@ -82,45 +85,57 @@ def cli_children(marker):
     return found
 
 
-def kill_worker_of(marker, killed, stop):
-    """Kills the Dask worker process running the CLI on marker, once, as soon as it is seen."""
-    while not stop.is_set():
+def kill(marker, times, worker, killed, stop):
+    """Kills, as soon as it is seen, the CLI process working on marker (SIGSEGV: a crash) or its
+    Dask worker process (SIGKILL), `times` different ones."""
+    while not stop.is_set() and len(killed) < times:
         for pid, parent in cli_children(marker):
-            cmd = Path("/proc/%d/cmdline" % parent).read_bytes()
-            if parent != os.getpid() and b"python" in cmd:
-                os.kill(parent, signal.SIGKILL)
-                killed.append(parent)
-                return
+            target = parent if worker else pid
+            if target in killed or target == os.getpid():
+                continue
+            if worker and b"python" not in Path("/proc/%d/cmdline" % parent).read_bytes():
+                continue
+            os.kill(target, signal.SIGKILL if worker else signal.SIGSEGV)
+            killed.append(target)
         time.sleep(0.01)
 
 
 @pytest.fixture(scope="module")
 def run(client, meshes, cli, tmp_path_factory):
     out = tmp_path_factory.mktemp("batch")
-    killed, stop = [], threading.Event()
-    killer = threading.Thread(target=kill_worker_of, args=("/.partial/big.", killed, stop))
-    killer.start()
+    workers, crashes, stop = [], [], threading.Event()
+    killers = [threading.Thread(target=kill, args=("/.partial/big.", 1, True, workers, stop)),
+               threading.Thread(target=kill, args=("/.partial/crash.", 2, False, crashes, stop))]
+    for k in killers:
+        k.start()
     try:
         b = batch.run([meshes / "manifest.txt"], out, client=client, cli=cli, **OPTIONS)
     finally:
         stop.set()
-        killer.join()
-    return b, killed
+        for k in killers:
+            k.join()
+    return b, workers, crashes
 
 
 def test_each_mesh_recorded_with_its_outcome(run):
-    b, killed = run
+    b, workers, crashes = run
     rows = {r["name"]: r for r in b.rows}
-    assert [r["name"] for r in b.rows] == ["example", "ply_part", "stl_part", "open", "slow", "big"]
+    assert [r["name"] for r in b.rows] == ["example", "ply_part", "stl_part", "open", "slow", "big",
+                                           "crash", "memory"]
     assert b.status() == {"example": "done", "ply_part": "done", "stl_part": "done",
-                          "open": "failed", "slow": "timed_out", "big": "done"}
+                          "open": "failed", "slow": "timed_out", "big": "done",
+                          "crash": "failed", "memory": "failed"}
     assert rows["open"]["stopped_at"] == "propose" and rows["open"]["error_code"] == "open_mesh"
     assert "open_mesh" in rows["open"]["reason"]
     assert rows["slow"]["stopped_at"] in batch.STEPS and "timed out after 1 s" in rows["slow"]["reason"]
     assert rows["slow"]["seconds"] < 30   # killed at its limit, not run to the end
-    # The killed worker's mesh ran again, once, and its lost attempt left nothing behind.
-    assert len(killed) == 1 and rows["big"]["attempts"] == 2
-    assert all(r["attempts"] == 1 for n, r in rows.items() if n != "big")
+    # The killed worker's mesh ran again, once, and its lost attempt left nothing behind; a
+    # step that crashed twice is a failure with the signal, after its one retry.
+    assert len(workers) == 1 and rows["big"]["attempts"] == 2
+    assert len(crashes) == 2 and rows["crash"]["attempts"] == 2
+    assert (rows["crash"]["stopped_at"], rows["crash"]["reason"]) == ("propose", "crashed: SIGSEGV")
+    assert rows["memory"]["error_code"] == "memory_limit" and "0.1 GB" in rows["memory"]["reason"]
+    assert all(r["attempts"] == 1 for n, r in rows.items() if n not in ("big", "crash"))
     assert not list((b.out / ".partial").iterdir())
     # Counts from the meshes: the readers (PLY, STL through meshio) kept every triangle.
     ply, stl = generated(seed=31, target_triangles=1500), generated(seed=32, genus=1, target_triangles=1500)
@@ -135,7 +150,7 @@ def test_each_mesh_recorded_with_its_outcome(run):
 
 
 def test_outputs_per_mesh(run):
-    b, _ = run
+    b = run[0]
     d = b.out / "stl_part"
     for f in ("seams.obj", "polycube.obj", "polycube_mesh.obj", "quads.obj", "hex.mesh",
               "propose.json", "solve.json", "param.json", "quads.json", "hex.json", "result.json",
@@ -148,7 +163,7 @@ def test_outputs_per_mesh(run):
 
 def test_identical_to_the_single_mesh_cli(run, cli, tmp_path):
     """The same options through the CLI by hand give the same files, byte for byte."""
-    b, _ = run
+    b = run[0]
 
     def cli_run(*args):
         p = subprocess.run([cli, *map(str, args)], capture_output=True, text=True, timeout=300)
@@ -168,7 +183,7 @@ def test_identical_to_the_single_mesh_cli(run, cli, tmp_path):
 
 
 def test_tables(run):
-    b, _ = run
+    b = run[0]
     table = pq.read_table(b.out / "results.parquet").to_pylist()
     assert [c for c, _ in results.COLUMNS] == pq.read_schema(b.out / "results.parquet").names
     assert [(r["name"], r["status"]) for r in table] == [(r["name"], r["status"]) for r in b.rows]
@@ -189,7 +204,7 @@ def png_size(path):
 
 
 def test_report_with_thumbnails_and_histogram(run):
-    b, _ = run
+    b = run[0]
     page = (b.out / "report.html").read_text()
     assert page.count("<tr class=") == len(b.rows)
     assert "Thumbnails unavailable" not in page and "<svg" in page
@@ -209,7 +224,7 @@ def test_report_says_when_blender_is_missing(run, tmp_path):
     python = shutil.which("python3", path="/usr/bin")
     if not python or subprocess.run([python, "-c", "import bpy"], capture_output=True).returncode == 0:
         pytest.skip("needs a Python without bpy")
-    b, _ = run
+    b = run[0]
     row = next(r for r in b.rows if r["name"] == "example")
     (tmp_path / "example").mkdir()
     shutil.copy(b.out / "example" / "polycube.obj", tmp_path / "example")

@@ -78,12 +78,20 @@ def _frame(bpy, scene, obj):
     cam.data.clip_end = radius * 10
 
 
-def _polycube(bpy, obj):
-    """Faces coloured by the axis of their normal (X red, Y green, Z blue), as in Blender."""
+def _polycube(bpy, obj, obj_path):
+    """Faces coloured by their axis in the polycube's frame (X red, Y green, Z blue, as in
+    Blender): the normal turned back by the solve's rotation (solve.json beside the OBJ)."""
+    from mathutils import Matrix
+    rotation = Matrix.Identity(3)
+    solve = os.path.join(os.path.dirname(obj_path), "solve.json")
+    if os.path.exists(solve):
+        with open(solve) as f:
+            rotation = Matrix(json.load(f)["rotation"])
     for c in AXIS_COLOURS:
         obj.data.materials.append(_material(bpy, "axis", c))
     for p in obj.data.polygons:
-        p.material_index = max(range(3), key=lambda i: abs(p.normal[i]))
+        n = rotation.transposed() @ p.normal
+        p.material_index = max(range(3), key=lambda i: abs(n[i]))
 
 
 def _quads(bpy, obj):
@@ -108,9 +116,12 @@ def main(jobs_file):
         jobs = json.load(f)
     for obj_path, png in jobs:
         scene = _scene(bpy)
-        bpy.ops.wm.obj_import(filepath=obj_path)
+        bpy.ops.wm.obj_import(filepath=obj_path, forward_axis='Y', up_axis='Z')   # as written
         obj = next(o for o in scene.objects if o.type == 'MESH')
-        (_quads if obj_path.endswith("quads.obj") else _polycube)(bpy, obj)
+        if obj_path.endswith("quads.obj"):
+            _quads(bpy, obj)
+        else:
+            _polycube(bpy, obj, obj_path)
         _frame(bpy, scene, obj)
         scene.render.filepath = png + ".tmp.png"
         scene.render.image_settings.file_format = 'PNG'
