@@ -2,10 +2,12 @@
 twice) on a LocalCluster of 1 and of 2 workers: meshes per minute and the speed-up, the table of
 docs/benchmarks.md (Batch meshing).
 
-    .venv/bin/python bench/batch_bench.py [--build-dir build] [--workers 1 2] [--out DIR]
+    .venv/bin/python bench/batch_bench.py [--build-dir build] [--workers 1 2] [--steps ...] [--out DIR]
 
-Every mesh goes through all five steps (hexes at --cells, default 300, to keep the run short);
-the cluster is started before the clock, so the figures are the batch's, not Dask's start-up.
+Every mesh goes through --steps (default propose,solve,param,quads; hexes, when asked for, at
+--cells, default 300); the cluster is started before the clock, so the figures are the
+batch's, not Dask's start-up. load is the machine's 1-minute load average over the run (on a
+shared machine the speed-up means little when it is far above the worker count).
 """
 
 import argparse
@@ -24,6 +26,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--build-dir", default=os.environ.get("POLYCUBE_BUILD_DIR", os.path.join(ROOT, "build")))
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--steps", default="propose,solve,param,quads")
     ap.add_argument("--cells", type=int, default=300)
     ap.add_argument("--timeout", type=float, default=600)
     ap.add_argument("--out", default=None, help="keep the batches here (default a temporary folder)")
@@ -45,20 +48,21 @@ def main():
     rows = []
     for n in args.workers:
         with batch.local_cluster(n, dashboard_address=None) as cluster, Client(cluster) as client:
-            t0 = time.monotonic()
+            load0, t0 = os.getloadavg()[0], time.monotonic()
             b = batch.run([manifest], os.path.join(out, "workers%d" % n), client=client,
-                          cells=args.cells, timeout=args.timeout, report=False,
+                          steps=args.steps, cells=args.cells, timeout=args.timeout, report=False,
                           cli=os.path.join(args.build_dir, "polycube"))
             wall = time.monotonic() - t0
+            load = (load0 + os.getloadavg()[0]) / 2   # the machine's, this run's included
         status = list(b.status().values())
         rows.append((n, len(status), status.count("done"), status.count("failed"),
-                     status.count("timed_out"), wall, sum(r["seconds"] for r in b.rows)))
+                     status.count("timed_out"), wall, sum(r["seconds"] for r in b.rows), load))
         print("workers %d: %.0f s" % (n, wall), file=sys.stderr)
-    print("| workers | meshes | done | failed | timed out | wall s | meshes / min | speed-up | sum of mesh s |")
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for n, meshes, done, failed, timed_out, wall, busy in rows:
-        print("| %d | %d | %d | %d | %d | %.0f | %.1f | %.2f× | %.0f |" % (
-            n, meshes, done, failed, timed_out, wall, 60 * meshes / wall, rows[0][5] / wall, busy))
+    print("| workers | meshes | done | failed | timed out | wall s | meshes / min | speed-up | sum of mesh s | load |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for n, meshes, done, failed, timed_out, wall, busy, load in rows:
+        print("| %d | %d | %d | %d | %d | %.0f | %.1f | %.2f× | %.0f | %.1f |" % (
+            n, meshes, done, failed, timed_out, wall, 60 * meshes / wall, rows[0][5] / wall, busy, load))
     print("outputs:", out, file=sys.stderr)
 
 

@@ -1,7 +1,8 @@
 # polycube batch on a LocalCluster of 2 worker processes (one cluster for the module): six
 # small meshes in OBJ, OFF, PLY and STL through every step, an open one (failed, the batch goes
 # on), one with a 1 s timeout (timed out), one whose worker is killed mid-task (retried, then
-# done), and two more: one whose step crashes twice, one over its memory limit (both failed);
+# done), and three more: one whose step crashes twice, one whose worker is killed twice, one
+# over its memory limit (all three failed);
 # the outputs against the single-mesh CLI's; --resume after an interrupted run; the tables and
 # the report.
 
@@ -16,18 +17,15 @@ import threading
 import time
 from pathlib import Path
 
+import meshio
 import numpy as np
+import pyarrow.parquet as pq
 import pytest
+from dask.distributed import Client   # .ci/requirements.txt installs dask[distributed]
 
-from conftest import BUILD, ROOT, generated, write_obj
-
-pytest.importorskip("distributed", reason="polycube batch needs dask[distributed] (.ci/requirements.txt)")
-import meshio  # noqa: E402
-import pyarrow.parquet as pq  # noqa: E402
-from dask.distributed import Client  # noqa: E402
-
-from polycube import batch  # noqa: E402
-from polycube.batch import results  # noqa: E402
+from conftest import ROOT, generated, write_obj
+from polycube import batch
+from polycube.batch import results
 
 EXAMPLE = ROOT / "examples" / "example.obj"
 OPTIONS = dict(faces=400, cells=120)   # small grids: the batch, not the mesher, is under test
@@ -64,10 +62,11 @@ def meshes(tmp_path_factory):
     (d / "manifest.txt").write_text(
         "# the example carries its seams\n"
         "example.obj --steps solve,param,quads,hex\n"
-        "ply_part.ply\nstl_part.stl\nopen.obj\n"
+        "ply_part.ply --hex-format vtk\nstl_part.stl\nopen.obj\n"
         "slow.off --timeout 1\n"
         "big.off --steps propose,solve   # its worker is killed\n"
         "big.off --name crash --steps propose   # its CLI dies of SIGSEGV, twice\n"
+        "big.off --name doomed --steps propose   # its worker is killed twice\n"
         "slow.off --name memory --memory-limit 0.1\n")
     return d
 
@@ -103,9 +102,9 @@ def kill(marker, times, worker, killed, stop):
 @pytest.fixture(scope="module")
 def run(client, meshes, cli, tmp_path_factory):
     out = tmp_path_factory.mktemp("batch")
-    workers, crashes, stop = [], [], threading.Event()
-    killers = [threading.Thread(target=kill, args=("/.partial/big.", 1, True, workers, stop)),
-               threading.Thread(target=kill, args=("/.partial/crash.", 2, False, crashes, stop))]
+    killed, stop = {"big": [], "crash": [], "doomed": []}, threading.Event()
+    killers = [threading.Thread(target=kill, args=("/.partial/%s." % name, times, worker, killed[name], stop))
+               for name, times, worker in (("big", 1, True), ("crash", 2, False), ("doomed", 2, True))]
     for k in killers:
         k.start()
     try:
@@ -114,28 +113,31 @@ def run(client, meshes, cli, tmp_path_factory):
         stop.set()
         for k in killers:
             k.join()
-    return b, workers, crashes
+    return b, killed
 
 
 def test_each_mesh_recorded_with_its_outcome(run):
-    b, workers, crashes = run
+    b, killed = run
     rows = {r["name"]: r for r in b.rows}
     assert [r["name"] for r in b.rows] == ["example", "ply_part", "stl_part", "open", "slow", "big",
-                                           "crash", "memory"]
+                                           "crash", "doomed", "memory"]
     assert b.status() == {"example": "done", "ply_part": "done", "stl_part": "done",
                           "open": "failed", "slow": "timed_out", "big": "done",
-                          "crash": "failed", "memory": "failed"}
+                          "crash": "failed", "doomed": "failed", "memory": "failed"}
     assert rows["open"]["stopped_at"] == "propose" and rows["open"]["error_code"] == "open_mesh"
     assert "open_mesh" in rows["open"]["reason"]
     assert rows["slow"]["stopped_at"] in batch.STEPS and "timed out after 1 s" in rows["slow"]["reason"]
     assert rows["slow"]["seconds"] < 30   # killed at its limit, not run to the end
     # The killed worker's mesh ran again, once, and its lost attempt left nothing behind; a
     # step that crashed twice is a failure with the signal, after its one retry.
-    assert len(workers) == 1 and rows["big"]["attempts"] == 2
-    assert len(crashes) == 2 and rows["crash"]["attempts"] == 2
+    assert len(killed["big"]) == 1 and rows["big"]["attempts"] == 2
+    assert len(killed["doomed"]) == 2
+    assert (rows["doomed"]["stopped_at"], rows["doomed"]["error_code"]) == ("propose", "worker_died")
+    assert rows["doomed"]["attempts"] == 2 and "died" in rows["doomed"]["reason"]
+    assert len(killed["crash"]) == 2 and rows["crash"]["attempts"] == 2
     assert (rows["crash"]["stopped_at"], rows["crash"]["reason"]) == ("propose", "crashed: SIGSEGV")
     assert rows["memory"]["error_code"] == "memory_limit" and "0.1 GB" in rows["memory"]["reason"]
-    assert all(r["attempts"] == 1 for n, r in rows.items() if n not in ("big", "crash"))
+    assert all(r["attempts"] == 1 for n, r in rows.items() if n not in ("big", "crash", "doomed"))
     assert not list((b.out / ".partial").iterdir())
     # Counts from the meshes: the readers (PLY, STL through meshio) kept every triangle.
     ply, stl = generated(seed=31, target_triangles=1500), generated(seed=32, genus=1, target_triangles=1500)
@@ -157,6 +159,8 @@ def test_outputs_per_mesh(run):
               "log.txt"):
         assert (d / f).is_file(), f
     assert json.loads((d / "result.json").read_text())["status"] == "done"
+    assert (b.out / "ply_part" / "hex.vtk").read_text().startswith("# vtk DataFile")
+    assert not (b.out / "ply_part" / "hex.mesh").exists()
     assert not (b.out / "example" / "seams.obj").exists()   # no propose step for it
     assert not (b.out / "big" / "quads.obj").exists()       # its steps: propose, solve
 

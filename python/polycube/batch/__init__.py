@@ -16,6 +16,7 @@ import shutil
 import sys
 import time
 import uuid
+import warnings
 from pathlib import Path
 
 from . import results, task
@@ -42,7 +43,8 @@ def local_cluster(workers=None, **kw):
     scheduler gives a task that lost its worker one more try (allowed-failures 1)."""
     import dask
     from dask.distributed import LocalCluster
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1}), warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "Port .* is already in use", UserWarning)   # it takes another
         return LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1,
                             processes=True, silence_logs=logging.ERROR, **kw)
 
@@ -64,10 +66,12 @@ class _Progress:
     def __init__(self, total, show):
         self.total, self.bar = total, None
         if show and sys.stderr.isatty():
+            from rich.console import Console
             from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
                                        TimeRemainingColumn)
             self.bar = Progress(TextColumn("polycube batch"), BarColumn(), MofNCompleteColumn(),
-                                TextColumn("{task.fields[counts]}"), TimeRemainingColumn())
+                                TextColumn("{task.fields[counts]}"), TimeRemainingColumn(),
+                                console=Console(stderr=True))
             self.bar.start()
             self.task = self.bar.add_task("", total=total, counts="")
         self.show = show
@@ -101,21 +105,30 @@ def _row(future, job, out):
     return task.record_lost(job, out, "%s: %s" % (type(exc).__name__, exc), "task_error")
 
 
-def _wait(client, futures, out, progress, rows):
-    """Records each mesh as its future finishes; the running count from the scheduler once a
-    second."""
-    pending, running, asked = set(futures), 0, 0.0
-    while pending:
-        done = {f for f in pending if f.done()}
-        pending -= done
-        if pending and time.monotonic() - asked > 1:
-            running, asked = sum(map(len, client.processing().values())), time.monotonic()
+def _submit_and_wait(client, jobs, out, cli, progress, rows):
+    """Submits the jobs as the cluster's threads come free, so that a worker never holds a mesh
+    it is not running (a worker's death counts against every task it holds), and records each
+    mesh as it finishes, releasing its result at once (a result kept on a worker that dies
+    would be computed again)."""
+    run_id = uuid.uuid4().hex[:8]
+    queue, pending, asked, threads = list(jobs), {}, 0.0, 1
+    while queue or pending:
+        if time.monotonic() - asked > 1:
+            threads = max(1, sum(client.nthreads().values()))
+            asked = time.monotonic()
+        while queue and len(pending) < threads:
+            j = queue.pop(0)
+            f = client.submit(task.run_mesh, j, str(out), cli, run_id, retries=1, pure=False,
+                              key="polycube-%s-%s" % (j.name, run_id))
+            pending[f] = j
+        done = [f for f in pending if f.done()]
         for f in done:
-            row = _row(f, futures[f], out)
+            row = _row(f, pending.pop(f), out)
+            f.release()
             rows[row["name"]] = row
-            progress.update(list(rows.values()), running, row)
-        progress.update(list(rows.values()), running)
-        if pending and not done:
+            progress.update(list(rows.values()), len(pending), row)
+        progress.update(list(rows.values()), len(pending))
+        if not done:
             time.sleep(0.1)
 
 
@@ -153,11 +166,8 @@ def run(inputs, out, *, steps=STEPS, faces=None, size=None, cells=None, timeout=
             print("polycube batch: %d meshes (%d finished before), %d workers; dashboard %s"
                   % (len(jobs), len(skipped), len(client.scheduler_info()["workers"]), dashboard),
                   file=sys.stderr)
-        run_id = uuid.uuid4().hex[:8]
-        futures = {client.submit(task.run_mesh, j, str(out), cli, key="polycube-%s-%s" % (j.name, run_id),
-                                 retries=1, pure=False): j for j in todo}
         bar = _Progress(len(todo), progress)
-        _wait(client, futures, out, bar, rows)
+        _submit_and_wait(client, todo, out, cli, bar, rows)
     finally:
         if bar:
             bar.close()

@@ -14,9 +14,10 @@ TABLE = [("status", "status", "%s"), ("stopped_at", "stopped at", "%s"), ("reaso
          ("hexes", "hexes", "{:,}"), ("hex_min_sj", "hex min SJ", "%.3f"),
          ("hex_inverted", "inverted hexes", "%d"), ("attempts", "attempts", "%d"),
          ("seconds", "s", "%.1f")]
+TEXT = ("status", "stopped_at", "reason")
 STYLE = """body{font-family:sans-serif;margin:1.5em}table{border-collapse:collapse}
 td,th{border:1px solid #ccc;padding:3px 6px;font-size:13px;text-align:right;vertical-align:middle}
-td.l{text-align:left;max-width:28em}.done{background:#eef8ee}.failed{background:#fbeaea}
+td.l,th.l{text-align:left}td.l{max-width:28em}.done{background:#eef8ee}.failed{background:#fbeaea}
 .timed_out{background:#fdf5e2}img{display:block}"""
 
 
@@ -70,8 +71,9 @@ def write(out, rows, render=True, python=None):
                      % (format(sum(hist), ","), histogram_svg(hist)))
     else:
         parts.append("<p>No hex mesh in this batch.</p>")
-    parts.append("<h2>Meshes</h2><table><tr><th>mesh</th><th>polycube</th><th>quads</th>%s</tr>"
-                 % "".join("<th>%s</th>" % h for _, h, _ in TABLE))
+    parts.append('<h2>Meshes</h2><table><tr><th class="l">mesh</th><th>polycube</th><th>quads</th>%s</tr>'
+                 % "".join('<th class="l">%s</th>' % h if k in TEXT else "<th>%s</th>" % h
+                           for k, h, _ in TABLE))
     for r, d in zip(rows, folders):
         imgs = ""
         for png in thumbnails.THUMBNAILS.values():
@@ -79,7 +81,7 @@ def write(out, rows, render=True, python=None):
             imgs += ('<td><img src="%s" width="%d" height="%d" alt="%s"></td>'
                      % (html.escape(src), thumbnails.SIZE // 2, thumbnails.SIZE // 2, png)
                      if os.path.exists(os.path.join(d, png)) else "<td></td>")
-        cells = "".join('<td class="l">%s</td>' % html.escape(_cell(r.get(k), f)) if k in ("status", "stopped_at", "reason")
+        cells = "".join('<td class="l">%s</td>' % html.escape(_cell(r.get(k), f)) if k in TEXT
                         else "<td>%s</td>" % _cell(r.get(k), f) for k, _, f in TABLE)
         parts.append('<tr class="%s"><td class="l"><a href="%s/">%s</a></td>%s%s</tr>'
                      % (html.escape(r["status"]), html.escape(r["name"]), html.escape(r["name"]), imgs, cells))

@@ -138,7 +138,7 @@ def why(returncode, j, log_path):
         more = " (and %d more)" % (len(errors) - 1) if len(errors) > 1 else ""
         return errors[0]["code"], "%s: %s%s" % (errors[0]["code"], errors[0]["message"], more)
     lines = [x for x in Path(log_path).read_text(errors="replace").splitlines()
-             if x.strip() and not x.startswith("$ ")]
+             if x.strip() and not x.startswith(("$ ", "== "))]
     return "", "exit %d: %s" % (returncode, lines[-1] if lines else "no message")
 
 
@@ -169,15 +169,23 @@ def finish(row, status, t0, stopped_at="", reason="", error_code=""):
     return row
 
 
-def run_mesh(job, out, cli):
+def run_mesh(job, out, cli, run_id):
     """Runs the mesh's steps; returns its row once DIR/<name>/ is in place. Raises Crashed when
-    a step died of a signal (Dask's retry runs the mesh again)."""
+    a step died of a signal (Dask's retry runs the mesh again). A mesh this run (run_id) has
+    finished already is not run again: its row is returned."""
+    try:
+        with open(Path(out) / job.name / "result.json") as f:
+            done = json.load(f)
+        if done.get("run") == run_id:
+            return done
+    except (OSError, ValueError):
+        pass
     t0 = time.monotonic()
     o = job.options
     attempts = 1 + len(partials(out, job.name))
     work = Path(out) / PARTIAL / ("%s.%s" % (job.name, uuid.uuid4().hex))
     work.mkdir(parents=True)
-    row = row_for(job, attempts)
+    row = dict(row_for(job, attempts), run=run_id)
     log_path = work / "log.txt"
     with open(log_path, "a") as log:
         try:
@@ -220,7 +228,7 @@ def record_lost(job, out, reason, error_code):
     """The row of a mesh whose last attempt left no row (its worker died): failed, at the step
     its newest lost attempt was in, that attempt's folder kept as the mesh's."""
     lost = sorted(partials(out, job.name), key=lambda p: p.stat().st_mtime)
-    row = row_for(job, len(lost))
+    row = row_for(job, max(1, len(lost)))
     work = lost[-1] if lost else None
     step = ""
     if work and (work / "log.txt").exists():
