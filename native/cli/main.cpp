@@ -1,5 +1,6 @@
 // polycube graph|solve|param|quads|hex|propose MESH.obj [--seams EDGES.txt] [-o OUT] [--json STATS.json]
-// Exit 0 on success, 2 on invalid input (errors in the JSON and on stderr), 1 on I/O failure.
+// Exit 0 on success, 2 on invalid input (errors in the JSON and on stderr), 1 on I/O failure,
+// 3 on an internal error, 130 when interrupted (docs/errors.md).
 #include "polycube/hex_io.h"
 #include "polycube/obj_io.h"
 #include "polycube/proposal.h"
@@ -9,13 +10,18 @@
 
 #include "polycube/stats.h"
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <limits>
-#include <sstream>
 #include <iostream>
+#include <limits>
+#include <mutex>
+#include <sstream>
+
+#include <unistd.h>
 
 using namespace polycube;
 
@@ -49,7 +55,9 @@ const char* kUsage =
     "           handles that may be why (small_handles: triangles of each) and the A that fills\n"
     "           them (fill_area)\n"
     "  solve options: --energy planes|nodes  --min-length EPS (fraction of the diagonal)\n"
-    "                 --length-floor F (each arc keeps F of its mesh length, default 0.3; 0: off)\n";
+    "                 --length-floor F (each arc keeps F of its mesh length, default 0.3; 0: off)\n"
+    "  -o and --json never overwrite an input unless --force; files are written whole or not at all\n"
+    "  exit 0 ok, 2 invalid input, 1 unreadable or unwritable file, 3 internal error, 130 interrupted\n";
 
 std::string fmt(double x) {
   std::ostringstream s;
@@ -62,6 +70,7 @@ struct Args {
   SolveOptions options;
   bool propose = false;
   bool fill_handles = false;
+  bool force = false;  // -o / --json may overwrite an input
   FillHandlesOptions fill;
   int filled_handles = -1;  // set once filled
   ProposalOptions proposal;
@@ -96,42 +105,59 @@ int integer(const std::string& key, const std::string& text, long long lo, long 
   return int(i);
 }
 
-// Throws std::invalid_argument naming a bad value; false for anything else malformed.
+// One of `choices` (as "a|b"), or std::invalid_argument naming the option and the value.
+std::string choice(const std::string& key, const std::string& text, const std::string& choices) {
+  if (("|" + choices + "|").find("|" + text + "|") == std::string::npos || text.empty())
+    throw std::invalid_argument(key + " needs " + choices + ", not '" + text + "'");
+  return text;
+}
+
+// False without a command and a mesh (the usage is printed); std::invalid_argument naming the
+// culprit for anything else malformed: an unknown command or option, a missing or bad value.
 bool parse(int argc, char** argv, Args& a) {
   if (argc < 3) return false;
   a.command = argv[1];
   a.mesh = argv[2];
+  choice("the command", a.command, "graph|solve|param|quads|hex|propose");
   for (int i = 3; i < argc; ++i) {
     const std::string k = argv[i];
-    if (k == "--propose" || k == "--fill-handles") {
-      (k == "--propose" ? a.propose : a.fill_handles) = true;
+    if (k == "--propose" || k == "--fill-handles" || k == "--force") {
+      (k == "--propose" ? a.propose : k == "--force" ? a.force : a.fill_handles) = true;
       continue;
     }
-    if (i + 1 >= argc) return false;
-    const std::string v = argv[++i];
-    if (k == "--seams") a.seams = v;
-    else if (k == "-o") a.out = v;
-    else if (k == "--json") a.json = v;
-    else if (k == "--detail") a.proposal.detail = number(k, v, 0, 1);
-    else if (k == "--attempts") a.proposal.attempts.max_attempts = integer(k, v, 1, 1000);
-    else if (k == "--handle-area") a.fill.max_area = number(k, v, 1e-12, 1);
-    else if (k == "--size") a.quads.grid.size = a.hex.grid.size = number(k, v, 1e-6, 1);
-    else if (k == "--cells") a.hex.grid.cells = integer(k, v, 1, std::numeric_limits<int>::max());
-    else if (k == "--padding" && (v == "on" || v == "off")) a.hex.layout.padding = v == "on";
-    else if (k == "--faces") a.quads.faces = integer(k, v, 1, std::numeric_limits<int>::max());
-    else if (k == "--level") a.quads.refine.level = integer(k, v, 0, 8);
-    else if (k == "--untangle" && (v == "on" || v == "off")) a.quads.untangle.enabled = v == "on";
-    else if (k == "--scheme" && (v == "bilinear" || v == "catmark"))
-      a.quads.refine.scheme = v == "catmark" ? RefineOptions::Scheme::CatmullClark : RefineOptions::Scheme::Bilinear;
-    else if (k == "--min-length") a.options.embedding.min_length = number(k, v, 1e-12, 1);
-    else if (k == "--length-floor") a.options.embedding.length_floor = number(k, v, 0, 1);
-    else if (k == "--energy" && (v == "planes" || v == "nodes"))
-      a.options.embedding.energy = v == "nodes" ? EmbeddingOptions::Energy::NodePositions
-                                                : EmbeddingOptions::Energy::PatchPlanes;
-    else return false;
+    const auto value = [&] {
+      if (i + 1 >= argc) throw std::invalid_argument(k + " needs a value");
+      return std::string(argv[++i]);
+    };
+    const auto file = [&] {
+      const std::string v = value();
+      if (v.empty()) throw std::invalid_argument(k + " needs a file name");
+      return v;
+    };
+    if (k == "--seams") a.seams = file();
+    else if (k == "-o") a.out = file();
+    else if (k == "--json") a.json = file();
+    else if (k == "--detail") a.proposal.detail = number(k, value(), 0, 1);
+    else if (k == "--attempts") a.proposal.attempts.max_attempts = integer(k, value(), 1, 1000);
+    else if (k == "--handle-area") a.fill.max_area = number(k, value(), 1e-12, 1);
+    else if (k == "--size") a.quads.grid.size = a.hex.grid.size = number(k, value(), 1e-6, 1);
+    else if (k == "--cells") a.hex.grid.cells = integer(k, value(), 1, std::numeric_limits<int>::max());
+    else if (k == "--padding") a.hex.layout.padding = choice(k, value(), "on|off") == "on";
+    else if (k == "--faces") a.quads.faces = integer(k, value(), 1, std::numeric_limits<int>::max());
+    else if (k == "--level") a.quads.refine.level = integer(k, value(), 0, 8);
+    else if (k == "--untangle") a.quads.untangle.enabled = choice(k, value(), "on|off") == "on";
+    else if (k == "--scheme")
+      a.quads.refine.scheme = choice(k, value(), "bilinear|catmark") == "catmark" ? RefineOptions::Scheme::CatmullClark
+                                                                                : RefineOptions::Scheme::Bilinear;
+    else if (k == "--min-length") a.options.embedding.min_length = number(k, value(), 1e-12, 1);
+    else if (k == "--length-floor") a.options.embedding.length_floor = number(k, value(), 0, 1);
+    else if (k == "--energy")
+      a.options.embedding.energy = choice(k, value(), "planes|nodes") == "nodes"
+                                       ? EmbeddingOptions::Energy::NodePositions
+                                       : EmbeddingOptions::Energy::PatchPlanes;
+    else throw std::invalid_argument("unknown option '" + k + "' (polycube with no arguments lists them)");
   }
-  return a.command == "propose" || a.command == "graph" || a.command == "solve" || a.command == "param" ||
-         a.command == "quads" || a.command == "hex";
+  return true;
 }
 
 // Polygons of the polycube in the mesh's frame, arcs as `l` elements.
@@ -143,6 +169,43 @@ void write_polycube(const std::string& path, const Solution& s) {
   write_obj(path, s.embedding.frame.to_world(s.polycube.nodes), polys, lines);
 }
 
+volatile std::sig_atomic_t interrupted = 0;
+
+// A progress bar on stderr when it is a terminal, nothing otherwise: the stage and the fraction
+// of it done, redrawn in place by the long stages' reports (which come from whichever thread
+// runs their loop, one at a time) and cleared before anything else is printed. Each report is
+// also where Ctrl-C stops the run.
+class StatusBar {
+ public:
+  void stage(const char* name) { name_ = name; }
+  bool report(int done, int total) {
+    if (on_ && total > 0) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      constexpr int kWidth = 30;
+      const int filled = std::clamp(done * kWidth / total, 0, kWidth);
+      std::fprintf(stderr, "\r\033[K%s [%s%s] %d/%d %c", name_, std::string(filled, '#').c_str(),
+                   std::string(kWidth - filled, '.').c_str(), done, total, "|/-\\"[turn_++ % 4]);
+      std::fflush(stderr);
+      drawn_ = true;
+    }
+    return !interrupted;
+  }
+  void clear() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (drawn_) std::fputs("\r\033[K", stderr), std::fflush(stderr);
+    drawn_ = false;
+  }
+
+ private:
+  const bool on_ = isatty(STDERR_FILENO);
+  const char* name_ = "";
+  bool drawn_ = false;
+  unsigned turn_ = 0;
+  std::mutex mutex_;
+};
+
+StatusBar bar;
+
 // The mesh is written all the same (exit 0): say so rather than let a folded cell pass unseen.
 void warn_inverted(const char* what, int inverted, double min_scaled_jacobian) {
   if (inverted > 0)
@@ -150,7 +213,11 @@ void warn_inverted(const char* what, int inverted, double min_scaled_jacobian) {
               << " with a corner Jacobian <= 0 remain (min scaled Jacobian " << min_scaled_jacobian << ")\n";
 }
 
+// JSON text whatever bytes the messages carry (a path that is no UTF-8): replaced, not thrown.
+std::string dump(const Json& j) { return j.dump(2, ' ', false, Json::error_handler_t::replace); }
+
 int finish(const Args& a, Json j, const Report& report, double total_ms) {
+  bar.clear();
   if (j.value("reoriented", false))
     std::cerr << "warning: the triangles all faced inward; they were reversed (the input file is unchanged)\n";
   if (j.value("unreferenced_vertices", 0) > 0)
@@ -162,30 +229,48 @@ int finish(const Args& a, Json j, const Report& report, double total_ms) {
   for (const Error& e : report.errors) std::cerr << "error [" << error_code_name(e.code) << "] " << e.message << "\n";
   if (report.omitted) std::cerr << "... and " << report.omitted << " more\n";
   if (!a.json.empty()) {
-    std::ofstream out(a.json);
-    out << j.dump(2) << "\n";
-    if (!out.flush()) return std::cerr << "polycube: " << a.json << ": cannot write\n", 1;
+    try {
+      write_atomically(a.json, [&](const std::string& temp) {
+        std::ofstream out(temp);
+        out << dump(j) << "\n";
+        if (!out.flush()) throw std::runtime_error(temp + ": cannot write");
+      });
+    } catch (const std::exception& ex) {
+      return std::cerr << "polycube: " << ex.what() << "\n", 1;
+    }
   } else if (report.ok()) {
-    std::cout << j.dump(2) << "\n";
+    std::cout << dump(j) << "\n";
   }
   return report.ok() ? 0 : 2;
 }
 
-volatile std::sig_atomic_t interrupted = 0;
-
-// An output that is one of the inputs (also through a link) or the other output would be
-// overwritten by the run: refused before anything is read.
+// An output that is one of the inputs (also through a link) would be overwritten by the run:
+// refused before anything is read, unless --force. Two outputs that are one file, always.
 std::string clobbered(const Args& a) {
   const std::pair<const std::string*, const char*> outs[] = {{&a.out, "-o"}, {&a.json, "--json"}};
   const std::string* ins[] = {&a.mesh, &a.seams, &a.out};
   for (const auto& [out, flag] : outs)
     for (const std::string* in : ins) {
-      if (out->empty() || in->empty() || in == out) continue;
+      if (out->empty() || in->empty() || in == out || (a.force && in != &a.out)) continue;
       std::error_code ec;
       if (*in == *out || std::filesystem::equivalent(*in, *out, ec))
-        return std::string(flag) + " " + *out + " would overwrite " + *in;
+        return std::string(flag) + " " + *out + " would overwrite " + *in + "; choose another output" +
+               (in == &a.out ? "" : " (or --force)");
     }
   return "";
+}
+
+// write(), its failure (a file that cannot be written) as exit 1 and its message.
+template <class Write>
+bool written(Write&& write) {
+  try {
+    write();
+    return true;
+  } catch (const std::runtime_error& ex) {
+    bar.clear();
+    std::cerr << "polycube: " << ex.what() << "\n";
+    return false;
+  }
 }
 
 int run(int argc, char** argv) {
@@ -194,13 +279,11 @@ int run(int argc, char** argv) {
     if (!parse(argc, argv, a)) return std::cerr << kUsage, 2;
   } catch (const std::invalid_argument& ex) {
     return std::cerr << "polycube: " << ex.what() << "\n", 2;
-  } catch (const std::exception&) {
-    return std::cerr << kUsage, 2;
   }
-  if (const std::string why = clobbered(a); !why.empty())
-    return std::cerr << "polycube: " << why << "; choose another output\n", 1;
-  // Ctrl-C stops the long stages at their next step (Cancelled, caught in main).
-  a.proposal.attempts.progress = a.quads.progress = a.hex.progress = [](int, int) { return !interrupted; };
+  if (const std::string why = clobbered(a); !why.empty()) return std::cerr << "polycube: " << why << "\n", 1;
+  // Ctrl-C stops the long stages at their next report (Cancelled, caught in main).
+  const Progress progress = [](int done, int total) { return bar.report(done, total); };
+  a.proposal.attempts.progress = a.quads.progress = a.hex.progress = progress;
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); };
   ObjMesh mesh;
@@ -225,6 +308,7 @@ int run(int argc, char** argv) {
   }
   if (a.command == "propose" || (a.propose && mesh.lines.rows() == 0)) {
     a.proposal.locked_seams = mesh.lines;
+    bar.stage("propose");
     const Proposal p = propose_layout(mesh.V, mesh.F, a.proposal);
     if (a.command == "propose") {
       Json j = {{"charts", p.charts}, {"corners", p.corners}, {"seams", p.seams.rows()},
@@ -245,14 +329,9 @@ int run(int argc, char** argv) {
                                     {"stretch", std::isfinite(t.stretch) ? Json(t.stretch) : Json()},
                                     {"ms", t.ms}});
       }
-      if (p.valid && !a.out.empty()) {
-        try {
-          write_obj(a.out, mesh.V, outward_faces(mesh.V, mesh.F), p.seams);
-        } catch (const std::exception& ex) {
-          std::cerr << "polycube: " << ex.what() << "\n";
-          return 1;
-        }
-      }
+      if (p.valid && !a.out.empty() &&
+          !written([&] { write_obj(a.out, mesh.V, outward_faces(mesh.V, mesh.F), p.seams); }))
+        return 1;
       return finish(a, j, p.report, elapsed());
     }
     if (!p.valid) return finish(a, Json::object(), p.report, elapsed());
@@ -277,59 +356,44 @@ int run(int argc, char** argv) {
   Report report = s.report;
   if (s.ok() && !s.validity.valid) report.merge(s.validity.report);
   if (a.command == "param" && report.ok()) {
-    const ParameterizationResult r = parameterize(s);
+    bar.stage("param");
+    ParameterizationOptions po;
+    po.untangle.heartbeat = po.relax.heartbeat = Heartbeat(progress, 0, 1);
+    const ParameterizationResult r = parameterize(s, po);
     j["parameterization"] = parameterization_stats(r);
     report.merge(r.report);
-    if (r.report.ok() && !a.out.empty()) {
-      try {
-        write_obj(a.out, s.embedding.frame.to_world(r.param.V), r.param.F, r.param.uv);
-      } catch (const std::exception& ex) {
-        std::cerr << "polycube: " << ex.what() << "\n";
-        return 1;
-      }
-    }
+    if (r.report.ok() && !a.out.empty() &&
+        !written([&] { write_obj(a.out, s.embedding.frame.to_world(r.param.V), r.param.F, r.param.uv); }))
+      return 1;
     return finish(a, j, report, elapsed());
   }
   if (a.command == "quads" && report.ok()) {
+    bar.stage("quads");
     const QuadMeshResult r = quad_mesh(s, a.quads);
     j["quads"] = quad_mesh_stats(r);
     report.merge(r.report);
+    bar.clear();
     if (r.report.ok()) warn_inverted("quads", r.quality.inverted, r.quality.min_scaled_jacobian);
     if (r.report.ok() && !a.out.empty()) {
       std::vector<std::vector<int>> quads(r.mesh.Q.rows());
       for (int q = 0; q < r.mesh.Q.rows(); ++q) quads[q] = {r.mesh.Q(q, 0), r.mesh.Q(q, 1), r.mesh.Q(q, 2), r.mesh.Q(q, 3)};
-      try {
-        write_obj(a.out, r.mesh.V, quads, RowMatrixX2i());
-      } catch (const std::exception& ex) {
-        std::cerr << "polycube: " << ex.what() << "\n";
-        return 1;
-      }
+      if (!written([&] { write_obj(a.out, r.mesh.V, quads, RowMatrixX2i()); })) return 1;
     }
     return finish(a, j, report, elapsed());
   }
   if (a.command == "hex" && report.ok()) {
+    bar.stage("hex");
     const HexMeshResult r = hex_mesh(s, a.hex);
     j["hex"] = hex_mesh_stats(r);
     report.merge(r.report);
+    bar.clear();
     if (r.report.ok()) warn_inverted("hexes", r.quality.inverted, r.quality.min_scaled_jacobian);
-    if (r.report.ok() && !a.out.empty()) {
-      try {
-        write_hex_mesh(a.out, r.mesh.V, r.mesh.H);
-      } catch (const std::exception& ex) {
-        std::cerr << "polycube: " << ex.what() << "\n";
-        return 1;
-      }
-    }
+    if (r.report.ok() && !a.out.empty() &&
+        !written([&] { write_atomically(a.out, [&](const std::string& temp) { write_hex_mesh(temp, r.mesh.V, r.mesh.H); }); }))
+      return 1;
     return finish(a, j, report, elapsed());
   }
-  if (s.ok() && !a.out.empty()) {
-    try {
-      write_polycube(a.out, s);
-    } catch (const std::exception& ex) {
-      std::cerr << "polycube: " << ex.what() << "\n";
-      return 1;
-    }
-  }
+  if (s.ok() && !a.out.empty() && !written([&] { write_polycube(a.out, s); })) return 1;
   return finish(a, j, report, elapsed());
 }
 
@@ -340,7 +404,16 @@ int main(int argc, char** argv) {
   try {
     return run(argc, argv);
   } catch (const Cancelled&) {
+    bar.clear();
     std::cerr << "polycube: interrupted\n";
     return 130;
+  } catch (const std::bad_alloc&) {
+    bar.clear();
+    std::cerr << "polycube: out of memory\n";
+    return 1;
+  } catch (const std::exception& ex) {  // a broken invariant: a bug, with its file and line
+    bar.clear();
+    std::cerr << "polycube: internal error: " << ex.what() << "\n";
+    return 3;
   }
 }

@@ -23,18 +23,18 @@ RowMatrixX8i checked_hexes(const py::object& H, Eigen::Index num_vertices) {
   return h;
 }
 
-HexMeshOptions options(const py::object& size, const py::object& cells, bool padding) {
+HexMeshOptions options(const py::object& size, const py::object& cells, const py::object& padding) {
   if (!size.is_none() && !cells.is_none()) throw py::value_error("give size or cells, not both");
   HexMeshOptions o;
   if (!size.is_none()) {
-    o.grid.size = size.cast<double>();
+    o.grid.size = arg<double>(size, "size");
     if (!(o.grid.size > 0)) throw py::value_error("size must be positive");
   }
   if (!cells.is_none()) {
-    o.grid.cells = cells.cast<int>();
+    o.grid.cells = arg<int>(cells, "cells");
     if (o.grid.cells <= 0) throw py::value_error("cells must be positive");
   }
-  o.layout.padding = padding;
+  o.layout.padding = arg<bool>(padding, "padding");
   return o;
 }
 
@@ -72,8 +72,8 @@ const char* const kHexMeshResult =
 void bind_hex_mesh(py::module_& m) {
   py::object solution = m.attr("Solution");
   solution.attr("hex_mesh") = py::cpp_function(
-      [](const std::shared_ptr<Solution>& self, const py::object& size, const py::object& cells, bool padding,
-         const py::object& progress) { return hex_mesh_py(self, options(size, cells, padding), progress); },
+      [](const std::shared_ptr<Solution>& self, const py::object& size, const py::object& cells,
+         const py::object& padding, const py::object& progress) { return hex_mesh_py(self, options(size, cells, padding), progress); },
       py::name("hex_mesh"), py::is_method(solution), py::kw_only(), py::arg("size") = py::none(),
       py::arg("cells") = py::none(), py::arg("padding") = true, py::arg("progress") = py::none(),
       (std::string("All-hex mesh of the interior of the mesh this solution was solved from, through its\n"
@@ -86,7 +86,7 @@ void bind_hex_mesh(py::module_& m) {
   m.def(
       "hex_mesh",
       [m](const py::object& V, const py::object& F, const py::object& seams, const py::object& size,
-          const py::object& cells, bool padding, const py::object& progress, const py::kwargs& kw) {
+          const py::object& cells, const py::object& padding, const py::object& progress, const py::kwargs& kw) {
         const HexMeshOptions o = options(size, cells, padding);
         const Solved in = solved(m, V, F, seams, kw);
         return hex_mesh_py(in.solution, o, progress, in.solve_ms);
@@ -98,7 +98,8 @@ void bind_hex_mesh(py::module_& m) {
        kHexMeshResult).c_str());
   m.def(
       "write_hex_mesh",
-      [](const std::string& path, const py::object& V, const py::object& H) {
+      [](const py::object& path_arg_, const py::object& V, const py::object& H) {
+        const std::string path = path_arg(path_arg_, "path");
         const auto v = to_vertices(V, "V");
         const auto h = checked_hexes(H, v.rows());
         file_errors_as_value_error([&] { write_hex_mesh(path, v, h); });
@@ -108,7 +109,8 @@ void bind_hex_mesh(py::module_& m) {
       "VTK hexahedron order. ValueError when the file cannot be written.");
   m.def(
       "read_hex_mesh",
-      [](const std::string& path) {
+      [](const py::object& path_arg_) {
+        const std::string path = path_arg(path_arg_, "path");
         const HexMeshFile f = file_errors_as_value_error([&] { return read_hex_mesh(path); });
         return py::make_tuple(f.V, f.H);
       },

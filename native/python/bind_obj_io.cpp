@@ -7,7 +7,8 @@ namespace polycube::python {
 void bind_obj_io(py::module_& m) {
   m.def(
       "read_mesh",
-      [](const std::string& path) {
+      [](const py::object& path_arg_) {
+        const std::string path = path_arg(path_arg_, "path");
         const ObjMesh mesh = file_errors_as_value_error([&] { return read_mesh(path); });
         if (!mesh.report.ok()) raise(mesh.report);
         py::dict d;

@@ -12,23 +12,23 @@ ParameterizationOptions parameterization_options(const py::kwargs& kw) {
   for (const auto& [key, value] : kw) {
     const std::string k = py::str(key);
     if (k == "weights") {
-      const std::string w = value.cast<std::string>();
+      const std::string w = arg<std::string>(value, "weights");
       if (w != "cotangent" && w != "uniform") throw py::value_error("weights must be 'cotangent' or 'uniform'");
       o.weights = w == "uniform" ? ParameterizationOptions::Weights::Uniform
                                  : ParameterizationOptions::Weights::Cotangent;
     } else if (k == "cotangent_floor") {
-      o.cotangent_floor = value.cast<double>();
+      o.cotangent_floor = arg<double>(value, "cotangent_floor");
       if (!(o.cotangent_floor > 0)) throw py::value_error("cotangent_floor must be positive");
     } else if (k == "uv_margin") {
-      o.uv.margin = value.cast<double>();
+      o.uv.margin = arg<double>(value, "uv_margin");
       if (!(o.uv.margin >= 0 && o.uv.margin < 0.5)) throw py::value_error("uv_margin must be in [0, 0.5)");
     } else if (k == "relax") {
-      o.relax.enabled = value.cast<bool>();
+      o.relax.enabled = arg<bool>(value, "relax");
     } else if (k == "relax_theta") {
-      o.relax.theta = value.cast<double>();
+      o.relax.theta = arg<double>(value, "relax_theta");
       if (!(o.relax.theta >= 0 && o.relax.theta <= 1)) throw py::value_error("relax_theta must be in [0, 1]");
     } else if (k == "relax_iterations") {
-      o.relax.iterations = value.cast<int>();
+      o.relax.iterations = arg<int>(value, "relax_iterations");
       if (o.relax.iterations < 0) throw py::value_error("relax_iterations must be >= 0");
     } else if (k != "coefficients") {
       throw py::type_error("parameterize() got an unexpected keyword argument '" + k + "'");
@@ -55,7 +55,8 @@ py::dict to_dict(const ParameterizationResult& r) {
 py::dict parameterize_py(const Solution& s, const py::kwargs& kw) {
   const ParameterizationOptions options = parameterization_options(kw);
   const bool moved = kw.contains("coefficients") && !kw["coefficients"].is_none();
-  const std::shared_ptr<Solution> at = moved ? at_coefficients(s, kw["coefficients"].cast<Eigen::VectorXd>()) : nullptr;
+  const std::shared_ptr<Solution> at =
+      moved ? at_coefficients(s, arg<Eigen::VectorXd>(kw["coefficients"], "coefficients", "a vector of numbers")) : nullptr;
   ParameterizationResult r;
   {
     py::gil_scoped_release release;

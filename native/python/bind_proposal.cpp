@@ -7,9 +7,12 @@ namespace polycube::python {
 namespace {
 
 py::dict propose(const py::object& V, const py::object& F, const py::object& locked_seams,
-                 double detail, const py::object& rotation, bool straighten_arcs,
-                 int max_rounds, int attempts, bool check_map, bool parallel,
-                 const py::object& progress) {
+                 const py::object& detail_arg, const py::object& rotation, const py::object& straighten_arcs,
+                 const py::object& max_rounds_arg, const py::object& attempts_arg, const py::object& check_map,
+                 const py::object& parallel, const py::object& progress) {
+  const double detail = arg<double>(detail_arg, "detail");
+  const int max_rounds = arg<int>(max_rounds_arg, "max_rounds");
+  const int attempts = arg<int>(attempts_arg, "attempts");
   const auto v = to_matrix<RowMatrixX3d>(V, "V");
   const auto f = to_matrix<RowMatrixX3i>(F, "F");
   ProposalOptions o;
@@ -18,15 +21,15 @@ py::dict propose(const py::object& V, const py::object& F, const py::object& loc
   if (max_rounds < 0) throw py::value_error("max_rounds must be >= 0");
   if (attempts < 1) throw py::value_error("attempts must be >= 1");
   o.attempts.max_attempts = attempts;
-  o.attempts.check_map = check_map;
-  if (!parallel) o.attempts.parallel = 1;
+  o.attempts.check_map = arg<bool>(check_map, "check_map");
+  if (!arg<bool>(parallel, "parallel")) o.attempts.parallel = 1;
   if (!rotation.is_none()) {
     const auto R = to_matrix<RowMatrixX3d>(rotation, "rotation");
     if (R.rows() != 3) throw py::value_error("rotation must have shape (3, 3)");
     o.rotation = Eigen::Matrix3d(R);
   }
   o.detail = detail;
-  o.arcs.straighten = straighten_arcs;
+  o.arcs.straighten = arg<bool>(straighten_arcs, "straighten_arcs");
   o.repair.max_rounds = max_rounds;
   const Proposal p = with_progress(progress, [&](const Progress& watch) {
     o.attempts.progress = watch;
@@ -72,7 +75,8 @@ py::dict propose(const py::object& V, const py::object& F, const py::object& loc
   return d;
 }
 
-py::dict fill_small_handles(const py::object& V, const py::object& F, double max_area) {
+py::dict fill_small_handles(const py::object& V, const py::object& F, const py::object& max_area_arg) {
+  const double max_area = arg<double>(max_area_arg, "max_area");
   const auto v = to_matrix<RowMatrixX3d>(V, "V");
   const auto f = to_matrix<RowMatrixX3i>(F, "F");
   if (!(max_area > 0.0 && max_area <= 1.0)) throw py::value_error("max_area must be in (0, 1]");

@@ -24,23 +24,25 @@ py::dict quality_dict(const QuadQuality& q) {
   return d;
 }
 
-QuadMeshOptions options(const py::object& size, const py::object& faces, int level, const std::string& scheme,
-                        bool untangle) {
+QuadMeshOptions options(const py::object& size, const py::object& faces, const py::object& level_arg,
+                        const py::object& scheme_arg, const py::object& untangle) {
+  const int level = arg<int>(level_arg, "level");
+  const std::string scheme = arg<std::string>(scheme_arg, "scheme");
   if (!size.is_none() && !faces.is_none()) throw py::value_error("give size or faces, not both");
   QuadMeshOptions o;
   if (!size.is_none()) {
-    o.grid.size = size.cast<double>();
+    o.grid.size = arg<double>(size, "size");
     if (!(o.grid.size > 0)) throw py::value_error("size must be positive");
   }
   if (!faces.is_none()) {
-    o.faces = faces.cast<int>();
+    o.faces = arg<int>(faces, "faces");
     if (o.faces <= 0) throw py::value_error("faces must be positive");
   }
   if (level < 0 || level > 8) throw py::value_error("level must be in 0..8");
   o.refine.level = level;
   if (scheme != "bilinear" && scheme != "catmark") throw py::value_error("scheme must be 'bilinear' or 'catmark'");
   o.refine.scheme = scheme == "catmark" ? RefineOptions::Scheme::CatmullClark : RefineOptions::Scheme::Bilinear;
-  o.untangle.enabled = untangle;
+  o.untangle.enabled = arg<bool>(untangle, "untangle");
   return o;
 }
 
@@ -95,8 +97,8 @@ const char* const kQuadMeshResult =
 void bind_quad_mesh(py::module_& m) {
   py::object solution = m.attr("Solution");
   solution.attr("quad_mesh") = py::cpp_function(
-      [](const std::shared_ptr<Solution>& self, const py::object& size, const py::object& faces, int level,
-         const std::string& scheme, bool untangle, const py::object& progress) {
+      [](const std::shared_ptr<Solution>& self, const py::object& size, const py::object& faces, const py::object& level,
+         const py::object& scheme, const py::object& untangle, const py::object& progress) {
         return quad_mesh_py(self, options(size, faces, level, scheme, untangle), progress);
       },
       py::name("quad_mesh"), py::is_method(solution), py::kw_only(), py::arg("size") = py::none(),
@@ -113,8 +115,8 @@ void bind_quad_mesh(py::module_& m) {
   m.def(
       "quad_mesh",
       [m](const py::object& V, const py::object& F, const py::object& seams, const py::object& size,
-          const py::object& faces, int level, const std::string& scheme, bool untangle, const py::object& progress,
-          const py::kwargs& kw) {
+          const py::object& faces, const py::object& level, const py::object& scheme, const py::object& untangle,
+          const py::object& progress, const py::kwargs& kw) {
         const QuadMeshOptions o = options(size, faces, level, scheme, untangle);
         const Solved in = solved(m, V, F, seams, kw);
         return quad_mesh_py(in.solution, o, progress, in.solve_ms);

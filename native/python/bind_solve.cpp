@@ -12,42 +12,47 @@ EmbeddingOptions embedding_options(const py::kwargs& kw) {
   for (const auto& [key, value] : kw) {
     const std::string k = py::str(key);
     if (k == "energy") {
-      const std::string e = value.cast<std::string>();
+      const std::string e = arg<std::string>(value, "energy");
       if (e != "planes" && e != "nodes") throw py::value_error("energy must be 'planes' or 'nodes'");
       o.energy = e == "nodes" ? EmbeddingOptions::Energy::NodePositions
                               : EmbeddingOptions::Energy::PatchPlanes;
     } else if (k == "min_length") {
-      o.min_length = value.cast<double>();
+      o.min_length = arg<double>(value, "min_length");
       if (!(o.min_length > 0)) throw py::value_error("min_length must be positive");
     } else if (k == "sign_tolerance") {
-      o.sign_tolerance = value.cast<double>();
+      o.sign_tolerance = arg<double>(value, "sign_tolerance");
       if (!(o.sign_tolerance >= 0)) throw py::value_error("sign_tolerance must be >= 0");
     } else if (k == "length_floor") {
-      o.length_floor = value.cast<double>();
+      o.length_floor = arg<double>(value, "length_floor");
       if (!(o.length_floor >= 0)) throw py::value_error("length_floor must be >= 0");
     } else if (k == "lengths") {
-      for (const auto& t : value.cast<std::vector<std::pair<int, double>>>()) o.lengths.push_back({t.first, t.second});
+      for (const auto& t : arg<std::vector<std::pair<int, double>>>(value, "lengths", "a list of (arc, length) pairs"))
+        o.lengths.push_back({t.first, t.second});
     } else if (k == "separations") {
-      for (const auto& t : value.cast<std::vector<std::tuple<int, int, double>>>())
+      for (const auto& t : arg<std::vector<std::tuple<int, int, double>>>(value, "separations",
+                                                                          "a list of (patch, patch, gap) triples"))
         o.separations.push_back({std::get<0>(t), std::get<1>(t), std::get<2>(t)});
     } else if (k == "target_offsets") {
-      if (!value.is_none()) o.target_offsets = value.cast<Eigen::VectorXd>();
+      if (!value.is_none()) o.target_offsets = arg<Eigen::VectorXd>(value, "target_offsets", "a vector of numbers");
     } else if (k == "frame") {
       if (value.is_none()) continue;
+      if (!py::isinstance<py::dict>(value) || !value.contains("rotation") || !value.contains("scale") ||
+          !value.contains("translation"))
+        throw py::type_error("frame must be a dict of rotation, scale and translation, not " + type_name(value));
       const auto d = value.cast<py::dict>();
       Frame f;
-      f.rotation = d["rotation"].cast<Eigen::Matrix3d>();
-      f.scale = d["scale"].cast<double>();
-      f.translation = d["translation"].cast<Eigen::Vector3d>();
+      f.rotation = arg<Eigen::Matrix3d>(d["rotation"], "frame['rotation']", "a 3 by 3 matrix");
+      f.scale = arg<double>(d["scale"], "frame['scale']");
+      f.translation = arg<Eigen::Vector3d>(d["translation"], "frame['translation']", "3 numbers");
       o.frame = f;
     } else if (k == "permutation") {
-      if (!value.is_none()) o.permutation = value.cast<std::array<int, 3>>();
+      if (!value.is_none()) o.permutation = arg<std::array<int, 3>>(value, "permutation", "3 axis indices");
     } else if (k == "fit_rotation") {
-      o.fit_rotation = value.cast<bool>();
+      o.fit_rotation = arg<bool>(value, "fit_rotation");
     } else if (k == "try_permutations") {
-      o.try_permutations = value.cast<bool>();
+      o.try_permutations = arg<bool>(value, "try_permutations");
     } else if (k == "max_rounds") {
-      o.max_rounds = value.cast<int>();
+      o.max_rounds = arg<int>(value, "max_rounds");
     } else {
       throw py::type_error("solve() got an unexpected keyword argument '" + k + "'");
     }

@@ -18,13 +18,85 @@ namespace polycube::python {
 
 namespace py = pybind11;
 
+// The name of value's type, for messages ("str", "NoneType").
+inline std::string type_name(const py::handle& value) {
+  return py::str(py::type::handle_of(value).attr("__name__"));
+}
+
+// An argument as T, or TypeError / ValueError naming it and what it must be ("size must be a
+// number, not str"), where pybind11 would say "Unable to cast Python instance to C++ type '?'".
+// Numbers: int and float (numpy's too), not bool; integers: no float, and within T's range;
+// bool: True or False (numpy's too); strings: str.
+template <class T>
+T arg(const py::handle& value, const char* name) {
+  const auto refuse = [&](const char* what) {
+    return py::type_error(std::string(name) + " must be " + what + ", not " + type_name(value));
+  };
+  if constexpr (std::is_same_v<T, bool>) {
+    py::detail::make_caster<bool> caster;
+    if (!caster.load(value, false)) throw refuse("True or False");
+    return py::detail::cast_op<bool>(caster);
+  } else if constexpr (std::is_integral_v<T>) {
+    if (PyBool_Check(value.ptr()) || PyFloat_Check(value.ptr())) throw refuse("an integer");
+    PyObject* index = PyNumber_Index(value.ptr());
+    if (!index) {
+      PyErr_Clear();
+      throw refuse("an integer");
+    }
+    int overflow = 0;
+    const long long x = PyLong_AsLongLongAndOverflow(index, &overflow);
+    Py_DECREF(index);
+    if (overflow || x < std::numeric_limits<T>::min() || x > std::numeric_limits<T>::max())
+      throw py::value_error(std::string(name) + " must be an integer in [" +
+                            std::to_string(std::numeric_limits<T>::min()) + ", " +
+                            std::to_string(std::numeric_limits<T>::max()) + "], not " +
+                            std::string(py::repr(value)));
+    return T(x);
+  } else if constexpr (std::is_floating_point_v<T>) {
+    if (PyBool_Check(value.ptr()) || PyUnicode_Check(value.ptr()) || PyBytes_Check(value.ptr()))
+      throw refuse("a number");
+    const double x = PyFloat_AsDouble(value.ptr());
+    if (x == -1.0 && PyErr_Occurred()) {
+      PyErr_Clear();
+      throw refuse("a number");
+    }
+    return T(x);
+  } else {
+    static_assert(std::is_same_v<T, std::string>, "arg<T>(value, name, what) for other types");
+    if (!PyUnicode_Check(value.ptr())) throw refuse("a string");
+    return value.cast<std::string>();
+  }
+}
+
+// Anything else pybind11 converts (sequences of tuples, vectors), described by `what`.
+template <class T>
+T arg(const py::handle& value, const char* name, const char* what) {
+  try {
+    return value.cast<T>();
+  } catch (const py::cast_error&) {
+    throw py::type_error(std::string(name) + " must be " + what + ", not " + type_name(value));
+  }
+}
+
+// A file path: str or os.PathLike (pathlib.Path), as its text.
+inline std::string path_arg(const py::handle& value, const char* name) {
+  PyObject* text = PyOS_FSPath(value.ptr());
+  if (!text) {
+    PyErr_Clear();
+    throw py::type_error(std::string(name) + " must be a path (str or os.PathLike), not " + type_name(value));
+  }
+  py::object path = py::reinterpret_steal<py::object>(text);
+  if (!PyUnicode_Check(path.ptr())) throw py::type_error(std::string(name) + " must be a str path, not bytes");
+  return path.cast<std::string>();
+}
+
 // Indices: an integer array only (forcecast truncated 1.7 to 1) whose values fit in int (it
 // wrapped k + 2^32 to k); an empty array of any type is no rows.
 template <class Matrix>
 Matrix to_index_matrix(const py::handle& obj, const char* name) {
   constexpr int cols = Matrix::ColsAtCompileTime;
   py::array any = py::array::ensure(obj);
-  if (!any) throw py::value_error(std::string(name) + " must be an integer array");
+  if (!any) throw py::type_error(std::string(name) + " must be an integer array, not " + type_name(obj));
   if (any.size() == 0 && (any.ndim() == 1 || (any.ndim() == 2 && any.shape(1) == cols)))
     return Matrix(0, cols);
   const char kind = any.dtype().kind();
@@ -51,8 +123,13 @@ Matrix to_matrix(const py::handle& obj, const char* name) {
   using Scalar = typename Matrix::Scalar;
   constexpr int cols = Matrix::ColsAtCompileTime;
   if constexpr (std::is_integral_v<Scalar>) return to_index_matrix<Matrix>(obj, name);
-  auto arr = py::array_t<Scalar, py::array::c_style | py::array::forcecast>::ensure(obj);
-  if (!arr) throw py::value_error(std::string(name) + " must be a numeric array");
+  // Real numbers only: forcecast would drop a complex part, and parse nothing of strings.
+  py::array any = py::array::ensure(obj);
+  const char kind = any ? any.dtype().kind() : 'O';
+  if (!any || (any.size() > 0 && kind != 'f' && kind != 'i' && kind != 'u'))
+    throw py::type_error(std::string(name) + " must be an array of real numbers, not " +
+                         (any && kind != 'O' ? std::string(py::str(any.dtype())) + " values" : type_name(obj)));
+  auto arr = py::array_t<Scalar, py::array::c_style | py::array::forcecast>::ensure(any);
   if (!(arr.ndim() == 2 && arr.shape(1) == cols) && !(arr.ndim() == 1 && arr.shape(0) == 0))
     throw py::value_error(std::string(name) + " must have shape (n, " + std::to_string(cols) + ")");
   const Eigen::Index rows = arr.ndim() == 2 ? arr.shape(0) : 0;
@@ -102,6 +179,8 @@ std::shared_ptr<Solution> at_coefficients(const Solution& s, const Eigen::Vector
 // what it raises cancels too and is raised instead.
 template <class F>
 auto with_progress(const py::object& callback, F&& f) -> decltype(f(std::declval<const Progress&>())) {
+  if (!callback.is_none() && !PyCallable_Check(callback.ptr()))
+    throw py::type_error("progress must be callable(done, total) or None, not " + type_name(callback));
   std::optional<py::error_already_set> raised;
   Progress progress;
   if (!callback.is_none())

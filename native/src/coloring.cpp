@@ -1,5 +1,7 @@
 #include "polycube/coloring.h"
 
+#include "detail/unit_scale.h"
+
 #include <Eigen/Eigenvalues>
 
 #include <array>
@@ -138,6 +140,8 @@ Report check_coloring(const LayoutGraph& g, const Coloring& c) {
 
 ColoringResult color_arcs(const LayoutGraph& g, const RowMatrixX3d& V, const RowMatrixX3i& F,
                           const ColoringOptions& options) {
+  // At unit scale (the normals' squared norms overflow): the coloring holds no positions.
+  if (const int k = detail::unit_exponent(V, F)) return color_arcs(g, detail::scaled(V, k), F, options);
   ColoringResult result;
   const RowMatrixX3d A = triangle_area_vectors(V, F);
   const RowMatrixX3d normals = patch_mean_normals(g, A);

@@ -117,7 +117,7 @@ void write_hex_mesh(const std::string& path, const RowMatrixX3d& V, const RowMat
   out << std::setprecision(17);
   if (medit) write_medit(out, V, H);
   else write_vtk(out, V, H);
-  if (!out) bad(path, "write failed");
+  if (!out.flush()) bad(path, "write failed");
 }
 
 HexMeshFile read_hex_mesh(const std::string& path) {

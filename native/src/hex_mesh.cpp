@@ -3,9 +3,11 @@
 #include "detail/quad_corners.h"
 #include "detail/require.h"
 #include "detail/stage_timer.h"
+#include "detail/unit_scale.h"
 #include "detail/untangle.h"
 #include "detail/vertex_smoother.h"
 #include "polycube/quad_mesh.h"
+#include "scaled_solution.h"
 
 #include <Eigen/IterativeLinearSolvers>
 
@@ -191,6 +193,9 @@ RowMatrixX4i boundary_quads(const RowMatrixX8i& H) {
 
 HexQuality hex_quality(const RowMatrixX3d& V, const RowMatrixX8i& H, const RowMatrixX3d& V_ref,
                        const RowMatrixX3i& F_ref) {
+  // At unit scale (squared distances overflow): every figure is scale-free.
+  if (const int k = detail::unit_exponent(V_ref, F_ref))
+    return hex_quality(detail::scaled(V, k), H, detail::scaled(V_ref, k), F_ref);
   HexQuality out;
   out.hexes = int(H.rows());
   out.vertices = int(V.rows());
@@ -302,6 +307,7 @@ void smooth_hexes(const RowMatrixX8i& H, int fixed, const HexSmoothOptions& opti
     for (int i = 0; i < 3; ++i) edges.emplace_back(k, kNeighbours[k][i]);
   HexJacobians quality(H, V, boundary, projector.get());
   detail::VertexSmoother s(V, detail::RowMatrixXi(H), edges, quality, {fixed, projector.get()});
+  s.heartbeat = options.heartbeat;
   std::vector<int> all(H.rows());
   std::iota(all.begin(), all.end(), 0);
   std::vector<char> near_bad(V.rows(), 0);
@@ -386,6 +392,11 @@ void harmonic_interior(const detail::Simplices<3>& T, const detail::ReferenceTet
 }  // namespace
 
 HexMeshResult hex_mesh(const Solution& solution, const HexMeshOptions& options) {
+  if (const int k = unit_exponent(solution)) {  // at unit scale, the world positions scaled back
+    HexMeshResult r = hex_mesh(scaled(solution, k), options);
+    r.mesh.V = detail::scaled(r.mesh.V, -k);
+    return r;
+  }
   HexMeshResult result;
   detail::StageTimer timer(result.time_ms);
   // The surface's 6 stages, then the 5 below.
@@ -407,7 +418,12 @@ HexMeshResult hex_mesh(const Solution& solution, const HexMeshOptions& options) 
   quads.param = options.param;
   quads.untangle = options.surface;
   quads.measure = false;
-  quads.progress = [&](int done, int) { options.progress(done, 11); };
+  // Able to cancel when options.progress is, so that the surface's loops can.
+  if (options.progress.can_cancel()) quads.progress = [&](int done, int) {
+    options.progress(done, 11);
+    return true;
+  };
+  else quads.progress = [&](int done, int) { options.progress(done, 11); };
   QuadMeshResult surface = quad_mesh(solution, quads);
   result.cube = std::move(surface.cube);
   result.report = std::move(surface.report);
@@ -442,7 +458,9 @@ HexMeshResult hex_mesh(const Solution& solution, const HexMeshOptions& options) 
   if (!folded.empty()) {
     std::vector<char> fixed(mesh.V.rows(), 0);
     std::fill(fixed.begin(), fixed.begin() + grid.surface, 1);
-    detail::untangle(T, ref, fixed, min_volume, options.untangle, mesh.V);
+    UntangleOptions untangle = options.untangle;
+    untangle.heartbeat = Heartbeat(options.progress, stage, 11);
+    detail::untangle(T, ref, fixed, min_volume, untangle, mesh.V);
   }
   lap("untangle");
   // The boundary vertices' patches: of their quads, all of a corner's (which stays put).
@@ -450,7 +468,9 @@ HexMeshResult hex_mesh(const Solution& solution, const HexMeshOptions& options) 
   const HexBoundary boundary{&param.V_mesh, &param.F, &param.face_patch,
                              detail::vertex_patches(mesh.surface, layout.Q, layout.face_patch, layout.node_vertex),
                              layout.Q, layout.face_patch};
-  smooth_hexes(mesh.H, mesh.surface, options.smooth, mesh.V, &boundary);
+  HexSmoothOptions smooth = options.smooth;
+  smooth.heartbeat = Heartbeat(options.progress, stage, 11);
+  smooth_hexes(mesh.H, mesh.surface, smooth, mesh.V, &boundary);
   lap("smooth");
   result.quality = hex_quality(mesh.V, mesh.H, solution.input->V, solution.input->F);
   lap("quality");

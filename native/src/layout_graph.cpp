@@ -1,6 +1,7 @@
 #include "polycube/layout_graph.h"
 
 #include "detail/mesh_topology.h"
+#include "detail/unit_scale.h"
 
 #include <Eigen/Geometry>
 #include <tbb/parallel_for.h>
@@ -35,6 +36,15 @@ std::string list_ids(const std::vector<int>& ids, size_t cap = 8) {
   std::ostringstream s;
   for (size_t i = 0; i < ids.size() && i < cap; ++i) s << (i ? ", " : "") << ids[i];
   if (ids.size() > cap) s << ", ... (" << ids.size() << " in all)";
+  return s.str();
+}
+
+// Vertex pairs the same way: "(0, 5), (2, 7)".
+std::string list_pairs(const std::vector<std::pair<int, int>>& pairs, size_t cap = 8) {
+  std::ostringstream s;
+  for (size_t i = 0; i < pairs.size() && i < cap; ++i)
+    s << (i ? ", " : "") << "(" << pairs[i].first << ", " << pairs[i].second << ")";
+  if (pairs.size() > cap) s << ", ... (" << pairs.size() << " in all)";
   return s.str();
 }
 
@@ -149,12 +159,13 @@ void check_edges(const MeshTopology& t, Report& report) {
   }
   if (!open.empty())
     report.add({ErrorCode::OpenMesh,
-                cat("the mesh is not closed: ", open.size(),
-                    " boundary edge(s); fill the holes first"),
+                cat("the mesh is not closed: ", open.size(), " boundary edge(s) ", list_pairs(open),
+                    "; fill the holes first"),
                 {}, open, open_f, {}, {}});
   if (!nonmanifold.empty())
     report.add({ErrorCode::NonManifoldEdge,
-                cat(nonmanifold.size(), " edge(s) are shared by three or more triangles"), {},
+                cat(nonmanifold.size(), " edge(s) are shared by three or more triangles: ",
+                    list_pairs(nonmanifold)), {},
                 nonmanifold, nonmanifold_f, {}, {}});
   if (flipped.empty()) return;
   const std::vector<int> faces = minority_winding(t);
@@ -255,8 +266,8 @@ Seams collect_seams(const MeshTopology& t, const RowMatrixX2i& S, Report& report
   }
   if (!missing.empty())
     report.add({ErrorCode::SeamNotMeshEdge,
-                cat(missing.size(), " seam pair(s) are not edges of the mesh"), {}, missing,
-                {}, {}, {}});
+                cat(missing.size(), " seam pair(s) are not edges of the mesh: ", list_pairs(missing)), {},
+                missing, {}, {}, {}});
   return seams;
 }
 
@@ -505,6 +516,7 @@ bool LayoutGraph::euler_check() const {
 }
 
 bool faces_inward(const RowMatrixX3d& V, const RowMatrixX3i& F) {
+  if (const int k = detail::unit_exponent(V, F)) return faces_inward(detail::scaled(V, k), F);  // cubes overflow
   double volume = 0;  // six times the signed volume
   for (int f = 0; f < F.rows(); ++f)
     volume += V.row(F(f, 0)).dot(V.row(F(f, 1)).cross(V.row(F(f, 2))));
@@ -544,24 +556,23 @@ std::optional<Error> bad_vertices(const RowMatrixX3d& V) {
                  bad, {}, {}, {}, {}};
   }
   if (V.rows() == 0) return std::nullopt;
-  for (int v = 0; v < V.rows(); ++v)
-    if (V.row(v).cwiseAbs().maxCoeff() > kMaxCoordinate) bad.push_back(v);
-  if (!bad.empty())
-    return Error{ErrorCode::CoordinateRange,
-                 cat(bad.size(), " vertex(es) lie beyond +-", kMaxCoordinate, ": ", list_ids(bad),
-                     " (vertex ", bad[0], " has ", V.row(bad[0]).cwiseAbs().maxCoeff(),
-                     "); scale the mesh down"),
-                 bad, {}, {}, {}, {}};
-  const double extent = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+  // Any scale is fine (the stages work at unit scale, detail/unit_scale.h); what is refused is
+  // an extent no double holds, or one too small for the digits the coordinates have left (a
+  // subnormal reach has fewer of them).
+  const double extent = detail::box_diagonal(V.colwise().minCoeff(), V.colwise().maxCoeff());
   const double reach = V.cwiseAbs().maxCoeff();
-  if (extent < kMinExtent)
+  if (!std::isfinite(extent))
     return Error{ErrorCode::CoordinateRange,
-                 cat("the mesh's extent ", extent, " is below ", kMinExtent, "; scale it up"),
+                 cat("the mesh's extent is beyond double's range (coordinates up to ", reach,
+                     "); scale it down"),
                  {}, {}, {}, {}, {}};
-  if (extent < kMinRelativeExtent * reach)
+  if (!detail::distinguishable(extent, reach))
     return Error{ErrorCode::CoordinateRange,
-                 cat("the mesh's extent ", extent, " is below ", kMinRelativeExtent,
-                     " of its distance ", reach, " from the origin; move it to the origin"),
+                 extent == 0 ? std::string("the mesh's vertices all lie at one point")
+                             : cat("the mesh's extent is only ", extent / reach,
+                                   " of its distance from the origin, below ", detail::kMinRelativeExtent,
+                                   ": the coordinates' digits cannot tell its vertices apart; "
+                                   "move it to the origin"),
                  {}, {}, {}, {}, {}};
   return std::nullopt;
 }
@@ -589,6 +600,8 @@ RowMatrixX3d patch_mean_normals(const LayoutGraph& graph, const RowMatrixX3d& V,
 
 LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& F,
                                      const RowMatrixX2i& S, const LayoutGraphOptions& options) {
+  // At unit scale (squared areas overflow): the graph holds no positions.
+  if (const int k = detail::unit_exponent(V, F)) return build_layout_graph(detail::scaled(V, k), F, S, options);
   LayoutGraphResult result;
   Report& report = result.report;
   report.max_errors = options.max_errors;

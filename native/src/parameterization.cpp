@@ -4,7 +4,9 @@
 #include "detail/stage_timer.h"
 #include "detail/split_chords.h"
 #include "detail/untangle.h"
+#include "detail/unit_scale.h"
 #include "detail/uv_pack.h"
+#include "scaled_solution.h"
 
 #include <Eigen/Dense>
 #include <tbb/parallel_for.h>
@@ -223,6 +225,11 @@ Report check_input(const Solution& s) {
 }  // namespace
 
 ParameterizationResult parameterize(const Solution& solution, const ParameterizationOptions& options) {
+  if (const int k = unit_exponent(solution)) {  // at unit scale, V_mesh back in the mesh's units
+    ParameterizationResult r = parameterize(scaled(solution, k), options);
+    r.param.V_mesh = detail::scaled(r.param.V_mesh, -k);
+    return r;
+  }
   ParameterizationResult result;
   result.report = check_input(solution);
   if (!result.report.ok()) return result;

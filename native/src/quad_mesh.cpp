@@ -3,6 +3,8 @@
 #include "polycube/quad_mesh.h"
 
 #include "detail/stage_timer.h"
+#include "detail/unit_scale.h"
+#include "scaled_solution.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,10 +12,17 @@
 namespace polycube {
 
 QuadMeshResult quad_mesh(const Solution& solution, const QuadMeshOptions& options) {
+  if (const int k = unit_exponent(solution)) {  // at unit scale, the world positions scaled back
+    QuadMeshResult r = quad_mesh(scaled(solution, k), options);
+    r.mesh.V = detail::scaled(r.mesh.V, -k);
+    r.surface.V_mesh = detail::scaled(r.surface.V_mesh, -k);
+    return r;
+  }
   QuadMeshResult result;
   detail::StageTimer timer(result.time_ms);
   int stage = 0;
-  const auto lap = [&, stages = options.measure ? 7 : 6](const char* name) {
+  const int stages = options.measure ? 7 : 6;
+  const auto lap = [&](const char* name) {
     timer.lap(name);
     options.progress(++stage, stages);
   };
@@ -46,13 +55,15 @@ QuadMeshResult quad_mesh(const Solution& solution, const QuadMeshOptions& option
     return result;
   }
 
-  ParameterizationResult param = parameterize_on_grid(solution, result.cube, options.param);
+  ParameterizationOptions map = options.param;
+  map.untangle.heartbeat = map.relax.heartbeat = Heartbeat(options.progress, stage, stages);
+  ParameterizationResult param = parameterize_on_grid(solution, result.cube, map);
   // Where rounding changed a face too much for a bijective map onto it with the input's arcs
   // where they are (cow: a notch of a fifth of a cell made a whole one, an arc vertex 0.2 cells
   // from it joined to one beyond it), the grid points go onto the solution's polycube instead.
   result.onto_solution = !param.report.ok();
   if (result.onto_solution) {
-    ParameterizationResult own = parameterize(solution, options.param);
+    ParameterizationResult own = parameterize(solution, map);
     if (!own.report.ok()) {
       result.report = std::move(param.report);
       return result;
@@ -74,7 +85,9 @@ QuadMeshResult quad_mesh(const Solution& solution, const QuadMeshOptions& option
   mesh.node_vertex = fine.node_vertex;
   mesh.coarse_faces = int(coarse.Q.rows());
   lap("pull_back");
-  if (options.untangle.enabled) untangle_quads(mesh, param.param, options.untangle);
+  QuadUntangleOptions untangle = options.untangle;
+  untangle.heartbeat = Heartbeat(options.progress, stage, stages);
+  if (untangle.enabled) untangle_quads(mesh, param.param, untangle);
   lap("untangle");
   if (options.measure) {
     const SolveInput& in = *solution.input;  // integer_polycube refused a Solution without one

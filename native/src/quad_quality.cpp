@@ -4,6 +4,7 @@
 
 #include "detail/quad_corners.h"
 #include "detail/triangle_bvh.h"
+#include "detail/unit_scale.h"
 
 #include <tbb/parallel_for.h>
 
@@ -79,6 +80,9 @@ int turned_over(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d
 
 QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d& V_ref,
                          const RowMatrixX3i& F_ref) {
+  // At unit scale (squared distances overflow): every figure is scale-free.
+  if (const int k = detail::unit_exponent(V_ref, F_ref))
+    return quad_quality(detail::scaled(V, k), Q, detail::scaled(V_ref, k), F_ref);
   QuadQuality out;
   out.faces = int(Q.rows());
   out.vertices = int(V.rows());

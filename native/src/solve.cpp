@@ -1,6 +1,8 @@
 #include "polycube/solve.h"
 
 #include "detail/stage_timer.h"
+#include "detail/unit_scale.h"
+#include "scaled_solution.h"
 
 namespace polycube {
 
@@ -18,6 +20,13 @@ bool is_fatal(const Report& report) {
 
 Solution solve(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX2i& S,
                const SolveOptions& options) {
+  if (const int k = detail::unit_exponent(V, F)) {  // at unit scale, returned in the mesh's units
+    SolveOptions unit = options;
+    if (options.embedding.frame) unit.embedding.frame = scaled(*options.embedding.frame, k);
+    Solution sol = scaled(solve(detail::scaled(V, k), F, S, unit), -k);
+    sol.input = std::make_shared<const SolveInput>(SolveInput{V, F, S, options});
+    return sol;
+  }
   Solution sol;
   sol.input = std::make_shared<const SolveInput>(SolveInput{V, F, S, options});
   detail::StageTimer timer(sol.time_ms);

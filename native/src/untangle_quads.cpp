@@ -242,6 +242,7 @@ void raise_around(QuadMesh& mesh, const Parameterization& param, const QuadUntan
   SurfaceJacobians quality(mesh.V, Q, patch, surface, param);
   detail::VertexSmoother s(mesh.V, detail::RowMatrixXi(Q), {{0, 1}, {1, 2}, {2, 3}, {3, 0}}, quality,
                            {int(mesh.V.rows()), &surface});
+  s.heartbeat = options.heartbeat;
   std::vector<int> own(moving);
   std::iota(own.begin(), own.end(), 0);
   s.raise_worst(own, options.below, options.rounds);
@@ -308,7 +309,7 @@ std::pair<RowMatrixX3i, detail::ReferenceTriangles> corner_triangles(const RowMa
 // from the height each vertex had. Kept where fewer quads fold and none more is turned over.
 // A group whose normals spread too far for one plane (their mean under half a unit) stays.
 void untangle_group_in_plane(QuadMesh& mesh, const std::vector<int>& quads, const std::vector<char>& held,
-                             const detail::SurfaceProjector& surface) {
+                             const detail::SurfaceProjector& surface, const UntangleOptions& untangle) {
   std::unordered_map<int, int> local;
   std::vector<int> global;  // vertex per local id
   Eigen::Vector3d normal = Eigen::Vector3d::Zero(), origin = Eigen::Vector3d::Zero();
@@ -337,7 +338,7 @@ void untangle_group_in_plane(QuadMesh& mesh, const std::vector<int>& quads, cons
   }
   const auto [F, reference] = corner_triangles(mesh.Q, quads, local, edge);
   const Folds was = folds(mesh, quads, surface);
-  detail::untangle(F, reference, fixed, 0.0, UntangleOptions{}, X);
+  detail::untangle(F, reference, fixed, 0.0, untangle, X);
   for (int i = 0; i < n; ++i)
     if (!fixed[i]) {
       const double height = (before.row(i).transpose() - origin).dot(normal);
@@ -364,8 +365,10 @@ void untangle_in_plane(QuadMesh& mesh, const Parameterization& param, const Quad
   for (int q = 0; q < mesh.Q.rows(); ++q)
     if (!region.in[q])
       for (int k = 0; k < 4; ++k) held[mesh.Q(q, k)] = 1;
+  UntangleOptions untangle;
+  untangle.heartbeat = options.heartbeat;
   for (const std::vector<int>& group : components(mesh.Q, int(mesh.V.rows()), region.quads))
-    untangle_group_in_plane(mesh, group, held, surface);
+    untangle_group_in_plane(mesh, group, held, surface, untangle);
 }
 
 // Max-min passes, each around the quads under `below` after the last, while one raises the

@@ -58,6 +58,7 @@ struct HexSmoothOptions {
   // patch, on a polycube edge along the arc between its two patches, projected back after each
   // move; corners stay. Off: they stay put.
   bool slide_boundary = true;
+  Heartbeat heartbeat;  // called before each vertex move: the stage's cancel
 };
 
 // Where the boundary vertices of a hex mesh may go: the input surface cut into the polycube's

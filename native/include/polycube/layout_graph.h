@@ -93,13 +93,9 @@ std::pair<Eigen::RowVector3d, Eigen::RowVector3d> surface_box(const RowMatrixX3d
 
 // What makes V (#V by 3) unusable whatever the triangles: NonFiniteCoordinate naming every
 // vertex with a NaN or infinite coordinate (and the first one's coordinates), else
-// CoordinateRange when a coordinate's magnitude exceeds kMaxCoordinate (squared areas and
-// fourth powers of lengths would overflow), the extent (bounding box diagonal) is below
-// kMinExtent (they would underflow) or below kMinRelativeExtent of the largest coordinate (the
-// digits left could not tell vertices apart); nothing when V is fine.
-constexpr double kMaxCoordinate = 1e15;
-constexpr double kMinExtent = 1e-30;
-constexpr double kMinRelativeExtent = 1e-9;
+// CoordinateRange when the extent (bounding-box diagonal) exceeds double's range or is too small
+// for the digits the coordinates have (below 1e-9 of the largest magnitude); nothing when V is
+// fine. Any scale in between is: the stages compute at unit scale (detail/unit_scale.h).
 std::optional<Error> bad_vertices(const RowMatrixX3d& V);
 
 // Area-weighted mean unit normal of each patch's triangles, #P by 3 (mesh frame), outward

@@ -4,6 +4,7 @@
 
 #include "polycube/types.h"
 
+#include <functional>
 #include <string>
 
 namespace polycube {
@@ -17,7 +18,9 @@ struct ObjMesh {
   Report report;
 };
 
-// Throws std::runtime_error with the file name and line on unreadable input.
+// Throws std::runtime_error with the file name and line on unreadable input. Every reader takes
+// any line ends (\n, \r\n, \r), skips a UTF-8 byte order mark and refuses binary data (a
+// control character other than tab or form feed) with its line.
 ObjMesh read_obj(const std::string& path);
 // OFF: header "OFF", vertex and face counts, vertices, faces "k i_1 .. i_k" (0-based, polygons
 // fanned, colours after the indices ignored). lines is empty. Throws like read_obj.
@@ -27,6 +30,14 @@ ObjMesh read_mesh(const std::string& path);
 // Seams from a text file: one 0-based "i j" vertex pair per line; '#' starts a comment.
 RowMatrixX2i read_edge_pairs(const std::string& path);
 
+// Writes `path` through write(temporary): a file beside it (beside a link's target, so the link
+// stays) renamed over it once complete, so a write that fails or is interrupted leaves the old
+// file as it was and no temporary behind. The new file keeps the old one's permissions (0666 less
+// the umask for a new one). A path that exists and is no regular file (/dev/stdout, a pipe) is
+// written in place. Throws std::runtime_error naming the path when it cannot write.
+void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write);
+
+// The writers below write atomically (write_atomically).
 // polygons: lists of vertex ids (any size >= 3); lines: #L by 2. Full double precision.
 void write_obj(const std::string& path, const RowMatrixX3d& V,
                const std::vector<std::vector<int>>& polygons, const RowMatrixX2i& lines);

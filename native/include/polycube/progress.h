@@ -1,7 +1,11 @@
 // Progress and cancelling of the long calls (propose_layout, quad_mesh, hex_mesh).
 #pragma once
 
+#include <atomic>
+#include <chrono>
 #include <functional>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <type_traits>
 #include <utility>
@@ -13,8 +17,9 @@ struct Cancelled : std::runtime_error {
   Cancelled() : std::runtime_error("cancelled") {}
 };
 
-// A callback(done, total) called from the calling thread between stages (and, where a stage is
-// long, inside it). One returning bool cancels the call by returning false (the call throws
+// A callback(done, total) called from the calling thread between stages and, through a
+// Heartbeat, inside the long loops of a stage (then from whichever thread runs the loop, one
+// call at a time). One returning bool cancels the call by returning false (the call throws
 // Cancelled); one returning void only watches, so a call need not poll it between its steps.
 class Progress {
  public:
@@ -41,6 +46,55 @@ class Progress {
  private:
   std::function<bool(int, int)> fn_;
   bool can_cancel_ = false;
+};
+
+// What a long loop calls between its iterations, from any thread it runs on, so that a cancel
+// lands within a fraction of a second: at its first call, then at most every `interval`, it
+// reports where its stage stands (`done` of `total`, as the stage last did) through the call's
+// Progress again, one thread at a time, and once that cancelled it throws Cancelled in every
+// thread that calls it. Copies share that state (options hold them by value). Default, or from a
+// Progress that cannot cancel: does nothing.
+class Heartbeat {
+ public:
+  Heartbeat() = default;
+  Heartbeat(const Progress& progress, int done, int total,
+            std::chrono::milliseconds interval = std::chrono::milliseconds(100)) {
+    if (progress.can_cancel()) state_ = std::make_shared<State>(progress, done, total, interval);
+  }
+  void operator()() const {
+    if (state_) state_->beat();
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  struct State {
+    State(const Progress& p, int d, int t, std::chrono::milliseconds i)
+        : progress(p), done(d), total(t), interval(i) {}
+    Progress progress;
+    int done, total;
+    std::chrono::milliseconds interval;
+    std::atomic<bool> cancelled{false};
+    std::atomic<Clock::rep> next{0};
+    std::mutex reporting;
+
+    void beat() {
+      if (cancelled.load(std::memory_order_relaxed)) throw Cancelled();
+      const Clock::rep now = Clock::now().time_since_epoch().count();
+      if (now < next.load(std::memory_order_relaxed)) return;
+      std::unique_lock<std::mutex> lock(reporting, std::try_to_lock);
+      if (!lock) return;  // another thread reports
+      if (cancelled) throw Cancelled();  // while this one waited for the lock
+      if (now < next) return;
+      next = now + std::chrono::duration_cast<Clock::duration>(interval).count();
+      try {
+        progress(done, total);
+      } catch (const Cancelled&) {
+        cancelled = true;
+        throw;
+      }
+    }
+  };
+  std::shared_ptr<State> state_;
 };
 
 }  // namespace polycube

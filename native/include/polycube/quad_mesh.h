@@ -119,6 +119,7 @@ struct QuadUntangleOptions {
   // quads collapsed onto a line). The arcs, corners and the groups' borders stay; a group too
   // curved for one plane is left as it is. 0: off.
   int plane_rings = 4;
+  Heartbeat heartbeat;  // called before each vertex move and L-BFGS iteration: the stage's cancel
 };
 
 // Moves the vertices of `mesh` (pulled back through `param`, whose V_mesh, F and face_patch are

@@ -1,6 +1,8 @@
 // Plain array types and the structured error report shared by every stage.
 #pragma once
 
+#include "polycube/progress.h"
+
 #include <Eigen/Core>
 
 #include <string>
@@ -30,6 +32,7 @@ struct UntangleOptions {
   int stall = 0;                   // an attempt ends once its smallest det J has not risen
                                    // (by 1 %) for this many epsilon updates; 0: never
   double eps_scale = 1;            // the first epsilon: this times the most negative det J
+  Heartbeat heartbeat;             // called every L-BFGS iteration: the stage's cancel
 };
 
 // The same barrier minimized over every free vertex of a foldover-free map.
@@ -40,6 +43,7 @@ struct RelaxOptions {
   double theta = 0.1;
   int iterations = 1000;    // L-BFGS iterations per patch at most: the bound on its cost
   double tolerance = 1e-6;  // stop once an iteration lowers the energy by less, relatively
+  Heartbeat heartbeat;      // called every iteration: the stage's cancel
 };
 
 // Machine-readable codes. The string form (error_code_name) is what Python, the CLI JSON

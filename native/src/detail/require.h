@@ -4,11 +4,16 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace polycube::detail {
 
+// The file as a path in the repository (native/...): where it was built is no user's business.
 [[noreturn]] inline void fail_at(const char* file, int line, const std::string& what) {
-  throw std::logic_error(std::string(file) + ":" + std::to_string(line) + ": " + what);
+  const std::string_view path(file);
+  const size_t in_repo = path.rfind("native/");
+  throw std::logic_error(std::string(path.substr(in_repo == std::string_view::npos ? 0 : in_repo)) + ":" +
+                         std::to_string(line) + ": " + what);
 }
 
 }  // namespace polycube::detail

@@ -1,5 +1,7 @@
 #include "detail/tutte.h"
 
+#include "detail/require.h"
+
 #include <Eigen/CholmodSupport>
 #include <Eigen/Geometry>
 #include <Eigen/SparseCore>
@@ -68,9 +70,7 @@ void tutte_map(const RowMatrixX3i& F, const RowMatrixX3d& P, const std::vector<c
 
   Eigen::CholmodDecomposition<Eigen::SparseMatrix<double>> solver;
   solver.compute(A);
-  if (solver.info() != Eigen::Success)
-    throw std::runtime_error(std::string(__FILE__) + ":" + std::to_string(__LINE__) +
-                             ": Tutte system is not positive definite");
+  POLYCUBE_REQUIRE(solver.info() == Eigen::Success, "Tutte system is not positive definite");
   const Eigen::Matrix<double, Eigen::Dynamic, 2> x = solver.solve(rhs);
   for (int i = 0; i < n; ++i)
     if (var[i] >= 0) X.row(i) = x.row(var[i]);

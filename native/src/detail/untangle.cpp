@@ -193,13 +193,15 @@ class Energy {
 // Limited-memory BFGS with Armijo backtracking; stops after max_iter or once a step lowers the
 // energy by less than tolerance * |E|.
 template <class Energy>
-void lbfgs(const Energy& energy, Eigen::VectorXd& x, int max_iter, double first_step, double tolerance) {
+void lbfgs(const Energy& energy, Eigen::VectorXd& x, int max_iter, double first_step, double tolerance,
+           const Heartbeat& heartbeat) {
   constexpr int kMemory = 7;
   std::deque<Eigen::VectorXd> S, Y;
   std::deque<double> SY;  // S[i].dot(Y[i]), which both loops divide by
   Eigen::VectorXd g, gn;
   double fx = energy(x, g);
   for (int it = 0; it < max_iter; ++it) {
+    heartbeat();
     Eigen::VectorXd d = -g;
     std::vector<double> alpha(S.size());
     for (int i = int(S.size()) - 1; i >= 0; --i) {
@@ -282,7 +284,7 @@ bool untangle_region(const Simplices<d>& S, const ReferenceSimplices<d>& ref, co
   double best = det_min;
   for (int outer = 0, risen = 0; outer < o.max_outer && !stopped(stop); ++outer) {
     const double E_prev = energy(x, g);
-    lbfgs(energy, x, o.max_inner, step, kStall);
+    lbfgs(energy, x, o.max_inner, step, kStall, o.heartbeat);
     const double E = energy(x, g);
     det_min = energy.min_det(x);
     const double sigma = std::max(1 - E / E_prev, 0.1);
@@ -367,7 +369,7 @@ int relax_simplices(const Simplices<d>& S, const ReferenceSimplices<d>& ref, con
   const Energy<d> energy(S, ref, region, X, o.theta, kEpsFloor);
   Eigen::VectorXd x = gather<d>(region, X);
   if (region.vars > 0 && !energy.folded(x, min_measure)) {
-    lbfgs(energy, x, o.iterations, first_step<d>(ref, region), o.tolerance);
+    lbfgs(energy, x, o.iterations, first_step<d>(ref, region), o.tolerance, o.heartbeat);
     if (!energy.folded(x, min_measure)) scatter<d>(region, x, X);  // the barrier's guarantee, checked
   }
   return int(folded<d>(S, X, min_measure).size());

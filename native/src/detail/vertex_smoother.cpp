@@ -196,8 +196,10 @@ bool VertexSmoother::keep(int v, const Eigen::RowVector3d& old, const Eigen::Row
 void VertexSmoother::sweeps(const std::vector<int>& vertices, int iterations) {
   for (int it = 0; it < iterations; ++it) {
     int moved = 0;
-    for (int v : vertices)
+    for (int v : vertices) {
+      heartbeat();
       if (movable(v)) moved += improve(v);
+    }
     if (moved == 0) break;
   }
 }
@@ -218,7 +220,10 @@ void VertexSmoother::raise_worst(const std::vector<int>& elements, double below,
         if (!seen[v] && movable(v)) seen[v] = 1, order.push_back(v);
       }
     int moved = 0;
-    for (int v : order) moved += raise(v), seen[v] = 0;
+    for (int v : order) {
+      heartbeat();
+      moved += raise(v), seen[v] = 0;
+    }
     if (moved == 0) break;
   }
 }

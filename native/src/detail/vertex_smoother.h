@@ -55,6 +55,8 @@ class VertexSmoother {
   // worst elements first, until a round moves none or after `rounds`.
   void raise_worst(const std::vector<int>& elements, double below, int rounds);
 
+  Heartbeat heartbeat;  // called before each vertex move of sweeps and raise_worst
+
  private:
   Eigen::RowVector3d place(int v, const Eigen::RowVector3d& x) const;
   std::pair<double, double> local(int v, std::vector<double>& corners) const;

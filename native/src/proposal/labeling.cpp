@@ -175,6 +175,7 @@ std::vector<int> graph_cut_labels(const Context& ctx, const LabelingParams& para
   for (int cycle = 0; cycle < params.max_cycles; ++cycle) {
     bool improved = false;
     for (int alpha = 0; alpha < 6; ++alpha) {
+      if (params.cancel && params.cancel->load(std::memory_order_relaxed)) return l;
       std::vector<int> trial = l;
       if (!expand(ctx, w, hold, alpha, graph, trial)) continue;
       const double te = energy(ctx, w, trial);

@@ -3,6 +3,7 @@
 #include "proposal/proposal_internal.h"
 
 #include "detail/stage_timer.h"
+#include "detail/unit_scale.h"
 #include "polycube/parameterization.h"
 #include "polycube/solve.h"
 
@@ -53,7 +54,8 @@ void straighten(const Context& ctx, const ProposalOptions& options, bool embeds,
 // A layout goes through when it embeds as a valid polycube whose map is bijective (or, without
 // the map check, when it embeds).
 // s: solve() on p's seams (when p embeds).
-void check_map(const ProposalOptions::Attempts& options, const Solution& s, Proposal& p) {
+void check_map(const ProposalOptions::Attempts& options, const Solution& s, const Heartbeat& heartbeat,
+               Proposal& p) {
   if (!p.embeds || !options.check_map) {
     p.maps = p.embeds;
     return;
@@ -61,6 +63,7 @@ void check_map(const ProposalOptions::Attempts& options, const Solution& s, Prop
   ParameterizationOptions po;
   po.relax.enabled = false;  // bijectivity is decided before the relaxation
   po.stop_at_first_fold = true;  // only the verdict is used
+  po.untangle.heartbeat = heartbeat;
   p.map_report = parameterize(s, po).report;
   p.maps = p.map_report.ok();
 }
@@ -139,6 +142,7 @@ Proposal propose_once(const RowMatrixX3d& V, const RowMatrixX3i& F, const Propos
   lp.smoothness = options.labeling.smoothness * kSmoothnessAtZeroDetail * (1.0 - detail);
   lp.crease_width = options.labeling.crease_width;
   lp.max_cycles = options.labeling.max_cycles;
+  lp.cancel = cancel;
   std::vector<int> labels = proposal::graph_cut_labels(ctx, lp);
   timer.lap("labeling");
 
@@ -274,7 +278,7 @@ Proposal run_attempts(const RowMatrixX3d& V, const RowMatrixX3i& F, const Propos
     const auto t0 = std::chrono::steady_clock::now();
     // Past a layout that goes through, only one with less stretch is worth its map check.
     const bool checked = !out.maps || a.stretch < kept_stretch;
-    if (checked) check_map(options.attempts, a.solution, p);
+    if (checked) check_map(options.attempts, a.solution, Heartbeat(options.attempts.progress, tried, int(ladder_end)), p);
     map_timer.lap("map");
     a.ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     for (const auto& [stage, ms] : a.time_ms) time_ms[stage] += ms;
@@ -296,6 +300,8 @@ Proposal run_attempts(const RowMatrixX3d& V, const RowMatrixX3i& F, const Propos
 
 Proposal propose_layout(const RowMatrixX3d& V, const RowMatrixX3i& input,
                         const ProposalOptions& options) {
+  // At unit scale: nothing the proposal returns is in world units.
+  if (const int k = detail::unit_exponent(V, input)) return propose_layout(detail::scaled(V, k), input, options);
   std::map<std::string, double> time_ms;
   detail::StageTimer timer(time_ms);
   Report mesh = proposal::check_closed_mesh(V, input, options.locked_seams);

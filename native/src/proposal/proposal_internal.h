@@ -48,6 +48,8 @@ struct LabelingParams {
   double smoothness = 0.01;   // weight of the boundary length (lengths / sqrt(total area))
   double crease_width = 0.25;
   int max_cycles = 3;
+  // Set by a caller that no longer needs the result: the expansions stop, the labels unfinished.
+  const std::atomic<bool>* cancel = nullptr;
 };
 // Alpha-expansion over the six labels, max-flow by Boost's boykov_kolmogorov_max_flow. Starts
 // from the per-face best label; edges on locked seams cost nothing to cut.

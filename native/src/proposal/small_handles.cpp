@@ -4,6 +4,8 @@
 // capped by a fan.
 #include "proposal/proposal_internal.h"
 
+#include "detail/unit_scale.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -430,6 +432,13 @@ FaceLoop shortest_loop(const Context& ctx, const std::vector<int>& ball, const C
 
 FilledMesh fill_small_handles(const RowMatrixX3d& V, const RowMatrixX3i& F,
                               const FillHandlesOptions& options) {
+  if (const int k = detail::unit_exponent(V, F)) {  // at unit scale; the kept vertices as given
+    FilledMesh m = fill_small_handles(detail::scaled(V, k), F, options);
+    m.V = detail::scaled(m.V, -k);
+    for (int v = 0; v < m.V.rows(); ++v)
+      if (m.old_vertex[v] >= 0) m.V.row(v) = V.row(m.old_vertex[v]);
+    return m;
+  }
   FilledMesh out;
   out.V = V, out.F = F;
   out.old_vertex = Eigen::VectorXi::LinSpaced(V.rows(), 0, int(V.rows()) - 1);
