@@ -175,18 +175,27 @@ TEST(LayoutGraphErrors, NonFiniteCoordinate) {
 
 TEST(LayoutGraphErrors, CoordinateRange) {
   Mesh m = from(box());
-  const Report ok = build_layout_graph(m.V * 1e12, m.F, m.S).report;  // large, but fine
-  EXPECT_TRUE(ok.ok()) << (ok.errors.empty() ? "" : ok.errors[0].message);
-  const Report big = build_layout_graph(m.V * 1e100, m.F, m.S).report;
-  const Error* e = find_code(big, ErrorCode::CoordinateRange);
+  // Any scale is fine (the stages work at unit scale): the same graph.
+  for (double scale : {1e-300, 1e-20, 1e12, 1e100, 1e300}) {
+    const LayoutGraphResult r = build_layout_graph(RowMatrixX3d(m.V * scale), m.F, m.S);
+    EXPECT_TRUE(r.report.ok()) << scale << ": " << (r.report.errors.empty() ? "" : r.report.errors[0].message);
+    EXPECT_EQ(r.graph.num_patches(), build_layout_graph(m.V, m.F, m.S).graph.num_patches());
+  }
+  // An extent no double holds.
+  RowMatrixX3d huge = m.V.rowwise() - m.V.colwise().mean();
+  huge *= 1.7e308 / huge.cwiseAbs().maxCoeff();
+  const Error* e = find_code(build_layout_graph(huge, m.F, m.S).report, ErrorCode::CoordinateRange);
   ASSERT_TRUE(e);
-  EXPECT_FALSE(e->vertices.empty());
-  EXPECT_NE(e->message.find("scale the mesh down"), std::string::npos) << e->message;
+  EXPECT_NE(e->message.find("scale it down"), std::string::npos) << e->message;
   // A tiny part far from the origin: its digits could not tell the vertices apart.
   RowMatrixX3d far = m.V * 1e-6;
   far.col(0).array() += 1e6;
-  EXPECT_TRUE(find_code(build_layout_graph(far, m.F, m.S).report, ErrorCode::CoordinateRange));
-  EXPECT_TRUE(build_layout_graph(RowMatrixX3d(m.V * 1e-20), m.F, m.S).report.ok());  // tiny at the origin: fine
+  e = find_code(build_layout_graph(far, m.F, m.S).report, ErrorCode::CoordinateRange);
+  ASSERT_TRUE(e);
+  EXPECT_NE(e->message.find("move it to the origin"), std::string::npos) << e->message;
+  // All at one point.
+  EXPECT_TRUE(find_code(build_layout_graph(RowMatrixX3d::Zero(m.V.rows(), 3), m.F, m.S).report,
+                        ErrorCode::CoordinateRange));
 }
 
 // Loose vertices (far away, too) are ignored and named: the same genus, the same graph, the

@@ -1,11 +1,15 @@
 // Mesh files: OFF as in CGAL's data (comments, polygons, colours), read_mesh's dispatch by
-// suffix, and a clear error naming the file and line for every malformed OFF.
+// suffix, a clear error naming the file and line for every malformed OFF, any line ends, and
+// writes that are whole or leave the old file.
 #include "polycube/obj_io.h"
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 namespace polycube {
 namespace {
@@ -123,6 +127,87 @@ TEST(ObjIo, FiniteNumbersReadAsBefore) {
   EXPECT_TRUE(m.report.ok());
   EXPECT_EQ(m.V.row(0), Eigen::RowVector3d(1, 0, -25));  // underflow is 0; a 4th (w) is ignored
   EXPECT_THROW(read_obj(write_file("polycube_io_bad.obj", "v 1 2x 3\n")), std::runtime_error);
+}
+
+TEST(ObjIo, AnyLineEndsAndAByteOrderMarkReadTheSame) {
+  const std::string lf = "# a triangle\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nl 1 2\n";
+  const ObjMesh ref = read_obj(write_file("polycube_io_lf.obj", lf));
+  for (const std::string& end : {std::string("\r"), std::string("\r\n")})
+    for (const std::string& bom : {std::string(), std::string("\xEF\xBB\xBF")}) {
+      std::string text = bom;
+      for (char c : lf) text += c == '\n' ? end : std::string(1, c);
+      const ObjMesh m = read_obj(write_file("polycube_io_ends.obj", text));
+      EXPECT_EQ(m.V, ref.V);
+      EXPECT_EQ(m.F, ref.F);
+      EXPECT_EQ(m.lines, ref.lines);
+    }
+  // Line numbers count CR-only lines too.
+  try {
+    read_obj(write_file("polycube_io_cr.obj", "v 0 0 0\rv 1 0\r"));
+    ADD_FAILURE() << "accepted two coordinates";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(":2: a vertex needs three coordinates"), std::string::npos) << e.what();
+  }
+  const ObjMesh off = read_off(write_file("polycube_io_cr.off", "OFF\r3 1 0\r0 0 0\r1 0 0\r0 1 0\r3 0 1 2\r"));
+  EXPECT_EQ(off.F.rows(), 1);
+}
+
+TEST(ObjIo, BinaryDataIsRefusedWithItsLine) {
+  const std::pair<const char*, std::string> cases[] = {{"polycube_io_bin.obj", std::string("v 0 0 0\nv 1\0 0\n", 15)},
+                                                       {"polycube_io_bin.off", "OFF\n3 1 0\n\x01\x02\n"},
+                                                       {"polycube_io_bin.txt", "0 1\n\x7f\n"}};
+  for (const auto& [file, text] : cases) {
+    const std::string path = write_file(file, text);
+    try {
+      if (path.size() > 4 && path.substr(path.size() - 4) == ".txt") read_edge_pairs(path);
+      else read_mesh(path);
+      ADD_FAILURE() << "accepted binary data: " << file;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(path + ":2: binary data (byte 0x"), std::string::npos) << e.what();
+    }
+  }
+}
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(ObjIo, AWriteThatFailsLeavesTheOldFileAndNoTemporary) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "polycube_io_atomic";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directory(dir);
+  const std::string path = (dir / "out.obj").string();
+  std::ofstream(path) << "old\n";
+  chmod(path.c_str(), 0640);
+  try {
+    write_atomically(path, [](const std::string& temp) {
+      std::ofstream(temp) << "half of it";
+      throw std::runtime_error(temp + ": write failed");
+    });
+    ADD_FAILURE() << "the failure was swallowed";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": write failed");  // named by its path, not the temporary's
+  }
+  EXPECT_EQ(read_all(path), "old\n");
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 1);
+  // A complete write replaces it, keeping its permissions; through a link, the link stays.
+  const RowMatrixX3d V = RowMatrixX3d::Identity(3, 3);
+  RowMatrixX3i F(1, 3);
+  F << 0, 1, 2;
+  write_obj(path, V, F, RowMatrixX2i());
+  EXPECT_EQ(read_obj(path).V, V);
+  EXPECT_EQ(std::filesystem::status(path).permissions() & std::filesystem::perms::all,
+            std::filesystem::perms::owner_read | std::filesystem::perms::owner_write | std::filesystem::perms::group_read);
+  const std::string link = (dir / "link.obj").string();
+  std::filesystem::create_symlink(path, link);
+  write_atomically(link, [](const std::string& temp) { std::ofstream(temp) << "new\n"; });
+  EXPECT_TRUE(std::filesystem::is_symlink(link));
+  EXPECT_EQ(read_all(path), "new\n");
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 2);
+  // No directory to write in: the path is named.
+  EXPECT_THROW(write_atomically((dir / "no" / "x.obj").string(), [](const std::string&) {}), std::runtime_error);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -27,7 +27,9 @@ def test_hex_mesh_cancels_at_a_stage(stop_at):
 
     with pytest.raises(polycube.Cancelled):
         polycube.hex_mesh(r["V"], r["F"], r["seams"], size=0.08, progress=progress)
-    assert calls == [(k, 11) for k in range(1, stop_at + 1)]   # no call after the cancel
+    # Each stage once (the long loops report their stage again while they run), no call after
+    # the cancel.
+    assert stages(calls) == [(k, 11) for k in range(1, stop_at + 1)] and calls[-1] == (stop_at, 11)
 
 
 def test_hex_and_quad_progress_count_their_stages():
@@ -37,8 +39,44 @@ def test_hex_and_quad_progress_count_their_stages():
                           progress=lambda d, t: hexes.append((d, t)))
     q = polycube.quad_mesh(r["V"], r["F"], r["seams"], size=0.08,
                            progress=lambda d, t: quads.append((d, t)))
-    assert h["hexes"] > 0 and hexes == [(k, 11) for k in range(1, 12)]
-    assert q["faces"] > 0 and quads == [(k, 7) for k in range(1, 8)]
+    assert h["hexes"] > 0 and stages(hexes) == [(k, 11) for k in range(1, 12)]
+    assert q["faces"] > 0 and stages(quads) == [(k, 7) for k in range(1, 8)]
+
+
+def stages(calls):
+    """The reports without their repeats: a long loop reports where its stage stands again."""
+    return [c for i, c in enumerate(calls) if i == 0 or c != calls[i - 1]]
+
+
+def inner_reports(call):
+    """The stages whose loops reported while they ran (a report repeated), in a full run."""
+    calls = []
+    call(lambda done, total: calls.append((done, total)) is None)
+    return sorted({c[0] for i, c in enumerate(calls) if i and c == calls[i - 1]})
+
+
+@pytest.mark.parametrize("mesher", ["quad_mesh", "hex_mesh"])
+def test_a_cancel_lands_inside_each_long_stage(mesher):
+    # The long loops (the map's relaxation and untangling, the quads' untangling, the hexes'
+    # untangling and smoothing) report their stage at their first step, then every 0.1 s: a
+    # callback cancelling at the first such report stops the call there, within the stage.
+    r = generated(seed=5, genus=1)
+    s = polycube.solve(r["V"], r["F"], r["seams"])
+    call = lambda progress: getattr(s, mesher)(size=0.08, progress=progress)  # noqa: E731
+    inside = inner_reports(call)
+    assert 1 in inside   # the map onto the integer polycube: its relaxation always runs
+    if mesher == "hex_mesh":
+        assert 9 in inside   # smoothing
+    for stage in inside:
+        calls = []
+
+        def progress(done, total):
+            calls.append((done, total))
+            return not (done == stage and len(calls) > 1 and calls[-2] == calls[-1])
+        with pytest.raises(polycube.Cancelled):
+            call(progress)
+        assert calls[-1] == calls[-2] and calls[-1][0] == stage, calls   # nothing after the cancel
+        assert max(done for done, _ in calls) == stage
 
 
 def test_quad_mesh_cancel_and_what_the_callback_raises():

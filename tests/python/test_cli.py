@@ -1,4 +1,7 @@
 import json
+import os
+import pty
+import re
 import subprocess
 
 import numpy as np
@@ -212,11 +215,17 @@ def test_grids_too_large_are_refused_before_any_is_built(cli, tmp_path, cmd, arg
 
 def test_coordinates_out_of_range_are_named_and_loose_vertices_ignored(cli, tmp_path):
     r = generated(seed=34)
+    # Any finite scale is fine; an extent beyond double's range is not.
+    centred = r["V"] - r["V"].mean(axis=0)
+    write_obj(tmp_path / "huge.obj", centred / np.abs(centred).max() * 1.7e308, r["F"], r["seams"])
     write_obj(tmp_path / "big.obj", r["V"] * 1e100, r["F"], r["seams"])
     for cmd in ("graph", "solve", "quads", "hex", "propose"):
-        p = run(cli, cmd, tmp_path / "big.obj", "--json", tmp_path / "e.json")
+        p = run(cli, cmd, tmp_path / "huge.obj", "--json", tmp_path / "e.json")
         assert p.returncode == 2, (cmd, p.stderr)
         assert json.load(open(tmp_path / "e.json"))["errors"][0]["code"] == "coordinate_range"
+        assert "beyond double's range" in p.stderr
+    p = run(cli, "solve", tmp_path / "big.obj", "--json", tmp_path / "s.json")
+    assert p.returncode == 0 and json.load(open(tmp_path / "s.json"))["valid"], p.stderr
     # Loose vertices are ignored and counted: the same quads as without them.
     write_obj(tmp_path / "m.obj", r["V"], r["F"], r["seams"])
     write_obj(tmp_path / "loose.obj", np.vstack([r["V"], [[50.0, 50.0, 50.0]]]), r["F"], r["seams"])
@@ -267,3 +276,31 @@ def test_cli_json_and_python_dicts_name_the_same_figures(cli, tmp_path):
                 assert int(np.sum(res[k])) == v
             elif k != "time_ms":
                 assert res[k] == v, (cmd, k)
+
+
+def test_progress_bar_only_on_a_terminal(cli, tmp_path):
+    r = generated(seed=37)
+    write_obj(tmp_path / "m.obj", r["V"], r["F"], r["seams"])
+    p = run(cli, "quads", tmp_path / "m.obj", "-o", tmp_path / "q.obj")
+    assert p.returncode == 0 and p.stderr == ""           # not a terminal: silent
+    main, child = pty.openpty()
+    proc = subprocess.Popen([cli, "quads", str(tmp_path / "m.obj"), "-o", str(tmp_path / "q2.obj")],
+                            stdout=subprocess.DEVNULL, stderr=child)
+    os.close(child)
+    shown = b""
+    while True:
+        try:
+            chunk = os.read(main, 4096)
+        except OSError:   # EIO: the child has gone
+            break
+        if not chunk:
+            break
+        shown += chunk
+    os.close(main)
+    assert proc.wait(timeout=120) == 0
+    text = shown.decode()
+    # The stage and its fraction, redrawn in place, every stage reported, cleared at the end.
+    fractions = re.findall(r"\r\x1b\[Kquads \[([#.]{30})\] (\d)/7 ", text)
+    assert [int(k) for _, k in fractions][-1] == 7 and {int(k) for _, k in fractions} >= set(range(1, 8))
+    assert all(bar.count("#") == 30 * int(k) // 7 for bar, k in fractions)
+    assert text.endswith("\r\x1b[K") and (tmp_path / "q2.obj").read_bytes() == (tmp_path / "q.obj").read_bytes()

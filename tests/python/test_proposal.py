@@ -187,7 +187,9 @@ def test_progress_is_called_after_each_attempt():
 
     def fails(done, total):
         raise RuntimeError("stop %d" % done)
-    with pytest.raises(RuntimeError, match="stop 1"):
+    # Its first call: after the first attempt, or while it runs (asked every 0.1 s: a loaded
+    # machine takes longer than that).
+    with pytest.raises(RuntimeError, match="stop [01]"):
         polycube.propose(r["V"], r["F"], progress=fails)
 
 
