@@ -6,22 +6,16 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <sstream>
-#include <unordered_map>
-#include <unordered_set>
 
 namespace polycube {
 
 using detail::MeshTopology;
 
 namespace {
-
-std::uint64_t edge_key(int a, int b) {
-  if (a > b) std::swap(a, b);
-  return (std::uint64_t(std::uint32_t(a)) << 32) | std::uint32_t(b);
-}
 
 template <class... Args>
 std::string cat(const Args&... args) {
@@ -230,28 +224,32 @@ void check_components(const MeshTopology& t, int nf, Report& report) {
 // Graph construction
 // ---------------------------------------------------------------------------------------------
 
+// Flat arrays, not a node-based set or a vector per vertex: a grid of 10,000 patches has
+// hundreds of thousands of seam edges.
 struct Seams {
-  std::unordered_set<std::uint64_t> keys;
-  std::vector<std::vector<int>> adj;  // #V seam neighbours
-  std::vector<char> on_seam;          // #3F: half-edge lies on a seam
+  std::vector<int> degree;                // #V seam edges at each vertex (any number)
+  std::vector<std::array<int, 3>> adj;    // #V the first three seam neighbours, in S's order
+  std::vector<char> on_seam;              // #3F: half-edge lies on a seam
 };
 
+// Needs a closed, consistently oriented manifold: every edge has both half-edges.
 Seams collect_seams(const MeshTopology& t, const RowMatrixX2i& S, Report& report) {
   Seams seams;
+  seams.degree.assign(t.num_vertices, 0);
   seams.adj.resize(t.num_vertices);
   seams.on_seam.assign(t.twin.size(), 0);
   std::vector<std::pair<int, int>> missing;
   for (int s = 0; s < S.rows(); ++s) {
     const int a = S(s, 0), b = S(s, 1);
-    if (a == b || (t.find(a, b) < 0 && t.find(b, a) < 0)) {
+    const int h = a == b ? -1 : t.find(a, b);
+    if (h < 0) {
       missing.emplace_back(a, b);
       continue;
     }
-    if (!seams.keys.insert(edge_key(a, b)).second) continue;
-    for (int h : {t.find(a, b), t.find(b, a)})
-      if (h >= 0) seams.on_seam[h] = 1;
-    seams.adj[a].push_back(b);
-    seams.adj[b].push_back(a);
+    if (seams.on_seam[h]) continue;  // a duplicate, either way round
+    seams.on_seam[h] = seams.on_seam[t.twin[h]] = 1;
+    for (auto [u, w] : {std::pair{a, b}, std::pair{b, a}})
+      if (int& d = seams.degree[u]; d++ < 3) seams.adj[u][d - 1] = w;
   }
   if (!missing.empty())
     report.add({ErrorCode::SeamNotMeshEdge,
@@ -262,8 +260,8 @@ Seams collect_seams(const MeshTopology& t, const RowMatrixX2i& S, Report& report
 
 void check_seam_valence(const Seams& seams, Report& report) {
   std::vector<int> ends, crossings;
-  for (int v = 0; v < int(seams.adj.size()); ++v) {
-    const size_t d = seams.adj[v].size();
+  for (int v = 0; v < int(seams.degree.size()); ++v) {
+    const int d = seams.degree[v];
     if (d == 1) ends.push_back(v);
     if (d >= 4) crossings.push_back(v);
   }
@@ -294,7 +292,7 @@ std::vector<int> seam_halfedges_ccw(const MeshTopology& t, const Seams& seams, i
 // Walk the seam chain starting with the step v0 -> v1 until it reaches a node (valence 3).
 std::vector<int> walk_chain(const Seams& seams, int v0, int v1) {
   std::vector<int> chain = {v0, v1};
-  while (seams.adj[chain.back()].size() == 2 && chain.back() != v0) {
+  while (seams.degree[chain.back()] == 2 && chain.back() != v0) {
     const auto& n = seams.adj[chain.back()];
     chain.push_back(n[0] == chain[chain.size() - 2] ? n[1] : n[0]);
   }
@@ -305,34 +303,27 @@ std::vector<int> walk_chain(const Seams& seams, int v0, int v1) {
 // with no node are reported.
 void trace_arcs(const MeshTopology& t, const Seams& seams, LayoutGraph& g,
                 const std::vector<int>& node_of, Report& report) {
-  std::unordered_set<std::uint64_t> used;
+  std::vector<int> arc_of(t.twin.size(), -1);  // #3F the arc of each seam half-edge
   g.node_arcs.assign(g.nodes.size(), {-1, -1, -1});
   std::vector<int> self_loops;
   for (int n = 0; n < g.num_nodes(); ++n) {
     const std::vector<int> hs = seam_halfedges_ccw(t, seams, g.nodes[n]);
     for (int i = 0; i < 3; ++i) {
-      const int a = t.from(hs[i]), b = t.to(hs[i]);
-      if (used.count(edge_key(a, b))) continue;
-      Arc arc;
-      arc.vertices = walk_chain(seams, a, b);
-      for (size_t k = 0; k + 1 < arc.vertices.size(); ++k)
-        used.insert(edge_key(arc.vertices[k], arc.vertices[k + 1]));
-      arc.u = n;
-      arc.v = node_of[arc.vertices.back()];
-      if (arc.v == n) self_loops.push_back(int(g.arcs.size()));
-      g.arcs.push_back(std::move(arc));
+      if (arc_of[hs[i]] < 0) {
+        const int id = g.num_arcs();
+        Arc arc;
+        arc.vertices = walk_chain(seams, t.from(hs[i]), t.to(hs[i]));
+        for (size_t k = 0; k + 1 < arc.vertices.size(); ++k) {
+          const int h = t.find(arc.vertices[k], arc.vertices[k + 1]);
+          arc_of[h] = arc_of[t.twin[h]] = id;
+        }
+        arc.u = n;
+        arc.v = node_of[arc.vertices.back()];
+        if (arc.v == n) self_loops.push_back(id);
+        g.arcs.push_back(std::move(arc));
+      }
+      g.node_arcs[n][i] = arc_of[hs[i]];
     }
-  }
-  // Fill node_arcs in counter-clockwise order: match each outgoing seam half-edge to its arc.
-  std::unordered_map<std::uint64_t, int> first_edge_arc;
-  for (int a = 0; a < g.num_arcs(); ++a) {
-    const auto& vs = g.arcs[a].vertices;
-    first_edge_arc[edge_key(vs[0], vs[1])] = a;
-    first_edge_arc[edge_key(vs[vs.size() - 1], vs[vs.size() - 2])] = a;
-  }
-  for (int n = 0; n < g.num_nodes(); ++n) {
-    const std::vector<int> hs = seam_halfedges_ccw(t, seams, g.nodes[n]);
-    for (int i = 0; i < 3; ++i) g.node_arcs[n][i] = first_edge_arc.at(edge_key(t.from(hs[i]), t.to(hs[i])));
   }
   for (int a : self_loops) {
     const Arc& arc = g.arcs[a];
@@ -347,14 +338,13 @@ void trace_arcs(const MeshTopology& t, const Seams& seams, LayoutGraph& g,
   // Seam edges never reached from a node form closed loops without nodes.
   std::vector<char> seen(t.num_vertices, 0);
   for (int v = 0; v < t.num_vertices; ++v) {
-    if (seams.adj[v].size() != 2 || seen[v]) continue;
-    if (used.count(edge_key(v, seams.adj[v][0]))) continue;
+    if (seams.degree[v] != 2 || seen[v]) continue;
+    if (arc_of[t.find(v, seams.adj[v][0])] >= 0) continue;
     std::vector<int> chain = walk_chain(seams, v, seams.adj[v][0]);
     if (chain.back() != v) continue;  // reaches a bad-valence vertex; reported already
     std::vector<std::pair<int, int>> edges;
     for (size_t k = 0; k + 1 < chain.size(); ++k) {
       seen[chain[k]] = 1;
-      used.insert(edge_key(chain[k], chain[k + 1]));
       edges.emplace_back(chain[k], chain[k + 1]);
     }
     chain.pop_back();
@@ -444,7 +434,7 @@ void check_patch_topology(const MeshTopology& t, const Seams& seams, const Layou
       if (seams.on_seam[3 * f + i]) ++boundary[p];
   }
   for (int v = 0; v < t.num_vertices; ++v)
-    if (seams.adj[v].empty() && t.out_start[v + 1] > t.out_start[v])
+    if (seams.degree[v] == 0 && t.out_start[v + 1] > t.out_start[v])
       ++interior[g.face_patch[t.out_he[t.out_start[v]] / 3]];
   for (int p = 0; p < np; ++p) {
     const long chi = interior[p] + boundary[p] - (3 * faces[p] + boundary[p]) / 2 + faces[p];
@@ -614,7 +604,7 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
   check_seam_valence(seams, report);
   std::vector<int> node_of(V.rows(), -1);
   for (int v = 0; v < V.rows(); ++v)
-    if (seams.adj[v].size() == 3) node_of[v] = int(g.nodes.size()), g.nodes.push_back(v);
+    if (seams.degree[v] == 3) node_of[v] = int(g.nodes.size()), g.nodes.push_back(v);
   if (!report.ok()) return result;  // chains need valences 2 and 3 only
 
   int num_patches = 0;

@@ -3,6 +3,8 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <tuple>
+#include <utility>
 
 namespace polycube::detail {
 
@@ -33,25 +35,33 @@ MeshTopology build_topology(const RowMatrixX3i& F, int num_vertices) {
   t.num_vertices = num_vertices;
   const int nh = int(F.rows()) * 3;
   t.out_start.assign(num_vertices + 1, 0);
-  for (int h = 0; h < nh; ++h) ++t.out_start[t.from(h) + 1];
+  const int* from = F.data();  // row-major: from[h] == t.from(h)
+  for (int h = 0; h < nh; ++h) ++t.out_start[from[h] + 1];
   for (int v = 0; v < num_vertices; ++v) t.out_start[v + 1] += t.out_start[v];
   t.out_he.resize(nh);
   std::vector<int> fill(t.out_start.begin(), t.out_start.end() - 1);
-  for (int h = 0; h < nh; ++h) t.out_he[fill[t.from(h)]++] = h;
-  t.by_target = t.out_he;
+  for (int h = 0; h < nh; ++h) t.out_he[fill[from[h]]++] = h;
+  // Each group sorted by (target, h), with the targets read from F once, not at every
+  // comparison.
+  t.by_target.resize(nh);
   t.sorted_to.resize(nh);
   tbb::parallel_for(0, num_vertices, [&](int a) {
-    const auto first = t.by_target.begin() + t.out_start[a], last = t.by_target.begin() + t.out_start[a + 1];
-    std::sort(first, last, [&](int g, int h) { return std::pair(t.to(g), g) < std::pair(t.to(h), h); });
-    for (int k = t.out_start[a]; k < t.out_start[a + 1]; ++k) t.sorted_to[k] = t.to(t.by_target[k]);
+    thread_local std::vector<std::pair<int, int>> group;
+    group.clear();
+    for (int k = t.out_start[a]; k < t.out_start[a + 1]; ++k) group.emplace_back(t.to(t.out_he[k]), t.out_he[k]);
+    std::sort(group.begin(), group.end());
+    for (size_t i = 0; i < group.size(); ++i)
+      std::tie(t.sorted_to[t.out_start[a] + i], t.by_target[t.out_start[a] + i]) = group[i];
   });
   // A twin exists only for a manifold, consistently oriented edge: one a->b and one b->a.
-  // Each half-edge decides its own twin, so the vertices are independent.
+  // Each half-edge decides its own twin, so the vertices are independent. Within a's group the
+  // half-edges to b are adjacent.
   t.twin.assign(nh, -1);
   tbb::parallel_for(0, num_vertices, [&](int a) {
-    for (int k = t.out_start[a]; k < t.out_start[a + 1]; ++k) {
+    const int first = t.out_start[a], last = t.out_start[a + 1];
+    for (int k = first; k < last; ++k) {
       const int b = t.sorted_to[k];
-      if (t.count(a, b) != 1) continue;
+      if ((k > first && t.sorted_to[k - 1] == b) || (k + 1 < last && t.sorted_to[k + 1] == b)) continue;
       const auto [lo, hi] = targets(t, b, a);
       if (hi - lo == 1) t.twin[t.by_target[k]] = t.by_target[lo];
     }
