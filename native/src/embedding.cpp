@@ -1,11 +1,9 @@
 #include "polycube/embedding.h"
 
 #include "detail/difference_qp.h"
-#include "detail/validity.h"
+#include "frame_fit.h"
 #include "polycube/polycube.h"
-
-#include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
+#include "validity.h"
 
 #include <algorithm>
 #include <array>
@@ -13,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -20,19 +19,7 @@
 namespace polycube {
 
 using detail::DifferenceRow;
-
-// ============================================================================================
-// Frame
-// ============================================================================================
-
-RowMatrixX3d Frame::to_local(const RowMatrixX3d& world) const {
-  // local = R^T (world - t) / s, on row vectors.
-  return ((world.rowwise() - translation.transpose()) * rotation) / scale;
-}
-
-RowMatrixX3d Frame::to_world(const RowMatrixX3d& local) const {
-  return ((local * rotation.transpose()) * scale).rowwise() + translation.transpose();
-}
+using detail::MeshSummary;
 
 namespace {
 
@@ -40,91 +27,13 @@ Eigen::VectorXd triangle_areas(const RowMatrixX3d& V, const RowMatrixX3i& F) {
   return 0.5 * triangle_area_vectors(V, F).rowwise().norm();
 }
 
-Eigen::VectorXd patch_areas(const LayoutGraph& graph, const Eigen::VectorXd& triangle_area) {
-  Eigen::VectorXd area = Eigen::VectorXd::Zero(graph.num_patches());
-  for (int f = 0; f < int(triangle_area.size()); ++f) area[graph.face_patch[f]] += triangle_area[f];
-  return area;
-}
-
-// What the frame needs from the mesh, from one pass over its triangles.
-struct MeshSummary {
-  RowMatrixX3d normals;      // #P area-weighted mean unit normals
-  Eigen::VectorXd area;      // #P patch areas
-  Eigen::Vector3d centroid;  // area-weighted
-};
-
-MeshSummary summarize(const LayoutGraph& graph, const RowMatrixX3d& V, const RowMatrixX3i& F) {
-  const RowMatrixX3d A = triangle_area_vectors(V, F);
-  const Eigen::VectorXd area = 0.5 * A.rowwise().norm();
-  MeshSummary m{patch_mean_normals(graph, A), patch_areas(graph, area), Eigen::Vector3d::Zero()};
-  for (int f = 0; f < F.rows(); ++f)
-    m.centroid += area[f] * (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
-  m.centroid /= area.sum();
-  return m;
-}
-
-// Translation = area-weighted centroid, scale = bbox diagonal of the triangles' vertices in the
-// rotated frame (so both follow the mesh when it moves).
-// loose  LayoutGraph::unreferenced
-Frame similarity(const RowMatrixX3d& V, const std::vector<int>& loose, const Eigen::Vector3d& centroid,
-                 const Eigen::Matrix3d& R) {
-  Frame frame;
-  frame.rotation = R;
-  frame.translation = centroid;
-  const RowMatrixX3d rotated = (V.rowwise() - centroid.transpose()) * R;
-  const auto [lo, hi] = surface_box(rotated, loose);
-  frame.scale = (hi - lo).norm();
-  return frame;
-}
-
-// Signs s_p and Procrustes alternately maximise sum_p A_p s_p n_p . (R e_axis(p)).
-Eigen::Matrix3d fit_rotation(const RowMatrixX3d& normals, const Eigen::VectorXd& area,
-                             const std::vector<int>& patch_axis) {
-  const int P = int(patch_axis.size());
-  Eigen::Matrix3d D;  // columns: initial axis directions
-  for (int a = 0; a < 3; ++a) {
-    Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-    for (int p = 0; p < P; ++p)
-      if (patch_axis[p] == a) S += area[p] * normals.row(p).transpose() * normals.row(p);
-    D.col(a) = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(S).eigenvectors().col(2);
-  }
-  // Eigenvector signs are arbitrary; a right-handed start makes every start converge to the
-  // same R up to a half turn about an axis, which the canonical signs below remove.
-  if (D.determinant() < 0) D.col(2) = -D.col(2);
-  std::vector<int> sign(P, 0);
-  Eigen::Matrix3d R = D;
-  for (int iteration = 0; iteration < 100; ++iteration) {
-    bool changed = false;
-    for (int p = 0; p < P; ++p) {
-      const int s = normals.row(p).dot(R.col(patch_axis[p])) < 0 ? -1 : 1;
-      changed |= s != sign[p];
-      sign[p] = s;
-    }
-    if (!changed) break;
-    Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
-    for (int p = 0; p < P; ++p)
-      M.col(patch_axis[p]) += area[p] * sign[p] * normals.row(p).transpose();
-    Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
-    fix(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
-    R = svd.matrixU() * fix * svd.matrixV().transpose();
-  }
-  // Canonical signs from the graph, not the pose: the first patch of axes 0 and 1 faces +e_a
-  // (a half turn about the remaining axis keeps det = +1).
-  for (int a = 0; a < 2; ++a) {
-    const auto first = std::find(patch_axis.begin(), patch_axis.end(), a);
-    if (first == patch_axis.end()) continue;
-    if (normals.row(first - patch_axis.begin()).dot(R.col(a)) < 0) {
-      R.col(a) = -R.col(a);
-      R.col(2) = -R.col(2);
-    }
-  }
-  return R;
-}
-
 // ============================================================================================
 // Targets and constraints
 // ============================================================================================
+
+// DifferenceRow::tag of the rows that are no arc's: the user's separations, the degeneracy
+// loop's repairs of contacts and of faces whose loops do not nest.
+constexpr int kUserRow = -1, kContactRow = -2, kNestingRow = -3;
 
 struct Problem {
   Eigen::VectorXd targets, weights;         // #P
@@ -132,7 +41,7 @@ struct Problem {
   double residual = 0;                      // energy of the best planes: E = residual + sum w (o-t)^2
   std::array<std::vector<int>, 3> patches;  // per axis, patch ids
   std::vector<int> slot;                    // #P index within its axis
-  std::array<std::vector<DifferenceRow>, 3> rows;  // per axis, in slots; tag = arc or -1
+  std::array<std::vector<DifferenceRow>, 3> rows;  // per axis, in slots; tag = arc or k*Row
   std::vector<double> floors;  // #A lower bound of each arc's sign row (length_floor)
   ValidityOptions minimums;    // per arc and per patch (EmbeddingOptions::min_length_floor)
 };
@@ -244,7 +153,7 @@ void arc_rows(const LayoutGraph& graph, const ShapeSpace& space, const RowMatrix
             true, l.arc);
   }
   for (const Difference& d : options.separations)
-    add_row(pb, space, d.i, d.j, d.lower, false, -1);
+    add_row(pb, space, d.i, d.j, d.lower, false, kUserRow);
 }
 
 Problem make_problem(const LayoutGraph& graph, const ShapeSpace& space, const RowMatrixX3d& local,
@@ -430,15 +339,16 @@ std::vector<int> loop_patches(const ShapeSpace& space, const Loop& loop, int axi
 
 // A face whose loops do not nest, as lists of candidates (one is taken from each): per in-plane
 // axis, every hole within the extent of the outer loop (the mesh's, loops[0]) between its
-// lowest and highest patch by the mesh; every two holes whose extents overlap now, apart along
-// one in-plane axis. Sufficient where the loops are rectangles, a push the right way otherwise.
+// lowest and highest patch by `rank` (the targets, or the offsets, which keep every arc's sign);
+// every two holes whose extents overlap now, apart along one in-plane axis. Sufficient where
+// the loops are rectangles, a push the right way otherwise.
 std::vector<std::vector<Candidate>> nesting_fixes(const LayoutGraph& graph, const ShapeSpace& space,
-                                                  const Problem& pb, const Eigen::VectorXd& offsets,
+                                                  const Eigen::VectorXd& rank, const Eigen::VectorXd& offsets,
                                                   int face, const std::vector<double>& gaps) {
   const std::vector<Loop>& loops = graph.patches[face].loops;
   const int axis = space.patch_axis[face];
   const std::array<int, 2> plane{(axis + 1) % 3, (axis + 2) % 3};
-  const auto by_target = [&](int a, int b) { return pb.targets[a] < pb.targets[b]; };
+  const auto by_rank = [&](int a, int b) { return rank[a] < rank[b]; };
   const auto by_offset = [&](int a, int b) { return offsets[a] < offsets[b]; };
   const auto extent = [&](const std::vector<int>& ps) {  // now
     return std::pair(offsets[*std::min_element(ps.begin(), ps.end(), by_offset)],
@@ -447,8 +357,8 @@ std::vector<std::vector<Candidate>> nesting_fixes(const LayoutGraph& graph, cons
   std::array<std::pair<int, int>, 2> outer;  // per in-plane axis: its lowest, highest patch
   for (int k = 0; k < 2; ++k) {
     const std::vector<int> ps = loop_patches(space, loops[0], plane[k]);
-    outer[k] = {*std::min_element(ps.begin(), ps.end(), by_target),
-                *std::max_element(ps.begin(), ps.end(), by_target)};
+    outer[k] = {*std::min_element(ps.begin(), ps.end(), by_rank),
+                *std::max_element(ps.begin(), ps.end(), by_rank)};
   }
   std::vector<std::vector<Candidate>> out;
   for (size_t h = 1; h < loops.size(); ++h)
@@ -483,21 +393,103 @@ double violation(const Candidate& c, const Eigen::VectorXd& targets) {
   return v;
 }
 
-// The repair rows added so far, in patch ids, with the round that added each.
-struct Repairs {
-  int round = 0;  // the current one
+// How the degeneracy loop chooses. The plain greedy rounds first (what the proposal's repairs
+// are tuned to), then, where those fail, rounds that wait for pending fixes, then rounds in
+// which contact repairs give way to nesting, without and with waiting.
+struct RepairRules {
   // A candidate already present in part from this round (not solved yet) counts as the fix, so
   // that two defects with one cause (the two faces of one bump, say) take one repair, not the
   // pending one and the next best, which the mesh contradicts more.
   bool pending_fixes = false;
-  std::map<std::tuple<int, int>, int> used;
+  // The sides of contacts follow the targets, which can put a hole's face beyond the face of
+  // its outer loop (scattered targets, sliders): a nesting fix that such contact repairs make
+  // infeasible drops them (their contacts come back, to be repaired the other way), and the
+  // extremes of the outer loop come from the offsets, not the targets (which may contradict its
+  // arcs). The graph says which loop is outer; the targets only say where faces are.
+  bool nesting_first = false;
 };
 
-// Adds the candidate the mesh violates least among those keeping the constraints feasible.
-// Returns the rows added (empty if every candidate was already present or infeasible, or
-// one is pending).
-Candidate choose_fix(std::vector<Candidate> candidates, const ShapeSpace& space, Problem& pb,
-                     Repairs& repairs) {
+// Per axis, the longest paths of its rows and of the same rows with every arc at its minimum
+// (its length floor dropped), so that a candidate is taken, or refused, for what it changes:
+// only one that needs floors lowered runs the passes over every row that decide which.
+struct AxisPotentials {
+  detail::DifferencePotential rows, floorless;
+};
+
+// The repair rows added so far, in patch ids, with the round that added each.
+struct Repairs {
+  int round = 0;  // the current one
+  RepairRules rules;
+  std::map<std::tuple<int, int>, int> used;
+  std::array<std::optional<AxisPotentials>, 3> potential;  // this round's, made on first use
+};
+
+// `rows` with every arc row at its minimum (#A), as if all length floors had been dropped.
+std::vector<DifferenceRow> floorless(std::vector<DifferenceRow> rows, const std::vector<double>& minimum) {
+  for (DifferenceRow& r : rows)
+    if (r.tag >= 0 && !r.equal) r.lower = minimum[r.tag];
+  return rows;
+}
+
+// The contact repairs among `cycle` (numbers of rows), removed from `rows` (patch ids).
+Candidate drop_contact_rows(const std::vector<int>& cycle, const std::vector<int>& patches,
+                            std::vector<DifferenceRow>& rows) {
+  Candidate dropped;
+  std::vector<char> drop(rows.size(), 0);
+  for (int r : cycle)
+    if (rows[r].tag == kContactRow && !drop[r])
+      drop[r] = 1, dropped.push_back({patches[rows[r].i], patches[rows[r].j], rows[r].lower});
+  size_t kept = 0;
+  for (size_t r = 0; r < rows.size(); ++r)
+    if (!drop[r]) rows[kept++] = rows[r];
+  rows.resize(kept);
+  return dropped;
+}
+
+// Adds `added` (rows of `axis`, tagged kContactRow or kNestingRow) to pb.rows when they keep
+// them feasible: length floors give way (cycle_after_dropping_floors decides which), and with
+// RepairRules::nesting_first contact repairs give way to nesting rows (listed in `dropped`).
+// The rows are feasible with all floors dropped or not at all, so that test is incremental.
+bool add_if_feasible(const std::vector<DifferenceRow>& added, int axis, Problem& pb,
+                     Repairs& repairs, Candidate& dropped) {
+  std::vector<DifferenceRow>& rows = pb.rows[axis];
+  const int n = int(pb.patches[axis].size());
+  const std::vector<double>& minimum = pb.minimums.arc_min_lengths;
+  std::optional<AxisPotentials>& potential = repairs.potential[axis];
+  if (!potential) potential.emplace(AxisPotentials{{n, rows}, {n, floorless(rows, minimum)}});
+  rows.insert(rows.end(), added.begin(), added.end());
+  if (potential->rows.add(added)) {
+    if (!potential->floorless.add(added)) potential->floorless = {n, floorless(rows, minimum)};
+    return true;
+  }
+  const std::vector<DifferenceRow> before(rows.begin(), rows.end() - added.size());
+  std::vector<int> cycle;
+  bool feasible = potential->floorless.add(added, &cycle);
+  Candidate gave_way;
+  while (!feasible && added[0].tag == kNestingRow && repairs.rules.nesting_first) {
+    const Candidate more = drop_contact_rows(cycle, pb.patches[axis], rows);
+    if (more.empty()) break;
+    gave_way.insert(gave_way.end(), more.begin(), more.end());
+    const std::vector<DifferenceRow> kept(rows.begin(), rows.end() - added.size());
+    potential->floorless = {n, floorless(kept, minimum)};
+    feasible = potential->floorless.add(added, &cycle);
+  }
+  if (!feasible || !cycle_after_dropping_floors(n, minimum, rows).empty()) {
+    rows = before;
+    if (!gave_way.empty()) potential.reset();
+    else if (feasible) potential->floorless.undo();
+    return false;
+  }
+  potential->rows = {n, rows};
+  dropped = std::move(gave_way);
+  return true;
+}
+
+// Adds the candidate (of rows tagged `tag`) the mesh violates least among those keeping the
+// constraints feasible. Returns the rows added (empty if every candidate was already present or
+// infeasible, or one is pending) and in `dropped` the contact repairs that gave way to them.
+Candidate choose_fix(std::vector<Candidate> candidates, int tag, const ShapeSpace& space,
+                     Problem& pb, Repairs& repairs, Candidate& dropped) {
   std::stable_sort(candidates.begin(), candidates.end(),
                    [&](const Candidate& x, const Candidate& y) {
                      return violation(x, pb.targets) < violation(y, pb.targets);
@@ -511,18 +503,14 @@ Candidate choose_fix(std::vector<Candidate> candidates, const ShapeSpace& space,
       else pending |= it->second == repairs.round;
     }
     if (fresh.empty()) {
-      if (pending && repairs.pending_fixes) return {};
+      if (pending && repairs.rules.pending_fixes) return {};
       continue;
     }
     const int axis = space.patch_axis[fresh[0].i];
-    const std::vector<DifferenceRow> before = pb.rows[axis];
-    for (const Difference& d : fresh) add_row(pb, space, d.i, d.j, d.lower, false, -1);
-    // Length floors give way to separations.
-    if (!cycle_after_dropping_floors(int(pb.patches[axis].size()), pb.minimums.arc_min_lengths,
-                                     pb.rows[axis]).empty()) {
-      pb.rows[axis] = before;
-      continue;
-    }
+    std::vector<DifferenceRow> added;
+    for (const Difference& d : fresh) added.push_back({pb.slot[d.i], pb.slot[d.j], d.lower, false, tag});
+    if (!add_if_feasible(added, axis, pb, repairs, dropped)) continue;
+    for (const Difference& d : dropped) repairs.used.erase({d.i, d.j});
     for (const Difference& d : fresh) repairs.used[{d.i, d.j}] = repairs.round;
     return fresh;
   }
@@ -542,7 +530,7 @@ struct Setup {
 
 EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const RowMatrixX3d& V,
                             const RowMatrixX3i& F, const EmbeddingOptions& options,
-                            bool pending_fixes) {
+                            const RepairRules& rules) {
   EmbeddingResult result;
   Embedding& em = result.embedding;
   em.permutation = setup.permutation;
@@ -556,7 +544,7 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
   em.weights = pb.weights;
   em.offsets = pb.targets;
   Repairs repairs;
-  repairs.pending_fixes = pending_fixes;
+  repairs.rules = rules;
 
   em.validity = pb.minimums;
   const std::vector<double>& gaps = pb.minimums.patch_gaps;
@@ -588,11 +576,19 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
     if (check.validity.valid || em.rounds >= options.max_rounds) break;
     bool added = false;
     repairs.round = em.rounds;
-    auto take = [&](const std::vector<Candidate>& candidates) {
-      for (const Difference& d : choose_fix(candidates, space, pb, repairs)) {
+    repairs.potential = {};  // the rows changed since the last round's repairs
+    auto take = [&](const std::vector<Candidate>& candidates, int tag = kContactRow) {
+      Candidate dropped;
+      for (const Difference& d : choose_fix(candidates, tag, space, pb, repairs, dropped)) {
         em.separations_added.push_back(d);
         changed[space.patch_axis[d.i]] = true;
         added = true;
+      }
+      for (const Difference& d : dropped) {
+        auto& list = em.separations_added;
+        const auto it = std::find_if(list.begin(), list.end(), [&](const Difference& e) { return e.i == d.i && e.j == d.j; });
+        if (it != list.end()) list.erase(it);
+        changed[space.patch_axis[d.i]] = true;
       }
     };
     for (const auto& [p, q] : check.validity.touching_faces) {
@@ -608,12 +604,13 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
       take(arc_fixes(graph, space, c, gaps));
     for (int f : check.unnested_faces)
       for (const std::vector<Candidate>& fixes :
-           nesting_fixes(graph, space, pb, em.offsets, f, gaps))
-        take(fixes);
+           nesting_fixes(graph, space, rules.nesting_first ? em.offsets : pb.targets, em.offsets, f, gaps))
+        take(fixes, kNestingRow);
     if (!added) break;
   }
   em.energy = pb.residual + (em.offsets - em.targets).cwiseAbs2().dot(em.weights);
   if (!check.validity.valid) result.report.merge(check.validity.report);
+  result.validity = std::move(check.validity);
   return result;
 }
 
@@ -666,33 +663,7 @@ std::optional<Error> invalid_options(const LayoutGraph& graph, const Coloring& c
   return std::nullopt;
 }
 
-// Among the colour permutations and the half turns about the axes (both leave the energy
-// unchanged once the frame is refitted), the frame closest to the mesh's own axes.
-void closest_to_identity(std::vector<Setup>& setups) {
-  static const std::array<Eigen::Vector3d, 4> flips = {
-      Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(1, -1, -1), Eigen::Vector3d(-1, 1, -1),
-      Eigen::Vector3d(-1, -1, 1)};
-  double best = -1e300;
-  Setup chosen;
-  for (const Setup& s : setups)
-    for (const Eigen::Vector3d& f : flips) {
-      const Eigen::Matrix3d R = s.frame.rotation * f.asDiagonal();
-      if (R.trace() > best + 1e-12) {
-        best = R.trace();
-        chosen = s;
-        chosen.frame.rotation = R;
-      }
-    }
-  setups = {chosen};
-}
-
 }  // namespace
-
-Frame fit_frame(const LayoutGraph& graph, const Coloring& coloring, const RowMatrixX3d& V,
-                const RowMatrixX3i& F) {
-  const MeshSummary m = summarize(graph, V, outward_faces(V, F));
-  return similarity(V, graph.unreferenced, m.centroid, fit_rotation(m.normals, m.area, coloring.patch_axis));
-}
 
 EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const RowMatrixX3d& V,
                       const RowMatrixX3i& input, const EmbeddingOptions& options) {
@@ -708,7 +679,7 @@ EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const 
   else perms = {{0, 1, 2}};
 
   const bool fitted = options.fit_rotation && !options.frame;
-  const MeshSummary mesh = summarize(graph, V, F);
+  const MeshSummary mesh = detail::summarize(graph, V, F);
   std::vector<Setup> setups;
   for (const auto& perm : perms) {
     Setup s;
@@ -722,27 +693,33 @@ EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const 
     }
     s.space = std::move(ss.space);
     if (options.frame) s.frame = *options.frame;
-    else if (fitted) s.frame.rotation = fit_rotation(mesh.normals, mesh.area, s.coloring.patch_axis);
+    else if (fitted) s.frame.rotation = detail::fit_rotation(mesh.normals, mesh.area, s.coloring.patch_axis);
     setups.push_back(std::move(s));
   }
-  if (fitted && perms.size() > 1) closest_to_identity(setups);
+  if (fitted && perms.size() > 1) {
+    std::vector<Eigen::Matrix3d> rotations;
+    for (const Setup& s : setups) rotations.push_back(s.frame.rotation);
+    const auto [k, R] = detail::closest_to_identity(rotations);
+    setups = {setups[k]};
+    setups[0].frame.rotation = R;
+  }
   // Scale and translation after the choice: one pass over V per distinct rotation.
   if (!options.frame)
     for (size_t k = 0; k < setups.size(); ++k)
       setups[k].frame = k > 0 && setups[k].frame.rotation == setups[k - 1].frame.rotation
                             ? setups[k - 1].frame
-                            : similarity(V, graph.unreferenced, mesh.centroid, setups[k].frame.rotation);
+                            : detail::similarity(V, graph.unreferenced, mesh.centroid, setups[k].frame.rotation);
 
   // Otherwise the paper's rule: the permutation of least energy.
   EmbeddingResult best;
   bool have = false;
   for (const Setup& s : setups) {
-    EmbeddingResult r = solve_setup(graph, s, V, F, options, false);
-    // The plain greedy rounds first (what the proposal's repairs are tuned to), then the
-    // rounds that wait for pending fixes where those fail.
-    if (!r.report.ok())
-      if (EmbeddingResult w = solve_setup(graph, s, V, F, options, true); w.report.ok())
-        r = std::move(w);
+    // The RepairRules in turn, each only where the ones before fail.
+    EmbeddingResult r = solve_setup(graph, s, V, F, options, {false, false});
+    for (const RepairRules rules : {RepairRules{true, false}, RepairRules{false, true}, RepairRules{true, true}})
+      if (!r.report.ok())
+        if (EmbeddingResult w = solve_setup(graph, s, V, F, options, rules); w.report.ok())
+          r = std::move(w);
     const bool better = !have || (r.report.ok() && !best.report.ok()) ||
                         (r.report.ok() == best.report.ok() &&
                          r.embedding.energy < best.embedding.energy);

@@ -1,6 +1,6 @@
 #include "polycube/polycube.h"
 
-#include "detail/validity.h"
+#include "validity.h"
 
 namespace polycube {
 

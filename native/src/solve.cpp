@@ -41,8 +41,7 @@ Solution solve(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX2i&
 
   sol.polycube = build_polycube(sol.graph, sol.embedding.space, sol.embedding.offsets);
   timer.lap("polycube");
-  sol.validity = check_validity(sol.graph, sol.embedding.space, sol.embedding.offsets,
-                                sol.embedding.validity);
+  sol.validity = std::move(emb.validity);  // the embedding's last check, not done twice
   timer.lap("validity");
   return sol;
 }

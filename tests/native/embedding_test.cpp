@@ -114,6 +114,53 @@ TEST(EmbeddingQP, EqualityChainsAreNotCycles) {
   EXPECT_FALSE(detail::positive_cycle(n, rows).empty());
 }
 
+// The incremental check against positive_cycle on every prefix: random rows (some equalities,
+// many closing cycles) added in groups; a refused group changes nothing, its cycle is one, and
+// undo() takes back an accepted one.
+TEST(EmbeddingQP, PotentialAgreesWithPositiveCycle) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> U(0, 1);
+  int refused = 0, accepted = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const int n = 12;
+    std::vector<DifferenceRow> rows;
+    detail::DifferencePotential potential(n, rows);
+    for (int group = 0; group < 15; ++group) {
+      std::vector<DifferenceRow> added;
+      for (int k = 0, size = 1 + int(U(rng) * 3); k < size; ++k) {
+        const int i = int(U(rng) * n), j = (i + 1 + int(U(rng) * (n - 1))) % n;
+        added.push_back({i, j, U(rng) - 0.7, U(rng) < 0.1});
+      }
+      std::vector<DifferenceRow> all = rows;
+      all.insert(all.end(), added.begin(), added.end());
+      const bool feasible = detail::positive_cycle(n, all).empty();
+      std::vector<int> cycle;
+      ASSERT_EQ(potential.add(added, &cycle), feasible) << "trial " << trial << " group " << group;
+      if (!feasible) {
+        ++refused;
+        // The rows of the cycle alone have one.
+        std::vector<DifferenceRow> only;
+        for (int r : cycle) only.push_back(all[r]);
+        EXPECT_FALSE(detail::positive_cycle(n, only).empty());
+        continue;
+      }
+      ++accepted;
+      if (U(rng) < 0.2) {
+        potential.undo();
+        continue;
+      }
+      rows = all;
+    }
+    // What it holds is what was kept: a row contradicting the last one kept is refused.
+    if (!rows.empty()) {
+      const DifferenceRow& last = rows.back();
+      EXPECT_FALSE(potential.add({{last.j, last.i, -last.lower + 1e-3}}));
+    }
+  }
+  EXPECT_GT(refused, 50);
+  EXPECT_GT(accepted, 50);
+}
+
 // ---------------------------------------------------------------------------------------------
 // The stage on random polycubes
 // ---------------------------------------------------------------------------------------------
@@ -442,44 +489,126 @@ TEST(EmbeddingDegeneracy, TouchingFacesAreSeparatedOnTheMeshSide) {
   EXPECT_TRUE(found);
 }
 
+// Scattered targets: an exact pillar grid (seed 1) embedded with min_length below its shortest
+// arcs, its offsets moved by normal noise of `times` its shortest arc.
+constexpr double kGridMinLength = 1e-4;
+
+struct ScatteredGrid {
+  RandomPolycube mesh;
+  Staged staged;
+  Embedding exact;
+  Eigen::VectorXd lengths;  // #A the exact arc lengths
+};
+
+ScatteredGrid scattered_grid(int pillars, int triangles) {
+  RandomPolycubeOptions o;
+  o.seed = 1;
+  o.pillars = pillars;
+  o.target_triangles = triangles;
+  ScatteredGrid g{random_polycube(o), {}, {}, {}};
+  g.staged = stage(g.mesh);
+  EmbeddingOptions opt;
+  opt.min_length = kGridMinLength;
+  g.exact = embed(g.staged.graph, g.staged.coloring, g.mesh.V, g.mesh.F, opt).embedding;
+  EXPECT_LT(corner_error(g.mesh, g.staged.graph, g.exact), 1e-9 * diagonal(g.mesh.V));  // the truth
+  g.lengths = g.exact.space.arc_lengths(g.staged.graph, g.exact.offsets);
+  return g;
+}
+
+// embed() fitting `targets` in the exact embedding's frame and colours.
+EmbeddingResult refit(const ScatteredGrid& g, const Eigen::VectorXd& targets, int max_rounds = 16) {
+  EmbeddingOptions opt;
+  opt.min_length = kGridMinLength;
+  opt.target_offsets = targets;
+  opt.frame = g.exact.frame;
+  opt.permutation = g.exact.permutation;
+  opt.max_rounds = max_rounds;
+  return embed(g.staged.graph, g.staged.coloring, g.mesh.V, g.mesh.F, opt);
+}
+
+Eigen::VectorXd scattered(const ScatteredGrid& g, double times, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, times * g.lengths.cwiseAbs().minCoeff());
+  Eigen::VectorXd targets = g.exact.offsets;
+  for (Eigen::Index p = 0; p < targets.size(); ++p) targets[p] += noise(rng);
+  return targets;
+}
+
+// Nothing wrong comes back: every arc keeps the direction it has on the generator's polycube
+// and at least min_length, every separation added holds.
+void expect_kept(const ScatteredGrid& g, const Embedding& em) {
+  const Eigen::VectorXd L = em.space.arc_lengths(g.staged.graph, em.offsets);
+  for (int a = 0; a < g.staged.graph.num_arcs(); ++a) {
+    EXPECT_GT(L[a] * g.lengths[a], 0) << "arc " << a;
+    EXPECT_GE(std::abs(L[a]), kGridMinLength * (1 - 1e-9)) << "arc " << a;
+  }
+  for (const Difference& d : em.separations_added)
+    EXPECT_GE(em.offsets[d.i] - em.offsets[d.j], d.lower - 1e-12) << d.i << " " << d.j;
+}
+
 // The loop over many rounds: targets that scatter the patches of an exact pillar grid by ten
 // times its shortest arc, so that faces cross everywhere and each round's separations move
 // others into new contacts (4 rounds, 132 separations). The result is valid, every arc keeps
 // the direction it has on the generator's polycube and every separation added holds.
 TEST(EmbeddingDegeneracy, ScatteredTargetsTakeManyRounds) {
-  RandomPolycubeOptions o;
-  o.seed = 1;
-  o.pillars = 3;
-  o.target_triangles = 3000;
-  const RandomPolycube r = random_polycube(o);
-  const Staged s = stage(r);
-  EmbeddingOptions opt;
-  opt.min_length = 1e-4;  // below the grid's shortest arcs
-  const Embedding exact = embed(s.graph, s.coloring, r.V, r.F, opt).embedding;
-  ASSERT_LT(corner_error(r, s.graph, exact), 1e-9 * diagonal(r.V));  // the generator's truth
-  const Eigen::VectorXd L0 = exact.space.arc_lengths(s.graph, exact.offsets);
-  std::mt19937_64 rng(1);
-  std::normal_distribution<double> noise(0.0, 10 * L0.cwiseAbs().minCoeff());
-  Eigen::VectorXd targets = exact.offsets;
-  for (Eigen::Index p = 0; p < targets.size(); ++p) targets[p] += noise(rng);
-  opt.target_offsets = targets;
-  opt.frame = exact.frame;
-  opt.permutation = exact.permutation;
-  opt.max_rounds = 64;
-  const EmbeddingResult e = embed(s.graph, s.coloring, r.V, r.F, opt);
+  const ScatteredGrid g = scattered_grid(3, 3000);
+  const EmbeddingResult e = refit(g, scattered(g, 10, 1), 64);
   ASSERT_TRUE(e.report.ok()) << e.report.errors[0].message;
   const Embedding& em = e.embedding;
   EXPECT_GE(em.rounds, 4);
   EXPECT_GE(em.separations_added.size(), 100u);
   EXPECT_TRUE(em.arcs_turned.empty());
-  EXPECT_TRUE(check_validity(s.graph, em.space, em.offsets, em.validity).valid);
-  const Eigen::VectorXd L = em.space.arc_lengths(s.graph, em.offsets);
-  for (int a = 0; a < s.graph.num_arcs(); ++a) {
-    EXPECT_GT(L[a] * L0[a], 0) << "arc " << a;
-    EXPECT_GE(std::abs(L[a]), opt.min_length * (1 - 1e-9)) << "arc " << a;
+  EXPECT_TRUE(check_validity(g.staged.graph, em.space, em.offsets, em.validity).valid);
+  expect_kept(g, em);
+}
+
+// Targets scattered by 3 to 30 shortest arcs order near faces against the graph: a pillar's
+// side beyond the side of the plate it stands on, so that its foot leaves the plate's face,
+// or the plate's two sides the wrong way round. The plain rounds stop there, every fix left
+// contradicting their earlier repairs (17 of these 18 failed); the rounds in which contact
+// repairs give way to nesting, and the plate's extremes follow the offsets, go through.
+TEST(EmbeddingDegeneracy, HeavilyScatteredTargetsGoThrough) {
+  for (int pillars : {2, 3}) {
+    const ScatteredGrid g = scattered_grid(pillars, 2000 + 60 * pillars * pillars);
+    for (double times : {3.0, 10.0, 30.0})
+      for (std::uint64_t seed = 5; seed <= 7; ++seed) {
+        SCOPED_TRACE(::testing::Message() << pillars << " pillars, " << times << " arcs, seed " << seed);
+        const EmbeddingResult e = refit(g, scattered(g, times, seed));
+        ASSERT_TRUE(e.report.ok()) << e.report.errors[0].message;
+        EXPECT_TRUE(check_validity(g.staged.graph, e.embedding.space, e.embedding.offsets, e.embedding.validity).valid);
+        EXPECT_TRUE(e.validity.valid);
+        expect_kept(g, e.embedding);
+      }
   }
-  for (const Difference& d : em.separations_added)
-    EXPECT_GE(em.offsets[d.i] - em.offsets[d.j], d.lower - 1e-12) << d.i << " " << d.j;
+}
+
+// Why it does not always go through: where the scattered targets order faces as no polycube of
+// the graph does, the sides the loop chose from them contradict each other, and the loop stops
+// before its last round with no feasible fix left (4 pillars, 30 shortest arcs, seed 6). The
+// defects are reported, nothing wrong comes back, and the failure is the sides', not the
+// graph's: the exact targets with those separations fail too, without them they embed at once.
+// Choosing the sides over again is a search the greedy loop does not do.
+TEST(EmbeddingDegeneracy, SidesChosenFromScatteredTargetsCanContradict) {
+  const ScatteredGrid g = scattered_grid(4, 2000 + 60 * 16);
+  const EmbeddingResult e = refit(g, scattered(g, 30, 6));
+  ASSERT_FALSE(e.report.ok());
+  EXPECT_TRUE(has_code(e.report, ErrorCode::SelfIntersection));
+  EXPECT_FALSE(e.validity.valid);
+  EXPECT_LT(e.embedding.rounds, EmbeddingOptions().max_rounds);
+  expect_kept(g, e.embedding);
+
+  EmbeddingOptions opt;
+  opt.min_length = kGridMinLength;
+  opt.target_offsets = g.exact.offsets;
+  opt.frame = g.exact.frame;
+  opt.permutation = g.exact.permutation;
+  opt.separations = e.embedding.separations_added;
+  EXPECT_TRUE(has_code(embed(g.staged.graph, g.staged.coloring, g.mesh.V, g.mesh.F, opt).report,
+                       ErrorCode::SelfIntersection));
+  opt.separations.clear();
+  const EmbeddingResult exact = embed(g.staged.graph, g.staged.coloring, g.mesh.V, g.mesh.F, opt);
+  EXPECT_TRUE(exact.report.ok());
+  EXPECT_EQ(exact.embedding.rounds, 1);
 }
 
 // ---------------------------------------------------------------------------------------------

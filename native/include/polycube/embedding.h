@@ -101,6 +101,10 @@ struct Embedding {
 struct EmbeddingResult {
   Embedding embedding;
   Report report;  // InfeasibleConstraints / SelfIntersection / ZeroLengthArc when it fails
+  // check_validity(graph, embedding.space, embedding.offsets, embedding.validity), from the last
+  // round, so that nobody checks it again; left empty when it fails before (InvalidArgument,
+  // ForcedZeroArc, InfeasibleConstraints).
+  Validity validity;
 };
 
 // graph, coloring from the earlier stages; V #V by 3, F #F by 3 the mesh in world units.

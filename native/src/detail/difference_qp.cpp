@@ -198,14 +198,12 @@ std::pair<Eigen::VectorXd, Eigen::VectorXd> interior_point(const DifferenceQP& q
   }
 }
 
-}  // namespace
 
-std::vector<int> positive_cycle(int n, const std::vector<DifferenceRow>& rows) {
-  const std::vector<Edge> edges = constraint_edges(rows);
-  // Longest paths from a virtual source joined to every vertex with weight 0 (Bellman-Ford);
-  // a vertex still improving in pass n lies on or behind a positive cycle.
-  std::vector<double> dist(n, 0.0);
-  std::vector<int> pred_edge(n, -1);
+// Longest paths from a virtual source joined to every vertex with weight 0 (Bellman-Ford), in
+// dist (#n, zeros); a vertex still improving in pass n lies on or behind a positive cycle: it
+// is returned (-1 when there is none), its chain in pred_edge.
+int longest_paths(const std::vector<Edge>& edges, std::vector<double>& dist, std::vector<int>& pred_edge) {
+  const int n = int(dist.size());
   for (int pass = 0; pass < n; ++pass) {
     int last = -1;
     for (int e = 0; e < int(edges.size()); ++e) {
@@ -216,10 +214,89 @@ std::vector<int> positive_cycle(int n, const std::vector<DifferenceRow>& rows) {
       pred_edge[edge.to] = e;
       last = edge.to;
     }
-    if (last < 0) return {};
-    if (pass == n - 1) return cycle_rows(last, pred_edge, edges);
+    if (last < 0) return -1;
+    if (pass == n - 1) return last;
   }
-  return {};
+  return -1;
+}
+
+}  // namespace
+
+std::vector<int> positive_cycle(int n, const std::vector<DifferenceRow>& rows) {
+  const std::vector<Edge> edges = constraint_edges(rows);
+  std::vector<double> dist(n, 0.0);
+  std::vector<int> pred_edge(n, -1);
+  const int last = longest_paths(edges, dist, pred_edge);
+  return last < 0 ? std::vector<int>{} : cycle_rows(last, pred_edge, edges);
+}
+
+DifferencePotential::DifferencePotential(int n, const std::vector<DifferenceRow>& rows)
+    : out_(n), dist_(n, 0.0), pred_(n, {-1, -1}), rows_(int(rows.size())), queued_(n, 0) {
+  const std::vector<Edge> edges = constraint_edges(rows);
+  std::vector<int> pred_edge(n, -1);
+  feasible_ = longest_paths(edges, dist_, pred_edge) < 0;
+  for (const Edge& e : edges) out_[e.from].push_back({e.to, e.weight, e.row});
+}
+
+bool DifferencePotential::add(const std::vector<DifferenceRow>& rows, std::vector<int>* cycle) {
+  if (!feasible_) return false;
+  changed_.clear();
+  pushed_.clear();
+  for (const DifferenceRow& r : rows) {
+    const int row = rows_++;
+    if (!add_edge(r.j, r.i, r.lower, row, cycle) || (r.equal && !add_edge(r.i, r.j, -r.lower, row, cycle))) {
+      undo();
+      return false;
+    }
+  }
+  return true;
+}
+
+void DifferencePotential::undo() {
+  for (auto it = changed_.rbegin(); it != changed_.rend(); ++it) dist_[it->first] = it->second;
+  for (int from : pushed_) {
+    rows_ = std::min(rows_, out_[from].back().row);
+    out_[from].pop_back();
+  }
+  changed_.clear();
+  pushed_.clear();
+}
+
+// The rows before were free of positive cycles, so a new one must pass through this edge: it
+// is there iff lifting `to` and what follows it lifts `from`.
+bool DifferencePotential::add_edge(int from, int to, double weight, int row, std::vector<int>* cycle) {
+  out_[from].push_back({to, weight, row});
+  pushed_.push_back(from);
+  if (dist_[from] + weight <= dist_[to] + kFeasible) return true;
+  auto lift = [&](int v, double d, int u, int r) {
+    changed_.emplace_back(v, dist_[v]);
+    dist_[v] = d;
+    pred_[v] = {u, r};
+    if (!queued_[v]) queued_[v] = 1, queue_.push_back(v);
+  };
+  lift(to, dist_[from] + weight, from, row);
+  int closing = -1, last = -1;  // the edge last -> from that would lift `from`
+  for (size_t q = 0; q < queue_.size() && closing < 0; ++q) {
+    const int u = queue_[q];
+    queued_[u] = 0;
+    for (const Out& e : out_[u]) {
+      if (dist_[u] + e.weight <= dist_[e.to] + kFeasible) continue;
+      if (e.to == from) {
+        closing = e.row, last = u;
+        break;
+      }
+      lift(e.to, dist_[u] + e.weight, u, e.row);
+    }
+  }
+  for (int v : queue_) queued_[v] = 0;
+  queue_.clear();
+  if (closing < 0) return true;
+  if (cycle) {  // back from `last` along the lifts to `to`, then the new edge
+    cycle->assign(1, closing);
+    for (int v = last, steps = 0; v != from && steps <= int(dist_.size()); v = pred_[v].first, ++steps)
+      cycle->push_back(pred_[v].second);
+  }
+  return false;
 }
 
 double max_violation(const std::vector<DifferenceRow>& rows, const Eigen::VectorXd& x) {

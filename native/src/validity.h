@@ -1,5 +1,6 @@
 // Face geometry of an embedding and the validity checks behind check_validity(), with the
-// extra detail the Embedding stage's degeneracy loop needs. Internal to Polycube/Embedding.
+// extra detail the Embedding stage's degeneracy loop needs. Internal to Polycube and Embedding;
+// it reads LayoutGraph, ShapeSpace and Validity, so it stands beside the stage, not in detail/.
 #pragma once
 
 #include "detail/face_polygons.h"

@@ -1,4 +1,4 @@
-#include "detail/validity.h"
+#include "validity.h"
 
 #include "detail/box_sweep.h"
 #include "detail/require.h"
@@ -20,89 +20,98 @@ Box2 segment_box(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return Box2(a.cwiseMin(b), a.cwiseMax(b));
 }
 
-std::vector<Interval> merge_closed(std::vector<Interval> intervals) {
+// Sorted and merged in place.
+void merge_closed(std::vector<Interval>& intervals) {
   std::sort(intervals.begin(), intervals.end());
-  std::vector<Interval> merged;
+  size_t merged = 0;
   for (const Interval& i : intervals) {
-    if (!merged.empty() && i.first <= merged.back().second)
-      merged.back().second = std::max(merged.back().second, i.second);
+    if (merged > 0 && i.first <= intervals[merged - 1].second)
+      intervals[merged - 1].second = std::max(intervals[merged - 1].second, i.second);
     else
-      merged.push_back(i);
+      intervals[merged++] = i;
   }
-  return merged;
+  intervals.resize(merged);
 }
 
-std::vector<Interval> pairs_of(std::vector<double> crossings) {
+// Appends the crossings (sorted here) two by two to `intervals`.
+void append_pairs(std::vector<double>& crossings, std::vector<Interval>& intervals) {
   std::sort(crossings.begin(), crossings.end());
-  std::vector<Interval> intervals;
   for (size_t k = 0; k + 1 < crossings.size(); k += 2)
     intervals.emplace_back(crossings[k], crossings[k + 1]);
-  return intervals;
 }
 
 // The edges of a face that run along in-plane axis `wi` (constant other coordinate), bucketed
-// by their extent in wi so that a section of a face with many holes touches few of them.
+// by their extent in wi so that a section of a face with many holes touches few of them. The
+// bins are ranges of one array (a face's edges are few, and faces are many).
 struct EdgeBins {
   struct Edge {
     double lo, hi, at;  // extent along wi, coordinate along the other axis
   };
   double start = 0.0, width = 1.0;
-  std::vector<std::vector<Edge>> bins;
+  std::vector<int> first;   // #bins + 1: bin b is edges[first[b], first[b + 1])
+  std::vector<Edge> edges;
 
   EdgeBins(const FaceGeometry& f, int wi) {
-    std::vector<Edge> edges;
+    std::vector<Edge> all;
     for (const Ring& ring : f.rings)
       for (size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
         const double lo = std::min(ring[i][wi], ring[j][wi]);
         const double hi = std::max(ring[i][wi], ring[j][wi]);
-        if (lo < hi) edges.push_back({lo, hi, ring[i][1 - wi]});
+        if (lo < hi) all.push_back({lo, hi, ring[i][1 - wi]});
       }
-    bins.resize(std::max<size_t>(1, edges.size()));
-    if (edges.empty()) return;
-    double end = edges[0].hi;
-    start = edges[0].lo;
-    for (const Edge& e : edges) start = std::min(start, e.lo), end = std::max(end, e.hi);
-    width = std::max((end - start) / double(bins.size()), 1e-300);
-    for (const Edge& e : edges)
-      for (size_t b = bin(e.lo); b <= bin(e.hi); ++b) bins[b].push_back(e);
+    first.assign(std::max<size_t>(1, all.size()) + 1, 0);
+    if (all.empty()) return;
+    double end = all[0].hi;
+    start = all[0].lo;
+    for (const Edge& e : all) start = std::min(start, e.lo), end = std::max(end, e.hi);
+    width = std::max((end - start) / double(bins()), 1e-300);
+    for (const Edge& e : all)
+      for (size_t b = bin(e.lo); b <= bin(e.hi); ++b) ++first[b + 1];
+    for (size_t b = 0; b < bins(); ++b) first[b + 1] += first[b];
+    edges.resize(first.back());
+    std::vector<int> fill(first.begin(), first.end() - 1);
+    for (const Edge& e : all)
+      for (size_t b = bin(e.lo); b <= bin(e.hi); ++b) edges[fill[b]++] = e;
   }
+  size_t bins() const { return first.size() - 1; }
   size_t bin(double w) const {
     const double k = std::floor((w - start) / width);
-    return size_t(std::clamp(k, 0.0, double(bins.size() - 1)));
+    return size_t(std::clamp(k, 0.0, double(bins() - 1)));
   }
 };
-
-// The closed face cut by the line {x_b = w0} in its plane, as intervals along the line. The
-// open sections just above and just below the line (half-open crossing rules) have the closed
-// section as the union of their closures, so lines through vertices and along edges need no
-// special case.
-std::vector<Interval> section(const EdgeBins& edges, double w0) {
-  std::vector<double> above, below;
-  for (const EdgeBins::Edge& e : edges.bins[edges.bin(w0)]) {
-    if (e.lo <= w0 && w0 < e.hi) above.push_back(e.at);
-    if (e.lo < w0 && w0 <= e.hi) below.push_back(e.at);
-  }
-  std::vector<Interval> all = pairs_of(std::move(above));
-  for (const Interval& i : pairs_of(std::move(below))) all.push_back(i);
-  return merge_closed(std::move(all));
-}
 
 // Per face and in-plane axis, built on first use.
 class SectionIndex {
  public:
   explicit SectionIndex(const std::vector<FaceGeometry>& faces)
       : faces_(faces), bins_(faces.size()) {}
-  // Section of face p by the plane x_b = w0.
+  // The closed face p cut by the line {x_b = w0} in its plane, as intervals along the line.
+  // The open sections just above and just below the line (half-open crossing rules) have the
+  // closed section as the union of their closures, so lines through vertices and along edges
+  // need no special case.
   std::vector<Interval> operator()(int p, int b, double w0) {
     const int wi = b == faces_[p].u ? 0 : 1;
     auto& slot = bins_[p][wi];
     if (!slot) slot = std::make_unique<EdgeBins>(faces_[p], wi);
-    return section(*slot, w0);
+    const size_t k = slot->bin(w0);
+    above_.clear();
+    below_.clear();
+    for (int e = slot->first[k]; e < slot->first[k + 1]; ++e) {
+      const EdgeBins::Edge& edge = slot->edges[e];
+      if (edge.lo <= w0 && w0 < edge.hi) above_.push_back(edge.at);
+      if (edge.lo < w0 && w0 <= edge.hi) below_.push_back(edge.at);
+    }
+    std::vector<Interval> all;
+    append_pairs(above_, all);
+    append_pairs(below_, all);
+    merge_closed(all);
+    return all;
   }
 
  private:
   const std::vector<FaceGeometry>& faces_;
   std::vector<std::array<std::unique_ptr<EdgeBins>, 2>> bins_;
+  std::vector<double> above_, below_;  // scratch
 };
 
 std::vector<Interval> intersect(const std::vector<Interval>& a, const std::vector<Interval>& b) {
@@ -124,20 +133,16 @@ bool covered(const Interval& x, const std::vector<Interval>& by) {
 
 // Perpendicular faces meet only on the line where their planes cross; compare their sections
 // there. The arcs they share lie on that line and are allowed.
+// arcs  #P the arcs of each face (FaceGeometry::arcs, all loops)
 bool perpendicular_touch(const LayoutGraph& graph, const RowMatrixX3d& nodes,
                          const FaceGeometry& p, const FaceGeometry& q, double op, double oq,
-                         SectionIndex& sections) {
+                         const std::vector<size_t>& arcs, SectionIndex& sections) {
   const int line = 3 - p.axis - q.axis;
   const std::vector<Interval> both =
       intersect(sections(p.patch, q.axis, oq), sections(q.patch, p.axis, op));
   if (both.empty()) return false;
   // Shared arcs are on both faces: scan the one with fewer (a plate with many holes is big).
-  auto arc_count = [](const FaceGeometry& f) {
-    size_t n = 0;
-    for (const auto& loop : f.arcs) n += loop.size();
-    return n;
-  };
-  const bool p_smaller = arc_count(p) <= arc_count(q);
+  const bool p_smaller = arcs[p.patch] <= arcs[q.patch];
   const FaceGeometry& scan = p_smaller ? p : q;
   const int other = p_smaller ? q.patch : p.patch;
   std::vector<Interval> shared;
@@ -148,7 +153,7 @@ bool perpendicular_touch(const LayoutGraph& graph, const RowMatrixX3d& nodes,
       const double x0 = nodes(arc.u, line), x1 = nodes(arc.v, line);
       shared.emplace_back(std::min(x0, x1), std::max(x0, x1));
     }
-  shared = merge_closed(std::move(shared));
+  merge_closed(shared);
   for (const Interval& x : both)
     if (!covered(x, shared)) return true;
   return false;
@@ -339,13 +344,16 @@ ValidityDetail check_validity_detail(const LayoutGraph& graph, const ShapeSpace&
     boxes.push_back(box);
   }
   SectionIndex sections(faces);
+  std::vector<size_t> arcs(faces.size(), 0);
+  for (const FaceGeometry& f : faces)
+    for (const auto& loop : f.arcs) arcs[f.patch] += loop.size();
   for (const auto& [p, q] : overlapping_pairs<3>(boxes)) {
     const FaceGeometry &fp = faces[p], &fq = faces[q];
     const bool touch =
         fp.axis == fq.axis
             ? std::abs(offsets[p] - offsets[q]) < tight * face_gap(options, p, q) &&
                   parallel_touch(fp, fq)
-            : perpendicular_touch(graph, nodes, fp, fq, offsets[p], offsets[q], sections);
+            : perpendicular_touch(graph, nodes, fp, fq, offsets[p], offsets[q], arcs, sections);
     if (!touch) continue;
     v.touching_faces.emplace_back(p, q);
     std::ostringstream msg;
