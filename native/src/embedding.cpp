@@ -21,7 +21,22 @@ namespace polycube {
 using detail::DifferenceRow;
 using detail::MeshSummary;
 
+RowMatrixX3d Frame::to_local(const RowMatrixX3d& world) const {
+  // local = R^T (world - t) / s, on row vectors.
+  return ((world.rowwise() - translation.transpose()) * rotation) / scale;
+}
+
+RowMatrixX3d Frame::to_world(const RowMatrixX3d& local) const {
+  return ((local * rotation.transpose()) * scale).rowwise() + translation.transpose();
+}
+
 namespace {
+
+// Translation the area-weighted centroid, scale detail::frame_scale.
+Frame similarity(const RowMatrixX3d& V, const std::vector<int>& loose, const Eigen::Vector3d& centroid,
+                 const Eigen::Matrix3d& R) {
+  return {R, detail::frame_scale(V, loose, centroid, R), centroid};
+}
 
 Eigen::VectorXd triangle_areas(const RowMatrixX3d& V, const RowMatrixX3i& F) {
   return 0.5 * triangle_area_vectors(V, F).rowwise().norm();
@@ -665,6 +680,12 @@ std::optional<Error> invalid_options(const LayoutGraph& graph, const Coloring& c
 
 }  // namespace
 
+Frame fit_frame(const LayoutGraph& graph, const Coloring& coloring, const RowMatrixX3d& V,
+                const RowMatrixX3i& F) {
+  const MeshSummary m = detail::summarize(graph, V, outward_faces(V, F));
+  return similarity(V, graph.unreferenced, m.centroid, detail::fit_rotation(m.normals, m.area, coloring.patch_axis));
+}
+
 EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const RowMatrixX3d& V,
                       const RowMatrixX3i& input, const EmbeddingOptions& options) {
   const RowMatrixX3i F = outward_faces(V, input);
@@ -708,7 +729,7 @@ EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const 
     for (size_t k = 0; k < setups.size(); ++k)
       setups[k].frame = k > 0 && setups[k].frame.rotation == setups[k - 1].frame.rotation
                             ? setups[k - 1].frame
-                            : detail::similarity(V, graph.unreferenced, mesh.centroid, setups[k].frame.rotation);
+                            : similarity(V, graph.unreferenced, mesh.centroid, setups[k].frame.rotation);
 
   // Otherwise the paper's rule: the permutation of least energy.
   EmbeddingResult best;

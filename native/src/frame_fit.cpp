@@ -6,18 +6,7 @@
 #include <algorithm>
 #include <array>
 
-namespace polycube {
-
-RowMatrixX3d Frame::to_local(const RowMatrixX3d& world) const {
-  // local = R^T (world - t) / s, on row vectors.
-  return ((world.rowwise() - translation.transpose()) * rotation) / scale;
-}
-
-RowMatrixX3d Frame::to_world(const RowMatrixX3d& local) const {
-  return ((local * rotation.transpose()) * scale).rowwise() + translation.transpose();
-}
-
-namespace detail {
+namespace polycube::detail {
 
 namespace {
 
@@ -39,15 +28,11 @@ MeshSummary summarize(const LayoutGraph& graph, const RowMatrixX3d& V, const Row
   return m;
 }
 
-Frame similarity(const RowMatrixX3d& V, const std::vector<int>& loose, const Eigen::Vector3d& centroid,
-                 const Eigen::Matrix3d& R) {
-  Frame frame;
-  frame.rotation = R;
-  frame.translation = centroid;
+double frame_scale(const RowMatrixX3d& V, const std::vector<int>& loose, const Eigen::Vector3d& centroid,
+                   const Eigen::Matrix3d& R) {
   const RowMatrixX3d rotated = (V.rowwise() - centroid.transpose()) * R;
   const auto [lo, hi] = surface_box(rotated, loose);
-  frame.scale = (hi - lo).norm();
-  return frame;
+  return (hi - lo).norm();
 }
 
 // Signs s_p and Procrustes alternately maximise sum_p A_p s_p n_p . (R e_axis(p)).
@@ -112,13 +97,4 @@ std::pair<size_t, Eigen::Matrix3d> closest_to_identity(const std::vector<Eigen::
   return chosen;
 }
 
-}  // namespace detail
-
-Frame fit_frame(const LayoutGraph& graph, const Coloring& coloring, const RowMatrixX3d& V,
-                const RowMatrixX3i& F) {
-  const detail::MeshSummary m = detail::summarize(graph, V, outward_faces(V, F));
-  return detail::similarity(V, graph.unreferenced, m.centroid,
-                            detail::fit_rotation(m.normals, m.area, coloring.patch_axis));
-}
-
-}  // namespace polycube
+}  // namespace polycube::detail

@@ -1,9 +1,9 @@
 // Frame fitting: the similarity (rotation, scale, translation) that places the polycube on the
 // mesh, its rotation aligning the patches' mean normals with their axes. Internal to Embedding
-// (it reads LayoutGraph), beside the stage; the public entry is fit_frame (embedding.h).
+// (it reads LayoutGraph), beside the stage, which makes its Frame of these (fit_frame).
 #pragma once
 
-#include "polycube/embedding.h"
+#include "polycube/layout_graph.h"
 
 #include <utility>
 #include <vector>
@@ -25,11 +25,11 @@ MeshSummary summarize(const LayoutGraph& graph, const RowMatrixX3d& V, const Row
 Eigen::Matrix3d fit_rotation(const RowMatrixX3d& normals, const Eigen::VectorXd& area,
                              const std::vector<int>& patch_axis);
 
-// The frame of rotation R: translation the area-weighted centroid, scale the bbox diagonal of
-// the triangles' vertices (V #V by 3 but `loose`, LayoutGraph::unreferenced) in the rotated
-// frame, so that both follow the mesh when it moves.
-Frame similarity(const RowMatrixX3d& V, const std::vector<int>& loose, const Eigen::Vector3d& centroid,
-                 const Eigen::Matrix3d& R);
+// The scale of the frame of rotation R about `centroid` (the area-weighted one, its
+// translation): the bbox diagonal of the triangles' vertices (V #V by 3 but `loose`,
+// LayoutGraph::unreferenced) in the rotated frame, so that it follows the mesh when it moves.
+double frame_scale(const RowMatrixX3d& V, const std::vector<int>& loose, const Eigen::Vector3d& centroid,
+                   const Eigen::Matrix3d& R);
 
 // Among `rotations` (one per colour permutation) and the half turns about their axes (both
 // leave the energy unchanged once the frame is refitted), the one closest to the mesh's own

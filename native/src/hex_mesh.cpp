@@ -1,5 +1,6 @@
 #include "polycube/hex_mesh.h"
 
+#include "detail/grid_key.h"
 #include "detail/quad_corners.h"
 #include "detail/require.h"
 #include "detail/stage_timer.h"
@@ -23,11 +24,7 @@ namespace polycube {
 
 namespace {
 
-struct GridKey {
-  std::size_t operator()(const Eigen::Vector3i& p) const {
-    return std::size_t(p.x()) * 73856093u ^ std::size_t(p.y()) * 19349663u ^ std::size_t(p.z()) * 83492791u;
-  }
-};
+using detail::GridKey;
 
 // Corner k of a unit cell in VTK order: x, y, z offsets.
 constexpr int kCorner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
@@ -259,12 +256,6 @@ class HexJacobians : public detail::ElementQuality {
       for (int k = 0; k < 4; ++k) normals_->look_up(b, k);
     });
   }
-  double element(int h) const override {
-    thread_local std::vector<double> c;
-    c.clear();
-    corners(h, c);
-    return *std::min_element(c.begin(), c.end());
-  }
   // The 8 corners (-1 each for a zero-length edge, as a penalty), then the boundary faces'.
   void corners(int h, std::vector<double>& out) const override {
     double j[8];
@@ -274,9 +265,7 @@ class HexJacobians : public detail::ElementQuality {
   }
   void moved(int v, const std::vector<int>& hexes) override {
     for (int h : hexes)
-      for (int b : faces_[h])
-        for (int k = 0; k < 4; ++k)
-          if (normals_->vertex(b, k) == v) normals_->look_up(b, k);
+      for (int b : faces_[h]) normals_->moved(b, v);
   }
 
  private:

@@ -1,6 +1,7 @@
+// Polycube: the polyhedron of an embedding; its validity check is validity.cpp.
 #include "polycube/polycube.h"
 
-#include "validity.h"
+#include "face_geometry.h"
 
 namespace polycube {
 
@@ -58,11 +59,6 @@ Polycube build_polycube(const LayoutGraph& graph, const ShapeSpace& space,
   for (int n = 0; n < graph.num_nodes(); ++n) pc.curvature[n] = 1 - 2 * reflex[n];
   pc.predetermined = predetermined_curvature(graph);
   return pc;
-}
-
-Validity check_validity(const LayoutGraph& graph, const ShapeSpace& space,
-                        const Eigen::VectorXd& offsets, const ValidityOptions& options) {
-  return detail::check_validity_detail(graph, space, offsets, options).validity;
 }
 
 std::vector<int> predetermined_curvature(const LayoutGraph& graph) {

@@ -2,6 +2,7 @@
 // points on its edges, and their uniform refinement by OpenSubdiv.
 #include "polycube/quad_mesh.h"
 
+#include "detail/grid_key.h"
 #include "detail/require.h"
 
 #include <opensubdiv/far/primvarRefiner.h>
@@ -16,17 +17,12 @@ namespace polycube {
 
 namespace {
 
+using detail::GridKey;
 using namespace OpenSubdiv;
 
 // ============================================================================================
 // Coarse layout: unit cells of each face, grid points shared across the polycube's edges
 // ============================================================================================
-
-struct GridKey {
-  std::size_t operator()(const Eigen::Vector3i& p) const {
-    return std::size_t(p.x()) * 73856093u ^ std::size_t(p.y()) * 19349663u ^ std::size_t(p.z()) * 83492791u;
-  }
-};
 
 // Cells (i, j) of a rectilinear face with holes, by scanlines through the cell centres: the
 // even-odd rule over all loops is right because holes nest properly in a valid polycube.

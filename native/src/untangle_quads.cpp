@@ -60,13 +60,6 @@ class SurfaceJacobians : public detail::ElementQuality {
     own_input_vertices(input, box, edge);
   }
 
-  double element(int q) const override {
-    thread_local std::vector<double> c;
-    c.clear();
-    corners(q, c);
-    return *std::min_element(c.begin(), c.end());
-  }
-
   void corners(int q, std::vector<double>& out) const override {
     normals_.corners(q, out);
   }
@@ -82,9 +75,7 @@ class SurfaceJacobians : public detail::ElementQuality {
   }
 
   void moved(int v, const std::vector<int>& quads) override {
-    for (int q : quads)
-      for (int k = 0; k < 4; ++k)
-        if (Q_(q, k) == v) normals_.look_up(q, k);
+    for (int q : quads) normals_.moved(q, v);
   }
 
  private:

@@ -72,8 +72,12 @@ class QuadCornerNormals {
     at_[4 * b + k] = V_.row(Q_(b, k)).transpose();
     normal_[4 * b + k] = surface_.normal_under(Q_(b, k), patch_[b], at_[4 * b + k]);
   }
+  // The corners of quad b at vertex v, where v stands now (it has moved).
+  void moved(int b, int v) {
+    for (int k = 0; k < 4; ++k)
+      if (Q_(b, k) == v) look_up(b, k);
+  }
   const Eigen::Vector3d& at(int b, int k) const { return at_[4 * b + k]; }
-  int vertex(int b, int k) const { return Q_(b, k); }
 
   // Both measures of each corner of quad b as it stands in V: against its centre normal, then
   // against the input's normal under it.

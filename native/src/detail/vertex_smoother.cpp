@@ -8,6 +8,13 @@
 
 namespace polycube::detail {
 
+double ElementQuality::element(int e) const {
+  thread_local std::vector<double> c;
+  c.clear();
+  corners(e, c);
+  return *std::min_element(c.begin(), c.end());
+}
+
 VertexSmoother::VertexSmoother(RowMatrixX3d& V, const RowMatrixXi& E, const std::vector<std::pair<int, int>>& edges,
                                ElementQuality& quality, SurfaceVertices surface)
     : V_(V), E_(E), quality_(quality), surface_(surface), elements_(V.rows()), neighbours_(V.rows()) {

@@ -16,12 +16,11 @@ namespace polycube::detail {
 using RowMatrixXi = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 // The quality of the elements being smoothed, read from the positions the smoother moves, in
-// [-1, 1] (a scaled Jacobian): per element, and per corner (the element's is their minimum).
-// Called concurrently.
+// [-1, 1] (a scaled Jacobian): per corner, and per element their minimum. Called concurrently.
 class ElementQuality {
  public:
   virtual ~ElementQuality() = default;
-  virtual double element(int e) const = 0;
+  double element(int e) const;  // the least of e's corners
   virtual void corners(int e, std::vector<double>& out) const = 0;  // appends e's corners
   // Whether v's `elements` may be where a trial move of v put them (closer to a surface than a
   // bound, say); a move they do not fit is refused whatever its quality.
