@@ -61,13 +61,6 @@ class SurfaceJacobians : public detail::ElementQuality {
     own_input_vertices(input, box, edge);
   }
 
-  double element(int q) const override {
-    thread_local std::vector<double> c;
-    c.clear();
-    corners(q, c);
-    return *std::min_element(c.begin(), c.end());
-  }
-
   void corners(int q, std::vector<double>& out) const override {
     normals_.corners(q, out);
   }
@@ -82,8 +75,8 @@ class SurfaceJacobians : public detail::ElementQuality {
     return true;
   }
 
-  void moved(int, const std::vector<int>& quads) override {
-    for (int q : quads) normals_.look_up(q);
+  void moved(int v, const std::vector<int>& quads) override {
+    for (int q : quads) normals_.moved(q, v);
   }
 
  private:

@@ -83,8 +83,12 @@ class QuadCornerNormals {
       normal_[4 * b + k] = surface_.normal_under(Q_(b, k), patch_[b], inside_corner(x, k));
     }
   }
+  // Quad b after its vertex v moved: all its corners again (their points inside it moved too).
+  void moved(int b, int v) {
+    for (int k = 0; k < 4; ++k)
+      if (Q_(b, k) == v) return look_up(b);
+  }
   const Eigen::Vector3d& at(int b, int k) const { return at_[4 * b + k]; }
-  int vertex(int b, int k) const { return Q_(b, k); }
 
   // Both measures of each corner of quad b as it stands in V: against its centre normal, then
   // against the input's normal under it.

@@ -1,9 +1,12 @@
-// Face geometry of an embedding and the validity checks behind check_validity(), with the
-// extra detail the Embedding stage's degeneracy loop needs. Internal to Polycube/Embedding.
+// One patch of an embedding as a planar face (its loops as 2D rings, the outer one by the
+// embedded geometry): what Polycube's faces and the validity checks are made from. Internal to
+// Polycube; it reads LayoutGraph and ShapeSpace, so it stands beside the stage, not in detail/.
 #pragma once
 
 #include "detail/face_polygons.h"
-#include "polycube/polycube.h"
+#include "polycube/shape_space.h"
+
+#include <vector>
 
 namespace polycube::detail {
 
@@ -23,21 +26,5 @@ struct FaceGeometry {
 // nodes  #N by 3 embedded node positions
 FaceGeometry face_geometry(const LayoutGraph& graph, const ShapeSpace& space,
                            const RowMatrixX3d& nodes, int patch);
-
-// Two arcs of one face that cross or touch (the Fig. 19 degeneracy).
-struct ArcContact {
-  int patch = -1;
-  int a = -1, b = -1;
-};
-
-struct ValidityDetail {
-  Validity validity;
-  std::vector<ArcContact> arc_contacts;
-  std::vector<int> unnested_faces;  // faces without contacts whose loops do not nest
-};
-
-ValidityDetail check_validity_detail(const LayoutGraph& graph, const ShapeSpace& space,
-                                     const Eigen::VectorXd& offsets,
-                                     const ValidityOptions& options);
 
 }  // namespace polycube::detail
