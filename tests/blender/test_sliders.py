@@ -104,25 +104,24 @@ def test_zero_arc_flags_invalid_and_make_valid(generated):
 
 
 
-def test_reset_after_a_failed_make_valid_reenables_the_meshers(generated):
-    # Far off the valid region the re-solve from the slider shape is still not valid: Make
-    # Valid says so and changes nothing; Reset returns to the valid optimal fit and the meshers
-    # work again.
+def test_make_valid_far_off_then_reset_reenables_the_meshers(generated):
+    # Far off the valid region (the separation loop now takes even this shape to a valid
+    # polycube) the meshers are greyed out until Make Valid; Make Valid then gives a valid
+    # polycube the meshers take, and Reset returns to its valid optimal fit.
     src, obj = generated
     s = src.polycube
     P0 = positions(obj).copy()
-    s.coefficients[0].value = 0.5
+    s.coefficients[0].value = 30.0
     assert not s.slider_valid
-    P = positions(obj).copy()
-    res, msg = run(bpy.ops.polycube.make_valid)
-    assert res == {'CANCELLED'} and "still NOT valid" in msg and "Reset" in msg
-    assert s.coefficients[0].value == 0.5 and np.array_equal(positions(obj), P)
     assert not bpy.ops.polycube.parameterize.poll()
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'CANCELLED'} and "not valid" in msg
+    res, msg = run(bpy.ops.polycube.make_valid)
+    assert res == {'FINISHED'}, msg
+    assert s.slider_valid and s.valid and bpy.ops.polycube.parameterize.poll()
+    assert not np.allclose(positions(obj), P0)  # the shape Make Valid found, not the old fit
     assert run(bpy.ops.polycube.reset_sliders)[0] == {'FINISHED'}
-    assert s.slider_valid and s.valid and np.allclose(positions(obj), P0, atol=1e-7)
-    assert bpy.ops.polycube.parameterize.poll()
+    assert s.slider_valid and s.valid
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'FINISHED'}, msg
     assert s.quads.faces > 0 and s.quads.min_scaled_jacobian > 0

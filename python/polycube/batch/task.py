@@ -208,12 +208,15 @@ def run_mesh(job, out, cli, run_id):
                 row.update(figures(step, j))
             if timed_out:
                 return commit(finish(row, "timed_out", t0, step, "timed out after %g s" % o.timeout), work, out)
-            if rc < 0:
+            if rc != 0 and o.memory_limit:
                 log.flush()
                 text = log_path.read_text(errors="replace")
-                if o.memory_limit and "bad_alloc" in text:
+                # The CLI reports an allocation that failed ("out of memory", exit 1); an
+                # abort on std::bad_alloc elsewhere says so too.
+                if "out of memory" in text or "bad_alloc" in text:
                     reason = "memory limit of %g GB reached" % o.memory_limit
                     return commit(finish(row, "failed", t0, step, reason, "memory_limit"), work, out)
+            if rc < 0:
                 reason = "crashed: %s" % signal.Signals(-rc).name
                 raise Crashed(finish(row, "failed", t0, step, reason, "crashed"), str(work))
             if rc != 0:
