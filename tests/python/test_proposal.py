@@ -236,7 +236,7 @@ def test_cli_names_handles_that_may_keep_a_layout_from_going_through(cli, cgal_o
 @pytest.mark.real
 def test_propose_names_small_handles_only_when_it_does_not_go_through(cgal_off):
     m = polycube.read_mesh(str(cgal_off("elephant")))
-    p = polycube.propose(m["V"], m["F"], attempts=2)
+    p = polycube.propose(m["V"], m["F"], attempts=3)
     assert p["valid"] and not p["maps"] and p["fill_area"] == pytest.approx(0.05)
     named = [e for e in p["embedding_errors"] + p["map_errors"] if e["code"] == "patch_with_handle"]
     assert [sorted(e["faces"]) for e in named] == [sorted(h) for h in p["small_handles"]]
