@@ -160,9 +160,9 @@ def test_layout_that_does_not_embed_is_marked_with_a_warning(fresh, pc, tmp_path
     assert s.graph_ok and seam_flags(src).sum() > 0
     assert "does not embed as a valid polycube" in s.status and "9 attempts" in s.status
     # The attempts setting reaches the solver.
-    s.proposal.attempts, s.proposal.replace = 2, True
+    s.proposal.attempts, s.proposal.replace = 3, True
     assert run(bpy.ops.polycube.propose_seams)[0] == {'FINISHED'}
-    assert "2 attempts" in s.status and "9 attempts" not in s.status
+    assert "3 attempts" in s.status and "9 attempts" not in s.status
     res, msg = run(bpy.ops.polycube.generate)
     assert res == {'CANCELLED'} or not s.valid
 
