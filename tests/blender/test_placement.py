@@ -9,16 +9,21 @@ from helpers import from_generator, mesh_object, output_shift, positions, run, w
 from test_generate import addon_solution
 
 
-def all_outputs(pc, **kw):
-    """A small source with all four outputs (the hexes coarse)."""
-    src, truth = from_generator(pc, genus=0, seed=5, target_triangles=1200, **kw)
+def make_outputs(src):
+    """All four outputs of src (the hexes coarse)."""
     src.polycube.hex.cell_size = 0.1
     for op in (bpy.ops.polycube.generate, bpy.ops.polycube.parameterize,
                bpy.ops.polycube.quad_mesh, bpy.ops.polycube.hex_mesh):
         res, msg = run(op)
         assert res == {'FINISHED'}, msg
     s = src.polycube
-    return src, [s.polycube_object, s.mesh.object, s.quads.object, s.hex.object]
+    return [s.polycube_object, s.mesh.object, s.quads.object, s.hex.object]
+
+
+def all_outputs(pc, **kw):
+    """A small source with all four outputs."""
+    src, truth = from_generator(pc, genus=0, seed=5, target_triangles=1200, **kw)
+    return src, make_outputs(src)
 
 
 def snapshot(obj):
@@ -41,13 +46,8 @@ def test_outputs_stand_in_a_row_beside_the_source(fresh, pc):
     src.rotation_euler = (0.2, -0.4, 0.9)
     bpy.context.view_layer.update()
     before = snapshot(src)
-    src.polycube.hex.cell_size = 0.1
-    for op in (bpy.ops.polycube.generate, bpy.ops.polycube.parameterize,
-               bpy.ops.polycube.quad_mesh, bpy.ops.polycube.hex_mesh):
-        res, msg = run(op)
-        assert res == {'FINISHED'}, msg
+    outputs = make_outputs(src)
     s = src.polycube
-    outputs = [s.polycube_object, s.mesh.object, s.quads.object, s.hex.object]
     assert same(snapshot(src), before)                       # the source did not move
     frame = addon_solution(src).frame_matrix
     shifts = [output_shift(src, o, local)[0] for o, local in

@@ -538,12 +538,6 @@ std::vector<int> Repairer::charts_of(const Error& e, const LayoutGraph& g) const
   return {out.begin(), out.end()};
 }
 
-int Repairer::smallest(const std::vector<int>& cs) const {
-  return *std::min_element(cs.begin(), cs.end(), [&](int a, int b) {
-    return std::pair(chart_has_cut[a], charts.area[a]) < std::pair(chart_has_cut[b], charts.area[b]);
-  });
-}
-
 double Repairer::merge_cost(int c) const {
   const std::set<int> nbrs = neighbour_charts(charts.faces[c], c);
   double best = std::numeric_limits<double>::infinity();
@@ -553,14 +547,7 @@ double Repairer::merge_cost(int c) const {
   return best - data_cost(ctx, charts.faces[c], charts.label[c]);
 }
 
-int Repairer::cheapest(const std::vector<int>& cs) const {
-  return *std::min_element(cs.begin(), cs.end(), [&](int a, int b) {
-    return std::pair(chart_has_cut[a], merge_cost(a)) < std::pair(chart_has_cut[b], merge_cost(b));
-  });
-}
-
-int Repairer::degenerate_choice(std::vector<int> cs) const {
-  if (repeats == 0) return merge_cheapest ? cheapest(cs) : smallest(cs);
+int Repairer::degenerate_choice(const std::vector<int>& cs) const {
   std::vector<std::pair<std::pair<char, double>, int>> order;
   for (int c : cs) order.push_back({{chart_has_cut[c], merge_cheapest ? merge_cost(c) : charts.area[c]}, c});
   std::sort(order.begin(), order.end());

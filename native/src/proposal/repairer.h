@@ -126,20 +126,15 @@ struct Repairer {
   // seam's loose ends, the charts round them).
   std::vector<int> charts_of(const Error& e, const LayoutGraph& g) const;
 
-  // The smallest chart that may merge (one holding no handle cut), or the smallest of all.
-  int smallest(const std::vector<int>& cs) const;
-
   // Data cost the chart's best merge adds (infinite if it cannot merge).
   double merge_cost(int c) const;
 
-  // The chart whose merge costs least data (one holding no handle cut first): merging the
-  // smallest instead took large charts of another normal direction along (fandisk's dirichlet
-  // 9.8e3 -> 6.9).
-  int cheapest(const std::vector<int>& cs) const;
-
-  // The chart of a degenerate arc that merges: the cheapest (or smallest); once the rules cycle
-  // (a merge undone by a later rule), the next chart in that order at each repeat.
-  int degenerate_choice(std::vector<int> cs) const;
+  // The chart of a degenerate arc that merges: charts holding no handle cut first, then the one
+  // whose merge costs least data (merging the smallest instead took large charts of another
+  // normal direction along: fandisk's dirichlet 9.8e3 -> 6.9), or with !merge_cheapest the
+  // smallest; once the rules cycle (a merge undone by a later rule), the next chart in that
+  // order at each repeat.
+  int degenerate_choice(const std::vector<int>& cs) const;
 
   // Returns false when no error can be repaired by relabeling (bad mesh, too few charts).
   bool fix_from_report(const Report& report, const LayoutGraph& g);
