@@ -89,11 +89,11 @@ class Runner:
         or None when cancelled."""
         if self.work is None:
             return self.result
-        self.start()
-        previous = None
+        previous = None  # the handler first: a Ctrl-C as soon as the worker starts cancels it
         if threading.current_thread() is threading.main_thread():
             previous = signal.signal(signal.SIGINT, lambda *a: self.cancel())
         try:
+            self.start()
             while True:
                 result = self.poll(interval)
                 if result is not None or self.finished:

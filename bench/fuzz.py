@@ -100,7 +100,7 @@ def main():
     parser.add_argument("--size", type=float, default=0.04, help="--latency: the hexes' cell (quads: half)")
     args = parser.parse_args()
     os.environ["POLYCUBE_BUILD_DIR"] = str(Path(args.build).resolve())
-    sys.path.insert(0, str(ROOT / "tests" / "python"))
+    sys.path[:0] = [str(Path(args.build) / "python"), str(ROOT / "tests" / "python")]
     return latency(args) if args.latency else fuzz(args)
 
 

@@ -18,7 +18,6 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
-#include <mutex>
 #include <sstream>
 
 #include <unistd.h>
@@ -172,15 +171,14 @@ void write_polycube(const std::string& path, const Solution& s) {
 volatile std::sig_atomic_t interrupted = 0;
 
 // A progress bar on stderr when it is a terminal, nothing otherwise: the stage and the fraction
-// of it done, redrawn in place by the long stages' reports (which come from whichever thread
-// runs their loop, one at a time) and cleared before anything else is printed. Each report is
-// also where Ctrl-C stops the run.
+// of it done, redrawn in place by the long stages' reports (on the main thread, also from inside
+// their loops) and cleared before anything else is printed. Each report is also where Ctrl-C
+// stops the run.
 class StatusBar {
  public:
   void stage(const char* name) { name_ = name; }
   bool report(int done, int total) {
     if (on_ && total > 0) {
-      std::lock_guard<std::mutex> lock(mutex_);
       constexpr int kWidth = 30;
       const int filled = std::clamp(done * kWidth / total, 0, kWidth);
       std::fprintf(stderr, "\r\033[K%s [%s%s] %d/%d %c", name_, std::string(filled, '#').c_str(),
@@ -191,7 +189,6 @@ class StatusBar {
     return !interrupted;
   }
   void clear() {
-    std::lock_guard<std::mutex> lock(mutex_);
     if (drawn_) std::fputs("\r\033[K", stderr), std::fflush(stderr);
     drawn_ = false;
   }
@@ -201,7 +198,6 @@ class StatusBar {
   const char* name_ = "";
   bool drawn_ = false;
   unsigned turn_ = 0;
-  std::mutex mutex_;
 };
 
 StatusBar bar;

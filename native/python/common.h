@@ -10,7 +10,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <type_traits>
 
@@ -175,30 +177,45 @@ std::shared_ptr<Solution> at_coefficients(const Solution& s, const Eigen::Vector
 [[noreturn]] void raise(const Report& r);
 
 // f(progress) with the GIL released, `progress` the Python callable(done, total) (or None) as
-// the core's Progress: called with the GIL, returning False cancels (polycube.Cancelled), and
-// what it raises cancels too and is raised instead.
+// the core's Progress: called with the GIL (on the calling thread: Heartbeat reports there),
+// returning False cancels (polycube.Cancelled), and what it raises cancels too and is raised
+// instead. The state is shared, not referenced, and closed on return: a report after it would
+// touch no Python.
 template <class F>
 auto with_progress(const py::object& callback, F&& f) -> decltype(f(std::declval<const Progress&>())) {
   if (!callback.is_none() && !PyCallable_Check(callback.ptr()))
     throw py::type_error("progress must be callable(done, total) or None, not " + type_name(callback));
-  std::optional<py::error_already_set> raised;
+  struct State {
+    PyObject* callback;  // borrowed: the caller holds it for the call
+    std::atomic<bool> stop{false}, closed{false};
+    std::optional<py::error_already_set> raised;  // set and read with the GIL
+  };
+  const auto state = std::make_shared<State>();
+  state->callback = callback.ptr();
   Progress progress;
   if (!callback.is_none())
-    progress = [&](int done, int total) -> bool {
+    progress = [state](int done, int total) -> bool {
+      if (state->closed || state->stop) return false;
       py::gil_scoped_acquire gil;
-      if (raised) return false;
       try {
-        return callback(done, total).ptr() != Py_False;
+        const bool go = py::handle(state->callback)(done, total).ptr() != Py_False;
+        state->stop = !go;
+        return go;
       } catch (py::error_already_set& e) {
-        raised = std::move(e);
+        state->raised = std::move(e);
+        state->stop = true;
         return false;
       }
     };
+  struct Close {
+    State& state;
+    ~Close() { state.closed = true; }
+  } close{*state};
   try {
     py::gil_scoped_release release;
     return f(progress);
   } catch (const Cancelled&) {
-    if (raised) throw std::move(*raised);
+    if (state->raised) throw std::move(*state->raised);
     throw;
   }
 }

@@ -183,14 +183,16 @@ TEST(LayoutGraphErrors, CoordinateRange) {
   }
   // An extent no double holds.
   RowMatrixX3d huge = m.V.rowwise() - m.V.colwise().mean();
-  huge *= 1.7e308 / huge.cwiseAbs().maxCoeff();
-  const Error* e = find_code(build_layout_graph(huge, m.F, m.S).report, ErrorCode::CoordinateRange);
+  huge = huge / huge.cwiseAbs().maxCoeff() * 1.7e308;
+  const Report beyond = build_layout_graph(huge, m.F, m.S).report;
+  const Error* e = find_code(beyond, ErrorCode::CoordinateRange);
   ASSERT_TRUE(e);
   EXPECT_NE(e->message.find("scale it down"), std::string::npos) << e->message;
   // A tiny part far from the origin: its digits could not tell the vertices apart.
   RowMatrixX3d far = m.V * 1e-6;
   far.col(0).array() += 1e6;
-  e = find_code(build_layout_graph(far, m.F, m.S).report, ErrorCode::CoordinateRange);
+  const Report flat = build_layout_graph(far, m.F, m.S).report;
+  e = find_code(flat, ErrorCode::CoordinateRange);
   ASSERT_TRUE(e);
   EXPECT_NE(e->message.find("move it to the origin"), std::string::npos) << e->message;
   // All at one point.

@@ -154,7 +154,7 @@ TEST(ObjIo, AnyLineEndsAndAByteOrderMarkReadTheSame) {
 
 TEST(ObjIo, BinaryDataIsRefusedWithItsLine) {
   const std::pair<const char*, std::string> cases[] = {{"polycube_io_bin.obj", std::string("v 0 0 0\nv 1\0 0\n", 15)},
-                                                       {"polycube_io_bin.off", "OFF\n3 1 0\n\x01\x02\n"},
+                                                       {"polycube_io_bin.off", "OFF\n\x01\x02\n"},
                                                        {"polycube_io_bin.txt", "0 1\n\x7f\n"}};
   for (const auto& [file, text] : cases) {
     const std::string path = write_file(file, text);

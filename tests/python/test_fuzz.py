@@ -353,6 +353,13 @@ WEIRD_NUMBERS = ["nan", "-nan", "inf", "-inf", "1e400", "-1e400", "1e-400", "0",
                  "0x1p3", "1e", "--1", "+", "1,5", "1.5.5", "", "9" * 40, "-2147483649", "4294967297"]
 
 
+def scaled_token(token, factor):
+    try:
+        return "%.17g" % (float(token) * factor)
+    except ValueError:
+        return token
+
+
 def mutate_obj(text, rng):
     """The OBJ text with 1 to 4 random mutations, as bytes."""
     lines = text.split("\n")
@@ -373,9 +380,9 @@ def mutate_obj(text, rng):
                 lines[i] = " ".join(words)
         elif kind == 5:
             lines[i] = rng.choice(["f", "l", "v", "vt", "o", "#", "g"]) + lines[i][1:]
-        elif kind == 6:   # the vertices scaled or moved far
+        elif kind == 6:   # the vertices scaled (what earlier mutations made no number stays)
             factor = rng.choice([1e-200, 1e-30, 1e30, 1e200, -1.0])
-            lines = ["v " + " ".join("%.17g" % (float(x) * factor) for x in l.split()[1:4]) if l.startswith("v ") else l
+            lines = [" ".join(scaled_token(x, factor) for x in l.split(" ")) if l.startswith("v ") else l
                      for l in lines]
         elif kind == 7:   # truncated
             lines = lines[:i]
@@ -509,22 +516,23 @@ def random_module_call(rng, V, F, S):
     V, F, S = V.copy(), F.copy(), S.copy()
     for _ in range(rng.randint(0, 3)):
         kind = rng.randrange(9)
-        if kind == 0:
+        if kind == 0 and V.shape[1:] == (3,) and len(V) and V.dtype.kind == "f":
             V[rng.randrange(len(V)), rng.randrange(3)] = rng.choice([np.nan, np.inf, -np.inf, 1e308, 5e-324])
         elif kind == 1:
             V = V * rng.choice([1e-300, 1e-100, 1e100, 1e300, -1.0, 0.0])
-        elif kind == 2:
+        elif kind == 2 and F.shape[1:] == (3,) and len(F) and F.dtype.kind == "i":
             F[rng.randrange(len(F)), rng.randrange(3)] = rng.choice([-1, len(V), 2 ** 31 - 1, 0])
-        elif kind == 3:
+        elif kind == 3 and len(F) > 1:
             F = F[rng.sample(range(len(F)), rng.randrange(1, len(F)))]
         elif kind == 4:
-            S = np.array([(rng.randrange(-2, len(V) + 2), rng.randrange(len(V))) for _ in range(rng.randint(0, 30))],
-                         dtype=rng.choice([np.int32, np.int64, np.uint32])).reshape(-1, 2)
+            n = max(len(V), 1)
+            S = np.array([(rng.randrange(-2, n + 2), rng.randrange(n)) for _ in range(rng.randint(0, 30))],
+                         dtype=rng.choice([np.int32, np.int64])).reshape(-1, 2)
         elif kind == 5:
             V = rng.choice([V[:, :2], V.astype(np.float32), V.astype(np.int64), V[:0], V.T.copy()])
         elif kind == 6:
             F = rng.choice([F.astype(np.float64), F.astype(np.uint8), F[:, ::-1].copy(), F[:0], F.astype(np.int64) + 2 ** 32])
-        elif kind == 7:
+        elif kind == 7 and len(F) > 0:
             F[rng.randrange(len(F))] = F[rng.randrange(len(F))]
         elif kind == 8:
             S = rng.choice([S[:, :1], S.astype(np.float64), np.zeros((0, 2), np.int32)])

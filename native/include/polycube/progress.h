@@ -5,8 +5,8 @@
 #include <chrono>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <stdexcept>
+#include <thread>
 #include <type_traits>
 #include <utility>
 
@@ -18,8 +18,7 @@ struct Cancelled : std::runtime_error {
 };
 
 // A callback(done, total) called from the calling thread between stages and, through a
-// Heartbeat, inside the long loops of a stage (then from whichever thread runs the loop, one
-// call at a time). One returning bool cancels the call by returning false (the call throws
+// Heartbeat, inside the long loops of a stage. One returning bool cancels the call by returning false (the call throws
 // Cancelled); one returning void only watches, so a call need not poll it between its steps.
 class Progress {
  public:
@@ -49,11 +48,11 @@ class Progress {
 };
 
 // What a long loop calls between its iterations, from any thread it runs on, so that a cancel
-// lands within a fraction of a second: at its first call, then at most every `interval`, it
-// reports where its stage stands (`done` of `total`, as the stage last did) through the call's
-// Progress again, one thread at a time, and once that cancelled it throws Cancelled in every
-// thread that calls it. Copies share that state (options hold them by value). Default, or from a
-// Progress that cannot cancel: does nothing.
+// lands within a fraction of a second: on the thread that made it (the stage's, which takes part
+// in its parallel loops), at its first call and then at most every `interval`, it reports where
+// its stage stands (`done` of `total`, as the stage last did) through the call's Progress again;
+// once that cancelled it throws Cancelled in every thread that calls it. Copies share that state
+// (options hold them by value). Default, or from a Progress that cannot cancel: does nothing.
 class Heartbeat {
  public:
   Heartbeat() = default;
@@ -73,19 +72,16 @@ class Heartbeat {
     Progress progress;
     int done, total;
     std::chrono::milliseconds interval;
+    std::thread::id owner = std::this_thread::get_id();
+    Clock::time_point next;       // the owner's alone
     std::atomic<bool> cancelled{false};
-    std::atomic<Clock::rep> next{0};
-    std::mutex reporting;
 
     void beat() {
       if (cancelled.load(std::memory_order_relaxed)) throw Cancelled();
-      const Clock::rep now = Clock::now().time_since_epoch().count();
-      if (now < next.load(std::memory_order_relaxed)) return;
-      std::unique_lock<std::mutex> lock(reporting, std::try_to_lock);
-      if (!lock) return;  // another thread reports
-      if (cancelled) throw Cancelled();  // while this one waited for the lock
+      if (std::this_thread::get_id() != owner) return;  // the callback only on the stage's thread
+      const Clock::time_point now = Clock::now();
       if (now < next) return;
-      next = now + std::chrono::duration_cast<Clock::duration>(interval).count();
+      next = now + interval;
       try {
         progress(done, total);
       } catch (const Cancelled&) {
