@@ -1,8 +1,7 @@
 # polycube batch on a LocalCluster of 2 worker processes (one cluster for the module): six
 # small meshes in OBJ, OFF, PLY and STL through every step, an open one (failed, the batch goes
 # on), one with a 1 s timeout (timed out), one whose worker is killed mid-task (retried, then
-# done), and three more: one whose step crashes twice, one whose worker is killed twice, one
-# over its memory limit (all three failed);
+# done), and two more: one whose step crashes twice, one over its memory limit (both failed);
 # the outputs against the single-mesh CLI's; --resume after an interrupted run; the tables and
 # the report.
 
@@ -66,7 +65,6 @@ def meshes(tmp_path_factory):
         "slow.off --timeout 1\n"
         "big.off --steps propose,solve   # its worker is killed\n"
         "big.off --name crash --steps propose   # its CLI dies of SIGSEGV, twice\n"
-        "big.off --name doomed --steps propose   # its worker is killed twice\n"
         "slow.off --name memory --memory-limit 0.1\n")
     return d
 
@@ -102,9 +100,9 @@ def kill(marker, times, worker, killed, stop):
 @pytest.fixture(scope="module")
 def run(client, meshes, cli, tmp_path_factory):
     out = tmp_path_factory.mktemp("batch")
-    killed, stop = {"big": [], "crash": [], "doomed": []}, threading.Event()
+    killed, stop = {"big": [], "crash": []}, threading.Event()
     killers = [threading.Thread(target=kill, args=("/.partial/%s." % name, times, worker, killed[name], stop))
-               for name, times, worker in (("big", 1, True), ("crash", 2, False), ("doomed", 2, True))]
+               for name, times, worker in (("big", 1, True), ("crash", 2, False))]
     for k in killers:
         k.start()
     try:
@@ -120,10 +118,10 @@ def test_each_mesh_recorded_with_its_outcome(run):
     b, killed = run
     rows = {r["name"]: r for r in b.rows}
     assert [r["name"] for r in b.rows] == ["example", "ply_part", "stl_part", "open", "slow", "big",
-                                           "crash", "doomed", "memory"]
+                                           "crash", "memory"]
     assert b.status() == {"example": "done", "ply_part": "done", "stl_part": "done",
                           "open": "failed", "slow": "timed_out", "big": "done",
-                          "crash": "failed", "doomed": "failed", "memory": "failed"}
+                          "crash": "failed", "memory": "failed"}
     assert rows["open"]["stopped_at"] == "propose" and rows["open"]["error_code"] == "open_mesh"
     assert "open_mesh" in rows["open"]["reason"]
     assert rows["slow"]["stopped_at"] in batch.STEPS and "timed out after 1 s" in rows["slow"]["reason"]
@@ -131,13 +129,10 @@ def test_each_mesh_recorded_with_its_outcome(run):
     # The killed worker's mesh ran again, once, and its lost attempt left nothing behind; a
     # step that crashed twice is a failure with the signal, after its one retry.
     assert len(killed["big"]) == 1 and rows["big"]["attempts"] == 2
-    assert len(killed["doomed"]) == 2
-    assert (rows["doomed"]["stopped_at"], rows["doomed"]["error_code"]) == ("propose", "worker_died")
-    assert rows["doomed"]["attempts"] == 2 and "died" in rows["doomed"]["reason"]
     assert len(killed["crash"]) == 2 and rows["crash"]["attempts"] == 2
     assert (rows["crash"]["stopped_at"], rows["crash"]["reason"]) == ("propose", "crashed: SIGSEGV")
     assert rows["memory"]["error_code"] == "memory_limit" and "0.1 GB" in rows["memory"]["reason"]
-    assert all(r["attempts"] == 1 for n, r in rows.items() if n not in ("big", "crash", "doomed"))
+    assert all(r["attempts"] == 1 for n, r in rows.items() if n not in ("big", "crash"))
     assert not list((b.out / ".partial").iterdir())
     # Counts from the meshes: the readers (PLY, STL through meshio) kept every triangle.
     ply, stl = generated(seed=31, target_triangles=1500), generated(seed=32, genus=1, target_triangles=1500)

@@ -105,17 +105,27 @@ def _row(future, job, out):
     return task.record_lost(job, out, "%s: %s" % (type(exc).__name__, exc), "task_error")
 
 
+NO_WORKERS_S = 120   # the meshes left fail when the cluster has had no worker this long
+
+
 def _submit_and_wait(client, jobs, out, cli, progress, rows):
     """Submits the jobs as the cluster's threads come free, so that a worker never holds a mesh
     it is not running (a worker's death counts against every task it holds), and records each
     mesh as it finishes, releasing its result at once (a result kept on a worker that dies
     would be computed again)."""
     run_id = uuid.uuid4().hex[:8]
-    queue, pending, asked, threads = list(jobs), {}, 0.0, 1
+    queue, pending, asked, threads, seen = list(jobs), {}, 0.0, 1, time.monotonic()
     while queue or pending:
         if time.monotonic() - asked > 1:
-            threads = max(1, sum(client.nthreads().values()))
             asked = time.monotonic()
+            threads = sum(client.nthreads().values())
+            seen = asked if threads else seen
+            if asked - seen > NO_WORKERS_S:   # a cluster that lost every worker for good
+                for j in list(pending.values()) + queue:
+                    rows[j.name] = task.record_lost(j, out, "no worker left in the cluster for %d s"
+                                                    % NO_WORKERS_S, "no_workers")
+                return
+            threads = max(1, threads)
         while queue and len(pending) < threads:
             j = queue.pop(0)
             f = client.submit(task.run_mesh, j, str(out), cli, run_id, retries=1, pure=False,
