@@ -73,6 +73,20 @@ void counters(benchmark::State& state, const Case& c) {
   state.counters["arcs"] = c.graph.num_arcs();
 }
 
+// The timed embed() loop, with the mean time in the three QPs (qp_ms); the last result.
+EmbeddingResult timed_embed(benchmark::State& state, const Case& c, const EmbeddingOptions& o) {
+  double qp_ms = 0;
+  EmbeddingResult last;
+  for (auto _ : state) {
+    last = embed(c.graph, c.coloring, c.mesh.V, c.mesh.F, o);
+    benchmark::DoNotOptimize(last.embedding.offsets.data());
+    qp_ms += last.embedding.qp_ms;
+  }
+  state.counters["qp_ms"] = qp_ms / double(state.iterations());
+  counters(state, c);
+  return last;
+}
+
 void BM_EmbeddingQP(benchmark::State& state) {
   const Case& c = pillar_grid(int(state.range(0)));
   EmbeddingOptions o;
@@ -81,46 +95,24 @@ void BM_EmbeddingQP(benchmark::State& state) {
   o.frame = c.exact.frame;
   o.permutation = c.exact.permutation;
   o.max_rounds = 1;
-  double qp_ms = 0;
-  for (auto _ : state) {
-    EmbeddingResult r = embed(c.graph, c.coloring, c.mesh.V, c.mesh.F, o);
-    benchmark::DoNotOptimize(r.embedding.offsets.data());
-    qp_ms += r.embedding.qp_ms;
-  }
-  state.counters["qp_ms"] = qp_ms / double(state.iterations());  // the three QPs alone
-  counters(state, c);
+  timed_embed(state, c, o);
 }
 
 void BM_EmbeddingFit(benchmark::State& state) {
   const Case& c = pillar_grid(int(state.range(0)));
   EmbeddingOptions o;
   o.min_length = kMinLength;
-  double qp_ms = 0;
-  for (auto _ : state) {
-    EmbeddingResult r = embed(c.graph, c.coloring, c.mesh.V, c.mesh.F, o);
-    benchmark::DoNotOptimize(r.embedding.offsets.data());
-    qp_ms += r.embedding.qp_ms;
-  }
-  state.counters["qp_ms"] = qp_ms / double(state.iterations());  // the three QPs alone
-  counters(state, c);
+  timed_embed(state, c, o);
   state.counters["triangles"] = double(c.mesh.F.rows());
 }
 
-// The timed embed() loop, with the QP time, the rounds and the separations of the last run.
+// timed_embed, which must go through, with the rounds and the separations of the last run.
 void embed_and_count(benchmark::State& state, const Case& c, const EmbeddingOptions& o,
                      const char* failure) {
-  double qp_ms = 0;
-  Embedding last;
-  for (auto _ : state) {
-    EmbeddingResult r = embed(c.graph, c.coloring, c.mesh.V, c.mesh.F, o);
-    if (!r.report.ok()) state.SkipWithError(failure);
-    qp_ms += r.embedding.qp_ms;
-    last = std::move(r.embedding);
-  }
-  state.counters["qp_ms"] = qp_ms / double(state.iterations());
-  state.counters["rounds"] = last.rounds;
-  state.counters["separations"] = double(last.separations_added.size());
-  counters(state, c);
+  const EmbeddingResult last = timed_embed(state, c, o);
+  if (!last.report.ok()) state.SkipWithError(failure);
+  state.counters["rounds"] = last.embedding.rounds;
+  state.counters["separations"] = double(last.embedding.separations_added.size());
 }
 
 void BM_EmbeddingRounds(benchmark::State& state) {
@@ -164,8 +156,16 @@ void BM_EmbeddingComb(benchmark::State& state) {
 // 1, 4, 14, 45 pillars: 11, 86, 986, 10131 patches.
 BENCHMARK(BM_EmbeddingQP)->Arg(1)->Arg(4)->Arg(14)->Arg(45)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EmbeddingFit)->Arg(1)->Arg(4)->Arg(14)->Arg(45)->Unit(benchmark::kMillisecond);
-// 26 patches scattered by 3 shortest arcs (4 rounds), 986 by half of one (2 rounds).
-BENCHMARK(BM_EmbeddingRounds)->Args({2, 30})->Args({14, 5})->Unit(benchmark::kMillisecond);
+// 26 patches scattered by 3 shortest arcs (4 rounds), 986 by half of one (2 rounds) and by one
+// (4 rounds, 1,754 separations: the separation loop's candidates by the thousand); 51 and 86
+// patches by 10 (where the plain rounds fail: contact repairs give way to nesting).
+BENCHMARK(BM_EmbeddingRounds)
+    ->Args({2, 30})
+    ->Args({14, 5})
+    ->Args({14, 10})
+    ->Args({3, 100})
+    ->Args({4, 100})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CheckValidity)->Arg(1)->Arg(4)->Arg(14)->Arg(45)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EmbeddingComb)->ArgsProduct({{25, 62, 250}, {0, 1}})->Unit(benchmark::kMillisecond);
 

@@ -23,11 +23,9 @@ const RandomPolycube& mesh(int triangles, int patches) {
   return cache[key] = random_polycube(o);
 }
 
-void BM_Solve(benchmark::State& state) {
+// Solves the mesh of (triangles, patches) = (range 0, range 1) with `options`, per stage.
+void solve_and_time(benchmark::State& state, const SolveOptions& options) {
   const RandomPolycube& m = mesh(int(state.range(0)), int(state.range(1)));
-  // A 45 x 45 pillar grid has arcs of about 1% of the diagonal: allow 0.1%.
-  SolveOptions options;
-  options.embedding.min_length = 1e-3;
   bench::StageTimes times;
   for (auto _ : state) {
     const Solution s = solve(m.V, m.F, m.seams, options);
@@ -39,6 +37,17 @@ void BM_Solve(benchmark::State& state) {
   state.counters["patches"] = m.patches;
 }
 
+void BM_Solve(benchmark::State& state) {
+  // A 45 x 45 pillar grid has arcs of about 1% of the diagonal: allow 0.1%.
+  SolveOptions options;
+  options.embedding.min_length = 1e-3;
+  solve_and_time(state, options);
+}
+
+// The same with the default options, as a user solves it: the grid's short arcs and narrow
+// gaps are features (EmbeddingOptions::min_length_floor), not grown to 1%.
+void BM_SolveDefault(benchmark::State& state) { solve_and_time(state, {}); }
+
 void solve_sizes(benchmark::internal::Benchmark* b) {
   for (int triangles : {10'000, 100'000, 1'000'000})
     for (int patches : {10, 100, 1'000, 10'000})
@@ -46,6 +55,11 @@ void solve_sizes(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK(BM_Solve)->Apply(solve_sizes)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_SolveDefault)
+    ->Args({1'000'000, 1'000})
+    ->Args({1'000'000, 10'000})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 // A double cone: two apexes of valence n, 2n triangles. The graph's half-edge look-ups were
 // linear in the valence, so the apexes cost n^2 (95 s at 100K triangles); 10x n should now

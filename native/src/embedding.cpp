@@ -543,9 +543,11 @@ struct Setup {
   Frame frame;
 };
 
+// unnested: set when a round met a face whose loops do not nest (RepairRules::nesting_first
+// changes nothing in rounds that meet none).
 EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const RowMatrixX3d& V,
                             const RowMatrixX3i& F, const EmbeddingOptions& options,
-                            const RepairRules& rules) {
+                            const RepairRules& rules, bool& unnested) {
   EmbeddingResult result;
   Embedding& em = result.embedding;
   em.permutation = setup.permutation;
@@ -617,6 +619,7 @@ EmbeddingResult solve_setup(const LayoutGraph& graph, const Setup& setup, const 
     }
     for (const detail::ArcContact& c : check.arc_contacts)
       take(arc_fixes(graph, space, c, gaps));
+    unnested |= !check.unnested_faces.empty();
     for (int f : check.unnested_faces)
       for (const std::vector<Candidate>& fixes :
            nesting_fixes(graph, space, rules.nesting_first ? em.offsets : pb.targets, em.offsets, f, gaps))
@@ -735,12 +738,18 @@ EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const 
   EmbeddingResult best;
   bool have = false;
   for (const Setup& s : setups) {
-    // The RepairRules in turn, each only where the ones before fail.
-    EmbeddingResult r = solve_setup(graph, s, V, F, options, {false, false});
-    for (const RepairRules rules : {RepairRules{true, false}, RepairRules{false, true}, RepairRules{true, true}})
-      if (!r.report.ok())
-        if (EmbeddingResult w = solve_setup(graph, s, V, F, options, rules); w.report.ok())
-          r = std::move(w);
+    // The RepairRules in turn, each only where the ones before fail; nesting_first only after
+    // rounds (of the same pending_fixes) that met a face whose loops do not nest, as it would
+    // repeat the others.
+    std::array<bool, 2> unnested{false, false};  // by pending_fixes
+    EmbeddingResult r = solve_setup(graph, s, V, F, options, {false, false}, unnested[0]);
+    for (const RepairRules rules : {RepairRules{true, false}, RepairRules{false, true}, RepairRules{true, true}}) {
+      if (r.report.ok() || (rules.nesting_first && !unnested[rules.pending_fixes])) continue;
+      bool met = false;
+      EmbeddingResult w = solve_setup(graph, s, V, F, options, rules, met);
+      if (!rules.nesting_first) unnested[1] = met;
+      if (w.report.ok()) r = std::move(w);
+    }
     const bool better = !have || (r.report.ok() && !best.report.ok()) ||
                         (r.report.ok() == best.report.ok() &&
                          r.embedding.energy < best.embedding.energy);

@@ -47,9 +47,10 @@ bool check_arrays(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX
   }
   const int nv = int(V.rows());
   std::vector<int> bad_faces;
-  for (int f = 0; f < F.rows(); ++f)
-    for (int i = 0; i < 3; ++i)
-      if (F(f, i) < 0 || F(f, i) >= nv) { bad_faces.push_back(f); break; }
+  if (F.minCoeff() < 0 || F.maxCoeff() >= nv)
+    for (int f = 0; f < F.rows(); ++f)
+      for (int i = 0; i < 3; ++i)
+        if (F(f, i) < 0 || F(f, i) >= nv) { bad_faces.push_back(f); break; }
   if (!bad_faces.empty())
     report.add({ErrorCode::IndexOutOfRange,
                 cat(bad_faces.size(), " triangle(s) use a vertex index outside 0..", nv - 1,
@@ -179,9 +180,10 @@ void check_vertex_fans(const MeshTopology& t, Report& report) {
                 bad, {}, {}, {}, {}});
 }
 
-// Connected components of faces across shared edges, not crossing half-edges marked in `cut`.
+// Connected components of faces across shared edges, not crossing half-edges marked in `cut`,
+// numbered by their first face.
 std::vector<int> face_components(const MeshTopology& t, int nf, int& count,
-                                 const std::vector<char>* cut = nullptr) {
+                                 const std::vector<char>& cut) {
   std::vector<int> label(nf, -1), stack;
   count = 0;
   for (int f0 = 0; f0 < nf; ++f0) {
@@ -194,7 +196,7 @@ std::vector<int> face_components(const MeshTopology& t, int nf, int& count,
       for (int i = 0; i < 3; ++i) {
         const int h = 3 * f + i, g = t.twin[h];
         if (g < 0 || label[g / 3] >= 0) continue;
-        if (cut && (*cut)[h]) continue;
+        if (cut[h]) continue;
         label[g / 3] = count;
         stack.push_back(g / 3);
       }
@@ -202,22 +204,6 @@ std::vector<int> face_components(const MeshTopology& t, int nf, int& count,
     ++count;
   }
   return label;
-}
-
-void check_components(const MeshTopology& t, int nf, Report& report) {
-  int count = 0;
-  const std::vector<int> label = face_components(t, nf, count);
-  if (count <= 1) return;
-  std::vector<int> size(count, 0);
-  for (int l : label) ++size[l];
-  const int largest = int(std::max_element(size.begin(), size.end()) - size.begin());
-  std::vector<int> faces;
-  for (int f = 0; f < nf; ++f)
-    if (label[f] != largest) faces.push_back(f);
-  report.add({ErrorCode::MultipleComponents,
-              cat("the mesh has ", count, " separate parts; keep one closed surface (",
-                  faces.size(), " triangles are outside the largest part)"),
-              {}, {}, faces, {}, {}});
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -256,6 +242,40 @@ Seams collect_seams(const MeshTopology& t, const RowMatrixX2i& S, Report& report
                 cat(missing.size(), " seam pair(s) are not edges of the mesh"), {}, missing,
                 {}, {}, {}});
   return seams;
+}
+
+// The mesh's components from its patches (patch #F of each face, from face_components cut by
+// the seams) joined across the seams, instead of labelling the faces again. Components are
+// numbered by their first face, as face_components numbers them.
+void check_components(const MeshTopology& t, const Seams& seams, const std::vector<int>& patch,
+                      int num_patches, Report& report) {
+  std::vector<int> root(num_patches);
+  std::iota(root.begin(), root.end(), 0);
+  const auto find = [&](int p) {
+    while (root[p] != p) p = root[p] = root[root[p]];
+    return p;
+  };
+  for (int h = 0; h < int(t.twin.size()); ++h)
+    if (seams.on_seam[h]) root[find(patch[h / 3])] = find(patch[t.twin[h] / 3]);
+  // Patches are numbered by their first face too, so components follow them in order.
+  std::vector<int> component(num_patches, -1), of_patch(num_patches);
+  int count = 0;
+  for (int p = 0; p < num_patches; ++p) {
+    int& c = component[find(p)];
+    if (c < 0) c = count++;
+    of_patch[p] = c;
+  }
+  if (count <= 1) return;
+  std::vector<int> size(count, 0);
+  for (int p : patch) ++size[of_patch[p]];
+  const int largest = int(std::max_element(size.begin(), size.end()) - size.begin());
+  std::vector<int> faces;
+  for (int f = 0; f < int(patch.size()); ++f)
+    if (of_patch[patch[f]] != largest) faces.push_back(f);
+  report.add({ErrorCode::MultipleComponents,
+              cat("the mesh has ", count, " separate parts; keep one closed surface (",
+                  faces.size(), " triangles are outside the largest part)"),
+              {}, {}, faces, {}, {}});
 }
 
 void check_seam_valence(const Seams& seams, Report& report) {
@@ -524,8 +544,9 @@ std::pair<Eigen::RowVector3d, Eigen::RowVector3d> surface_box(const RowMatrixX3d
 
 std::optional<Error> bad_vertices(const RowMatrixX3d& V) {
   std::vector<int> bad;
-  for (int v = 0; v < V.rows(); ++v)
-    if (!V.row(v).allFinite()) bad.push_back(v);
+  if (!V.allFinite())  // the rows only then
+    for (int v = 0; v < V.rows(); ++v)
+      if (!V.row(v).allFinite()) bad.push_back(v);
   if (!bad.empty()) {
     const auto p = V.row(bad[0]);
     return Error{ErrorCode::NonFiniteCoordinate,
@@ -534,8 +555,10 @@ std::optional<Error> bad_vertices(const RowMatrixX3d& V) {
                  bad, {}, {}, {}, {}};
   }
   if (V.rows() == 0) return std::nullopt;
-  for (int v = 0; v < V.rows(); ++v)
-    if (V.row(v).cwiseAbs().maxCoeff() > kMaxCoordinate) bad.push_back(v);
+  const double reach = V.cwiseAbs().maxCoeff();
+  if (reach > kMaxCoordinate)
+    for (int v = 0; v < V.rows(); ++v)
+      if (V.row(v).cwiseAbs().maxCoeff() > kMaxCoordinate) bad.push_back(v);
   if (!bad.empty())
     return Error{ErrorCode::CoordinateRange,
                  cat(bad.size(), " vertex(es) lie beyond +-", kMaxCoordinate, ": ", list_ids(bad),
@@ -543,7 +566,6 @@ std::optional<Error> bad_vertices(const RowMatrixX3d& V) {
                      "); scale the mesh down"),
                  bad, {}, {}, {}, {}};
   const double extent = (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
-  const double reach = V.cwiseAbs().maxCoeff();
   if (extent < kMinExtent)
     return Error{ErrorCode::CoordinateRange,
                  cat("the mesh's extent ", extent, " is below ", kMinExtent, "; scale it up"),
@@ -592,23 +614,28 @@ LayoutGraphResult build_layout_graph(const RowMatrixX3d& V, const RowMatrixX3i& 
   check_edges(t, report);
   if (!report.ok()) return result;  // fans and components need a closed oriented manifold
   check_vertex_fans(t, report);
-  check_components(t, int(F.rows()), report);
-  if (!report.ok()) return result;
   // An inward surface is no error: the graph is that of its reversal, as every later stage is.
-  LayoutGraph& g = result.graph;
-  g.reoriented = faces_inward(V, F);
+  const bool inward = faces_inward(V, F);
   RowMatrixX3i reversed;  // only for an inward mesh: no copy of F on the common path
-  if (g.reoriented) reversed = outward_faces(V, F), t = detail::build_topology(reversed, int(V.rows()));
+  if (inward) reversed = outward_faces(V, F), t = detail::build_topology(reversed, int(V.rows()));
+  // The patches first, for the components; the seams' errors count once the mesh is one.
+  Report seam_report;
+  seam_report.max_errors = options.max_errors;
+  const Seams seams = collect_seams(t, S, seam_report);
+  int num_patches = 0;
+  const std::vector<int> label = face_components(t, int(F.rows()), num_patches, seams.on_seam);
+  check_components(t, seams, label, num_patches, report);
+  if (!report.ok()) return result;
+  LayoutGraph& g = result.graph;
+  g.reoriented = inward;
 
-  const Seams seams = collect_seams(t, S, report);
+  report.merge(seam_report);
   check_seam_valence(seams, report);
   std::vector<int> node_of(V.rows(), -1);
   for (int v = 0; v < V.rows(); ++v)
     if (seams.degree[v] == 3) node_of[v] = int(g.nodes.size()), g.nodes.push_back(v);
   if (!report.ok()) return result;  // chains need valences 2 and 3 only
 
-  int num_patches = 0;
-  const std::vector<int> label = face_components(t, int(F.rows()), num_patches, &seams.on_seam);
   g.face_patch = Eigen::Map<const Eigen::VectorXi>(label.data(), Eigen::Index(label.size()));
   g.patches.resize(num_patches);
   for (int f = 0; f < F.rows(); ++f) g.patches[label[f]].faces.push_back(f);
