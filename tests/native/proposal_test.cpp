@@ -434,8 +434,8 @@ TEST(ProposalCgal, DetailControlsChartCount) {
   EXPECT_LT(charts[0], charts[2]);
 }
 
-// The embedding rules on real meshes (one attempt each): rotor's valid layout (in its frame
-// turned by 25 degrees about y) has polycube defects and triceratops' contradicting arc signs;
+// The embedding rules on real meshes (one attempt each): homer's valid layout (in its frame
+// turned by 20 degrees about y) has a polycube defect and triceratops' contradicting arc signs;
 // the rules repair them (and charts the repairs took away come back) until the layout embeds.
 // Without them neither embeds.
 TEST(ProposalCgal, EmbeddingRulesRepairRealLayouts) {
@@ -444,7 +444,7 @@ TEST(ProposalCgal, EmbeddingRulesRepairRealLayouts) {
     const char* rule;
     double turn_degrees;  // about y, from the proposal's own frame
   };
-  for (const Case& c : {Case{"rotor", "polycube_defect", 25.0},
+  for (const Case& c : {Case{"homer", "polycube_defect", 20.0},
                         Case{"triceratops", "infeasible_signs", 0.0}}) {
     const char* name = c.name;
     load_cgal(name);
@@ -490,10 +490,10 @@ TEST(ProposalCgal, LabelsFaceTheirTriangles) {
   }
 }
 
-// couplingdown's first layout gives a polycube with defects; a retry goes through. The retry
-// is one of the listed settings, and it maps bijectively.
+// knot1's first layout does not embed; a retry goes through. The retry is one of the listed
+// settings, and it maps bijectively.
 TEST(ProposalCgal, RetriesUntilTheLayoutGoesThrough) {
-  load_cgal("couplingdown");
+  load_cgal("knot1");
   ProposalOptions once;
   once.attempts.max_attempts = 1;
   const Proposal first = propose_layout(cgal_V, cgal_F, once);
@@ -532,10 +532,10 @@ TEST(ProposalCgal, RetriesUntilTheLayoutGoesThrough) {
 }
 
 // Layouts built ahead of their map checks end in the proposal and log of one at a time:
-// couplingdown goes through on its third attempt, built beside its second; bull's stretched
-// first layout gives way to its last.
+// knot1 goes through on its third attempt, built beside its second; bull's stretched first
+// layout gives way to its last.
 TEST(ProposalCgal, ParallelAttemptsGiveTheSequentialProposal) {
-  for (const char* name : {"couplingdown", "bull"}) {
+  for (const char* name : {"knot1", "bull"}) {
     load_cgal(name);
     ProposalOptions one_at_a_time;
     one_at_a_time.attempts.parallel = 1;
