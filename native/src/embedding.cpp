@@ -1,8 +1,10 @@
 #include "polycube/embedding.h"
 
 #include "detail/difference_qp.h"
+#include "detail/unit_scale.h"
 #include "frame_fit.h"
 #include "polycube/polycube.h"
+#include "scaled_solution.h"
 #include "validity.h"
 
 #include <algorithm>
@@ -698,6 +700,13 @@ Frame fit_frame(const LayoutGraph& graph, const Coloring& coloring, const RowMat
 
 EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const RowMatrixX3d& V,
                       const RowMatrixX3i& input, const EmbeddingOptions& options) {
+  if (const int k = detail::unit_exponent(V, input)) {  // at unit scale, the frame scaled back
+    EmbeddingOptions unit = options;
+    if (options.frame) unit.frame = scaled(*options.frame, k);
+    EmbeddingResult result = embed(graph, coloring, detail::scaled(V, k), input, unit);
+    result.embedding.frame = scaled(result.embedding.frame, -k);
+    return result;
+  }
   const RowMatrixX3i F = outward_faces(V, input);
   if (auto error = invalid_options(graph, coloring, options)) {
     EmbeddingResult result;

@@ -247,6 +247,27 @@ TEST(EmbeddingEnergy, IsTheDistanceOfTheTrianglesToTheirPlanes) {
   EXPECT_NEAR(em.energy, expected, 1e-9 * expected);
 }
 
+// embed() called directly works at unit scale too: the mesh times 2^±900 (exact; its squares
+// are beyond double's range) gives the same offsets and the frame times 2^±900.
+TEST(EmbeddingExact, AnyFiniteScaleGivesTheSamePolycube) {
+  const RandomPolycube r = random_polycube(polycube_options(3, 1));
+  const Staged s = stage(r);
+  const EmbeddingResult plain = embed(s.graph, s.coloring, r.V, r.F);
+  ASSERT_TRUE(plain.report.ok());
+  for (int k : {900, -900}) {
+    SCOPED_TRACE(k);
+    const RowMatrixX3d V = r.V.unaryExpr([k](double x) { return std::ldexp(x, k); });
+    const EmbeddingResult e = embed(s.graph, s.coloring, V, r.F);
+    ASSERT_TRUE(e.report.ok()) << e.report.errors[0].message;
+    EXPECT_EQ(e.embedding.offsets, plain.embedding.offsets);
+    EXPECT_EQ(e.embedding.frame.rotation, plain.embedding.frame.rotation);
+    EXPECT_EQ(e.embedding.frame.scale, std::ldexp(plain.embedding.frame.scale, k));
+    EXPECT_EQ(e.embedding.frame.translation,
+              plain.embedding.frame.translation.unaryExpr([k](double x) { return std::ldexp(x, k); }));
+    EXPECT_TRUE(e.validity.valid);
+  }
+}
+
 TEST(EmbeddingExact, FrameFollowsWorldAxesWithoutPose) {
   RandomPolycubeOptions o = polycube_options(5, 1);
   o.random_pose = false;

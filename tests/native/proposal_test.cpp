@@ -416,7 +416,7 @@ void load_cgal(const std::string& name) {
 const char* const kCgalMeshes[] = {
     "fandisk", "eight",       "knot1", "couplingdown", "handle",   "rotor",  "spool",
     "pinion",  "cow",         "homer", "bunny00",      "triceratops", "elephant", "femur",
-    "anchor_dense", "elk", "rotor_small", "bull", "camel", "man"};
+    "anchor_dense", "elk", "rotor_small", "bull", "camel", "man", "helmet"};
 
 // More detail never gives fewer charts (an organic shape, where the smoothness term matters).
 // Embedding repairs are off: they merge whatever charts the cow's geometry needs, at any detail.
@@ -670,6 +670,43 @@ TEST(ProposalCgal, FilledHandlesLetFemurGoThrough) {
   EXPECT_EQ(caps, 2 * m.filled);
   EXPECT_GT(triangle_area_vectors(m.V, m.F).rowwise().norm().minCoeff(), 0.0);
   EXPECT_TRUE(propose_layout(m.V, m.F).maps);
+}
+
+// Helmet's three handles are large for small handles (its chin guard's, 2-3 % of the area):
+// none fits the tunnel bound, so the search widens to the smallest one there is. Filled one
+// after the other as named (each fill exactly what was named, the genus one lower), the second
+// fill lets the layout through: it embeds and maps.
+TEST(ProposalCgal, NamesTheSmallestHandlesUntilTheLayoutGoesThrough) {
+  load_cgal("helmet");
+  RowMatrixX3d V = cgal_V;
+  RowMatrixX3i F = cgal_F;
+  int genus = build_layout_graph(V, F, RowMatrixX2i(0, 2)).graph.genus;
+  ASSERT_EQ(genus, 3);
+  const ProposalOptions defaults;
+  Proposal p = propose_layout(V, F);
+  ASSERT_FALSE(p.valid);
+  EXPECT_GT(p.fill_area, FillHandlesOptions{}.max_area);  // widened past the tunnel bound
+  int fills = 0;
+  for (; !p.maps && fills < 3; ++fills) {
+    ASSERT_FALSE(p.small_handles.empty()) << "fill " << fills;
+    EXPECT_LE(p.fill_area, defaults.max_handle_hint_area);
+    const Report& led = !p.valid ? p.report : !p.embeds ? p.embedding_report : p.map_report;
+    ASSERT_FALSE(led.ok());
+    EXPECT_EQ(led.errors[0].code, ErrorCode::PatchWithHandle);
+    EXPECT_EQ(led.errors[0].faces, p.small_handles[0]);
+    FillHandlesOptions fill;
+    fill.max_area = p.fill_area;
+    const FilledMesh m = fill_small_handles(V, F, fill);
+    ASSERT_EQ(m.filled, int(p.small_handles.size())) << "fill " << fills;
+    V = m.V, F = m.F;
+    const int filled_genus = build_layout_graph(V, F, RowMatrixX2i(0, 2)).graph.genus;
+    EXPECT_EQ(filled_genus, genus - m.filled);
+    genus = filled_genus;
+    p = propose_layout(V, F);
+  }
+  EXPECT_TRUE(p.valid && p.embeds && p.maps) << testing::first_message(p.report);
+  EXPECT_EQ(fills, 2);
+  EXPECT_TRUE(p.small_handles.empty());
 }
 
 // Handles of a tunnel's size stay, and the mesh comes back as it was; a mesh that is not closed
@@ -957,16 +994,22 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
     valid += row.proposal.valid;
     solved += row.polycube;
     print_row(name, F.rows(), mesh_check.graph.genus, row);
-    // With the small handles the proposal names filled (the clean-up the user may ask for):
-    // shown, not counted. Femur's are too small for a tunnel; elephant's valid layout embeds
-    // nowhere round its two within about 4 % of the area each.
-    if (!row.proposal.small_handles.empty()) {
+    // With the small handles the proposal names filled, as often as it names some (the
+    // clean-up the user may ask for): shown, not counted. Femur's are too small for a tunnel;
+    // elephant's valid layout embeds nowhere round its two within about 4 % of the area each;
+    // helmet's two chin-guard handles are named one after the other.
+    RowMatrixX3d filled_V = V;
+    RowMatrixX3i filled_F = F;
+    int filled = 0;
+    for (Proposal q = row.proposal; !q.small_handles.empty();) {
       FillHandlesOptions fo;
-      fo.max_area = row.proposal.fill_area;
-      const FilledMesh m = fill_small_handles(V, F, fo);
-      if (m.filled > 0)
-        print_row(std::string(name) + "+fill", m.F.rows(), mesh_check.graph.genus - m.filled,
-                  run_pipeline(m.V, m.F));
+      fo.max_area = q.fill_area;
+      const FilledMesh m = fill_small_handles(filled_V, filled_F, fo);
+      if (m.filled == 0) break;
+      filled_V = m.V, filled_F = m.F, filled += m.filled;
+      const CgalRow r = run_pipeline(filled_V, filled_F);
+      print_row(std::string(name) + "+fill", filled_F.rows(), mesh_check.graph.genus - filled, r);
+      q = r.proposal;
     }
     if (!row.polycube) continue;
     // A folded map is never handed on silently: inverted triangles come with an error.
@@ -977,8 +1020,8 @@ TEST(ProposalCgal, RealMeshesGiveValidLayouts) {
   std::printf("valid proposals %d / %d, valid polycubes %d / %d, through quads %d / %d\n", valid,
               tried, solved, tried, through, tried);
   ASSERT_GE(tried, 10);
-  // Floors at what the pipeline reaches now; issue 6 asks for 90 % valid proposals (19 of 20)
-  // and the whole pipeline without an inverted triangle on every valid one (19 of 19 now).
+  // Floors: 90 % valid proposals and the whole pipeline without an inverted triangle on every
+  // valid one (femur and helmet need their handles filled first).
   EXPECT_GE(valid, 0.9 * tried);
   EXPECT_GE(solved, 19);
   EXPECT_GE(through, 19);

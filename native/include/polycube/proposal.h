@@ -50,6 +50,9 @@ struct ProposalOptions {
   // handle often finds no polycube (elephant's tail and trunk, about 4 % each; filled, it goes
   // through). An invalid layout names those too small for a tunnel's charts instead. 0: none.
   double handle_hint_area = 0.05;
+  // When no handle lies within that area, the search doubles it up to this fraction, naming
+  // the smallest handles there are (what a fill might let through, not a defect of the scan).
+  double max_handle_hint_area = 0.25;
 
   struct Arcs {
     bool straighten = true;  // replace each arc by the shortest edge path in a corridor

@@ -72,23 +72,29 @@ void check_map(const ProposalOptions::Attempts& options, const Solution& s, cons
 // layout: those too small for the charts a polycube tunnel needs at the proposal's detail (no
 // relabeling lays them out, the mesh has to lose them: femur's two). A valid one: those within
 // handle_hint_area, round which a valid layout often finds no polycube (elephant's tail and
-// trunk). fill_small_handles at p.fill_area fills exactly these (the same search).
+// trunk). When none lies within that area, the search widens by doubling up to
+// max_handle_hint_area: the smallest handles are the likeliest cause (helmet's two chin-guard
+// handles, 3 and 7 % of its area, are named one after the other). fill_small_handles at
+// p.fill_area fills exactly these (the same search).
 void name_small_handles(const RowMatrixX3d& V, const RowMatrixX3i& F,
                         const ProposalOptions& options, Proposal& p) {
-  const double area = p.valid ? options.handle_hint_area
-                              : kHandleCharts * min_chart_area(options, p.detail);
+  const double tunnel_area = kHandleCharts * min_chart_area(options, p.detail);
+  double area = p.valid ? options.handle_hint_area : tunnel_area;
   if (!(area > 0)) return;
   const Context ctx =
       proposal::make_context(V, F, p.rotation, options.locked_seams, options.labeling.sigma);
   p.small_handles = proposal::small_handles(ctx, area);
+  while (p.small_handles.empty() && 2 * area <= options.max_handle_hint_area)
+    p.small_handles = proposal::small_handles(ctx, area *= 2);
   if (p.small_handles.empty()) return;
   p.fill_area = area;
+  const bool too_small = !p.valid && area == tunnel_area;
   Report report;
   for (const std::vector<int>& faces : p.small_handles) {
     double a = 0;
     for (int f : faces) a += ctx.area[f];
     char message[200];
-    if (p.valid)
+    if (!too_small)
       std::snprintf(message, sizeof message,
                     "a handle of the mesh lies within %zu triangles (%.1f %% of the area); "
                     "filling the handles within %.3g %% may let the layout through",
