@@ -386,8 +386,10 @@ double total_volume(const detail::Simplices<3>& T, const RowMatrixX3d& X) {
 // Interior rows of X minimizing the Dirichlet energy of the piecewise-linear map from the
 // reference shapes over the corner tetrahedra, the surface rows held: a start for untangling.
 // Conjugate gradients with an incomplete Cholesky preconditioner: 32 iterations on a 20K-vertex
-// block, 4 times sooner than CHOLMOD's factorization of this 27-point stencil.
-void harmonic_interior(const detail::Simplices<3>& T, const detail::ReferenceTets& ref, int surface, RowMatrixX3d& X) {
+// block, 4 times sooner than CHOLMOD's factorization of this 27-point stencil. One coordinate
+// at a time, with a heartbeat between (a cancel waits for one column's solve at most).
+void harmonic_interior(const detail::Simplices<3>& T, const detail::ReferenceTets& ref, int surface,
+                       const Heartbeat& heartbeat, RowMatrixX3d& X) {
   const int n = int(X.rows()), ni = n - surface;
   if (ni == 0) return;
   std::vector<Eigen::Triplet<double>> entries;
@@ -402,10 +404,14 @@ void harmonic_interior(const detail::Simplices<3>& T, const detail::ReferenceTet
   const Eigen::SparseMatrix<double> L_II = L.bottomRightCorner(ni, ni), L_IB = L.bottomLeftCorner(ni, surface);
   Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper, Eigen::IncompleteCholesky<double>> solver;
   solver.setTolerance(1e-10);
+  heartbeat();
   solver.compute(L_II);
   POLYCUBE_REQUIRE(solver.info() == Eigen::Success, "hex harmonic map: Laplacian not positive definite");
   const Eigen::MatrixXd rhs = -(L_IB * X.topRows(surface));
-  X.bottomRows(ni) = solver.solve(rhs);
+  for (int c = 0; c < 3; ++c) {
+    heartbeat();
+    X.bottomRows(ni).col(c) = solver.solve(rhs.col(c));
+  }
 }
 
 }  // namespace
@@ -464,7 +470,7 @@ HexMeshResult hex_mesh(const Solution& solution, const HexMeshOptions& options) 
   const detail::ReferenceTets unit = ideal_corner_tets(grid, depth, 1.0);
   lap("grid");
 
-  harmonic_interior(T, unit, grid.surface, mesh.V);
+  harmonic_interior(T, unit, grid.surface, Heartbeat(options.progress, stage, 11), mesh.V);
   lap("harmonic");
   // The reference cubes at the mesh's own mean cell volume, so that det J = 1 is the ideal.
   const double volume = total_volume(T, mesh.V);

@@ -58,7 +58,7 @@ def inner_reports(call):
 @pytest.mark.parametrize("mesher", ["quad_mesh", "hex_mesh"])
 def test_a_cancel_lands_inside_each_long_stage(mesher):
     # The long loops (the map's relaxation and untangling, the quads' untangling, the hexes'
-    # untangling and smoothing) report their stage at their first step, then every 0.1 s: a
+    # harmonic map, untangling and smoothing) report their stage at their first step, then every 0.1 s: a
     # callback cancelling at the first such report stops the call there, within the stage.
     r = generated(seed=5, genus=1)
     s = polycube.solve(r["V"], r["F"], r["seams"])
@@ -66,6 +66,7 @@ def test_a_cancel_lands_inside_each_long_stage(mesher):
     inside = inner_reports(call)
     assert 1 in inside   # the map onto the integer polycube: its relaxation always runs
     if mesher == "hex_mesh":
+        assert 8 in inside   # the harmonic map of the interior, between its coordinates
         assert 9 in inside   # smoothing
     for stage in inside:
         calls = []
