@@ -2,12 +2,16 @@
 twice) on a LocalCluster of 1 and of 2 workers: meshes per minute and the speed-up, the table of
 docs/benchmarks.md (Batch meshing).
 
-    .venv/bin/python bench/batch_bench.py [--build-dir build] [--workers 1 2] [--steps ...] [--out DIR]
+    .venv/bin/python bench/batch_bench.py [--build-dir build] [--workers 1 2] [--steps STEPS...]
+                                          [--meshes N] [--out DIR]
 
-Every mesh goes through --steps (default propose,solve,param,quads; hexes, when asked for, at
---cells, default 300); the cluster is started before the clock, so the figures are the
-batch's, not Dask's start-up. load is the machine's 1-minute load average over the run (on a
-shared machine the speed-up means little when it is far above the worker count).
+A row per step list and worker count: every mesh goes through the steps (default
+propose,solve,param,quads; `--steps propose,solve,param,quads propose,solve,param,quads,hex`
+adds the hex rows, hexes at --cells, default 300); --meshes takes the first N of the 40 (a
+quick check). The cluster is started before the clock, so the figures are the batch's, not
+Dask's start-up; the speed-up is against the same steps' first worker count. load is the
+machine's 1-minute load average over the run (on a shared machine the speed-up means little
+when it is far above the worker count).
 """
 
 import argparse
@@ -26,7 +30,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--build-dir", default=os.environ.get("POLYCUBE_BUILD_DIR", os.path.join(ROOT, "build")))
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--steps", default="propose,solve,param,quads")
+    ap.add_argument("--steps", nargs="+", default=["propose,solve,param,quads"])
+    ap.add_argument("--meshes", type=int, default=2 * len(MESHES))
     ap.add_argument("--cells", type=int, default=300)
     ap.add_argument("--timeout", type=float, default=600)
     ap.add_argument("--out", default=None, help="keep the batches here (default a temporary folder)")
@@ -44,25 +49,33 @@ def main():
     manifest = os.path.join(out, "cgal_twice.txt")
     os.makedirs(out, exist_ok=True)
     with open(manifest, "w") as f:
-        f.writelines(p + "\n" for p in paths + paths)
+        f.writelines(p + "\n" for p in (paths + paths)[:args.meshes])
     rows = []
-    for n in args.workers:
-        with batch.local_cluster(n, dashboard_address=None) as cluster, Client(cluster) as client:
-            load0, t0 = os.getloadavg()[0], time.monotonic()
-            b = batch.run([manifest], os.path.join(out, "workers%d" % n), client=client,
-                          steps=args.steps, cells=args.cells, timeout=args.timeout, report=False,
-                          cli=os.path.join(args.build_dir, "polycube"))
-            wall = time.monotonic() - t0
-            load = (load0 + os.getloadavg()[0]) / 2   # the machine's, this run's included
-        status = list(b.status().values())
-        rows.append((n, len(status), status.count("done"), status.count("failed"),
-                     status.count("timed_out"), wall, sum(r["seconds"] for r in b.rows), load))
-        print("workers %d: %.0f s" % (n, wall), file=sys.stderr)
-    print("| workers | meshes | done | failed | timed out | wall s | meshes / min | speed-up | sum of mesh s | load |")
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for n, meshes, done, failed, timed_out, wall, busy, load in rows:
-        print("| %d | %d | %d | %d | %d | %.0f | %.1f | %.2f× | %.0f | %.1f |" % (
-            n, meshes, done, failed, timed_out, wall, 60 * meshes / wall, rows[0][5] / wall, busy, load))
+    for steps in args.steps:
+        last = steps.split(",")[-1]
+        first_wall = None
+        for n in args.workers:
+            with batch.local_cluster(n, dashboard_address=None) as cluster, Client(cluster) as client:
+                load0, t0 = os.getloadavg()[0], time.monotonic()
+                b = batch.run([manifest], os.path.join(out, "%s_workers%d" % (last, n)),
+                              client=client, steps=steps, cells=args.cells, timeout=args.timeout,
+                              report=False, cli=os.path.join(args.build_dir, "polycube"))
+                wall = time.monotonic() - t0
+                load = (load0 + os.getloadavg()[0]) / 2   # the machine's, this run's included
+            first_wall = first_wall or wall
+            status = list(b.status().values())
+            rows.append((last, n, len(status), status.count("done"), status.count("failed"),
+                         status.count("timed_out"), wall, first_wall / wall,
+                         sum(r["seconds"] for r in b.rows), sum(r.get("quads") or 0 for r in b.rows),
+                         sum(r.get("hexes") or 0 for r in b.rows), load))
+            print("to %s, workers %d: %.0f s" % (last, n, wall), file=sys.stderr)
+    print("| steps to | workers | meshes | done | failed | timed out | wall s | meshes / min | "
+          "speed-up | sum of mesh s | quads | hexes | load |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for last, n, meshes, done, failed, timed_out, wall, speedup, busy, quads, hexes, load in rows:
+        print("| %s | %d | %d | %d | %d | %d | %.0f | %.1f | %.2f× | %.0f | %s | %s | %.1f |" % (
+            last, n, meshes, done, failed, timed_out, wall, 60 * meshes / wall, speedup, busy,
+            "{:,}".format(quads), "{:,}".format(hexes), load))
     print("outputs:", out, file=sys.stderr)
 
 

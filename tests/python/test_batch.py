@@ -3,7 +3,9 @@
 # on), one with a 1 s timeout (timed out), one whose worker is killed mid-task (retried, then
 # done), and two more: one whose step crashes twice, one over its memory limit (both failed);
 # the outputs against the single-mesh CLI's; --resume after an interrupted run; the tables and
-# the report.
+# the report. Then, each in a cluster of its own: a mesh whose worker is killed twice (failed,
+# the batch goes on), and a real cluster (`dask scheduler`, `dask worker`) giving the
+# LocalCluster's results.
 
 import json
 import os
@@ -84,15 +86,19 @@ def cli_children(marker):
 
 def kill(marker, times, worker, killed, stop):
     """Kills, as soon as it is seen, the CLI process working on marker (SIGSEGV: a crash) or its
-    Dask worker process (SIGKILL), `times` different ones."""
+    Dask worker process (SIGKILL), `times` different ones. marker is a path under this run's
+    output folder, so no other run's processes are touched."""
     while not stop.is_set() and len(killed) < times:
         for pid, parent in cli_children(marker):
             target = parent if worker else pid
             if target in killed or target == os.getpid():
                 continue
-            if worker and b"python" not in Path("/proc/%d/cmdline" % parent).read_bytes():
+            try:   # either may have ended since /proc was read: seen again on the next pass
+                if worker and b"python" not in Path("/proc/%d/cmdline" % parent).read_bytes():
+                    continue
+                os.kill(target, signal.SIGKILL if worker else signal.SIGSEGV)
+            except OSError:
                 continue
-            os.kill(target, signal.SIGKILL if worker else signal.SIGSEGV)
             killed.append(target)
         time.sleep(0.01)
 
@@ -101,7 +107,8 @@ def kill(marker, times, worker, killed, stop):
 def run(client, meshes, cli, tmp_path_factory):
     out = tmp_path_factory.mktemp("batch")
     killed, stop = {"big": [], "crash": []}, threading.Event()
-    killers = [threading.Thread(target=kill, args=("/.partial/%s." % name, times, worker, killed[name], stop))
+    killers = [threading.Thread(target=kill, args=("%s/.partial/%s." % (out, name), times, worker,
+                                                   killed[name], stop))
                for name, times, worker in (("big", 1, True), ("crash", 2, False))]
     for k in killers:
         k.start()
@@ -296,3 +303,157 @@ def test_cli_batch_without_its_python_says_so(cli, tmp_path):
     p = subprocess.run([cli, "batch", str(EXAMPLE), "--out", str(tmp_path)], capture_output=True,
                        text=True, env=dict(os.environ, POLYCUBE_PYTHON=str(tmp_path / "no-python")))
     assert p.returncode == 1 and "POLYCUBE_PYTHON" in p.stderr and "no-python" in p.stderr
+
+
+def bounded(p, timeout):
+    """(returncode, stderr) of p, started in a session of its own; after timeout seconds its
+    whole process group (the batch, its cluster, their steps) is killed and the test fails."""
+    try:
+        _, err = p.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        _, err = p.communicate()
+        pytest.fail("still running after %d s; stderr:\n%s" % (timeout, err[-3000:]))
+    return p.returncode, err
+
+
+def test_worker_killed_twice_fails_its_mesh_and_the_batch_goes_on(cli, tmp_path):
+    """The first mesh's worker is killed on both of its tries: that mesh is `failed`
+    (worker_died, at the step it was in) and the others are done. `polycube batch` on a
+    LocalCluster of its own with three workers, so that even where neither killed worker comes
+    back (a restart that fails under load) one is left to go on with; its process group is
+    killed if it has not ended in 10 minutes."""
+    names = ["doomed", "m0", "m1", "m2"]
+    for i, n in enumerate(names):
+        g = generated(seed=50 + i, target_triangles=3000)
+        write_off(tmp_path / (n + ".off"), g["V"], g["F"])
+    out = tmp_path / "out"
+    killed, stop = [], threading.Event()
+    killer = threading.Thread(target=kill, args=("%s/.partial/doomed." % out, 2, True, killed, stop))
+    killer.start()
+    try:
+        p = subprocess.Popen([cli, "batch", *[str(tmp_path / (n + ".off")) for n in names],
+                              "--out", str(out), "--workers", "3", "--steps", "propose,solve",
+                              "--no-report"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                             text=True, env=dict(os.environ, POLYCUBE_PYTHON=sys.executable),
+                             start_new_session=True)
+        returncode, err = bounded(p, 600)
+    finally:
+        stop.set()
+        killer.join()
+    assert returncode == 2, err
+    assert len(killed) == 2, err
+    assert "3 done, 1 failed" in err
+    rows = {r["name"]: r for r in pq.read_table(out / "results.parquet").to_pylist()}
+    assert list(rows) == names
+    doomed = rows.pop("doomed")
+    assert (doomed["status"], doomed["stopped_at"], doomed["error_code"], doomed["attempts"]) == \
+        ("failed", "propose", "worker_died", 2)
+    assert "worker died on every try" in doomed["reason"]
+    assert (out / "doomed" / "log.txt").read_text().count("== propose") == 1   # its last attempt's
+    assert all((r["status"], r["attempts"], r["polycube_valid"]) == ("done", 1, True)
+               for r in rows.values()), rows
+    assert not list((out / ".partial").iterdir())
+
+
+# The columns two runs of the same meshes and options share exactly (not their times).
+VOLATILE = {"started", "seconds", "run"} | {s + "_s" for s in batch.STEPS}
+
+
+def element_counts(folder):
+    """(faces of quads.obj, hexahedra of hex.mesh or cells of hex.vtk) as the files say."""
+    quads = sum(x.startswith("f ") for x in (folder / "quads.obj").read_text().splitlines())
+    if (folder / "hex.mesh").exists():
+        lines = (folder / "hex.mesh").read_text().split()
+        return quads, int(lines[lines.index("Hexahedra") + 1])
+    lines = (folder / "hex.vtk").read_text().split()
+    return quads, int(lines[lines.index("CELLS") + 1])
+
+
+def dask_cluster(started, folder, env):
+    """`dask scheduler` on a free port of 127.0.0.1 and `dask worker` with two processes of one
+    thread, as docs/usage.md starts them, each in a session of its own (appended to started)
+    logging into folder; returns the scheduler's address once both workers are there."""
+    folder.mkdir()
+    dask = str(Path(sys.executable).parent / "dask")
+
+    def start(*args):
+        with open(folder / (args[0] + ".log"), "w") as log:   # a file: never a pipe that fills
+            started.append(subprocess.Popen([dask, *args], stdout=log, stderr=log, cwd=folder,
+                                            env=env, start_new_session=True))
+
+    start("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+          "--scheduler-file", str(folder / "scheduler.json"))
+    deadline = time.monotonic() + 120
+    while not (folder / "scheduler.json").exists():
+        assert started[-1].poll() is None and time.monotonic() < deadline, \
+            (folder / "scheduler.log").read_text()
+        time.sleep(0.1)
+    time.sleep(0.5)   # written, then read whole
+    address = json.loads((folder / "scheduler.json").read_text())["address"]
+    assert address.startswith("tcp://127.0.0.1:")
+    start("worker", address, "--nworkers", "2", "--nthreads", "1", "--no-dashboard",
+          "--host", "127.0.0.1", "--local-directory", str(folder / "dask-worker-space"))
+    with Client(address, timeout=120) as c:
+        c.wait_for_workers(2, timeout=180)
+        assert sorted(c.nthreads().values()) == [1, 1]
+    return address
+
+
+def stop(started):
+    """Ends the processes a test started (their sessions only), workers before the scheduler."""
+    while started:
+        p = started.pop()
+        if p.poll() is None:
+            p.terminate()
+            try:
+                p.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+
+
+@pytest.mark.slow
+def test_real_cluster_gives_the_local_clusters_results(run, meshes, cli, tmp_path):
+    """`polycube batch --scheduler` on a cluster of `dask scheduler` and `dask worker` processes
+    on 127.0.0.1, with three meshes of the module's batch and its options: the LocalCluster's
+    rows and files, byte for byte. Where the scheduler and workers cannot import polycube (no
+    PYTHONPATH), the batch says which (exit 1) and runs nothing."""
+    bare = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    bare["DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES"] = "1"
+    env = dict(bare, PYTHONPATH=str(Path(batch.__file__).parents[2]))   # build/python
+    (tmp_path / "three.txt").write_text("".join(   # the module's manifest lines, paths absolute
+        "%s %s\n" % (meshes / line.split(" ", 1)[0], line.partition(" ")[2])
+        for line in (meshes / "manifest.txt").read_text().splitlines()
+        if line.split(" ")[0] in ("example.obj", "ply_part.ply", "stl_part.stl")))
+
+    def batch_on(address, out):
+        return bounded(subprocess.Popen(
+            [cli, "batch", str(tmp_path / "three.txt"), "--out", str(out), "--scheduler", address,
+             "--faces", str(OPTIONS["faces"]), "--cells", str(OPTIONS["cells"]), "--no-report"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+            env=dict(os.environ, POLYCUBE_PYTHON=sys.executable), start_new_session=True), 600)
+
+    started, out = [], tmp_path / "out"
+    try:
+        address = dask_cluster(started, tmp_path / "bare", bare)
+        returncode, err = batch_on(address, tmp_path / "bare_out")
+        assert returncode == 1, err
+        assert "the scheduler, tcp://127.0.0.1:" in err and "cannot import polycube.batch" in err
+        assert not list((tmp_path / "bare_out").iterdir())
+        stop(started)
+        returncode, err = batch_on(dask_cluster(started, tmp_path / "cluster", env), out)
+        assert returncode == 0, err
+    finally:
+        stop(started)
+    local = {r["name"]: r for r in run[0].rows}
+    names = [r["name"] for r in pq.read_table(out / "results.parquet").to_pylist()]
+    assert names == ["example", "ply_part", "stl_part"]
+    for r in (results.read_row(out, n) for n in names):
+        assert r["status"] == "done" and r["hexes"] > 0, r
+        assert {k: v for k, v in r.items() if k not in VOLATILE} == \
+            {k: v for k, v in local[r["name"]].items() if k not in VOLATILE}
+        assert element_counts(out / r["name"]) == (r["quads"], r["hexes"])
+        for f in sorted((run[0].out / r["name"]).iterdir()):
+            if f.suffix in (".obj", ".mesh", ".vtk"):
+                assert (out / r["name"] / f.name).read_bytes() == f.read_bytes(), f.name

@@ -105,6 +105,23 @@ def _row(future, job, out):
     return task.record_lost(job, out, "%s: %s" % (type(exc).__name__, exc), "task_error")
 
 
+def _check_imports(client):
+    """Raises ValueError naming the scheduler or workers that cannot import polycube.batch: the
+    scheduler too unpickles every task (distributed 2026.11 does), so each mesh would fail alike."""
+    def importable():   # local, so pickled by value: it must reach them without polycube
+        try:
+            import polycube.batch.task  # noqa: F401
+            return True
+        except ImportError:
+            return False
+    where = [] if client.run_on_scheduler(importable) else ["the scheduler"]
+    where += sorted(w for w, ok in client.run(importable).items() if not ok)
+    if where:
+        raise ValueError("%s cannot import polycube.batch: start %s with build/python on "
+                         "PYTHONPATH or the polycube wheel installed (docs/usage.md, Batch)"
+                         % (", ".join(where), "it" if len(where) == 1 else "them"))
+
+
 NO_WORKERS_S = 120   # the meshes left fail when the cluster has had no worker this long
 
 
@@ -172,6 +189,7 @@ def run(inputs, out, *, steps=STEPS, faces=None, size=None, cells=None, timeout=
     bar = None
     try:
         dashboard = client.dashboard_link
+        _check_imports(client)
         if progress:
             print("polycube batch: %d meshes (%d finished before), %d workers; dashboard %s"
                   % (len(jobs), len(skipped), len(client.scheduler_info()["workers"]), dashboard),
