@@ -397,6 +397,8 @@ def dask_cluster(started, folder, env):
     with Client(address, timeout=120) as c:
         c.wait_for_workers(2, timeout=180)
         assert sorted(c.nthreads().values()) == [1, 1]
+        # The documented environment variable gives the batch's retry rule.
+        assert c.run_on_scheduler(lambda dask_scheduler: dask_scheduler.allowed_failures) == 1
     return address
 
 

@@ -115,7 +115,8 @@ def _check_imports(client):
         except ImportError:
             return False
     where = [] if client.run_on_scheduler(importable) else ["the scheduler"]
-    where += sorted(w for w, ok in client.run(importable).items() if not ok)
+    # A worker gone meanwhile gives no answer (ignored): its meshes go to the others.
+    where += sorted(w for w, ok in client.run(importable, on_error="ignore").items() if not ok)
     if where:
         raise ValueError("%s cannot import polycube.batch: start %s with build/python on "
                          "PYTHONPATH or the polycube wheel installed (docs/usage.md, Batch)"
