@@ -9,7 +9,7 @@ import numpy as np
 
 from . import hex_io, mesh_io, native, state, writers
 from .jobs import Work
-from .operator_base import Failure, JobOperator, PolycubeOperator, validate_source
+from .operator_base import Failure, JobOperator, validate_source
 
 # Codes of the core that are not about the graph itself (the graph may be fine).
 _NON_GRAPH_CODES = {"infeasible_constraints", "zero_length_arc", "self_intersection",
@@ -38,6 +38,34 @@ def mesher_failure(src, exc, data, what, hint=""):
                    settings)
 
 
+def size_keywords(g, count, target):
+    """The mesher keyword of the sizing of stage settings `g`: size, its cell size, or `count`,
+    its property `target`."""
+    if g.sizing == 'SIZE':
+        return {"size": float(g.cell_size)}
+    return {count: int(getattr(g, target))}
+
+
+def mesher_job(src, data, kwargs, stage, verb, hint="", **options):
+    """The core's mesher `stage` ("quad_mesh", "hex_mesh") as the job "<verb> '<source>'": its
+    result, or mesher_failure() raised (with `hint`)."""
+    pc = native.module()
+    try:
+        return (yield Work("%s '%s'" % (verb, src.name), lambda progress: state.mesher_call(
+            stage, data, kwargs, progress=progress, **options)))
+    except (pc.PolycubeError, ValueError) as exc:
+        raise mesher_failure(src, exc, data, stage.replace("_", " "), hint)
+
+
+def publish_mesh(src, res, group, write, figures):
+    """The mesher's result `res` as its object (write(src, res), returned), its statistics and
+    `figures` stored on Object.polycube and its <group>."""
+    out = write(src, res)
+    state.mesher_succeeded(src.polycube, res)
+    state.store_mesher_figures(getattr(src.polycube, group), res, figures)
+    return out
+
+
 # ---------------------------------------------------------------------------------------------
 # The polycube mesh (Parameterize)
 
@@ -48,11 +76,8 @@ class POLYCUBE_OT_parameterize(JobOperator, bpy.types.Operator):
     bl_label = "Polycube: Parameterize"
 
     @classmethod
-    def unavailable(cls, context):
-        problem = PolycubeOperator.unavailable(context)
-        if problem:
-            return problem
-        settings = state.source_of(context.active_object).polycube
+    def unavailable_for(cls, src):
+        settings = src.polycube
         if settings.polycube_object is None or not settings.state_json:
             return "No polycube yet: click Generate Polycube first"
         if not settings.slider_valid:
@@ -145,26 +170,15 @@ class POLYCUBE_OT_quad_mesh(JobOperator, bpy.types.Operator):
 
     def run(self, context):
         obj, data, kwargs, warnings = self.mesher_data(context, "quads", "quad meshing")
-        settings = obj.polycube
-        q = settings.quads
-        level = int(q.level)
+        q = obj.polycube.quads
         # Sizes that would take all memory are the core's to refuse (QuadMeshOptions::max_faces,
         # IntegerPolycubeOptions::max_cells): its message is the report.
-        if q.sizing == 'FACES':
-            kwargs["faces"] = int(q.target_faces)
-        else:
-            kwargs["size"] = float(q.cell_size)
-        pc = native.module()
-        try:
-            res = yield Work("Quad meshing '%s'" % obj.name, lambda progress: state.mesher_call(
-                "quad_mesh", data, kwargs, level=level, scheme=q.scheme,
-                untangle=bool(q.untangle), progress=progress))
-        except (pc.PolycubeError, ValueError) as exc:
-            raise mesher_failure(obj, exc, data, "quad mesh")
-        qobj = writers.write_quad_object(obj, res)
-        state.mesher_succeeded(settings, res)
-        state.store_mesher_figures(q, res, state.QUAD_FIGURES)
-        return self.done(settings, (
+        kwargs.update(size_keywords(q, "faces", "target_faces"))
+        res = yield from mesher_job(obj, data, kwargs, "quad_mesh", "Quad meshing",
+                                    level=int(q.level), scheme=q.scheme,
+                                    untangle=bool(q.untangle))
+        qobj = publish_mesh(obj, res, "quads", writers.write_quad_object, state.QUAD_FIGURES)
+        return self.done(obj.polycube, (
             "Quad mesh '%s': %d quads (%d cells, level %d), %d irregular vertices, scaled "
             "Jacobian %.3f min / %.3f mean, Hausdorff %.3g (%.0f ms)" % (
                 qobj.name, q.faces, q.coarse_faces, q.level, q.irregular,
@@ -193,28 +207,17 @@ class POLYCUBE_OT_hex_mesh(JobOperator, bpy.types.Operator):
                 raise Failure("Cannot write the hex mesh: %s" % problem, settings)
         # Grids too large are the core's to refuse (HexMeshOptions::max_hexes): its message is
         # the report.
-        if h.sizing == 'CELLS':
-            kwargs["cells"] = int(h.target_cells)
-        else:
-            kwargs["size"] = float(h.cell_size)
-        pc = native.module()
-        try:
-            res = yield Work("Hex meshing '%s'" % obj.name,
-                             lambda progress: state.mesher_call(
-                                 "hex_mesh", data, kwargs, padding=bool(h.padding),
-                                 progress=progress))
-        except (pc.PolycubeError, ValueError) as exc:
-            raise mesher_failure(obj, exc, data, "hex mesh",
-                                 " (try another cell size or cell count)")
+        kwargs.update(size_keywords(h, "cells", "target_cells"))
+        res = yield from mesher_job(obj, data, kwargs, "hex_mesh", "Hex meshing",
+                                    " (try another cell size or cell count)",
+                                    padding=bool(h.padding))
         if path:
             try:
-                pc.write_hex_mesh(path, np.asarray(res["V"], dtype=np.float64),
-                                  np.asarray(res["H"], dtype=np.int32))
+                native.module().write_hex_mesh(path, np.asarray(res["V"], dtype=np.float64),
+                                               np.asarray(res["H"], dtype=np.int32))
             except (OSError, ValueError, RuntimeError) as exc:
                 raise Failure("Cannot write the hex mesh to '%s': %s" % (path, exc), settings)
-        hobj = writers.write_hex_object(obj, res)
-        state.mesher_succeeded(settings, res)
-        state.store_mesher_figures(h, res, state.HEX_FIGURES)
+        hobj = publish_mesh(obj, res, "hex", writers.write_hex_object, state.HEX_FIGURES)
         h.written = path
         notes = list(warnings)
         if h.inverted:
@@ -239,13 +242,9 @@ class POLYCUBE_OT_fill_small_handles(JobOperator, bpy.types.Operator):
     bl_label = "Polycube: Fill Small Handles"
 
     @classmethod
-    def unavailable(cls, context):
-        problem = PolycubeOperator.unavailable(context)
-        if problem:
-            return problem
-        obj = state.source_of(context.active_object)
-        if obj.mode == 'EDIT':
-            return "Leave Edit Mode of '%s' before filling its handles" % obj.name
+    def unavailable_for(cls, src):
+        if src.mode == 'EDIT':
+            return "Leave Edit Mode of '%s' before filling its handles" % src.name
         return None
 
     def run(self, context):

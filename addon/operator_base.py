@@ -41,7 +41,13 @@ class PolycubeOperator:
         """Why the operator cannot run here, or None. Cheap: poll() runs on every redraw."""
         if native.module() is None:
             return native.error() or "native module 'polycube' is not loaded"
-        return state.object_problem(state.source_of(context.active_object))
+        src = state.source_of(context.active_object)
+        return state.object_problem(src) or cls.unavailable_for(src)
+
+    @classmethod
+    def unavailable_for(cls, src):
+        """What else the operator needs of `src`, a usable source mesh: why not, or None."""
+        return None
 
     # -- the shared paths -----------------------------------------------------------------
 

@@ -14,15 +14,14 @@ from .operator_base import Failure, PolycubeOperator, validate_source
 from .writers import AXIS_NAMES
 
 
-def _with_polycube(cls, context):
-    """unavailable() of the operators that need a generated polycube."""
-    problem = PolycubeOperator.unavailable(context)
-    if problem:
-        return problem
-    src = state.source_of(context.active_object)
-    if src.polycube.polycube_object is None or not src.polycube.state_json:
-        return "No polycube yet: click Generate Polycube"
-    return None
+class _OnPolycube(PolycubeOperator):
+    """The operators that need a generated polycube."""
+
+    @classmethod
+    def unavailable_for(cls, src):
+        if src.polycube.polycube_object is None or not src.polycube.state_json:
+            return "No polycube yet: click Generate Polycube"
+        return None
 
 
 def publish_solution(src, entry, st, data):
@@ -236,14 +235,10 @@ class POLYCUBE_OT_generate(PolycubeOperator, bpy.types.Operator):
                          notes, 'INFO' if sol.valid else 'WARNING')
 
 
-class POLYCUBE_OT_reset_sliders(PolycubeOperator, bpy.types.Operator):
+class POLYCUBE_OT_reset_sliders(_OnPolycube, bpy.types.Operator):
     """Set every slider to 0: the optimal fit"""
     bl_idname = "polycube.reset_sliders"
     bl_label = "Polycube: Reset Sliders"
-
-    @classmethod
-    def unavailable(cls, context):
-        return _with_polycube(cls, context)
 
     def run(self, context):
         obj = self.source(context)
@@ -256,15 +251,11 @@ class POLYCUBE_OT_reset_sliders(PolycubeOperator, bpy.types.Operator):
             level='INFO' if settings.valid else 'WARNING')
 
 
-class POLYCUBE_OT_make_valid(PolycubeOperator, bpy.types.Operator):
+class POLYCUBE_OT_make_valid(_OnPolycube, bpy.types.Operator):
     """Re-solve with the current offsets as targets (same frame and permutation) and reset
     the sliders to the new solution"""
     bl_idname = "polycube.make_valid"
     bl_label = "Polycube: Make Valid"
-
-    @classmethod
-    def unavailable(cls, context):
-        return _with_polycube(cls, context)
 
     def run(self, context):
         obj = self.source(context)
@@ -330,7 +321,7 @@ def _set_length(settings, arc, kind, factor, length):
     c.kind, c.arc, c.factor, c.length = kind, arc, factor, length
 
 
-class POLYCUBE_OT_constraint_length(PolycubeOperator, bpy.types.Operator):
+class POLYCUBE_OT_constraint_length(_OnPolycube, bpy.types.Operator):
     """Prescribe the length of the selected polycube edges: k times their current length,
     or flip their direction (Generate applies it)"""
     bl_idname = "polycube.constraint_length"
@@ -341,10 +332,6 @@ class POLYCUBE_OT_constraint_length(PolycubeOperator, bpy.types.Operator):
                        default="SCALE")
     factor: FloatProperty(name="k", description="Length factor", default=2.0, min=1e-3,
                           soft_max=10.0)
-
-    @classmethod
-    def unavailable(cls, context):
-        return _with_polycube(cls, context)
 
     def run(self, context):
         obj, pcobj, entry = _polycube_and_entry(self, context)
@@ -365,14 +352,10 @@ class POLYCUBE_OT_constraint_length(PolycubeOperator, bpy.types.Operator):
                          "apply" % (kind, ", ".join(map(str, arcs))))
 
 
-class POLYCUBE_OT_keep_apart(PolycubeOperator, bpy.types.Operator):
+class POLYCUBE_OT_keep_apart(_OnPolycube, bpy.types.Operator):
     """Keep the two selected parallel faces of the polycube on their current sides"""
     bl_idname = "polycube.keep_apart"
     bl_label = "Polycube: Keep Faces Apart"
-
-    @classmethod
-    def unavailable(cls, context):
-        return _with_polycube(cls, context)
 
     def run(self, context):
         obj, pcobj, entry = _polycube_and_entry(self, context)

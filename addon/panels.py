@@ -93,6 +93,40 @@ class _GeneratedPanel(_LaterPanel):
         return src is not None and src.polycube.polycube_object is not None
 
 
+def _sizing(layout, g, count):
+    """The sizing switch of a mesher's settings `g`, then its cell size or `count` (the other
+    choice than 'SIZE'); returns the column to add options to."""
+    layout.row().prop(g, "sizing", expand=True)
+    col = layout.column(align=True)
+    col.prop(g, "cell_size" if g.sizing == 'SIZE' else count)
+    return col
+
+
+def _output_column(layout, g):
+    """A column with the output object of the stage settings `g`, or None while it has none."""
+    if g.object is None or g.object.type != 'MESH':
+        return None
+    col = layout.column(align=True)
+    col.prop(g, "object", text="Object")
+    return col
+
+
+def _stale_note(layout, context, g, stage):
+    if g.stale:
+        wrapped_label(layout, context, "The polycube changed: %s again" % stage, icon='INFO')
+
+
+def _jacobian_labels(col, g, ok):
+    col.label(text="Scaled Jacobian %.3f min" % g.min_scaled_jacobian,
+              icon='CHECKMARK' if ok else 'ERROR')
+    col.label(text="Scaled Jacobian %.3f mean" % g.mean_scaled_jacobian)
+
+
+def _fit_labels(col, g):
+    col.label(text="Hausdorff %.2e (of the diagonal)" % g.hausdorff)
+    col.label(text="Cell %.4g   Time %.0f ms" % (g.cell, g.time_ms))
+
+
 class POLYCUBE_PT_main(_PolycubePanel, bpy.types.Panel):
     bl_idname = "POLYCUBE_PT_main"
     bl_label = "Polycube Shape Space"
@@ -261,17 +295,14 @@ class POLYCUBE_PT_mesh(_GeneratedPanel, bpy.types.Panel):
         s = _source(context).polycube
         layout.operator("polycube.parameterize", text="Map Mesh onto Polycube", icon='UV')
         g = s.mesh
-        m = g.object
-        if m is None or m.type != 'MESH':
+        col = _output_column(layout, g)
+        if col is None:
             return
-        col = layout.column(align=True)
-        col.prop(g, "object", text="Object")
-        keys = m.data.shape_keys
+        keys = g.object.data.shape_keys
         key = keys.key_blocks.get("Polycube") if keys is not None else None
         if key is not None:
             col.prop(key, "value", text="Source ↔ Polycube", slider=True)
-        if g.stale:
-            wrapped_label(layout, context, "The polycube changed: Parameterize again", icon='INFO')
+        _stale_note(layout, context, g, "Parameterize")
         ok = g.inverted == 0 and g.degenerate == 0
         col = layout.column(align=True)
         col.label(text="Inverted %d   Degenerate %d" % (g.inverted, g.degenerate),
@@ -290,29 +321,21 @@ class POLYCUBE_PT_quads(_LaterPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         q = _source(context).polycube.quads
-        layout.row().prop(q, "sizing", expand=True)
-        col = layout.column(align=True)
-        col.prop(q, "target_faces" if q.sizing == 'FACES' else "cell_size")
+        col = _sizing(layout, q, "target_faces")
         col.prop(q, "level")
         col.prop(q, "scheme", text="")
         col.prop(q, "untangle")
         layout.operator("polycube.quad_mesh", text="Make Quad Mesh", icon='MESH_GRID')
-        if q.object is None or q.object.type != 'MESH':
+        if _output_column(layout, q) is None:
             return
-        col = layout.column(align=True)
-        col.prop(q, "object", text="Object")
-        if q.stale:
-            wrapped_label(layout, context, "The polycube changed: Quad Mesh again", icon='INFO')
+        _stale_note(layout, context, q, "Quad Mesh")
         col = layout.column(align=True)
         col.label(text="Faces %d (%d cells)" % (q.faces, q.coarse_faces))
         col.label(text="Vertices %d   Irregular %d" % (q.vertices, q.irregular))
-        col.label(text="Scaled Jacobian %.3f min" % q.min_scaled_jacobian,
-                  icon='CHECKMARK' if q.min_scaled_jacobian > 0 else 'ERROR')
-        col.label(text="Scaled Jacobian %.3f mean" % q.mean_scaled_jacobian)
+        _jacobian_labels(col, q, q.min_scaled_jacobian > 0)
         if q.turned_over:
             col.label(text="Turned over %d" % q.turned_over, icon='ERROR')
-        col.label(text="Hausdorff %.2e (of the diagonal)" % q.hausdorff)
-        col.label(text="Cell %.4g   Time %.0f ms" % (q.cell, q.time_ms))
+        _fit_labels(col, q)
 
 
 class POLYCUBE_PT_hex(_LaterPanel, bpy.types.Panel):
@@ -322,26 +345,17 @@ class POLYCUBE_PT_hex(_LaterPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         h = _source(context).polycube.hex
-        layout.row().prop(h, "sizing", expand=True)
-        col = layout.column(align=True)
-        col.prop(h, "target_cells" if h.sizing == 'CELLS' else "cell_size")
-        col.prop(h, "padding")
+        _sizing(layout, h, "target_cells").prop(h, "padding")
         layout.prop(h, "filepath")
         layout.operator("polycube.hex_mesh", text="Make Hex Mesh", icon='MESH_CUBE')
-        if h.object is None or h.object.type != 'MESH':
+        if _output_column(layout, h) is None:
             return
-        col = layout.column(align=True)
-        col.prop(h, "object", text="Object")
-        if h.stale:
-            wrapped_label(layout, context, "The polycube changed: Hex Mesh again", icon='INFO')
+        _stale_note(layout, context, h, "Hex Mesh")
         col = layout.column(align=True)
         col.label(text="Hexes %d   Vertices %d" % (h.hexes, h.vertices))
-        col.label(text="Scaled Jacobian %.3f min" % h.min_scaled_jacobian,
-                  icon='CHECKMARK' if h.inverted == 0 else 'ERROR')
-        col.label(text="Scaled Jacobian %.3f mean" % h.mean_scaled_jacobian)
+        _jacobian_labels(col, h, h.inverted == 0)
         col.label(text="Inverted %d" % h.inverted)
-        col.label(text="Hausdorff %.2e (of the diagonal)" % h.hausdorff)
-        col.label(text="Cell %.4g   Time %.0f ms" % (h.cell, h.time_ms))
+        _fit_labels(col, h)
         if h.written:
             wrapped_label(col, context, "Written: %s" % h.written, icon='FILE')
 

@@ -57,15 +57,10 @@ ENERGIES = [
 ]
 
 
-QUAD_SIZINGS = [
-    ("SIZE", "Cell size", "Edge length of the integer polycube's unit cells"),
-    ("FACES", "Face count", "About this many quads after subdivision"),
-]
-
-HEX_SIZINGS = [
-    ("SIZE", "Cell size", "Edge length of the integer polycube's unit cells"),
-    ("CELLS", "Cell count", "About this many unit cells on the surface"),
-]
+# The meshers' sizing: by cell size, or by a count of their own.
+_BY_CELL_SIZE = ("SIZE", "Cell size", "Edge length of the integer polycube's unit cells")
+QUAD_SIZINGS = [_BY_CELL_SIZE, ("FACES", "Face count", "About this many quads after subdivision")]
+HEX_SIZINGS = [_BY_CELL_SIZE, ("CELLS", "Cell count", "About this many unit cells on the surface")]
 
 QUAD_SCHEMES = [
     ("bilinear", "Bilinear", "Subdivided points stay on their cells' faces"),
@@ -99,6 +94,22 @@ class PolycubeProposalSettings(bpy.types.PropertyGroup):
                                  default=0.002, min=1e-5, max=1.0, precision=4, step=0.01)
 
 
+def _stale(output, stage):
+    """The flag of an output made before the polycube last changed (its panel asks for `stage`
+    again)."""
+    return BoolProperty(name="%s out of date" % output, description="The polycube changed "
+                        "since the last %s" % stage, default=False)
+
+
+class _MesherFigures:
+    """The figures Quad Mesh and Hex Mesh both report."""
+    min_scaled_jacobian: FloatProperty(name="Min scaled Jacobian", default=0.0)
+    mean_scaled_jacobian: FloatProperty(name="Mean scaled Jacobian", default=0.0)
+    cell: FloatProperty(name="Cell", description="Cell size used (local units)", default=0.0,
+                        precision=5)
+    time_ms: FloatProperty(name="Time (ms)", default=0.0)
+
+
 class PolycubeMeshSettings(bpy.types.PropertyGroup):
     """The polycube mesh of Parameterize (Object.polycube.mesh): quality of the last map; both
     counts must be 0."""
@@ -115,11 +126,10 @@ class PolycubeMeshSettings(bpy.types.PropertyGroup):
     area_ratio_mean: FloatProperty(name="Area ratio mean", description="Area-weighted mean of "
                                    "max(a'/a, a/a') (1 = area kept)", default=0.0)
     area_ratio_max: FloatProperty(name="Area ratio max", default=0.0)
-    stale: BoolProperty(name="Polycube mesh out of date", description="The polycube changed "
-                        "since the last Parameterize", default=False)
+    stale: _stale("Polycube mesh", "Parameterize")
 
 
-class PolycubeQuadSettings(bpy.types.PropertyGroup):
+class PolycubeQuadSettings(_MesherFigures, bpy.types.PropertyGroup):
     """Options and figures of Quad Mesh (Object.polycube.quads)."""
     sizing: EnumProperty(name="Sizing", items=QUAD_SIZINGS, default="SIZE")
     cell_size: FloatProperty(name="Cell size", description="Unit cell of the integer polycube, "
@@ -142,22 +152,16 @@ class PolycubeQuadSettings(bpy.types.PropertyGroup):
                               "subdivision)", default=0)
     irregular: IntProperty(name="Irregular vertices", description="Vertices of valence other "
                            "than 4 (the polycube's corners)", default=0)
-    min_scaled_jacobian: FloatProperty(name="Min scaled Jacobian", default=0.0)
     turned_over: IntProperty(name="Turned over", description="Quads facing away from the "
                              "source's surface (flipped whole: the scaled Jacobian misses "
                              "them)", default=0)
-    mean_scaled_jacobian: FloatProperty(name="Mean scaled Jacobian", default=0.0)
     hausdorff: FloatProperty(name="Hausdorff", description="Two-sided Hausdorff distance to "
                              "the source, relative to its bounding-box diagonal", default=0.0,
                              precision=5)
-    cell: FloatProperty(name="Cell", description="Cell size used (local units)", default=0.0,
-                        precision=5)
-    time_ms: FloatProperty(name="Time (ms)", default=0.0)
-    stale: BoolProperty(name="Quad mesh out of date", description="The polycube changed since "
-                        "the last Quad Mesh", default=False)
+    stale: _stale("Quad mesh", "Quad Mesh")
 
 
-class PolycubeHexSettings(bpy.types.PropertyGroup):
+class PolycubeHexSettings(_MesherFigures, bpy.types.PropertyGroup):
     """Options and figures of Hex Mesh (Object.polycube.hex)."""
     sizing: EnumProperty(name="Sizing", items=HEX_SIZINGS, default="SIZE")
     cell_size: FloatProperty(name="Cell size", description="Unit cell of the integer polycube "
@@ -175,20 +179,14 @@ class PolycubeHexSettings(bpy.types.PropertyGroup):
                             description="The faces of the last Hex Mesh")
     hexes: IntProperty(name="Hexes", default=0)
     vertices: IntProperty(name="Vertices", default=0)
-    min_scaled_jacobian: FloatProperty(name="Min scaled Jacobian", default=0.0)
-    mean_scaled_jacobian: FloatProperty(name="Mean scaled Jacobian", default=0.0)
     inverted: IntProperty(name="Inverted", description="Hexes with a scaled Jacobian <= 0",
                           default=0)
     hausdorff: FloatProperty(name="Hausdorff", description="Two-sided Hausdorff distance of "
                              "the boundary quads to the source, relative to its bounding-box "
                              "diagonal", default=0.0, precision=5)
-    cell: FloatProperty(name="Cell", description="Cell size used (local units)", default=0.0,
-                        precision=5)
-    time_ms: FloatProperty(name="Time (ms)", default=0.0)
     written: StringProperty(name="Written", description="File written by the last Hex Mesh "
                             "(empty: none)", default="")
-    stale: BoolProperty(name="Hex mesh out of date", description="The polycube changed since "
-                        "the last Hex Mesh", default=False)
+    stale: _stale("Hex mesh", "Hex Mesh")
 
 
 PLACEMENTS = [

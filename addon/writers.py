@@ -43,6 +43,17 @@ def polycube_materials():
     return mats
 
 
+def _colour_by_axis(mesh, solution, face_patch):
+    """A new mesh's faces coloured by the axis of their patch (attribute and materials)."""
+    patch_axis = np.asarray(solution.patch_axis, dtype=np.int64)
+    axis = patch_axis[face_patch] if len(face_patch) else face_patch
+    mesh_io.set_face_color_attribute(mesh, "axis_color",
+                                     np.asarray(AXIS_COLORS, dtype=np.float32)[axis])
+    for m in polycube_materials():
+        mesh.materials.append(m)
+    mesh_io.set_material_indices(mesh, axis)
+
+
 # ---------------------------------------------------------------------------------------------
 # Where the outputs go: the collection "Polycube", beside the source or on it (source hidden)
 
@@ -252,13 +263,7 @@ def write_polycube_mesh(src, solution, param, data):
     mesh_io.set_seam_flags(mesh, flags, sharp=True)
     mesh_io.set_uv_map(mesh, "Polycube", loop_uv)
     mesh_io.set_int_attribute(mesh, "patch", 'FACE', polygon_patch)
-    patch_axis = np.asarray(solution.patch_axis, dtype=np.int64)
-    axis = patch_axis[polygon_patch] if len(polygon_patch) else polygon_patch
-    mesh_io.set_face_color_attribute(mesh, "axis_color",
-                                     np.asarray(AXIS_COLORS, dtype=np.float32)[axis])
-    for m in polycube_materials():
-        mesh.materials.append(m)
-    mesh_io.set_material_indices(mesh, axis)
+    _colour_by_axis(mesh, solution, polygon_patch)
     old = None
     if obj is None:
         obj = bpy.data.objects.new(name, mesh)
@@ -315,13 +320,7 @@ def write_quad_object(src, res):
     nv = np.asarray(res["node_vertex"], dtype=np.int64).ravel()
     corner[nv[(nv >= 0) & (nv < len(V))]] = np.flatnonzero((nv >= 0) & (nv < len(V)))
     mesh_io.set_int_attribute(mesh, "corner", 'POINT', corner)
-    patch_axis = np.asarray(res["solution"].patch_axis, dtype=np.int64)
-    axis = patch_axis[face_patch] if len(face_patch) else face_patch
-    mesh_io.set_face_color_attribute(mesh, "axis_color",
-                                     np.asarray(AXIS_COLORS, dtype=np.float32)[axis])
-    for m in polycube_materials():
-        mesh.materials.append(m)
-    mesh_io.set_material_indices(mesh, axis)
+    _colour_by_axis(mesh, res["solution"], face_patch)
     obj = replace_mesh(output_object(settings.quads.object), name, mesh)
     settings.quads.object = obj
     place_output(src, obj, SLOTS["quads"])
