@@ -7,6 +7,9 @@ import tempfile
 
 import pytest
 
+# The shared checks in helpers.py report their operands as the tests' own asserts do.
+pytest.register_assert_rewrite("helpers")
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BUILD_DIR = os.environ.get("POLYCUBE_BUILD_DIR", os.path.join(ROOT, "build", "python"))
 if os.path.isdir(os.path.join(BUILD_DIR, "python")):   # given the CMake build dir itself

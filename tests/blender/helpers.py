@@ -9,19 +9,24 @@ import numpy as np
 import pytest
 
 
-def mesh_object(name, V, F, seams=(), location=None):
-    """A mesh object from triangle arrays, with the given vertex pairs marked as seams."""
+def pydata_object(name, verts, faces):
+    """A new mesh object in the scene, active and selected, from lists of vertices and faces."""
     me = bpy.data.meshes.new(name)
-    V = np.asarray(V, dtype=np.float64)
-    F = np.asarray(F, dtype=np.int64)
-    me.from_pydata(V.tolist(), [], F.tolist())
+    me.from_pydata(verts, [], faces)
     me.update()
     obj = bpy.data.objects.new(name, me)
     bpy.context.scene.collection.objects.link(obj)
-    if location is not None:
-        obj.location = location
     bpy.context.view_layer.objects.active = obj
     obj.select_set(True)
+    return obj
+
+
+def mesh_object(name, V, F, seams=(), location=None):
+    """A mesh object from triangle arrays, with the given vertex pairs marked as seams."""
+    obj = pydata_object(name, np.asarray(V, dtype=np.float64).tolist(),
+                        np.asarray(F, dtype=np.int64).tolist())
+    if location is not None:
+        obj.location = location
     set_seams(obj, seams)
     return obj
 
@@ -67,6 +72,94 @@ def run(op, **kw):
         return {'CANCELLED'}, str(exc)
 
 
+def finished(op, **kw):
+    """Run an operator that must finish (the assertion says why it did not)."""
+    res, msg = run(op, **kw)
+    assert res == {'FINISHED'}, msg
+
+
+# The operator of each mesher, by its settings group on Object.polycube.
+MESHERS = {"quads": "quad_mesh", "hex": "hex_mesh"}
+
+
+def mesher(group):
+    return getattr(bpy.ops.polycube, MESHERS[group])
+
+
+def meshed(pc, group, generate=True, **kw):
+    """A source from the generator (kw), its polycube unless not `generate`, then the mesher of
+    `group`: (source, truth, output object)."""
+    src, truth = from_generator(pc, **kw)
+    if generate:
+        finished(bpy.ops.polycube.generate)
+    finished(mesher(group))
+    return src, truth, getattr(src.polycube, group).object
+
+
+def again_replaces_without_orphans(src, group, option, values, suffix):
+    """The mesher of `group` again at each of `values` of its `option`, then from its output
+    and from the source in Edit Mode: always the same object <source><suffix>, no orphan mesh."""
+    settings = getattr(src.polycube, group)
+    out = settings.object
+    for value in values:
+        setattr(settings, option, value)
+        finished(mesher(group))
+        assert settings.object == out
+    assert out.data.name == src.name + suffix
+    assert [o.name for o in bpy.data.objects if o.name.startswith(src.name + suffix)] == \
+        [out.name]
+    assert len([m for m in bpy.data.meshes if m.users == 0]) == 0
+    bpy.context.view_layer.objects.active = out
+    finished(mesher(group))
+    assert settings.object == out
+    bpy.context.view_layer.objects.active = src
+    bpy.ops.object.mode_set(mode='EDIT')
+    finished(mesher(group))
+    bpy.ops.object.mode_set(mode='OBJECT')
+
+
+def refused_without_graph(pc, group):
+    """The mesher of `group` on a source whose graph edges were cleared: refused, no output."""
+    src, truth = from_generator(pc, genus=0, seed=1, target_triangles=1500)
+    assert run(bpy.ops.polycube.clear_graph)[0] == {'FINISHED'}
+    res, msg = run(mesher(group))
+    assert res == {'CANCELLED'} and "No graph edges" in msg
+    assert getattr(src.polycube, group).object is None
+
+
+def refused_for_invalid_graph(pc, group):
+    """The mesher of `group` on a source with a graph edge unmarked: refused, the problems
+    stored, no output; returns the message."""
+    src, truth = from_generator(pc, genus=0, seed=2, target_triangles=1500)
+    me = src.data
+    k = next(e.index for e in me.edges if e.use_seam)
+    me.edges[k].use_seam = False
+    res, msg = run(mesher(group))
+    assert res == {'CANCELLED'} and "invalid graph" in msg
+    s = src.polycube
+    assert len(s.problems) > 0 and s.validated and not s.graph_ok
+    assert getattr(s, group).object is None
+    return msg
+
+
+def refused_in_edit_mode_of_output(src, group):
+    """The mesher of `group` while its output is in Edit Mode: refused; returns the message."""
+    bpy.context.view_layer.objects.active = getattr(src.polycube, group).object
+    bpy.ops.object.mode_set(mode='EDIT')
+    res, msg = run(mesher(group))
+    bpy.ops.object.mode_set(mode='OBJECT')
+    assert res == {'CANCELLED'} and "Leave Edit Mode" in msg
+    return msg
+
+
+def move_source(src, scale=1.5):
+    """Move, turn and scale `src` into the pose the moved-source tests share."""
+    src.location = (0.3, -1.2, 2.0)
+    src.rotation_euler = (0.3, 0.2, -0.7)
+    src.scale = (scale, scale, scale)
+    bpy.context.view_layer.update()
+
+
 def positions(obj):
     co = np.empty(len(obj.data.vertices) * 3)
     obj.data.vertices.foreach_get("co", co)
@@ -103,6 +196,24 @@ def output_shift(src, obj, local=None):
     return T[:3, 3]
 
 
+def quads(me):
+    """#Q by 4 vertex ids; asserts every polygon is a quad."""
+    sizes = np.empty(len(me.polygons), dtype=np.int64)
+    me.polygons.foreach_get("loop_total", sizes)
+    assert len(sizes) and (sizes == 4).all(), np.unique(sizes)
+    loops = np.empty(len(me.loops), dtype=np.int64)
+    me.loops.foreach_get("vertex_index", loops)
+    return loops.reshape(-1, 4)
+
+
+def output_quads(src, obj, suffix):
+    """The quads of `obj`, asserting it is the output <source><suffix> of src, knows its source
+    and stands beside it in the add-on's collection."""
+    assert obj.name == src.name + suffix and obj.polycube.source_object == src
+    output_shift(src, obj)
+    return quads(obj.data)
+
+
 def int_attribute(me, name):
     a = me.attributes[name]
     out = np.empty(len(a.data), dtype=np.int64)
@@ -111,9 +222,8 @@ def int_attribute(me, name):
 
 
 def selected(coll):
-    s = np.zeros(len(coll), dtype=bool)
-    coll.foreach_get("select", s)
-    return set(np.flatnonzero(s).tolist())
+    from polycube_shape_space import mesh_io
+    return set(mesh_io.selected(coll).tolist())
 
 
 def set_coefficient(src, i, value):
@@ -218,13 +328,8 @@ def quad_cube(name="quads", n=4, size=2.0):
                 if (i, j) in ((n - 1, 0), (0, n - 1)):
                     q = q[1:] + q[:1]
                 faces.append(q)
-    me = bpy.data.meshes.new(name)
-    me.from_pydata(verts, [], faces)
-    me.update()
-    obj = bpy.data.objects.new(name, me)
-    bpy.context.scene.collection.objects.link(obj)
-    bpy.context.view_layer.objects.active = obj
-    obj.select_set(True)
+    obj = pydata_object(name, verts, faces)
+    me = obj.data
     P = np.asarray(verts)
     e = np.empty(len(me.edges) * 2, dtype=np.int64)
     me.edges.foreach_get("vertices", e)

@@ -11,7 +11,7 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import from_generator, positions, run
+from helpers import finished, from_generator, positions, run
 
 
 def _hex_source(pc):
@@ -118,8 +118,7 @@ def test_sigint_cancels_the_hex_mesh_operator(fresh, pc, monkeypatch):
     assert _same(_snapshot(src), before)
     assert src.polycube.hex.object is None and "_hex" not in " ".join(bpy.data.objects.keys())
     # And it still works afterwards, uncancelled.
-    res, msg = run(bpy.ops.polycube.hex_mesh)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.hex_mesh)
     assert src.polycube.hex.hexes > 0
 
 

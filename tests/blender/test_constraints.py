@@ -4,15 +4,14 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import from_generator, int_attribute, run, select_only
+from helpers import finished, from_generator, int_attribute, run, select_only
 from test_generate import addon_solution
 
 
 @pytest.fixture
 def generated(fresh, pc):
     src, truth = from_generator(pc, genus=1, seed=61, target_triangles=3000)
-    res, msg = run(bpy.ops.polycube.generate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.generate)
     return src, src.polycube.polycube_object
 
 
@@ -22,29 +21,31 @@ def select_arc(obj, arc):
     bpy.context.view_layer.objects.active = obj
 
 
+def longest_or_shortest(src, pick):
+    """The solution, its arc lengths and the arc `pick` (np.argmax, np.argmin) takes by length."""
+    sol = addon_solution(src)
+    L0 = np.asarray(sol.arc_lengths).copy()
+    return sol, L0, int(pick(np.abs(L0)))
+
+
 def test_scale_length_then_clear(generated):
     src, obj = generated
     s = src.polycube
-    sol = addon_solution(src)
-    L0 = np.asarray(sol.arc_lengths).copy()
-    arc = int(np.argmax(np.abs(L0)))
+    sol, L0, arc = longest_or_shortest(src, np.argmax)
     select_arc(obj, arc)
-    res, msg = run(bpy.ops.polycube.constraint_length, mode='SCALE', factor=0.5)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.constraint_length, mode='SCALE', factor=0.5)
     assert len(s.constraints) == 1
     c = s.constraints[0]
     assert c.kind == 'LENGTH' and c.arc == arc
     assert abs(c.length - 0.5 * L0[arc]) < 1e-6
-    res, msg = run(bpy.ops.polycube.generate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.generate)
     new = addon_solution(src)
     assert abs(new.arc_lengths[arc] - 0.5 * L0[arc]) < 1e-5
     # Same frame and permutation: the arc keeps its id and axis.
     assert np.array_equal(np.asarray(new.permutation), np.asarray(sol.permutation))
     # Clear the constraint of the selected edge and regenerate: back to the optimum.
     select_arc(obj, arc)
-    res, msg = run(bpy.ops.polycube.constraint_clear)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.constraint_clear)
     assert len(s.constraints) == 0
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
     assert np.allclose(np.asarray(addon_solution(src).arc_lengths), L0, atol=1e-5)
@@ -53,12 +54,9 @@ def test_scale_length_then_clear(generated):
 def test_flip_direction(generated):
     src, obj = generated
     s = src.polycube
-    sol = addon_solution(src)
-    L0 = np.asarray(sol.arc_lengths).copy()
-    arc = int(np.argmin(np.abs(L0)))
+    _, L0, arc = longest_or_shortest(src, np.argmin)
     select_arc(obj, arc)
-    res, msg = run(bpy.ops.polycube.constraint_length, mode='FLIP')
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.constraint_length, mode='FLIP')
     assert s.constraints[0].kind == 'FLIP'
     assert abs(s.constraints[0].length + L0[arc]) < 1e-6
     res, msg = run(bpy.ops.polycube.generate)
@@ -90,13 +88,11 @@ def test_keep_apart(generated):
     lo, hi = int(xs[np.argmin(off[xs])]), int(xs[np.argmax(off[xs])])
     select_only(obj, faces=np.flatnonzero((patch == lo) | (patch == hi)))
     bpy.context.view_layer.objects.active = obj
-    res, msg = run(bpy.ops.polycube.keep_apart)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.keep_apart)
     c = s.constraints[0]
     assert c.kind == 'SEPARATION' and (c.patch_a, c.patch_b) == (hi, lo)
     assert abs(c.lower - s.solve.min_length) < 1e-9
-    res, msg = run(bpy.ops.polycube.generate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.generate)
     new = np.asarray(addon_solution(src).offsets)
     assert new[hi] - new[lo] >= c.lower - 1e-7
 
@@ -132,9 +128,7 @@ def test_clear_all_and_by_index(generated):
 def test_constraints_from_edit_mode_of_the_polycube(generated):
     import bmesh
     src, obj = generated
-    sol = addon_solution(src)
-    L0 = np.asarray(sol.arc_lengths).copy()
-    arc = int(np.argmax(np.abs(L0)))
+    _, L0, arc = longest_or_shortest(src, np.argmax)
     bpy.context.view_layer.objects.active = obj
     arcs = int_attribute(obj.data, "arc")
     bpy.ops.object.mode_set(mode='EDIT')
@@ -148,11 +142,9 @@ def test_constraints_from_edit_mode_of_the_polycube(generated):
         v.select = False
     bm.edges[int(np.flatnonzero(arcs == arc)[0])].select = True
     bmesh.update_edit_mesh(obj.data)
-    res, msg = run(bpy.ops.polycube.constraint_length, mode='SCALE', factor=0.75)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.constraint_length, mode='SCALE', factor=0.75)
     assert src.polycube.constraints[0].arc == arc
-    res, msg = run(bpy.ops.polycube.generate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.generate)
     assert obj.mode == 'EDIT'
     bpy.ops.object.mode_set(mode='OBJECT')
     assert abs(addon_solution(src).arc_lengths[arc] - 0.75 * L0[arc]) < 1e-5

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from conftest import BUILD_DIR, ROOT, enable_addon
-from helpers import from_generator, positions, quad_cube, run, set_seams
+from helpers import finished, from_generator, positions, quad_cube, run, set_seams
 
 EXAMPLE = os.path.join(ROOT, "examples", "example.obj")
 
@@ -32,10 +32,8 @@ def polygons(obj):
 
 def export_and_import(tmp_path, name="out"):
     path = str(tmp_path / (name + ".obj"))
-    res, msg = run(bpy.ops.polycube.export_obj, filepath=path)
-    assert res == {'FINISHED'}, msg
-    res, msg = run(bpy.ops.polycube.import_obj, filepath=path)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.export_obj, filepath=path)
+    finished(bpy.ops.polycube.import_obj, filepath=path)
     return path, bpy.context.active_object
 
 

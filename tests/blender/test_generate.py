@@ -8,8 +8,8 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import (from_generator, int_attribute, mesh_object, output_shift, positions, run,
-                     world_positions)
+from helpers import (finished, from_generator, int_attribute, mesh_object, move_source,
+                     output_shift, positions, run, world_positions)
 
 
 def diag(V):
@@ -27,8 +27,7 @@ def addon_solution(src):
 @pytest.mark.parametrize("genus", [0, 1, 2])
 def test_generate_counts_and_object(fresh, pc, genus):
     src, truth = from_generator(pc, genus=genus, seed=21 + genus, target_triangles=3000)
-    res, msg = run(bpy.ops.polycube.generate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.generate)
     s = src.polycube
     assert (s.nodes, s.arcs, s.patches) == (truth["nodes"], truth["arcs"], truth["patches"])
     assert (s.genus, s.inner_loops, s.dimension) == (truth["genus"], truth["inner_loops"],
@@ -74,8 +73,7 @@ def test_generate_on_inward_faces_says_so_and_leaves_the_mesh(fresh, pc):
     assert [tuple(p.vertices) for p in inward.data.polygons] == before
     # The same polycube as from the outward mesh.
     bpy.context.view_layer.objects.active = src
-    res, msg = run(bpy.ops.polycube.generate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.generate)
     assert "inward" not in src.polycube.status
     a, b = addon_solution(src), addon_solution(inward)
     assert np.allclose(np.asarray(a.node_positions), np.asarray(b.node_positions), atol=1e-9)
@@ -85,8 +83,7 @@ def test_generate_on_inward_faces_says_so_and_leaves_the_mesh(fresh, pc):
 def test_local_edges_axis_aligned_and_faces_planar(fresh, pc, genus):
     src, truth = from_generator(pc, genus=genus, seed=31, target_triangles=3000,
                                 smooth=0.3, noise=0.1)
-    res, msg = run(bpy.ops.polycube.generate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.generate)
     obj = src.polycube.polycube_object
     P = positions(obj)
     d = diag(P)
@@ -106,13 +103,9 @@ def test_local_edges_axis_aligned_and_faces_planar(fresh, pc, genus):
 
 def test_fit_matches_source_nodes(fresh, pc):
     src, truth = from_generator(pc, genus=1, seed=41, target_triangles=3000)
-    src.location = (0.3, -1.2, 2.0)
-    src.rotation_euler = (0.3, 0.2, -0.7)
-    src.scale = (1.5, 1.5, 1.5)
-    bpy.context.view_layer.update()
+    move_source(src)
     before = positions(src).copy()
-    res, msg = run(bpy.ops.polycube.generate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.generate)
     obj = src.polycube.polycube_object
     bpy.context.view_layer.update()
     node_vertex = int_attribute(obj.data, "node_vertex")
@@ -140,8 +133,7 @@ def test_generate_from_polycube_object_uses_its_source(fresh, pc):
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
     obj = src.polycube.polycube_object
     bpy.context.view_layer.objects.active = obj
-    res, msg = run(bpy.ops.polycube.generate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.generate)
     assert src.polycube.polycube_object == obj
     assert obj.polycube.polycube_object is None
 
@@ -171,8 +163,7 @@ def test_user_objects_with_output_names_are_never_taken_over(fresh, pc):
     bpy.context.view_layer.objects.active = src
     src.select_set(True)
     for op in (bpy.ops.polycube.generate, bpy.ops.polycube.parameterize, bpy.ops.polycube.quad_mesh):
-        res, msg = run(op)
-        assert res == {'FINISHED'}, msg
+        finished(op)
     s = src.polycube
     outputs = {"_polycube": s.polycube_object, "_polycube_mesh": s.mesh.object,
                "_quads": s.quads.object}

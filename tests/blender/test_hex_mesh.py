@@ -9,9 +9,11 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import from_generator, int_attribute, output_shift, positions, run
-from test_panels import draw_all
-from test_quad_mesh import quads
+from helpers import (again_replaces_without_orphans, finished, from_generator, int_attribute,
+                     meshed, move_source, output_quads, positions, quads,
+                     refused_for_invalid_graph, refused_in_edit_mode_of_output,
+                     refused_without_graph, run)
+from test_panels import draw_all, drawn
 
 # Seeds whose hex meshes at the default cell size have no inverted hex.
 GOOD = {0: 21, 1: 22, 2: 21}
@@ -19,13 +21,7 @@ GOOD = {0: 21, 1: 22, 2: 21}
 
 def hex_meshed(pc, genus=0, generate=True, **kw):
     kw.setdefault("target_triangles", 2000)
-    src, truth = from_generator(pc, genus=genus, seed=GOOD[genus], boxes=2, **kw)
-    if generate:
-        res, msg = run(bpy.ops.polycube.generate)
-        assert res == {'FINISHED'}, msg
-    res, msg = run(bpy.ops.polycube.hex_mesh)
-    assert res == {'FINISHED'}, msg
-    return src, truth, src.polycube.hex.object
+    return meshed(pc, "hex", generate, genus=genus, seed=GOOD[genus], boxes=2, **kw)
 
 
 def float_attribute(me, name):
@@ -40,9 +36,7 @@ def check_hex_mesh(src, truth, hobj):
     """Invariants of every hex mesh object; returns its quads and the boundary mask."""
     s = src.polycube
     me = hobj.data
-    assert hobj.name == src.name + "_hex" and hobj.polycube.source_object == src
-    output_shift(src, hobj)                                # beside the source, in the collection
-    Q = quads(me)
+    Q = output_quads(src, hobj, "_hex")
     assert len(np.unique(np.sort(Q, axis=1), axis=0)) == len(Q)     # shared faces merged
     assert len(np.unique(Q)) == len(me.vertices) == s.hex.vertices
     count = int_attribute(me, "hex_count")
@@ -102,8 +96,7 @@ def test_file_is_written(fresh, pc, tmp_path, ext):
     s = src.polycube
     path = str(tmp_path / ("out" + ext))
     s.hex.filepath = path
-    res, msg = run(bpy.ops.polycube.hex_mesh)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.hex_mesh)
     assert os.path.getsize(path) > 0 and s.hex.written == path and path in s.status
     words = open(path).read().split()
     if ext == ".vtk":
@@ -173,8 +166,7 @@ def test_padding_and_cell_count(fresh, pc):
     counts = []
     for cells in (300, 1200):
         s.hex.target_cells = cells
-        res, msg = run(bpy.ops.polycube.hex_mesh)
-        assert res == {'FINISHED'}, msg
+        finished(bpy.ops.polycube.hex_mesh)
         counts.append(s.hex.hexes)
         check_hex_mesh(src, truth, hobj)
     assert counts[0] < counts[1]
@@ -182,41 +174,19 @@ def test_padding_and_cell_count(fresh, pc):
 
 def test_again_replaces_without_orphans(fresh, pc):
     src, truth, hobj = hex_meshed(pc)
-    for size in (0.07, 0.05):
-        src.polycube.hex.cell_size = size
-        res, msg = run(bpy.ops.polycube.hex_mesh)
-        assert res == {'FINISHED'}, msg
-        assert src.polycube.hex.object == hobj
-    assert hobj.data.name == src.name + "_hex"
-    assert [o.name for o in bpy.data.objects if o.name.startswith(src.name + "_hex")] == \
-        [hobj.name]
-    assert len([m for m in bpy.data.meshes if m.users == 0]) == 0
+    again_replaces_without_orphans(src, "hex", "cell_size", (0.07, 0.05), "_hex")
     assert len([m for m in bpy.data.materials if m.name.startswith("Polycube scaled")]) == 1
-    # From the hex object itself, and from the source in Edit Mode.
-    bpy.context.view_layer.objects.active = hobj
-    res, msg = run(bpy.ops.polycube.hex_mesh)
-    assert res == {'FINISHED'}, msg
-    assert src.polycube.hex.object == hobj
-    bpy.context.view_layer.objects.active = src
-    bpy.ops.object.mode_set(mode='EDIT')
-    res, msg = run(bpy.ops.polycube.hex_mesh)
-    assert res == {'FINISHED'}, msg
-    bpy.ops.object.mode_set(mode='OBJECT')
     check_hex_mesh(src, truth, hobj)
     # Deleted: made again.
     bpy.data.objects.remove(hobj)
-    res, msg = run(bpy.ops.polycube.hex_mesh)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.hex_mesh)
     check_hex_mesh(src, truth, src.polycube.hex.object)
 
 
 def test_moved_source_and_without_generate(fresh, pc):
     src, truth = from_generator(pc, genus=1, seed=GOOD[1], boxes=2, target_triangles=2000)
-    src.location = (0.3, -1.2, 2.0)
-    src.rotation_euler = (0.3, 0.2, -0.7)
-    bpy.context.view_layer.update()
-    res, msg = run(bpy.ops.polycube.hex_mesh)
-    assert res == {'FINISHED'}, msg
+    move_source(src, scale=1.0)
+    finished(bpy.ops.polycube.hex_mesh)
     check_hex_mesh(src, truth, src.polycube.hex.object)
     assert src.polycube.polycube_object is None          # nothing else was created
 
@@ -235,8 +205,7 @@ def test_figures_in_the_panel(fresh, pc, tmp_path):
     assert run(bpy.ops.polycube.hex_mesh)[0] == {'FINISHED'}
     s = src.polycube
     for active in (src, s.hex.object):
-        bpy.context.view_layer.objects.active = active
-        labels = [t for k, t in draw_all(bpy.context) if k == "label"]
+        labels = drawn("label", active)
         assert "Hexes %d   Vertices %d" % (s.hex.hexes, s.hex.vertices) in labels
         assert "Scaled Jacobian %.3f min" % s.hex.min_scaled_jacobian in labels
         assert "Scaled Jacobian %.3f mean" % s.hex.mean_scaled_jacobian in labels
@@ -249,7 +218,7 @@ def test_figures_in_the_panel(fresh, pc, tmp_path):
     bpy.context.view_layer.objects.active = src
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
     assert s.hex.stale
-    assert any("Hex Mesh again" in t for k, t in draw_all(bpy.context) if k == "label")
+    assert any("Hex Mesh again" in t for t in drawn("label"))
 
 
 def test_one_undo_step():
@@ -282,23 +251,11 @@ def test_hex_faces_and_jacobians_of_two_cubes(pc):
 # Failure modes: clear messages, nothing half-written
 
 def test_no_graph(fresh, pc):
-    src, truth = from_generator(pc, genus=0, seed=1, target_triangles=1500)
-    assert run(bpy.ops.polycube.clear_graph)[0] == {'FINISHED'}
-    res, msg = run(bpy.ops.polycube.hex_mesh)
-    assert res == {'CANCELLED'} and "No graph edges" in msg
-    assert src.polycube.hex.object is None
+    refused_without_graph(pc, "hex")
 
 
 def test_invalid_graph(fresh, pc):
-    src, truth = from_generator(pc, genus=0, seed=2, target_triangles=1500)
-    me = src.data
-    k = next(e.index for e in me.edges if e.use_seam)
-    me.edges[k].use_seam = False
-    res, msg = run(bpy.ops.polycube.hex_mesh)
-    assert res == {'CANCELLED'} and "invalid graph" in msg and "hex mesh" in msg
-    s = src.polycube
-    assert len(s.problems) > 0 and s.validated and not s.graph_ok
-    assert s.hex.object is None
+    assert "hex mesh" in refused_for_invalid_graph(pc, "hex")
 
 
 def test_mesh_changed_and_sliders_invalid(fresh, pc):
@@ -331,8 +288,4 @@ def test_too_many_hexes_is_refused(fresh, pc):
 
 def test_hex_object_in_edit_mode(fresh, pc):
     src, truth, hobj = hex_meshed(pc)
-    bpy.context.view_layer.objects.active = hobj
-    bpy.ops.object.mode_set(mode='EDIT')
-    res, msg = run(bpy.ops.polycube.hex_mesh)
-    assert res == {'CANCELLED'} and "Leave Edit Mode" in msg and "hex meshing" in msg
-    bpy.ops.object.mode_set(mode='OBJECT')
+    assert "hex meshing" in refused_in_edit_mode_of_output(src, "hex")

@@ -64,6 +64,14 @@ class Layout:
                          active_prop, i)
 
 
+def drawn(kind, active=None):
+    """The texts of what the panels draw of `kind` ("label", "button"), with `active` (when
+    given) made the active object first."""
+    if active is not None:
+        bpy.context.view_layer.objects.active = active
+    return [t for k, t in draw_all(bpy.context) if k == kind]
+
+
 def draw_all(context):
     import polycube_shape_space.panels as panels
     log = []
@@ -111,8 +119,8 @@ def test_draw_proposal_and_polycube_mesh(fresh, pc):
     src, truth = from_generator(pc, genus=0, seed=92, target_triangles=1500)
     log = draw_all(bpy.context)
     assert ("operator", "polycube.propose_seams") in log
-    assert ("prop", "proposal.detail") in log and ("prop", "proposal.replace") in log
-    assert ("prop", "proposal.attempts") in log
+    for prop in ("proposal.detail", "proposal.replace", "proposal.attempts"):
+        assert ("prop", prop) in log
     assert ("operator", "polycube.parameterize") not in log    # no polycube yet
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
     log = draw_all(bpy.context)
@@ -150,9 +158,9 @@ def test_stages_are_collapsible_sub_panels(fresh):
 def test_buttons_say_what_they_do(fresh, pc):
     src, truth = from_generator(pc, genus=1, seed=91, target_triangles=2000)
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
-    texts = [t for k, t in draw_all(bpy.context) if k == "button"]
+    texts = drawn("button")
     bpy.ops.object.mode_set(mode='EDIT')
-    texts += [t for k, t in draw_all(bpy.context) if k == "button"]
+    texts += drawn("button")
     bpy.ops.object.mode_set(mode='OBJECT')
     assert "Mark Selected Edges" in texts and "Clear All Graph Edges" in texts
     # Every button names its action and its object; the one-word Select is a problem's row.
@@ -185,7 +193,7 @@ def test_messages_are_wrapped_not_cut(fresh, pc):
     me.edges[k].use_seam = False
     run(bpy.ops.polycube.validate)
     message = src.polycube.problems[0].message
-    labels = [t for k, t in draw_all(bpy.context) if k == "label"]
+    labels = drawn("label")
     first = next(i for i, t in enumerate(labels) if t.startswith("1. ") and t != "1. " +
                  src.polycube.problems[0].code)
     joined = " ".join(labels[first:first + 20])

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from conftest import enable_addon
-from helpers import (edge_index, evaluated_positions, from_generator, int_attribute,
-                     loop_triangles, output_shift, positions, quad_cube, run, uv_map,
+from helpers import (edge_index, evaluated_positions, finished, from_generator, int_attribute,
+                     loop_triangles, move_source, output_shift, positions, quad_cube, run, uv_map,
                      world_extent, world_positions)
 from test_generate import addon_solution, diag
 
@@ -16,10 +16,8 @@ from test_generate import addon_solution, diag
 def parameterized(pc, genus=1, seed=21, **kw):
     kw.setdefault("target_triangles", 3000)
     src, truth = from_generator(pc, genus=genus, seed=seed, **kw)
-    res, msg = run(bpy.ops.polycube.generate)
-    assert res == {'FINISHED'}, msg
-    res, msg = run(bpy.ops.polycube.parameterize)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.generate)
+    finished(bpy.ops.polycube.parameterize)
     return src, truth, src.polycube.mesh.object
 
 
@@ -127,14 +125,10 @@ def test_polycube_mesh_shape_key_and_uv(fresh, pc, genus):
 def test_deformed_mesh_moved_source(fresh, pc):
     src, truth = from_generator(pc, genus=1, seed=33, target_triangles=3000, smooth=0.3,
                                 noise=0.1)
-    src.location = (0.3, -1.2, 2.0)
-    src.rotation_euler = (0.3, 0.2, -0.7)
-    src.scale = (1.5, 1.5, 1.5)
-    bpy.context.view_layer.update()
+    move_source(src)
     before = positions(src).copy()
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
-    res, msg = run(bpy.ops.polycube.parameterize)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.parameterize)
     mobj = src.polycube.mesh.object
     n = len(src.data.vertices)
     Ws = world_positions(src)
@@ -147,11 +141,9 @@ def test_deformed_mesh_moved_source(fresh, pc):
 
 def test_quad_mesh_keeps_its_polygons(fresh, pc):
     src = quad_cube(n=4)
-    res, msg = run(bpy.ops.polycube.generate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.generate)
     assert src.polycube.patches == 6
-    res, msg = run(bpy.ops.polycube.parameterize)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.parameterize)
     mobj = src.polycube.mesh.object
     assert src.polycube.mesh.split_vertices == 0
     assert len(mobj.data.vertices) == len(src.data.vertices)
@@ -178,8 +170,7 @@ def test_quad_mesh_keeps_its_polygons(fresh, pc):
 def test_parameterize_again_replaces_the_copy(fresh, pc):
     src, truth, mobj = parameterized(pc, genus=0, seed=5)
     key(mobj).value = 0.3
-    res, msg = run(bpy.ops.polycube.parameterize)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.parameterize)
     assert src.polycube.mesh.object == mobj
     assert [k.name for k in mobj.data.shape_keys.key_blocks] == ["Basis", "Polycube"]
     assert list(mobj.data.uv_layers.keys()) == ["Polycube"]
@@ -194,8 +185,7 @@ def test_slider_values_are_followed_and_mark_stale(fresh, pc):
     s.coefficients[0].value = 0.01
     assert s.slider_valid, s.slider_message
     assert s.mesh.stale
-    res, msg = run(bpy.ops.polycube.parameterize)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.parameterize)
     assert not s.mesh.stale
     # The copy lies on the polycube as the sliders show it.
     check_on_polycube(src, mobj, at_value(mobj, 1.0))
@@ -206,14 +196,12 @@ def test_from_the_polycube_objects_and_edit_mode(fresh, pc):
     src, truth, mobj = parameterized(pc, genus=0, seed=6)
     for active in (src.polycube.polycube_object, mobj):
         bpy.context.view_layer.objects.active = active
-        res, msg = run(bpy.ops.polycube.parameterize)
-        assert res == {'FINISHED'}, msg
+        finished(bpy.ops.polycube.parameterize)
         assert src.polycube.mesh.object == mobj
     # The source in Edit Mode is read through its edit-mesh.
     bpy.context.view_layer.objects.active = src
     bpy.ops.object.mode_set(mode='EDIT')
-    res, msg = run(bpy.ops.polycube.parameterize)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.parameterize)
     bpy.ops.object.mode_set(mode='OBJECT')
     # The copy in Edit Mode is not replaced under the user's hands.
     bpy.context.view_layer.objects.active = mobj
@@ -247,8 +235,7 @@ def test_save_reopen_keeps_copy_shape_key_and_uv(fresh, pc, tmp_path):
     assert (src.polycube.mesh.dirichlet_mean, src.polycube.mesh.area_ratio_max) == quality
     # And Parameterize works again after the reopen (Solution rebuilt).
     bpy.context.view_layer.objects.active = src
-    res, msg = run(bpy.ops.polycube.parameterize)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.parameterize)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -272,8 +259,7 @@ def test_sliders_outside_the_valid_region(fresh, pc):
     assert "Make Valid" in msg
     assert s.mesh.object is None
     assert run(bpy.ops.polycube.reset_sliders)[0] == {'FINISHED'}
-    res, msg = run(bpy.ops.polycube.parameterize)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.parameterize)
 
 
 def test_mesh_changed_since_generate(fresh, pc):
@@ -286,8 +272,7 @@ def test_mesh_changed_since_generate(fresh, pc):
     assert np.array_equal(at_value(mobj, 1.0), P)     # the old copy is left alone
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
     assert src.polycube.mesh.stale
-    res, msg = run(bpy.ops.polycube.parameterize)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.parameterize)
 
 
 def test_polycube_object_deleted(fresh, pc):
@@ -303,8 +288,7 @@ def test_modifiers_use_the_base_mesh(fresh, pc):
     src, truth = from_generator(pc, genus=0, seed=85, target_triangles=1500)
     src.modifiers.new("Subdivision", 'SUBSURF')
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
-    res, msg = run(bpy.ops.polycube.parameterize)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.parameterize)
     assert "base mesh" in src.polycube.status
     assert len(src.polycube.mesh.object.data.vertices) == \
         len(src.data.vertices) + src.polycube.mesh.split_vertices

@@ -5,7 +5,8 @@
 import bpy
 import numpy as np
 
-from helpers import from_generator, mesh_object, output_shift, positions, run, world_positions
+from helpers import (finished, from_generator, mesh_object, output_shift, positions, run,
+                     world_positions)
 from test_generate import addon_solution
 
 
@@ -14,8 +15,7 @@ def make_outputs(src):
     src.polycube.hex.cell_size = 0.1
     for op in (bpy.ops.polycube.generate, bpy.ops.polycube.parameterize,
                bpy.ops.polycube.quad_mesh, bpy.ops.polycube.hex_mesh):
-        res, msg = run(op)
-        assert res == {'FINISHED'}, msg
+        finished(op)
     s = src.polycube
     return [s.polycube_object, s.mesh.object, s.quads.object, s.hex.object]
 
@@ -107,8 +107,7 @@ def test_deleted_collection_and_outputs_are_made_again(fresh, pc):
     bpy.data.objects.remove(outputs[2])                  # the quads are gone
     assert src.polycube.quads.object is None
     for op in (bpy.ops.polycube.generate, bpy.ops.polycube.quad_mesh):
-        res, msg = run(op)
-        assert res == {'FINISHED'}, msg
+        finished(op)
     s = src.polycube
     coll = s.polycube_object.users_collection[0]
     assert coll.name == "Polycube" and list(s.quads.object.users_collection) == [coll]

@@ -7,7 +7,8 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import cgal_object, edge_index, from_generator, mesh_object, positions, quad_cube, run
+from helpers import (cgal_object, edge_index, finished, from_generator, mesh_object, positions,
+                     quad_cube, run)
 
 
 def seam_flags(obj):
@@ -35,18 +36,15 @@ def check_graph(s, genus):
 def test_propose_on_bare_mesh_then_generate(fresh, pc, genus):
     src, truth = from_generator(pc, genus=genus, seed=61 + genus, target_triangles=3000)
     clear_seams(src)
-    res, msg = run(bpy.ops.polycube.propose_seams)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.propose_seams)
     s = src.polycube
     check_graph(s, truth["genus"])
     assert seam_flags(src).sum() > 0
     assert "Proposed" in s.status and "Valid graph" in s.status
     # The proposal is a usable graph: Generate and Parameterize run on it.
-    res, msg = run(bpy.ops.polycube.generate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.generate)
     assert s.valid
-    res, msg = run(bpy.ops.polycube.parameterize)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.parameterize)
     assert (s.mesh.inverted, s.mesh.degenerate) == (0, 0)
 
 
@@ -55,8 +53,7 @@ def test_marks_exactly_the_core_proposal(fresh, pc):
                                 noise=0.05)
     clear_seams(src)
     src.polycube.proposal.detail = 0.7
-    res, msg = run(bpy.ops.polycube.propose_seams)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.propose_seams)
     assert "detail 0.70" in src.polycube.status
     V = np.asarray(truth["V"])
     p = pc.propose(V, np.asarray(truth["F"]), detail=0.7)
@@ -70,8 +67,7 @@ def test_existing_seams_are_kept_when_not_replacing(fresh, pc, genus):
     src, truth = from_generator(pc, genus=genus, seed=66 + genus, target_triangles=2500)
     before = seam_flags(src).copy()
     assert before.sum() > 0 and not src.polycube.proposal.replace
-    res, msg = run(bpy.ops.polycube.propose_seams)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.propose_seams)
     after = seam_flags(src)
     assert after[before].all()              # every marked seam stays
     assert "kept" in src.polycube.status
@@ -93,8 +89,7 @@ def test_partial_seams_are_kept(fresh, pc):
     keep[[idx[(int(min(a, b)), int(max(a, b)))] for a, b in pairs]] = True
     src.data.edges.foreach_set("use_seam", keep)
     src.data.update()
-    res, msg = run(bpy.ops.polycube.propose_seams)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.propose_seams)
     assert seam_flags(src)[keep].all()
     check_graph(src.polycube, 0)
 
@@ -107,8 +102,7 @@ def test_replace_existing_seams(fresh, pc):
     src.data.edges.foreach_set("use_seam", flags)
     src.data.update()
     src.polycube.proposal.replace = True
-    res, msg = run(bpy.ops.polycube.propose_seams)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.propose_seams)
     p = pc.propose(np.asarray(truth["V"]), np.asarray(truth["F"]),
                    detail=src.polycube.proposal.detail)
     idx = edge_index(src.data)
@@ -122,8 +116,7 @@ def test_edit_mode(fresh, pc):
     src, truth = from_generator(pc, genus=0, seed=70, target_triangles=2000)
     clear_seams(src)
     bpy.ops.object.mode_set(mode='EDIT')
-    res, msg = run(bpy.ops.polycube.propose_seams)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.propose_seams)
     assert src.mode == 'EDIT'
     assert seam_flags(src).sum() > 0
     check_graph(src.polycube, 0)
@@ -154,8 +147,7 @@ def test_layout_that_does_not_embed_is_marked_with_a_warning(fresh, pc, tmp_path
     # status says so.
     src = cgal_object(pc, tmp_path, "elephant")
     src.polycube.proposal.attempts = 9
-    res, msg = run(bpy.ops.polycube.propose_seams)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.propose_seams)
     s = src.polycube
     assert s.graph_ok and seam_flags(src).sum() > 0
     assert "does not embed as a valid polycube" in s.status and "9 attempts" in s.status
@@ -181,8 +173,7 @@ def test_handles_too_small_for_a_tunnel_are_named_and_selectable(fresh, pc, tmp_
     problems = src.polycube.problems
     handles = [i for i, p in enumerate(problems) if "handle of the mesh" in p.message]
     assert len(handles) == 2 and all(problems[i].code == "patch_with_handle" for i in handles)
-    res, msg = run(bpy.ops.polycube.select_problem, index=handles[0])
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.select_problem, index=handles[0])
     src.update_from_editmode()
     selected = np.zeros(len(src.data.polygons), dtype=bool)
     src.data.polygons.foreach_get("select", selected)
@@ -199,8 +190,7 @@ def test_small_handles_are_filled_on_request(fresh, pc, tmp_path):
     src.polycube.proposal.attempts = 1
     assert run(bpy.ops.polycube.propose_seams)[0] == {'CANCELLED'}
     nv = len(src.data.vertices)
-    res, msg = run(bpy.ops.polycube.fill_small_handles)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.fill_small_handles)
     assert "Filled 2 small handle(s)" in src.polycube.status and len(src.polycube.problems) == 0
     me = src.data
     euler = len(me.vertices) - len(me.edges) + len(me.polygons)
@@ -226,16 +216,14 @@ def test_handles_that_may_keep_a_valid_layout_from_going_through_are_named(fresh
     src = cgal_object(pc, tmp_path, "elephant")
     s = src.polycube
     s.proposal.attempts = 9
-    res, msg = run(bpy.ops.polycube.propose_seams)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.propose_seams)
     assert "does not embed" in s.status and seam_flags(src).sum() > 0
     assert s.graph_ok and [p.code for p in s.problems] == ["patch_with_handle"] * 2
     for p in s.problems:
         faces = json.loads(p.elements)["faces"]
         assert 0.01 * len(src.data.polygons) < len(faces) < 0.1 * len(src.data.polygons)
     assert s.proposal.fill_max_area == pytest.approx(0.05)
-    res, msg = run(bpy.ops.polycube.fill_small_handles)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.fill_small_handles)
     me = src.data
     assert "Filled 2 small handle(s)" in s.status
     assert len(me.vertices) - len(me.edges) + len(me.polygons) == 0  # genus 1
@@ -247,8 +235,7 @@ def test_handles_that_may_keep_a_valid_layout_from_going_through_are_named(fresh
     assert res == {'CANCELLED'} and "Replace Seams discards them" in msg, msg
     assert np.array_equal(seam_flags(src), kept)
     s.proposal.attempts, s.proposal.replace = 21, True
-    res, msg = run(bpy.ops.polycube.propose_seams)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.propose_seams)
     assert "does not embed" not in s.status and "folds" not in s.status and len(s.problems) == 0
 
 

@@ -10,31 +10,17 @@ from mathutils import Vector
 from mathutils.bvhtree import BVHTree
 
 from conftest import enable_addon
-from helpers import (cgal_object, from_generator, int_attribute, output_shift, positions, run,
-                     select_only, world_positions)
+from helpers import (again_replaces_without_orphans, cgal_object, finished, from_generator,
+                     int_attribute, meshed, move_source, output_quads, output_shift, positions,
+                     quads, refused_for_invalid_graph, refused_in_edit_mode_of_output,
+                     refused_without_graph, run, select_only, world_positions)
 from test_generate import diag
-from test_panels import draw_all
+from test_panels import draw_all, drawn
 
 
 def quad_meshed(pc, genus=1, seed=21, generate=True, **kw):
     kw.setdefault("target_triangles", 3000)
-    src, truth = from_generator(pc, genus=genus, seed=seed, **kw)
-    if generate:
-        res, msg = run(bpy.ops.polycube.generate)
-        assert res == {'FINISHED'}, msg
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'FINISHED'}, msg
-    return src, truth, src.polycube.quads.object
-
-
-def quads(me):
-    """#Q by 4 vertex ids; asserts every polygon is a quad."""
-    sizes = np.empty(len(me.polygons), dtype=np.int64)
-    me.polygons.foreach_get("loop_total", sizes)
-    assert len(sizes) and (sizes == 4).all(), np.unique(sizes)
-    loops = np.empty(len(me.loops), dtype=np.int64)
-    me.loops.foreach_get("vertex_index", loops)
-    return loops.reshape(-1, 4)
+    return meshed(pc, "quads", generate, genus=genus, seed=seed, **kw)
 
 
 def edge_face_counts(me):
@@ -54,9 +40,7 @@ def check_quad_mesh(src, truth, qobj):
     """Invariants every quad mesh of a polycube has."""
     s = src.polycube
     me = qobj.data
-    assert qobj.name == src.name + "_quads" and qobj.polycube.source_object == src
-    output_shift(src, qobj)                                # beside the source, in the collection
-    Q = quads(me)
+    Q = output_quads(src, qobj, "_quads")
     assert (edge_face_counts(me) == 2).all()              # closed and manifold
     assert len(me.vertices) - len(me.edges) + len(me.polygons) == 2 - 2 * truth["genus"]
     assert len(np.unique(Q)) == len(me.vertices)          # no loose vertices
@@ -116,8 +100,7 @@ def test_levels_multiply_faces_by_four(fresh, pc):
     counts = {}
     for level in (0, 1, 2):
         s.quads.level = level
-        res, msg = run(bpy.ops.polycube.quad_mesh)
-        assert res == {'FINISHED'}, msg
+        finished(bpy.ops.polycube.quad_mesh)
         assert s.quads.object == qobj
         check_quad_mesh(src, truth, qobj)
         counts[level] = (s.quads.coarse_faces, len(qobj.data.polygons))
@@ -134,14 +117,12 @@ def test_untangle_switch(fresh, pc):
     s = src.polycube
     s.quads.cell_size = 0.1
     s.quads.untangle = False
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.quad_mesh)
     assert s.quads.min_scaled_jacobian <= 0 and "folded" in s.status
     qobj = s.quads.object
     loops = quads(qobj.data).copy()
     s.quads.untangle = True
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.quad_mesh)
     assert s.quads.object == qobj and np.array_equal(quads(qobj.data), loops)
     check_quad_mesh(src, truth, qobj)
     d, D = surface_distance(src, qobj)
@@ -151,15 +132,11 @@ def test_untangle_switch(fresh, pc):
 def test_catmull_clark_and_moved_source(fresh, pc):
     src, truth = from_generator(pc, genus=1, seed=34, target_triangles=3000, smooth=0.3,
                                 noise=0.05)
-    src.location = (0.3, -1.2, 2.0)
-    src.rotation_euler = (0.3, 0.2, -0.7)
-    src.scale = (1.5, 1.5, 1.5)
-    bpy.context.view_layer.update()
+    move_source(src)
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
     src.polycube.quads.scheme = 'catmark'
     src.polycube.quads.level = 2
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.quad_mesh)
     qobj = src.polycube.quads.object
     check_quad_mesh(src, truth, qobj)
     assert len(qobj.data.polygons) == 16 * src.polycube.quads.coarse_faces
@@ -173,8 +150,7 @@ def test_face_count_sizing(fresh, pc):
     s.quads.sizing = 'FACES'
     for target in (1500, 6000):
         s.quads.target_faces = target
-        res, msg = run(bpy.ops.polycube.quad_mesh)
-        assert res == {'FINISHED'}, msg
+        finished(bpy.ops.polycube.quad_mesh)
         check_quad_mesh(src, truth, s.quads.object)
         assert target / 2.5 < s.quads.faces < target * 2.5, (target, s.quads.faces)
 
@@ -196,12 +172,10 @@ def test_constraints_of_generate_are_kept(fresh, pc):
     longest = int(np.argmax(np.abs(addon_arc_lengths(src))))
     select_only(pcobj, edges=np.flatnonzero(arcs == longest))
     bpy.context.view_layer.objects.active = pcobj
-    res, msg = run(bpy.ops.polycube.constraint_length, mode='SCALE', factor=2.0)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.constraint_length, mode='SCALE', factor=2.0)
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
     assert s.quads.stale
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.quad_mesh)
     check_quad_mesh(src, truth, qobj)
     assert s.quads.coarse_faces > before        # the longer polycube needs more cells
 
@@ -219,8 +193,7 @@ def test_sliders_shape_the_quads_and_mark_stale(fresh, pc):
     s.coefficients[0].value = 0.01
     assert s.slider_valid, s.slider_message
     assert s.quads.stale
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.quad_mesh)
     check_quad_mesh(src, truth, qobj)
     assert abs(s.coefficients[0].value - 0.01) < 1e-9     # sliders left alone
     s.coefficients[0].value = 0.5
@@ -231,25 +204,7 @@ def test_sliders_shape_the_quads_and_mark_stale(fresh, pc):
 
 def test_again_replaces_without_orphans(fresh, pc):
     src, truth, qobj = quad_meshed(pc, genus=0, seed=5)
-    for level in (2, 1):
-        src.polycube.quads.level = level
-        res, msg = run(bpy.ops.polycube.quad_mesh)
-        assert res == {'FINISHED'}, msg
-        assert src.polycube.quads.object == qobj
-    assert qobj.data.name == src.name + "_quads"
-    assert [o.name for o in bpy.data.objects if o.name.startswith(src.name + "_quads")] == \
-        [qobj.name]
-    assert len([m for m in bpy.data.meshes if m.users == 0]) == 0
-    # From the quad object itself, and from the source in Edit Mode.
-    bpy.context.view_layer.objects.active = qobj
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'FINISHED'}, msg
-    assert src.polycube.quads.object == qobj
-    bpy.context.view_layer.objects.active = src
-    bpy.ops.object.mode_set(mode='EDIT')
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'FINISHED'}, msg
-    bpy.ops.object.mode_set(mode='OBJECT')
+    again_replaces_without_orphans(src, "quads", "level", (2, 1), "_quads")
     check_quad_mesh(src, truth, qobj)
 
 
@@ -257,17 +212,16 @@ def test_figures_in_the_panel(fresh, pc):
     src, truth = from_generator(pc, genus=0, seed=92, target_triangles=1500)
     log = draw_all(bpy.context)
     assert ("operator", "polycube.quad_mesh") in log
-    assert ("prop", "quads.level") in log and ("prop", "quads.scheme") in log
-    assert ("prop", "quads.untangle") in log
-    assert ("prop", "quads.cell_size") in log and ("prop", "quads.target_faces") not in log
+    for prop in ("quads.level", "quads.scheme", "quads.untangle", "quads.cell_size"):
+        assert ("prop", prop) in log
+    assert ("prop", "quads.target_faces") not in log
     src.polycube.quads.sizing = 'FACES'
     assert ("prop", "quads.target_faces") in draw_all(bpy.context)
     assert ("prop", "quads.object") not in log
     assert run(bpy.ops.polycube.quad_mesh)[0] == {'FINISHED'}
     s = src.polycube
     for active in (src, s.quads.object):
-        bpy.context.view_layer.objects.active = active
-        labels = [t for k, t in draw_all(bpy.context) if k == "label"]
+        labels = drawn("label", active)
         assert ("Vertices %d   Irregular %d" % (s.quads.vertices, truth["nodes"])) in labels
         assert any(t.startswith("Faces %d (%d cells)" % (s.quads.faces, s.quads.coarse_faces))
                    for t in labels)
@@ -277,7 +231,7 @@ def test_figures_in_the_panel(fresh, pc):
         assert any("ms" in t and t.startswith("Cell") for t in labels)
     bpy.context.view_layer.objects.active = src
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
-    assert any("Quad Mesh again" in t for k, t in draw_all(bpy.context) if k == "label")
+    assert any("Quad Mesh again" in t for t in drawn("label"))
 
 
 def test_save_reopen_keeps_the_quads(fresh, pc, tmp_path):
@@ -304,8 +258,7 @@ def test_save_reopen_keeps_the_quads(fresh, pc, tmp_path):
     check_quad_mesh(src, truth, qobj)
     # Quad Mesh again after the reopen: the same mesh.
     bpy.context.view_layer.objects.active = src
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.quad_mesh)
     assert s.quads.object == qobj and np.allclose(positions(qobj), P, atol=1e-6)
 
 
@@ -318,23 +271,11 @@ def test_one_undo_step():
 # Failure modes: clear messages, nothing half-written
 
 def test_no_graph(fresh, pc):
-    src, truth = from_generator(pc, genus=0, seed=1, target_triangles=1500)
-    assert run(bpy.ops.polycube.clear_graph)[0] == {'FINISHED'}
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'CANCELLED'} and "No graph edges" in msg
-    assert src.polycube.quads.object is None
+    refused_without_graph(pc, "quads")
 
 
 def test_invalid_graph(fresh, pc):
-    src, truth = from_generator(pc, genus=0, seed=2, target_triangles=1500)
-    me = src.data
-    k = next(e.index for e in me.edges if e.use_seam)
-    me.edges[k].use_seam = False
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'CANCELLED'} and "invalid graph" in msg
-    s = src.polycube
-    assert len(s.problems) > 0 and s.validated and not s.graph_ok
-    assert s.quads.object is None
+    refused_for_invalid_graph(pc, "quads")
     assert ("list", "problems") in draw_all(bpy.context)
 
 
@@ -348,8 +289,7 @@ def test_cell_larger_than_the_shortest_arc(fresh, pc):
     s.quads.cell_size = 0.5
     s.quads.level = 0
     s.quads.untangle = False
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.quad_mesh)
     assert "longer than the shortest polycube edge" in s.status
     assert "use a smaller cell size or more faces" in s.status
     assert s.quads.min_scaled_jacobian <= 0 and "folded" in s.status
@@ -392,33 +332,26 @@ def test_mesh_changed_since_generate(fresh, pc):
     assert res == {'CANCELLED'} and "changed since the last Generate" in msg
     assert np.array_equal(positions(qobj), P)
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.quad_mesh)
 
 
 def test_quad_object_in_edit_mode(fresh, pc):
     src, truth, qobj = quad_meshed(pc, genus=0, seed=84)
-    bpy.context.view_layer.objects.active = qobj
-    bpy.ops.object.mode_set(mode='EDIT')
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'CANCELLED'} and "Leave Edit Mode" in msg
-    bpy.ops.object.mode_set(mode='OBJECT')
+    refused_in_edit_mode_of_output(src, "quads")
 
 
 def test_quad_object_deleted_is_made_again(fresh, pc):
     src, truth, qobj = quad_meshed(pc, genus=0, seed=85)
     bpy.data.objects.remove(qobj)
     bpy.context.view_layer.objects.active = src
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.quad_mesh)
     check_quad_mesh(src, truth, src.polycube.quads.object)
 
 
 def test_modifiers_use_the_base_mesh(fresh, pc):
     src, truth = from_generator(pc, genus=0, seed=86, target_triangles=1500)
     src.modifiers.new("Subdivision", 'SUBSURF')
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.quad_mesh)
     assert "base mesh" in src.polycube.status
     check_quad_mesh(src, truth, src.polycube.quads.object)
 
@@ -432,8 +365,7 @@ def test_cells_too_coarse_for_the_rounded_polycube(fresh, pc, tmp_path):
     assert run(bpy.ops.polycube.propose_seams)[0] == {'FINISHED'}
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
     s = src.polycube
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.quad_mesh)
     assert "the polycube's own map" in s.status
     me = s.quads.object.data
     assert s.quads.faces == len(me.polygons) > 500

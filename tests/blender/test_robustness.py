@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from conftest import BUILD_DIR, ROOT
-from helpers import from_generator, mesh_object, positions, run
+from helpers import finished, from_generator, mesh_object, run
 
 OPERATORS = ["validate", "generate", "mark_graph", "clear_graph", "reset_sliders",
              "make_valid", "keep_apart", "constraint_length", "constraint_clear",
@@ -52,8 +52,7 @@ def test_shape_space_operators_before_generate(fresh, pc, name):
 def test_modifiers_use_the_base_mesh(fresh, pc):
     src, truth = from_generator(pc, genus=1, seed=81, target_triangles=2000)
     src.modifiers.new("Subdivision", 'SUBSURF')
-    res, msg = run(bpy.ops.polycube.validate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.validate)
     assert "modifier" in src.polycube.status and "base mesh" in src.polycube.status
     assert src.polycube.patches == truth["patches"]
     assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
@@ -66,8 +65,7 @@ def test_edit_mode_validate_and_generate(fresh, pc):
     src, truth = from_generator(pc, genus=1, seed=82, target_triangles=2000)
     bpy.ops.object.mode_set(mode='EDIT')
     assert run(bpy.ops.polycube.validate)[0] == {'FINISHED'}
-    res, msg = run(bpy.ops.polycube.generate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.generate)
     assert src.mode == 'EDIT'
     assert src.polycube.polycube_object is not None
     # Unmark a seam in the edit-mesh only: Validate must see it.
@@ -94,8 +92,7 @@ def test_mesh_changed_since_generate(fresh, pc):
     assert "changed since the last Generate" in src.polycube.slider_message
     res, msg = run(bpy.ops.polycube.reset_sliders)
     assert res == {'CANCELLED'} and "changed since the last Generate" in msg
-    res, msg = run(bpy.ops.polycube.generate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.generate)
     assert "mesh changed since the last Generate" in src.polycube.status
 
 
@@ -109,8 +106,7 @@ def test_polycube_object_in_edit_mode(fresh, pc):
     assert "Edit Mode" in src.polycube.slider_message
     # Generate from the polycube object in Edit Mode (after picking constraint edges) works
     # and returns to Edit Mode.
-    res, msg = run(bpy.ops.polycube.generate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.generate)
     assert obj.mode == 'EDIT' and src.polycube.polycube_object == obj
     bpy.ops.object.mode_set(mode='OBJECT')
 

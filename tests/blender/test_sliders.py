@@ -5,15 +5,14 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import from_generator, int_attribute, positions, run
+from helpers import finished, from_generator, int_attribute, positions, run
 from test_generate import addon_solution
 
 
 @pytest.fixture
 def generated(fresh, pc):
     src, truth = from_generator(pc, genus=1, seed=51, target_triangles=3000, smooth=0.2)
-    res, msg = run(bpy.ops.polycube.generate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.generate)
     return src, src.polycube.polycube_object
 
 
@@ -61,8 +60,7 @@ def test_reset_returns_to_optimum(generated):
     s.coefficients[0].value = 0.03
     s.coefficients[-1].value = -0.02
     assert not np.allclose(positions(obj), P0)
-    res, msg = run(bpy.ops.polycube.reset_sliders)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.reset_sliders)
     assert all(c.value == 0.0 for c in s.coefficients)
     assert np.allclose(positions(obj), P0, atol=1e-7)
 
@@ -92,8 +90,7 @@ def test_zero_arc_flags_invalid_and_make_valid(generated):
     mi = np.empty(len(obj.data.polygons), dtype=np.int32)
     obj.data.polygons.foreach_get("material_index", mi)
     assert (mi == 3).any()
-    res, msg = run(bpy.ops.polycube.make_valid)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.make_valid)
     assert s.slider_valid and s.valid
     assert all(c.value == 0.0 for c in s.coefficients)
     mi = np.empty(len(obj.data.polygons), dtype=np.int32)
@@ -116,12 +113,10 @@ def test_make_valid_far_off_then_reset_reenables_the_meshers(generated):
     assert not bpy.ops.polycube.parameterize.poll()
     res, msg = run(bpy.ops.polycube.quad_mesh)
     assert res == {'CANCELLED'} and "not valid" in msg
-    res, msg = run(bpy.ops.polycube.make_valid)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.make_valid)
     assert s.slider_valid and s.valid and bpy.ops.polycube.parameterize.poll()
     assert not np.allclose(positions(obj), P0)  # the shape Make Valid found, not the old fit
     assert run(bpy.ops.polycube.reset_sliders)[0] == {'FINISHED'}
     assert s.slider_valid and s.valid
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.quad_mesh)
     assert s.quads.faces > 0 and s.quads.min_scaled_jacobian > 0

@@ -4,7 +4,7 @@
 import bpy
 import numpy as np
 
-from helpers import quad_cube, run
+from helpers import finished, quad_cube, run
 
 
 def menu_operators(menu_draw):
@@ -48,8 +48,7 @@ def test_edge_menu_marks_and_clears_the_selected_edges(fresh, pc):
     chosen = np.zeros(len(me.edges), dtype=bool)          # as Edit Mode flushed the selection
     me.edges.foreach_get("select", chosen)
     assert chosen[on].all() and chosen[off].all() and chosen.sum() < seam.sum()
-    res, msg = run(bpy.ops.polycube.clear_graph, selected=True)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.clear_graph, selected=True)
     bpy.ops.object.mode_set(mode='OBJECT')
     now = np.zeros(len(me.edges), dtype=bool)
     me.edges.foreach_get("use_seam", now)
@@ -80,8 +79,7 @@ def test_import_obj_with_seams(fresh, pc, tmp_path):
             f.write("f %d %d %d\n" % tuple(t + 1))
         for a, b in np.asarray(r["seams"]):
             f.write("l %d %d\n" % (a + 1, b + 1))
-    res, msg = run(bpy.ops.polycube.import_obj, filepath=str(path))
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.import_obj, filepath=str(path))
     obj = bpy.context.active_object
     assert obj.name == "part" and len(obj.data.vertices) == len(r["V"])
     assert len(obj.data.polygons) == len(r["F"])
@@ -100,8 +98,7 @@ def test_propose_on_a_quad_mesh_marks_a_triangulated_copy(fresh, pc):
     name, nf = cube.name, len(cube.data.polygons)
     seam0 = np.zeros(len(cube.data.edges), dtype=bool)
     cube.data.edges.foreach_get("use_seam", seam0)
-    res, msg = run(bpy.ops.polycube.propose_seams)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.propose_seams)
     assert len(cube.data.polygons) == nf                 # the user's mesh is left as it was
     seam = np.zeros(len(cube.data.edges), dtype=bool)
     cube.data.edges.foreach_get("use_seam", seam)
@@ -127,8 +124,7 @@ def test_default_quad_cell_does_not_warn_on_the_example(fresh, pc):
                    filepath=os.path.join(root, "examples", "example.obj"))
     assert res == {'FINISHED'}, msg
     src = bpy.context.active_object
-    res, msg = run(bpy.ops.polycube.quad_mesh)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.quad_mesh)
     s = src.polycube
     assert s.quads.min_scaled_jacobian > 0 and s.quads.turned_over == 0
     assert "longer than the shortest" not in s.status and "folded" not in s.status

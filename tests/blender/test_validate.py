@@ -7,7 +7,8 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import edge_index, from_generator, mesh_object, run, selected
+from helpers import (edge_index, finished, from_generator, mesh_object, pydata_object, run,
+                     selected, set_seams)
 
 # A unit cube as six quads (CCW seen from outside); the add-on triangulates via loop_triangles.
 CUBE_V = [(x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]  # index = 4x + 2y + z
@@ -15,20 +16,12 @@ CUBE_Q = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), 
 
 
 def cube(name="cube", faces=CUBE_Q, seams="all"):
-    me = bpy.data.meshes.new(name)
-    me.from_pydata(CUBE_V, [], faces)
-    me.update()
-    obj = bpy.data.objects.new(name, me)
-    bpy.context.scene.collection.objects.link(obj)
-    bpy.context.view_layer.objects.active = obj
+    obj = pydata_object(name, CUBE_V, faces)
+    me = obj.data
     if seams == "all":
         me.edges.foreach_set("use_seam", np.ones(len(me.edges), dtype=bool))
     else:
-        idx = edge_index(me)
-        flags = np.zeros(len(me.edges), dtype=bool)
-        for a, b in seams:
-            flags[idx[(min(a, b), max(a, b))]] = True
-        me.edges.foreach_set("use_seam", flags)
+        set_seams(obj, seams)
     return obj
 
 
@@ -41,8 +34,7 @@ def problem_index(obj, code):
 
 
 def selection_after(obj, index):
-    res, msg = run(bpy.ops.polycube.select_problem, index=index)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.select_problem, index=index)
     assert obj.mode == 'EDIT'
     obj.update_from_editmode()
     me = obj.data
@@ -52,8 +44,7 @@ def selection_after(obj, index):
 @pytest.mark.parametrize("genus", [0, 1, 2])
 def test_valid_graph_statistics(fresh, pc, genus):
     obj, truth = from_generator(pc, genus=genus, seed=11 + genus, target_triangles=3000)
-    res, msg = run(bpy.ops.polycube.validate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.validate)
     s = obj.polycube
     assert s.validated and s.graph_ok and len(s.problems) == 0
     assert (s.nodes, s.arcs, s.patches) == (truth["nodes"], truth["arcs"], truth["patches"])
@@ -64,8 +55,7 @@ def test_valid_graph_statistics(fresh, pc, genus):
 
 def test_cube_of_quads_is_valid(fresh, pc):
     obj = cube()
-    res, msg = run(bpy.ops.polycube.validate)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.validate)
     s = obj.polycube
     assert (s.nodes, s.arcs, s.patches, s.genus, s.inner_loops, s.dimension) == (8, 12, 6, 0, 0, 3)
 
@@ -155,13 +145,11 @@ def test_mark_and_clear_graph_in_edit_mode(fresh, pc):
     for e in bm.edges:
         e.select = True
     bmesh.update_edit_mesh(obj.data)
-    res, msg = run(bpy.ops.polycube.mark_graph)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.mark_graph)
     res, msg = run(bpy.ops.polycube.validate)   # reads the edit-mesh
     assert res == {'FINISHED'}, msg
     assert obj.polycube.patches == 6
-    res, msg = run(bpy.ops.polycube.clear_graph)
-    assert res == {'FINISHED'}, msg
+    finished(bpy.ops.polycube.clear_graph)
     bpy.ops.object.mode_set(mode='OBJECT')
     seam = np.zeros(len(obj.data.edges), dtype=bool)
     obj.data.edges.foreach_get("use_seam", seam)
