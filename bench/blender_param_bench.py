@@ -18,28 +18,15 @@ def main():
     ap.add_argument("--triangles", type=int, nargs="+", default=[10000, 100000])
     ap.add_argument("--genus", type=int, default=1)
     ap.add_argument("--json", default="")
-    blender_env.add_build_dir_argument(ap)
-    args = ap.parse_args()
-    blender_env.put_on_path(args.build_dir)
+    args = blender_env.parse_args(ap)
     import bpy
-    import addon_utils
-    import numpy as np
     import polycube
     rows = []
     for t in args.triangles:
-        bpy.ops.wm.read_homefile(use_empty=True)
-        addon_utils.enable("polycube_shape_space", default_set=True, handle_error=None)
+        blender_env.fresh_addon_scene(bpy)
         from polycube_shape_space import state
-        from polycube_shape_space import mesh_io
         r = polycube.random_polycube(seed=1, genus=args.genus, target_triangles=t, smooth=0.3)
-        me = bpy.data.meshes.new("shape")
-        me.from_pydata(r["V"].tolist(), [], r["F"].tolist())
-        me.update()
-        obj = bpy.data.objects.new("shape", me)
-        bpy.context.scene.collection.objects.link(obj)
-        bpy.context.view_layer.objects.active = obj
-        ids = mesh_io.edge_ids_of_pairs(mesh_io.edge_pairs(me), r["seams"])
-        mesh_io.set_seams(obj, ids, True)
+        obj = blender_env.generator_object(bpy, "shape", r)
         assert bpy.ops.polycube.generate() == {'FINISHED'}
         t0 = time.perf_counter()
         assert bpy.ops.polycube.parameterize() == {'FINISHED'}
@@ -56,9 +43,7 @@ def main():
                "inverted": s.mesh.inverted, "degenerate": s.mesh.degenerate}
         rows.append(row)
         print(json.dumps(row), flush=True)
-    if args.json:
-        with open(args.json, "w") as f:
-            json.dump(rows, f, indent=2)
+    blender_env.write_json(args.json, rows)
     return 0 if all(r["inverted"] == 0 and r["degenerate"] == 0 for r in rows) else 1
 
 

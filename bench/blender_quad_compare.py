@@ -10,7 +10,6 @@ Prints a Markdown table; --render writes the example's two meshes side by side (
 """
 
 import argparse
-import json
 import os
 import sys
 import time
@@ -124,13 +123,7 @@ def render(bpy, path, V, ours, qobj, qf, resolution=(1800, 900)):
               for obj, name, q in ((ours_obj, "polycube + OpenSubdiv", ours), (qobj, "QuadriFlow", qf))]
     bpy.context.view_layer.update()
     pts += [t.matrix_world @ Vector(c) for t in labels for c in t.bound_box]
-    inv = cam.matrix_world.inverted()
-    proj = [inv @ p for p in pts]
-    ext_x = max(p.x for p in proj) - min(p.x for p in proj)
-    ext_y = max(p.y for p in proj) - min(p.y for p in proj)
-    cam.data.ortho_scale = 1.08 * max(ext_x, ext_y * resolution[0] / resolution[1])
-    cam.data.shift_x = (max(p.x for p in proj) + min(p.x for p in proj)) / 2 / cam.data.ortho_scale
-    cam.data.shift_y = (max(p.y for p in proj) + min(p.y for p in proj)) / 2 / cam.data.ortho_scale
+    blender_env.fit_view(cam, pts, resolution, 1.08)
     shading = blender_env.workbench(bpy, scene, resolution)
     shading.studio_light = 'outdoor.sl'
     blender_env.render_png(bpy, scene, path)
@@ -147,9 +140,7 @@ def main():
     ap.add_argument("--render", default="", help="PNG of the example: ours left, QuadriFlow right")
     ap.add_argument("--render-size", type=float, default=0.045, help="cell size of the rendered meshes")
     ap.add_argument("--json", default="")
-    blender_env.add_build_dir_argument(ap)
-    args = ap.parse_args()
-    blender_env.put_on_path(args.build_dir)
+    args = blender_env.parse_args(ap)
     import bpy
     import polycube
 
@@ -182,9 +173,7 @@ def main():
                   "%d polycube corners" % res["corners"]))
         print(row(res["mesh"], "QuadriFlow", res["quadriflow_ms"], res["quadriflow"],
                   "%.1fx our time" % res["speedup"]))
-    if args.json:
-        with open(args.json, "w") as f:
-            json.dump(results, f, indent=2)
+    blender_env.write_json(args.json, results)
     return 0
 
 

@@ -18,32 +18,16 @@ def main():
     ap.add_argument("--pillars", type=int, nargs="+", default=[4, 8, 14])
     ap.add_argument("--updates", type=int, default=50)
     ap.add_argument("--json", default="")
-    blender_env.add_build_dir_argument(ap)
-    args = ap.parse_args()
-    blender_env.put_on_path(args.build_dir)
+    args = blender_env.parse_args(ap)
     import bpy
-    import addon_utils
     import numpy as np
     import polycube
     rows = []
     for p in args.pillars:
-        bpy.ops.wm.read_homefile(use_empty=True)
-        addon_utils.enable("polycube_shape_space", default_set=True, handle_error=None)
+        blender_env.fresh_addon_scene(bpy)
         from polycube_shape_space import state
         r = polycube.random_polycube(seed=1, pillars=p, target_triangles=max(4000, 60 * p * p))
-        me = bpy.data.meshes.new("grid")
-        me.from_pydata(r["V"].tolist(), [], r["F"].tolist())
-        me.update()
-        e = np.empty(len(me.edges) * 2, dtype=np.int64)
-        me.edges.foreach_get("vertices", e)
-        e = e.reshape(-1, 2)
-        key = np.minimum(e[:, 0], e[:, 1]) * len(me.vertices) + np.maximum(e[:, 0], e[:, 1])
-        s = np.asarray(r["seams"], dtype=np.int64)
-        skey = np.minimum(s[:, 0], s[:, 1]) * len(me.vertices) + np.maximum(s[:, 0], s[:, 1])
-        me.edges.foreach_set("use_seam", np.isin(key, skey))
-        obj = bpy.data.objects.new("grid", me)
-        bpy.context.scene.collection.objects.link(obj)
-        bpy.context.view_layer.objects.active = obj
+        obj = blender_env.generator_object(bpy, "grid", r)
         t = time.perf_counter()
         assert bpy.ops.polycube.generate() == {'FINISHED'}
         gen_ms = (time.perf_counter() - t) * 1e3
@@ -68,9 +52,7 @@ def main():
                "core_evaluate_check_ms": round(core_ms, 3)}
         rows.append(row)
         print(json.dumps(row), flush=True)
-    if args.json:
-        with open(args.json, "w") as f:
-            json.dump(rows, f, indent=2)
+    blender_env.write_json(args.json, rows)
     worst = max(r["update_ms_median"] for r in rows)
     print("slider update median (largest grid): %.2f ms (target < 16 ms)" % worst)
     return 0 if worst < 16 else 1

@@ -30,9 +30,7 @@ def main():
     ap.add_argument("--cells", type=int, help="surface cells instead of --size")
     ap.add_argument("--keep", type=float, default=0.55, help="fraction of the depth kept by the cut")
     ap.add_argument("--out", default=os.path.join(blender_env.ROOT, "examples", "images", "hex.png"))
-    blender_env.add_build_dir_argument(ap)
-    args = ap.parse_args()
-    blender_env.put_on_path(args.build_dir)
+    args = blender_env.parse_args(ap)
     import bpy
     import polycube
     from mathutils import Vector

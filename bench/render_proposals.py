@@ -127,13 +127,7 @@ def render(bpy, path, captions, view, resolution):
     bpy.context.view_layer.update()
     pts = [o.matrix_world @ Vector(c) for o in scene.objects for c in o.bound_box]
     cam, radius = blender_env.ortho_camera(bpy, scene, pts, view)
-    inv = cam.matrix_world.inverted()
-    proj = [inv @ p for p in pts]
-    ext_x = max(p.x for p in proj) - min(p.x for p in proj)
-    ext_y = max(p.y for p in proj) - min(p.y for p in proj)
-    cam.data.ortho_scale = 1.06 * max(ext_x, ext_y * resolution[0] / resolution[1])
-    cam.data.shift_x = (max(p.x for p in proj) + min(p.x for p in proj)) / 2 / cam.data.ortho_scale
-    cam.data.shift_y = (max(p.y for p in proj) + min(p.y for p in proj)) / 2 / cam.data.ortho_scale
+    blender_env.fit_view(cam, pts, resolution, 1.06)
     shading = blender_env.workbench(bpy, scene, resolution, background=(0.96, 0.96, 0.97))
     # Light turned towards the camera, so that +X faces (the right sides) are not in shadow.
     shading.use_world_space_lighting = True
@@ -147,9 +141,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--meshes", nargs="+", default=["fandisk", "bunny00", "eight"])
     ap.add_argument("--out", default=os.path.join(ROOT, "examples", "images", "proposals.png"))
-    blender_env.add_build_dir_argument(ap)
-    args = ap.parse_args()
-    blender_env.put_on_path(args.build_dir)
+    args = blender_env.parse_args(ap)
     import bpy
     import polycube
     from mathutils import Vector
