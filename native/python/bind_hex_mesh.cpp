@@ -26,14 +26,8 @@ RowMatrixX8i checked_hexes(const py::object& H, Eigen::Index num_vertices) {
 HexMeshOptions options(const py::object& size, const py::object& cells, const py::object& padding) {
   if (!size.is_none() && !cells.is_none()) throw py::value_error("give size or cells, not both");
   HexMeshOptions o;
-  if (!size.is_none()) {
-    o.grid.size = arg<double>(size, "size");
-    if (!(o.grid.size > 0)) throw py::value_error("size must be positive");
-  }
-  if (!cells.is_none()) {
-    o.grid.cells = arg<int>(cells, "cells");
-    if (o.grid.cells <= 0) throw py::value_error("cells must be positive");
-  }
+  if (!size.is_none()) o.grid.size = positive_arg<double>(size, "size");
+  if (!cells.is_none()) o.grid.cells = positive_arg<int>(cells, "cells");
   o.layout.padding = arg<bool>(padding, "padding");
   return o;
 }
@@ -41,12 +35,7 @@ HexMeshOptions options(const py::object& size, const py::object& cells, const py
 // The Sec. 6.3 pipeline on what `solution` was solved from.
 py::dict hex_mesh_py(const std::shared_ptr<Solution>& solution, const HexMeshOptions& o, const py::object& progress,
                      std::optional<double> solve_ms = {}) {
-  const HexMeshResult r = with_progress(progress, [&](const Progress& watch) {
-    HexMeshOptions with = o;
-    with.progress = watch;
-    return hex_mesh(*solution, with);
-  });
-  if (!r.report.ok()) raise(r.report);
+  const HexMeshResult r = run_mesher(o, progress, [&](const HexMeshOptions& with) { return hex_mesh(*solution, with); });
   py::dict d = json_dict(hex_mesh_stats(r));
   d["V"] = r.mesh.V;
   d["H"] = r.mesh.H;

@@ -11,8 +11,7 @@ namespace {
 // Validate never raises for bad geometry: Blender lists every problem in its panel.
 py::dict validate(const py::object& V, const py::object& F, const py::object& seams,
                   const py::object& max_errors_arg) {
-  const int max_errors = arg<int>(max_errors_arg, "max_errors");
-  if (max_errors < 0) throw py::value_error("max_errors must be >= 0");
+  const int max_errors = non_negative_arg<int>(max_errors_arg, "max_errors");
   const auto v = to_matrix<RowMatrixX3d>(V, "V");
   const auto f = to_matrix<RowMatrixX3i>(F, "F");
   const auto s = to_matrix<RowMatrixX2i>(seams, "seams");

@@ -12,13 +12,10 @@ ParameterizationOptions parameterization_options(const py::kwargs& kw) {
   for (const auto& [key, value] : kw) {
     const std::string k = py::str(key);
     if (k == "weights") {
-      const std::string w = arg<std::string>(value, "weights");
-      if (w != "cotangent" && w != "uniform") throw py::value_error("weights must be 'cotangent' or 'uniform'");
-      o.weights = w == "uniform" ? ParameterizationOptions::Weights::Uniform
-                                 : ParameterizationOptions::Weights::Cotangent;
+      o.weights = second_of(value, "weights", "cotangent", "uniform") ? ParameterizationOptions::Weights::Uniform
+                                                                      : ParameterizationOptions::Weights::Cotangent;
     } else if (k == "cotangent_floor") {
-      o.cotangent_floor = arg<double>(value, "cotangent_floor");
-      if (!(o.cotangent_floor > 0)) throw py::value_error("cotangent_floor must be positive");
+      o.cotangent_floor = positive_arg<double>(value, "cotangent_floor");
     } else if (k == "uv_margin") {
       o.uv.margin = arg<double>(value, "uv_margin");
       if (!(o.uv.margin >= 0 && o.uv.margin < 0.5)) throw py::value_error("uv_margin must be in [0, 0.5)");
@@ -28,8 +25,7 @@ ParameterizationOptions parameterization_options(const py::kwargs& kw) {
       o.relax.theta = arg<double>(value, "relax_theta");
       if (!(o.relax.theta >= 0 && o.relax.theta <= 1)) throw py::value_error("relax_theta must be in [0, 1]");
     } else if (k == "relax_iterations") {
-      o.relax.iterations = arg<int>(value, "relax_iterations");
-      if (o.relax.iterations < 0) throw py::value_error("relax_iterations must be >= 0");
+      o.relax.iterations = non_negative_arg<int>(value, "relax_iterations");
     } else if (k != "coefficients") {
       throw py::type_error("parameterize() got an unexpected keyword argument '" + k + "'");
     }

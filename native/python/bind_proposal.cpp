@@ -57,17 +57,10 @@ py::dict propose(const py::object& V, const py::object& F, const py::object& loc
   d["attempts"] = p.attempts;
   py::list log;
   for (const ProposalAttempt& t : p.attempt_log) {
-    py::dict a;
-    a["detail"] = t.detail;
-    a["rotation"] = py::cast(Eigen::Matrix3d(t.rotation));
-    a["charts"] = t.charts;
-    a["valid"] = t.valid;
-    a["embeds"] = t.embeds;
-    a["map_checked"] = t.map_checked;
-    a["maps"] = t.maps;
-    a["stretch"] = t.stretch;
-    a["ms"] = t.ms;
-    log.append(a);
+    using namespace py::literals;
+    log.append(py::dict("detail"_a = t.detail, "rotation"_a = Eigen::Matrix3d(t.rotation), "charts"_a = t.charts,
+                        "valid"_a = t.valid, "embeds"_a = t.embeds, "map_checked"_a = t.map_checked, "maps"_a = t.maps,
+                        "stretch"_a = t.stretch, "ms"_a = t.ms));
   }
   d["attempt_log"] = log;
   d["detail"] = p.detail;

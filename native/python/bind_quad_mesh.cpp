@@ -11,17 +11,11 @@ namespace polycube::python {
 namespace {
 
 py::dict quality_dict(const QuadQuality& q) {
-  py::dict d;
-  d["faces"] = q.faces;
-  d["vertices"] = q.vertices;
-  d["irregular"] = q.irregular;
-  d["min_scaled_jacobian"] = q.min_scaled_jacobian;
-  d["mean_scaled_jacobian"] = q.mean_scaled_jacobian;
-  d["inverted"] = q.inverted;
-  d["turned_over"] = q.turned_over;
-  d["hausdorff"] = q.hausdorff;
-  d["euler"] = q.euler;
-  return d;
+  using namespace py::literals;
+  return py::dict("faces"_a = q.faces, "vertices"_a = q.vertices, "irregular"_a = q.irregular,
+                  "min_scaled_jacobian"_a = q.min_scaled_jacobian, "mean_scaled_jacobian"_a = q.mean_scaled_jacobian,
+                  "inverted"_a = q.inverted, "turned_over"_a = q.turned_over, "hausdorff"_a = q.hausdorff,
+                  "euler"_a = q.euler);
 }
 
 QuadMeshOptions options(const py::object& size, const py::object& faces, const py::object& level_arg,
@@ -30,14 +24,8 @@ QuadMeshOptions options(const py::object& size, const py::object& faces, const p
   const std::string scheme = arg<std::string>(scheme_arg, "scheme");
   if (!size.is_none() && !faces.is_none()) throw py::value_error("give size or faces, not both");
   QuadMeshOptions o;
-  if (!size.is_none()) {
-    o.grid.size = arg<double>(size, "size");
-    if (!(o.grid.size > 0)) throw py::value_error("size must be positive");
-  }
-  if (!faces.is_none()) {
-    o.faces = arg<int>(faces, "faces");
-    if (o.faces <= 0) throw py::value_error("faces must be positive");
-  }
+  if (!size.is_none()) o.grid.size = positive_arg<double>(size, "size");
+  if (!faces.is_none()) o.faces = positive_arg<int>(faces, "faces");
   if (level < 0 || level > 8) throw py::value_error("level must be in 0..8");
   o.refine.level = level;
   if (scheme != "bilinear" && scheme != "catmark") throw py::value_error("scheme must be 'bilinear' or 'catmark'");
@@ -49,12 +37,7 @@ QuadMeshOptions options(const py::object& size, const py::object& faces, const p
 // The Sec. 6.2 pipeline on what `solution` was solved from.
 py::dict quad_mesh_py(const std::shared_ptr<Solution>& solution, const QuadMeshOptions& o, const py::object& progress,
                       std::optional<double> solve_ms = {}) {
-  const QuadMeshResult r = with_progress(progress, [&](const Progress& watch) {
-    QuadMeshOptions with = o;
-    with.progress = watch;
-    return quad_mesh(*solution, with);
-  });
-  if (!r.report.ok()) raise(r.report);
+  const QuadMeshResult r = run_mesher(o, progress, [&](const QuadMeshOptions& with) { return quad_mesh(*solution, with); });
   py::dict d = json_dict(quad_mesh_stats(r));
   d["V"] = r.mesh.V;
   d["Q"] = r.mesh.Q;

@@ -13,23 +13,13 @@ namespace py = pybind11;
 namespace {
 
 py::dict to_dict(const polycube::RandomPolycube& p) {
-  py::dict d;
-  d["V"] = p.V;
-  d["F"] = p.F;
-  d["seams"] = p.seams;
-  d["corners"] = p.corners;
-  d["corner_vertices"] =
-      py::array_t<std::int32_t>(static_cast<py::ssize_t>(p.corner_vertices.size()),
-                                p.corner_vertices.data());
-  d["nodes"] = p.nodes;
-  d["arcs"] = p.arcs;
-  d["patches"] = p.patches;
-  d["genus"] = p.genus;
-  d["inner_loops"] = p.inner_loops;
-  d["rotation"] = p.rotation;
-  d["scale"] = p.scale;
-  d["translation"] = p.translation;
-  return d;
+  using namespace py::literals;
+  const py::array_t<std::int32_t> corner_vertices(static_cast<py::ssize_t>(p.corner_vertices.size()),
+                                                  p.corner_vertices.data());
+  return py::dict("V"_a = p.V, "F"_a = p.F, "seams"_a = p.seams, "corners"_a = p.corners,
+                  "corner_vertices"_a = corner_vertices, "nodes"_a = p.nodes, "arcs"_a = p.arcs,
+                  "patches"_a = p.patches, "genus"_a = p.genus, "inner_loops"_a = p.inner_loops,
+                  "rotation"_a = p.rotation, "scale"_a = p.scale, "translation"_a = p.translation);
 }
 
 }  // namespace

@@ -12,19 +12,14 @@ EmbeddingOptions embedding_options(const py::kwargs& kw) {
   for (const auto& [key, value] : kw) {
     const std::string k = py::str(key);
     if (k == "energy") {
-      const std::string e = arg<std::string>(value, "energy");
-      if (e != "planes" && e != "nodes") throw py::value_error("energy must be 'planes' or 'nodes'");
-      o.energy = e == "nodes" ? EmbeddingOptions::Energy::NodePositions
-                              : EmbeddingOptions::Energy::PatchPlanes;
+      o.energy = second_of(value, "energy", "planes", "nodes") ? EmbeddingOptions::Energy::NodePositions
+                                                               : EmbeddingOptions::Energy::PatchPlanes;
     } else if (k == "min_length") {
-      o.min_length = arg<double>(value, "min_length");
-      if (!(o.min_length > 0)) throw py::value_error("min_length must be positive");
+      o.min_length = positive_arg<double>(value, "min_length");
     } else if (k == "sign_tolerance") {
-      o.sign_tolerance = arg<double>(value, "sign_tolerance");
-      if (!(o.sign_tolerance >= 0)) throw py::value_error("sign_tolerance must be >= 0");
+      o.sign_tolerance = non_negative_arg<double>(value, "sign_tolerance");
     } else if (k == "length_floor") {
-      o.length_floor = arg<double>(value, "length_floor");
-      if (!(o.length_floor >= 0)) throw py::value_error("length_floor must be >= 0");
+      o.length_floor = non_negative_arg<double>(value, "length_floor");
     } else if (k == "lengths") {
       for (const auto& t : arg<std::vector<std::pair<int, double>>>(value, "lengths", "a list of (arc, length) pairs"))
         o.lengths.push_back({t.first, t.second});

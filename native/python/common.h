@@ -80,6 +80,31 @@ T arg(const py::handle& value, const char* name, const char* what) {
   }
 }
 
+// arg<T>, then ValueError "<name> must be positive" unless it is > 0 (NaN is not).
+template <class T>
+T positive_arg(const py::handle& value, const char* name) {
+  const T x = arg<T>(value, name);
+  if (!(x > 0)) throw py::value_error(std::string(name) + " must be positive");
+  return x;
+}
+
+// arg<T>, then ValueError "<name> must be >= 0" unless it is (NaN is not).
+template <class T>
+T non_negative_arg(const py::handle& value, const char* name) {
+  const T x = arg<T>(value, name);
+  if (!(x >= 0)) throw py::value_error(std::string(name) + " must be >= 0");
+  return x;
+}
+
+// A string argument that names one of two choices: false for `first`, true for `second`;
+// ValueError "<name> must be '<first>' or '<second>'" for anything else.
+inline bool second_of(const py::handle& value, const char* name, const char* first, const char* second) {
+  const std::string word = arg<std::string>(value, name);
+  if (word != first && word != second)
+    throw py::value_error(std::string(name) + " must be '" + first + "' or '" + second + "'");
+  return word == second;
+}
+
 // A file path: str or os.PathLike (pathlib.Path), as its text.
 inline std::string path_arg(const py::handle& value, const char* name) {
   PyObject* text = PyOS_FSPath(value.ptr());
@@ -218,6 +243,19 @@ auto with_progress(const py::object& callback, F&& f) -> decltype(f(std::declval
     if (state->raised) throw std::move(*state->raised);
     throw;
   }
+}
+
+// A mesher's result, mesher(options) run with `progress` as the options' progress (the GIL
+// released); polycube.PolycubeError when its report has errors.
+template <class Options, class Mesher>
+auto run_mesher(const Options& options, const py::object& progress, Mesher&& mesher) {
+  auto r = with_progress(progress, [&](const Progress& watch) {
+    Options with = options;
+    with.progress = watch;
+    return mesher(with);
+  });
+  if (!r.report.ok()) raise(r.report);
+  return r;
 }
 
 }  // namespace polycube::python

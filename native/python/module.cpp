@@ -17,15 +17,9 @@ py::object* error_type = nullptr;
 }
 
 py::dict error_dict(const Error& e) {
-  py::dict d;
-  d["code"] = error_code_name(e.code);
-  d["message"] = e.message;
-  d["vertices"] = e.vertices;
-  d["edges"] = e.edges;
-  d["faces"] = e.faces;
-  d["patches"] = e.patches;
-  d["arcs"] = e.arcs;
-  return d;
+  using namespace py::literals;
+  return py::dict("code"_a = error_code_name(e.code), "message"_a = e.message, "vertices"_a = e.vertices,
+                  "edges"_a = e.edges, "faces"_a = e.faces, "patches"_a = e.patches, "arcs"_a = e.arcs);
 }
 
 py::list error_list(const Report& r) {

@@ -135,14 +135,19 @@ def test_cli_untangle_switch(cli, tmp_path):
     assert p.returncode == 2
 
 
+def longest_arc_lengthened(s, size):
+    """The longest arc of the solution s and the whole number of cells of `size` nearest 1.3
+    times its length."""
+    a = int(np.argmax(np.abs(s.arc_lengths)))
+    return a, int(round(1.3 * s.arc_lengths[a] / size))
+
+
 def test_prescribed_length_is_kept_in_whole_cells():
     # Keyword constraints reach both the solve and the integer polycube (and are read with the
     # GIL held: empty lists used to crash).
     r = generated(seed=44, genus=1)
-    s = polycube.solve(r["V"], r["F"], r["seams"])
-    a = int(np.argmax(np.abs(s.arc_lengths)))
     size = 0.04
-    cells = int(round(1.3 * s.arc_lengths[a] / size))
+    a, cells = longest_arc_lengthened(polycube.solve(r["V"], r["F"], r["seams"]), size)
     q = polycube.quad_mesh(r["V"], r["F"], r["seams"], size=size, lengths=[(a, cells * size)],
                            separations=[])
     assert q["arc_cells"][a] == cells
@@ -152,10 +157,8 @@ def test_prescribed_length_is_kept_in_whole_cells():
 def test_solution_meshes_with_its_own_mesh_and_constraints():
     # Solution.quad_mesh / hex_mesh solve nothing: the module's functions are solve() and them.
     r = generated(seed=44, genus=1)
-    s0 = polycube.solve(r["V"], r["F"], r["seams"])
-    a = int(np.argmax(np.abs(s0.arc_lengths)))
     size = 0.04
-    cells = int(round(1.3 * s0.arc_lengths[a] / size))
+    a, cells = longest_arc_lengthened(polycube.solve(r["V"], r["F"], r["seams"]), size)
     kw = dict(lengths=[(a, cells * size)])
     s = polycube.solve(r["V"], r["F"], r["seams"], **kw)
     q = s.quad_mesh(size=size)
