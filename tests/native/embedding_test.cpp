@@ -166,25 +166,11 @@ TEST(EmbeddingQP, PotentialAgreesWithPositiveCycle) {
 // ---------------------------------------------------------------------------------------------
 
 RandomPolycubeOptions polycube_options(std::uint64_t seed, int genus) {
-  RandomPolycubeOptions o;
-  o.seed = seed;
-  o.genus = genus;
-  o.target_triangles = 2500;
-  return o;
+  return testing::generator_options(seed, genus, 2500);
 }
 
-struct Staged {
-  LayoutGraph graph;
-  Coloring coloring;
-};
-
-Staged stage(const RandomPolycube& r) {
-  LayoutGraphResult g = build_layout_graph(r.V, r.F, r.seams);
-  EXPECT_TRUE(g.report.ok());
-  ColoringResult c = color_arcs(g.graph, r.V, r.F);
-  EXPECT_TRUE(c.report.ok());
-  return {std::move(g.graph), std::move(c.coloring)};
-}
+using testing::Staged;
+using testing::staged;
 
 using testing::diagonal;
 
@@ -208,7 +194,7 @@ TEST(EmbeddingExact, PosedPolycubesAreReproduced) {
     for (std::uint64_t seed = 1; seed <= 4; ++seed) {
       SCOPED_TRACE(::testing::Message() << "genus " << genus << " seed " << seed);
       const RandomPolycube r = random_polycube(polycube_options(seed, genus));
-      const Staged s = stage(r);
+      const Staged s = staged(r);
       for (auto energy : {EmbeddingOptions::Energy::PatchPlanes,
                           EmbeddingOptions::Energy::NodePositions}) {
         EmbeddingOptions o;
@@ -230,7 +216,7 @@ TEST(EmbeddingEnergy, IsTheDistanceOfTheTrianglesToTheirPlanes) {
   o.smooth = 0.3;
   o.noise = 0.1;
   const RandomPolycube r = random_polycube(o);
-  const Staged s = stage(r);
+  const Staged s = staged(r);
   const EmbeddingResult e = embed(s.graph, s.coloring, r.V, r.F);
   ASSERT_TRUE(e.report.ok());
   const Embedding& em = e.embedding;
@@ -251,7 +237,7 @@ TEST(EmbeddingExact, FrameFollowsWorldAxesWithoutPose) {
   RandomPolycubeOptions o = polycube_options(5, 1);
   o.random_pose = false;
   const RandomPolycube r = random_polycube(o);
-  const Staged s = stage(r);
+  const Staged s = staged(r);
   const EmbeddingResult e = embed(s.graph, s.coloring, r.V, r.F);
   ASSERT_TRUE(e.report.ok());
   EXPECT_LT((e.embedding.frame.rotation - Eigen::Matrix3d::Identity()).norm(), 1e-12);
@@ -266,7 +252,7 @@ TEST(EmbeddingDeformed, ResultsAreValid) {
       o.bend = 0.3;
       o.noise = 0.2;
       const RandomPolycube r = random_polycube(o);
-      const Staged s = stage(r);
+      const Staged s = staged(r);
       const EmbeddingResult e = embed(s.graph, s.coloring, r.V, r.F);
       ASSERT_TRUE(e.report.ok()) << e.report.errors[0].message;
       const Validity v = check_validity(s.graph, e.embedding.space, e.embedding.offsets);
@@ -282,14 +268,7 @@ TEST(EmbeddingDeformed, ResultsAreValid) {
 TEST(EmbeddingDeformed, OneSeparationServesDefectsOfOneCause) {
   for (int genus = 1; genus <= 3; ++genus)
     for (std::uint64_t seed = 1; seed <= 24; ++seed) {
-      RandomPolycubeOptions o;
-      o.seed = seed;
-      o.genus = genus;
-      o.target_triangles = 3000;
-      o.smooth = 0.3;
-      o.bend = 0.6;
-      o.noise = 0.1;
-      const RandomPolycube r = random_polycube(o);
+      const RandomPolycube r = random_polycube(testing::generator_options(seed, genus, 3000, 0.3, 0.6, 0.1));
       const Solution s = solve(r.V, r.F, r.seams);
       EXPECT_TRUE(s.ok() && s.validity.valid) << "genus " << genus << " seed " << seed;
     }
@@ -302,7 +281,7 @@ TEST(EmbeddingFrame, RotatingTheMeshGivesTheSamePolycube) {
     o.smooth = 0.4;
     o.noise = 0.2;
     const RandomPolycube r = random_polycube(o);
-    const Staged s = stage(r);
+    const Staged s = staged(r);
     const Eigen::Matrix3d Q =
         Eigen::Quaterniond(Eigen::Vector4d::NullaryExpr([&](Eigen::Index) {
                              return std::normal_distribution<double>()(rng);
@@ -329,7 +308,7 @@ TEST(EmbeddingLengths, PrescribedLengthsAndFlipsAreMetExactly) {
   RandomPolycubeOptions o = polycube_options(2, 0);
   o.smooth = 0.3;
   const RandomPolycube r = random_polycube(o);
-  const Staged s = stage(r);
+  const Staged s = staged(r);
   const Embedding first = embed(s.graph, s.coloring, r.V, r.F).embedding;
   const Eigen::VectorXd L = first.space.arc_lengths(s.graph, first.offsets);
   EmbeddingOptions opt;
@@ -359,7 +338,7 @@ TEST(EmbeddingLengths, PrescribedLengthsAndFlipsAreMetExactly) {
 
 TEST(EmbeddingLengths, ContradictoryLengthsAreInfeasible) {
   const RandomPolycube box = testing::box();
-  const Staged s = stage(box);
+  const Staged s = staged(box);
   // Two parallel arcs between the same two patches cannot have different lengths.
   int a = -1, b = -1;
   const ShapeSpace space = build_shape_space(s.graph, s.coloring).space;
@@ -388,7 +367,7 @@ TEST(EmbeddingLengths, ContradictoryLengthsAreInfeasible) {
 // straight along its axis, so its length and extent agree).
 TEST(EmbeddingLengths, ArcsKeepAFloorOfTheirMeshLength) {
   const RandomPolycube box = testing::box();
-  const Staged s = stage(box);
+  const Staged s = staged(box);
   const Embedding first = embed(s.graph, s.coloring, box.V, box.F).embedding;
   const Eigen::VectorXd L = first.space.arc_lengths(s.graph, first.offsets);
   const int a = 0, axis = first.space.arc_axis[a];
@@ -415,7 +394,7 @@ TEST(EmbeddingLengths, ArcsKeepAFloorOfTheirMeshLength) {
 
 TEST(EmbeddingOptions, MalformedOptionsAreRejected) {
   const RandomPolycube box = testing::box();
-  const Staged s = stage(box);
+  const Staged s = staged(box);
   std::vector<EmbeddingOptions> bad(19);
   bad[0].min_length = 0;
   bad[1].lengths = {{s.graph.num_arcs(), 1.0}};
@@ -454,7 +433,7 @@ TEST(EmbeddingDegeneracy, TouchingFacesAreSeparatedOnTheMeshSide) {
   o.random_pose = false;
   o.target_triangles = 3000;
   const RandomPolycube r = random_polycube(o);
-  const Staged s = stage(r);
+  const Staged s = staged(r);
   const Embedding exact = embed(s.graph, s.coloring, r.V, r.F).embedding;
   const ShapeSpace& space = exact.space;
   const double eps = EmbeddingOptions().min_length;
@@ -506,7 +485,7 @@ ScatteredGrid scattered_grid(int pillars, int triangles) {
   o.pillars = pillars;
   o.target_triangles = triangles;
   ScatteredGrid g{random_polycube(o), {}, {}, {}};
-  g.staged = stage(g.mesh);
+  g.staged = staged(g.mesh);
   EmbeddingOptions opt;
   opt.min_length = kGridMinLength;
   g.exact = embed(g.staged.graph, g.staged.coloring, g.mesh.V, g.mesh.F, opt).embedding;
@@ -636,7 +615,7 @@ TEST(EmbeddingFeatures, SmallFeaturesOfExactPolycubesAreReproduced) {
     for (std::uint64_t seed = 1; seed <= 2; ++seed) {
       SCOPED_TRACE(::testing::Message() << "tooth " << tooth << " seed " << seed);
       const RandomPolycube r = random_polycube(comb(seed, tooth < 0.1 ? 12 : 3, tooth));
-      const Staged s = stage(r);
+      const Staged s = staged(r);
       const EmbeddingResult e = embed(s.graph, s.coloring, r.V, r.F);
       ASSERT_TRUE(e.report.ok()) << e.report.errors[0].message;
       EXPECT_LT(corner_error(r, s.graph, e.embedding), 1e-9 * diagonal(r.V));
@@ -653,7 +632,7 @@ TEST(EmbeddingFeatures, SmallFeaturesOfExactPolycubesAreReproduced) {
 // min_length.
 TEST(EmbeddingFeatures, AnAbsoluteMinimumInflatesTheTeeth) {
   const RandomPolycube r = random_polycube(comb(1, 12, 1e-3));
-  const Staged s = stage(r);
+  const Staged s = staged(r);
   EmbeddingOptions o;
   o.min_length_floor = o.min_length;
   const EmbeddingResult e = embed(s.graph, s.coloring, r.V, r.F, o);
@@ -679,7 +658,7 @@ TEST(EmbeddingFeatures, SmallFeaturesSurviveACurvedPatch) {
   for (int v = 0; v < r.V.rows(); ++v)
     if (r.V(v, 2) == bottom && !on_seam[v]) r.V(v, 2) += wave(rng) * d, ++moved;
   ASSERT_GT(moved, 10);
-  const Staged s = stage(r);
+  const Staged s = staged(r);
   EmbeddingOptions opt;
   opt.fit_rotation = false;  // the wavy bottom would tilt the fitted axes
   const EmbeddingResult e = embed(s.graph, s.coloring, r.V, r.F, opt);

@@ -2,15 +2,18 @@
 // in one specific way for the negative tests.
 #pragma once
 
+#include "polycube/coloring.h"
 #include "polycube/layout_graph.h"
 #include "polycube/random_polycube.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <initializer_list>
 #include <map>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace polycube::testing {
@@ -37,17 +40,20 @@ inline RandomPolycube box(int target_triangles = 2000, std::uint64_t seed = 3) {
   return random_polycube(o);
 }
 
+// The generator's options for `seed` and `genus` at about `target_triangles`, randomly posed,
+// smoothed, bent and noised by these amounts (0: not deformed).
+inline RandomPolycubeOptions generator_options(std::uint64_t seed, int genus, int target_triangles = 3000,
+                                               double smooth = 0, double bend = 0, double noise = 0) {
+  RandomPolycubeOptions o;
+  o.seed = seed, o.genus = genus, o.target_triangles = target_triangles;
+  o.smooth = smooth, o.bend = bend, o.noise = noise;
+  return o;
+}
+
 // The moderate deformation most tests use: smoothed, bent and noised, randomly posed.
 inline RandomPolycube deformed(std::uint64_t seed, int genus, int target_triangles = 3000,
                                double noise = 0.1) {
-  RandomPolycubeOptions o;
-  o.seed = seed;
-  o.genus = genus;
-  o.target_triangles = target_triangles;
-  o.smooth = 0.4;
-  o.bend = 0.3;
-  o.noise = noise;
-  return random_polycube(o);
+  return random_polycube(generator_options(seed, genus, target_triangles, 0.4, 0.3, noise));
 }
 
 // F with every triangle's winding reversed: the same surface, facing inward.
@@ -153,6 +159,33 @@ inline bool has_code(const Report& r, ErrorCode code) {
   for (const Error& e : r.errors)
     if (e.code == code) return true;
   return false;
+}
+
+// Each of `edits` alone, on default Options, is refused by `stage` (Options -> its Report) with
+// InvalidArgument; a failure names the edit by its index.
+template <class Options, class Stage>
+void expect_each_refused(Stage&& stage, std::initializer_list<void (*)(Options&)> edits) {
+  int k = 0;
+  for (const auto edit : edits) {
+    Options o;
+    edit(o);
+    EXPECT_TRUE(has_code(stage(o), ErrorCode::InvalidArgument)) << "edit " << k++;
+  }
+}
+
+// A generated mesh with its layout graph and arc colouring, each stage expected to succeed.
+struct Staged {
+  RandomPolycube mesh;
+  LayoutGraph graph;
+  Coloring coloring;
+};
+
+inline Staged staged(const RandomPolycube& r) {
+  LayoutGraphResult g = build_layout_graph(r.V, r.F, r.seams);
+  EXPECT_TRUE(g.report.ok()) << first_message(g.report);
+  ColoringResult c = color_arcs(g.graph, r.V, r.F);
+  EXPECT_TRUE(c.report.ok()) << first_message(c.report);
+  return {r, std::move(g.graph), std::move(c.coloring)};
 }
 
 inline const Error* find_code(const Report& r, ErrorCode code) {

@@ -23,21 +23,20 @@
 namespace polycube {
 namespace {
 
+using testing::deformed;
 using testing::expect_closed_oriented;
+using testing::expect_each_refused;
 using testing::has_code;
 
-RandomPolycube deformed(std::uint64_t seed, int genus) {
-  RandomPolycubeOptions o;
-  o.seed = seed;
-  o.genus = genus;
-  o.target_triangles = 3000;
-  o.smooth = 0.4;
-  o.bend = 0.3;
-  o.noise = 0.1;
-  return random_polycube(o);
-}
+using testing::diagonal;
 
-double diagonal(const RowMatrixX3d& V) { return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm(); }
+// hex_mesh() of `s` at cell size `size`, padded unless not `padding`.
+HexMeshResult hex_mesh_at(const Solution& s, double size, bool padding = true) {
+  HexMeshOptions o;
+  o.grid.size = size;
+  o.layout.padding = padding;
+  return hex_mesh(s, o);
+}
 
 // The polycube's volume in cells by the divergence theorem over its x-normal surface cells,
 // independent of the scan lines: sum of sign * x.
@@ -102,10 +101,7 @@ TEST_P(RandomHexMesh, ValidHexesFillingTheInput) {
   const RandomPolycube in = deformed(5 + genus, genus);
   const Solution s = solve(in.V, in.F, in.seams);
   ASSERT_TRUE(s.ok() && s.validity.valid);
-  HexMeshOptions o;
-  o.grid.size = 0.04;
-  o.layout.padding = padding;
-  const HexMeshResult r = hex_mesh(s, o);
+  const HexMeshResult r = hex_mesh_at(s, 0.04, padding);
   // Genus 3 padded at h = 0.04 reaches a mean of 0.895 (0.888 with the boundary fixed): at this
   // coarse grid a fifth of its hexes are padding hexes, sheared along the surface's curvature.
   // At h = 0.03 its mean is 0.933.
@@ -124,9 +120,7 @@ TEST(HexMesh, BoundaryIsTheCoarseQuadMesh) {
   const RandomPolycube in = deformed(8, 1);
   const Solution s = solve(in.V, in.F, in.seams);
   ASSERT_TRUE(s.ok());
-  HexMeshOptions o;
-  o.grid.size = 0.06;
-  const HexMeshResult h = hex_mesh(s, o);
+  const HexMeshResult h = hex_mesh_at(s, 0.06);
   ASSERT_TRUE(h.report.ok());
   QuadMeshOptions q;
   q.grid.size = 0.06;
@@ -146,10 +140,7 @@ TEST(HexMesh, BoxIsCubes) {
   const RandomPolycube in = testing::box(1500);
   const Solution s = solve(in.V, in.F, in.seams);
   ASSERT_TRUE(s.ok());
-  HexMeshOptions o;
-  o.grid.size = 0.1;
-  o.layout.padding = false;
-  const HexMeshResult r = hex_mesh(s, o);
+  const HexMeshResult r = hex_mesh_at(s, 0.1, false);
   ASSERT_TRUE(r.report.ok());
   const Eigen::Vector3i extent = r.cube.nodes.colwise().maxCoeff() - r.cube.nodes.colwise().minCoeff();
   EXPECT_EQ(r.mesh.cells, extent.prod());
@@ -231,9 +222,7 @@ TEST(HexIo, MeshAndVtkReadBackAsWritten) {
   const RandomPolycube in = deformed(12, 0);
   const Solution s = solve(in.V, in.F, in.seams);
   ASSERT_TRUE(s.ok());
-  HexMeshOptions o;
-  o.grid.size = 0.08;
-  const HexMeshResult r = hex_mesh(s, o);
+  const HexMeshResult r = hex_mesh_at(s, 0.08);
   ASSERT_TRUE(r.report.ok());
   for (const char* ext : {".mesh", ".vtk"}) {
     const std::string path = ::testing::TempDir() + "hex_io_test" + ext;
@@ -250,19 +239,13 @@ TEST(HexIo, MeshAndVtkReadBackAsWritten) {
 TEST(HexMesh, BadOptionsAreReported) {
   const RandomPolycube in = deformed(6, 0);
   const Solution s = solve(in.V, in.F, in.seams);
+  const auto report = [&](const HexMeshOptions& o) { return hex_mesh(s, o).report; };
+  expect_each_refused<HexMeshOptions>(report, {[](HexMeshOptions& o) { o.layout.padding_depth = 0.7; },
+                                               [](HexMeshOptions& o) { o.grid.size = -1; },
+                                               [](HexMeshOptions& o) { o.smooth.iterations = -1; },
+                                               // would be ~10^13 hexes: refused before any is built
+                                               [](HexMeshOptions& o) { o.grid.cells = 1'000'000'000; }});
   HexMeshOptions o;
-  o.layout.padding_depth = 0.7;
-  EXPECT_TRUE(has_code(hex_mesh(s, o).report, ErrorCode::InvalidArgument));
-  o = {};
-  o.grid.size = -1;
-  EXPECT_TRUE(has_code(hex_mesh(s, o).report, ErrorCode::InvalidArgument));
-  o = {};
-  o.smooth.iterations = -1;
-  EXPECT_TRUE(has_code(hex_mesh(s, o).report, ErrorCode::InvalidArgument));
-  o = {};
-  o.grid.cells = 1'000'000'000;  // would be ~10^13 hexes: refused before any is built
-  EXPECT_TRUE(has_code(hex_mesh(s, o).report, ErrorCode::InvalidArgument));
-  o = {};
   o.grid.cells = 600;
   o.max_hexes = 1000;  // 6 * 1000^(2/3) = 600 surface cells may enclose up to 1000 hexes
   EXPECT_TRUE(hex_mesh(s, o).report.ok());

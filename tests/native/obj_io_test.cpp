@@ -20,6 +20,19 @@ std::string write_file(const std::string& name, const std::string& text) {
   return p.string();
 }
 
+// The message of the std::runtime_error that f() throws; a failure saying `accepted` when it
+// throws none.
+template <class F>
+std::string error_of(F&& f, const std::string& accepted) {
+  try {
+    f();
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << accepted;
+  return "";
+}
+
 TEST(OffIo, PolygonsAreFannedAndCommentsSkipped) {
   const std::string path = write_file("polycube_io_test.off",
                                       "OFF # a square pyramid\n\n5 2 0\n"
@@ -53,13 +66,9 @@ TEST(OffIo, MalformedFilesNameTheLine) {
   };
   for (const auto& [text, what] : bad) {
     const std::string path = write_file("polycube_io_bad.off", text);
-    try {
-      read_off(path);
-      ADD_FAILURE() << "accepted: " << text;
-    } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(path + ":"), std::string::npos) << e.what();
-    }
+    const std::string e = error_of([&] { read_off(path); }, std::string("accepted: ") + text);
+    EXPECT_NE(e.find(what), std::string::npos) << e;
+    EXPECT_NE(e.find(path + ":"), std::string::npos) << e;
   }
   EXPECT_THROW(read_mesh("/nonexistent/mesh.off"), std::runtime_error);
 }
@@ -71,33 +80,21 @@ TEST(ObjIo, IndicesBeyondIntAreRefusedNotWrapped) {
     EXPECT_THROW(read_obj(write_file("polycube_io_wrap.obj", tri + bad)), std::runtime_error);
   }
   const std::string pairs = write_file("polycube_io_wrap.txt", "0 1\n1 4294967298\n");
-  try {
-    read_edge_pairs(pairs);
-    ADD_FAILURE() << "accepted an index beyond int";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(pairs + ":2:"), std::string::npos) << e.what();
-  }
+  const std::string e = error_of([&] { read_edge_pairs(pairs); }, "accepted an index beyond int");
+  EXPECT_NE(e.find(pairs + ":2:"), std::string::npos) << e;
 }
 
 TEST(OffIo, HeaderClaimingMoreThanTheFileHoldsIsRefusedAtOnce) {
   const std::string path = write_file("polycube_io_huge.off", "OFF\n2000000000 1 0\n0 0 0\n");
-  try {
-    read_off(path);
-    ADD_FAILURE() << "accepted";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot fit"), std::string::npos) << e.what();
-  }
+  const std::string e = error_of([&] { read_off(path); }, "accepted");
+  EXPECT_NE(e.find("cannot fit"), std::string::npos) << e;
 }
 
 TEST(ObjIo, DirectoryIsNoMesh) {
   const std::string dir = std::filesystem::temp_directory_path().string();
   for (const std::string& p : {dir, dir + "/."}) {
-    try {
-      read_mesh(p);
-      ADD_FAILURE() << "read a directory";
-    } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
-    }
+    const std::string e = error_of([&] { read_mesh(p); }, "read a directory");
+    EXPECT_NE(e.find("is a directory"), std::string::npos) << e;
   }
 }
 
@@ -142,12 +139,9 @@ TEST(ObjIo, AnyLineEndsAndAByteOrderMarkReadTheSame) {
       EXPECT_EQ(m.lines, ref.lines);
     }
   // Line numbers count CR-only lines too.
-  try {
-    read_obj(write_file("polycube_io_cr.obj", "v 0 0 0\rv 1 0\r"));
-    ADD_FAILURE() << "accepted two coordinates";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(":2: a vertex needs three coordinates"), std::string::npos) << e.what();
-  }
+  const std::string e =
+      error_of([] { read_obj(write_file("polycube_io_cr.obj", "v 0 0 0\rv 1 0\r")); }, "accepted two coordinates");
+  EXPECT_NE(e.find(":2: a vertex needs three coordinates"), std::string::npos) << e;
   const ObjMesh off = read_off(write_file("polycube_io_cr.off", "OFF\r3 1 0\r0 0 0\r1 0 0\r0 1 0\r3 0 1 2\r"));
   EXPECT_EQ(off.F.rows(), 1);
 }
@@ -158,13 +152,13 @@ TEST(ObjIo, BinaryDataIsRefusedWithItsLine) {
                                                        {"polycube_io_bin.txt", "0 1\n\x7f\n"}};
   for (const auto& [file, text] : cases) {
     const std::string path = write_file(file, text);
-    try {
-      if (path.size() > 4 && path.substr(path.size() - 4) == ".txt") read_edge_pairs(path);
-      else read_mesh(path);
-      ADD_FAILURE() << "accepted binary data: " << file;
-    } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find(path + ":2: binary data (byte 0x"), std::string::npos) << e.what();
-    }
+    const std::string e = error_of(
+        [&] {
+          if (path.size() > 4 && path.substr(path.size() - 4) == ".txt") read_edge_pairs(path);
+          else read_mesh(path);
+        },
+        std::string("accepted binary data: ") + file);
+    EXPECT_NE(e.find(path + ":2: binary data (byte 0x"), std::string::npos) << e;
   }
 }
 
@@ -180,15 +174,15 @@ TEST(ObjIo, AWriteThatFailsLeavesTheOldFileAndNoTemporary) {
   const std::string path = (dir / "out.obj").string();
   std::ofstream(path) << "old\n";
   chmod(path.c_str(), 0640);
-  try {
-    write_atomically(path, [](const std::string& temp) {
-      std::ofstream(temp) << "half of it";
-      throw std::runtime_error(temp + ": write failed");
-    });
-    ADD_FAILURE() << "the failure was swallowed";
-  } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()), path + ": write failed");  // named by its path, not the temporary's
-  }
+  const std::string e = error_of(
+      [&] {
+        write_atomically(path, [](const std::string& temp) {
+          std::ofstream(temp) << "half of it";
+          throw std::runtime_error(temp + ": write failed");
+        });
+      },
+      "the failure was swallowed");
+  EXPECT_EQ(e, path + ": write failed");  // named by its path, not the temporary's
   EXPECT_EQ(read_all(path), "old\n");
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 1);
   // A complete write replaces it, keeping its permissions; through a link, the link stays.

@@ -270,12 +270,7 @@ TEST(ParameterizationTutte, FoldsOnANonConvexFaceAreRemoved) {
 // The solution of a smoothed random polycube of this genus and seed with its offsets moved at
 // random (kept valid): the polycube no longer looks like the mesh.
 std::pair<Mesh, Solution> unlike_its_mesh(int genus, std::uint64_t seed) {
-  RandomPolycubeOptions o;
-  o.seed = seed;
-  o.genus = genus;
-  o.target_triangles = 3000;
-  o.smooth = 0.3;
-  const Mesh m = testing::from(random_polycube(o));
+  const Mesh m = testing::from(random_polycube(testing::generator_options(seed, genus, 3000, 0.3)));
   Solution s = solved(m);
   const Eigen::VectorXd base = s.embedding.offsets;
   const double extent = (s.polycube.nodes.colwise().maxCoeff() - s.polycube.nodes.colwise().minCoeff()).maxCoeff();

@@ -14,21 +14,13 @@
 namespace polycube {
 namespace {
 
-struct Embedded {
-  RandomPolycube mesh;
-  LayoutGraph graph;
+struct Embedded : testing::Staged {
   Embedding embedding;
 };
 
 Embedded embedded(const RandomPolycubeOptions& o) {
-  Embedded e;
-  e.mesh = random_polycube(o);
-  LayoutGraphResult g = build_layout_graph(e.mesh.V, e.mesh.F, e.mesh.seams);
-  EXPECT_TRUE(g.report.ok());
-  e.graph = std::move(g.graph);
-  const ColoringResult c = color_arcs(e.graph, e.mesh.V, e.mesh.F);
-  EXPECT_TRUE(c.report.ok());
-  const EmbeddingResult r = embed(e.graph, c.coloring, e.mesh.V, e.mesh.F);
+  Embedded e{testing::staged(random_polycube(o)), {}};
+  const EmbeddingResult r = embed(e.graph, e.coloring, e.mesh.V, e.mesh.F);
   EXPECT_TRUE(r.report.ok());
   e.embedding = r.embedding;
   return e;
@@ -188,15 +180,29 @@ TEST(PolycubeValidity, ValidEmbeddingHasNoErrors) {
   EXPECT_TRUE(v.report.ok());
 }
 
-TEST(PolycubeValidity, CollapsedBoxHasZeroArcs) {
+// The plain box embedded, and the first patch parallel to patch 0 (the opposite side): the two
+// offsets the box's negative tests bring together.
+struct BoxEmbedding {
+  LayoutGraph graph;
+  Embedding embedding;
+  int parallel = 1;
+};
+
+BoxEmbedding box_embedding() {
   const RandomPolycube box = testing::box();
-  const LayoutGraph g = build_layout_graph(box.V, box.F, box.seams).graph;
-  const Embedding em = embed(g, color_arcs(g, box.V, box.F).coloring, box.V, box.F).embedding;
-  Eigen::VectorXd o = em.offsets;
-  int p = 0, q = 1;
-  while (em.space.patch_axis[q] != em.space.patch_axis[p]) ++q;
+  BoxEmbedding b;
+  b.graph = build_layout_graph(box.V, box.F, box.seams).graph;
+  b.embedding = embed(b.graph, color_arcs(b.graph, box.V, box.F).coloring, box.V, box.F).embedding;
+  while (b.embedding.space.patch_axis[b.parallel] != b.embedding.space.patch_axis[0]) ++b.parallel;
+  return b;
+}
+
+TEST(PolycubeValidity, CollapsedBoxHasZeroArcs) {
+  const BoxEmbedding b = box_embedding();
+  Eigen::VectorXd o = b.embedding.offsets;
+  const int p = 0, q = b.parallel;
   o[q] = o[p] + 0.001;
-  const Validity v = check_validity(g, em.space, o);
+  const Validity v = check_validity(b.graph, b.embedding.space, o);
   EXPECT_FALSE(v.valid);
   EXPECT_EQ(v.zero_arcs.size(), 4u);
   const Error* err = testing::find_code(v.report, ErrorCode::ZeroLengthArc);
@@ -208,17 +214,14 @@ TEST(PolycubeValidity, CollapsedBoxHasZeroArcs) {
 // An arc at exactly the minimum length (as the QP leaves active constraints), up to round-off,
 // is valid; one a hair shorter than the tolerance is not.
 TEST(PolycubeValidity, ArcAtTheMinimumLengthIsValid) {
-  const RandomPolycube box = testing::box();
-  const LayoutGraph g = build_layout_graph(box.V, box.F, box.seams).graph;
-  const Embedding em = embed(g, color_arcs(g, box.V, box.F).coloring, box.V, box.F).embedding;
-  Eigen::VectorXd o = em.offsets;
-  int p = 0, q = 1;
-  while (em.space.patch_axis[q] != em.space.patch_axis[p]) ++q;
+  const BoxEmbedding b = box_embedding();
+  Eigen::VectorXd o = b.embedding.offsets;
+  const int p = 0, q = b.parallel;
   const double eps = 0.01;
   o[q] = o[p] + eps * (1 - 1e-13) * (o[q] > o[p] ? 1 : -1);
-  EXPECT_TRUE(check_validity(g, em.space, o, {eps}).valid);
+  EXPECT_TRUE(check_validity(b.graph, b.embedding.space, o, {eps}).valid);
   o[q] = o[p] + eps * (1 - 1e-6) * (o[q] > o[p] ? 1 : -1);
-  const Validity v = check_validity(g, em.space, o, {eps});
+  const Validity v = check_validity(b.graph, b.embedding.space, o, {eps});
   EXPECT_FALSE(v.valid);
   EXPECT_EQ(v.zero_arcs.size(), 4u);
 }

@@ -22,6 +22,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <utility>
 
 namespace polycube {
 namespace {
@@ -301,41 +302,47 @@ proposal::RepairResult repair(Broken& b, double min_area = 0.0) {
   return proposal::repair_labels(b.ctx, b.labels, p);
 }
 
-TEST(ProposalRepair, SmallChartJoinsItsNeighbour) {
+// repair(), expecting `rule` to have fired and the labels to be valid after it.
+proposal::RepairResult expect_repaired_by(Broken& b, const char* rule, double min_area = 0.0) {
+  const auto r = repair(b, min_area);
+  EXPECT_GT(r.fired.count(rule), 0u) << rule;
+  EXPECT_TRUE(r.valid) << rule << ": " << testing::first_message(r.report);
+  return r;
+}
+
+// The labeled box and a vertex deep inside its +Z face (label 4), where the rules' breaks go.
+std::pair<std::unique_ptr<Broken>, int> box_and_deep_vertex() {
   auto b = labeled(testing::box(3000));
   const int v = deep_vertex(*b, 4);
+  EXPECT_GE(v, 0);
+  return {std::move(b), v};
+}
+
+TEST(ProposalRepair, SmallChartJoinsItsNeighbour) {
+  auto [b, v] = box_and_deep_vertex();
   ASSERT_GE(v, 0);
   for (int f : disk(b->ctx, v, 1)) b->labels[f] = 0;  // a speck of +X on the +Z face
-  const auto r = repair(*b, 1e-2);
-  EXPECT_GT(r.fired.count("small_chart"), 0u);
-  EXPECT_TRUE(r.valid);
+  expect_repaired_by(*b, "small_chart", 1e-2);
   EXPECT_EQ(b->labels, b->truth);
 }
 
 TEST(ProposalRepair, CornerFreeLoopIslandJoins) {
-  auto b = labeled(testing::box(3000));
-  const int v = deep_vertex(*b, 4);
+  auto [b, v] = box_and_deep_vertex();
   for (int f : disk(b->ctx, v, 2)) b->labels[f] = 0;  // an island with a corner-free boundary
-  const auto r = repair(*b);
-  EXPECT_GT(r.fired.count("corner_free_loop"), 0u);
-  EXPECT_TRUE(r.valid);
+  expect_repaired_by(*b, "corner_free_loop");
   EXPECT_EQ(b->labels, b->truth);
 }
 
 TEST(ProposalRepair, OppositeChartsGetABand) {
-  auto b = labeled(testing::box(3000));
-  const int v = deep_vertex(*b, 4);
+  auto [b, v] = box_and_deep_vertex();
   const std::vector<int> inner = disk(b->ctx, v, 1);
   for (int f : disk(b->ctx, v, 3)) b->labels[f] = 0;  // +X ring ...
   for (int f : inner) b->labels[f] = 1;               // ... around a -X speck
-  const auto r = repair(*b);
-  EXPECT_GT(r.fired.count("opposite_charts"), 0u);
-  EXPECT_TRUE(r.valid);
+  expect_repaired_by(*b, "opposite_charts");
 }
 
 TEST(ProposalRepair, FourChartCornerIsSplit) {
-  auto b = labeled(testing::box(3000));
-  const int v = deep_vertex(*b, 4);
+  auto [b, v] = box_and_deep_vertex();
   // Quadrants around v alternate +X / +Y: four charts meet at v.
   const Eigen::RowVector3d c = b->mesh.V.row(v);
   for (int f : disk(b->ctx, v, 3)) {
@@ -344,9 +351,7 @@ TEST(ProposalRepair, FourChartCornerIsSplit) {
     b->labels[f] = (m.x() > 0) == (m.y() > 0) ? 0 : 2;
   }
   ASSERT_GE(proposal::boundary_valence(b->ctx, b->labels, v), 4);
-  const auto r = repair(*b);
-  EXPECT_GT(r.fired.count("corner_split"), 0u);
-  EXPECT_TRUE(r.valid);
+  expect_repaired_by(*b, "corner_split");
 }
 
 TEST(ProposalRepair, TwoCornerChartMerges) {
@@ -361,9 +366,7 @@ TEST(ProposalRepair, TwoCornerChartMerges) {
   }
   ASSERT_GE(v, 0);
   for (int f : disk(b->ctx, v, 2)) b->labels[f] = 2;
-  const auto r = repair(*b);
-  EXPECT_GT(r.fired.count("degenerate_arc"), 0u);
-  EXPECT_TRUE(r.valid);
+  expect_repaired_by(*b, "degenerate_arc");
   EXPECT_EQ(proposal::find_charts(b->ctx, b->labels).count(), 6);
 }
 
@@ -410,6 +413,14 @@ void load_cgal(const std::string& name) {
   ASSERT_TRUE(std::filesystem::exists(path)) << path << ": libcgal-demo is not installed (.ci/setup installs it)";
   const ObjMesh m = read_off(path);
   cgal_V = m.V, cgal_F = m.F;
+}
+
+// The solution of the layout proposed for CGAL's `name` (the proposal expected valid).
+void solve_proposed(const std::string& name, Solution& s) {
+  load_cgal(name);
+  const Proposal p = propose_layout(cgal_V, cgal_F);
+  ASSERT_TRUE(p.valid) << name;
+  s = solve(cgal_V, cgal_F, p.seams);
 }
 
 // Closed manifold models of genus 0..9, 600 to 90K triangles.
@@ -779,10 +790,8 @@ TEST(ProposalCgal, HolesStayInsideTheirFaces) {
 // measure (min SJ -0.70 -> -0.38), since the untangler also judges corners by the input's
 // normals: see docs/benchmarks.md.
 TEST(ProposalCgal, CornerNeighboursLeaveTheArcsToUnfoldQuads) {
-  load_cgal("homer");
-  const Proposal p = propose_layout(cgal_V, cgal_F);
-  ASSERT_TRUE(p.valid);
-  const Solution s = solve(cgal_V, cgal_F, p.seams);
+  Solution s;
+  ASSERT_NO_FATAL_FAILURE(solve_proposed("homer", s));
   ASSERT_TRUE(s.ok() && s.validity.valid);
   QuadMeshOptions o;
   o.untangle.leave_arcs = false;
@@ -807,10 +816,8 @@ TEST(ProposalCgal, CornerNeighboursLeaveTheArcsToUnfoldQuads) {
 // rotor: a max-min pass leaves quads it pushed under the bound next to its region; another pass
 // from them raises the minimum scaled Jacobian further (0.016 after one pass), never lowering it.
 TEST(ProposalCgal, RepeatedUntanglePassesRaiseTheMinimum) {
-  load_cgal("rotor");
-  const Proposal p = propose_layout(cgal_V, cgal_F);
-  ASSERT_TRUE(p.valid);
-  const Solution s = solve(cgal_V, cgal_F, p.seams);
+  Solution s;
+  ASSERT_NO_FATAL_FAILURE(solve_proposed("rotor", s));
   ASSERT_TRUE(s.ok() && s.validity.valid);
   QuadMeshOptions o;
   o.untangle.passes = 1;
@@ -830,10 +837,8 @@ TEST(ProposalCgal, RepeatedUntanglePassesRaiseTheMinimum) {
 // and every layout the proposal tried ended with defects. Now its layout embeds, near the mesh
 // (the pending fixes or, on the layouts the floors lead to, the length floors).
 TEST(ProposalCgal, ElkEmbedsNearItsMesh) {
-  load_cgal("elk");
-  const Proposal p = propose_layout(cgal_V, cgal_F);
-  ASSERT_TRUE(p.valid);
-  const Solution s = solve(cgal_V, cgal_F, p.seams);
+  Solution s;
+  ASSERT_NO_FATAL_FAILURE(solve_proposed("elk", s));
   ASSERT_TRUE(s.ok()) << testing::first_message(s.report);
   EXPECT_TRUE(s.validity.valid) << testing::first_message(s.validity.report);
   // Near the mesh: no plane far from its patch's own least-squares plane.
@@ -845,10 +850,8 @@ TEST(ProposalCgal, ElkEmbedsNearItsMesh) {
 // to lie left of both walls at once). Splitting those vertices' edges leaves the untangler a
 // foldover-free map, which goes on through the quad mesh.
 TEST(ProposalCgal, ElkNotchMapsWithoutFolds) {
-  load_cgal("elk");
-  const Proposal p = propose_layout(cgal_V, cgal_F);
-  ASSERT_TRUE(p.valid);
-  const Solution s = solve(cgal_V, cgal_F, p.seams);
+  Solution s;
+  ASSERT_NO_FATAL_FAILURE(solve_proposed("elk", s));
   ASSERT_TRUE(s.ok() && s.validity.valid) << testing::first_message(s.validity.report);
   const ParameterizationResult r = parameterize(s);
   EXPECT_TRUE(r.report.ok()) << testing::first_message(r.report);

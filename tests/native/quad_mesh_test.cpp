@@ -22,6 +22,7 @@ namespace {
 using testing::deformed;
 using testing::diagonal;
 using testing::expect_closed_oriented;
+using testing::expect_each_refused;
 using testing::has_code;
 
 std::vector<int> valences(const RowMatrixX4i& Q, int n) {
@@ -193,6 +194,20 @@ void expect_on_own_place(const RandomPolycube& in, const Solution& s, const Quad
   EXPECT_EQ(off_arc, 0);
 }
 
+// quad_mesh() of `s` at cell size `size`, into `weak` with the untangler's options edited by
+// `weaken` (it must leave folds, or the case shows nothing), then into `full` with the defaults.
+void weakened_then_default(const Solution& s, double size, void (*weaken)(QuadUntangleOptions&), QuadMeshResult& weak,
+                           QuadMeshResult& full) {
+  QuadMeshOptions o;
+  o.grid.size = size;
+  weaken(o.untangle);
+  weak = quad_mesh(s, o);
+  ASSERT_TRUE(weak.report.ok());
+  ASSERT_GT(weak.quality.inverted, 0) << "the case no longer folds: pick another";
+  o.untangle = {};
+  full = quad_mesh(s, o);
+}
+
 // Strongly smoothed polycubes at coarse cells fold a quad or two where the map is anisotropic
 // (the proposals' CGAL meshes do so more). The untangling pass leaves none, never lowers the
 // worst quad, keeps the connectivity, the corners, the arcs, the patches and the mean, and stays
@@ -205,19 +220,11 @@ TEST(QuadUntangle, UnfoldsWhatThePullBackFolds) {
   };
   for (const Case& c : {Case{0, 4, 0.0, 0.1}, Case{1, 3, 0.0, 0.1}, Case{1, 1, 1.0, 0.05}}) {
     SCOPED_TRACE(::testing::Message() << "genus " << c.genus << " seed " << c.seed << " bend " << c.bend);
-    RandomPolycubeOptions ro;
-    ro.seed = c.seed, ro.genus = c.genus, ro.target_triangles = 3000, ro.smooth = 1.0, ro.bend = c.bend;
-    const RandomPolycube in = random_polycube(ro);
+    const RandomPolycube in = random_polycube(testing::generator_options(c.seed, c.genus, 3000, 1.0, c.bend));
     const Solution s = solve(in.V, in.F, in.seams);
     ASSERT_TRUE(s.ok() && s.validity.valid);
-    QuadMeshOptions o;
-    o.grid.size = c.size;
-    o.untangle.enabled = false;
-    const QuadMeshResult off = quad_mesh(s, o);
-    ASSERT_TRUE(off.report.ok());
-    ASSERT_GT(off.quality.inverted, 0) << "the case no longer folds: pick another";
-    o.untangle = {};
-    const QuadMeshResult on = quad_mesh(s, o);
+    QuadMeshResult off, on;
+    ASSERT_NO_FATAL_FAILURE(weakened_then_default(s, c.size, [](QuadUntangleOptions& u) { u.enabled = false; }, off, on));
     expect_quad_mesh(in, s, on, 1);
     EXPECT_EQ(on.quality.inverted, 0);
     EXPECT_GE(on.quality.min_scaled_jacobian, off.quality.min_scaled_jacobian);
@@ -239,19 +246,11 @@ TEST(QuadUntangle, UnfoldsWhatThePullBackFolds) {
 TEST(QuadUntangle, FoldsSeveralQuadsWideOpenInAPlane) {
   for (double bend : {1.0, 1.5}) {
     SCOPED_TRACE(::testing::Message() << "bend " << bend);
-    RandomPolycubeOptions ro;
-    ro.seed = 1, ro.target_triangles = 3000, ro.smooth = 1.0, ro.bend = bend;
-    const RandomPolycube in = random_polycube(ro);
+    const RandomPolycube in = random_polycube(testing::generator_options(1, 0, 3000, 1.0, bend));
     const Solution s = solve(in.V, in.F, in.seams);
     ASSERT_TRUE(s.ok() && s.validity.valid);
-    QuadMeshOptions o;
-    o.grid.size = 0.05;
-    o.untangle.plane_rings = 0;
-    const QuadMeshResult held = quad_mesh(s, o);
-    ASSERT_TRUE(held.report.ok());
-    ASSERT_GT(held.quality.inverted, 0) << "the case no longer folds without the plane: pick another";
-    o.untangle = {};
-    const QuadMeshResult freed = quad_mesh(s, o);
+    QuadMeshResult held, freed;  // without the plane, then with it
+    ASSERT_NO_FATAL_FAILURE(weakened_then_default(s, 0.05, [](QuadUntangleOptions& u) { u.plane_rings = 0; }, held, freed));
     expect_quad_mesh(in, s, freed, 1);
     EXPECT_LE(freed.quality.hausdorff, 1.05 * held.quality.hausdorff);
     EXPECT_EQ(freed.mesh.Q, held.mesh.Q);
@@ -372,21 +371,12 @@ TEST(QuadQuality, CountsQuadsTurnedOver) {
 TEST(QuadMesh, BadOptionsAndInvalidSolutionsAreReported) {
   const RandomPolycube in = deformed(6, 0);
   const Solution s = solve(in.V, in.F, in.seams);
-  QuadMeshOptions o;
-  o.refine.level = 9;
-  EXPECT_TRUE(has_code(quad_mesh(s, o).report, ErrorCode::InvalidArgument));
-  o.refine.level = 1;
-  o.untangle.rings = -1;
-  EXPECT_TRUE(has_code(quad_mesh(s, o).report, ErrorCode::InvalidArgument));
-  o.untangle.rings = 2;
-  o.untangle.plane_rings = -1;
-  EXPECT_TRUE(has_code(quad_mesh(s, o).report, ErrorCode::InvalidArgument));
-  o.untangle.plane_rings = 4;
-  o.untangle.passes = -1;
-  EXPECT_TRUE(has_code(quad_mesh(s, o).report, ErrorCode::InvalidArgument));
-  o.untangle.passes = 3;
-  o.grid.size = -1;
-  EXPECT_TRUE(has_code(quad_mesh(s, o).report, ErrorCode::InvalidArgument));
+  expect_each_refused<QuadMeshOptions>([&](const QuadMeshOptions& o) { return quad_mesh(s, o).report; },
+                                       {[](QuadMeshOptions& o) { o.refine.level = 9; },
+                                        [](QuadMeshOptions& o) { o.untangle.rings = -1; },
+                                        [](QuadMeshOptions& o) { o.untangle.plane_rings = -1; },
+                                        [](QuadMeshOptions& o) { o.untangle.passes = -1; },
+                                        [](QuadMeshOptions& o) { o.grid.size = -1; }});
 }
 
 // Sizes that would take all memory or hours are refused before any grid is built: a cell size

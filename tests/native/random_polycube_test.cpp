@@ -2,6 +2,8 @@
 // independently from the mesh and the geometry rather than trusting the generator's counts.
 #include "polycube/random_polycube.h"
 
+#include "fixtures.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,13 +22,7 @@ using Edge = std::pair<int, int>;
 
 Edge undirected(int a, int b) { return {std::min(a, b), std::max(a, b)}; }
 
-RandomPolycubeOptions options(std::uint64_t seed, int genus) {
-  RandomPolycubeOptions o;
-  o.seed = seed;
-  o.genus = genus;
-  o.target_triangles = 3000;
-  return o;
-}
+RandomPolycubeOptions options(std::uint64_t seed, int genus) { return testing::generator_options(seed, genus); }
 
 // Every (seed, genus) pair the sweeping tests visit.
 std::vector<RandomPolycubeOptions> sweep() {

@@ -2,6 +2,7 @@
 // standing on a face, a square frame) and on seeded random polycubes of genus 0..3 with holes.
 #include "polycube/shape_space.h"
 
+#include "fixtures.h"
 #include "split_graph.h"
 #include "polycube/random_polycube.h"
 
@@ -157,24 +158,6 @@ HandGraph hand_frame() {
 // Random polycubes through the real pipeline
 // ---------------------------------------------------------------------------------------------
 
-struct Pipeline {
-  RandomPolycube truth;
-  LayoutGraph graph;
-  Coloring coloring;
-};
-
-Pipeline run_pipeline(const RandomPolycubeOptions& o) {
-  Pipeline p;
-  p.truth = random_polycube(o);
-  LayoutGraphResult g = build_layout_graph(p.truth.V, p.truth.F, p.truth.seams);
-  EXPECT_TRUE(g.report.ok()) << (g.report.errors.empty() ? "" : g.report.errors[0].message);
-  p.graph = std::move(g.graph);
-  ColoringResult c = color_arcs(p.graph, p.truth.V, p.truth.F);
-  EXPECT_TRUE(c.report.ok()) << (c.report.errors.empty() ? "" : c.report.errors[0].message);
-  p.coloring = std::move(c.coloring);
-  return p;
-}
-
 std::vector<RandomPolycubeOptions> random_cases() {
   std::vector<RandomPolycubeOptions> cases;
   for (int genus = 0; genus <= 3; ++genus)
@@ -308,7 +291,7 @@ void expect_all(const LayoutGraph& g, const Coloring& c) {
 
 TEST(ShapeSpace, HandBuiltGraphs) {
   for (const HandGraph& h : {hand_cube(), hand_box_on_cube(), hand_frame()}) {
-    SCOPED_TRACE(testing::Message() << h.graph.num_patches() << " patches");
+    SCOPED_TRACE(::testing::Message() << h.graph.num_patches() << " patches");
     ASSERT_TRUE(h.graph.euler_check());
     expect_all(h.graph, h.coloring);
   }
@@ -329,11 +312,11 @@ TEST(ShapeSpace, RandomPolycubesGenus0To3WithHoles) {
   int with_holes = 0;
   std::array<int, 4> per_genus{};
   for (const RandomPolycubeOptions& o : random_cases()) {
-    SCOPED_TRACE(testing::Message() << "seed " << o.seed << " genus " << o.genus << " pillars "
+    SCOPED_TRACE(::testing::Message() << "seed " << o.seed << " genus " << o.genus << " pillars "
                                     << o.pillars);
-    const Pipeline p = run_pipeline(o);
-    ASSERT_EQ(p.graph.num_patches(), p.truth.patches);
-    ASSERT_EQ(p.graph.genus, p.truth.genus);
+    const testing::Staged p = testing::staged(random_polycube(o));
+    ASSERT_EQ(p.graph.num_patches(), p.mesh.patches);
+    ASSERT_EQ(p.graph.genus, p.mesh.genus);
     with_holes += p.graph.inner_loops > 0;
     ++per_genus[p.graph.genus];
     expect_all(p.graph, p.coloring);
@@ -350,11 +333,11 @@ TEST(ShapeSpace, RandomPolycubeCornersAreOffsets) {
     o.seed = 40 + std::uint64_t(genus);
     o.genus = genus;
     o.random_pose = false;
-    const Pipeline p = run_pipeline(o);
+    const testing::Staged p = testing::staged(random_polycube(o));
     const ShapeSpace s = build_shape_space(p.graph, p.coloring).space;
     std::map<int, int> corner_of_vertex;
-    for (size_t i = 0; i < p.truth.corner_vertices.size(); ++i)
-      corner_of_vertex[p.truth.corner_vertices[i]] = int(i);
+    for (size_t i = 0; i < p.mesh.corner_vertices.size(); ++i)
+      corner_of_vertex[p.mesh.corner_vertices[i]] = int(i);
     // The world axis of colour a: the coordinate all corners of an a-normal patch share.
     const int n0 = 0;
     Eigen::VectorXd offsets = Eigen::VectorXd::Constant(s.num_patches(), NAN);
@@ -366,15 +349,15 @@ TEST(ShapeSpace, RandomPolycubeCornersAreOffsets) {
         bool constant = true;
         for (int n = 0; n < p.graph.num_nodes(); ++n)
           if (s.node_patch(n, a) == p0)
-            constant &= p.truth.corners(corner_of_vertex.at(p.graph.nodes[n]), w) ==
-                        p.truth.corners(corner_of_vertex.at(p.graph.nodes[n0]), w);
+            constant &= p.mesh.corners(corner_of_vertex.at(p.graph.nodes[n]), w) ==
+                        p.mesh.corners(corner_of_vertex.at(p.graph.nodes[n0]), w);
         if (constant) world[a] = w;
       }
       ASSERT_GE(world[a], 0) << "no world axis for colour " << a;
     }
     for (int n = 0; n < p.graph.num_nodes(); ++n)
       for (int a = 0; a < 3; ++a) {
-        const double x = p.truth.corners(corner_of_vertex.at(p.graph.nodes[n]), world[a]);
+        const double x = p.mesh.corners(corner_of_vertex.at(p.graph.nodes[n]), world[a]);
         expected(n, a) = x;
         offsets[s.node_patch(n, a)] = x;
       }
