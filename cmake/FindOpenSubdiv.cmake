@@ -17,13 +17,11 @@ if(OpenSubdiv_INCLUDE_DIR AND EXISTS "${OpenSubdiv_INCLUDE_DIR}/opensubdiv/versi
 endif()
 
 include(FindPackageHandleStandardArgs)
+include(${CMAKE_CURRENT_LIST_DIR}/ImportedLibrary.cmake)
 find_package_handle_standard_args(OpenSubdiv
   REQUIRED_VARS OpenSubdiv_osdCPU_LIBRARY OpenSubdiv_INCLUDE_DIR
   VERSION_VAR OpenSubdiv_VERSION)
 
-if(OpenSubdiv_FOUND AND NOT TARGET OpenSubdiv::osdCPU)
-  add_library(OpenSubdiv::osdCPU UNKNOWN IMPORTED)
-  set_target_properties(OpenSubdiv::osdCPU PROPERTIES
-    IMPORTED_LOCATION "${OpenSubdiv_osdCPU_LIBRARY}"
-    INTERFACE_INCLUDE_DIRECTORIES "${OpenSubdiv_INCLUDE_DIR}")
+if(OpenSubdiv_FOUND)
+  polycube_imported_library(OpenSubdiv::osdCPU "${OpenSubdiv_osdCPU_LIBRARY}" "${OpenSubdiv_INCLUDE_DIR}")
 endif()

@@ -19,6 +19,7 @@ if(SuiteSparse_INCLUDE_DIR AND EXISTS "${SuiteSparse_INCLUDE_DIR}/SuiteSparse_co
 endif()
 
 include(FindPackageHandleStandardArgs)
+include(${CMAKE_CURRENT_LIST_DIR}/ImportedLibrary.cmake)
 find_package_handle_standard_args(SuiteSparse
   REQUIRED_VARS SuiteSparse_SPQR_LIBRARY SuiteSparse_CHOLMOD_LIBRARY SuiteSparse_Config_LIBRARY
                 SuiteSparse_INCLUDE_DIR
@@ -26,12 +27,7 @@ find_package_handle_standard_args(SuiteSparse
 
 if(SuiteSparse_FOUND)
   foreach(_ss Config CHOLMOD SPQR)
-    if(NOT TARGET SuiteSparse::${_ss})
-      add_library(SuiteSparse::${_ss} UNKNOWN IMPORTED)
-      set_target_properties(SuiteSparse::${_ss} PROPERTIES
-        IMPORTED_LOCATION "${SuiteSparse_${_ss}_LIBRARY}"
-        INTERFACE_INCLUDE_DIRECTORIES "${SuiteSparse_INCLUDE_DIR}")
-    endif()
+    polycube_imported_library(SuiteSparse::${_ss} "${SuiteSparse_${_ss}_LIBRARY}" "${SuiteSparse_INCLUDE_DIR}")
   endforeach()
   unset(_ss)
   set_property(TARGET SuiteSparse::CHOLMOD PROPERTY INTERFACE_LINK_LIBRARIES SuiteSparse::Config)
