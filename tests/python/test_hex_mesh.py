@@ -9,23 +9,18 @@ import polycube
 import mesh_checks
 from conftest import diagonal, generated, write_obj
 
-FACES = mesh_checks.HEX_FACES.tolist()
-
 
 def scaled_jacobians(V, H):
     return mesh_checks.hex_corner_jacobians(np.asarray(V), np.asarray(H)).min(axis=1)
 
 
 def enclosed_volume(V, faces):
-    """Volume inside outward polygons (divergence theorem, each polygon fanned round its centre,
-    so that a face shared by two hexes cancels whatever vertex it starts at)."""
-    total = 0.0
-    for f in faces:
-        p = np.asarray(V)[list(f)]
-        c = p.mean(axis=0)
-        for k in range(len(f)):
-            total += np.dot(c, np.cross(p[k], p[(k + 1) % len(f)])) / 6
-    return total
+    """Volume inside outward polygons of one size, (m, k) vertex ids (divergence theorem, each
+    polygon fanned round its centre, so that a face shared by two hexes cancels whatever vertex
+    it starts at)."""
+    p = np.asarray(V, dtype=np.float64)[np.asarray(faces, dtype=np.int64)]
+    c = np.broadcast_to(p.mean(axis=1, keepdims=True), p.shape)
+    return float(np.einsum("fkx,fkx->", c, np.cross(p, np.roll(p, -1, axis=1))) / 6)
 
 
 @pytest.mark.parametrize("genus", [0, 1, 3])
@@ -47,7 +42,7 @@ def test_hex_mesh_fills_the_input(genus):
     assert verts == set(range(h["surface"]))
     # The hexes fill what their boundary encloses, without overlap (all positive, volumes adding
     # up), and that is the input's volume up to the boundary's approximation.
-    hexes = sum(enclosed_volume(V, [[int(h[i]) for i in f] for f in FACES]) for h in H)
+    hexes = enclosed_volume(V, np.asarray(H)[:, mesh_checks.HEX_FACES].reshape(-1, 4))   # their sum
     assert hexes == pytest.approx(enclosed_volume(V, B), rel=1e-9)
     assert enclosed_volume(V, B) == pytest.approx(enclosed_volume(r["V"], r["F"]), rel=0.03)
     assert h["hausdorff"] < 0.05
