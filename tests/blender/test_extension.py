@@ -22,6 +22,10 @@ import pytest
 
 from conftest import BUILD_DIR, ROOT
 
+# Building the wheel and the zip, auditwheel and Blender's validator and installer take about
+# 30 s: the full tier runs them.
+pytestmark = pytest.mark.slow
+
 EXAMPLE = os.path.join(ROOT, "examples", "example.obj")
 # The example's graph (examples/make_example.py): genus 1, a face with holes.
 EXAMPLE_GRAPH = {"nodes": 36, "arcs": 54, "patches": 21, "genus": 1, "inner_loops": 3,

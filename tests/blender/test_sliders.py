@@ -100,7 +100,7 @@ def test_zero_arc_flags_invalid_and_make_valid(generated):
     assert abs(np.asarray(new.arc_lengths)[arc]) >= s.solve.min_length - 1e-9
 
 
-
+@pytest.mark.slow   # Make Valid from 30 along the first basis vector: about 15 s of solving
 def test_make_valid_far_off_then_reset_reenables_the_meshers(generated):
     # Far off the valid region (the separation loop now takes even this shape to a valid
     # polycube) the meshers are greyed out until Make Valid; Make Valid then gives a valid
