@@ -123,9 +123,12 @@ if(POLYCUBE_BUILD_TESTS)
   target_compile_definitions(polycube_tests PRIVATE POLYCUBE_CGAL_DIR="${POLYCUBE_CGAL_DIR}")
   include(GoogleTest)
   # Tiers: `ctest -L unit` is the fast loop (generated meshes); `real` runs the libcgal-demo
-  # meshes (suites named *Cgal). CI runs both.
-  gtest_discover_tests(polycube_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-*Cgal*.*"
+  # meshes (suites named *Cgal); `slow` the generated cases of 10 s and more. CI runs all.
+  set(_slow "FillHandles.FineMeshesLoseTheHandlesOfCoarseOnes:ParameterizationLarge.PatchOf100KTriangles:QuadUntangle.FoldsSeveralQuadsWideOpenInAPlane:RandomPolycube.DeformationKeepsTrianglesValid")
+  gtest_discover_tests(polycube_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-*Cgal*.*:${_slow}"
                        PROPERTIES LABELS unit)
+  gtest_discover_tests(polycube_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${_slow}"
+                       PROPERTIES LABELS slow)
   gtest_discover_tests(polycube_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "*Cgal*.*"
                        PROPERTIES LABELS real)
 endif()

@@ -237,7 +237,7 @@ TEST(EmbeddingEnergy, IsTheDistanceOfTheTrianglesToTheirPlanes) {
 // are beyond double's range) gives the same offsets and the frame times 2^±900.
 TEST(EmbeddingExact, AnyFiniteScaleGivesTheSamePolycube) {
   const RandomPolycube r = random_polycube(polycube_options(3, 1));
-  const Staged s = stage(r);
+  const Staged s = staged(r);
   const EmbeddingResult plain = embed(s.graph, s.coloring, r.V, r.F);
   ASSERT_TRUE(plain.report.ok());
   for (int k : {900, -900}) {
