@@ -4,7 +4,6 @@
 #include "detail/unit_scale.h"
 #include "frame_fit.h"
 #include "polycube/polycube.h"
-#include "scaled_solution.h"
 #include "validity.h"
 
 #include <algorithm>
@@ -37,6 +36,13 @@ Eigen::Matrix4d Frame::matrix() const {
   m.topLeftCorner<3, 3>() = scale * rotation;
   m.topRightCorner<3, 1>() = translation;
   return m;
+}
+
+Frame Frame::scaled(int exponent) const {
+  Frame out = *this;
+  out.scale = std::ldexp(scale, exponent);
+  out.translation = translation.unaryExpr([exponent](double x) { return std::ldexp(x, exponent); });
+  return out;
 }
 
 namespace {
@@ -702,9 +708,9 @@ EmbeddingResult embed(const LayoutGraph& graph, const Coloring& coloring, const 
                       const RowMatrixX3i& input, const EmbeddingOptions& options) {
   if (const int k = detail::unit_exponent(V, input)) {  // at unit scale, the frame scaled back
     EmbeddingOptions unit = options;
-    if (options.frame) unit.frame = scaled(*options.frame, k);
+    if (options.frame) unit.frame = options.frame->scaled(k);
     EmbeddingResult result = embed(graph, coloring, detail::scaled(V, k), input, unit);
-    result.embedding.frame = scaled(result.embedding.frame, -k);
+    result.embedding.frame = result.embedding.frame.scaled(-k);
     return result;
   }
   const RowMatrixX3i F = outward_faces(V, input);

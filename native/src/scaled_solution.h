@@ -7,9 +7,6 @@
 
 namespace polycube {
 
-// world = scale R local + t, with world times 2^exponent: scale and t times 2^exponent.
-Frame scaled(const Frame& frame, int exponent);
-
 // `solution` with what it holds in world units times 2^exponent: its mesh (a new input), the
 // fixed frame among its options and its embedding's frame. Everything else is in local units.
 Solution scaled(const Solution& solution, int exponent);

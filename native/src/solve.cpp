@@ -22,7 +22,7 @@ Solution solve(const RowMatrixX3d& V, const RowMatrixX3i& F, const RowMatrixX2i&
                const SolveOptions& options) {
   if (const int k = detail::unit_exponent(V, F)) {  // at unit scale, returned in the mesh's units
     SolveOptions unit = options;
-    if (options.embedding.frame) unit.embedding.frame = scaled(*options.embedding.frame, k);
+    if (options.embedding.frame) unit.embedding.frame = options.embedding.frame->scaled(k);
     Solution sol = scaled(solve(detail::scaled(V, k), F, S, unit), -k);
     sol.input = std::make_shared<const SolveInput>(SolveInput{V, F, S, options});
     return sol;

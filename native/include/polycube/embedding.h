@@ -21,6 +21,8 @@ struct Frame {
   RowMatrixX3d to_world(const RowMatrixX3d& local) const;
   // to_world as a homogeneous 4 by 4 matrix on column vectors: [scale rotation | translation].
   Eigen::Matrix4d matrix() const;
+  // The frame of the world times 2^exponent (exact): scale and translation times 2^exponent.
+  Frame scaled(int exponent) const;
 };
 
 // offset[i] - offset[j] >= lower, for two patches i, j of the same normal axis.
