@@ -84,7 +84,7 @@ void name_small_handles(const RowMatrixX3d& V, const RowMatrixX3i& F,
   const Context ctx =
       proposal::make_context(V, F, p.rotation, options.locked_seams, options.labeling.sigma);
   p.small_handles = proposal::small_handles(ctx, area);
-  while (p.small_handles.empty() && 2 * area <= options.max_handle_hint_area)
+  while (p.small_handles.empty() && area < 1 && 2 * area <= options.max_handle_hint_area)  // 1: all
     p.small_handles = proposal::small_handles(ctx, area *= 2);
   if (p.small_handles.empty()) return;
   p.fill_area = area;
