@@ -251,7 +251,10 @@ def test_resume_after_an_interrupted_run(client, cli, tmp_path):
     env = dict(os.environ, POLYCUBE_PYTHON=sys.executable)
     p = subprocess.Popen([cli, "batch", str(tmp_path), "--out", str(out), "--workers", "1",
                           "--steps", "propose,solve", "--no-report"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                         # As from a terminal: a suite started in the background (`cmd &`)
+                         # ignores SIGINT, and so would the batch it starts.
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 120
     while not list(out.glob("*/result.json")) and time.monotonic() < deadline and p.poll() is None:
         time.sleep(0.02)
