@@ -56,7 +56,7 @@ def meshes(tmp_path_factory):
     meshio.write(d / "stl_part.stl", meshio.Mesh(g["V"], [("triangle", g["F"])]), binary=True)
     g = generated(seed=33, target_triangles=1500)
     write_obj(d / "open.obj", g["V"], g["F"][3:], np.zeros((0, 2), int))   # three triangles gone
-    g = generated(seed=34, target_triangles=3000)
+    g = generated(seed=34, genus=1, boxes=3, target_triangles=40000)   # over 1 s on any machine
     write_off(d / "slow.off", g["V"], g["F"])
     g = generated(seed=35, genus=1, boxes=3, target_triangles=15000)
     write_off(d / "big.off", g["V"], g["F"])
