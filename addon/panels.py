@@ -210,8 +210,8 @@ class POLYCUBE_PT_propose(_MeshPanel, bpy.types.Panel):
         layout.operator("polycube.propose_seams", text="Propose Seams", icon='AUTO')
         if any(p.code == "patch_with_handle" for p in s.problems):
             box = layout.box()
-            wrapped_label(box, context, "Handles too small for a polycube tunnel: fill them, "
-                          "then propose again with Replace Seams", icon='INFO')
+            wrapped_label(box, context, "The handles named may be why no layout goes through: "
+                          "fill them, then propose again with Replace Seams", icon='INFO')
             col = box.column(align=True)
             col.prop(s.proposal, "fill_max_area")
             col.operator("polycube.fill_small_handles", text="Fill Small Handles",
