@@ -310,6 +310,25 @@ class HexJacobians : public detail::ElementQuality {
   std::unique_ptr<detail::QuadCornerNormals> normals_;  // the input's normal under their corners
 };
 
+// The arc vertices that share a boundary quad edge with a corner, where the input's two patches
+// there are less than `degrees` apart, may leave their arcs.
+void leave_smooth_arcs(const HexBoundary& boundary, const RowMatrixX3d& V, double degrees,
+                       detail::SurfaceProjector& projector) {
+  if (degrees <= 0) return;
+  const double cos_min = std::cos(degrees * M_PI / 180);
+  const auto& on = boundary.patches;
+  const auto leave = [&](int corner, int v) {
+    if (on[corner].size() != 3 || on[v].size() != 2 || !projector.movable(v)) return;
+    const Eigen::Vector3d x = V.row(v).transpose();
+    if (projector.normal(on[v][0], x).dot(projector.normal(on[v][1], x)) > cos_min) projector.leave_arc(v);
+  };
+  for (int b = 0; b < boundary.quads.rows(); ++b)
+    for (int k = 0; k < 4; ++k) {
+      const int a = boundary.quads(b, k), c = boundary.quads(b, (k + 1) % 4);
+      leave(a, c), leave(c, a);
+    }
+}
+
 }  // namespace
 
 void smooth_hexes(const RowMatrixX8i& H, int fixed, const HexSmoothOptions& options, RowMatrixX3d& V,
@@ -321,6 +340,7 @@ void smooth_hexes(const RowMatrixX8i& H, int fixed, const HexSmoothOptions& opti
   if (boundary && options.slide_boundary && fixed > 0)
     projector = std::make_unique<detail::SurfaceProjector>(*boundary->V, *boundary->F, *boundary->face_patch,
                                                            boundary->patches);
+  if (projector) leave_smooth_arcs(*boundary, V, options.leave_smooth_arcs, *projector);
   std::vector<std::pair<int, int>> edges;
   for (int k = 0; k < 8; ++k)
     for (int i = 0; i < 3; ++i) edges.emplace_back(k, kNeighbours[k][i]);

@@ -64,8 +64,9 @@ def test_cad_part_goes_through(part_dir, name):
     assert mesh_checks.closed_oriented(B)
     assert (hex_sj <= 0).sum() == 0 and h["inverted"] == 0, f"{(hex_sj <= 0).sum()} hexes inverted"
     assert (boundary_sj <= 0).sum() == 0, f"{(boundary_sj <= 0).sum()} boundary quads folded"
-    # Floors a regression would break: the worst parts reach about 0.15 (see the README).
-    assert quad_sj.min() > 0.1 and hex_sj.min() > 0.1 and boundary_sj.min() > 0.1
+    # The goal on every part: no corner under 0.2 (the worst, the pipe's bend, reaches 0.22).
+    assert quad_sj.min() >= 0.2 and hex_sj.min() >= 0.2 and boundary_sj.min() >= 0.2, \
+        (quad_sj.min(), hex_sj.min(), boundary_sj.min())
     ROWS.append((name, len(F), genus, p["charts"], len(h["H"]), hex_sj.min(), hex_sj.mean(),
                  boundary_sj.min(), len(q["Q"]), quad_sj.min(), hex_s))
 

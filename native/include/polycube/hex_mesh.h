@@ -58,6 +58,12 @@ struct HexSmoothOptions {
   // patch, on a polycube edge along the arc between its two patches, projected back after each
   // move; corners stay. Off: they stay put.
   bool slide_boundary = true;
+  // An arc vertex next to a corner may leave the arc for either of its patches where the input
+  // is smooth across it (the patches' normals there less than this many degrees apart): two
+  // arcs that leave a corner almost in line (a T-junction of the seams, as on the pipe's bend)
+  // bound the scaled Jacobian of the hex at that corner by the sine of their angle. Arcs on
+  // sharper edges keep their vertices. 0: every arc vertex stays on its arc.
+  double leave_smooth_arcs = 30;
   Heartbeat heartbeat;  // called before each vertex move: the stage's cancel
 };
 

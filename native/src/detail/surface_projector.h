@@ -33,6 +33,9 @@ class SurfaceProjector {
   // Inside an indexed face or on an indexed arc: not a corner.
   bool movable(int v) const;
 
+  // From now on v, on an arc, may leave it for either of its two patches (as `across` says).
+  void leave_arc(int v) { across_[v] = 1; }
+
   // The closest point to x of v's patch, or of its arc (of its two patches when it may leave the
   // arc); v must be movable.
   Eigen::RowVector3d project(int v, const Eigen::RowVector3d& x) const;
