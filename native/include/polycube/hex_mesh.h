@@ -126,8 +126,9 @@ HexQuality hex_quality(const RowMatrixX3d& V, const RowMatrixX8i& H, const RowMa
 // epsilon, which in 3D untangles as well as many and several times sooner (fandisk at 2,000
 // cells: 200 -> 20 iterations, 42 -> 5 s); a first epsilon of a fifth of the worst det J, as
 // Garanzha et al.'s code starts (fandisk at 4,000 cells: 26 -> 17 s); and an attempt that stops
-// raising the worst corner gives way to a larger region (a boundary that leaves no room held the
-// cow for 110 s).
+// raising the worst corner, or undoing folds, gives way to a larger region (a boundary that
+// leaves no room held the cow for 110 s; where it does, the worst corner still creeps up for 100
+// updates: couplingdown's second attempt took 45 s and undid none).
 inline UntangleOptions hex_untangle_defaults() {
   UntangleOptions u;
   u.max_inner = 20;

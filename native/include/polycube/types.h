@@ -30,7 +30,8 @@ struct UntangleOptions {
   int rings = 3;                   // first attempt frees this many rings around the folds;
                                    // each failure quadruples it, up to the whole patch
   int stall = 0;                   // an attempt ends once its smallest det J has not risen
-                                   // (by 1 %) for this many epsilon updates; 0: never
+                                   // (by 1 %), or no fold has come undone, for this many
+                                   // epsilon updates; 0: never
   double eps_scale = 1;            // the first epsilon: this times the most negative det J
   Heartbeat heartbeat;             // called every L-BFGS iteration: the stage's cancel
 };

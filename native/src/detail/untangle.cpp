@@ -156,13 +156,14 @@ class Energy {
     return m;
   }
 
-  bool folded(const Eigen::VectorXd& x, double min_measure) const {
+  int folded(const Eigen::VectorXd& x, double min_measure) const {
+    int n = 0;
     for (const Simplex& p : simplices_) {
       Vec<d> q[d + 1];
       for (int i = 0; i <= d; ++i) q[i] = position(x, p, i);
-      if (signed_measure<d>(q) <= min_measure) return true;
+      n += signed_measure<d>(q) <= min_measure;
     }
-    return false;
+    return n;
   }
 
  private:
@@ -282,7 +283,8 @@ bool untangle_region(const Simplices<d>& S, const ReferenceSimplices<d>& ref, co
   Eigen::VectorXd g;
   bool ok = false;
   double best = det_min;
-  for (int outer = 0, risen = 0; outer < o.max_outer && !stopped(stop); ++outer) {
+  int fewest = energy.folded(x, min_measure);
+  for (int outer = 0, risen = 0, dropped = 0; outer < o.max_outer && !stopped(stop); ++outer) {
     const double E_prev = energy(x, g);
     lbfgs(energy, x, o.max_inner, step, kStall, o.heartbeat);
     const double E = energy(x, g);
@@ -290,10 +292,12 @@ bool untangle_region(const Simplices<d>& S, const ReferenceSimplices<d>& ref, co
     const double sigma = std::max(1 - E / E_prev, 0.1);
     const double mu = (1 - sigma) * chi(energy.eps, det_min);
     energy.eps = det_min < mu ? std::max(kEpsFloor, 2 * std::sqrt(mu * (mu - det_min))) : kEpsFloor;
-    ok = det_min > 0 && !energy.folded(x, min_measure);
+    const int folds = energy.folded(x, min_measure);
+    ok = det_min > 0 && folds == 0;
     if (ok && std::abs(E_prev - E) / E < o.energy_tolerance) break;
     if (det_min > best + 0.01 * std::abs(best)) best = det_min, risen = outer;
-    if (o.stall > 0 && !ok && outer - risen >= o.stall) break;
+    if (folds < fewest) fewest = folds, dropped = outer;
+    if (o.stall > 0 && !ok && (outer - risen >= o.stall || outer - dropped >= o.stall)) break;
   }
   scatter<d>(region, x, X);
   return ok;
@@ -368,9 +372,9 @@ int relax_simplices(const Simplices<d>& S, const ReferenceSimplices<d>& ref, con
   const Region region = whole<d>(S, fixed);
   const Energy<d> energy(S, ref, region, X, o.theta, kEpsFloor);
   Eigen::VectorXd x = gather<d>(region, X);
-  if (region.vars > 0 && !energy.folded(x, min_measure)) {
+  if (region.vars > 0 && energy.folded(x, min_measure) == 0) {
     lbfgs(energy, x, o.iterations, first_step<d>(ref, region), o.tolerance, o.heartbeat);
-    if (!energy.folded(x, min_measure)) scatter<d>(region, x, X);  // the barrier's guarantee, checked
+    if (energy.folded(x, min_measure) == 0) scatter<d>(region, x, X);  // the barrier's guarantee, checked
   }
   return int(folded<d>(S, X, min_measure).size());
 }
