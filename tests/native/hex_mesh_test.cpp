@@ -2,21 +2,25 @@
 // has a scaled Jacobian of at least 0.3 (mean 0.9), the boundary is a closed, oriented quad
 // surface of Euler characteristic 2 - 2g on the input surface, and the hex count is the integer
 // polycube's volume in cells plus one padding hex per surface cell. Where the harmonic start
-// folds (fandisk's curved underside) the untangler leaves no hex inverted. Files read back as
-// written; the figures are checked on hexes whose answers are known.
+// folds (fandisk's curved underside) the untangler leaves no hex inverted; the smoothing moves
+// boundary vertices off the arcs only next to corners and where the input is smooth across
+// them. Files read back as written; the figures are checked on hexes whose answers are known.
 #include "polycube/hex_io.h"
 #include "polycube/hex_mesh.h"
 #include "polycube/obj_io.h"
 #include "polycube/proposal.h"
 
+#include "detail/surface_projector.h"
 #include "detail/triangle_bvh.h"
 #include "detail/untangle.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -161,6 +165,66 @@ TEST(HexMesh, InwardBoxIsTheOutwardOnesCubes) {
   EXPECT_EQ(r.quality.inverted, 0);
   EXPECT_EQ(r.mesh.H, expected.mesh.H);
   EXPECT_EQ(r.mesh.V, expected.mesh.V);
+}
+
+// Per arc vertex of the hexes' boundary (on two patches; corners excluded): whether it shares a
+// boundary edge with a corner, and its distance to the input's arcs between its two patches.
+std::vector<std::pair<bool, double>> arc_vertex_offsets(const RowMatrixX3d& V_in, const Solution& s,
+                                                        const HexMeshResult& r) {
+  const QuadLayout layout = quad_layout(r.cube);
+  const std::vector<std::vector<int>> on =
+      detail::vertex_patches(r.mesh.surface, layout.Q, layout.face_patch, layout.node_vertex);
+  std::vector<char> next_to_corner(r.mesh.surface, 0);
+  for (int q = 0; q < layout.Q.rows(); ++q)
+    for (int k = 0; k < 4; ++k) {
+      const int a = layout.Q(q, k), b = layout.Q(q, (k + 1) % 4);
+      if (on[a].size() == 3) next_to_corner[b] = 1;
+      if (on[b].size() == 3) next_to_corner[a] = 1;
+    }
+  std::vector<std::pair<bool, double>> out;
+  for (int v = 0; v < r.mesh.surface; ++v) {
+    if (on[v].size() != 2) continue;
+    const Eigen::RowVector3d x = r.mesh.V.row(v);
+    double best = std::numeric_limits<double>::infinity();
+    for (const Arc& arc : s.graph.arcs) {
+      if (std::minmax(arc.left, arc.right) != std::minmax(on[v][0], on[v][1])) continue;
+      for (size_t i = 0; i + 1 < arc.vertices.size(); ++i) {
+        const Eigen::RowVector3d a = V_in.row(arc.vertices[i]), d = V_in.row(arc.vertices[i + 1]) - a;
+        const double t = std::clamp((x - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+        best = std::min(best, (a + t * d - x).norm());
+      }
+    }
+    out.emplace_back(next_to_corner[v], best);
+  }
+  return out;
+}
+
+// Bent but not smoothed, the polycube's edges stay the input's sharp edges, so the smoothing
+// keeps their vertices on the arcs (the surface's untangling may have moved a few next to a
+// corner off); were every arc smooth (a threshold of 180 degrees), more of those next to a
+// corner leave theirs, the others stay, and no hex inverts.
+TEST(HexMesh, ArcVerticesLeaveOnlySmoothArcs) {
+  const RandomPolycube in = random_polycube(testing::generator_options(6, 1, 3000, 0, 0.3, 0.1));
+  const Solution s = solve(in.V, in.F, in.seams);
+  ASSERT_TRUE(s.ok() && s.validity.valid);
+  const double tiny = 1e-9 * diagonal(in.V);
+  const auto off_arcs = [&](double degrees) {
+    HexMeshOptions o;
+    o.grid.size = 0.06;
+    o.smooth.leave_smooth_arcs = degrees;
+    const HexMeshResult r = hex_mesh(s, o);
+    EXPECT_TRUE(r.report.ok());
+    EXPECT_EQ(r.quality.inverted, 0);
+    int off = 0;
+    for (const auto& [near_corner, offset] : arc_vertex_offsets(in.V, s, r)) {
+      if (!near_corner) EXPECT_LT(offset, tiny);
+      off += offset >= tiny;
+    }
+    return off;
+  };
+  const int sharp = off_arcs(HexSmoothOptions{}.leave_smooth_arcs), none = off_arcs(0), all = off_arcs(180);
+  EXPECT_EQ(sharp, none);
+  EXPECT_GT(all, sharp);
 }
 
 // A real mesh whose harmonic start folds: fandisk's curved underside on a polycube of steps.
