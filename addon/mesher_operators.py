@@ -222,10 +222,11 @@ class POLYCUBE_OT_hex_mesh(JobOperator, bpy.types.Operator):
         notes = list(warnings)
         if h.inverted:
             # Not simply "more cells": on an input coarser than the cells, finer cells fold more
-            # (cow: 17 inverted at 2,000 cells, 32 at 4,000, 92 at 8,000).
+            # (cow: 17 inverted at 2,000 cells, 32 at 4,000, 92 at 8,000; its triangles split in
+            # four, 120 at 4,000).
             notes.append("%d hexes are inverted (min scaled Jacobian %.3f): try another cell "
                          "size; where the input's triangles are larger than the cells, fewer "
-                         "cells or a finer input" % (h.inverted, h.min_scaled_jacobian))
+                         "cells" % (h.inverted, h.min_scaled_jacobian))
         return self.done(settings, (
             "Hex mesh '%s': %d hexes, %d vertices, scaled Jacobian %.3f min / %.3f mean, "
             "%d inverted, Hausdorff %.3g (%.0f ms)%s" % (
