@@ -4,7 +4,8 @@
 # done), and two more: one whose step crashes twice, one over its memory limit (both failed);
 # the outputs against the single-mesh CLI's; --resume after an interrupted run; the tables and
 # the report. Then, each in a cluster of its own: a mesh whose worker is killed twice (failed,
-# the batch goes on), and a real cluster (`dask scheduler`, `dask worker`) giving the
+# the batch goes on), a finished mesh whose worker dies before its row is fetched (computed
+# again, not failed), and a real cluster (`dask scheduler`, `dask worker`) giving the
 # LocalCluster's results.
 
 import json
@@ -357,6 +358,25 @@ def test_worker_killed_twice_fails_its_mesh_and_the_batch_goes_on(cli, tmp_path)
     assert all((r["status"], r["attempts"], r["polycube_valid"]) == ("done", 1, True)
                for r in rows.values()), rows
     assert not list((out / ".partial").iterdir())
+
+
+def test_a_row_lost_with_its_worker_is_computed_again(tmp_path):
+    """A mesh finished, but its worker dies before the batch has fetched its row: Dask computes
+    the row again and the batch records that one, not an error (a neighbour of a killed mesh
+    once failed with `task_error` 'NoneType: None' this way)."""
+    with batch.local_cluster(1, dashboard_address=":0") as cluster, Client(cluster) as c:
+        f = c.submit(dict, name="m", status="done", pure=False)
+        while not f.done():
+            time.sleep(0.01)
+        [holder] = c.who_has(f)[f.key]
+        pid = c.run(os.getpid, workers=[holder])[holder]
+        os.kill(pid, signal.SIGKILL)
+        deadline = time.monotonic() + 60   # the one worker comes back after a second or more
+        while f.status == "finished" and time.monotonic() < deadline:   # until the death is heard of
+            time.sleep(0.01)
+        assert f.status == "lost"
+        job = batch.inputs.Job(name="m", path=str(tmp_path / "m.off"), options=batch.Options())
+        assert batch._row(f, job, tmp_path) == {"name": "m", "status": "done"}
 
 
 # The columns two runs of the same meshes and options share exactly (not their times).

@@ -92,17 +92,20 @@ class _Progress:
 
 
 def _row(future, job, out):
-    """The row of a finished future, recording the failures its task could not."""
+    """The row of a finished future, recording the failures its task could not. A result whose
+    worker died before it was fetched is computed again (the future is 'lost' meanwhile):
+    exception() waits for that."""
     from distributed import KilledWorker
-    if future.status == "finished":
-        return future.result()
     exc = future.exception()
+    if exc is None and future.status == "finished":
+        return future.result()
     if isinstance(exc, task.Crashed):
         return task.commit_crashed(exc, out)
     if isinstance(exc, KilledWorker):
         return task.record_lost(job, out, "its worker died on every try (killed, or out of memory)",
                                 "worker_died")
-    return task.record_lost(job, out, "%s: %s" % (type(exc).__name__, exc), "task_error")
+    reason = "%s: %s" % (type(exc).__name__, exc) if exc else "its task ended %s" % future.status
+    return task.record_lost(job, out, reason, "task_error")
 
 
 def _check_imports(client):
