@@ -317,16 +317,14 @@ void leave_smooth_arcs(const HexBoundary& boundary, const RowMatrixX3d& V, doubl
   if (degrees <= 0) return;
   const double cos_min = std::cos(degrees * M_PI / 180);
   const auto& on = boundary.patches;
-  const auto leave = [&](int corner, int v) {
-    if (on[corner].size() != 3 || on[v].size() != 2 || !projector.movable(v)) return;
+  std::vector<char> corner(on.size());
+  std::transform(on.begin(), on.end(), corner.begin(), [](const std::vector<int>& p) { return p.size() == 3; });
+  const std::vector<char> next = detail::arc_vertices_next_to(boundary.quads, on, corner);
+  for (int v = 0; v < int(on.size()); ++v) {
+    if (!next[v] || !projector.movable(v)) continue;
     const Eigen::Vector3d x = V.row(v).transpose();
     if (projector.normal(on[v][0], x).dot(projector.normal(on[v][1], x)) > cos_min) projector.leave_arc(v);
-  };
-  for (int b = 0; b < boundary.quads.rows(); ++b)
-    for (int k = 0; k < 4; ++k) {
-      const int a = boundary.quads(b, k), c = boundary.quads(b, (k + 1) % 4);
-      leave(a, c), leave(c, a);
-    }
+  }
 }
 
 }  // namespace

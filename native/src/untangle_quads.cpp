@@ -171,17 +171,11 @@ struct QuadRegion {
 // the `seeds`.
 std::vector<char> next_to_corners(const QuadMesh& mesh, const std::vector<std::vector<int>>& on,
                                   const std::vector<int>& seeds) {
-  std::vector<char> node(mesh.V.rows(), 0), corner(mesh.V.rows(), 0), out(mesh.V.rows(), 0);
+  std::vector<char> node(mesh.V.rows(), 0), corner(mesh.V.rows(), 0);
   for (int n = 0; n < mesh.node_vertex.size(); ++n) node[mesh.node_vertex[n]] = 1;
   for (int q : seeds)
     for (int k = 0; k < 4; ++k) corner[mesh.Q(q, k)] = node[mesh.Q(q, k)];
-  for (int q = 0; q < mesh.Q.rows(); ++q)
-    for (int k = 0; k < 4; ++k) {
-      const int a = mesh.Q(q, k), b = mesh.Q(q, (k + 1) % 4);
-      if (corner[a] && on[b].size() == 2) out[b] = 1;
-      if (corner[b] && on[a].size() == 2) out[a] = 1;
-    }
-  return out;
+  return detail::arc_vertices_next_to(mesh.Q, on, corner);
 }
 
 }  // namespace

@@ -174,13 +174,9 @@ std::vector<std::pair<bool, double>> arc_vertex_offsets(const RowMatrixX3d& V_in
   const QuadLayout layout = quad_layout(r.cube);
   const std::vector<std::vector<int>> on =
       detail::vertex_patches(r.mesh.surface, layout.Q, layout.face_patch, layout.node_vertex);
-  std::vector<char> next_to_corner(r.mesh.surface, 0);
-  for (int q = 0; q < layout.Q.rows(); ++q)
-    for (int k = 0; k < 4; ++k) {
-      const int a = layout.Q(q, k), b = layout.Q(q, (k + 1) % 4);
-      if (on[a].size() == 3) next_to_corner[b] = 1;
-      if (on[b].size() == 3) next_to_corner[a] = 1;
-    }
+  std::vector<char> corner(on.size());
+  std::transform(on.begin(), on.end(), corner.begin(), [](const std::vector<int>& p) { return p.size() == 3; });
+  const std::vector<char> next_to_corner = detail::arc_vertices_next_to(layout.Q, on, corner);
   std::vector<std::pair<bool, double>> out;
   for (int v = 0; v < r.mesh.surface; ++v) {
     if (on[v].size() != 2) continue;

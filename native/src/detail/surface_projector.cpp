@@ -25,6 +25,18 @@ std::vector<std::vector<int>> vertex_patches(int vertices, const RowMatrixX4i& Q
   return patches;
 }
 
+std::vector<char> arc_vertices_next_to(const RowMatrixX4i& Q, const std::vector<std::vector<int>>& on,
+                                       const std::vector<char>& corner) {
+  std::vector<char> out(on.size(), 0);
+  for (int q = 0; q < Q.rows(); ++q)
+    for (int k = 0; k < 4; ++k) {
+      const int a = Q(q, k), b = Q(q, (k + 1) % 4);
+      if (corner[a] && on[b].size() == 2) out[b] = 1;
+      if (corner[b] && on[a].size() == 2) out[a] = 1;
+    }
+  return out;
+}
+
 SurfaceProjector::SurfaceProjector(const RowMatrixX3d& V, const RowMatrixX3i& F, const Eigen::VectorXi& face_patch,
                                    std::vector<std::vector<int>> patches, const std::vector<int>& only,
                                    std::vector<char> across)

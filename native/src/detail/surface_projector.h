@@ -19,6 +19,11 @@ namespace polycube::detail {
 std::vector<std::vector<int>> vertex_patches(int vertices, const RowMatrixX4i& Q, const Eigen::VectorXi& face_patch,
                                              const Eigen::VectorXi& node_vertex);
 
+// Per vertex (on: its patches, as vertex_patches gives; corner: a mark per vertex): on an arc
+// (two patches) and sharing an edge of a quad of Q with a marked vertex.
+std::vector<char> arc_vertices_next_to(const RowMatrixX4i& Q, const std::vector<std::vector<int>>& on,
+                                       const std::vector<char>& corner);
+
 class SurfaceProjector {
  public:
   // V #V by 3, F #F by 3 the surface (world units), face_patch #F the patch of each triangle;
