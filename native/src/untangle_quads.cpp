@@ -3,6 +3,7 @@
 // plane (the foldover-free barrier on the quads' corner triangles).
 #include "polycube/quad_mesh.h"
 
+#include "detail/mesh_topology.h"
 #include "detail/quad_corners.h"
 #include "detail/triangle_bvh.h"
 #include "detail/untangle.h"
@@ -13,7 +14,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numeric>
+#include <tuple>
 #include <unordered_map>
 
 namespace polycube {
@@ -204,6 +207,105 @@ std::vector<int> quads_under(const QuadMesh& mesh, const detail::SurfaceProjecto
   return out;
 }
 
+// Per patch, the sharp edges of the input inside it (no arc follows them): the mesh edges whose
+// two triangles lie on the patch with normals more than `angle` degrees apart.
+std::vector<std::vector<std::pair<int, int>>> inner_creases(const Parameterization& param, double angle) {
+  const detail::MeshTopology topo = detail::build_topology(param.F, int(param.V_mesh.rows()));
+  const auto normal = [&](int t) {
+    const Eigen::RowVector3d a = param.V_mesh.row(param.F(t, 0));
+    return Eigen::Vector3d((param.V_mesh.row(param.F(t, 1)) - a).cross(param.V_mesh.row(param.F(t, 2)) - a).normalized());
+  };
+  const double cos_max = std::cos(angle * M_PI / 180);
+  std::vector<std::vector<std::pair<int, int>>> creases(param.face_patch.size() ? param.face_patch.maxCoeff() + 1 : 0);
+  for (int h = 0; h < 3 * int(param.F.rows()); ++h) {
+    const int g = topo.twin[h], t = h / 3;
+    if (g > h && param.face_patch[t] == param.face_patch[g / 3] && normal(t).dot(normal(g / 3)) < cos_max)
+      creases[param.face_patch[t]].emplace_back(topo.from(h), topo.to(h));
+  }
+  return creases;
+}
+
+// Where a quad edge inside a face crosses a crease of the input there (the input's normals under
+// its two ends more than crease_angle apart), its end nearer the crease goes onto it: per
+// vertex, the mean of the points its crossing edges give. Vertices on arcs and corners stay (a
+// crease's end on an arc leaves the quad there across it). on: per vertex its patches.
+std::map<int, Eigen::RowVector3d> crease_targets(const QuadMesh& mesh, const Parameterization& param,
+                                                           const detail::SurfaceProjector& surface,
+                                                           const std::vector<std::vector<int>>& on, double crease_angle) {
+  const auto creases = inner_creases(param, crease_angle);
+  // The closest point of v's patch's creases, and its distance.
+  const auto closest = [&](int v) {
+    std::pair<Eigen::RowVector3d, double> best{mesh.V.row(v), std::numeric_limits<double>::infinity()};
+    for (const auto& [i, j] : creases[on[v][0]]) {
+      const Eigen::RowVector3d a = param.V_mesh.row(i), d = param.V_mesh.row(j) - a;
+      const Eigen::RowVector3d c = a + std::clamp((mesh.V.row(v) - a).dot(d) / d.squaredNorm(), 0.0, 1.0) * d;
+      if ((c - mesh.V.row(v)).norm() < best.second) best = {c, (c - mesh.V.row(v)).norm()};
+    }
+    return best;
+  };
+  const double cos_max = std::cos(crease_angle * M_PI / 180);
+  std::map<int, std::pair<Eigen::RowVector3d, int>> sum;  // vertex -> (sum, count)
+  for (int q = 0; q < mesh.Q.rows(); ++q) {
+    const int p = mesh.face_patch[q];
+    for (int k = 0; k < 4 && !creases[p].empty(); ++k) {
+      const int a = mesh.Q(q, k), b = mesh.Q(q, (k + 1) % 4);
+      if (on[a] != std::vector<int>{p} || on[b] != std::vector<int>{p} ||
+          surface.normal(p, mesh.V.row(a).transpose()).dot(surface.normal(p, mesh.V.row(b).transpose())) >= cos_max)
+        continue;
+      const auto ca = closest(a), cb = closest(b);
+      const auto& [v, c] = ca.second <= cb.second ? std::make_pair(a, ca) : std::make_pair(b, cb);
+      if (c.second > 0 && c.second < (mesh.V.row(a) - mesh.V.row(b)).norm()) {
+        auto& [at, count] = sum.emplace(v, std::make_pair(Eigen::RowVector3d::Zero().eval(), 0)).first->second;
+        at += c.first, ++count;
+      }
+    }
+  }
+  std::map<int, Eigen::RowVector3d> target;
+  for (const auto& [v, s] : sum) target.emplace(v, s.first / s.second);
+  return target;
+}
+
+// How far under its own worst (or under `keep`) a vertex's worst quad may fall in
+// snap_to_creases: the first and last vertices of a row lower the quads between them and the
+// crease's ends a little, and sending them back would send the whole row back, one vertex after
+// the other (fandisk). The max-min passes after lift those quads again.
+constexpr double kSnapSlack = 0.02;
+
+// Quad vertices onto the creases of the input that no arc follows (crease_targets): a row of
+// quads that straddled one then has its edges along it. A vertex goes back where its worst quad
+// (surface Jacobian) ends under the lesser of `keep` and the worst of all the moved vertices'
+// quads before, or more than kSnapSlack under the lesser of `keep` and its own worst before,
+// until none does: the minimum never drops (but for one above `keep`, which stays above it), and
+// no quad falls more than the slack under `keep` or under what it was.
+void snap_to_creases(QuadMesh& mesh, const Parameterization& param, const detail::SurfaceProjector& surface,
+                     double crease_angle, double keep) {
+  const std::vector<std::vector<int>> on =
+      detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex);
+  const auto target = crease_targets(mesh, param, surface, on, crease_angle);
+  if (target.empty()) return;
+  std::vector<std::vector<int>> quads_of(mesh.V.rows());
+  for (int q = 0; q < mesh.Q.rows(); ++q)
+    for (int k = 0; k < 4; ++k) quads_of[mesh.Q(q, k)].push_back(q);
+  const auto worst = [&](int v) {
+    double w = std::numeric_limits<double>::infinity();
+    for (int q : quads_of[v]) w = std::min(w, surface_jacobian(mesh, q, surface));
+    return w;
+  };
+  std::vector<std::tuple<int, Eigen::RowVector3d, double>> moved;  // vertex, old position, least allowed
+  double floor = std::numeric_limits<double>::infinity();
+  for (const auto& [v, at] : target) {
+    const double before = worst(v);
+    moved.emplace_back(v, mesh.V.row(v), std::min(before, keep) - kSnapSlack);
+    floor = std::min(floor, before);
+  }
+  for (const auto& [v, at] : target) mesh.V.row(v) = at;
+  for (bool back = true; back;) {
+    back = false;
+    for (auto& [v, old, least] : moved)
+      if (v >= 0 && worst(v) < std::max(least, std::min(floor, keep))) mesh.V.row(v) = old, v = -1, back = true;
+  }
+}
+
 // The max-min rounds and the sweeps of untangle_quads around the `seeds`. The region around them
 // moves; the ring beyond is measured too (it holds the other corners of the region's vertices).
 void raise_around(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options,
@@ -376,6 +478,7 @@ void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUnt
   const detail::SurfaceProjector surface(
       param.V_mesh, param.F, param.face_patch,
       detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex));
+  if (options.crease_angle > 0) snap_to_creases(mesh, param, surface, options.crease_angle, options.below);
   raise_passes(mesh, param, options, surface);
   // Folded: a corner <= 0 by Verdict's measure or against the input's normal under it (quad_quality
   // counts Verdict's alone).

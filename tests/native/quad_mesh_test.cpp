@@ -258,6 +258,76 @@ TEST(QuadUntangle, FoldsSeveralQuadsWideOpenInAPlane) {
   }
 }
 
+// The generator's box with a roof: its top face's vertices rise linearly to a ridge along the
+// line of mesh edges nearest 0.37 of the way across (off the middle, where the grid's lines of
+// every size meet), 0.6 of the run on each side (a crease of 62 degrees or more), so that the
+// top patch holds a sharp edge that no arc follows.
+RandomPolycube roofed_box() {
+  RandomPolycube in = testing::box(3000);
+  const double top = in.V.col(2).maxCoeff(), lo = in.V.col(0).minCoeff(), hi = in.V.col(0).maxCoeff();
+  const double along = lo + 0.37 * (hi - lo);
+  double ridge = lo;
+  for (int v = 0; v < in.V.rows(); ++v)
+    if (in.V(v, 2) == top && std::abs(in.V(v, 0) - along) < std::abs(ridge - along)) ridge = in.V(v, 0);
+  const double rise = 0.6 * std::min(ridge - lo, hi - ridge);
+  for (int v = 0; v < in.V.rows(); ++v) {
+    const double x = in.V(v, 0);
+    if (in.V(v, 2) == top) in.V(v, 2) += rise * (x < ridge ? (x - lo) / (ridge - lo) : (hi - x) / (hi - ridge));
+  }
+  return in;
+}
+
+// The quads judged as tests/python/mesh_checks.py does: each corner against the normal of the
+// input triangle nearest a point just inside the quad from it. The worst corner, and the quads
+// whose corners lie over triangles more than 45 degrees apart (straddling a sharp edge).
+std::pair<double, int> against_input(const RandomPolycube& in, const QuadMesh& m) {
+  const detail::TriangleBvh bvh(in.V, in.F);
+  double worst = 1;
+  int straddling = 0;
+  for (int q = 0; q < m.Q.rows(); ++q) {
+    Eigen::Vector3d x[4], n[4], centre = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 4; ++k) x[k] = m.V.row(m.Q(q, k)).transpose(), centre += x[k] / 4;
+    for (int k = 0; k < 4; ++k) {
+      const int t = bvh.closest(x[k] + 1e-3 * (centre - x[k])).triangle;
+      const Eigen::Vector3d a = in.V.row(in.F(t, 0)), b = in.V.row(in.F(t, 1)), c = in.V.row(in.F(t, 2));
+      n[k] = (b - a).cross(c - a).normalized();
+      const Eigen::Vector3d e_in = x[k] - x[(k + 3) % 4], e_out = x[(k + 1) % 4] - x[k];
+      worst = std::min(worst, n[k].dot(e_in.cross(e_out)) / (e_in.norm() * e_out.norm()));
+    }
+    straddling += std::min({n[0].dot(n[1]), n[1].dot(n[2]), n[2].dot(n[3]), n[3].dot(n[0])}) < std::sqrt(0.5);
+  }
+  return {worst, straddling};
+}
+
+// Quads that straddle a crease inside a face lie over both of its sides; the vertices nearer to
+// it move onto it, so that a row of quad edges runs along it: at each cell size the straddling
+// quads (12-36) are gone but for the two at the ridge's ends, where it meets the sides' arcs
+// (arc vertices stay on their arcs), no quad is left under 0.6, the connectivity is the same and
+// every vertex stays where it may be (the ridge lies on the top patch).
+TEST(QuadUntangle, QuadEdgesFollowACreaseInsideAFace) {
+  const RandomPolycube in = roofed_box();
+  const Solution s = solve(in.V, in.F, in.seams);
+  ASSERT_TRUE(s.ok() && s.validity.valid);
+  for (double size : {0.03, 0.05, 0.08}) {
+    SCOPED_TRACE(::testing::Message() << "size " << size);
+    QuadMeshOptions o;
+    o.grid.size = size;
+    o.untangle.crease_angle = 0;
+    const QuadMeshResult off = quad_mesh(s, o);
+    o.untangle = {};
+    const QuadMeshResult on = quad_mesh(s, o);
+    ASSERT_TRUE(off.report.ok() && on.report.ok());
+    const int straddling_off = against_input(in, off.mesh).second;
+    const auto [worst_on, straddling_on] = against_input(in, on.mesh);
+    ASSERT_GT(straddling_off, 0) << "the ridge lies on a line of the grid: pick another size";
+    EXPECT_LE(straddling_on, 2);
+    EXPECT_GT(worst_on, 0.6);
+    expect_quad_mesh(in, s, on, 1);
+    EXPECT_EQ(on.mesh.Q, off.mesh.Q);
+    expect_on_own_place(in, s, off.mesh, on.mesh);
+  }
+}
+
 TEST(QuadLayout, BoxCellsAreItsArea) {
   // An unposed, undeformed box: a x b x c cells give 2(ab + bc + ca) quads, 8 valence-3 corners.
   const RandomPolycube in = testing::box(1500);

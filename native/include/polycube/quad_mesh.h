@@ -101,12 +101,21 @@ struct QuadMesh {
 // than that or than it was: the Hausdorff distance stays about what it was.
 struct QuadUntangleOptions {
   bool enabled = true;  // off: the vertices stay where the pull-back put them
+  // First, where a quad edge inside a face crosses a sharp edge of the input there, which no arc
+  // follows (its two sides' normals more than this many degrees apart), the edge's end nearer to
+  // it moves onto it, unless that leaves one of the vertex's quads under the worst before, or
+  // more than a little (0.02) under `below` and under what it was: a row of quads that straddled
+  // the crease gets its edges along it (fandisk at 4,000 quads: 24 under 0.2 -> 4, its worst
+  // 0.013 -> 0.156). Arc vertices stay: the quad where a crease meets an arc still crosses it.
+  // 0: off.
+  double crease_angle = 45;
   double below = 0.3;   // quads under this scaled Jacobian are raised
   int rings = 2;        // rings of quads around them that may move as well
   int rounds = 30;      // worst-first max-min rounds, until one moves nothing
   int sweeps = 5;       // smoothing sweeps over the moving vertices after them
   // Passes of the above at most, each from the quads under `below` after the last, while one
-  // raises the minimum scaled Jacobian (rotor: 0.016 after one, 0.244 after two).
+  // raises the minimum scaled Jacobian (rotor without crease snapping: 0.005 after one, 0.187
+  // after three).
   int passes = 3;
   // The arc vertices next to a corner of a quad under `below` may leave the arc for either of
   // its patches: where the input's angle of a patch at a corner exceeds 180 degrees, a quad with
