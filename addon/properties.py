@@ -142,8 +142,9 @@ class PolycubeQuadSettings(_MesherFigures, bpy.types.PropertyGroup):
                        "quads per cell", default=1, min=0, max=8, soft_max=4)
     scheme: EnumProperty(name="Scheme", items=QUAD_SCHEMES, default="bilinear")
     untangle: BoolProperty(name="Untangle", description="Where the surface map folds quads, "
-                           "slide their vertices on the surface to raise the worst quad; off: "
-                           "the vertices as pulled back", default=True)
+                           "slide their vertices on the surface to raise the worst quad, and move "
+                           "them onto sharp edges inside faces; off: the vertices as pulled back",
+                           default=True)
 
     object: PointerProperty(name="Quad mesh", type=bpy.types.Object)
     faces: IntProperty(name="Faces", default=0)

@@ -37,7 +37,7 @@ const char* kUsage =
     "  quads  quad mesh through the integer polycube (OpenSubdiv); -o writes the quads (input\n"
     "         frame), the JSON its figures; --size H (cell, fraction of the diagonal) or --faces N,\n"
     "         --level L (default 1), --scheme bilinear|catmark, --untangle on|off (default on:\n"
-    "         vertices slide on the surface where quads fold)\n"
+    "         vertices slide on the surface where quads fold, and onto creases inside faces)\n"
     "  hex    all-hex mesh through the integer polycube (boundary: its coarse quads; interior:\n"
     "         harmonic, untangled, smoothed); -o writes HEX.mesh (MEDIT) or HEX.vtk, the JSON its\n"
     "         figures; --size H or --cells N (surface cells), --padding on|off (default on)\n"

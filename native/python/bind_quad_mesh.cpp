@@ -92,7 +92,8 @@ void bind_quad_mesh(py::module_& m) {
                    "of the integer polycube in units of the bbox diagonal (default 0.05), or faces:\n"
                    "target quad count after refinement; level: uniform OpenSubdiv levels (4^level quads\n"
                    "per cell); scheme: 'bilinear' or 'catmark'; untangle: move the vertices on the\n"
-                   "surface where quads fold (off: as pulled back); progress: callable(done, total)\n"
+                   "surface where quads fold and onto creases inside faces (off: as pulled back);\n"
+                   "progress: callable(done, total)\n"
                    "after each stage, returning False cancels (polycube.Cancelled). ") +
        kQuadMeshResult).c_str());
   m.def(
