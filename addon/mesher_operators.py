@@ -2,6 +2,7 @@
 # progress, cancel: operator_base.JobOperator) and Fill Small Handles. Each reads and checks on
 # the main thread, yields the native call as a jobs.Work and writes its result when it is back.
 
+import math
 import time
 
 import bpy
@@ -176,7 +177,8 @@ class POLYCUBE_OT_quad_mesh(JobOperator, bpy.types.Operator):
         kwargs.update(size_keywords(q, "faces", "target_faces"))
         res = yield from mesher_job(obj, data, kwargs, "quad_mesh", "Quad meshing",
                                     level=int(q.level), scheme=q.scheme,
-                                    untangle=bool(q.untangle))
+                                    untangle=bool(q.untangle),
+                                    creases=math.degrees(q.crease_angle))
         qobj = publish_mesh(obj, res, "quads", writers.write_quad_object, state.QUAD_FIGURES)
         return self.done(obj.polycube, (
             "Quad mesh '%s': %d quads (%d cells, level %d), %d irregular vertices, scaled "

@@ -325,6 +325,9 @@ class POLYCUBE_PT_quads(_LaterPanel, bpy.types.Panel):
         col.prop(q, "level")
         col.prop(q, "scheme", text="")
         col.prop(q, "untangle")
+        row = col.row()
+        row.active = q.untangle
+        row.prop(q, "crease_angle")
         layout.operator("polycube.quad_mesh", text="Make Quad Mesh", icon='MESH_GRID')
         if _output_column(layout, q) is None:
             return

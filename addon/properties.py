@@ -3,6 +3,8 @@
 # The Solution of the core is not stored: `state_json` keeps what is needed to rebuild it
 # deterministically (frame, permutation, target offsets, the optimal offsets for a check).
 
+import math
+
 import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
                        IntProperty, PointerProperty, StringProperty)
@@ -142,9 +144,13 @@ class PolycubeQuadSettings(_MesherFigures, bpy.types.PropertyGroup):
                        "quads per cell", default=1, min=0, max=8, soft_max=4)
     scheme: EnumProperty(name="Scheme", items=QUAD_SCHEMES, default="bilinear")
     untangle: BoolProperty(name="Untangle", description="Where the surface map folds quads, "
-                           "slide their vertices on the surface to raise the worst quad, and move "
-                           "them onto sharp edges inside faces; off: the vertices as pulled back",
-                           default=True)
+                           "slide their vertices on the surface to raise the worst quad; off: the "
+                           "vertices as pulled back", default=True)
+    crease_angle: FloatProperty(name="Creases", description="With Untangle: quad edges move onto "
+                                "the source's sharp edges inside a polycube face (normals more "
+                                "than this apart) that no seam follows; 45 degrees suits CAD "
+                                "parts, 0 is off (on organic meshes it folds more quads)",
+                                subtype='ANGLE', default=0.0, min=0.0, max=math.radians(179))
 
     object: PointerProperty(name="Quad mesh", type=bpy.types.Object)
     faces: IntProperty(name="Faces", default=0)

@@ -3,7 +3,7 @@ hex and quads), each output judged by the independent checks of tests/python/mes
 the wall time and peak memory of each whole command.
 
     python bench/cad_table.py [--parts DIR] [--only NAME ...] [--cells 4000] [--faces 4000]
-                              [--json OUT.json]
+                              [--creases DEG] [--json OUT.json]
 
 Parts missing from DIR are generated there first (gmsh). The table is Markdown, for the README.
 """
@@ -43,7 +43,7 @@ def read_mesh(path: Path):
     return m.points[:, :3], m.cells_dict["triangle"]
 
 
-def part_row(cli: str, part: Path, out: Path, cells: int, faces: int) -> dict:
+def part_row(cli: str, part: Path, out: Path, cells: int, faces: int, creases: float) -> dict:
     name = part.stem
     row = {"part": name}
     V, F = read_mesh(part)
@@ -66,8 +66,8 @@ def part_row(cli: str, part: Path, out: Path, cells: int, faces: int) -> dict:
     else:
         row["hex_error"] = r["stderr"].splitlines()[0] if r["stderr"] else f"exit {r['rc']}"
     quads = out / f"{name}.quads.obj"
-    r = run([cli, "quads", str(seams), "--faces", str(faces), "-o", str(quads),
-             "--json", str(out / f"{name}.quads.json")])
+    r = run([cli, "quads", str(seams), "--faces", str(faces), "--creases", str(creases),
+             "-o", str(quads), "--json", str(out / f"{name}.quads.json")])
     row["quads_s"] = r["s"]
     if r["rc"] == 0:
         row.update({f"quad_{k}": v for k, v in mesh_checks.check_quads(str(quads), V, F).items()})
@@ -102,6 +102,7 @@ def main() -> int:
     ap.add_argument("--meshes", nargs="*", help="other meshes (OBJ, OFF) instead of the parts")
     ap.add_argument("--cells", type=int, default=4000)
     ap.add_argument("--faces", type=int, default=4000)
+    ap.add_argument("--creases", type=float, default=0, help="quads' --creases (0: off)")
     ap.add_argument("--json")
     a = ap.parse_args()
     cli = str(Path(os.environ.get("POLYCUBE_BUILD_DIR", ROOT / "build")) / "polycube")
@@ -114,7 +115,7 @@ def main() -> int:
     for path in paths:
         if not path.exists():
             make_parts.build(path.stem, str(path))
-        rows.append(part_row(cli, path, out, a.cells, a.faces))
+        rows.append(part_row(cli, path, out, a.cells, a.faces, a.creases))
         print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
     print(markdown(rows))
     if a.json:

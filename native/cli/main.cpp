@@ -37,7 +37,9 @@ const char* kUsage =
     "  quads  quad mesh through the integer polycube (OpenSubdiv); -o writes the quads (input\n"
     "         frame), the JSON its figures; --size H (cell, fraction of the diagonal) or --faces N,\n"
     "         --level L (default 1), --scheme bilinear|catmark, --untangle on|off (default on:\n"
-    "         vertices slide on the surface where quads fold, and onto creases inside faces)\n"
+    "         vertices slide on the surface where quads fold), --creases DEG (default 0, off;\n"
+    "         45 for CAD parts: quad edges move onto the input's sharp edges inside faces,\n"
+    "         dihedral above DEG, that no seam follows)\n"
     "  hex    all-hex mesh through the integer polycube (boundary: its coarse quads; interior:\n"
     "         harmonic, untangled, smoothed); -o writes HEX.mesh (MEDIT) or HEX.vtk, the JSON its\n"
     "         figures; --size H or --cells N (surface cells), --padding on|off (default on)\n"
@@ -148,6 +150,7 @@ bool parse(int argc, char** argv, Args& a) {
     else if (k == "--faces") a.quads.faces = integer(k, value(), 1, std::numeric_limits<int>::max());
     else if (k == "--level") a.quads.refine.level = integer(k, value(), 0, 8);
     else if (k == "--untangle") a.quads.untangle.enabled = choice(k, value(), "on|off") == "on";
+    else if (k == "--creases") a.quads.untangle.crease_angle = number(k, value(), 0, 179);
     else if (k == "--scheme")
       a.quads.refine.scheme = choice(k, value(), "bilinear|catmark") == "catmark" ? RefineOptions::Scheme::CatmullClark
                                                                                 : RefineOptions::Scheme::Bilinear;

@@ -19,7 +19,7 @@ py::dict quality_dict(const QuadQuality& q) {
 }
 
 QuadMeshOptions options(const py::object& size, const py::object& faces, const py::object& level_arg,
-                        const py::object& scheme_arg, const py::object& untangle) {
+                        const py::object& scheme_arg, const py::object& untangle, const py::object& creases) {
   const int level = arg<int>(level_arg, "level");
   const std::string scheme = arg<std::string>(scheme_arg, "scheme");
   if (!size.is_none() && !faces.is_none()) throw py::value_error("give size or faces, not both");
@@ -31,6 +31,9 @@ QuadMeshOptions options(const py::object& size, const py::object& faces, const p
   if (scheme != "bilinear" && scheme != "catmark") throw py::value_error("scheme must be 'bilinear' or 'catmark'");
   o.refine.scheme = scheme == "catmark" ? RefineOptions::Scheme::CatmullClark : RefineOptions::Scheme::Bilinear;
   o.untangle.enabled = arg<bool>(untangle, "untangle");
+  o.untangle.crease_angle = arg<double>(creases, "creases");
+  if (!(o.untangle.crease_angle >= 0 && o.untangle.crease_angle < 180))
+    throw py::value_error("creases must be an angle in [0, 180) degrees");
   return o;
 }
 
@@ -81,35 +84,37 @@ void bind_quad_mesh(py::module_& m) {
   py::object solution = m.attr("Solution");
   solution.attr("quad_mesh") = py::cpp_function(
       [](const std::shared_ptr<Solution>& self, const py::object& size, const py::object& faces, const py::object& level,
-         const py::object& scheme, const py::object& untangle, const py::object& progress) {
-        return quad_mesh_py(self, options(size, faces, level, scheme, untangle), progress);
+         const py::object& scheme, const py::object& untangle, const py::object& creases,
+         const py::object& progress) {
+        return quad_mesh_py(self, options(size, faces, level, scheme, untangle, creases), progress);
       },
       py::name("quad_mesh"), py::is_method(solution), py::kw_only(), py::arg("size") = py::none(),
       py::arg("faces") = py::none(), py::arg("level") = 1, py::arg("scheme") = "bilinear",
-      py::arg("untangle") = true, py::arg("progress") = py::none(),
+      py::arg("untangle") = true, py::arg("creases") = 0.0, py::arg("progress") = py::none(),
       (std::string("Quad mesh of the mesh this solution was solved from, through its polycube (paper\n"
                    "Sec. 6.2), keeping the lengths and separations it was solved with. size: cell size\n"
                    "of the integer polycube in units of the bbox diagonal (default 0.05), or faces:\n"
                    "target quad count after refinement; level: uniform OpenSubdiv levels (4^level quads\n"
                    "per cell); scheme: 'bilinear' or 'catmark'; untangle: move the vertices on the\n"
-                   "surface where quads fold and onto creases inside faces (off: as pulled back);\n"
-                   "progress: callable(done, total)\n"
+                   "surface where quads fold (off: as pulled back); creases: with untangle, quad edges\n"
+                   "move onto the input's sharp edges inside faces (dihedral above this many degrees)\n"
+                   "that no seam follows (0: off; 45 for CAD parts); progress: callable(done, total)\n"
                    "after each stage, returning False cancels (polycube.Cancelled). ") +
        kQuadMeshResult).c_str());
   m.def(
       "quad_mesh",
       [m](const py::object& V, const py::object& F, const py::object& seams, const py::object& size,
           const py::object& faces, const py::object& level, const py::object& scheme, const py::object& untangle,
-          const py::object& progress, const py::kwargs& kw) {
-        const QuadMeshOptions o = options(size, faces, level, scheme, untangle);
+          const py::object& creases, const py::object& progress, const py::kwargs& kw) {
+        const QuadMeshOptions o = options(size, faces, level, scheme, untangle, creases);
         const Solved in = solved(m, V, F, seams, kw);
         return quad_mesh_py(in.solution, o, progress, in.solve_ms);
       },
       py::arg("V"), py::arg("F"), py::arg("seams"), py::kw_only(), py::arg("size") = py::none(),
       py::arg("faces") = py::none(), py::arg("level") = 1, py::arg("scheme") = "bilinear",
-      py::arg("untangle") = true, py::arg("progress") = py::none(),
+      py::arg("untangle") = true, py::arg("creases") = 0.0, py::arg("progress") = py::none(),
       (std::string("quad_mesh(V (n,3), F (m,3), seams (k,2), *, size, faces, level, scheme, untangle,\n"
-                   "progress, **solve keywords): solve(V, F, seams, **keywords).quad_mesh(...), once;\n"
+                   "creases, progress, **solve keywords): solve(V, F, seams, **keywords).quad_mesh(...), once;\n"
                    "time_ms adds solve. ") +
        kQuadMeshResult).c_str());
   m.def("quad_quality", &quad_quality_py, py::arg("V"), py::arg("Q"), py::arg("V_ref"), py::arg("F_ref"),

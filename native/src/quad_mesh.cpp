@@ -28,9 +28,10 @@ QuadMeshResult quad_mesh(const Solution& solution, const QuadMeshOptions& option
   };
   const QuadUntangleOptions& u = options.untangle;
   if (options.refine.level < 0 || options.refine.level > 8 || options.faces < 0 || u.rings < 0 || u.rounds < 0 ||
-      u.sweeps < 0 || u.plane_rings < 0 || u.passes < 0) {
+      u.sweeps < 0 || u.plane_rings < 0 || u.passes < 0 || !(u.crease_angle >= 0 && u.crease_angle < 180)) {
     result.report.add({ErrorCode::InvalidArgument, "level must be in 0..8, faces and the untangling's rings, "
-                       "rounds, sweeps, passes and plane rings >= 0", {}, {}, {}, {}, {}});
+                       "rounds, sweeps, passes and plane rings >= 0, its crease angle in [0, 180) degrees",
+                       {}, {}, {}, {}, {}});
     return result;
   }
   if (options.faces > options.max_faces) {

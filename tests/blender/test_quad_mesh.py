@@ -3,6 +3,8 @@
 # and schemes, sizing by cell or face count, the figures on Object.polycube and in the panel,
 # replacement without orphans, persistence and failure modes.
 
+import math
+
 import bpy
 import numpy as np
 import pytest
@@ -212,7 +214,8 @@ def test_figures_in_the_panel(fresh, pc):
     src, truth = from_generator(pc, genus=0, seed=92, target_triangles=1500)
     log = draw_all(bpy.context)
     assert ("operator", "polycube.quad_mesh") in log
-    for prop in ("quads.level", "quads.scheme", "quads.untangle", "quads.cell_size"):
+    for prop in ("quads.level", "quads.scheme", "quads.untangle", "quads.crease_angle",
+                 "quads.cell_size"):
         assert ("prop", prop) in log
     assert ("prop", "quads.target_faces") not in log
     src.polycube.quads.sizing = 'FACES'
@@ -354,6 +357,26 @@ def test_modifiers_use_the_base_mesh(fresh, pc):
     finished(bpy.ops.polycube.quad_mesh)
     assert "base mesh" in src.polycube.status
     check_quad_mesh(src, truth, src.polycube.quads.object)
+
+
+@pytest.mark.real
+def test_creases_move_quad_vertices_onto_sharp_edges(fresh, pc, tmp_path):
+    # fandisk has sharp edges inside its charts that no seam follows: Creases (45 degrees) moves
+    # quad vertices onto them, the same quads, none worse; off by default.
+    src = cgal_object(pc, tmp_path, "fandisk")
+    assert run(bpy.ops.polycube.propose_seams)[0] == {'FINISHED'}
+    assert run(bpy.ops.polycube.generate)[0] == {'FINISHED'}
+    q = src.polycube.quads
+    assert q.crease_angle == 0
+    q.sizing, q.target_faces = 'FACES', 4000
+    finished(bpy.ops.polycube.quad_mesh)
+    before, loops, worst = positions(q.object), quads(q.object.data).copy(), q.min_scaled_jacobian
+    q.crease_angle = math.radians(45)
+    finished(bpy.ops.polycube.quad_mesh)
+    assert np.array_equal(quads(q.object.data), loops)
+    moved = np.linalg.norm(positions(q.object) - before, axis=1) > 1e-9 * diag(positions(src))
+    assert 0 < moved.sum() < 0.2 * len(moved)
+    assert q.min_scaled_jacobian >= worst - 1e-9
 
 
 @pytest.mark.real

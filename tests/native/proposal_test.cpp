@@ -852,13 +852,12 @@ TEST(ProposalCgal, CornerNeighboursLeaveTheArcsToUnfoldQuads) {
 
 // rotor: a max-min pass leaves quads it pushed under the bound next to its region; another pass
 // from them raises the minimum scaled Jacobian further (0.005 after one pass, 0.187 after three),
-// never lowering it. Without the crease snapping, which alone takes one pass to 0.187.
+// never lowering it.
 TEST(ProposalCgal, RepeatedUntanglePassesRaiseTheMinimum) {
   Solution s;
   ASSERT_NO_FATAL_FAILURE(solve_proposed("rotor", s));
   ASSERT_TRUE(s.ok() && s.validity.valid);
   QuadMeshOptions o;
-  o.untangle.crease_angle = 0;
   o.untangle.passes = 1;
   const QuadMeshResult once = quad_mesh(s, o);
   o.untangle.passes = QuadUntangleOptions().passes;

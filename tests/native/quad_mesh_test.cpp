@@ -299,8 +299,8 @@ std::pair<double, int> against_input(const RandomPolycube& in, const QuadMesh& m
   return {worst, straddling};
 }
 
-// Quads that straddle a crease inside a face lie over both of its sides; the vertices nearer to
-// it move onto it, so that a row of quad edges runs along it: at each cell size the straddling
+// Quads that straddle a crease inside a face lie over both of its sides; with crease_angle 45 the
+// vertices nearer to it move onto it, so that a row of quad edges runs along it: at each cell size the straddling
 // quads (12-36) are gone but for the two at the ridge's ends, where it meets the sides' arcs
 // (arc vertices stay on their arcs), no quad is left under 0.6, the connectivity is the same and
 // every vertex stays where it may be (the ridge lies on the top patch).
@@ -312,9 +312,8 @@ TEST(QuadUntangle, QuadEdgesFollowACreaseInsideAFace) {
     SCOPED_TRACE(::testing::Message() << "size " << size);
     QuadMeshOptions o;
     o.grid.size = size;
-    o.untangle.crease_angle = 0;
     const QuadMeshResult off = quad_mesh(s, o);
-    o.untangle = {};
+    o.untangle.crease_angle = 45;
     const QuadMeshResult on = quad_mesh(s, o);
     ASSERT_TRUE(off.report.ok() && on.report.ok());
     const int straddling_off = against_input(in, off.mesh).second;
@@ -446,6 +445,9 @@ TEST(QuadMesh, BadOptionsAndInvalidSolutionsAreReported) {
                                         [](QuadMeshOptions& o) { o.untangle.rings = -1; },
                                         [](QuadMeshOptions& o) { o.untangle.plane_rings = -1; },
                                         [](QuadMeshOptions& o) { o.untangle.passes = -1; },
+                                        [](QuadMeshOptions& o) { o.untangle.crease_angle = -1; },
+                                        [](QuadMeshOptions& o) { o.untangle.crease_angle = 180; },
+                                        [](QuadMeshOptions& o) { o.untangle.crease_angle = NAN; },
                                         [](QuadMeshOptions& o) { o.grid.size = -1; }});
 }
 

@@ -71,6 +71,24 @@ def test_cad_part_goes_through(part_dir, name):
                  boundary_sj.min(), len(q["Q"]), quad_sj.min(), hex_s))
 
 
+@pytest.mark.parametrize("name,gain", [("corner5", 0.05), ("corner7", 0.05), ("block", None)])
+def test_creases_put_quad_edges_on_sharp_edges_inside_faces(part_dir, name, gain):
+    # The corner parts have sharp edges inside a face round their many-faced corner, where the
+    # quads straddle them; with creases=45 their worst quad rises (0.455 -> 0.535), the quads
+    # stay the same and none folds. The block's sharp edges all carry seams: nothing moves.
+    V, F = load(part_dir, name)
+    p = polycube.propose(V, F)
+    s = polycube.solve(V, F, p["seams"])
+    surface = mesh_checks.Surface(V, F)
+    off, on = (s.quad_mesh(faces=4000, creases=c) for c in (0, 45))
+    assert np.array_equal(off["Q"], on["Q"])
+    worst = [mesh_checks.quad_corner_jacobians(q["V"], q["Q"], surface).min() for q in (off, on)]
+    if gain is None:
+        assert np.array_equal(off["V"], on["V"])
+    else:
+        assert worst[1] > worst[0] + gain and worst[1] >= 0.2, worst
+
+
 def teardown_module():
     if not ROWS:
         return

@@ -191,7 +191,8 @@ def test_outputs_never_overwrite_inputs(cli, tmp_path):
 @pytest.mark.parametrize("option,value", [
     ("--faces", "1e9"), ("--faces", "12abc"), ("--attempts", "0"), ("--detail", "nan"),
     ("--detail", "1.5"), ("--size", "1e308"), ("--size", "-1"), ("--min-length", "inf"),
-    ("--min-length", "1e308"), ("--length-floor", "nan"), ("--level", "9"), ("--cells", "0")])
+    ("--min-length", "1e308"), ("--length-floor", "nan"), ("--level", "9"), ("--cells", "0"),
+    ("--creases", "-1"), ("--creases", "180")])
 def test_option_values_are_read_whole_and_in_range(cli, tmp_path, option, value):
     r = generated(seed=32)
     write_obj(tmp_path / "m.obj", r["V"], r["F"], r["seams"])

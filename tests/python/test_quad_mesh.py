@@ -79,6 +79,9 @@ def test_bad_arguments_raise():
         polycube.quad_mesh(r["V"], r["F"], r["seams"], level=9)
     with pytest.raises(ValueError):
         polycube.quad_mesh(r["V"], r["F"], r["seams"], scheme="loop")
+    for creases in (-1, 180, float("nan")):
+        with pytest.raises(ValueError, match="creases"):
+            polycube.quad_mesh(r["V"], r["F"], r["seams"], creases=creases)
     with pytest.raises(TypeError):
         polycube.quad_mesh(r["V"], r["F"], r["seams"], no_such_option=1)
     with pytest.raises(polycube.PolycubeError) as e:

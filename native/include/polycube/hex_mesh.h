@@ -137,15 +137,6 @@ inline UntangleOptions hex_untangle_defaults() {
   return u;
 }
 
-// The boundary quads' untangling for hexes: quad_mesh's, without snapping vertices onto the
-// creases inside faces, which the hexes under those quads pay for once the smoothing slides them
-// (rotor at 4,000 cells: worst boundary face -0.030 -> -0.954; fandisk's hexes 0.121 -> 0.079).
-inline QuadUntangleOptions hex_surface_defaults() {
-  QuadUntangleOptions u;
-  u.crease_angle = 0;
-  return u;
-}
-
 struct HexMeshOptions {
   IntegerPolycubeOptions grid;    // cell size h (local units), or about `cells` surface cells
   // A grid that could hold more hexes is refused before any is built: its surface cells are
@@ -154,7 +145,10 @@ struct HexMeshOptions {
   long long max_hexes = 8'000'000;
   HexGridOptions layout;
   ParameterizationOptions param;  // of the polycube mesh on the integer polycube
-  QuadUntangleOptions surface = hex_surface_defaults();  // the boundary quads
+  // The boundary quads, as quad_mesh untangles its quads. Leave crease_angle 0: the hexes under
+  // quads snapped onto creases pay for it once the smoothing slides them (rotor at 4,000 cells:
+  // worst boundary face -0.030 -> -0.954; fandisk's hexes 0.121 -> 0.079).
+  QuadUntangleOptions surface;
   // The hexes a harmonic start inverts are untangled: the foldover-free barrier on the 8 corner
   // tetrahedra of each hex (Garanzha et al. 2021), the boundary held, each hex's reference a
   // cube (a box padding_depth deep for a padding hex).

@@ -105,17 +105,18 @@ struct QuadUntangleOptions {
   // follows (its two sides' normals more than this many degrees apart), the edge's end nearer to
   // it moves onto it, unless that leaves one of the vertex's quads under the worst before, or
   // more than a little (0.02) under `below` and under what it was: a row of quads that straddled
-  // the crease gets its edges along it (fandisk at 4,000 quads: 24 under 0.2 -> 4, its worst
-  // 0.013 -> 0.156). Arc vertices stay: the quad where a crease meets an arc still crosses it.
-  // 0: off.
-  double crease_angle = 45;
+  // the crease gets its edges along it. For CAD parts (45: fandisk at 4,000 quads, 24 under 0.2
+  // -> 4, its worst 0.013 -> 0.156; the CAD parts with 5-8 faces at a corner 0.455 -> 0.535).
+  // Arc vertices stay: the quad where a crease meets an arc still crosses it. 0 (off) by
+  // default: on organic meshes it folded more quads (the CGAL meshes at the default cell size:
+  // 36 -> 41-45 at 45, 40 at 60, 43 counting only creases between smooth sides).
+  double crease_angle = 0;
   double below = 0.3;   // quads under this scaled Jacobian are raised
   int rings = 2;        // rings of quads around them that may move as well
   int rounds = 30;      // worst-first max-min rounds, until one moves nothing
   int sweeps = 5;       // smoothing sweeps over the moving vertices after them
   // Passes of the above at most, each from the quads under `below` after the last, while one
-  // raises the minimum scaled Jacobian (rotor without crease snapping: 0.005 after one, 0.187
-  // after three).
+  // raises the minimum scaled Jacobian (rotor: 0.005 after one, 0.187 after three).
   int passes = 3;
   // The arc vertices next to a corner of a quad under `below` may leave the arc for either of
   // its patches: where the input's angle of a patch at a corner exceeds 180 degrees, a quad with
