@@ -230,8 +230,8 @@ std::vector<std::vector<std::pair<int, int>>> inner_creases(const Parameterizati
 // vertex, the mean of the points its crossing edges give. Vertices on arcs and corners stay (a
 // crease's end on an arc leaves the quad there across it). on: per vertex its patches.
 std::map<int, Eigen::RowVector3d> crease_targets(const QuadMesh& mesh, const Parameterization& param,
-                                                           const detail::SurfaceProjector& surface,
-                                                           const std::vector<std::vector<int>>& on, double crease_angle) {
+                                                 const detail::SurfaceProjector& surface,
+                                                 const std::vector<std::vector<int>>& on, double crease_angle) {
   const auto creases = inner_creases(param, crease_angle);
   // The closest point of v's patch's creases, and its distance.
   const auto closest = [&](int v) {
