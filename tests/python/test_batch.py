@@ -303,6 +303,26 @@ def test_inputs_and_options_refused(meshes, tmp_path):
     assert jobs[2].options.steps == ("solve", "param", "quads", "hex")
 
 
+def test_creases_reach_the_quads_command(cli, meshes, tmp_path):
+    """--creases (a run's or a manifest line's) goes to quads alone, as the CLI reads it; it
+    changes the key, and a run without it keeps the key of the runs before the option."""
+    for bad in (-1, 180, "45"):
+        with pytest.raises(ValueError, match="creases"):
+            batch.Options(creases=bad)
+    (tmp_path / "m.txt").write_text("%s --creases 45\n%s\n" % (EXAMPLE, EXAMPLE))
+    on, off = batch.collect([tmp_path / "m.txt"], batch.Options(faces=OPTIONS["faces"]))
+    assert (on.options.creases, off.options.creases) == (45, 0)
+    assert "creases" not in off.options.meshing() and on.key() != off.key()
+    from polycube.batch import task
+    cmd = task.command(cli, "quads", EXAMPLE, tmp_path, on.options)
+    assert cmd[cmd.index("--creases") + 1] == "45.0"
+    assert "--creases" not in task.command(cli, "hex", EXAMPLE, tmp_path, on.options)
+    assert "--creases" not in task.command(cli, "quads", EXAMPLE, tmp_path, off.options)
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / "quads.obj").stat().st_size > 0
+
+
 def test_cli_batch_without_its_python_says_so(cli, tmp_path):
     p = subprocess.run([cli, "batch", str(EXAMPLE), "--out", str(tmp_path)], capture_output=True,
                        text=True, env=dict(os.environ, POLYCUBE_PYTHON=str(tmp_path / "no-python")))

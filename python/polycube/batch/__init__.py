@@ -164,7 +164,7 @@ def _submit_and_wait(client, jobs, out, cli, progress, rows):
 
 
 def run(inputs, out, *, steps=STEPS, faces=None, size=None, cells=None, timeout=None,
-        memory_limit=None, hex_format="mesh", scheduler=None, workers=None, resume=False,
+        memory_limit=None, hex_format="mesh", creases=0, scheduler=None, workers=None, resume=False,
         client=None, report=True, thumbnails=True, progress=False, cli=None, python=None):
     """Meshes every mesh of inputs (mesh files, folders, manifests) into out; see the module's
     docstring and docs/usage.md. The cluster: client (a dask Client), else the scheduler at
@@ -172,7 +172,7 @@ def run(inputs, out, *, steps=STEPS, faces=None, size=None, cells=None, timeout=
     the meshes already finished with the same options. python renders the thumbnails
     (default this one). Returns a Batch."""
     options = Options(steps=steps, faces=faces, size=size, cells=cells, timeout=timeout,
-                      memory_limit=memory_limit, hex_format=hex_format)
+                      memory_limit=memory_limit, hex_format=hex_format, creases=creases)
     out = Path(out).absolute()
     jobs = collect(inputs if isinstance(inputs, (list, tuple)) else [inputs], options, out)
     cli = find_cli(cli)
@@ -241,7 +241,7 @@ def main(argv=None):
               "(.ci/requirements.txt)" % (sys.executable, ", ".join(missing)), file=sys.stderr)
         return 1
     kw = {k: v for k, v in vars(args).items() if v is not None and k in
-          ("steps", "faces", "size", "cells", "timeout", "memory_limit", "hex_format")}
+          ("steps", "faces", "size", "cells", "timeout", "memory_limit", "hex_format", "creases")}
     try:
         batch = run(args.inputs, args.out, scheduler=args.scheduler, workers=args.workers,
                     resume=args.resume, report=not args.no_report,

@@ -26,6 +26,7 @@ class Options:
     timeout: Optional[float] = None      # seconds for the whole mesh; None: no limit
     memory_limit: Optional[float] = None  # GB of address space per step; None: no limit
     hex_format: str = "mesh"             # hex.mesh (MEDIT) or hex.vtk
+    creases: float = 0                   # the quads' --creases (degrees; 0: off)
 
     def __post_init__(self):
         steps = tuple(self.steps.split(",")) if isinstance(self.steps, str) else tuple(self.steps)
@@ -45,11 +46,17 @@ class Options:
                 raise ValueError("%s must be a number > 0, not %r" % (key, v))
         if self.hex_format not in ("mesh", "vtk"):
             raise ValueError("hex_format must be mesh or vtk, not %r" % self.hex_format)
+        if not (isinstance(self.creases, (int, float)) and 0 <= self.creases < 180):
+            raise ValueError("creases must be an angle in [0, 180) degrees, not %r" % self.creases)
 
     def meshing(self):
-        """The options that decide the outputs (not the limits)."""
-        return {"steps": list(self.steps), "faces": self.faces, "size": self.size,
-                "cells": self.cells, "hex_format": self.hex_format}
+        """The options that decide the outputs (not the limits). creases only when set, so that
+        the runs before it existed resume as they were."""
+        d = {"steps": list(self.steps), "faces": self.faces, "size": self.size,
+             "cells": self.cells, "hex_format": self.hex_format}
+        if self.creases:
+            d["creases"] = self.creases
+        return d
 
     def limits(self):
         return {"timeout": self.timeout, "memory_limit": self.memory_limit}
@@ -89,6 +96,9 @@ def add_mesh_options(parser, default=None):
                         help="address space of each step, in GB; default none")
     parser.add_argument("--hex-format", choices=("mesh", "vtk"), default=default,
                         help="hex.mesh (MEDIT, default) or hex.vtk")
+    parser.add_argument("--creases", type=float, default=default, metavar="DEG",
+                        help="quads: edges onto the sharp edges inside faces (45 for CAD parts; "
+                        "default 0, off)")
 
 
 class _LineParser(argparse.ArgumentParser):

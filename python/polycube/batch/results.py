@@ -24,6 +24,7 @@ COLUMNS = [
     ("hex_inverted", "int64"), ("hex_hausdorff", "float64"), ("hex_histogram", "list<int64>"),
     ("steps", "string"), ("faces", "int64"), ("size", "float64"), ("cells", "int64"),
     ("timeout", "float64"), ("memory_limit", "float64"), ("hex_format", "string"),
+    ("creases", "float64"),
 ]
 
 

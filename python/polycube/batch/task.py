@@ -46,7 +46,7 @@ def row_for(job, attempts):
             "started": now(), "seconds": 0.0, **{s + "_s": None for s in OUTPUT},
             "steps": ",".join(o.steps), "faces": o.faces, "size": o.size, "cells": o.cells,
             "timeout": o.timeout, "memory_limit": o.memory_limit, "hex_format": o.hex_format,
-            "key": job.key(), "limits": o.limits()}
+            "creases": o.creases, "key": job.key(), "limits": o.limits()}
 
 
 def read_input(job, work):
@@ -79,6 +79,8 @@ def command(cli, step, mesh, work, o):
     cmd = [cli, step, mesh, "-o", str(work / out), "--json", str(work / (step + ".json"))]
     if step == "quads" and (o.faces or o.size):
         cmd += ["--faces", str(o.faces)] if o.faces else ["--size", repr(o.size)]
+    if step == "quads" and o.creases:
+        cmd += ["--creases", repr(float(o.creases))]
     if step == "hex" and (o.cells or o.size):
         cmd += ["--cells", str(o.cells)] if o.cells else ["--size", repr(o.size)]
     return cmd
