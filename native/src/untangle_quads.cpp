@@ -3,6 +3,8 @@
 // plane (the foldover-free barrier on the quads' corner triangles).
 #include "polycube/quad_mesh.h"
 
+#include "polycube/layout_graph.h"
+
 #include "detail/mesh_topology.h"
 #include "detail/quad_corners.h"
 #include "detail/triangle_bvh.h"
@@ -211,15 +213,12 @@ std::vector<int> quads_under(const QuadMesh& mesh, const detail::SurfaceProjecto
 // two triangles lie on the patch with normals more than `angle` degrees apart.
 std::vector<std::vector<std::pair<int, int>>> inner_creases(const Parameterization& param, double angle) {
   const detail::MeshTopology topo = detail::build_topology(param.F, int(param.V_mesh.rows()));
-  const auto normal = [&](int t) {
-    const Eigen::RowVector3d a = param.V_mesh.row(param.F(t, 0));
-    return Eigen::Vector3d((param.V_mesh.row(param.F(t, 1)) - a).cross(param.V_mesh.row(param.F(t, 2)) - a).normalized());
-  };
+  const RowMatrixX3d normal = triangle_area_vectors(param.V_mesh, param.F).rowwise().normalized();
   const double cos_max = std::cos(angle * M_PI / 180);
   std::vector<std::vector<std::pair<int, int>>> creases(param.face_patch.size() ? param.face_patch.maxCoeff() + 1 : 0);
   for (int h = 0; h < 3 * int(param.F.rows()); ++h) {
     const int g = topo.twin[h], t = h / 3;
-    if (g > h && param.face_patch[t] == param.face_patch[g / 3] && normal(t).dot(normal(g / 3)) < cos_max)
+    if (g > h && param.face_patch[t] == param.face_patch[g / 3] && normal.row(t).dot(normal.row(g / 3)) < cos_max)
       creases[param.face_patch[t]].emplace_back(topo.from(h), topo.to(h));
   }
   return creases;
@@ -277,10 +276,9 @@ constexpr double kSnapSlack = 0.02;
 // quads before, or more than kSnapSlack under the lesser of `keep` and its own worst before,
 // until none does: the minimum never drops (but for one above `keep`, which stays above it), and
 // no quad falls more than the slack under `keep` or under what it was.
+// on: per vertex its patches.
 void snap_to_creases(QuadMesh& mesh, const Parameterization& param, const detail::SurfaceProjector& surface,
-                     double crease_angle, double keep) {
-  const std::vector<std::vector<int>> on =
-      detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex);
+                     const std::vector<std::vector<int>>& on, double crease_angle, double keep) {
   const auto target = crease_targets(mesh, param, surface, on, crease_angle);
   if (target.empty()) return;
   std::vector<std::vector<int>> quads_of(mesh.V.rows());
@@ -475,10 +473,10 @@ void raise_passes(QuadMesh& mesh, const Parameterization& param, const QuadUntan
 }  // namespace
 
 void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options) {
-  const detail::SurfaceProjector surface(
-      param.V_mesh, param.F, param.face_patch,
-      detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex));
-  if (options.crease_angle > 0) snap_to_creases(mesh, param, surface, options.crease_angle, options.below);
+  const std::vector<std::vector<int>> on =
+      detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex);
+  const detail::SurfaceProjector surface(param.V_mesh, param.F, param.face_patch, on);
+  if (options.crease_angle > 0) snap_to_creases(mesh, param, surface, on, options.crease_angle, options.below);
   raise_passes(mesh, param, options, surface);
   // Folded: a corner <= 0 by Verdict's measure or against the input's normal under it (quad_quality
   // counts Verdict's alone).

@@ -300,9 +300,9 @@ std::pair<double, int> against_input(const RandomPolycube& in, const QuadMesh& m
 }
 
 // Quads that straddle a crease inside a face lie over both of its sides; with crease_angle 45 the
-// vertices nearer to it move onto it, so that a row of quad edges runs along it: at each cell size the straddling
-// quads (12-36) are gone but for the two at the ridge's ends, where it meets the sides' arcs
-// (arc vertices stay on their arcs), no quad is left under 0.6, the connectivity is the same and
+// vertices nearer to it move onto it, so that a row of quad edges runs along it: at each cell
+// size the straddling quads (12-36) are gone but for the two at the ridge's ends, where it meets
+// the sides' arcs (arc vertices stay on their arcs), no quad is left under 0.6, the connectivity is the same and
 // every vertex stays where it may be (the ridge lies on the top patch).
 TEST(QuadUntangle, QuadEdgesFollowACreaseInsideAFace) {
   const RandomPolycube in = roofed_box();
