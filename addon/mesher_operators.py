@@ -152,6 +152,9 @@ def coarse_cell_notes(q, res):
         notes.append("some quads are folded (min scaled Jacobian %.3f)" % q.min_scaled_jacobian)
     if q.turned_over:
         notes.append("%d quad(s) face away from the surface" % q.turned_over)
+    if q.folded:
+        notes.append("%d quad(s) fold over the surface (a corner against the source triangle "
+                     "under it)" % q.folded)
     if res["onto_solution"]:
         notes.append("the map onto the rounded polycube folded, so the quads went through the "
                      "polycube's own map")
@@ -229,6 +232,8 @@ class POLYCUBE_OT_hex_mesh(JobOperator, bpy.types.Operator):
             notes.append("%d hexes are inverted (min scaled Jacobian %.3f): try another cell "
                          "size; where the input's triangles are larger than the cells, fewer "
                          "cells" % (h.inverted, h.min_scaled_jacobian))
+        if h.boundary_folded:
+            notes.append("%d boundary quad(s) fold over the surface" % h.boundary_folded)
         return self.done(settings, (
             "Hex mesh '%s': %d hexes, %d vertices, scaled Jacobian %.3f min / %.3f mean, "
             "%d inverted, Hausdorff %.3g (%.0f ms)%s" % (

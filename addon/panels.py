@@ -338,6 +338,8 @@ class POLYCUBE_PT_quads(_LaterPanel, bpy.types.Panel):
         _jacobian_labels(col, q, q.min_scaled_jacobian > 0)
         if q.turned_over:
             col.label(text="Turned over %d" % q.turned_over, icon='ERROR')
+        if q.folded:
+            col.label(text="Folded over the source %d" % q.folded, icon='ERROR')
         _fit_labels(col, q)
 
 
@@ -358,6 +360,8 @@ class POLYCUBE_PT_hex(_LaterPanel, bpy.types.Panel):
         col.label(text="Hexes %d   Vertices %d" % (h.hexes, h.vertices))
         _jacobian_labels(col, h, h.inverted == 0)
         col.label(text="Inverted %d" % h.inverted)
+        if h.boundary_folded:
+            col.label(text="Boundary folded over the source %d" % h.boundary_folded, icon='ERROR')
         _fit_labels(col, h)
         if h.written:
             wrapped_label(col, context, "Written: %s" % h.written, icon='FILE')

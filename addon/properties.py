@@ -162,6 +162,10 @@ class PolycubeQuadSettings(_MesherFigures, bpy.types.PropertyGroup):
     turned_over: IntProperty(name="Turned over", description="Quads facing away from the "
                              "source's surface (flipped whole: the scaled Jacobian misses "
                              "them)", default=0)
+    folded: IntProperty(name="Folded", description="Quads with a corner folded against the "
+                        "source: its Jacobian against the normal of the source triangle "
+                        "under it <= 0 (bent over a sharp edge: the scaled Jacobian misses "
+                        "them)", default=0)
     hausdorff: FloatProperty(name="Hausdorff", description="Two-sided Hausdorff distance to "
                              "the source, relative to its bounding-box diagonal", default=0.0,
                              precision=5)
@@ -188,6 +192,9 @@ class PolycubeHexSettings(_MesherFigures, bpy.types.PropertyGroup):
     vertices: IntProperty(name="Vertices", default=0)
     inverted: IntProperty(name="Inverted", description="Hexes with a scaled Jacobian <= 0",
                           default=0)
+    boundary_folded: IntProperty(name="Folded boundary quads", description="Boundary quads "
+                                 "with a corner folded against the source (as the quad mesh's "
+                                 "Folded)", default=0)
     hausdorff: FloatProperty(name="Hausdorff", description="Two-sided Hausdorff distance of "
                              "the boundary quads to the source, relative to its bounding-box "
                              "diagonal", default=0.0, precision=5)

@@ -43,7 +43,8 @@ const char* kUsage =
     "  hex    all-hex mesh through the integer polycube (boundary: its coarse quads; interior:\n"
     "         harmonic, untangled, smoothed); -o writes HEX.mesh (MEDIT) or HEX.vtk, the JSON its\n"
     "         figures; --size H or --cells N (surface cells), --padding on|off (default on)\n"
-    "  quads and hex warn on stderr when cells with a corner Jacobian <= 0 remain\n"
+    "  quads and hex warn on stderr when cells with a corner Jacobian <= 0 remain, and when quads\n"
+    "         (the hexes' boundary quads) fold against the input triangle under a corner\n"
     "  MESH is an OBJ (seams as 'l' elements) or an OFF file (no seams)\n"
     "  propose  propose seams (automatic layout); -o writes the mesh with them as 'l' elements;\n"
     "           seams already in the input are kept (locked)\n"
@@ -215,6 +216,13 @@ void warn_inverted(const char* what, int inverted, double min_scaled_jacobian) {
               << " with a corner Jacobian <= 0 remain (min scaled Jacobian " << min_scaled_jacobian << ")\n";
 }
 
+// The same for quads bent over the input (QuadQuality::folded), which Verdict's measure misses.
+void warn_folded(const char* what, int folded) {
+  if (folded > 0)
+    std::cerr << "polycube: warning: " << folded << " " << what
+              << " fold against the input (a corner Jacobian <= 0 against the input triangle under it)\n";
+}
+
 // JSON text whatever bytes the messages carry (a path that is no UTF-8): replaced, not thrown.
 std::string dump(const Json& j) { return j.dump(2, ' ', false, Json::error_handler_t::replace); }
 
@@ -376,6 +384,7 @@ int run(int argc, char** argv) {
     report.merge(r.report);
     bar.clear();
     if (r.report.ok()) warn_inverted("quads", r.quality.inverted, r.quality.min_scaled_jacobian);
+    if (r.report.ok()) warn_folded("quads", r.quality.folded);
     if (r.report.ok() && !a.out.empty()) {
       std::vector<std::vector<int>> quads(r.mesh.Q.rows());
       for (int q = 0; q < r.mesh.Q.rows(); ++q) quads[q] = {r.mesh.Q(q, 0), r.mesh.Q(q, 1), r.mesh.Q(q, 2), r.mesh.Q(q, 3)};
@@ -390,6 +399,7 @@ int run(int argc, char** argv) {
     report.merge(r.report);
     bar.clear();
     if (r.report.ok()) warn_inverted("hexes", r.quality.inverted, r.quality.min_scaled_jacobian);
+    if (r.report.ok()) warn_folded("boundary quads", r.quality.boundary_folded);
     if (r.report.ok() && !a.out.empty() &&
         !written([&] { write_atomically(a.out, [&](const std::string& temp) { write_hex_mesh(temp, r.mesh.V, r.mesh.H); }); }))
       return 1;

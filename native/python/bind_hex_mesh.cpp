@@ -53,7 +53,8 @@ const char* const kHexMeshResult =
     "surface first), scaled_jacobian (h,) per hex, surface_cells, solution, time_ms (per stage and\n"
     "total), and the CLI JSON's figures: cells, padding (hex counts), hexes, vertices,\n"
     "min/mean_scaled_jacobian, inverted, histogram (20 bins over [-1, 1]), boundary_quads,\n"
-    "boundary_euler, hausdorff, initial_inverted (hexes the harmonic start inverted), size,\n"
+    "boundary_euler, boundary_folded (boundary quads folded against the input, as quad_quality's),\n"
+    "hausdorff, initial_inverted (hexes the harmonic start inverted), size,\n"
     "onto_solution.";
 
 }  // namespace

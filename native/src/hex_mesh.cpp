@@ -253,6 +253,7 @@ HexQuality hex_quality(const RowMatrixX3d& V, const RowMatrixX8i& H, const RowMa
     if (id[v] >= 0) VB.row(id[v]) = V.row(v);
   const QuadQuality surface = quad_quality(VB, B, V_ref, F_ref);
   out.boundary_euler = surface.euler;
+  out.boundary_folded = surface.folded;
   out.hausdorff = surface.hausdorff;
   return out;
 }

@@ -1,7 +1,9 @@
-// The quad mesh's figures (Verdict's scaled Jacobian, turned-over quads, Hausdorff distance),
-// for any quad mesh: the stage's, the hex mesh's boundary, QuadriFlow's for the comparison.
+// The quad mesh's figures (Verdict's scaled Jacobian, turned-over and folded quads, Hausdorff
+// distance), for any quad mesh: the stage's, the hex mesh's boundary, QuadriFlow's for the
+// comparison.
 #include "polycube/quad_mesh.h"
 
+#include "detail/mesh_topology.h"
 #include "detail/quad_corners.h"
 #include "detail/triangle_bvh.h"
 #include "detail/unit_scale.h"
@@ -76,6 +78,43 @@ int turned_over(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d
   return int(std::count(away.begin(), away.end(), 1));
 }
 
+// The reference triangles as near to a point as the closest one, c: those that hold c, which is
+// inside c.triangle, on one of its edges or at a vertex (its barycentric weights > 0 name the
+// vertices it needs).
+std::vector<int> nearest_triangles(const detail::ClosestPoint& c, const RowMatrixX3i& F, const detail::MeshTopology& topology) {
+  std::vector<int> need;
+  for (int i = 0; i < 3; ++i)
+    if (c.barycentric[i] > 1e-9) need.push_back(F(c.triangle, i));
+  if (need.size() == 3) return {c.triangle};
+  std::vector<int> out;
+  for (int k = topology.out_start[need[0]]; k < topology.out_start[need[0] + 1]; ++k) {
+    const int f = detail::MeshTopology::face(topology.out_he[k]);
+    if (std::all_of(need.begin(), need.end(), [&](int v) { return (F.row(f).array() == v).any(); })) out.push_back(f);
+  }
+  return out;
+}
+
+// Per quad, the least corner Jacobian against the reference's normal under that corner (see
+// QuadQuality::folded): of equally near triangles (the point just inside the corner lies over a
+// reference edge or vertex), the one that judges it worse, whichever the tree returns.
+std::vector<double> surface_jacobians(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d& V_ref,
+                                      const RowMatrixX3i& F_ref, const detail::TriangleBvh& to_ref) {
+  const detail::MeshTopology topology = detail::build_topology(F_ref, int(V_ref.rows()));
+  std::vector<double> out(Q.rows());
+  tbb::parallel_for(0, int(Q.rows()), [&](int q) {
+    Eigen::Vector3d x[4];
+    corners_of(V, Q, q, x);
+    double worst = 1;
+    for (int k = 0; k < 4; ++k)
+      for (int t : nearest_triangles(to_ref.closest(detail::inside_corner(x, k)), F_ref, topology)) {
+        const Eigen::Vector3d a = V_ref.row(F_ref(t, 0)), b = V_ref.row(F_ref(t, 1)), c = V_ref.row(F_ref(t, 2));
+        worst = std::min(worst, corner_jacobian(x, k, (b - a).cross(c - a).normalized()));
+      }
+    out[q] = std::max(-1.0, worst);
+  });
+  return out;
+}
+
 }  // namespace
 
 QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d& V_ref,
@@ -111,6 +150,9 @@ QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const Row
   const RowMatrixX3i T = quad_triangles(Q);  // the tree references it
   const detail::TriangleBvh to_ref(V_ref, F_ref), to_quads(V, T);
   out.turned_over = turned_over(V, Q, V_ref, F_ref, to_ref);
+  const std::vector<double> surface = surface_jacobians(V, Q, V_ref, F_ref, to_ref);
+  out.folded = int(std::count_if(surface.begin(), surface.end(), [](double j) { return j <= 0; }));
+  out.min_surface_jacobian = surface.empty() ? 0 : *std::min_element(surface.begin(), surface.end());
   const double diagonal = (V_ref.colwise().maxCoeff() - V_ref.colwise().minCoeff()).norm();
   out.hausdorff = std::max(farthest(samples(V, Q), to_ref), farthest(samples(V_ref, F_ref), to_quads)) / diagonal;
   return out;

@@ -394,3 +394,4 @@ def test_cells_too_coarse_for_the_rounded_polycube(fresh, pc, tmp_path):
     assert s.quads.faces == len(me.polygons) > 500
     assert all(len(p.vertices) == 4 for p in me.polygons)
     assert (s.quads.turned_over > 0) == ("face away" in s.status)
+    assert (s.quads.folded > 0) == ("fold over the surface" in s.status)

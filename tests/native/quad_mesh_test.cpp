@@ -399,6 +399,8 @@ TEST(QuadQuality, KnownAnswers) {
   EXPECT_DOUBLE_EQ(same.mean_scaled_jacobian, 1);
   EXPECT_NEAR(same.hausdorff, 0, 1e-15);
   EXPECT_EQ(same.turned_over, 0);
+  EXPECT_EQ(same.folded, 0);
+  EXPECT_DOUBLE_EQ(same.min_surface_jacobian, 1);
 
   RowMatrixX3d moved = V;
   moved.row(7) << 0.5, 0.5, 0.5;  // the corner at (1,1,1) to the centre
@@ -419,6 +421,8 @@ TEST(QuadQuality, CountsQuadsTurnedOver) {
   EXPECT_EQ(cube.inverted, 0);
   EXPECT_DOUBLE_EQ(cube.min_scaled_jacobian, 1);
   EXPECT_EQ(cube.turned_over, 2);
+  EXPECT_EQ(cube.folded, 2);  // every corner against the face it lies on
+  EXPECT_DOUBLE_EQ(cube.min_surface_jacobian, -1);
 
   const RandomPolycube in = deformed(3, 0);
   const Solution s = solve(in.V, in.F, in.seams);
@@ -435,6 +439,28 @@ TEST(QuadQuality, CountsQuadsTurnedOver) {
   EXPECT_EQ(flipped_patch.inverted, r.quality.inverted);
   EXPECT_DOUBLE_EQ(flipped_patch.min_scaled_jacobian, r.quality.min_scaled_jacobian);
   EXPECT_EQ(flipped_patch.turned_over, patch0);
+}
+
+// A square on the cube's top face sticking out half over its edge x = 1: convex and facing up,
+// so Verdict's measure and the turned-over count pass it, but its two corners beyond the edge
+// lie over it, as near to the side x = 1 as to the top, and against the side's normal they are
+// flat (0): folded, whichever of the two triangles the tree returns.
+TEST(QuadQuality, FoldedJudgesACornerOverAnEdgeByTheWorseSide) {
+  const UnitCube cube;
+  RowMatrixX3d V(4, 3);
+  V << 0.5, 0, 1, 1.5, 0, 1, 1.5, 1, 1, 0.5, 1, 1;
+  RowMatrixX4i Q(1, 4);
+  Q << 0, 1, 2, 3;
+  const QuadQuality over = quad_quality(V, Q, cube.V, cube.T);
+  EXPECT_EQ(over.inverted, 0);
+  EXPECT_DOUBLE_EQ(over.min_scaled_jacobian, 1);
+  EXPECT_EQ(over.turned_over, 0);
+  EXPECT_EQ(over.folded, 1);
+  EXPECT_NEAR(over.min_surface_jacobian, 0, 1e-12);
+  V.col(0).array() -= 0.5;  // back onto the top face: nothing folds
+  const QuadQuality on = quad_quality(V, Q, cube.V, cube.T);
+  EXPECT_EQ(on.folded, 0);
+  EXPECT_DOUBLE_EQ(on.min_surface_jacobian, 1);
 }
 
 TEST(QuadMesh, BadOptionsAndInvalidSolutionsAreReported) {

@@ -1,5 +1,6 @@
 import os
 import sys
+import tarfile
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +18,25 @@ def cli():
     exe = BUILD / "polycube"
     assert exe.exists(), f"build the CLI first: {exe}"
     return str(exe)
+
+
+@pytest.fixture(scope="session")
+def cgal_off(tmp_path_factory):
+    """data/meshes/<name>.off of Debian's libcgal-demo (extracted on first use): femur (a scan with
+    two handles too small for a polycube tunnel), elephant (a curled tail and trunk: handles
+    within about 4 % of the area each), elk and couplingdown (coarse: quads fold over them)."""
+    archive = "/usr/share/doc/libcgal-demo/data.tar.gz"
+    if not os.path.exists(archive):
+        pytest.fail("libcgal-demo is not installed (.ci/setup installs it)")
+    d = tmp_path_factory.mktemp("cgal")
+
+    def path(name):
+        member = "data/meshes/%s.off" % name
+        if not (d / member).exists():
+            with tarfile.open(archive) as tar:
+                tar.extract(member, d)
+        return d / member
+    return path
 
 
 def generated(seed=1, genus=0, deform=True, **kw):

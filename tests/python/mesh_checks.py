@@ -7,7 +7,7 @@ recompute every figure from the vertices, without the product's own code or figu
 - Quads: at each corner, the cross product of the edges into and out of it over their lengths,
   dotted with the unit normal of the input triangle under that corner (the nearest triangle to
   a point just inside the quad, so that a corner on a sharp edge takes the triangle on the
-  quad's side). A quad is folded when one corner is <= 0.
+  quad's side; of equally near ones the worse). A quad is folded when one corner is <= 0.
 """
 from __future__ import annotations
 
@@ -83,21 +83,50 @@ def check_hexes(path: str, V_in: np.ndarray | None = None, F_in: np.ndarray | No
 
 
 class Surface:
-    """A triangle mesh's nearest-triangle queries (exact among the k nearest centroids)."""
+    """A triangle mesh's exact nearest-triangle queries. Candidates come from sample points on
+    every triangle, no two of a triangle's points farther than `spacing` from one of its samples:
+    the nearest triangle, at distance d, has a sample within d + spacing, so once every sample
+    within (best candidate's distance) + spacing is among the candidates, the answer is exact.
+    Triangle centroids alone miss long thin triangles (couplingdown's: 162 folded quads against
+    21 from its 24 nearest centroids)."""
 
     def __init__(self, V: np.ndarray, F: np.ndarray):
         self.V, self.F = V, F
         n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
         self.normals = n / np.linalg.norm(n, axis=1, keepdims=True)
-        self.tree = cKDTree(V[F].mean(axis=1))
         self.diagonal = float(np.linalg.norm(V.max(0) - V.min(0)))
+        tri = V[F]
+        longest = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2).max(axis=1)
+        self.spacing = float(np.median(longest))
+        points, owner = [], []
+        for steps in np.unique(np.maximum(1, np.ceil(longest / self.spacing).astype(int))):
+            group = np.where(np.maximum(1, np.ceil(longest / self.spacing)) == steps)[0]
+            i, j = np.meshgrid(np.arange(steps + 1), np.arange(steps + 1), indexing="ij")
+            keep = i + j <= steps                       # barycentric grid, step longest / steps
+            b = np.stack([i[keep], j[keep]], axis=1) / steps
+            w = np.column_stack([1 - b.sum(axis=1), b])  # samples, 3
+            points.append(np.einsum("sk,tki->tsi", w, tri[group]).reshape(-1, 3))
+            owner.append(np.repeat(group, len(w)))
+        self.samples, self.owner = np.concatenate(points), np.concatenate(owner)
+        self.tree = cKDTree(self.samples)
 
-    def nearest(self, p: np.ndarray, k: int = 24) -> np.ndarray:
-        """Index of the triangle nearest to each point of p (#p by 3)."""
-        _, cand = self.tree.query(p, k=min(k, len(self.F)))
-        tri = self.V[self.F[cand]]                        # p, k, 3 corners, 3
-        d = _point_triangle_distance(p[:, None, :], tri)  # p, k
-        return cand[np.arange(len(p)), d.argmin(axis=1)]
+    def nearest(self, p: np.ndarray, k: int = 32):
+        """The triangles nearest to each point of p (#p by 3): #p by k candidate ids and their
+        distances, inf past the candidates; every triangle as near as the nearest is among them."""
+        k = min(k, len(self.samples))
+        _, near = self.tree.query(p, k=k)
+        cand = self.owner[near]                           # p, k triangle ids
+        d = _point_triangle_distance(p[:, None, :], self.V[self.F[cand]])
+        d[:, 1:][cand[:, 1:] == cand[:, :1]] = np.inf     # a triangle's later samples
+        reach = d.min(axis=1) + self.spacing
+        inside = self.tree.query_ball_point(p, reach, return_length=True)
+        for i in np.where(inside > k)[0]:                 # more samples in reach: all of them
+            tris = np.unique(self.owner[self.tree.query_ball_point(p[i], reach[i])])
+            di = _point_triangle_distance(p[i][None, :], self.V[self.F[tris]])
+            order = np.argsort(di)[:k]
+            cand[i], d[i] = tris[order[0]], np.inf
+            cand[i, :len(order)], d[i, :len(order)] = tris[order], di[order]
+        return cand, d
 
 
 def _point_triangle_distance(p, tri):
@@ -119,19 +148,23 @@ def _point_triangle_distance(p, tri):
 
 
 def quad_corner_jacobians(V: np.ndarray, Q: np.ndarray, surface: Surface) -> np.ndarray:
-    """#Q by 4 corner Jacobians signed by the input triangle under each corner."""
+    """#Q by 4 corner Jacobians signed by the input triangle under each corner. Where two
+    triangles are equally near (the point just inside the corner lies over an input edge or
+    vertex they share), the one that judges the corner worse."""
     x = V[Q]                                                  # Q, 4, 3
     e_in = x - np.roll(x, 1, axis=1)
     e_out = np.roll(x, -1, axis=1) - x
-    cross = np.cross(e_in, e_out)
-    length = np.linalg.norm(e_in, axis=2) * np.linalg.norm(e_out, axis=2)
+    cross = np.cross(e_in, e_out).reshape(-1, 3)
+    length = (np.linalg.norm(e_in, axis=2) * np.linalg.norm(e_out, axis=2)).ravel()
     centre = x.mean(axis=1, keepdims=True)
     probe = (x + 1e-3 * (centre - x)).reshape(-1, 3)
-    normal = surface.normals[surface.nearest(probe)].reshape(x.shape)
+    cand, d = surface.nearest(probe)
+    tied = d <= d.min(axis=1, keepdims=True) + 1e-12 * surface.diagonal
+    j = np.einsum("pi,pki->pk", cross, surface.normals[cand])
     out = np.full(length.shape, -1.0)
     ok = length > 0
-    out[ok] = np.einsum("qki,qki->qk", cross, normal)[ok] / length[ok]
-    return out
+    out[ok] = np.where(tied, j, np.inf).min(axis=1)[ok] / length[ok]
+    return out.reshape(x.shape[:2])
 
 
 def check_quads(path: str, V_in: np.ndarray, F_in: np.ndarray) -> dict:

@@ -2,9 +2,7 @@
 locked seams stay, bad input is reported, and the CLI writes the seams as `l` elements; the
 clean-up fill_small_handles / `--fill-handles`."""
 import json
-import os
 import subprocess
-import tarfile
 
 import numpy as np
 import pytest
@@ -112,21 +110,6 @@ def test_detail_reaches_the_solver():
     r = generated(seed=2, genus=0, bend=0.6, noise=0.4, smooth=0.6)
     charts = [polycube.propose(r["V"], r["F"], detail=d)["charts"] for d in (0.0, 0.5, 1.0)]
     assert charts[0] <= charts[1] <= charts[2] and charts[0] < charts[2], charts
-
-
-@pytest.fixture(scope="module")
-def cgal_off(tmp_path_factory):
-    """data/meshes/<name>.off of Debian's libcgal-demo, for femur (a scan with two handles too
-    small for a polycube tunnel) and elephant (a curled tail and trunk: handles within about 4 %
-    of the area each)."""
-    archive = "/usr/share/doc/libcgal-demo/data.tar.gz"
-    if not os.path.exists(archive):
-        pytest.fail("libcgal-demo is not installed (.ci/setup installs it)")
-    d = tmp_path_factory.mktemp("cgal")
-    with tarfile.open(archive) as tar:
-        for name in ("femur", "elephant"):
-            tar.extract("data/meshes/%s.off" % name, d)
-    return lambda name: d / "data" / "meshes" / ("%s.off" % name)
 
 
 @pytest.fixture(scope="module")

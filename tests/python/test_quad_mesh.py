@@ -6,6 +6,7 @@ from collections import Counter
 import numpy as np
 import pytest
 
+import mesh_checks
 import polycube
 from conftest import diagonal, generated, write_obj
 
@@ -173,3 +174,24 @@ def test_solution_meshes_with_its_own_mesh_and_constraints():
         assert np.array_equal(q[key], via_module[key])
     h = s.hex_mesh(size=0.1)
     assert np.array_equal(h["H"], polycube.hex_mesh(r["V"], r["F"], r["seams"], size=0.1, **kw)["H"])
+
+
+@pytest.mark.real
+@pytest.mark.parametrize("name", ["elk", "couplingdown"])
+def test_folded_quads_are_the_independent_checks(cgal_off, name):
+    # Coarse meshes where quads fold over the input (elk 28 at 4,000 quads, couplingdown 40, many
+    # with corners over an input edge, where the worse of its two triangles judges): the figure the
+    # CLI warns with and Blender shows is the independent check's, quads and hexes' boundary.
+    m = polycube.read_mesh(str(cgal_off(name)))
+    V, F = m["V"], m["F"]
+    p = polycube.propose(V, F)
+    s = polycube.solve(V, F, p["seams"])
+    surface = mesh_checks.Surface(V, F)
+    q = s.quad_mesh(faces=4000)
+    sj = mesh_checks.quad_corner_jacobians(q["V"], q["Q"], surface).min(axis=1)
+    assert q["folded"] == (sj <= 0).sum() > 0 and q["folded"] > q["inverted"]
+    assert q["min_surface_jacobian"] == pytest.approx(sj.min(), abs=1e-12)
+    h = s.hex_mesh(cells=1000)
+    B = mesh_checks.hex_boundary(h["H"])
+    boundary = mesh_checks.quad_corner_jacobians(h["V"], B, surface).min(axis=1)
+    assert h["boundary_folded"] == (boundary <= 0).sum()

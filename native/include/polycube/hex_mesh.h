@@ -100,6 +100,7 @@ struct HexQuality {
   // The boundary: quads in one hex only, outward.
   int boundary_quads = 0;
   int boundary_euler = 0;  // V - E + F of the boundary quads
+  int boundary_folded = 0;  // boundary quads folded against the reference, as quad_quality's
   double hausdorff = 0;    // of the boundary quads to the reference, as quad_quality's
 };
 
