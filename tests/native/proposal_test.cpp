@@ -973,7 +973,7 @@ void print_row(const std::string& name, long tris, int genus, const CgalRow& row
                 row.param->param.area_ratio_mean, row.param->param.inverted);
   if (row.quads && row.quads->report.ok())
     std::printf(" %7d %8.3f %6d %6d", row.quads->quality.faces,
-                row.quads->quality.min_scaled_jacobian, row.quads->quality.inverted,
+                row.quads->quality.min_scaled_jacobian, row.quads->quality.folded,
                 row.quads->quality.turned_over);
   else if (row.quads)
     std::printf(" %-16s", error_code_name(row.quads->report.errors[0].code));

@@ -162,6 +162,9 @@ def test_outputs_per_mesh(run):
               "log.txt"):
         assert (d / f).is_file(), f
     assert json.loads((d / "result.json").read_text())["status"] == "done"
+    row, quads, hexes = (json.loads((d / f).read_text()) for f in ("result.json", "quads.json", "hex.json"))
+    assert (row["quads_folded"], row["hex_boundary_folded"]) == \
+        (quads["quads"]["folded"], hexes["hex"]["boundary_folded"])
     assert (b.out / "ply_part" / "hex.vtk").read_text().startswith("# vtk DataFile")
     assert not (b.out / "ply_part" / "hex.mesh").exists()
     assert not (b.out / "example" / "seams.obj").exists()   # no propose step for it

@@ -54,6 +54,7 @@ def test_cad_part_goes_through(part_dir, name):
     quad_sj = mesh_checks.quad_corner_jacobians(q["V"], q["Q"], surface).min(axis=1)
     assert mesh_checks.closed_oriented(q["Q"])
     assert (quad_sj <= 0).sum() == 0, f"{(quad_sj <= 0).sum()} quads folded against the input"
+    assert q["folded"] == 0 and q["min_surface_jacobian"] == pytest.approx(quad_sj.min(), abs=1e-12)
 
     t0 = time.perf_counter()
     h = s.hex_mesh(cells=4000)
@@ -63,7 +64,8 @@ def test_cad_part_goes_through(part_dir, name):
     boundary_sj = mesh_checks.quad_corner_jacobians(h["V"], B, surface).min(axis=1)
     assert mesh_checks.closed_oriented(B)
     assert (hex_sj <= 0).sum() == 0 and h["inverted"] == 0, f"{(hex_sj <= 0).sum()} hexes inverted"
-    assert (boundary_sj <= 0).sum() == 0, f"{(boundary_sj <= 0).sum()} boundary quads folded"
+    assert (boundary_sj <= 0).sum() == 0 and h["boundary_folded"] == 0, \
+        f"{(boundary_sj <= 0).sum()} boundary quads folded"
     # The goal on every part: no corner under 0.2 (the worst, the pipe's bend, reaches 0.22).
     assert quad_sj.min() >= 0.2 and hex_sj.min() >= 0.2 and boundary_sj.min() >= 0.2, \
         (quad_sj.min(), hex_sj.min(), boundary_sj.min())

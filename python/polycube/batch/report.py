@@ -11,7 +11,7 @@ from . import thumbnails
 TABLE = [("status", "status", "%s"), ("stopped_at", "stopped at", "%s"), ("reason", "why", "%s"),
          ("triangles", "triangles", "{:,}"), ("genus", "genus", "%d"), ("charts", "charts", "%d"),
          ("patches", "patches", "%d"), ("quads", "quads", "{:,}"), ("quads_min_sj", "quad min SJ", "%.3f"),
-         ("hexes", "hexes", "{:,}"), ("hex_min_sj", "hex min SJ", "%.3f"),
+         ("quads_folded", "folded quads", "%d"), ("hexes", "hexes", "{:,}"), ("hex_min_sj", "hex min SJ", "%.3f"),
          ("hex_inverted", "inverted hexes", "%d"), ("attempts", "attempts", "%d"),
          ("seconds", "s", "%.1f")]
 TEXT = ("status", "stopped_at", "reason")
