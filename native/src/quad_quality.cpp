@@ -96,7 +96,9 @@ std::vector<int> nearest_triangles(const detail::ClosestPoint& c, const RowMatri
 
 // Per quad, the least corner Jacobian against the reference's normal under that corner (see
 // QuadQuality::folded): of equally near triangles (the point just inside the corner lies over a
-// reference edge or vertex), the one that judges it worse, whichever the tree returns.
+// reference edge or vertex), the one that judges it better, whichever the tree returns. The
+// worse would count a quad lying flat on a face as folded wherever its chord along a concave
+// rim (a hole's) leaves the face by a hair: spool's cap quads, at 0 against the wall.
 std::vector<double> surface_jacobians(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d& V_ref,
                                       const RowMatrixX3i& F_ref, const detail::TriangleBvh& to_ref) {
   const detail::MeshTopology topology = detail::build_topology(F_ref, int(V_ref.rows()));
@@ -105,12 +107,15 @@ std::vector<double> surface_jacobians(const RowMatrixX3d& V, const RowMatrixX4i&
     Eigen::Vector3d x[4];
     corners_of(V, Q, q, x);
     double worst = 1;
-    for (int k = 0; k < 4; ++k)
+    for (int k = 0; k < 4; ++k) {
+      double best = -1;
       for (int t : nearest_triangles(to_ref.closest(detail::inside_corner(x, k)), F_ref, topology)) {
         const Eigen::Vector3d a = V_ref.row(F_ref(t, 0)), b = V_ref.row(F_ref(t, 1)), c = V_ref.row(F_ref(t, 2));
-        worst = std::min(worst, corner_jacobian(x, k, (b - a).cross(c - a).normalized()));
+        best = std::max(best, corner_jacobian(x, k, (b - a).cross(c - a).normalized()));
       }
-    out[q] = std::max(-1.0, worst);
+      worst = std::min(worst, best);
+    }
+    out[q] = worst;
   });
   return out;
 }

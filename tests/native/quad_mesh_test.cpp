@@ -441,26 +441,25 @@ TEST(QuadQuality, CountsQuadsTurnedOver) {
   EXPECT_EQ(flipped_patch.turned_over, patch0);
 }
 
-// A square on the cube's top face sticking out half over its edge x = 1: convex and facing up,
-// so Verdict's measure and the turned-over count pass it, but its two corners beyond the edge
-// lie over it, as near to the side x = 1 as to the top, and against the side's normal they are
-// flat (0): folded, whichever of the two triangles the tree returns.
-TEST(QuadQuality, FoldedJudgesACornerOverAnEdgeByTheWorseSide) {
+// A square on the cube's top face sticking out half over its edge x = 1: its two corners beyond
+// the edge lie over it, as near to the side x = 1 as to the top. The better of the two judges,
+// whichever the tree returns: facing up, against the top (1), not folded; turned over, -1 against
+// the top and 0 against the side: folded, which Verdict's measure (1 either way) misses.
+TEST(QuadQuality, FoldedJudgesACornerOverAnEdgeByTheBetterSide) {
   const UnitCube cube;
   RowMatrixX3d V(4, 3);
   V << 0.5, 0, 1, 1.5, 0, 1, 1.5, 1, 1, 0.5, 1, 1;
   RowMatrixX4i Q(1, 4);
   Q << 0, 1, 2, 3;
-  const QuadQuality over = quad_quality(V, Q, cube.V, cube.T);
-  EXPECT_EQ(over.inverted, 0);
-  EXPECT_DOUBLE_EQ(over.min_scaled_jacobian, 1);
-  EXPECT_EQ(over.turned_over, 0);
-  EXPECT_EQ(over.folded, 1);
-  EXPECT_NEAR(over.min_surface_jacobian, 0, 1e-12);
-  V.col(0).array() -= 0.5;  // back onto the top face: nothing folds
-  const QuadQuality on = quad_quality(V, Q, cube.V, cube.T);
-  EXPECT_EQ(on.folded, 0);
-  EXPECT_DOUBLE_EQ(on.min_surface_jacobian, 1);
+  const QuadQuality up = quad_quality(V, Q, cube.V, cube.T);
+  EXPECT_EQ(up.folded, 0);
+  EXPECT_DOUBLE_EQ(up.min_surface_jacobian, 1);
+  const RowMatrixX4i turned = Q.rowwise().reverse();
+  const QuadQuality down = quad_quality(V, turned, cube.V, cube.T);
+  EXPECT_EQ(down.inverted, 0);
+  EXPECT_DOUBLE_EQ(down.min_scaled_jacobian, 1);
+  EXPECT_EQ(down.folded, 1);
+  EXPECT_DOUBLE_EQ(down.min_surface_jacobian, -1);  // its corners over the top face
 }
 
 TEST(QuadMesh, BadOptionsAndInvalidSolutionsAreReported) {

@@ -7,7 +7,7 @@ recompute every figure from the vertices, without the product's own code or figu
 - Quads: at each corner, the cross product of the edges into and out of it over their lengths,
   dotted with the unit normal of the input triangle under that corner (the nearest triangle to
   a point just inside the quad, so that a corner on a sharp edge takes the triangle on the
-  quad's side; of equally near ones the worse). A quad is folded when one corner is <= 0.
+  quad's side; of equally near ones the better). A quad is folded when one corner is <= 0.
 """
 from __future__ import annotations
 
@@ -150,7 +150,8 @@ def _point_triangle_distance(p, tri):
 def quad_corner_jacobians(V: np.ndarray, Q: np.ndarray, surface: Surface) -> np.ndarray:
     """#Q by 4 corner Jacobians signed by the input triangle under each corner. Where two
     triangles are equally near (the point just inside the corner lies over an input edge or
-    vertex they share), the one that judges the corner worse."""
+    vertex they share), the one that judges the corner better: a quad flat on a face whose
+    chord along a hole's rim leaves it by a hair is not folded against the hole's wall."""
     x = V[Q]                                                  # Q, 4, 3
     e_in = x - np.roll(x, 1, axis=1)
     e_out = np.roll(x, -1, axis=1) - x
@@ -163,7 +164,7 @@ def quad_corner_jacobians(V: np.ndarray, Q: np.ndarray, surface: Surface) -> np.
     j = np.einsum("pi,pki->pk", cross, surface.normals[cand])
     out = np.full(length.shape, -1.0)
     ok = length > 0
-    out[ok] = np.where(tied, j, np.inf).min(axis=1)[ok] / length[ok]
+    out[ok] = np.where(tied, j, -np.inf).max(axis=1)[ok] / length[ok]
     return out.reshape(x.shape[:2])
 
 

@@ -179,9 +179,10 @@ def test_solution_meshes_with_its_own_mesh_and_constraints():
 @pytest.mark.real
 @pytest.mark.parametrize("name", ["elk", "couplingdown"])
 def test_folded_quads_are_the_independent_checks(cgal_off, name):
-    # Coarse meshes where quads fold over the input (elk 28 at 4,000 quads, couplingdown 40, many
-    # with corners over an input edge, where the worse of its two triangles judges): the figure the
-    # CLI warns with and Blender shows is the independent check's, quads and hexes' boundary.
+    # Coarse meshes where quads fold over the input at 4,000 quads, many corners lying over an
+    # input edge, where the better of its two triangles judges (couplingdown: 5 folded so, 40 by
+    # the worse): the figure the CLI warns with and Blender shows is the independent check's,
+    # for the quads and for the hexes' boundary.
     m = polycube.read_mesh(str(cgal_off(name)))
     V, F = m["V"], m["F"]
     p = polycube.propose(V, F)
@@ -189,7 +190,7 @@ def test_folded_quads_are_the_independent_checks(cgal_off, name):
     surface = mesh_checks.Surface(V, F)
     q = s.quad_mesh(faces=4000)
     sj = mesh_checks.quad_corner_jacobians(q["V"], q["Q"], surface).min(axis=1)
-    assert q["folded"] == (sj <= 0).sum() > 0 and q["folded"] > q["inverted"]
+    assert q["folded"] == (sj <= 0).sum() > 0
     assert q["min_surface_jacobian"] == pytest.approx(sj.min(), abs=1e-12)
     h = s.hex_mesh(cells=1000)
     B = mesh_checks.hex_boundary(h["H"])

@@ -70,8 +70,9 @@ struct QuadQuality {
   int turned_over = 0;
   // Quads that fold against the reference: a corner's Jacobian (as Verdict's, over its edges'
   // lengths) taken against the normal of the reference triangle closest to a point just inside
-  // the quad from that corner, <= 0. Sees what the two above miss: a quad bent over a sharp edge
-  // of the reference, convex and facing the right way on the whole. Min over all corners.
+  // the quad from that corner (of equally near ones, the better), <= 0. Sees what the two above
+  // miss: a quad bent over a sharp edge of the reference, convex and facing the right way on the
+  // whole. Min over all corners.
   int folded = 0;
   double min_surface_jacobian = 0;
   // Two-sided Hausdorff distance between the quads (split into triangles) and the reference,
