@@ -116,7 +116,8 @@ struct QuadUntangleOptions {
   // -> 4, its worst 0.013 -> 0.156; the CAD parts with 5-8 faces at a corner 0.455 -> 0.535).
   // Arc vertices stay: the quad where a crease meets an arc still crosses it. 0 (off) by
   // default: on organic meshes it folded more quads (the CGAL meshes at the default cell size:
-  // 36 -> 41-45 at 45, 40 at 60, 43 counting only creases between smooth sides; Verdict's count).
+  // 36 -> 41-45 at 45, 40 at 60, 43 counting only creases between smooth sides, by Verdict's
+  // count; by `folded` about even: 148 -> 140 at 45, 147 at 60, better on some, worse on others).
   double crease_angle = 0;
   double below = 0.3;   // quads under this scaled Jacobian are raised
   int rings = 2;        // rings of quads around them that may move as well
