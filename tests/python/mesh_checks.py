@@ -93,7 +93,8 @@ class Surface:
     def __init__(self, V: np.ndarray, F: np.ndarray):
         self.V, self.F = V, F
         n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
-        self.normals = n / np.linalg.norm(n, axis=1, keepdims=True)
+        length = np.linalg.norm(n, axis=1, keepdims=True)
+        self.normals = np.divide(n, length, out=np.zeros_like(n), where=length > 0)  # 0: no normal
         self.diagonal = float(np.linalg.norm(V.max(0) - V.min(0)))
         tri = V[F]
         longest = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2).max(axis=1)
