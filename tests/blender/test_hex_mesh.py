@@ -60,6 +60,7 @@ def check_hex_mesh(src, truth, hobj):
     # Figures on Object.polycube.
     assert 0 < s.hex.min_scaled_jacobian <= s.hex.mean_scaled_jacobian <= 1 + 1e-9
     assert s.hex.inverted == 0 and s.hex.hexes > 0
+    assert (s.hex.boundary_folded > 0) == ("fold over the surface" in s.status)
     assert 0 <= s.hex.hausdorff < 0.05
     assert s.hex.cell > 0 and s.hex.time_ms > 0 and not s.hex.stale
     assert s.nodes == truth["nodes"] and s.graph_ok and len(s.problems) == 0
