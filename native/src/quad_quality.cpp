@@ -3,6 +3,8 @@
 // comparison.
 #include "polycube/quad_mesh.h"
 
+#include "polycube/layout_graph.h"
+
 #include "detail/mesh_topology.h"
 #include "detail/quad_corners.h"
 #include "detail/triangle_bvh.h"
@@ -60,7 +62,7 @@ double farthest(const std::vector<Eigen::Vector3d>& points, const detail::Triang
 // Quads whose centre normal points against the reference's: the mean of the unit normals of the
 // reference triangles closest to the quad's corners and centre. One sample alone, the centre's,
 // may lie across a sharp crease (at right angles to the quad) when the quad cuts the crease.
-int turned_over(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d& V_ref, const RowMatrixX3i& F_ref,
+int turned_over(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d& normal,
                 const detail::TriangleBvh& to_ref) {
   std::vector<char> away(Q.rows(), 0);
   tbb::parallel_for(0, int(Q.rows()), [&](int q) {
@@ -68,11 +70,7 @@ int turned_over(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d
     corners_of(V, Q, q, x);
     x[4] = (x[0] + x[1] + x[2] + x[3]) / 4;
     Eigen::Vector3d reference = Eigen::Vector3d::Zero();
-    for (const Eigen::Vector3d& p : x) {
-      const int t = to_ref.closest(p).triangle;
-      const Eigen::Vector3d a = V_ref.row(F_ref(t, 0)), b = V_ref.row(F_ref(t, 1)), c = V_ref.row(F_ref(t, 2));
-      reference += (b - a).cross(c - a).normalized();
-    }
+    for (const Eigen::Vector3d& p : x) reference += normal.row(to_ref.closest(p).triangle).transpose();
     away[q] = centre_normal(x).dot(reference) < 0;
   });
   return int(std::count(away.begin(), away.end(), 1));
@@ -100,7 +98,8 @@ std::vector<int> nearest_triangles(const detail::ClosestPoint& c, const RowMatri
 // worse would count a quad lying flat on a face as folded wherever its chord along a concave
 // rim (a hole's) leaves the face by a hair: spool's cap quads, at 0 against the wall.
 std::vector<double> surface_jacobians(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d& V_ref,
-                                      const RowMatrixX3i& F_ref, const detail::TriangleBvh& to_ref) {
+                                      const RowMatrixX3i& F_ref, const RowMatrixX3d& normal,
+                                      const detail::TriangleBvh& to_ref) {
   const detail::MeshTopology topology = detail::build_topology(F_ref, int(V_ref.rows()));
   std::vector<double> out(Q.rows());
   tbb::parallel_for(0, int(Q.rows()), [&](int q) {
@@ -109,10 +108,8 @@ std::vector<double> surface_jacobians(const RowMatrixX3d& V, const RowMatrixX4i&
     double worst = 1;
     for (int k = 0; k < 4; ++k) {
       double best = -1;
-      for (int t : nearest_triangles(to_ref.closest(detail::inside_corner(x, k)), F_ref, topology)) {
-        const Eigen::Vector3d a = V_ref.row(F_ref(t, 0)), b = V_ref.row(F_ref(t, 1)), c = V_ref.row(F_ref(t, 2));
-        best = std::max(best, corner_jacobian(x, k, (b - a).cross(c - a).normalized()));
-      }
+      for (int t : nearest_triangles(to_ref.closest(detail::inside_corner(x, k)), F_ref, topology))
+        best = std::max(best, corner_jacobian(x, k, normal.row(t).transpose()));
       worst = std::min(worst, best);
     }
     out[q] = worst;
@@ -154,8 +151,11 @@ QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const Row
 
   const RowMatrixX3i T = quad_triangles(Q);  // the tree references it
   const detail::TriangleBvh to_ref(V_ref, F_ref), to_quads(V, T);
-  out.turned_over = turned_over(V, Q, V_ref, F_ref, to_ref);
-  const std::vector<double> surface = surface_jacobians(V, Q, V_ref, F_ref, to_ref);
+  // Unit normals (zero for a degenerate triangle, as Eigen's normalized() leaves it).
+  RowMatrixX3d normal = triangle_area_vectors(V_ref, F_ref);
+  for (int t = 0; t < normal.rows(); ++t) normal.row(t) = normal.row(t).normalized();
+  out.turned_over = turned_over(V, Q, normal, to_ref);
+  const std::vector<double> surface = surface_jacobians(V, Q, V_ref, F_ref, normal, to_ref);
   out.folded = int(std::count_if(surface.begin(), surface.end(), [](double j) { return j <= 0; }));
   out.min_surface_jacobian = surface.empty() ? 0 : *std::min_element(surface.begin(), surface.end());
   const double diagonal = (V_ref.colwise().maxCoeff() - V_ref.colwise().minCoeff()).norm();

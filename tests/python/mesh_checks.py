@@ -99,9 +99,10 @@ class Surface:
         tri = V[F]
         longest = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2).max(axis=1)
         self.spacing = float(np.median(longest))
+        steps_of = np.maximum(1, np.ceil(longest / self.spacing).astype(int))
         points, owner = [], []
-        for steps in np.unique(np.maximum(1, np.ceil(longest / self.spacing).astype(int))):
-            group = np.where(np.maximum(1, np.ceil(longest / self.spacing)) == steps)[0]
+        for steps in np.unique(steps_of):
+            group = np.where(steps_of == steps)[0]
             i, j = np.meshgrid(np.arange(steps + 1), np.arange(steps + 1), indexing="ij")
             keep = i + j <= steps                       # barycentric grid, step longest / steps
             b = np.stack([i[keep], j[keep]], axis=1) / steps
@@ -118,7 +119,6 @@ class Surface:
         _, near = self.tree.query(p, k=k)
         cand = self.owner[near]                           # p, k triangle ids
         d = _point_triangle_distance(p[:, None, :], self.V[self.F[cand]])
-        d[:, 1:][cand[:, 1:] == cand[:, :1]] = np.inf     # a triangle's later samples
         reach = d.min(axis=1) + self.spacing
         inside = self.tree.query_ball_point(p, reach, return_length=True)
         for i in np.where(inside > k)[0]:                 # more samples in reach: all of them
