@@ -78,20 +78,30 @@ def edge_ids_of_pairs(edges, pairs):
 
 
 def read_int_attribute(obj, name, domain):
-    """Integer attribute of obj's mesh on 'POINT' / 'EDGE' / 'FACE', None if missing. In Edit
-    Mode attributes live in the edit-mesh, so they are read through bmesh."""
+    """Integer attribute of obj's mesh on 'POINT' / 'EDGE' / 'FACE', None if missing."""
+    return _read_attribute(obj, name, domain, 'INT')
+
+
+def read_float_attribute(obj, name, domain):
+    """Float attribute of obj's mesh on 'POINT' / 'EDGE' / 'FACE', None if missing."""
+    return _read_attribute(obj, name, domain, 'FLOAT')
+
+
+def _read_attribute(obj, name, domain, data_type):
+    # In Edit Mode attributes live in the edit-mesh, so they are read through bmesh.
+    dtype = np.int32 if data_type == 'INT' else np.float64
     if obj.mode == 'EDIT':
         bm = bmesh.from_edit_mesh(obj.data)
         seq = {'POINT': bm.verts, 'EDGE': bm.edges, 'FACE': bm.faces}[domain]
-        layer = seq.layers.int.get(name)
+        layer = (seq.layers.int if data_type == 'INT' else seq.layers.float).get(name)
         if layer is None:
             return None
-        return np.fromiter((x[layer] for x in seq), dtype=np.int32, count=len(seq))
+        return np.fromiter((x[layer] for x in seq), dtype=dtype, count=len(seq))
     mesh = obj.data
     attr = mesh.attributes.get(name)
-    if attr is None or attr.domain != domain:
+    if attr is None or attr.domain != domain or attr.data_type != data_type:
         return None
-    out = np.empty(len(attr.data), dtype=np.int32)
+    out = np.empty(len(attr.data), dtype=dtype)
     attr.data.foreach_get("value", out)
     return out
 

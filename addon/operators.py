@@ -137,29 +137,77 @@ class POLYCUBE_OT_select_problem(PolycubeOperator, bpy.types.Operator):
         faces = [f for f in el.get("faces", ()) if f < len(mesh.polygons)]
         if not (verts or edges or faces):
             raise Failure("This problem names no mesh elements", settings)
-        # Edges and faces bring their vertices (and faces their edges) so that the selection
-        # is consistent in every select mode.
-        ev = mesh_io.edge_pairs(mesh)
-        vset = set(verts)
-        eset = set(edges)
-        if edges:
-            vset.update(ev[edges].ravel().tolist())
-        if faces:
-            for f in faces:
-                poly = mesh.polygons[f]
-                vset.update(poly.vertices)
-                eset.update(mesh.loops[li].edge_index
-                            for li in range(poly.loop_start, poly.loop_start + poly.loop_total))
-        if context.view_layer.objects.active is not obj:
-            context.view_layer.objects.active = obj
-        if obj.mode != 'EDIT':
-            bpy.ops.object.mode_set(mode='EDIT')
-        context.tool_settings.mesh_select_mode = (not (edges or faces), bool(edges) and not faces,
-                                                  bool(faces))
-        mesh_io.set_selection(obj, sorted(vset), sorted(eset), faces)
+        nv, ne = select_in_edit_mode(context, obj, verts, edges, faces)
         settings.active_problem = self.index
         self.report({'INFO'}, "Selected %d vertices, %d edges, %d faces of: %s" % (
-            len(vset), len(eset), len(faces), settings.problems[self.index].code))
+            nv, ne, len(faces), settings.problems[self.index].code))
+        return {'FINISHED'}
+
+
+def select_in_edit_mode(context, obj, verts, edges, faces):
+    """Make `obj` active in Edit Mode with exactly these elements selected (edges and faces
+    bring their vertices, faces their edges, so that every select mode shows them, the mode
+    the finest given); the counts of vertices and edges selected."""
+    mesh = obj.data
+    ev = mesh_io.edge_pairs(mesh)
+    vset = set(verts)
+    eset = set(edges)
+    if len(edges):
+        vset.update(ev[edges].ravel().tolist())
+    for f in faces:
+        poly = mesh.polygons[f]
+        vset.update(poly.vertices)
+        eset.update(mesh.loops[li].edge_index
+                    for li in range(poly.loop_start, poly.loop_start + poly.loop_total))
+    active = context.view_layer.objects.active
+    if active is not None and active is not obj and active.mode == 'EDIT':
+        bpy.ops.object.mode_set(mode='OBJECT')
+    if obj.mode != 'EDIT':
+        for other in context.selected_objects:  # only obj enters Edit Mode
+            other.select_set(False)
+        obj.select_set(True)
+        context.view_layer.objects.active = obj
+        bpy.ops.object.mode_set(mode='EDIT')
+    context.tool_settings.mesh_select_mode = (not (len(edges) or len(faces)),
+                                              bool(len(edges)) and not len(faces), bool(len(faces)))
+    mesh_io.set_selection(obj, sorted(vset), sorted(eset), faces)
+    return len(vset), len(eset)
+
+
+class POLYCUBE_OT_select_bad_cells(PolycubeOperator, bpy.types.Operator):
+    """Select in Edit Mode of the quad or hex mesh its bad cells: the quads with a corner
+    Jacobian <= 0 (folded over the source or not convex), the faces of the inverted hexes"""
+    bl_idname = "polycube.select_bad_cells"
+    bl_label = "Polycube: Select Bad Cells"
+
+    output: EnumProperty(name="Mesh", default='QUADS', items=(
+        ('QUADS', "Quads", "The quad mesh's quads folded over the source or not convex"),
+        ('HEX', "Hexes", "The faces of the hex mesh's inverted hexes")))
+
+    # Per output: its group on Object.polycube, the face attributes (written with it) whose
+    # least <= 0 marks a bad face, and what such faces are.
+    _BAD = {'QUADS': ("quads", ("scaled_jacobian", "surface_jacobian"),
+                      "quads fold over the source or are not convex"),
+            'HEX': ("hex", ("scaled_jacobian",), "faces of inverted hexes")}
+
+    def run(self, context):
+        settings = self.source(context).polycube
+        group, names, what = self._BAD[self.output]
+        obj = getattr(settings, group).object
+        if obj is None:
+            raise Failure("No %s mesh yet: make it first" % ("quad" if group == "quads" else "hex"),
+                          settings)
+        if not obj.visible_get():
+            raise Failure("'%s' is hidden: show it to select its cells" % obj.name, settings)
+        values = [mesh_io.read_float_attribute(obj, n, 'FACE') for n in names]
+        if any(v is None or len(v) != len(obj.data.polygons) for v in values):
+            raise Failure("'%s' has lost its per-face Jacobians (was it edited?): make it again"
+                          % obj.name, settings)
+        bad = np.flatnonzero(np.min(values, axis=0) <= 0)
+        if not len(bad):
+            raise Failure("No %s in '%s': nothing to select" % (what, obj.name), settings)
+        select_in_edit_mode(context, obj, [], [], bad.tolist())
+        self.report({'INFO'}, "Selected %d %s in '%s'" % (len(bad), what, obj.name))
         return {'FINISHED'}
 
 
@@ -425,7 +473,8 @@ class POLYCUBE_OT_constraint_clear(PolycubeOperator, bpy.types.Operator):
 
 
 _classes = (POLYCUBE_OT_mark_graph, POLYCUBE_OT_clear_graph, POLYCUBE_OT_export_obj,
-            POLYCUBE_OT_validate, POLYCUBE_OT_select_problem, POLYCUBE_OT_generate,
+            POLYCUBE_OT_validate, POLYCUBE_OT_select_problem, POLYCUBE_OT_select_bad_cells,
+            POLYCUBE_OT_generate,
             POLYCUBE_OT_reset_sliders, POLYCUBE_OT_make_valid, POLYCUBE_OT_constraint_length,
             POLYCUBE_OT_keep_apart, POLYCUBE_OT_constraint_clear) + mesher_operators.classes
 

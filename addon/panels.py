@@ -314,6 +314,11 @@ class POLYCUBE_PT_mesh(_GeneratedPanel, bpy.types.Panel):
                                                            g.area_ratio_max))
 
 
+def _select_bad(layout, output):
+    layout.operator("polycube.select_bad_cells", text="Select Bad Cells",
+                    icon='RESTRICT_SELECT_OFF').output = output
+
+
 class POLYCUBE_PT_quads(_LaterPanel, bpy.types.Panel):
     bl_idname = "POLYCUBE_PT_quads"
     bl_label = "Quad Mesh"
@@ -340,6 +345,8 @@ class POLYCUBE_PT_quads(_LaterPanel, bpy.types.Panel):
             col.label(text="Turned over %d" % q.turned_over, icon='ERROR')
         if q.folded:
             col.label(text="Folded over the source %d" % q.folded, icon='ERROR')
+        if q.folded or q.min_scaled_jacobian <= 0:
+            _select_bad(col, 'QUADS')
         _fit_labels(col, q)
 
 
@@ -360,6 +367,8 @@ class POLYCUBE_PT_hex(_LaterPanel, bpy.types.Panel):
         col.label(text="Hexes %d   Vertices %d" % (h.hexes, h.vertices))
         _jacobian_labels(col, h, h.inverted == 0)
         col.label(text="Inverted %d" % h.inverted)
+        if h.inverted:
+            _select_bad(col, 'HEX')
         if h.boundary_folded:
             col.label(text="Boundary folded over the source %d" % h.boundary_folded, icon='ERROR')
         _fit_labels(col, h)
@@ -373,7 +382,7 @@ MENU_STAGES = (
     ("propose_seams", "fill_small_handles", "validate", "clear_graph", "export_obj"),
     ("generate", "reset_sliders", "make_valid"),
     ("constraint_length", "keep_apart", "constraint_clear"),
-    ("parameterize", "quad_mesh", "hex_mesh"),
+    ("parameterize", "quad_mesh", "hex_mesh", "select_bad_cells"),
 )
 
 

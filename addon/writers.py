@@ -306,8 +306,9 @@ def replace_mesh(obj, name, mesh):
 
 def write_quad_object(src, res):
     """Create or replace `<source>_quads` from a quad_mesh result: the quads in the source's
-    local space, a patch and an axis colour per face, the polycube corners as a point attribute
-    `corner` (node index, -1 elsewhere)."""
+    local space, a patch and an axis colour per face, per face the FLOAT attributes
+    `scaled_jacobian` (Verdict's) and `surface_jacobian` (against the source; <= 0: folded), the
+    polycube corners as a point attribute `corner` (node index, -1 elsewhere)."""
     settings = src.polycube
     name = "%s_quads" % src.name
     V = np.asarray(res["V"], dtype=np.float64).reshape(-1, 3)
@@ -316,6 +317,8 @@ def write_quad_object(src, res):
     mesh = bpy.data.meshes.new(name)
     mesh_io.build_loop_mesh(mesh, V, Q.ravel(), np.full(len(Q), 4, dtype=np.int32), flat=False)
     mesh_io.set_int_attribute(mesh, "patch", 'FACE', face_patch)
+    for figure in ("scaled_jacobian", "surface_jacobian"):
+        mesh_io.set_float_attribute(mesh, figure, 'FACE', res[figure])
     corner = np.full(len(V), -1, dtype=np.int32)
     nv = np.asarray(res["node_vertex"], dtype=np.int64).ravel()
     corner[nv[(nv >= 0) & (nv < len(V))]] = np.flatnonzero((nv >= 0) & (nv < len(V)))

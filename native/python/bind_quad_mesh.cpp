@@ -46,6 +46,8 @@ py::dict quad_mesh_py(const std::shared_ptr<Solution>& solution, const QuadMeshO
   d["V"] = r.mesh.V;
   d["Q"] = r.mesh.Q;
   d["face_patch"] = r.mesh.face_patch;
+  d["scaled_jacobian"] = r.quality.scaled_jacobian;
+  d["surface_jacobian"] = r.quality.surface_jacobian;
   d["node_vertex"] = r.mesh.node_vertex;
   d["V_polycube"] = r.mesh.V_polycube;
   d["offsets"] = r.cube.offsets;
@@ -70,14 +72,18 @@ py::dict quad_quality_py(const py::object& V, const py::object& Q, const py::obj
     py::gil_scoped_release release;
     out = quad_quality(v, q, vr, fr);
   }
-  return quality_dict(out);
+  py::dict d = quality_dict(out);
+  d["scaled_jacobian"] = out.scaled_jacobian;
+  d["surface_jacobian"] = out.surface_jacobian;
+  return d;
 }
 
 const char* const kQuadMeshResult =
-    "Returns a dict: V (p,3), Q (q,4), face_patch (q,), node_vertex, V_polycube, offsets and\n"
-    "arc_cells (the integer polycube), solution, time_ms (per stage and total), and the CLI JSON's\n"
-    "figures: the quad_quality ones, coarse_faces, corners, size, moved, onto_solution (the map\n"
-    "onto the integer polycube folded, so the layout went through the solution's polycube mesh).";
+    "Returns a dict: V (p,3), Q (q,4), face_patch (q,), scaled_jacobian and surface_jacobian (q,)\n"
+    "(per quad, as quad_quality's), node_vertex, V_polycube, offsets and arc_cells (the integer\n"
+    "polycube), solution, time_ms (per stage and total), and the CLI JSON's figures: the\n"
+    "quad_quality ones, coarse_faces, corners, size, moved, onto_solution (the map onto the\n"
+    "integer polycube folded, so the layout went through the solution's polycube mesh).";
 
 }  // namespace
 
@@ -124,7 +130,9 @@ void bind_quad_mesh(py::module_& m) {
         "turned_over (centre normal against V_ref's normal there: quads flipped whole, which the\n"
         "scaled Jacobian scores positive), folded and min_surface_jacobian (corners against the\n"
         "normal of V_ref's triangle closest to a point just inside each: quads bent over a sharp edge),\n"
-        "hausdorff (two-sided, sampled, relative to V_ref's bbox diagonal), euler.");
+        "hausdorff (two-sided, sampled, relative to V_ref's bbox diagonal), euler; per quad (q,):\n"
+        "scaled_jacobian and surface_jacobian, the least corner by each measure (inverted and\n"
+        "folded count those <= 0).");
 }
 
 }  // namespace polycube::python

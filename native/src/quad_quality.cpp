@@ -97,11 +97,11 @@ std::vector<int> nearest_triangles(const detail::ClosestPoint& c, const RowMatri
 // reference edge or vertex), the one that judges it better, whichever the tree returns. The
 // worse would count a quad lying flat on a face as folded wherever its chord along a concave
 // rim (a hole's) leaves the face by a hair: spool's cap quads, at 0 against the wall.
-std::vector<double> surface_jacobians(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d& V_ref,
-                                      const RowMatrixX3i& F_ref, const RowMatrixX3d& normal,
-                                      const detail::TriangleBvh& to_ref) {
+Eigen::VectorXd surface_jacobians(const RowMatrixX3d& V, const RowMatrixX4i& Q, const RowMatrixX3d& V_ref,
+                                  const RowMatrixX3i& F_ref, const RowMatrixX3d& normal,
+                                  const detail::TriangleBvh& to_ref) {
   const detail::MeshTopology topology = detail::build_topology(F_ref, int(V_ref.rows()));
-  std::vector<double> out(Q.rows());
+  Eigen::VectorXd out(Q.rows());
   tbb::parallel_for(0, int(Q.rows()), [&](int q) {
     Eigen::Vector3d x[4];
     corners_of(V, Q, q, x);
@@ -137,17 +137,15 @@ QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const Row
   for (int v = 0; v < V.rows(); ++v) out.irregular += valence[v] != 4;
   out.euler = int(V.rows()) - int(edges.size()) + int(Q.rows());
 
-  double sum = 0;
-  out.min_scaled_jacobian = Q.rows() ? 1 : 0;
+  out.scaled_jacobian.resize(Q.rows());
   for (int q = 0; q < Q.rows(); ++q) {
     Eigen::Vector3d x[4];
     corners_of(V, Q, q, x);
-    const double j = scaled_jacobian(x);
-    sum += j;
-    out.inverted += j <= 0;
-    out.min_scaled_jacobian = std::min(out.min_scaled_jacobian, j);
+    out.scaled_jacobian[q] = scaled_jacobian(x);
   }
-  out.mean_scaled_jacobian = Q.rows() ? sum / Q.rows() : 0;
+  out.inverted = int((out.scaled_jacobian.array() <= 0).count());
+  out.min_scaled_jacobian = Q.rows() ? out.scaled_jacobian.minCoeff() : 0;
+  out.mean_scaled_jacobian = Q.rows() ? out.scaled_jacobian.mean() : 0;
 
   const RowMatrixX3i T = quad_triangles(Q);  // the tree references it
   const detail::TriangleBvh to_ref(V_ref, F_ref), to_quads(V, T);
@@ -155,9 +153,9 @@ QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const Row
   RowMatrixX3d normal = triangle_area_vectors(V_ref, F_ref);
   for (int t = 0; t < normal.rows(); ++t) normal.row(t) = normal.row(t).normalized();
   out.turned_over = turned_over(V, Q, normal, to_ref);
-  const std::vector<double> surface = surface_jacobians(V, Q, V_ref, F_ref, normal, to_ref);
-  out.folded = int(std::count_if(surface.begin(), surface.end(), [](double j) { return j <= 0; }));
-  out.min_surface_jacobian = surface.empty() ? 0 : *std::min_element(surface.begin(), surface.end());
+  out.surface_jacobian = surface_jacobians(V, Q, V_ref, F_ref, normal, to_ref);
+  out.folded = int((out.surface_jacobian.array() <= 0).count());
+  out.min_surface_jacobian = Q.rows() ? out.surface_jacobian.minCoeff() : 0;
   const double diagonal = (V_ref.colwise().maxCoeff() - V_ref.colwise().minCoeff()).norm();
   out.hausdorff = std::max(farthest(samples(V, Q), to_ref), farthest(samples(V_ref, F_ref), to_quads)) / diagonal;
   return out;

@@ -221,6 +221,15 @@ def int_attribute(me, name):
     return out
 
 
+def float_attribute(me, name):
+    """A FLOAT attribute on the faces of `me`, as float64."""
+    a = me.attributes[name]
+    assert a.domain == 'FACE' and a.data_type == 'FLOAT'
+    out = np.empty(len(a.data), dtype=np.float64)
+    a.data.foreach_get("value", out)
+    return out
+
+
 def selected(coll):
     from polycube_shape_space import mesh_io
     return set(mesh_io.selected(coll).tolist())

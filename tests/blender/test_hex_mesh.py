@@ -9,10 +9,10 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import (again_replaces_without_orphans, finished, from_generator, int_attribute,
-                     meshed, move_source, output_quads, positions, quads,
-                     refused_for_invalid_graph, refused_in_edit_mode_of_output,
-                     refused_without_graph, run)
+from helpers import (again_replaces_without_orphans, cgal_object, finished, float_attribute,
+                     from_generator, int_attribute, meshed, move_source, output_quads,
+                     positions, quads, refused_for_invalid_graph,
+                     refused_in_edit_mode_of_output, refused_without_graph, run, selected)
 from test_panels import draw_all, drawn
 
 # Seeds whose hex meshes at the default cell size have no inverted hex.
@@ -22,14 +22,6 @@ GOOD = {0: 21, 1: 22, 2: 21}
 def hex_meshed(pc, genus=0, generate=True, **kw):
     kw.setdefault("target_triangles", 2000)
     return meshed(pc, "hex", generate, genus=genus, seed=GOOD[genus], boxes=2, **kw)
-
-
-def float_attribute(me, name):
-    a = me.attributes[name]
-    assert a.domain == 'FACE' and a.data_type == 'FLOAT'
-    out = np.empty(len(a.data), dtype=np.float64)
-    a.data.foreach_get("value", out)
-    return out
 
 
 def check_hex_mesh(src, truth, hobj):
@@ -290,3 +282,25 @@ def test_too_many_hexes_is_refused(fresh, pc):
 def test_hex_object_in_edit_mode(fresh, pc):
     src, truth, hobj = hex_meshed(pc)
     assert "hex meshing" in refused_in_edit_mode_of_output(src, "hex")
+
+
+@pytest.mark.real
+def test_select_bad_cells_selects_the_inverted_hexes(fresh, pc, tmp_path):
+    # CGAL's cow at 2,000 cells keeps inverted hexes (its tail and horns): Select Bad Cells
+    # selects in Edit Mode of the hex mesh exactly the faces of those, each face's figure
+    # being the least of its hexes'.
+    src = cgal_object(pc, tmp_path, "cow")
+    finished(bpy.ops.polycube.propose_seams)
+    finished(bpy.ops.polycube.generate)
+    h = src.polycube.hex
+    h.sizing, h.target_cells = 'CELLS', 2000
+    finished(bpy.ops.polycube.hex_mesh)
+    assert h.inverted > 0 and "Select Bad Cells" in drawn("button")
+    me = h.object.data
+    sj = float_attribute(me, "scaled_jacobian")
+    finished(bpy.ops.polycube.select_bad_cells, output='HEX')
+    assert h.object.mode == 'EDIT' and src.mode == 'OBJECT'
+    bpy.ops.object.mode_set(mode='OBJECT')
+    chosen = selected(me.polygons)
+    assert chosen == set(np.flatnonzero(sj <= 0).tolist())
+    assert 6 <= len(chosen) <= 6 * h.inverted

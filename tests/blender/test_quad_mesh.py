@@ -12,10 +12,10 @@ from mathutils import Vector
 from mathutils.bvhtree import BVHTree
 
 from conftest import enable_addon
-from helpers import (again_replaces_without_orphans, cgal_object, finished, from_generator,
-                     int_attribute, meshed, move_source, output_quads, output_shift, positions,
+from helpers import (again_replaces_without_orphans, cgal_object, finished, float_attribute,
+                     from_generator, int_attribute, meshed, move_source, output_quads, output_shift, positions,
                      quads, refused_for_invalid_graph, refused_in_edit_mode_of_output,
-                     refused_without_graph, run, select_only, world_positions)
+                     refused_without_graph, run, select_only, selected, world_positions)
 from test_generate import diag
 from test_panels import draw_all, drawn
 
@@ -58,12 +58,22 @@ def check_quad_mesh(src, truth, qobj):
     assert s.quads.faces == len(me.polygons) and s.quads.vertices == len(me.vertices)
     assert s.quads.irregular == truth["nodes"]
     assert 0 < s.quads.min_scaled_jacobian <= s.quads.mean_scaled_jacobian <= 1 + 1e-9
+    check_face_jacobians(s.quads, me)
     assert s.quads.turned_over == 0 and "face away" not in s.status
     assert 0 <= s.quads.hausdorff < 0.05
     assert s.quads.coarse_faces > 0 and s.quads.cell > 0 and s.quads.time_ms > 0
     assert not s.quads.stale
     assert "Quad mesh '%s'" % qobj.name in s.status
     return Q
+
+
+def check_face_jacobians(q, me):
+    """The per-quad Jacobians on the faces: the panel's figures are theirs."""
+    sj, surface = float_attribute(me, "scaled_jacobian"), float_attribute(me, "surface_jacobian")
+    assert len(sj) == len(surface) == q.faces
+    assert sj.min() == pytest.approx(q.min_scaled_jacobian, abs=1e-6)
+    assert int((surface <= 0).sum()) == q.folded
+    return np.minimum(sj, surface)
 
 
 def surface_distance(src, qobj):
@@ -395,3 +405,32 @@ def test_cells_too_coarse_for_the_rounded_polycube(fresh, pc, tmp_path):
     assert all(len(p.vertices) == 4 for p in me.polygons)
     assert (s.quads.turned_over > 0) == ("face away" in s.status)
     assert (s.quads.folded > 0) == ("fold over the surface" in s.status)
+    # Select Bad Cells: exactly the quads with a corner <= 0, in Edit Mode of the quads.
+    worst = check_face_jacobians(s.quads, me)
+    assert s.quads.folded > 0 and "Select Bad Cells" in drawn("button")
+    finished(bpy.ops.polycube.select_bad_cells, output='QUADS')
+    qobj = s.quads.object
+    assert qobj.mode == 'EDIT' and bpy.context.view_layer.objects.active is qobj
+    assert src.mode == 'OBJECT'
+    bpy.ops.object.mode_set(mode='OBJECT')
+    assert selected(me.polygons) == set(np.flatnonzero(worst <= 0).tolist())
+
+
+def test_select_bad_cells_refuses_what_it_cannot_select(fresh, pc):
+    # Nothing to select on good quads, no hex mesh yet, the quads hidden or their Jacobians gone:
+    # each refused with why, the selection and the mode as they were.
+    src, truth, qobj = quad_meshed(pc)
+    assert src.polycube.quads.folded == 0 and src.polycube.quads.min_scaled_jacobian > 0
+    assert "Select Bad Cells" not in drawn("button")
+    before = selected(qobj.data.polygons)
+    for output, why in (('QUADS', "nothing to select"), ('HEX', "No hex mesh yet")):
+        res, msg = run(bpy.ops.polycube.select_bad_cells, output=output)
+        assert res == {'CANCELLED'} and why in msg
+    qobj.hide_set(True)
+    res, msg = run(bpy.ops.polycube.select_bad_cells)
+    assert res == {'CANCELLED'} and "is hidden" in msg
+    qobj.hide_set(False)
+    qobj.data.attributes.remove(qobj.data.attributes["surface_jacobian"])
+    res, msg = run(bpy.ops.polycube.select_bad_cells)
+    assert res == {'CANCELLED'} and "lost its per-face Jacobians" in msg
+    assert qobj.mode == src.mode == 'OBJECT' and selected(qobj.data.polygons) == before

@@ -406,6 +406,16 @@ TEST(QuadQuality, KnownAnswers) {
   moved.row(7) << 0.5, 0.5, 0.5;  // the corner at (1,1,1) to the centre
   const QuadQuality bent = quad_quality(moved, Q, V, T);
   EXPECT_LT(bent.min_scaled_jacobian, 1);
+  // Per quad: the three faces round the moved corner are worse, the other three untouched.
+  ASSERT_EQ(bent.scaled_jacobian.size(), 6);
+  ASSERT_EQ(bent.surface_jacobian.size(), 6);
+  for (int q = 0; q < 6; ++q) {
+    const bool round_it = (Q.row(q).array() == 7).any();
+    EXPECT_EQ(bent.scaled_jacobian[q] < 1, round_it) << q;
+    EXPECT_EQ(bent.surface_jacobian[q] < 1, round_it) << q;
+  }
+  EXPECT_DOUBLE_EQ(bent.scaled_jacobian.minCoeff(), bent.min_scaled_jacobian);
+  EXPECT_DOUBLE_EQ(bent.surface_jacobian.minCoeff(), bent.min_surface_jacobian);
   // At least the moved corner's depth 0.5, at most its distance sqrt(0.75) from where it was.
   EXPECT_GE(bent.hausdorff, 0.5 / std::sqrt(3.0) - 1e-12);
   EXPECT_LE(bent.hausdorff, std::sqrt(0.75) / std::sqrt(3.0) + 1e-12);
@@ -423,6 +433,10 @@ TEST(QuadQuality, CountsQuadsTurnedOver) {
   EXPECT_EQ(cube.turned_over, 2);
   EXPECT_EQ(cube.folded, 2);  // every corner against the face it lies on
   EXPECT_DOUBLE_EQ(cube.min_surface_jacobian, -1);
+  for (int q = 0; q < 6; ++q) {  // which ones: the two turned over
+    EXPECT_DOUBLE_EQ(cube.scaled_jacobian[q], 1) << q;
+    EXPECT_DOUBLE_EQ(cube.surface_jacobian[q], q == 1 || q == 4 ? -1 : 1) << q;
+  }
 
   const RandomPolycube in = deformed(3, 0);
   const Solution s = solve(in.V, in.F, in.seams);

@@ -68,6 +68,9 @@ def test_quad_quality_of_any_quad_mesh():
     flipped[[1, 4]] = flipped[[1, 4], ::-1]
     f = polycube.quad_quality(V, flipped, V, T)
     assert f["inverted"] == 0 and f["min_scaled_jacobian"] == pytest.approx(1) and f["turned_over"] == 2
+    # Per quad: which ones fold against the cube (the two reversed), Verdict's 1 for all.
+    assert np.array_equal(f["surface_jacobian"], [1, -1, 1, 1, -1, 1])
+    assert np.array_equal(f["scaled_jacobian"], np.ones(6)) and f["folded"] == 2
     with pytest.raises(ValueError):
         polycube.quad_quality(V, Q + 8, V, T)
 
@@ -192,6 +195,12 @@ def test_folded_quads_are_the_independent_checks(cgal_off, name):
     sj = mesh_checks.quad_corner_jacobians(q["V"], q["Q"], surface).min(axis=1)
     assert q["folded"] == (sj <= 0).sum() > 0
     assert q["min_surface_jacobian"] == pytest.approx(sj.min(), abs=1e-12)
+    # Quad by quad (what Blender colours and selects): the same quads, the same figures.
+    assert q["surface_jacobian"].shape == (len(q["Q"]),)
+    assert np.array_equal(q["surface_jacobian"] <= 0, sj <= 0)
+    np.testing.assert_allclose(q["surface_jacobian"], sj, atol=1e-9)
+    assert (q["scaled_jacobian"] <= 0).sum() == q["inverted"]
+    assert q["scaled_jacobian"].min() == q["min_scaled_jacobian"]
     h = s.hex_mesh(cells=1000)
     B = mesh_checks.hex_boundary(h["H"])
     boundary = mesh_checks.quad_corner_jacobians(h["V"], B, surface).min(axis=1)

@@ -75,6 +75,9 @@ struct QuadQuality {
   // whole. Min over all corners.
   int folded = 0;
   double min_surface_jacobian = 0;
+  // #faces: per quad the least of its corners by each measure (Verdict's, then the surface's),
+  // so that a viewer can show where it is bad: `inverted` and `folded` count those <= 0.
+  Eigen::VectorXd scaled_jacobian, surface_jacobian;
   // Two-sided Hausdorff distance between the quads (split into triangles) and the reference,
   // sampled at vertices, edge midpoints and face centres, relative to the reference's bbox
   // diagonal.
