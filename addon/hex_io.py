@@ -27,6 +27,15 @@ def face_minimum(per_hex, hexes):
     return np.minimum(a, b)
 
 
+def on_faces(Q, B, values):
+    """#Q: values (per row of the quads B) on the faces Q with the same vertices, NaN on the
+    others."""
+    Q = np.sort(np.asarray(Q, dtype=np.int64).reshape(-1, 4), axis=1)
+    B = np.sort(np.asarray(B, dtype=np.int64).reshape(-1, 4), axis=1)
+    at = {tuple(b): v for b, v in zip(B.tolist(), np.asarray(values, dtype=np.float64).tolist())}
+    return np.array([at.get(tuple(q), np.nan) for q in Q.tolist()], dtype=np.float64)
+
+
 def path_problem(path):
     """None when `path` (absolute) can be written as a hex mesh, else why not."""
     ext = os.path.splitext(path)[1].lower()

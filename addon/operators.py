@@ -176,19 +176,22 @@ def select_in_edit_mode(context, obj, verts, edges, faces):
 
 class POLYCUBE_OT_select_bad_cells(PolycubeOperator, bpy.types.Operator):
     """Select in Edit Mode of the quad or hex mesh its bad cells: the quads with a corner
-    Jacobian <= 0 (folded over the source or not convex), the faces of the inverted hexes"""
+    Jacobian <= 0 (folded over the source or not convex), the faces of the inverted hexes and
+    the boundary faces folded over the source"""
     bl_idname = "polycube.select_bad_cells"
     bl_label = "Polycube: Select Bad Cells"
 
     output: EnumProperty(name="Mesh", default='QUADS', items=(
         ('QUADS', "Quads", "The quad mesh's quads folded over the source or not convex"),
-        ('HEX', "Hexes", "The faces of the hex mesh's inverted hexes")))
+        ('HEX', "Hexes", "The faces of the hex mesh's inverted hexes and its boundary faces "
+         "folded over the source")))
 
     # Per output: its group on Object.polycube, the face attributes (written with it) whose
     # least <= 0 marks a bad face, and what such faces are.
     _BAD = {'QUADS': ("quads", ("scaled_jacobian", "surface_jacobian"),
                       "quads fold over the source or are not convex"),
-            'HEX': ("hex", ("scaled_jacobian",), "faces of inverted hexes")}
+            'HEX': ("hex", ("scaled_jacobian", "surface_jacobian"),
+                    "faces of inverted hexes or folded over the source")}
 
     def run(self, context):
         settings = self.source(context).polycube
@@ -203,7 +206,7 @@ class POLYCUBE_OT_select_bad_cells(PolycubeOperator, bpy.types.Operator):
         if any(v is None or len(v) != len(obj.data.polygons) for v in values):
             raise Failure("'%s' has lost its per-face Jacobians (was it edited?): make it again"
                           % obj.name, settings)
-        bad = np.flatnonzero(np.min(values, axis=0) <= 0)
+        bad = np.flatnonzero(np.fmin.reduce(values) <= 0)  # NaN: no such figure there
         if not len(bad):
             raise Failure("No %s in '%s': nothing to select" % (what, obj.name), settings)
         select_in_edit_mode(context, obj, [], [], bad.tolist())

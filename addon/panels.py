@@ -367,10 +367,10 @@ class POLYCUBE_PT_hex(_LaterPanel, bpy.types.Panel):
         col.label(text="Hexes %d   Vertices %d" % (h.hexes, h.vertices))
         _jacobian_labels(col, h, h.inverted == 0)
         col.label(text="Inverted %d" % h.inverted)
-        if h.inverted:
-            _select_bad(col, 'HEX')
         if h.boundary_folded:
             col.label(text="Boundary folded over the source %d" % h.boundary_folded, icon='ERROR')
+        if h.inverted or h.boundary_folded:
+            _select_bad(col, 'HEX')
         _fit_labels(col, h)
         if h.written:
             wrapped_label(col, context, "Written: %s" % h.written, icon='FILE')

@@ -363,8 +363,10 @@ def jacobian_material():
 def write_hex_object(src, res):
     """Create or replace `<source>_hex` from a hex_mesh result: every hex face once (faces
     shared by two hexes merged, boundary faces outward) in the source's local space, with per
-    face the FLOAT attribute `scaled_jacobian` (the minimum over its hexes) and the INT
-    attribute `hex_count` (1 on the boundary, 2 inside), coloured by the Jacobian material."""
+    face the FLOAT attributes `scaled_jacobian` (the minimum over its hexes) and
+    `surface_jacobian` (a boundary face's against the source, <= 0: folded over it; NaN inside)
+    and the INT attribute `hex_count` (1 on the boundary, 2 inside), coloured by the Jacobian
+    material."""
     settings = src.polycube
     name = "%s_hex" % src.name
     V = np.asarray(res["V"], dtype=np.float64).reshape(-1, 3)
@@ -375,6 +377,8 @@ def write_hex_object(src, res):
     mesh_io.build_loop_mesh(mesh, V, Q.ravel(), np.full(len(Q), 4, dtype=np.int32))
     mesh_io.set_float_attribute(mesh, "scaled_jacobian", 'FACE',
                                 hex_io.face_minimum(per_hex, hexes))
+    mesh_io.set_float_attribute(mesh, "surface_jacobian", 'FACE', hex_io.on_faces(
+        Q, res["boundary"], res["boundary_surface_jacobian"]))
     mesh_io.set_int_attribute(mesh, "hex_count", 'FACE', 1 + (hexes[:, 1] >= 0))
     mesh.materials.append(jacobian_material())
     obj = replace_mesh(output_object(settings.hex.object), name, mesh)

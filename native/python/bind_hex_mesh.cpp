@@ -41,7 +41,9 @@ py::dict hex_mesh_py(const std::shared_ptr<Solution>& solution, const HexMeshOpt
   d["H"] = r.mesh.H;
   d["V_polycube"] = r.mesh.V_polycube;
   d["surface"] = r.mesh.surface;
-  d["scaled_jacobian"] = scaled_jacobians(r.mesh.V, r.mesh.H);
+  d["scaled_jacobian"] = r.quality.scaled_jacobian;
+  d["boundary"] = r.quality.boundary;
+  d["boundary_surface_jacobian"] = r.quality.boundary_surface_jacobian;
   d["surface_cells"] = r.cube.cells;
   d["solution"] = solution;
   d["time_ms"] = mesher_times(r.time_ms, solve_ms);
@@ -50,8 +52,10 @@ py::dict hex_mesh_py(const std::shared_ptr<Solution>& solution, const HexMeshOpt
 
 const char* const kHexMeshResult =
     "Returns a dict: V (p,3), H (h,8) in VTK order, V_polycube (p,3), surface (rows of V on the\n"
-    "surface first), scaled_jacobian (h,) per hex, surface_cells, solution, time_ms (per stage and\n"
-    "total), and the CLI JSON's figures: cells, padding (hex counts), hexes, vertices,\n"
+    "surface first), scaled_jacobian (h,) per hex, boundary (b,4) the boundary quads and\n"
+    "boundary_surface_jacobian (b,) per quad (as quad_quality's surface_jacobian), surface_cells,\n"
+    "solution, time_ms (per stage and total), and the CLI JSON's figures: cells, padding (hex\n"
+    "counts), hexes, vertices,\n"
     "min/mean_scaled_jacobian, inverted, histogram (20 bins over [-1, 1]), boundary_quads,\n"
     "boundary_euler, boundary_folded (boundary quads folded against the input, as quad_quality's),\n"
     "hausdorff, initial_inverted (hexes the harmonic start inverted), size,\n"

@@ -227,19 +227,16 @@ HexQuality hex_quality(const RowMatrixX3d& V, const RowMatrixX8i& H, const RowMa
   out.hexes = int(H.rows());
   out.vertices = int(V.rows());
   out.histogram.assign(20, 0);
-  std::vector<double> sj(H.rows());
+  Eigen::VectorXd& sj = out.scaled_jacobian;
+  sj.resize(H.rows());
   tbb::parallel_for(0, int(H.rows()), [&](int h) { sj[h] = hex_scaled_jacobian(V, H.row(h)); });
-  double sum = 0;
-  out.min_scaled_jacobian = H.rows() ? 1 : 0;
-  for (double j : sj) {
-    sum += j;
-    out.min_scaled_jacobian = std::min(out.min_scaled_jacobian, j);
-    out.inverted += j <= 0;
-    ++out.histogram[std::clamp(int(std::floor((j + 1) * 10)), 0, 19)];
-  }
-  out.mean_scaled_jacobian = H.rows() ? sum / double(H.rows()) : 0;
+  for (double j : sj) ++out.histogram[std::clamp(int(std::floor((j + 1) * 10)), 0, 19)];
+  out.inverted = int((sj.array() <= 0).count());
+  out.min_scaled_jacobian = H.rows() ? sj.minCoeff() : 0;
+  out.mean_scaled_jacobian = H.rows() ? sj.mean() : 0;
   // The boundary's own vertices only, so that quad_quality's V - E + F is the surface's.
-  RowMatrixX4i B = boundary_quads(H);
+  out.boundary = boundary_quads(H);
+  RowMatrixX4i B = out.boundary;
   out.boundary_quads = int(B.rows());
   std::vector<int> id(V.rows(), -1);
   int nb = 0;
@@ -254,6 +251,7 @@ HexQuality hex_quality(const RowMatrixX3d& V, const RowMatrixX8i& H, const RowMa
   const QuadQuality surface = quad_quality(VB, B, V_ref, F_ref);
   out.boundary_euler = surface.euler;
   out.boundary_folded = surface.folded;
+  out.boundary_surface_jacobian = surface.surface_jacobian;
   out.hausdorff = surface.hausdorff;
   return out;
 }

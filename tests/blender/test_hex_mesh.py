@@ -49,6 +49,10 @@ def check_hex_mesh(src, truth, hobj):
     assert len(sj) == len(Q) and (sj > 0).all() and (sj <= 1 + 1e-6).all()
     assert sj.min() == pytest.approx(s.hex.min_scaled_jacobian, abs=1e-6)
     assert [m.name for m in me.materials] == ["Polycube scaled Jacobian"]
+    # The boundary faces' figure against the source (none inside), folded where <= 0.
+    surface = float_attribute(me, "surface_jacobian")
+    assert np.array_equal(np.isnan(surface), ~boundary)
+    assert int((surface[boundary] <= 0).sum()) == s.hex.boundary_folded
     # Figures on Object.polycube.
     assert 0 < s.hex.min_scaled_jacobian <= s.hex.mean_scaled_jacobian <= 1 + 1e-9
     assert s.hex.inverted == 0 and s.hex.hexes > 0
@@ -286,9 +290,9 @@ def test_hex_object_in_edit_mode(fresh, pc):
 
 @pytest.mark.real
 def test_select_bad_cells_selects_the_inverted_hexes(fresh, pc, tmp_path):
-    # CGAL's cow at 2,000 cells keeps inverted hexes (its tail and horns): Select Bad Cells
-    # selects in Edit Mode of the hex mesh exactly the faces of those, each face's figure
-    # being the least of its hexes'.
+    # CGAL's cow at 2,000 cells keeps inverted hexes and folded boundary faces (its tail and
+    # horns): Select Bad Cells selects in Edit Mode of the hex mesh exactly the faces of those
+    # hexes (each face's figure is the least of its hexes') and the folded boundary faces.
     src = cgal_object(pc, tmp_path, "cow")
     finished(bpy.ops.polycube.propose_seams)
     finished(bpy.ops.polycube.generate)
@@ -297,10 +301,11 @@ def test_select_bad_cells_selects_the_inverted_hexes(fresh, pc, tmp_path):
     finished(bpy.ops.polycube.hex_mesh)
     assert h.inverted > 0 and "Select Bad Cells" in drawn("button")
     me = h.object.data
-    sj = float_attribute(me, "scaled_jacobian")
+    sj, surface = float_attribute(me, "scaled_jacobian"), float_attribute(me, "surface_jacobian")
+    assert int((surface <= 0).sum()) == h.boundary_folded > 0
     finished(bpy.ops.polycube.select_bad_cells, output='HEX')
     assert h.object.mode == 'EDIT' and src.mode == 'OBJECT'
     bpy.ops.object.mode_set(mode='OBJECT')
     chosen = selected(me.polygons)
-    assert chosen == set(np.flatnonzero(sj <= 0).tolist())
-    assert 6 <= len(chosen) <= 6 * h.inverted
+    assert chosen == set(np.flatnonzero((sj <= 0) | (surface <= 0)).tolist())
+    assert 6 <= int((sj <= 0).sum()) <= 6 * h.inverted

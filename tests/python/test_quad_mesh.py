@@ -205,3 +205,8 @@ def test_folded_quads_are_the_independent_checks(cgal_off, name):
     B = mesh_checks.hex_boundary(h["H"])
     boundary = mesh_checks.quad_corner_jacobians(h["V"], B, surface).min(axis=1)
     assert h["boundary_folded"] == (boundary <= 0).sum()
+    # Quad by quad: the same boundary quads, the same figures.
+    assert np.array_equal(np.unique(np.sort(h["boundary"], axis=1), axis=0),
+                          np.unique(np.sort(B, axis=1), axis=0))
+    np.testing.assert_allclose(np.sort(h["boundary_surface_jacobian"]), np.sort(boundary), atol=1e-9)
+    assert np.array_equal(h["scaled_jacobian"] <= 0, mesh_checks.hex_corner_jacobians(h["V"], h["H"]).min(axis=1) <= 0)

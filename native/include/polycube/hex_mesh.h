@@ -102,6 +102,12 @@ struct HexQuality {
   int boundary_euler = 0;  // V - E + F of the boundary quads
   int boundary_folded = 0;  // boundary quads folded against the reference, as quad_quality's
   double hausdorff = 0;    // of the boundary quads to the reference, as quad_quality's
+  // Per element, so that a viewer can show where it is bad: #hexes the scaled Jacobian of each;
+  // the boundary quads (#boundary_quads by 4, boundary_quads(H)) and per quad its
+  // QuadQuality::surface_jacobian (boundary_folded counts those <= 0).
+  Eigen::VectorXd scaled_jacobian;
+  RowMatrixX4i boundary;
+  Eigen::VectorXd boundary_surface_jacobian;
 };
 
 double hex_scaled_jacobian(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& hex);
