@@ -408,10 +408,12 @@ def test_cells_too_coarse_for_the_rounded_polycube(fresh, pc, tmp_path):
     # Select Bad Cells: exactly the quads with a corner <= 0, in Edit Mode of the quads.
     worst = check_face_jacobians(s.quads, me)
     assert s.quads.folded > 0 and "Select Bad Cells" in drawn("button")
+    bpy.ops.object.mode_set(mode='EDIT')  # from the source's Edit Mode
     finished(bpy.ops.polycube.select_bad_cells, output='QUADS')
     qobj = s.quads.object
     assert qobj.mode == 'EDIT' and bpy.context.view_layer.objects.active is qobj
     assert src.mode == 'OBJECT'
+    finished(bpy.ops.polycube.select_bad_cells, output='QUADS')  # again, in the quads' own
     bpy.ops.object.mode_set(mode='OBJECT')
     assert selected(me.polygons) == set(np.flatnonzero(worst <= 0).tolist())
 
