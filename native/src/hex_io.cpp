@@ -40,6 +40,9 @@ void write_vtk(std::ostream& out, const RowMatrixX3d& V, const RowMatrixX8i& H) 
   }
   out << "CELL_TYPES " << H.rows() << "\n";
   for (int h = 0; h < H.rows(); ++h) out << "12\n";
+  // Each hex's scaled Jacobian, for a viewer to colour by (ParaView's Color By).
+  out << "CELL_DATA " << H.rows() << "\nSCALARS scaled_jacobian double 1\nLOOKUP_TABLE default\n";
+  for (int h = 0; h < H.rows(); ++h) out << hex_scaled_jacobian(V, H.row(h)) << "\n";
 }
 
 // Vertices: x y z ref; Hexahedra: 8 ids ref. Keywords are whole tokens.

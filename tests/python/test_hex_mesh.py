@@ -129,6 +129,11 @@ def test_write_and_read_back_from_python(tmp_path, ext):
     assert np.array_equal(H, h["H"]) and np.array_equal(V, h["V"])
     sj = polycube.hex_scaled_jacobians(V, H)
     assert np.allclose(sj, h["scaled_jacobian"]) and np.allclose(sj, scaled_jacobians(V, H))
+    if ext == ".vtk":  # the cells' scaled Jacobians, as another reader sees them
+        import meshio
+        m = meshio.read(path)
+        assert np.array_equal(m.cells_dict["hexahedron"], H)
+        np.testing.assert_allclose(m.cell_data["scaled_jacobian"][0].ravel(), scaled_jacobians(V, H), atol=1e-12)
     with pytest.raises(ValueError):
         polycube.write_hex_mesh(str(tmp_path / "hex.obj"), V, H)
     with pytest.raises(ValueError, match="missing vertices"):

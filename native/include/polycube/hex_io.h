@@ -14,7 +14,8 @@ struct HexMeshFile {
   RowMatrixX8i H;  // #H by 8, 0-based, VTK order
 };
 
-// By extension: .mesh (MEDIT, 1-based ids, reference 0) or .vtk. Full double precision.
+// By extension: .mesh (MEDIT, 1-based ids, reference 0) or .vtk (with each hex's scaled
+// Jacobian as the cell scalars `scaled_jacobian`). Full double precision.
 // Throws std::runtime_error for another extension or when the file cannot be written.
 void write_hex_mesh(const std::string& path, const RowMatrixX3d& V, const RowMatrixX8i& H);
 
