@@ -29,6 +29,25 @@ using detail::corners_of;
 using detail::quad_triangles;
 using detail::surface_jacobian;
 
+// The scaled Jacobian does not see lengths: max-min moves would shorten an edge without end (cow
+// at 4,000 quads: 24 quads with an edge under 1 % of the median one, elk 21, couplingdown 43).
+// No move takes a quad's shortest edge under this share of what it was when untangling began
+// (after any crease snapping).
+constexpr double kMinEdgeShare = 0.1;
+
+double shortest_edge(const RowMatrixX3d& V, const RowMatrixX4i& Q, int q) {
+  double d = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 4; ++k) d = std::min(d, (V.row(Q(q, (k + 1) % 4)) - V.row(Q(q, k))).norm());
+  return d;
+}
+
+// Per quad of the mesh, the shortest its edges may become (kMinEdgeShare of the shortest now).
+std::vector<double> edge_floors(const QuadMesh& mesh) {
+  std::vector<double> floor(mesh.Q.rows());
+  for (int q = 0; q < mesh.Q.rows(); ++q) floor[q] = kMinEdgeShare * shortest_edge(mesh.V, mesh.Q, q);
+  return floor;
+}
+
 std::vector<int> distinct(std::vector<int> ids) {
   std::sort(ids.begin(), ids.end());
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
@@ -43,14 +62,17 @@ std::vector<int> distinct(std::vector<int> ids) {
 // A move that takes the quads farther from the input is refused: a sample of theirs (edge
 // midpoints, centres) beyond the farthest one before the pass, or an input vertex near them
 // beyond that or beyond its own distance before, whichever is larger. Sliding vertices would
-// otherwise cut across creases and uncover tips.
+// otherwise cut across creases and uncover tips. So is a move that takes a quad's shortest edge
+// under its floor.
 class SurfaceJacobians : public detail::ElementQuality {
  public:
-  // Q #E by 4 the measured quads, patch #E their faces; input the polycube mesh whose V_mesh, F
-  // and face_patch the surface projector holds.
+  // Q #E by 4 the measured quads, patch #E their faces, floor #E their edges' least length;
+  // input the polycube mesh whose V_mesh, F and face_patch the surface projector holds.
   SurfaceJacobians(const RowMatrixX3d& V, const RowMatrixX4i& Q, const std::vector<int>& patch,
-                   const detail::SurfaceProjector& surface, const Parameterization& input)
-      : V_(V), Q_(Q), patch_(patch), surface_(surface), normals_(V, Q, patch, surface), owned_(Q.rows()) {
+                   std::vector<double> floor, const detail::SurfaceProjector& surface,
+                   const Parameterization& input)
+      : V_(V), Q_(Q), patch_(patch), floor_(std::move(floor)), surface_(surface),
+        normals_(V, Q, patch, surface), owned_(Q.rows()) {
     std::vector<double> gap(Q.rows(), 0);
     tbb::parallel_for(0, int(Q.rows()), [&](int q) {
       normals_.look_up(q);
@@ -72,6 +94,7 @@ class SurfaceJacobians : public detail::ElementQuality {
 
   bool fits(int v, const std::vector<int>& quads) const override {
     for (int q : quads) {
+      if (shortest_edge(V_, Q_, q) < floor_[q]) return false;
       for (int k = 0; k < 4; ++k)
         if (Q_(q, k) == v && gap(q, k) > bound_) return false;
       for (const auto& [i, limit] : owned_[q])
@@ -146,6 +169,7 @@ class SurfaceJacobians : public detail::ElementQuality {
   const RowMatrixX3d& V_;
   const RowMatrixX4i& Q_;
   const std::vector<int>& patch_;
+  const std::vector<double> floor_;
   const detail::SurfaceProjector& surface_;
   detail::QuadCornerNormals normals_;          // the input's normal under each quad corner
   double bound_ = 0;                           // the farthest quad sample before the pass
@@ -307,7 +331,7 @@ void snap_to_creases(QuadMesh& mesh, const Parameterization& param, const detail
 // The max-min rounds and the sweeps of untangle_quads around the `seeds`. The region around them
 // moves; the ring beyond is measured too (it holds the other corners of the region's vertices).
 void raise_around(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options,
-                  const std::vector<int>& seeds) {
+                  const std::vector<double>& floor, const std::vector<int>& seeds) {
   if (seeds.empty()) return;
   QuadRegion region(mesh.Q, int(mesh.V.rows()));
   for (int q : seeds) region.add(q);
@@ -317,15 +341,17 @@ void raise_around(QuadMesh& mesh, const Parameterization& param, const QuadUntan
 
   RowMatrixX4i Q(region.quads.size(), 4);  // the measured quads, the moving ones first
   std::vector<int> patch(region.quads.size());
+  std::vector<double> least(region.quads.size());
   for (size_t e = 0; e < region.quads.size(); ++e) {
     Q.row(e) = mesh.Q.row(region.quads[e]);
     patch[e] = mesh.face_patch[region.quads[e]];
+    least[e] = floor[region.quads[e]];
   }
   // Their patches hold every patch and arc of the moving vertices.
   std::vector<std::vector<int>> on = detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex);
   const detail::SurfaceProjector surface(param.V_mesh, param.F, param.face_patch, on, distinct(patch),
                                          options.leave_arcs ? next_to_corners(mesh, on, seeds) : std::vector<char>{});
-  SurfaceJacobians quality(mesh.V, Q, patch, surface, param);
+  SurfaceJacobians quality(mesh.V, Q, patch, std::move(least), surface, param);
   detail::VertexSmoother s(mesh.V, detail::RowMatrixXi(Q), {{0, 1}, {1, 2}, {2, 3}, {3, 0}}, quality,
                            {int(mesh.V.rows()), &surface});
   s.heartbeat = options.heartbeat;
@@ -392,10 +418,12 @@ std::pair<RowMatrixX3i, detail::ReferenceTriangles> corner_triangles(const RowMa
 // One group of quads around folds, untangled at once in the plane of its input normals' mean:
 // laid on the plane, the corner triangles untangled there (Garanzha et al.'s barrier, every
 // vertex free but those on arcs, corners and the group's border), lifted back onto the patches
-// from the height each vertex had. Kept where fewer quads fold and none more is turned over.
+// from the height each vertex had. Kept where fewer quads fold (or as many, less deeply) and no
+// quad's shortest edge falls under its floor.
 // A group whose normals spread too far for one plane (their mean under half a unit) stays.
 void untangle_group_in_plane(QuadMesh& mesh, const std::vector<int>& quads, const std::vector<char>& held,
-                             const detail::SurfaceProjector& surface, const UntangleOptions& untangle) {
+                             const std::vector<double>& floor, const detail::SurfaceProjector& surface,
+                             const UntangleOptions& untangle) {
   std::unordered_map<int, int> local;
   std::vector<int> global;  // vertex per local id
   Eigen::Vector3d normal = Eigen::Vector3d::Zero(), origin = Eigen::Vector3d::Zero();
@@ -431,13 +459,15 @@ void untangle_group_in_plane(QuadMesh& mesh, const std::vector<int>& quads, cons
       const Eigen::Vector3d x = origin + X(i, 0) * t1 + X(i, 1) * t2 + height * normal;
       mesh.V.row(global[i]) = surface.project(global[i], x.transpose());
     }
-  if (!folds(mesh, quads, surface).better_than(was))
+  const bool collapsed = std::any_of(quads.begin(), quads.end(),
+                                     [&](int q) { return shortest_edge(mesh.V, mesh.Q, q) < floor[q]; });
+  if (collapsed || !folds(mesh, quads, surface).better_than(was))
     for (int i = 0; i < n; ++i) mesh.V.row(global[i]) = before.row(i);
 }
 
 // The seeds and options.plane_rings rings of quads around them, group by group in a plane.
 void untangle_in_plane(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options,
-                       const std::vector<int>& seeds) {
+                       const std::vector<double>& floor, const std::vector<int>& seeds) {
   QuadRegion region(mesh.Q, int(mesh.V.rows()));
   for (int q : seeds) region.add(q);
   for (int ring = 0; ring < options.plane_rings; ++ring) region.add_ring();
@@ -454,17 +484,17 @@ void untangle_in_plane(QuadMesh& mesh, const Parameterization& param, const Quad
   UntangleOptions untangle;
   untangle.heartbeat = options.heartbeat;
   for (const std::vector<int>& group : components(mesh.Q, int(mesh.V.rows()), region.quads))
-    untangle_group_in_plane(mesh, group, held, surface, untangle);
+    untangle_group_in_plane(mesh, group, held, floor, surface, untangle);
 }
 
 // Max-min passes, each around the quads under `below` after the last, while one raises the
 // minimum (a pass leaves quads it pushed under `below` next to its region unseeded).
 void raise_passes(QuadMesh& mesh, const Parameterization& param, const QuadUntangleOptions& options,
-                  const detail::SurfaceProjector& surface) {
+                  const std::vector<double>& floor, const detail::SurfaceProjector& surface) {
   double before = 0, after = 0;
   std::vector<int> seeds = quads_under(mesh, surface, options.below, &before);
   for (int pass = 0; pass < options.passes && !seeds.empty(); ++pass, before = after) {
-    raise_around(mesh, param, options, seeds);
+    raise_around(mesh, param, options, floor, seeds);
     seeds = quads_under(mesh, surface, options.below, &after);
     if (!(after > before)) break;
   }
@@ -477,13 +507,14 @@ void untangle_quads(QuadMesh& mesh, const Parameterization& param, const QuadUnt
       detail::vertex_patches(int(mesh.V.rows()), mesh.Q, mesh.face_patch, mesh.node_vertex);
   const detail::SurfaceProjector surface(param.V_mesh, param.F, param.face_patch, on);
   if (options.crease_angle > 0) snap_to_creases(mesh, param, surface, on, options.crease_angle, options.below);
-  raise_passes(mesh, param, options, surface);
+  const std::vector<double> floor = edge_floors(mesh);
+  raise_passes(mesh, param, options, floor, surface);
   // Folded: a corner <= 0 by Verdict's measure or against the input's normal under it (quad_quality
   // counts Verdict's alone).
   const std::vector<int> folded = quads_under(mesh, surface, std::numeric_limits<double>::denorm_min());
   if (options.plane_rings == 0 || folded.empty()) return;
-  untangle_in_plane(mesh, param, options, folded);
-  raise_passes(mesh, param, options, surface);
+  untangle_in_plane(mesh, param, options, floor, folded);
+  raise_passes(mesh, param, options, floor, surface);
 }
 
 }  // namespace polycube

@@ -201,6 +201,16 @@ def test_folded_quads_are_the_independent_checks(cgal_off, name):
     np.testing.assert_allclose(q["surface_jacobian"], sj, atol=1e-9)
     assert (q["scaled_jacobian"] <= 0).sum() == q["inverted"]
     assert q["scaled_jacobian"].min() == q["min_scaled_jacobian"]
+    # The untangling moves vertices, never an edge down to nothing (the scaled Jacobian does not
+    # see lengths): every quad's shortest edge keeps a tenth of what it was as pulled back.
+    pulled = s.quad_mesh(faces=4000, untangle=False)
+    assert np.array_equal(pulled["Q"], q["Q"])
+
+    def shortest(m):
+        return np.linalg.norm(m["V"][m["Q"]] - m["V"][np.roll(m["Q"], 1, axis=1)], axis=2).min(axis=1)
+
+    assert (shortest(q) >= 0.1 * shortest(pulled) * (1 - 1e-9)).all()
+    assert not np.allclose(q["V"], pulled["V"])
     h = s.hex_mesh(cells=1000)
     B = mesh_checks.hex_boundary(h["H"])
     boundary = mesh_checks.quad_corner_jacobians(h["V"], B, surface).min(axis=1)
