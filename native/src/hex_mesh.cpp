@@ -262,14 +262,24 @@ HexQuality hex_quality(const RowMatrixX3d& V, const RowMatrixX8i& H, const RowMa
 
 namespace {
 
+double shortest_edge(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& hex) {
+  double d = std::numeric_limits<double>::infinity();
+  for (const auto& e : kEdges) d = std::min(d, (V.row(hex[e[1]]) - V.row(hex[e[0]])).norm());
+  return d;
+}
+
 // The hexes' scaled Jacobians, as the smoother measures them, with the corners of their
 // boundary faces against the input's normals under them (when a surface is given). Those
-// normals are looked up where the vertices stay and kept until they move.
+// normals are looked up where the vertices stay and kept until they move. A move that takes a
+// hex's shortest edge under detail::kMinEdgeShare of what it was before is refused: the scaled
+// Jacobian does not see lengths, and the max-min steps crushed padding hexes flat (pipe at 4,000
+// cells: 66 with an edge under 1 % of the median one, none before the smoothing).
 class HexJacobians : public detail::ElementQuality {
  public:
   HexJacobians(const RowMatrixX8i& H, const RowMatrixX3d& V, const HexBoundary* boundary,
                const detail::SurfaceProjector* surface)
-      : H_(H), V_(V), faces_(H.rows()) {
+      : H_(H), V_(V), faces_(H.rows()), floor_(H.rows()) {
+    tbb::parallel_for(0, int(H.rows()), [&](int h) { floor_[h] = detail::kMinEdgeShare * shortest_edge(V, H.row(h)); });
     if (!boundary || !surface) return;
     normals_ = std::make_unique<detail::QuadCornerNormals>(
         V, boundary->quads, std::vector<int>(boundary->quad_patch.data(), boundary->quad_patch.data() + boundary->quad_patch.size()),
@@ -297,6 +307,9 @@ class HexJacobians : public detail::ElementQuality {
     out.insert(out.end(), j, j + 8);
     for (int b : faces_[h]) normals_->corners(b, out);
   }
+  bool fits(int /*v*/, const std::vector<int>& hexes) const override {
+    return std::all_of(hexes.begin(), hexes.end(), [&](int h) { return shortest_edge(V_, H_.row(h)) >= floor_[h]; });
+  }
   void moved(int v, const std::vector<int>& hexes) override {
     for (int h : hexes)
       for (int b : faces_[h]) normals_->moved(b, v);
@@ -306,6 +319,7 @@ class HexJacobians : public detail::ElementQuality {
   const RowMatrixX8i& H_;
   const RowMatrixX3d& V_;
   std::vector<std::vector<int>> faces_;                // per hex: its boundary quads
+  std::vector<double> floor_;                          // per hex: the least its edges may get
   std::unique_ptr<detail::QuadCornerNormals> normals_;  // the input's normal under their corners
 };
 

@@ -29,22 +29,19 @@ using detail::corners_of;
 using detail::quad_triangles;
 using detail::surface_jacobian;
 
-// The scaled Jacobian does not see lengths: max-min moves would shorten an edge without end (cow
-// at 4,000 quads: 24 quads with an edge under 1 % of the median one, elk 21, couplingdown 43).
-// No move takes a quad's shortest edge under this share of what it was when untangling began
-// (after any crease snapping).
-constexpr double kMinEdgeShare = 0.1;
-
 double shortest_edge(const RowMatrixX3d& V, const RowMatrixX4i& Q, int q) {
   double d = std::numeric_limits<double>::infinity();
   for (int k = 0; k < 4; ++k) d = std::min(d, (V.row(Q(q, (k + 1) % 4)) - V.row(Q(q, k))).norm());
   return d;
 }
 
-// Per quad of the mesh, the shortest its edges may become (kMinEdgeShare of the shortest now).
+// Per quad of the mesh, the shortest its edges may become: detail::kMinEdgeShare of the shortest
+// now, when the untangling begins (after any crease snapping), and not per pass, which would
+// compound (cow at 4,000 quads without it: 24 quads with an edge under 1 % of the median one,
+// elk 21, couplingdown 43).
 std::vector<double> edge_floors(const QuadMesh& mesh) {
   std::vector<double> floor(mesh.Q.rows());
-  for (int q = 0; q < mesh.Q.rows(); ++q) floor[q] = kMinEdgeShare * shortest_edge(mesh.V, mesh.Q, q);
+  for (int q = 0; q < mesh.Q.rows(); ++q) floor[q] = detail::kMinEdgeShare * shortest_edge(mesh.V, mesh.Q, q);
   return floor;
 }
 

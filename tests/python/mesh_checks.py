@@ -44,6 +44,14 @@ def hex_corner_jacobians(V: np.ndarray, H: np.ndarray) -> np.ndarray:
     return out
 
 
+def shortest_edges(V: np.ndarray, H: np.ndarray) -> np.ndarray:
+    """#H: each hex's shortest edge (the scaled Jacobian does not see lengths: a hex crushed flat
+    keeps its right angles)."""
+    x = V[H]
+    e = x[:, HEX_NEIGHBOURS] - x[:, :, None]  # every edge twice
+    return np.linalg.norm(e, axis=3).min(axis=(1, 2))
+
+
 def _edge_counts(P: np.ndarray):
     """Directed edges of polygons P (#P by k) and how often each undirected edge occurs."""
     k = P.shape[1]

@@ -69,6 +69,13 @@ def test_cad_part_goes_through(part_dir, name):
     # The goal on every part: no corner under 0.2 (the worst, the pipe's bend, reaches 0.22).
     assert quad_sj.min() >= 0.2 and hex_sj.min() >= 0.2 and boundary_sj.min() >= 0.2, \
         (quad_sj.min(), hex_sj.min(), boundary_sj.min())
+    # No hex crushed flat, which the scaled Jacobian does not see: none with its shortest edge
+    # under 1 % of the median hex's (the smoothing had crushed 14 of the pipe's padding hexes, 11
+    # of twisted_hole's). two_blocks_edge's solid pinches to nothing at the edge its blocks
+    # share, and 4 hexes there are that thin.
+    shortest = mesh_checks.shortest_edges(h["V"], h["H"])
+    crushed = int((shortest < 0.01 * np.median(shortest)).sum())
+    assert crushed == (4 if name == "two_blocks_edge" else 0), crushed
     ROWS.append((name, len(F), genus, p["charts"], len(h["H"]), hex_sj.min(), hex_sj.mean(),
                  boundary_sj.min(), len(q["Q"]), quad_sj.min(), hex_s))
 

@@ -15,6 +15,11 @@ namespace polycube::detail {
 
 using RowMatrixXi = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+// The scaled Jacobian does not see lengths, so a max-min step may shorten an edge without end:
+// the quads' and the hexes' ElementQuality::fits refuse a move that takes an element's shortest
+// edge under this share of what it was when their smoothing began.
+constexpr double kMinEdgeShare = 0.1;
+
 // The quality of the elements being smoothed, read from the positions the smoother moves, in
 // [-1, 1] (a scaled Jacobian): per corner, and per element their minimum. Called concurrently.
 class ElementQuality {
