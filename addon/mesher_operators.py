@@ -227,8 +227,8 @@ class POLYCUBE_OT_hex_mesh(JobOperator, bpy.types.Operator):
         notes = list(warnings)
         if h.inverted:
             # Not simply "more cells": on an input coarser than the cells, finer cells fold more
-            # (cow: 17 inverted at 2,000 cells, 32 at 4,000, 92 at 8,000; its triangles split in
-            # four, 120 at 4,000).
+            # (cow, before the floors on edge lengths: 17 inverted at 2,000 cells, 32 at 4,000,
+            # 92 at 8,000; its triangles split in four, 120 at 4,000).
             notes.append("%d hexes are inverted (min scaled Jacobian %.3f): try another cell "
                          "size; where the input's triangles are larger than the cells, fewer "
                          "cells" % (h.inverted, h.min_scaled_jacobian))
