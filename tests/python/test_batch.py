@@ -370,8 +370,9 @@ def test_worker_killed_twice_fails_its_mesh_and_the_batch_goes_on(cli, tmp_path)
         killer.join()
     assert returncode == 2, err
     assert len(killed) == 2, err
-    assert "3 done, 1 failed" in err
     rows = {r["name"]: r for r in pq.read_table(out / "results.parquet").to_pylist()}
+    outcomes = {n: (r["status"], r["attempts"], r["error_code"], r["reason"]) for n, r in rows.items()}
+    assert "3 done, 1 failed" in err, outcomes
     assert list(rows) == names
     doomed = rows.pop("doomed")
     assert (doomed["status"], doomed["stopped_at"], doomed["error_code"], doomed["attempts"]) == \
@@ -469,6 +470,7 @@ def test_real_cluster_gives_the_local_clusters_results(run, meshes, cli, tmp_pat
     PYTHONPATH), the batch says which (exit 1) and runs nothing."""
     bare = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     bare["DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES"] = "1"
+    bare["DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION"] = "1.0"   # as docs/usage.md says
     env = dict(bare, PYTHONPATH=str(Path(batch.__file__).parents[2]))   # build/python
     (tmp_path / "three.txt").write_text("".join(   # the module's manifest lines, paths absolute
         "%s %s\n" % (meshes / line.split(" ", 1)[0], line.partition(" ")[2])

@@ -40,10 +40,14 @@ class Batch:
 
 def local_cluster(workers=None, **kw):
     """A LocalCluster of `workers` processes (default one per core) of one thread each, whose
-    scheduler gives a task that lost its worker one more try (allowed-failures 1)."""
+    scheduler gives a task that lost its worker one more try (allowed-failures 1) and sends a
+    worker no task it cannot start at once (worker-saturation 1.0; Dask's 1.1 gives a one-thread
+    worker two, and its death would count against both)."""
     import dask
     from dask.distributed import LocalCluster
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1}), warnings.catch_warnings():
+    config = {"distributed.scheduler.allowed-failures": 1,
+              "distributed.scheduler.worker-saturation": 1.0}
+    with dask.config.set(config), warnings.catch_warnings():
         warnings.filterwarnings("ignore", "Port .* is already in use", UserWarning)   # it takes another
         return LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1,
                             processes=True, silence_logs=logging.ERROR, **kw)
