@@ -35,7 +35,8 @@ const char* kUsage =
     "  param  also map the mesh bijectively onto it; -o writes the polycube mesh (input frame,\n"
     "         input vertices first, split midpoints appended), the JSON its quality figures\n"
     "  quads  quad mesh through the integer polycube (OpenSubdiv); -o writes the quads (input\n"
-    "         frame), the JSON its figures; --size H (cell, fraction of the diagonal) or --faces N,\n"
+    "         frame) as OUT.obj, OUT.mesh (MEDIT) or OUT.vtk (with each quad's scaled_jacobian and\n"
+    "         surface_jacobian), the JSON its figures; --size H (cell, fraction of the diagonal) or --faces N,\n"
     "         --level L (default 1), --scheme bilinear|catmark, --untangle on|off (default on:\n"
     "         vertices slide on the surface where quads fold), --creases DEG (default 0, off;\n"
     "         45 for CAD parts: quad edges move onto the input's sharp edges inside faces,\n"
@@ -271,6 +272,16 @@ std::string clobbered(const Args& a) {
   return "";
 }
 
+// OUT.mesh and OUT.vtk by write_quad_mesh (the .vtk with each quad's figures), else OBJ.
+void write_quads(const std::string& path, const QuadMeshResult& r) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".mesh" || ext == ".vtk")
+    return write_atomically(path, [&](const std::string& temp) { write_quad_mesh(temp, r.mesh.V, r.mesh.Q, r.quality); });
+  std::vector<std::vector<int>> quads(r.mesh.Q.rows());
+  for (int q = 0; q < r.mesh.Q.rows(); ++q) quads[q] = {r.mesh.Q(q, 0), r.mesh.Q(q, 1), r.mesh.Q(q, 2), r.mesh.Q(q, 3)};
+  write_obj(path, r.mesh.V, quads, RowMatrixX2i());
+}
+
 // write(), its failure (a file that cannot be written) as exit 1 and its message.
 template <class Write>
 bool written(Write&& write) {
@@ -386,11 +397,7 @@ int run(int argc, char** argv) {
     bar.clear();
     if (r.report.ok()) warn_inverted("quads", r.quality.inverted, r.quality.min_scaled_jacobian);
     if (r.report.ok()) warn_folded("quads", r.quality.folded);
-    if (r.report.ok() && !a.out.empty()) {
-      std::vector<std::vector<int>> quads(r.mesh.Q.rows());
-      for (int q = 0; q < r.mesh.Q.rows(); ++q) quads[q] = {r.mesh.Q(q, 0), r.mesh.Q(q, 1), r.mesh.Q(q, 2), r.mesh.Q(q, 3)};
-      if (!written([&] { write_obj(a.out, r.mesh.V, quads, RowMatrixX2i()); })) return 1;
-    }
+    if (r.report.ok() && !a.out.empty() && !written([&] { write_quads(a.out, r); })) return 1;
     return finish(a, j, report, elapsed());
   }
   if (a.command == "hex" && report.ok()) {

@@ -17,32 +17,57 @@ bool ends_with(const std::string& s, const std::string& tail) {
   throw std::runtime_error(path + ": " + what);
 }
 
-void write_medit(std::ostream& out, const RowMatrixX3d& V, const RowMatrixX8i& H) {
+// A named per-cell figure for a VTK viewer to colour by (ParaView's Color By).
+struct CellScalars {
+  const char* name;
+  Eigen::VectorXd values;  // #cells
+};
+
+// Cells: #C by K vertex ids; section names the MEDIT keyword (Hexahedra, Quadrilaterals).
+template <class Cells>
+void write_medit(std::ostream& out, const RowMatrixX3d& V, const Cells& C, const char* section) {
   out << "MeshVersionFormatted 2\nDimension 3\nVertices\n" << V.rows() << "\n";
   for (int v = 0; v < V.rows(); ++v) out << V(v, 0) << " " << V(v, 1) << " " << V(v, 2) << " 0\n";
-  out << "Hexahedra\n" << H.rows() << "\n";
-  for (int h = 0; h < H.rows(); ++h) {
-    for (int k = 0; k < 8; ++k) out << H(h, k) + 1 << " ";
+  out << section << "\n" << C.rows() << "\n";
+  for (int c = 0; c < C.rows(); ++c) {
+    for (int k = 0; k < C.cols(); ++k) out << C(c, k) + 1 << " ";
     out << "0\n";
   }
   out << "End\n";
 }
 
-void write_vtk(std::ostream& out, const RowMatrixX3d& V, const RowMatrixX8i& H) {
-  out << "# vtk DataFile Version 3.0\npolycube hex mesh\nASCII\nDATASET UNSTRUCTURED_GRID\n";
+// type is VTK's cell type (12 hexahedron, 9 quad).
+template <class Cells>
+void write_vtk(std::ostream& out, const RowMatrixX3d& V, const Cells& C, int type, const char* title,
+               const std::vector<CellScalars>& scalars) {
+  out << "# vtk DataFile Version 3.0\npolycube " << title << "\nASCII\nDATASET UNSTRUCTURED_GRID\n";
   out << "POINTS " << V.rows() << " double\n";
   for (int v = 0; v < V.rows(); ++v) out << V(v, 0) << " " << V(v, 1) << " " << V(v, 2) << "\n";
-  out << "CELLS " << H.rows() << " " << 9 * H.rows() << "\n";
-  for (int h = 0; h < H.rows(); ++h) {
-    out << 8;
-    for (int k = 0; k < 8; ++k) out << " " << H(h, k);
+  out << "CELLS " << C.rows() << " " << (C.cols() + 1) * C.rows() << "\n";
+  for (int c = 0; c < C.rows(); ++c) {
+    out << C.cols();
+    for (int k = 0; k < C.cols(); ++k) out << " " << C(c, k);
     out << "\n";
   }
-  out << "CELL_TYPES " << H.rows() << "\n";
-  for (int h = 0; h < H.rows(); ++h) out << "12\n";
-  // Each hex's scaled Jacobian, for a viewer to colour by (ParaView's Color By).
-  out << "CELL_DATA " << H.rows() << "\nSCALARS scaled_jacobian double 1\nLOOKUP_TABLE default\n";
-  for (int h = 0; h < H.rows(); ++h) out << hex_scaled_jacobian(V, H.row(h)) << "\n";
+  out << "CELL_TYPES " << C.rows() << "\n";
+  for (int c = 0; c < C.rows(); ++c) out << type << "\n";
+  if (!scalars.empty()) out << "CELL_DATA " << C.rows() << "\n";
+  for (const CellScalars& s : scalars) {
+    out << "SCALARS " << s.name << " double 1\nLOOKUP_TABLE default\n";
+    for (int c = 0; c < C.rows(); ++c) out << s.values[c] << "\n";
+  }
+}
+
+// Writes through write(out, medit) to path, ".mesh" (medit) or ".vtk" by extension.
+template <class Write>
+void write_file(const std::string& path, const char* what, Write write) {
+  const bool medit = ends_with(path, ".mesh");
+  if (!medit && !ends_with(path, ".vtk")) bad(path, std::string(what) + " are written as .mesh or .vtk");
+  std::ofstream out(path);
+  if (!out) bad(path, "cannot open for writing");
+  out << std::setprecision(17);
+  write(out, medit);
+  if (!out.flush()) bad(path, "write failed");
 }
 
 // Vertices: x y z ref; Hexahedra: 8 ids ref. Keywords are whole tokens.
@@ -113,14 +138,23 @@ HexMeshFile read_vtk(std::istream& in, const std::string& path) {
 }  // namespace
 
 void write_hex_mesh(const std::string& path, const RowMatrixX3d& V, const RowMatrixX8i& H) {
-  const bool medit = ends_with(path, ".mesh");
-  if (!medit && !ends_with(path, ".vtk")) bad(path, "hex meshes are written as .mesh or .vtk");
-  std::ofstream out(path);
-  if (!out) bad(path, "cannot open for writing");
-  out << std::setprecision(17);
-  if (medit) write_medit(out, V, H);
-  else write_vtk(out, V, H);
-  if (!out.flush()) bad(path, "write failed");
+  write_file(path, "hex meshes", [&](std::ostream& out, bool medit) {
+    if (medit) return write_medit(out, V, H, "Hexahedra");
+    Eigen::VectorXd sj(H.rows());
+    for (int h = 0; h < H.rows(); ++h) sj[h] = hex_scaled_jacobian(V, H.row(h));
+    write_vtk(out, V, H, 12, "hex mesh", {{"scaled_jacobian", sj}});
+  });
+}
+
+void write_quad_mesh(const std::string& path, const RowMatrixX3d& V, const RowMatrixX4i& Q,
+                     const QuadQuality& quality) {
+  if (quality.scaled_jacobian.size() != Q.rows() || quality.surface_jacobian.size() != Q.rows())
+    bad(path, "the quality figures are not those of these quads");
+  write_file(path, "quad meshes", [&](std::ostream& out, bool medit) {
+    if (medit) return write_medit(out, V, Q, "Quadrilaterals");
+    write_vtk(out, V, Q, 9, "quad mesh",
+              {{"scaled_jacobian", quality.scaled_jacobian}, {"surface_jacobian", quality.surface_jacobian}});
+  });
 }
 
 HexMeshFile read_hex_mesh(const std::string& path) {

@@ -20,6 +20,8 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <set>
@@ -294,6 +296,27 @@ TEST(HexIo, MeshAndVtkReadBackAsWritten) {
   }
   EXPECT_THROW(write_hex_mesh(::testing::TempDir() + "x.obj", r.mesh.V, r.mesh.H), std::runtime_error);
   EXPECT_THROW(read_hex_mesh(::testing::TempDir() + "missing.vtk"), std::runtime_error);
+}
+
+TEST(QuadIo, QualityOfOtherQuadsIsRefusedAndNothingWritten) {
+  // A unit square's 6 faces: the figures must be theirs, quad for quad.
+  const HexMeshFile cube{(RowMatrixX3d(8, 3) << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1).finished(),
+                         (RowMatrixX8i(1, 8) << 0, 1, 2, 3, 4, 5, 6, 7).finished()};
+  const RowMatrixX4i Q = boundary_quads(cube.H);
+  RowMatrixX3i F(2 * Q.rows(), 3);  // the cube's surface, each quad split
+  for (int q = 0; q < Q.rows(); ++q) F.row(2 * q) << Q(q, 0), Q(q, 1), Q(q, 2), F.row(2 * q + 1) << Q(q, 0), Q(q, 2), Q(q, 3);
+  QuadQuality quality = quad_quality(cube.V, Q, cube.V, F);
+  const std::string path = ::testing::TempDir() + "quad_io_test.vtk";
+  write_quad_mesh(path, cube.V, Q, quality);
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("CELLS 6 30"), std::string::npos);
+  EXPECT_NE(text.find("SCALARS surface_jacobian"), std::string::npos);
+  std::remove(path.c_str());
+  quality.surface_jacobian.conservativeResize(5);
+  EXPECT_THROW(write_quad_mesh(path, cube.V, Q, quality), std::runtime_error);
+  EXPECT_FALSE(std::ifstream(path).good());
+  EXPECT_THROW(write_quad_mesh(::testing::TempDir() + "q.obj", cube.V, Q, quality), std::runtime_error);
 }
 
 TEST(HexMesh, BadOptionsAreReported) {

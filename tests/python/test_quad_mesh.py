@@ -220,3 +220,45 @@ def test_folded_quads_are_the_independent_checks(cgal_off, name):
                           np.unique(np.sort(B, axis=1), axis=0))
     np.testing.assert_allclose(np.sort(h["boundary_surface_jacobian"]), np.sort(boundary), atol=1e-9)
     assert np.array_equal(h["scaled_jacobian"] <= 0, mesh_checks.hex_corner_jacobians(h["V"], h["H"]).min(axis=1) <= 0)
+
+
+def verdict_quad_jacobians(V, Q):
+    """Verdict's quad scaled Jacobian, per quad: the least corner's normalized cross product of
+    its edges, dotted with the unit normal at the quad's centre (of its two mid-lines)."""
+    p = V[Q]
+    n = np.cross(p[:, 1] - p[:, 0] + p[:, 2] - p[:, 3], p[:, 3] - p[:, 0] + p[:, 2] - p[:, 1])
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    into, out = p - np.roll(p, 1, axis=1), np.roll(p, -1, axis=1) - p
+    c = np.cross(into, out) / (np.linalg.norm(into, axis=2) * np.linalg.norm(out, axis=2))[..., None]
+    return np.einsum("qkx,qx->qk", c, n).min(axis=1)
+
+
+@pytest.mark.real
+def test_cli_quads_vtk_carries_each_quads_figures(cli, cgal_off, tmp_path):
+    # elk folds quads at 4,000: the .vtk's cell scalars are, quad by quad, the independent
+    # checks' of the file's own quads (ParaView colours by them); the .mesh has the same quads.
+    m = polycube.read_mesh(str(cgal_off("elk")))
+    seams = tmp_path / "elk.obj"
+    subprocess.run([cli, "propose", str(cgal_off("elk")), "-o", str(seams)], check=True,
+                   capture_output=True, timeout=600)
+
+    def quads(out):
+        return subprocess.run([cli, "quads", str(seams), "--faces", "4000", "-o", str(out),
+                               "--json", str(tmp_path / "q.json")], capture_output=True, text=True, timeout=600)
+
+    p = quads(tmp_path / "q.vtk")
+    assert p.returncode == 0, p.stderr
+    j = json.load(open(tmp_path / "q.json"))["quads"]
+    V, Q = mesh_checks.read_cells(str(tmp_path / "q.vtk"), "quad")
+    assert len(Q) == j["faces"] and mesh_checks.closed_oriented(Q)
+    import meshio
+    data = meshio.read(tmp_path / "q.vtk").cell_data
+    surface = mesh_checks.quad_corner_jacobians(V, Q, mesh_checks.Surface(m["V"], m["F"])).min(axis=1)
+    assert (surface <= 0).sum() == j["folded"] > 0
+    np.testing.assert_allclose(data["surface_jacobian"][0].ravel(), surface, atol=1e-9)
+    np.testing.assert_allclose(data["scaled_jacobian"][0].ravel(), verdict_quad_jacobians(V, Q), atol=1e-9)
+    assert quads(tmp_path / "q.mesh").returncode == 0
+    V2, Q2 = mesh_checks.read_cells(str(tmp_path / "q.mesh"), "quad")
+    assert np.array_equal(Q2, Q) and np.allclose(V2, V, rtol=0, atol=1e-12 * diagonal(V))
+    p = quads(tmp_path / "missing" / "q.vtk")
+    assert p.returncode == 1 and "q.vtk" in p.stderr and not (tmp_path / "missing").exists()
