@@ -129,12 +129,18 @@ class Surface:
         d = _point_triangle_distance(p[:, None, :], self.V[self.F[cand]])
         reach = d.min(axis=1) + self.spacing
         inside = self.tree.query_ball_point(p, reach, return_length=True)
-        for i in np.where(inside > k)[0]:                 # more samples in reach: all of them
-            tris = np.unique(self.owner[self.tree.query_ball_point(p[i], reach[i])])
-            di = _point_triangle_distance(p[i][None, :], self.V[self.F[tris]])
-            order = np.argsort(di)[:k]
-            cand[i], d[i] = tris[order[0]], np.inf
-            cand[i, :len(order)], d[i, :len(order)] = tris[order], di[order]
+        more = np.where(inside > k)[0]                    # more samples in reach: all of them,
+        wanted = 2 ** np.ceil(np.log2(inside[more])).astype(int)   # as the nearest 2^i samples
+        for kk in np.unique(wanted):
+            rows = more[wanted == kk]
+            for chunk in np.array_split(rows, -(-len(rows) * kk // 2**20)):
+                _, nb = self.tree.query(p[chunk], k=min(kk, len(self.samples)))
+                tris = np.sort(self.owner[nb], axis=1)
+                di = _point_triangle_distance(p[chunk][:, None, :], self.V[self.F[tris]])
+                di[:, 1:][tris[:, 1:] == tris[:, :-1]] = np.inf   # a triangle once
+                order = np.argsort(di, axis=1)[:, :k]
+                cand[chunk] = np.take_along_axis(tris, order, axis=1)
+                d[chunk] = np.take_along_axis(di, order, axis=1)
         return cand, d
 
 

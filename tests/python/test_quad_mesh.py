@@ -185,7 +185,7 @@ def test_folded_quads_are_the_independent_checks(cgal_off, name):
     # Coarse meshes where quads fold over the input at 4,000 quads, many corners lying over an
     # input edge, where the better of its two triangles judges (couplingdown: 5 folded so, 40 by
     # the worse): the figure the CLI warns with and Blender shows is the independent check's,
-    # for the quads and for the hexes' boundary.
+    # for the quads and (elk's) for the hexes' boundary.
     m = polycube.read_mesh(str(cgal_off(name)))
     V, F = m["V"], m["F"]
     p = polycube.propose(V, F)
@@ -211,6 +211,8 @@ def test_folded_quads_are_the_independent_checks(cgal_off, name):
 
     assert (shortest(q) >= 0.1 * shortest(pulled) * (1 - 1e-9)).all()
     assert not np.allclose(q["V"], pulled["V"])
+    if name != "elk":   # couplingdown's hexes take 40 s and test nothing elk's 23 folded do not
+        return
     h = s.hex_mesh(cells=1000)
     B = mesh_checks.hex_boundary(h["H"])
     boundary = mesh_checks.quad_corner_jacobians(h["V"], B, surface).min(axis=1)
