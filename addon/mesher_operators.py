@@ -234,6 +234,9 @@ class POLYCUBE_OT_hex_mesh(JobOperator, bpy.types.Operator):
                          "cells" % (h.inverted, h.min_scaled_jacobian))
         if h.boundary_folded:
             notes.append("%d boundary quad(s) fold over the surface" % h.boundary_folded)
+        if h.crushed:
+            notes.append("%d hexes are crushed (shortest edge under 1%% of the median hex's)"
+                         % h.crushed)
         return self.done(settings, (
             "Hex mesh '%s': %d hexes, %d vertices, scaled Jacobian %.3f min / %.3f mean, "
             "%d inverted, Hausdorff %.3g (%.0f ms)%s" % (

@@ -345,6 +345,8 @@ class POLYCUBE_PT_quads(_LaterPanel, bpy.types.Panel):
             col.label(text="Turned over %d" % q.turned_over, icon='ERROR')
         if q.folded:
             col.label(text="Folded over the source %d" % q.folded, icon='ERROR')
+        if q.crushed:
+            col.label(text="Crushed %d" % q.crushed, icon='ERROR')
         if q.folded or q.min_scaled_jacobian <= 0:
             _select_bad(col, 'QUADS')
         _fit_labels(col, q)
@@ -369,6 +371,8 @@ class POLYCUBE_PT_hex(_LaterPanel, bpy.types.Panel):
         col.label(text="Inverted %d" % h.inverted)
         if h.boundary_folded:
             col.label(text="Boundary folded over the source %d" % h.boundary_folded, icon='ERROR')
+        if h.crushed:
+            col.label(text="Crushed %d" % h.crushed, icon='ERROR')
         if h.inverted or h.boundary_folded:
             _select_bad(col, 'HEX')
         _fit_labels(col, h)

@@ -166,6 +166,9 @@ class PolycubeQuadSettings(_MesherFigures, bpy.types.PropertyGroup):
                         "source: its Jacobian against the normal of the source triangle "
                         "under it <= 0 (bent over a sharp edge: the scaled Jacobian misses "
                         "them)", default=0)
+    crushed: IntProperty(name="Crushed", description="Quads whose shortest edge is under 1 % "
+                         "of the median quad's (collapsed: the scaled Jacobian misses them)",
+                         default=0)
     hausdorff: FloatProperty(name="Hausdorff", description="Two-sided Hausdorff distance to "
                              "the source, relative to its bounding-box diagonal", default=0.0,
                              precision=5)
@@ -192,6 +195,9 @@ class PolycubeHexSettings(_MesherFigures, bpy.types.PropertyGroup):
     vertices: IntProperty(name="Vertices", default=0)
     inverted: IntProperty(name="Inverted", description="Hexes with a scaled Jacobian <= 0",
                           default=0)
+    crushed: IntProperty(name="Crushed", description="Hexes whose shortest edge is under 1 % "
+                         "of the median hex's (crushed flat: the scaled Jacobian misses them)",
+                         default=0)
     boundary_folded: IntProperty(name="Folded boundary quads", description="Boundary quads "
                                  "with a corner folded against the source (as the quad mesh's "
                                  "Folded)", default=0)

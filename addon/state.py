@@ -117,9 +117,9 @@ def store_figures(group, res, keys):
 MESH_FIGURES = ("inverted", "degenerate", "split_vertices", "dirichlet_mean", "dirichlet_max",
                 "area_ratio_mean", "area_ratio_max")
 QUAD_FIGURES = ("faces", "vertices", "coarse_faces", "irregular", "min_scaled_jacobian",
-                "turned_over", "folded", "mean_scaled_jacobian", "hausdorff")
+                "turned_over", "folded", "crushed", "mean_scaled_jacobian", "hausdorff")
 HEX_FIGURES = ("hexes", "vertices", "min_scaled_jacobian", "mean_scaled_jacobian", "inverted",
-               "boundary_folded", "hausdorff")
+               "crushed", "boundary_folded", "hausdorff")
 
 
 def store_mesher_figures(group, res, keys):

@@ -45,8 +45,9 @@ const char* kUsage =
     "         harmonic, untangled, smoothed); -o writes HEX.mesh (MEDIT) or HEX.vtk (with each\n"
     "         hex's scaled_jacobian), the JSON its figures; --size H or --cells N (surface cells),\n"
     "         --padding on|off (default on)\n"
-    "  quads and hex warn on stderr when cells with a corner Jacobian <= 0 remain, and when quads\n"
-    "         (the hexes' boundary quads) fold against the input triangle under a corner\n"
+    "  quads and hex warn on stderr when cells with a corner Jacobian <= 0 remain, when quads\n"
+    "         (the hexes' boundary quads) fold against the input triangle under a corner, and\n"
+    "         when cells are crushed (shortest edge under 1 % of the median cell's)\n"
     "  MESH is an OBJ (seams as 'l' elements) or an OFF file (no seams)\n"
     "  propose  propose seams (automatic layout); -o writes the mesh with them as 'l' elements;\n"
     "           seams already in the input are kept (locked)\n"
@@ -225,6 +226,13 @@ void warn_folded(const char* what, int folded) {
               << " fold against the input (a corner Jacobian <= 0 against the input triangle under it)\n";
 }
 
+// The same for cells crushed flat (QuadQuality/HexQuality::crushed), which no Jacobian sees.
+void warn_crushed(const char* what, int crushed) {
+  if (crushed > 0)
+    std::cerr << "polycube: warning: " << crushed << " " << what
+              << " are crushed (shortest edge under 1 % of the median one's)\n";
+}
+
 // JSON text whatever bytes the messages carry (a path that is no UTF-8): replaced, not thrown.
 std::string dump(const Json& j) { return j.dump(2, ' ', false, Json::error_handler_t::replace); }
 
@@ -397,6 +405,7 @@ int run(int argc, char** argv) {
     bar.clear();
     if (r.report.ok()) warn_inverted("quads", r.quality.inverted, r.quality.min_scaled_jacobian);
     if (r.report.ok()) warn_folded("quads", r.quality.folded);
+    if (r.report.ok()) warn_crushed("quads", r.quality.crushed);
     if (r.report.ok() && !a.out.empty() && !written([&] { write_quads(a.out, r); })) return 1;
     return finish(a, j, report, elapsed());
   }
@@ -408,6 +417,7 @@ int run(int argc, char** argv) {
     bar.clear();
     if (r.report.ok()) warn_inverted("hexes", r.quality.inverted, r.quality.min_scaled_jacobian);
     if (r.report.ok()) warn_folded("boundary quads", r.quality.boundary_folded);
+    if (r.report.ok()) warn_crushed("hexes", r.quality.crushed);
     if (r.report.ok() && !a.out.empty() &&
         !written([&] { write_atomically(a.out, [&](const std::string& temp) { write_hex_mesh(temp, r.mesh.V, r.mesh.H); }); }))
       return 1;

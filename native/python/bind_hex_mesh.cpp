@@ -56,7 +56,9 @@ const char* const kHexMeshResult =
     "boundary_surface_jacobian (b,) per quad (as quad_quality's surface_jacobian), surface_cells,\n"
     "solution, time_ms (per stage and total), and the CLI JSON's figures: cells, padding (hex\n"
     "counts), hexes, vertices,\n"
-    "min/mean_scaled_jacobian, inverted, histogram (20 bins over [-1, 1]), boundary_quads,\n"
+    "min/mean_scaled_jacobian, inverted, crushed (shortest edge under 1 % of the median hex's:\n"
+    "crushed flat, which the scaled Jacobian does not see), histogram (20 bins over [-1, 1]),\n"
+    "boundary_quads,\n"
     "boundary_euler, boundary_folded (boundary quads folded against the input, as quad_quality's),\n"
     "hausdorff, initial_inverted (hexes the harmonic start inverted), size,\n"
     "onto_solution.";

@@ -14,7 +14,7 @@ py::dict quality_dict(const QuadQuality& q) {
   using namespace py::literals;
   return py::dict("faces"_a = q.faces, "vertices"_a = q.vertices, "irregular"_a = q.irregular,
                   "min_scaled_jacobian"_a = q.min_scaled_jacobian, "mean_scaled_jacobian"_a = q.mean_scaled_jacobian,
-                  "inverted"_a = q.inverted, "turned_over"_a = q.turned_over, "folded"_a = q.folded,
+                  "inverted"_a = q.inverted, "crushed"_a = q.crushed, "turned_over"_a = q.turned_over, "folded"_a = q.folded,
                   "min_surface_jacobian"_a = q.min_surface_jacobian, "hausdorff"_a = q.hausdorff,
                   "euler"_a = q.euler);
 }
@@ -127,7 +127,8 @@ void bind_quad_mesh(py::module_& m) {
   m.def("quad_quality", &quad_quality_py, py::arg("V"), py::arg("Q"), py::arg("V_ref"), py::arg("F_ref"),
         "Figures of any quad mesh V (p,3), Q (q,4) against the surface V_ref (n,3), F_ref (m,3): faces,\n"
         "vertices, irregular (valence != 4), min/mean scaled Jacobian (Verdict), inverted (<= 0),\n"
-        "turned_over (centre normal against V_ref's normal there: quads flipped whole, which the\n"
+        "crushed (shortest edge under 1 % of the median quad's: collapsed, which the scaled\n"
+        "Jacobian does not see), turned_over (centre normal against V_ref's normal there: quads flipped whole, which the\n"
         "scaled Jacobian scores positive), folded and min_surface_jacobian (corners against the\n"
         "normal of V_ref's triangle closest to a point just inside each: quads bent over a sharp edge),\n"
         "hausdorff (two-sided, sampled, relative to V_ref's bbox diagonal), euler; per quad (q,):\n"

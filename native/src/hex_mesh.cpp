@@ -163,6 +163,12 @@ bool corner_jacobians(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& hex
   return true;
 }
 
+double shortest_edge(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& hex) {
+  double d = std::numeric_limits<double>::infinity();
+  for (const auto& e : kEdges) d = std::min(d, (V.row(hex[e[1]]) - V.row(hex[e[0]])).norm());
+  return d;
+}
+
 }  // namespace
 
 double hex_scaled_jacobian(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& hex) {
@@ -232,6 +238,9 @@ HexQuality hex_quality(const RowMatrixX3d& V, const RowMatrixX8i& H, const RowMa
   tbb::parallel_for(0, int(H.rows()), [&](int h) { sj[h] = hex_scaled_jacobian(V, H.row(h)); });
   for (double j : sj) ++out.histogram[std::clamp(int(std::floor((j + 1) * 10)), 0, 19)];
   out.inverted = int((sj.array() <= 0).count());
+  std::vector<double> shortest(H.rows());
+  tbb::parallel_for(0, int(H.rows()), [&](int h) { shortest[h] = shortest_edge(V, H.row(h)); });
+  out.crushed = detail::crushed(std::move(shortest));
   out.min_scaled_jacobian = H.rows() ? sj.minCoeff() : 0;
   out.mean_scaled_jacobian = H.rows() ? sj.mean() : 0;
   // The boundary's own vertices only, so that quad_quality's V - E + F is the surface's.
@@ -261,12 +270,6 @@ HexQuality hex_quality(const RowMatrixX3d& V, const RowMatrixX8i& H, const RowMa
 // ============================================================================================
 
 namespace {
-
-double shortest_edge(const RowMatrixX3d& V, const Eigen::Matrix<int, 1, 8>& hex) {
-  double d = std::numeric_limits<double>::infinity();
-  for (const auto& e : kEdges) d = std::min(d, (V.row(hex[e[1]]) - V.row(hex[e[0]])).norm());
-  return d;
-}
 
 // The hexes' scaled Jacobians, as the smoother measures them, with the corners of their
 // boundary faces against the input's normals under them (when a surface is given). Those

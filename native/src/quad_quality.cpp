@@ -144,6 +144,9 @@ QuadQuality quad_quality(const RowMatrixX3d& V, const RowMatrixX4i& Q, const Row
     out.scaled_jacobian[q] = scaled_jacobian(x);
   }
   out.inverted = int((out.scaled_jacobian.array() <= 0).count());
+  std::vector<double> shortest(Q.rows());
+  for (int q = 0; q < Q.rows(); ++q) shortest[q] = detail::shortest_edge(V, Q, q);
+  out.crushed = detail::crushed(std::move(shortest));
   out.min_scaled_jacobian = Q.rows() ? out.scaled_jacobian.minCoeff() : 0;
   out.mean_scaled_jacobian = Q.rows() ? out.scaled_jacobian.mean() : 0;
 

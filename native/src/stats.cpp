@@ -67,7 +67,7 @@ Json quad_mesh_stats(const QuadMeshResult& r) {
   Json j = {{"faces", q.faces}, {"vertices", q.vertices}, {"coarse_faces", r.mesh.coarse_faces},
             {"irregular", q.irregular}, {"corners", r.cube.nodes.rows()},
             {"min_scaled_jacobian", q.min_scaled_jacobian}, {"mean_scaled_jacobian", q.mean_scaled_jacobian},
-            {"inverted", q.inverted}, {"turned_over", q.turned_over}, {"folded", q.folded},
+            {"inverted", q.inverted}, {"crushed", q.crushed}, {"turned_over", q.turned_over}, {"folded", q.folded},
             {"min_surface_jacobian", q.min_surface_jacobian}, {"hausdorff", q.hausdorff},
             {"euler", q.euler}, {"size", r.cube.size}, {"moved", r.cube.moved},
             {"onto_solution", r.onto_solution}};
@@ -79,7 +79,7 @@ Json hex_mesh_stats(const HexMeshResult& r) {
   const HexQuality& q = r.quality;
   Json j = {{"hexes", q.hexes}, {"vertices", q.vertices}, {"cells", r.mesh.cells}, {"padding", r.mesh.padding},
             {"min_scaled_jacobian", q.min_scaled_jacobian}, {"mean_scaled_jacobian", q.mean_scaled_jacobian},
-            {"inverted", q.inverted}, {"histogram", q.histogram}, {"boundary_quads", q.boundary_quads},
+            {"inverted", q.inverted}, {"crushed", q.crushed}, {"histogram", q.histogram}, {"boundary_quads", q.boundary_quads},
             {"boundary_euler", q.boundary_euler}, {"boundary_folded", q.boundary_folded}, {"hausdorff", q.hausdorff}, {"size", r.cube.size},
             {"initial_inverted", r.initial_inverted}, {"onto_solution", r.onto_solution}};
   for (const auto& [step, ms] : r.time_ms) j["time_ms"][step] = ms;

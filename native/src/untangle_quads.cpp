@@ -27,13 +27,8 @@ namespace {
 
 using detail::corners_of;
 using detail::quad_triangles;
+using detail::shortest_edge;
 using detail::surface_jacobian;
-
-double shortest_edge(const RowMatrixX3d& V, const RowMatrixX4i& Q, int q) {
-  double d = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < 4; ++k) d = std::min(d, (V.row(Q(q, (k + 1) % 4)) - V.row(Q(q, k))).norm());
-  return d;
-}
 
 // Per quad of the mesh, the shortest its edges may become: detail::kMinEdgeShare of the shortest
 // now, when the untangling begins (after any crease snapping), and not per pass, which would

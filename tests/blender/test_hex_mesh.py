@@ -114,18 +114,23 @@ def test_file_is_written(fresh, pc, tmp_path, ext):
     assert not os.path.exists(path) and s.hex.written == ""
 
 
-def test_file_matches_the_object(fresh, pc, tmp_path):
-    src, truth = from_generator(pc, genus=0, seed=GOOD[0], boxes=2, target_triangles=2000)
-    s = src.polycube
-    s.hex.filepath = str(tmp_path / "out.mesh")
-    assert run(bpy.ops.polycube.hex_mesh)[0] == {'FINISHED'}
-    words = open(s.hex.filepath).read().split()
+def read_medit(path):
+    """(V, H 0-based) of a MEDIT .mesh file of hexahedra."""
+    words = open(path).read().split()
     i = words.index("Vertices")
     n = int(words[i + 1])
     V = np.array(words[i + 2:i + 2 + 4 * n], dtype=float).reshape(n, 4)[:, :3]
     i = words.index("Hexahedra")
     m = int(words[i + 1])
-    H = np.array(words[i + 2:i + 2 + 9 * m], dtype=np.int64).reshape(m, 9)[:, :8] - 1
+    return V, np.array(words[i + 2:i + 2 + 9 * m], dtype=np.int64).reshape(m, 9)[:, :8] - 1
+
+
+def test_file_matches_the_object(fresh, pc, tmp_path):
+    src, truth = from_generator(pc, genus=0, seed=GOOD[0], boxes=2, target_triangles=2000)
+    s = src.polycube
+    s.hex.filepath = str(tmp_path / "out.mesh")
+    assert run(bpy.ops.polycube.hex_mesh)[0] == {'FINISHED'}
+    V, H = read_medit(s.hex.filepath)
     from polycube_shape_space import hex_io
     Q, _ = hex_io.hex_faces(H)
     assert np.allclose(V[Q], positions(s.hex.object)[quads(s.hex.object.data)], atol=1e-5)
@@ -298,8 +303,18 @@ def test_select_bad_cells_selects_the_inverted_hexes(fresh, pc, tmp_path):
     finished(bpy.ops.polycube.generate)
     h = src.polycube.hex
     h.sizing, h.target_cells = 'CELLS', 2000
+    h.filepath = str(tmp_path / "cow.mesh")
     finished(bpy.ops.polycube.hex_mesh)
     assert h.inverted > 0 and "Select Bad Cells" in drawn("button")
+    # Crushed hexes (the scaled Jacobian does not see them), counted from the file: the figure,
+    # the panel's line and the report's note.
+    V, H = read_medit(h.filepath)
+    edges = np.array([[0, 1], [1, 2], [2, 3], [3, 0], [4, 5], [5, 6], [6, 7], [7, 4],
+                      [0, 4], [1, 5], [2, 6], [3, 7]])
+    shortest = np.linalg.norm(V[H[:, edges[:, 1]]] - V[H[:, edges[:, 0]]], axis=2).min(axis=1)
+    assert h.crushed == (shortest < 0.01 * np.median(shortest)).sum() > 0
+    assert "Crushed %d" % h.crushed in drawn("label")
+    assert "%d hexes are crushed" % h.crushed in src.polycube.status
     me = h.object.data
     sj, surface = float_attribute(me, "scaled_jacobian"), float_attribute(me, "surface_jacobian")
     assert int((surface <= 0).sum()) == h.boundary_folded > 0

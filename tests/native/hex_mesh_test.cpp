@@ -10,6 +10,7 @@
 #include "polycube/obj_io.h"
 #include "polycube/proposal.h"
 
+#include "detail/quad_corners.h"
 #include "detail/surface_projector.h"
 #include "detail/triangle_bvh.h"
 #include "detail/untangle.h"
@@ -278,6 +279,26 @@ TEST(HexQuality, KnownAnswers) {
   EXPECT_EQ(q.histogram[19], 1);
   EXPECT_NEAR(q.hausdorff, 0, 1e-15);
   EXPECT_EQ(hex_quality(V, flipped, V, T).inverted, 1);
+}
+
+TEST(HexQuality, CountsHexesCrushedFlatThatTheJacobianScoresPerfect) {
+  // Three unit hexes stacked, the middle one 0.005 high: a box (scaled Jacobian 1), crushed.
+  RowMatrixX3d V(16, 3);
+  const double z[4] = {0, 1, 1.005, 2.005};
+  for (int l = 0; l < 4; ++l)
+    for (int k = 0; k < 4; ++k) V.row(4 * l + k) << (k == 1 || k == 2), (k >= 2), z[l];
+  RowMatrixX8i H(3, 8);
+  for (int h = 0; h < 3; ++h)
+    for (int k = 0; k < 8; ++k) H(h, k) = 4 * (h + k / 4) + k % 4;
+  const RowMatrixX3i T = detail::quad_triangles(boundary_quads(H));
+  const HexQuality thin = hex_quality(V, H, V, T);
+  EXPECT_EQ(thin.crushed, 1);
+  EXPECT_DOUBLE_EQ(thin.min_scaled_jacobian, 1);
+  EXPECT_EQ(thin.inverted, 0);
+  EXPECT_EQ(hex_quality(1e-6 * V, H, 1e-6 * V, T).crushed, 1);  // scale-free
+  RowMatrixX3d higher = V;
+  higher.col(2) = (higher.col(2).array() > 1.001).select(higher.col(2).array() + 0.015, higher.col(2));
+  EXPECT_EQ(hex_quality(higher, H, higher, T).crushed, 0);
 }
 
 TEST(HexIo, MeshAndVtkReadBackAsWritten) {

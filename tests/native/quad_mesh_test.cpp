@@ -5,6 +5,7 @@
 // checked on meshes whose answers are known.
 #include "polycube/quad_mesh.h"
 
+#include "detail/quad_corners.h"
 #include "detail/triangle_bvh.h"
 #include "fixtures.h"
 
@@ -419,6 +420,26 @@ TEST(QuadQuality, KnownAnswers) {
   // At least the moved corner's depth 0.5, at most its distance sqrt(0.75) from where it was.
   EXPECT_GE(bent.hausdorff, 0.5 / std::sqrt(3.0) - 1e-12);
   EXPECT_LE(bent.hausdorff, std::sqrt(0.75) / std::sqrt(3.0) + 1e-12);
+}
+
+TEST(QuadQuality, CountsCrushedQuadsThatTheJacobianScoresPerfect) {
+  // Three quads in a row, the middle one 0.005 wide: a rectangle (scaled Jacobian 1), crushed.
+  RowMatrixX3d V(8, 3);
+  const double x[4] = {0, 1, 1.005, 2.005};
+  for (int i = 0; i < 4; ++i) V.row(2 * i) << x[i], 0, 0, V.row(2 * i + 1) << x[i], 1, 0;
+  RowMatrixX4i Q(3, 4);
+  for (int q = 0; q < 3; ++q) Q.row(q) << 2 * q, 2 * q + 2, 2 * q + 3, 2 * q + 1;
+  const RowMatrixX3i T = detail::quad_triangles(Q);
+  const QuadQuality thin = quad_quality(V, Q, V, T);
+  EXPECT_EQ(thin.crushed, 1);
+  EXPECT_DOUBLE_EQ(thin.min_scaled_jacobian, 1);
+  EXPECT_EQ(thin.inverted + thin.folded, 0);
+  // Scale-free: the same row at a millionth the size; and 0.02 wide is no longer crushed.
+  EXPECT_EQ(quad_quality(1e-6 * V, Q, 1e-6 * V, T).crushed, 1);
+  RowMatrixX3d wider = V;
+  wider.col(0) = (wider.col(0).array() > 1.001).select(wider.col(0).array() + 0.015, wider.col(0));
+  EXPECT_EQ(quad_quality(wider, Q, wider, T).crushed, 0);
+  EXPECT_EQ(quad_quality(UnitCube().V, UnitCube().Q, UnitCube().V, UnitCube().T).crushed, 0);
 }
 
 // Quads turned over whole (their corners reversed) score a perfect scaled Jacobian, so only the

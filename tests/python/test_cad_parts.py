@@ -76,6 +76,7 @@ def test_cad_part_goes_through(part_dir, name):
     shortest = mesh_checks.shortest_edges(h["V"], h["H"])
     crushed = int((shortest < 0.01 * np.median(shortest)).sum())
     assert crushed == (4 if name == "two_blocks_edge" else 0), crushed
+    assert h["crushed"] == crushed   # and the product says so
     ROWS.append((name, len(F), genus, p["charts"], len(h["H"]), hex_sj.min(), hex_sj.mean(),
                  boundary_sj.min(), len(q["Q"]), quad_sj.min(), hex_s))
 

@@ -210,6 +210,8 @@ def test_folded_quads_are_the_independent_checks(cgal_off, name):
         return np.linalg.norm(m["V"][m["Q"]] - m["V"][np.roll(m["Q"], 1, axis=1)], axis=2).min(axis=1)
 
     assert (shortest(q) >= 0.1 * shortest(pulled) * (1 - 1e-9)).all()
+    # Those left under 1 % of the median quad's shortest edge are what the figures call crushed.
+    assert q["crushed"] == (shortest(q) < 0.01 * np.median(shortest(q))).sum()
     assert not np.allclose(q["V"], pulled["V"])
     if name != "elk":   # couplingdown's hexes take 40 s and test nothing elk's 23 folded do not
         return

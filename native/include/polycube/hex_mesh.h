@@ -96,6 +96,9 @@ struct HexQuality {
   // corners, 0 for a zero-length edge. Min and mean over the hexes; inverted: <= 0.
   double min_scaled_jacobian = 0, mean_scaled_jacobian = 0;
   int inverted = 0;
+  // Hexes whose shortest edge is under 1 % of the median hex's: crushed flat, which the scaled
+  // Jacobian (blind to lengths) scores as well as a cube.
+  int crushed = 0;
   std::vector<int> histogram;  // 20 bins of width 0.1 over [-1, 1] of the scaled Jacobians
   // The boundary: quads in one hex only, outward.
   int boundary_quads = 0;

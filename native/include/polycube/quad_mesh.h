@@ -63,6 +63,9 @@ struct QuadQuality {
   // dotted with the quad's unit centre normal, minimum over the corners; min and mean over quads.
   double min_scaled_jacobian = 0, mean_scaled_jacobian = 0;
   int inverted = 0;  // quads with scaled Jacobian <= 0
+  // Quads whose shortest edge is under 1 % of the median quad's: collapsed, which the scaled
+  // Jacobian (blind to lengths) does not see.
+  int crushed = 0;
   // Quads facing away from the reference: Verdict's centre normal against the mean unit normal
   // of the reference's triangles closest to the quad's corners and centre (F_ref's orientation,
   // outward). A quad turned over whole keeps a positive scaled Jacobian (its corners all agree

@@ -18,10 +18,10 @@ Json solution_stats(const Solution& solution);
 // vertices, triangles, split_vertices, inverted, degenerate, initial_folds (their sum),
 // untangled_patches, dirichlet_mean/max, area_ratio_mean/max, time_ms
 Json parameterization_stats(const ParameterizationResult& result);
-// faces, vertices, coarse_faces, irregular, corners, min/mean_scaled_jacobian, inverted,
+// faces, vertices, coarse_faces, irregular, corners, min/mean_scaled_jacobian, inverted, crushed,
 // turned_over, folded, min_surface_jacobian, hausdorff, euler, size, moved, onto_solution, time_ms
 Json quad_mesh_stats(const QuadMeshResult& result);
-// hexes, vertices, cells, padding, min/mean_scaled_jacobian, inverted, histogram,
+// hexes, vertices, cells, padding, min/mean_scaled_jacobian, inverted, crushed, histogram,
 // boundary_quads, boundary_euler, boundary_folded, hausdorff, size, initial_inverted, onto_solution,
 // time_ms
 Json hex_mesh_stats(const HexMeshResult& result);

@@ -21,6 +21,24 @@ inline void corners_of(const RowMatrixX3d& V, const RowMatrixX4i& Q, int q, Eige
   for (int k = 0; k < 4; ++k) x[k] = V.row(Q(q, k)).transpose();
 }
 
+// The shortest edge of quad q of Q (#Q by 4 rows of V).
+inline double shortest_edge(const RowMatrixX3d& V, const RowMatrixX4i& Q, int q) {
+  double d = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 4; ++k) d = std::min(d, (V.row(Q(q, (k + 1) % 4)) - V.row(Q(q, k))).norm());
+  return d;
+}
+
+// Elements whose shortest edge (one per element in `shortest`) is under 1 % of the median
+// element's: crushed flat or with an edge collapsed, which the scaled Jacobian, blind to
+// lengths, scores as well as a cube.
+inline int crushed(std::vector<double> shortest) {
+  if (shortest.empty()) return 0;
+  std::vector<double> sorted = shortest;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double bound = 0.01 * sorted[sorted.size() / 2];
+  return int(std::count_if(shortest.begin(), shortest.end(), [&](double d) { return d < bound; }));
+}
+
 // Each quad q of Q as the triangles 2q (corners 0 1 2) and 2q + 1 (0 2 3). #2Q by 3.
 inline RowMatrixX3i quad_triangles(const RowMatrixX4i& Q) {
   RowMatrixX3i T(2 * Q.rows(), 3);

@@ -125,12 +125,13 @@ def figures(step, j):
         out.update(quads=q["faces"], quads_irregular=q["irregular"],
                    quads_min_sj=q["min_scaled_jacobian"], quads_mean_sj=q["mean_scaled_jacobian"],
                    quads_inverted=q["inverted"], quads_folded=q["folded"],
-                   quads_hausdorff=q["hausdorff"])
+                   quads_crushed=q["crushed"], quads_hausdorff=q["hausdorff"])
     h = j.get("hex", {})
     if h:
         out.update(hexes=h["hexes"], hex_min_sj=h["min_scaled_jacobian"],
                    hex_mean_sj=h["mean_scaled_jacobian"], hex_inverted=h["inverted"],
-                   hex_boundary_folded=h["boundary_folded"], hex_hausdorff=h["hausdorff"], hex_histogram=h["histogram"])
+                   hex_crushed=h["crushed"], hex_boundary_folded=h["boundary_folded"],
+                   hex_hausdorff=h["hausdorff"], hex_histogram=h["histogram"])
     return out
 
 
