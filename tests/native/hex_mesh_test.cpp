@@ -262,10 +262,9 @@ TEST(HexQuality, KnownAnswers) {
   flipped << 4, 5, 6, 7, 0, 1, 2, 3;
   EXPECT_DOUBLE_EQ(hex_scaled_jacobian(V, flipped.row(0)), -1);
 
-  RowMatrixX3i T(12, 3);
   const RowMatrixX4i B = boundary_quads(H);
   ASSERT_EQ(B.rows(), 6);
-  for (int q = 0; q < 6; ++q) T.row(2 * q) << B(q, 0), B(q, 1), B(q, 2), T.row(2 * q + 1) << B(q, 0), B(q, 2), B(q, 3);
+  const RowMatrixX3i T = detail::quad_triangles(B);
   // Outward: the divergence theorem gives the cube's volume 1.
   double volume = 0;
   for (int t = 0; t < T.rows(); ++t)
@@ -324,9 +323,7 @@ TEST(QuadIo, QualityOfOtherQuadsIsRefusedAndNothingWritten) {
   const HexMeshFile cube{(RowMatrixX3d(8, 3) << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1).finished(),
                          (RowMatrixX8i(1, 8) << 0, 1, 2, 3, 4, 5, 6, 7).finished()};
   const RowMatrixX4i Q = boundary_quads(cube.H);
-  RowMatrixX3i F(2 * Q.rows(), 3);  // the cube's surface, each quad split
-  for (int q = 0; q < Q.rows(); ++q) F.row(2 * q) << Q(q, 0), Q(q, 1), Q(q, 2), F.row(2 * q + 1) << Q(q, 0), Q(q, 2), Q(q, 3);
-  QuadQuality quality = quad_quality(cube.V, Q, cube.V, F);
+  QuadQuality quality = quad_quality(cube.V, Q, cube.V, detail::quad_triangles(Q));
   const std::string path = ::testing::TempDir() + "quad_io_test.vtk";
   write_quad_mesh(path, cube.V, Q, quality);
   std::ifstream in(path);

@@ -52,6 +52,11 @@ def shortest_edges(V: np.ndarray, H: np.ndarray) -> np.ndarray:
     return np.linalg.norm(e, axis=3).min(axis=(1, 2))
 
 
+def crushed(shortest: np.ndarray) -> int:
+    """Cells whose shortest edge (one per cell) is under 1 % of the median cell's."""
+    return int((shortest < 0.01 * np.median(shortest)).sum())
+
+
 def _edge_counts(P: np.ndarray):
     """Directed edges of polygons P (#P by k) and how often each undirected edge occurs."""
     k = P.shape[1]

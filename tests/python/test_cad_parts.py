@@ -73,8 +73,7 @@ def test_cad_part_goes_through(part_dir, name):
     # under 1 % of the median hex's (the smoothing had crushed 14 of the pipe's padding hexes, 11
     # of twisted_hole's). two_blocks_edge's solid pinches to nothing at the edge its blocks
     # share, and 4 hexes there are that thin.
-    shortest = mesh_checks.shortest_edges(h["V"], h["H"])
-    crushed = int((shortest < 0.01 * np.median(shortest)).sum())
+    crushed = mesh_checks.crushed(mesh_checks.shortest_edges(h["V"], h["H"]))
     assert crushed == (4 if name == "two_blocks_edge" else 0), crushed
     assert h["crushed"] == crushed   # and the product says so
     ROWS.append((name, len(F), genus, p["charts"], len(h["H"]), hex_sj.min(), hex_sj.mean(),

@@ -211,7 +211,7 @@ def test_folded_quads_are_the_independent_checks(cgal_off, name):
 
     assert (shortest(q) >= 0.1 * shortest(pulled) * (1 - 1e-9)).all()
     # Those left under 1 % of the median quad's shortest edge are what the figures call crushed.
-    assert q["crushed"] == (shortest(q) < 0.01 * np.median(shortest(q))).sum()
+    assert q["crushed"] == mesh_checks.crushed(shortest(q))
     assert not np.allclose(q["V"], pulled["V"])
     if name != "elk":   # couplingdown's hexes take 40 s and test nothing elk's 23 folded do not
         return

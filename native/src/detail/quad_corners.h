@@ -33,9 +33,9 @@ inline double shortest_edge(const RowMatrixX3d& V, const RowMatrixX4i& Q, int q)
 // lengths, scores as well as a cube.
 inline int crushed(std::vector<double> shortest) {
   if (shortest.empty()) return 0;
-  std::vector<double> sorted = shortest;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const double bound = 0.01 * sorted[sorted.size() / 2];
+  const auto median = shortest.begin() + shortest.size() / 2;
+  std::nth_element(shortest.begin(), median, shortest.end());  // reorders; the count is the same
+  const double bound = 0.01 * *median;
   return int(std::count_if(shortest.begin(), shortest.end(), [&](double d) { return d < bound; }));
 }
 
